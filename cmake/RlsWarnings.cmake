@@ -1,0 +1,20 @@
+# Warnings and sanitizers shared by every target; rls_target_defaults() applies them.
+set(RLS_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+if(RLS_WERROR)
+  list(APPEND RLS_WARNING_FLAGS -Werror)
+endif()
+
+if(RLS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+function(rls_target_defaults target)
+  target_compile_options(${target} PRIVATE ${RLS_WARNING_FLAGS})
+endfunction()
+
+# A library that may ship in firmware: no exceptions, no RTTI.
+function(rls_embedded_library target)
+  rls_target_defaults(${target})
+  target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>)
+endfunction()

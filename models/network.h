@@ -1,0 +1,91 @@
+// The Nature-DQN network of the paper's Table I (one 84x84 frame in, `actions` values out):
+// conv1 32x8x8/4, conv2 64x4x4/2, conv3 64x3x3/1, fc1 3136->512, out 512->actions; ReLU after all
+// but the last. Q, the target Q' and the potential network P are all instances of it.
+//
+// Layout: activations NHWC; conv weights [out_c][kh][kw][in_c]; fc weights [out][in] with fc1's
+// input flattened in H,W,C order (export permutes to PyTorch's C,H,W). All parameters live in one
+// contiguous block (tensor by tensor, in table order) so optimisers, copies and checksums are one
+// loop; gradients mirror it.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "runtime/arena.h"
+#include "runtime/plan.h"
+#include "runtime/rng.h"
+#include "runtime/status.h"
+
+namespace rls::models {
+
+constexpr int kLayerCount = 5;
+constexpr int kTensorCount = 2 * kLayerCount;  // weight and bias per layer
+
+struct NetworkConfig {
+  int max_batch = 32;
+  int actions = 4;
+  // Training networks keep what backward needs and hold gradients; inference networks do not.
+  bool trainable = true;
+};
+
+struct ParameterTensor {
+  const char* name;   // "conv1.weight", "conv1.bias", ..., "out.bias"
+  int rank;
+  int64_t shape[4];   // in rlshape's layout (see above)
+  size_t offset;      // in floats, into parameters()
+  size_t count;
+};
+
+class Network {
+ public:
+  // Parameter count for `actions` outputs (1,680,036 for 4).
+  static size_t parameter_count(int actions);
+  static Status validate(const NetworkConfig& config);
+
+  // Adds this network's blocks (parameters, gradients, activations) to a plan, names prefixed
+  // with `prefix` ("q", "q_target", "p").
+  static void plan(const NetworkConfig& config, const char* prefix, Plan& plan);
+  // Scratch that forward/backward need (im2col and GEMM packing), shared between networks.
+  static size_t scratch_bytes(const NetworkConfig& config);
+  // Carves the planned blocks from the arena, in plan order.
+  Status bind(const NetworkConfig& config, const char* prefix, Arena& arena);
+
+  // The reference initialisation: uniform +-gain*sqrt(3/fan_in); hidden gain 1, bias 0.1; output
+  // gain 0.1, bias 0.01.
+  void initialise(Rng& rng);
+  // Copies every parameter of `source` (same actions) into this network.
+  Status copy_parameters_from(const Network& source);
+
+  // q_out[b][a] for b < batch: frames[b] points at a kFrameBytes u8 frame (pixel/255 is the input).
+  Status forward(const uint8_t* const* frames, int batch, float* q_out, void* scratch,
+                 size_t scratch_bytes);
+  // Gradients (overwritten) of the loss whose d/dq is grad_q [batch x actions], for the batch of
+  // the last forward() of this network. Trainable networks only.
+  Status backward(const float* grad_q, void* scratch, size_t scratch_bytes);
+
+  float* parameters() { return parameters_; }
+  const float* parameters() const { return parameters_; }
+  float* gradients() { return gradients_; }
+  size_t parameter_count() const { return parameter_count(config_.actions); }
+  const NetworkConfig& config() const { return config_; }
+
+  // The tensor table, in order, for export and checkpoints.
+  static ParameterTensor tensor(int actions, int index);
+
+ private:
+  NetworkConfig config_;
+  float* parameters_ = nullptr;
+  float* gradients_ = nullptr;
+  // Activations (NHWC) of the last forward: input, conv1..3, fc1 outputs.
+  float* input_ = nullptr;
+  float* conv1_out_ = nullptr;
+  float* conv2_out_ = nullptr;
+  float* conv3_out_ = nullptr;
+  float* fc1_out_ = nullptr;
+  // Gradient buffers of the backward pass (trainable only).
+  float* grad_a_ = nullptr;
+  float* grad_b_ = nullptr;
+  int last_batch_ = 0;
+};
+
+}  // namespace rls::models

@@ -1,0 +1,68 @@
+// Arena: bump allocation over one caller-given region. Persistent blocks are carved once at
+// startup; call-local scratch uses marks (take a mark, allocate, release back to it). Running out is
+// a Status that names the block and gives the numbers, never a null pointer passed on.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "runtime/status.h"
+
+namespace rls {
+
+class Arena {
+ public:
+  static constexpr size_t kDefaultAlignment = 64;  // one cache line; what the SIMD kernels want
+
+  Arena() = default;
+  Arena(void* base, size_t capacity_bytes);
+
+  // Allocates `bytes` aligned to `alignment` (a power of two). On failure *out is set to nullptr
+  // and the Status reads "arena: need N B for <name>, M B left".
+  Status allocate(const char* name, size_t bytes, size_t alignment, void** out);
+
+  template <typename T>
+  Status allocate_array(const char* name, size_t count, T** out,
+                        size_t alignment = kDefaultAlignment) {
+    void* raw = nullptr;
+    if (count != 0 && count > SIZE_MAX / sizeof(T)) {
+      *out = nullptr;
+      return Status::Error(StatusCode::kOutOfMemory, "arena: %s asks for %zu elements, overflow",
+                           name, count);
+    }
+    Status status = allocate(name, count * sizeof(T), alignment, &raw);
+    *out = static_cast<T*>(raw);
+    return status;
+  }
+
+  size_t mark() const { return used_; }
+  // Frees everything allocated after `mark` (scratch that lived for one call).
+  void release(size_t mark);
+
+  size_t capacity() const { return capacity_; }
+  size_t used() const { return used_; }
+  size_t remaining() const { return capacity_ - used_; }
+  size_t high_water() const { return high_water_; }
+  uint8_t* base() const { return base_; }
+
+ private:
+  uint8_t* base_ = nullptr;
+  size_t capacity_ = 0;
+  size_t used_ = 0;
+  size_t high_water_ = 0;
+};
+
+// Releases an arena back to a mark when the scope ends.
+class ArenaScope {
+ public:
+  explicit ArenaScope(Arena& arena) : arena_(arena), mark_(arena.mark()) {}
+  ~ArenaScope() { arena_.release(mark_); }
+  ArenaScope(const ArenaScope&) = delete;
+  ArenaScope& operator=(const ArenaScope&) = delete;
+
+ private:
+  Arena& arena_;
+  size_t mark_;
+};
+
+}  // namespace rls

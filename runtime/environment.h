@@ -1,0 +1,30 @@
+// The task interface the agent in models/ drives. env/ implements it (the grid); models/ never sees
+// how a state is drawn, only the 84x84 greyscale frame it is given.
+#pragma once
+
+#include <cstdint>
+
+namespace rls {
+
+constexpr int kFrameSide = 84;
+constexpr int kFrameBytes = kFrameSide * kFrameSide;
+
+struct StepResult {
+  float reward;
+  bool terminal;
+};
+
+class Environment {
+ public:
+  virtual ~Environment() = default;
+  virtual int action_count() const = 0;
+  // Back to the start state.
+  virtual void reset() = 0;
+  virtual StepResult step(int action) = 0;
+  // Writes the current observation into a caller's kFrameBytes buffer (row-major, 0 = black).
+  virtual void observe(uint8_t* frame) const = 0;
+  // A small integer that identifies the current state (the grid's cell number); for logs and tests.
+  virtual int32_t state_id() const = 0;
+};
+
+}  // namespace rls

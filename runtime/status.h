@@ -1,0 +1,58 @@
+// Status: an error code and a message with numbers in it, held inline so that reporting an error
+// never touches the heap (the runtime runs in firmware with no allocator).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace rls {
+
+enum class StatusCode : uint8_t {
+  kOk = 0,
+  kInvalidArgument,    // a caller passed a bad size, pointer or flag value
+  kOutOfMemory,        // an arena or a caller-given buffer is too small
+  kOutOfRange,         // an index or value outside its allowed range
+  kDataLoss,           // a file or buffer is corrupt (CRC, magic, truncation)
+  kIoError,            // the operating system refused a read or a write
+  kFailedPrecondition, // called in the wrong state (e.g. bound twice)
+  kUnimplemented,      // the path exists but is not available on this build or CPU
+};
+
+const char* status_code_name(StatusCode code);
+
+class Status {
+ public:
+  static constexpr size_t kMessageCapacity = 200;
+
+  Status() : code_(StatusCode::kOk) { message_[0] = '\0'; }
+  static Status Ok() { return Status(); }
+  // printf-style message; longer messages are truncated, never allocated.
+  static Status Error(StatusCode code, const char* format, ...)
+#if defined(__GNUC__)
+      __attribute__((format(printf, 2, 3)))
+#endif
+      ;
+
+  bool ok() const { return code_ == StatusCode::kOk; }
+  StatusCode code() const { return code_; }
+  const char* message() const { return message_; }
+
+ private:
+  StatusCode code_;
+  char message_[kMessageCapacity];
+};
+
+// Formats a byte count or other integer with thousands separators ("1,234,567"), the way every
+// memory error in rlshape prints its numbers.
+struct GroupedNumber {
+  char text[32];
+};
+GroupedNumber grouped(uint64_t value);
+
+}  // namespace rls
+
+#define RLS_RETURN_IF_ERROR(expr)          \
+  do {                                     \
+    ::rls::Status rls_status_ = (expr);    \
+    if (!rls_status_.ok()) return rls_status_; \
+  } while (0)

@@ -1,0 +1,66 @@
+#include "runtime/thread_pool.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+
+#include "runtime/heap_guard.h"
+
+namespace rls {
+namespace {
+
+struct Work {
+  std::atomic<int> calls{0};
+  int seen[ThreadPool::kMaxThreads] = {};
+  int count_reported = 0;
+};
+
+void record(void* context, int worker, int worker_count) {
+  Work* work = static_cast<Work*>(context);
+  work->calls.fetch_add(1);
+  work->seen[worker] += 1;
+  work->count_reported = worker_count;
+}
+
+TEST(ThreadPool, EveryWorkerRunsOncePerRun) {
+  ThreadPool pool;
+  ASSERT_TRUE(pool.start(3).ok());
+  for (int round = 0; round < 50; ++round) {
+    Work work;
+    pool.run(record, &work);
+    EXPECT_EQ(work.calls.load(), 3);
+    for (int w = 0; w < 3; ++w) EXPECT_EQ(work.seen[w], 1);
+    EXPECT_EQ(work.count_reported, 3);
+  }
+}
+
+TEST(ThreadPool, RunDoesNotAllocate) {
+  ThreadPool pool;
+  ASSERT_TRUE(pool.start(2).ok());
+  Work warm;
+  pool.run(record, &warm);
+  const uint64_t before = heap_guard::allocation_count();
+  for (int round = 0; round < 20; ++round) {
+    Work work;
+    pool.run(record, &work);
+  }
+  EXPECT_EQ(heap_guard::allocation_count(), before);
+}
+
+TEST(ThreadPool, RejectsBadCounts) {
+  ThreadPool pool;
+  EXPECT_EQ(pool.start(0).code(), StatusCode::kOutOfRange);
+  EXPECT_EQ(pool.start(ThreadPool::kMaxThreads + 1).code(), StatusCode::kOutOfRange);
+  ASSERT_TRUE(pool.start(2).ok());
+  EXPECT_EQ(pool.start(2).code(), StatusCode::kFailedPrecondition);
+}
+
+TEST(ParallelRun, NullRunnerRunsInline) {
+  Work work;
+  parallel_run(nullptr, record, &work);
+  EXPECT_EQ(work.calls.load(), 1);
+  EXPECT_EQ(work.count_reported, 1);
+}
+
+}  // namespace
+}  // namespace rls
