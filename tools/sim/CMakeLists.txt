@@ -1,0 +1,12 @@
+add_executable(rlshape-sim
+  main.cc
+  flags.cc
+  image_io.cc
+  render_command.cc
+  train_command.cc
+  plan_command.cc
+  $<TARGET_OBJECTS:rls_heap_guard>
+)
+target_link_libraries(rlshape-sim PRIVATE rls_models rls_env rls_threads)
+target_include_directories(rlshape-sim PRIVATE ${PROJECT_SOURCE_DIR})
+rls_target_defaults(rlshape-sim)

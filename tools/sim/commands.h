@@ -1,0 +1,11 @@
+// The subcommands of rlshape-sim; main.cc dispatches on argv[1]. Each returns the process exit code
+// (0 success, 1 runtime failure, 2 bad usage) and gets argv without the program name.
+#pragma once
+
+namespace rls::sim {
+
+int render_main(int argc, char** argv);
+int train_main(int argc, char** argv);
+int plan_main(int argc, char** argv);
+
+}  // namespace rls::sim

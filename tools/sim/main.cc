@@ -1,0 +1,45 @@
+#include <cstdio>
+#include <cstring>
+
+#include "tools/sim/commands.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  int (*main)(int, char**);
+  const char* summary;
+};
+
+const Command kCommands[] = {
+    {"train", rls::sim::train_main, "train a DQN agent (with or without shaping) on the grid"},
+    {"plan", rls::sim::plan_main, "print the memory plan of a training run without running it"},
+    {"render", rls::sim::render_main, "write a grid state's 84x84 image, or the whole grid sheet"},
+};
+
+void print_usage(std::FILE* out) {
+  std::fprintf(out, "usage: rlshape-sim <command> [options]   (rlshape-sim <command> --help)\n\n");
+  for (const Command& command : kCommands) {
+    std::fprintf(out, "  %-10s %s\n", command.name, command.summary);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    print_usage(stderr);
+    return 2;
+  }
+  if (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0 ||
+      std::strcmp(argv[1], "help") == 0) {
+    print_usage(stdout);
+    return 0;
+  }
+  for (const Command& command : kCommands) {
+    if (std::strcmp(argv[1], command.name) == 0) return command.main(argc - 1, argv + 1);
+  }
+  std::fprintf(stderr, "rlshape-sim: unknown command '%s'\n", argv[1]);
+  print_usage(stderr);
+  return 2;
+}

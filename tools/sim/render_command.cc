@@ -1,0 +1,9 @@
+// placeholder: implemented in a following commit
+#include <cstdio>
+#include "tools/sim/commands.h"
+namespace rls::sim {
+int render_main(int, char**) {
+  std::fprintf(stderr, "rlshape-sim render: not built yet\n");
+  return 1;
+}
+}  // namespace rls::sim
