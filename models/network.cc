@@ -1,1 +1,477 @@
-// placeholder: implemented in a following commit
+#include "models/network.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "kernels/conv2d.h"
+#include "kernels/elementwise.h"
+#include "kernels/gemm.h"
+#include "runtime/environment.h"
+
+namespace rls::models {
+namespace {
+
+// Table I. The three convolutions, then two fully connected layers.
+constexpr int kConvCount = 3;
+struct ConvSpec {
+  int in_side;
+  int in_c;
+  int out_c;
+  int kernel;
+  int stride;
+  constexpr int out_side() const { return (in_side - kernel) / stride + 1; }
+};
+constexpr ConvSpec kConv[kConvCount] = {
+    {kFrameSide, 1, 32, 8, 4},  // 84 -> 20
+    {20, 32, 64, 4, 2},         // 20 -> 9
+    {9, 64, 64, 3, 1},          // 9 -> 7
+};
+constexpr int kConv1Out = 20 * 20 * 32;  // per image, NHWC
+constexpr int kConv2Out = 9 * 9 * 64;
+constexpr int kConv3Out = 7 * 7 * 64;  // = fc1 fan-in
+constexpr int kFc1In = kConv3Out;
+constexpr int kFc1Out = 512;
+constexpr int kInput = kFrameBytes;
+
+static_assert(kConv[0].out_side() == 20 && kConv[1].out_side() == 9 && kConv[2].out_side() == 7,
+              "Table I shapes");
+
+// Large enough for 4,096 actions x 65,536 images without any size_t product overflowing.
+constexpr int kMaxActions = 4096;
+constexpr int kMaxBatch = 65536;
+
+const char* const kTensorNames[kTensorCount] = {
+    "conv1.weight", "conv1.bias", "conv2.weight", "conv2.bias", "conv3.weight",
+    "conv3.bias",   "fc1.weight", "fc1.bias",     "out.weight", "out.bias",
+};
+
+kernels::Conv2dShape conv_shape(int layer, int batch) {
+  const ConvSpec& spec = kConv[layer];
+  kernels::Conv2dShape shape;
+  shape.batch = batch;
+  shape.in_h = spec.in_side;
+  shape.in_w = spec.in_side;
+  shape.in_c = spec.in_c;
+  shape.out_c = spec.out_c;
+  shape.kernel_h = spec.kernel;
+  shape.kernel_w = spec.kernel;
+  shape.stride = spec.stride;
+  shape.pad = 0;
+  return shape;
+}
+
+// Y[m x n] = X[m x k] W^T, W stored [n][k] (the fc layout), so the forward pass reads weights
+// row by row as they are stored: no transposed copy.
+kernels::GemmShape fc_forward_shape(int batch, int in, int out) {
+  kernels::GemmShape shape;
+  shape.m = batch;
+  shape.n = out;
+  shape.k = in;
+  shape.trans_b = true;
+  shape.lda = in;
+  shape.ldb = in;
+  shape.ldc = out;
+  return shape;
+}
+
+// dW[out x in] = dY^T X: dY is stored [batch][out], hence trans_a.
+kernels::GemmShape fc_weight_grad_shape(int batch, int in, int out) {
+  kernels::GemmShape shape;
+  shape.m = out;
+  shape.n = in;
+  shape.k = batch;
+  shape.trans_a = true;
+  shape.lda = out;
+  shape.ldb = in;
+  shape.ldc = in;
+  return shape;
+}
+
+// dX[batch x in] = dY[batch x out] W[out x in].
+kernels::GemmShape fc_input_grad_shape(int batch, int in, int out) {
+  kernels::GemmShape shape;
+  shape.m = batch;
+  shape.n = in;
+  shape.k = out;
+  shape.lda = out;
+  shape.ldb = in;
+  shape.ldc = in;
+  return shape;
+}
+
+size_t max_size(size_t a, size_t b) {
+  return a > b ? a : b;
+}
+
+// Per-image float counts of the two ping-pong buffers of an inference network: A holds the input,
+// conv2's and fc1's outputs, B conv1's and conv3's (each layer reads one and writes the other).
+constexpr size_t kPingFloats = kInput > kConv2Out ? kInput : kConv2Out;  // fc1 (512) is smaller
+constexpr size_t kPongFloats = kConv1Out > kConv3Out ? kConv1Out : kConv3Out;
+// Backward buffers of a training network: A holds d fc1 and d conv2, B d conv3 and d conv1.
+constexpr size_t kGradAFloats = kFc1Out > kConv2Out ? kFc1Out : kConv2Out;
+constexpr size_t kGradBFloats = kConv3Out > kConv1Out ? kConv3Out : kConv1Out;
+
+// One block of the network's plan; plan() and bind() walk the same list so they cannot disagree.
+struct BlockSpec {
+  const char* suffix;
+  size_t floats;
+  float** target;  // filled in by bind()
+};
+
+struct BlockTargets {
+  float* parameters = nullptr;
+  float* gradients = nullptr;
+  float* input = nullptr;
+  float* conv1 = nullptr;
+  float* conv2 = nullptr;
+  float* conv3 = nullptr;
+  float* fc1 = nullptr;
+  float* grad_a = nullptr;
+  float* grad_b = nullptr;
+};
+
+constexpr int kMaxBlocks = 9;
+
+int block_list(const NetworkConfig& config, BlockTargets* targets, BlockSpec* blocks) {
+  const size_t batch = static_cast<size_t>(config.max_batch);
+  const size_t parameters = Network::parameter_count(config.actions);
+  int count = 0;
+  blocks[count++] = {"parameters", parameters, &targets->parameters};
+  if (config.trainable) {
+    // Backward needs every activation of the last forward pass.
+    blocks[count++] = {"gradients", parameters, &targets->gradients};
+    blocks[count++] = {"input", batch * kInput, &targets->input};
+    blocks[count++] = {"conv1_out", batch * kConv1Out, &targets->conv1};
+    blocks[count++] = {"conv2_out", batch * kConv2Out, &targets->conv2};
+    blocks[count++] = {"conv3_out", batch * kConv3Out, &targets->conv3};
+    blocks[count++] = {"fc1_out", batch * kFc1Out, &targets->fc1};
+    blocks[count++] = {"grad_a", batch * kGradAFloats, &targets->grad_a};
+    blocks[count++] = {"grad_b", batch * kGradBFloats, &targets->grad_b};
+  } else {
+    // Inference keeps only what the next layer reads: two buffers, about 1 MB less at batch 32.
+    blocks[count++] = {"act_a", batch * kPingFloats, &targets->input};
+    blocks[count++] = {"act_b", batch * kPongFloats, &targets->conv1};
+  }
+  return count;
+}
+
+void block_name(const char* prefix, const char* suffix, char (&name)[48]) {
+  std::snprintf(name, sizeof(name), "%s.%s", prefix, suffix);
+}
+
+}  // namespace
+
+size_t Network::parameter_count(int actions) {
+  size_t total = 0;
+  for (int i = 0; i < kTensorCount; ++i)
+    total += tensor(actions, i).count;
+  return total;
+}
+
+Status Network::validate(const NetworkConfig& config) {
+  if (config.max_batch < 1 || config.max_batch > kMaxBatch) {
+    return Status::Error(StatusCode::kInvalidArgument, "network: max_batch %d not in [1, %d]",
+                         config.max_batch, kMaxBatch);
+  }
+  if (config.actions < 1 || config.actions > kMaxActions) {
+    return Status::Error(StatusCode::kInvalidArgument, "network: actions %d not in [1, %d]",
+                         config.actions, kMaxActions);
+  }
+  return Status::Ok();
+}
+
+namespace {
+
+// Shape and count of one tensor; offsets are the running sum of the counts before it.
+ParameterTensor tensor_shape(int actions, int index) {
+  ParameterTensor t{};
+  const int layer = index / 2;
+  const bool bias = index % 2 == 1;
+  t.name = kTensorNames[index];
+  if (layer < kConvCount) {
+    const ConvSpec& spec = kConv[layer];
+    if (bias) {
+      t.rank = 1;
+      t.shape[0] = spec.out_c;
+    } else {
+      t.rank = 4;
+      t.shape[0] = spec.out_c;
+      t.shape[1] = spec.kernel;
+      t.shape[2] = spec.kernel;
+      t.shape[3] = spec.in_c;
+    }
+  } else {
+    const int out = layer == kConvCount ? kFc1Out : actions;
+    const int in = layer == kConvCount ? kFc1In : kFc1Out;
+    if (bias) {
+      t.rank = 1;
+      t.shape[0] = out;
+    } else {
+      t.rank = 2;
+      t.shape[0] = out;
+      t.shape[1] = in;
+    }
+  }
+  t.count = 1;
+  for (int d = 0; d < t.rank; ++d)
+    t.count *= static_cast<size_t>(t.shape[d]);
+  return t;
+}
+
+}  // namespace
+
+ParameterTensor Network::tensor(int actions, int index) {
+  if (index < 0 || index >= kTensorCount) return ParameterTensor{};
+  ParameterTensor t = tensor_shape(actions, index);
+  // Dense, tensor after tensor. (With 4 actions every weight tensor happens to start on a
+  // 64-byte boundary.)
+  for (int i = 0; i < index; ++i)
+    t.offset += tensor_shape(actions, i).count;
+  return t;
+}
+
+void Network::plan(const NetworkConfig& config, const char* prefix, Plan& plan) {
+  Status status = validate(config);
+  if (!status.ok()) {
+    // Make the plan fail (a size overflow naming this network) rather than size a network that
+    // bind() will refuse.
+    char name[48];
+    block_name(prefix, "invalid_config", name);
+    plan.add_array(name, SIZE_MAX, 2);
+    return;
+  }
+  BlockTargets targets;
+  BlockSpec blocks[kMaxBlocks];
+  const int count = block_list(config, &targets, blocks);
+  for (int i = 0; i < count; ++i) {
+    char name[48];
+    block_name(prefix, blocks[i].suffix, name);
+    plan.add_array(name, blocks[i].floats, sizeof(float), Arena::kDefaultAlignment);
+  }
+}
+
+size_t Network::scratch_bytes(const NetworkConfig& config) {
+  if (!validate(config).ok()) return 0;
+  const int batch = config.max_batch;
+  size_t bytes = 0;
+  for (int layer = 0; layer < kConvCount; ++layer) {
+    const kernels::Conv2dShape shape = conv_shape(layer, batch);
+    bytes = max_size(bytes, kernels::f32_conv2d_forward_scratch_bytes(shape));
+    if (config.trainable) {
+      bytes = max_size(bytes, kernels::f32_conv2d_backward_filter_scratch_bytes(shape));
+      // conv1's input gradient is never computed.
+      if (layer > 0) {
+        bytes = max_size(bytes, kernels::f32_conv2d_backward_data_scratch_bytes(shape));
+      }
+    }
+  }
+  const int fc_in[2] = {kFc1In, kFc1Out};
+  const int fc_out[2] = {kFc1Out, config.actions};
+  for (int layer = 0; layer < 2; ++layer) {
+    bytes = max_size(bytes, kernels::f32_gemm_scratch_bytes(
+                                fc_forward_shape(batch, fc_in[layer], fc_out[layer])));
+    if (config.trainable) {
+      bytes = max_size(bytes, kernels::f32_gemm_scratch_bytes(
+                                  fc_weight_grad_shape(batch, fc_in[layer], fc_out[layer])));
+      bytes = max_size(bytes, kernels::f32_gemm_scratch_bytes(
+                                  fc_input_grad_shape(batch, fc_in[layer], fc_out[layer])));
+    }
+  }
+  return bytes;
+}
+
+Status Network::bind(const NetworkConfig& config, const char* prefix, Arena& arena) {
+  RLS_RETURN_IF_ERROR(validate(config));
+  if (parameters_ != nullptr) {
+    return Status::Error(StatusCode::kFailedPrecondition, "network %s: bound twice", prefix);
+  }
+  // Carve into locals first so that a failed bind leaves the network unbound.
+  BlockTargets targets;
+  BlockSpec blocks[kMaxBlocks];
+  const int count = block_list(config, &targets, blocks);
+  for (int i = 0; i < count; ++i) {
+    char name[48];
+    block_name(prefix, blocks[i].suffix, name);
+    RLS_RETURN_IF_ERROR(
+        arena.allocate_array(name, blocks[i].floats, blocks[i].target, Arena::kDefaultAlignment));
+  }
+  config_ = config;
+  parameters_ = targets.parameters;
+  gradients_ = targets.gradients;
+  if (config.trainable) {
+    input_ = targets.input;
+    conv1_out_ = targets.conv1;
+    conv2_out_ = targets.conv2;
+    conv3_out_ = targets.conv3;
+    fc1_out_ = targets.fc1;
+    grad_a_ = targets.grad_a;
+    grad_b_ = targets.grad_b;
+  } else {
+    input_ = targets.input;
+    conv1_out_ = targets.conv1;
+    conv2_out_ = targets.input;
+    conv3_out_ = targets.conv1;
+    fc1_out_ = targets.input;
+  }
+  last_batch_ = 0;
+  // Arena memory is whatever was there before: zero it so that checksums of an uninitialised
+  // network, and gradients before the first backward, are deterministic.
+  const size_t parameters = parameter_count();
+  std::memset(parameters_, 0, parameters * sizeof(float));
+  if (gradients_ != nullptr) std::memset(gradients_, 0, parameters * sizeof(float));
+  return Status::Ok();
+}
+
+void Network::initialise(Rng& rng) {
+  if (parameters_ == nullptr) return;
+  for (int layer = 0; layer < kLayerCount; ++layer) {
+    const ParameterTensor weight = tensor(config_.actions, 2 * layer);
+    const ParameterTensor bias = tensor(config_.actions, 2 * layer + 1);
+    const bool output = layer == kLayerCount - 1;
+    // Lasagne's HeUniform: std = gain / sqrt(fan_in), bound = sqrt(3) * std. fan_in is every
+    // weight of one output unit: kh*kw*in_c for a conv, the input features for a dense layer.
+    const double fan_in = static_cast<double>(weight.count) / static_cast<double>(bias.count);
+    const double gain = output ? 0.1 : 1.0;
+    const float bound = static_cast<float>(gain * std::sqrt(3.0 / fan_in));
+    float* w = parameters_ + weight.offset;
+    for (size_t i = 0; i < weight.count; ++i)
+      w[i] = rng.uniform_float(-bound, bound);
+    float* b = parameters_ + bias.offset;
+    const float bias_value = output ? 0.01f : 0.1f;
+    for (size_t i = 0; i < bias.count; ++i)
+      b[i] = bias_value;
+  }
+}
+
+Status Network::copy_parameters_from(const Network& source) {
+  if (parameters_ == nullptr || source.parameters_ == nullptr) {
+    return Status::Error(StatusCode::kFailedPrecondition, "network: copy between unbound networks");
+  }
+  if (source.config_.actions != config_.actions) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "network: copy from %d actions into %d actions", source.config_.actions,
+                         config_.actions);
+  }
+  if (source.parameters_ != parameters_) {
+    std::memcpy(parameters_, source.parameters_, parameter_count() * sizeof(float));
+  }
+  return Status::Ok();
+}
+
+Status Network::forward(const uint8_t* const* frames, int batch, float* q_out, void* scratch,
+                        size_t scratch_bytes) {
+  if (parameters_ == nullptr) {
+    return Status::Error(StatusCode::kFailedPrecondition, "network: forward before bind");
+  }
+  if (batch < 1 || batch > config_.max_batch) {
+    return Status::Error(StatusCode::kInvalidArgument, "network: batch %d not in [1, %d]", batch,
+                         config_.max_batch);
+  }
+  if (frames == nullptr || q_out == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument, "network: null frames or q_out");
+  }
+  last_batch_ = 0;  // a failed forward leaves nothing for backward to use
+  const int actions = config_.actions;
+  for (int b = 0; b < batch; ++b) {
+    if (frames[b] == nullptr) {
+      return Status::Error(StatusCode::kInvalidArgument, "network: frame %d is null", b);
+    }
+    RLS_RETURN_IF_ERROR(kernels::f32_from_u8(kInput, frames[b], 1.0f / 255.0f,
+                                             input_ + static_cast<size_t>(b) * kInput));
+  }
+  const float* p = parameters_;
+  const ParameterTensor w[kTensorCount] = {
+      tensor(actions, 0), tensor(actions, 1), tensor(actions, 2), tensor(actions, 3),
+      tensor(actions, 4), tensor(actions, 5), tensor(actions, 6), tensor(actions, 7),
+      tensor(actions, 8), tensor(actions, 9)};
+  // Bias and ReLU are fused into every layer's kernel: no separate pass over the activations.
+  const float* conv_in[kConvCount] = {input_, conv1_out_, conv2_out_};
+  float* conv_out[kConvCount] = {conv1_out_, conv2_out_, conv3_out_};
+  for (int layer = 0; layer < kConvCount; ++layer) {
+    RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward(
+        conv_shape(layer, batch), conv_in[layer], p + w[2 * layer].offset,
+        p + w[2 * layer + 1].offset, true, conv_out[layer], scratch, scratch_bytes));
+  }
+  RLS_RETURN_IF_ERROR(kernels::f32_gemm(
+      fc_forward_shape(batch, kFc1In, kFc1Out), conv3_out_, p + w[6].offset, fc1_out_,
+      kernels::GemmEpilogue{p + w[7].offset, true}, scratch, scratch_bytes));
+  RLS_RETURN_IF_ERROR(
+      kernels::f32_gemm(fc_forward_shape(batch, kFc1Out, actions), fc1_out_, p + w[8].offset, q_out,
+                        kernels::GemmEpilogue{p + w[9].offset, false}, scratch, scratch_bytes));
+  last_batch_ = batch;
+  return Status::Ok();
+}
+
+Status Network::backward(const float* grad_q, void* scratch, size_t scratch_bytes) {
+  if (!config_.trainable || gradients_ == nullptr) {
+    return Status::Error(StatusCode::kFailedPrecondition,
+                         "network: backward on a network bound with trainable=false");
+  }
+  if (last_batch_ < 1) {
+    return Status::Error(StatusCode::kFailedPrecondition,
+                         "network: backward without a successful forward");
+  }
+  if (grad_q == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument, "network: null grad_q");
+  }
+  const int batch = last_batch_;
+  const int actions = config_.actions;
+  const ParameterTensor w[kTensorCount] = {
+      tensor(actions, 0), tensor(actions, 1), tensor(actions, 2), tensor(actions, 3),
+      tensor(actions, 4), tensor(actions, 5), tensor(actions, 6), tensor(actions, 7),
+      tensor(actions, 8), tensor(actions, 9)};
+  const float* p = parameters_;
+  float* g = gradients_;
+  const kernels::GemmEpilogue none{};
+
+  // out: dW = dQ^T fc1, db = column sums of dQ, d fc1 = dQ W (then fc1's ReLU mask).
+  RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_weight_grad_shape(batch, kFc1Out, actions), grad_q,
+                                        fc1_out_, g + w[8].offset, none, scratch, scratch_bytes));
+  RLS_RETURN_IF_ERROR(kernels::f32_column_sum(batch, actions, grad_q, g + w[9].offset));
+  float* d_fc1 = grad_a_;
+  RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_input_grad_shape(batch, kFc1Out, actions), grad_q,
+                                        p + w[8].offset, d_fc1, none, scratch, scratch_bytes));
+  RLS_RETURN_IF_ERROR(
+      kernels::f32_relu_backward(static_cast<size_t>(batch) * kFc1Out, fc1_out_, d_fc1));
+
+  // fc1: the same three products; d conv3 is flattened H,W,C exactly as the forward read it.
+  RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_weight_grad_shape(batch, kFc1In, kFc1Out), d_fc1,
+                                        conv3_out_, g + w[6].offset, none, scratch, scratch_bytes));
+  RLS_RETURN_IF_ERROR(kernels::f32_column_sum(batch, kFc1Out, d_fc1, g + w[7].offset));
+  float* d_conv3 = grad_b_;
+  RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_input_grad_shape(batch, kFc1In, kFc1Out), d_fc1,
+                                        p + w[6].offset, d_conv3, none, scratch, scratch_bytes));
+  RLS_RETURN_IF_ERROR(
+      kernels::f32_relu_backward(static_cast<size_t>(batch) * kConv3Out, conv3_out_, d_conv3));
+
+  // conv3 and conv2: filter gradient from the layer's input, then the input gradient, masked by
+  // the ReLU that produced that input.
+  float* d_conv2 = grad_a_;  // d fc1 is dead by now
+  {
+    const kernels::Conv2dShape shape = conv_shape(2, batch);
+    RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_filter(
+        shape, conv2_out_, d_conv3, g + w[4].offset, g + w[5].offset, scratch, scratch_bytes));
+    RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_data(shape, d_conv3, p + w[4].offset, d_conv2,
+                                                          scratch, scratch_bytes));
+    RLS_RETURN_IF_ERROR(
+        kernels::f32_relu_backward(static_cast<size_t>(batch) * kConv2Out, conv2_out_, d_conv2));
+  }
+  float* d_conv1 = grad_b_;  // d conv3 is dead by now
+  {
+    const kernels::Conv2dShape shape = conv_shape(1, batch);
+    RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_filter(
+        shape, conv1_out_, d_conv2, g + w[2].offset, g + w[3].offset, scratch, scratch_bytes));
+    RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_data(shape, d_conv2, p + w[2].offset, d_conv1,
+                                                          scratch, scratch_bytes));
+    RLS_RETURN_IF_ERROR(
+        kernels::f32_relu_backward(static_cast<size_t>(batch) * kConv1Out, conv1_out_, d_conv1));
+  }
+  // conv1: the input is the frame, which has no gradient to propagate.
+  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_filter(conv_shape(0, batch), input_, d_conv1,
+                                                          g + w[0].offset, g + w[1].offset, scratch,
+                                                          scratch_bytes));
+  return Status::Ok();
+}
+
+}  // namespace rls::models
