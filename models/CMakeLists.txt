@@ -4,6 +4,7 @@ add_library(rls_models STATIC
   potential_trainer.cc
   replay.cc
   agent.cc
+  protocol.cc
   checkpoint.cc
 )
 target_link_libraries(rls_models PUBLIC rls_kernels rls_runtime)

@@ -1,1 +1,342 @@
-// placeholder: implemented in a following commit
+#include "models/agent.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "kernels/elementwise.h"
+
+namespace rls::models {
+namespace {
+
+enum Stream : int { kInitStream = 0, kExploreStream = 1, kSampleStream = 2, kPotentialStream = 3 };
+
+NetworkConfig online_config(const AgentConfig& config) {
+  return NetworkConfig{config.batch, config.actions, true};
+}
+NetworkConfig target_config(const AgentConfig& config) {
+  return NetworkConfig{config.batch, config.actions, false};
+}
+NetworkConfig potential_config(const AgentConfig& config) {
+  const int batch = config.batch > config.potential.batch ? config.batch : config.potential.batch;
+  return NetworkConfig{batch, config.actions, true};
+}
+
+size_t shared_scratch_bytes(const AgentConfig& config) {
+  size_t bytes = Network::scratch_bytes(online_config(config));
+  const size_t target = Network::scratch_bytes(target_config(config));
+  if (target > bytes) bytes = target;
+  if (uses_potential(config)) {
+    const size_t potential = Network::scratch_bytes(potential_config(config));
+    if (potential > bytes) bytes = potential;
+  }
+  return bytes;
+}
+
+int first_argmax(const float* values, int count) {
+  int best = 0;
+  for (int i = 1; i < count; ++i) {
+    if (values[i] > values[best]) best = i;
+  }
+  return best;
+}
+
+}  // namespace
+
+const char* adaptive_rule_name(AdaptiveRule rule) {
+  switch (rule) {
+    case AdaptiveRule::kSum:
+      return "sum";
+    case AdaptiveRule::kCode:
+      return "code";
+    case AdaptiveRule::kMean:
+      return "mean";
+  }
+  return "unknown";
+}
+
+Status Agent::validate(const AgentConfig& config) {
+  if (config.actions < 2 || config.actions > 16) {
+    return Status::Error(StatusCode::kOutOfRange, "agent: %d actions, allowed 2..16",
+                         config.actions);
+  }
+  if (config.batch < 1 || config.batch > TransitionBatch::kMaxBatch) {
+    return Status::Error(StatusCode::kOutOfRange, "agent: batch %d outside 1..%d", config.batch,
+                         TransitionBatch::kMaxBatch);
+  }
+  if (!(config.gamma >= 0.0f && config.gamma <= 1.0f)) {
+    return Status::Error(StatusCode::kOutOfRange, "agent: gamma %g outside 0..1",
+                         static_cast<double>(config.gamma));
+  }
+  if (!(config.epsilon_start >= 0.0f && config.epsilon_start <= 1.0f) ||
+      !(config.epsilon_end >= 0.0f && config.epsilon_end <= 1.0f)) {
+    return Status::Error(StatusCode::kOutOfRange, "agent: epsilon %g -> %g outside 0..1",
+                         static_cast<double>(config.epsilon_start),
+                         static_cast<double>(config.epsilon_end));
+  }
+  if (config.epsilon_decay_steps < 1 || config.train_every < 1 || config.replay_start < 1) {
+    return Status::Error(StatusCode::kOutOfRange,
+                         "agent: epsilon decay, train-every and replay start must be >= 1");
+  }
+  if (config.target_update == TargetUpdate::kStatic && config.target_period < 1) {
+    return Status::Error(StatusCode::kOutOfRange, "agent: target period %lld must be >= 1",
+                         static_cast<long long>(config.target_period));
+  }
+  if (uses_potential(config) && config.max_demonstrations < 1) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "agent: P needs room for demonstrations (max_demonstrations >= 1)");
+  }
+  RLS_RETURN_IF_ERROR(Network::validate(online_config(config)));
+  return Replay::validate(config.replay);
+}
+
+void Agent::plan(const AgentConfig& config, Plan& plan) {
+  Network::plan(online_config(config), "q", plan);
+  Network::plan(target_config(config), "q_target", plan);
+  Optimizer::plan(config.q_optimizer, Network::parameter_count(config.actions), "q.optimizer",
+                  plan);
+  if (uses_potential(config)) {
+    Network::plan(potential_config(config), "p", plan);
+    PotentialTrainer::plan(config.potential, config.max_demonstrations, config.actions, plan);
+    plan.add_array("demonstrations.frames", static_cast<size_t>(config.max_demonstrations),
+                   kFrameBytes);
+    plan.add_array("demonstrations.actions", static_cast<size_t>(config.max_demonstrations),
+                   sizeof(int32_t));
+  }
+  Replay::plan(config.replay, plan);
+  const size_t values = static_cast<size_t>(config.batch) * config.actions;
+  plan.add_array("agent.observation", 1, kFrameBytes);
+  plan.add_array("agent.q_values", values, sizeof(float));
+  plan.add_array("agent.next_q_values", values, sizeof(float));
+  plan.add_array("agent.grad_q", values, sizeof(float));
+  plan.add_array("agent.targets", static_cast<size_t>(config.batch), sizeof(float));
+  plan.add_array("agent.row_max", static_cast<size_t>(config.batch), sizeof(float));
+  plan.add_array("agent.batch", 1, sizeof(TransitionBatch));
+  plan.add("agent.scratch", shared_scratch_bytes(config));
+}
+
+Status Agent::bind(const AgentConfig& config, Arena& arena) {
+  RLS_RETURN_IF_ERROR(validate(config));
+  config_ = config;
+  RLS_RETURN_IF_ERROR(q_.bind(online_config(config), "q", arena));
+  RLS_RETURN_IF_ERROR(q_target_.bind(target_config(config), "q_target", arena));
+  RLS_RETURN_IF_ERROR(optimizer_.bind(config.q_optimizer, Network::parameter_count(config.actions),
+                                      "q.optimizer", arena));
+  if (uses_potential(config)) {
+    RLS_RETURN_IF_ERROR(p_.bind(potential_config(config), "p", arena));
+    RLS_RETURN_IF_ERROR(potential_trainer_.bind(config.potential, config.max_demonstrations,
+                                                config.actions, arena));
+    RLS_RETURN_IF_ERROR(arena.allocate_array(
+        "demonstrations.frames", static_cast<size_t>(config.max_demonstrations) * kFrameBytes,
+        &demo_frames_));
+    RLS_RETURN_IF_ERROR(arena.allocate_array(
+        "demonstrations.actions", static_cast<size_t>(config.max_demonstrations), &demo_actions_));
+  }
+  RLS_RETURN_IF_ERROR(replay_.bind(config.replay, arena));
+  const size_t values = static_cast<size_t>(config.batch) * config.actions;
+  RLS_RETURN_IF_ERROR(arena.allocate_array("agent.observation", kFrameBytes, &observation_));
+  RLS_RETURN_IF_ERROR(arena.allocate_array("agent.q_values", values, &q_values_));
+  RLS_RETURN_IF_ERROR(arena.allocate_array("agent.next_q_values", values, &next_q_values_));
+  RLS_RETURN_IF_ERROR(arena.allocate_array("agent.grad_q", values, &grad_q_));
+  RLS_RETURN_IF_ERROR(
+      arena.allocate_array("agent.targets", static_cast<size_t>(config.batch), &targets_));
+  RLS_RETURN_IF_ERROR(
+      arena.allocate_array("agent.row_max", static_cast<size_t>(config.batch), &row_max_));
+  RLS_RETURN_IF_ERROR(arena.allocate_array("agent.batch", 1, &batch_));
+  scratch_bytes_ = shared_scratch_bytes(config);
+  RLS_RETURN_IF_ERROR(arena.allocate("agent.scratch", scratch_bytes_, 64, &scratch_));
+  return initialise();
+}
+
+Status Agent::initialise() {
+  for (int i = 0; i < kStreamCount; ++i)
+    streams_[i].reseed(config_.seed, static_cast<uint64_t>(i + 1));
+  q_.initialise(streams_[kInitStream]);
+  RLS_RETURN_IF_ERROR(q_target_.copy_parameters_from(q_));
+  if (uses_potential(config_)) p_.initialise(streams_[kInitStream]);
+  optimizer_.reset();
+  replay_.clear();
+  counters_ = AgentCounters();
+  potential_trained_ = false;
+  current_slot_ = Replay::kNoSlot;
+  return Status::Ok();
+}
+
+Status Agent::train_potential(int32_t count, PotentialReport* report) {
+  if (!uses_potential(config_)) {
+    return Status::Error(StatusCode::kFailedPrecondition,
+                         "agent: this configuration has no potential network (shaping off)");
+  }
+  if (count < 1 || count > config_.max_demonstrations) {
+    return Status::Error(StatusCode::kOutOfRange, "agent: %d demonstrations, room for 1..%d", count,
+                         config_.max_demonstrations);
+  }
+  RLS_RETURN_IF_ERROR(potential_trainer_.train(p_, demo_frames_, demo_actions_, count,
+                                               streams_[kPotentialStream], scratch_, scratch_bytes_,
+                                               report));
+  potential_trained_ = true;
+  if (config_.init_q_from_p) {
+    RLS_RETURN_IF_ERROR(q_.copy_parameters_from(p_));
+    RLS_RETURN_IF_ERROR(q_target_.copy_parameters_from(p_));
+  }
+  return Status::Ok();
+}
+
+float Agent::max_potential(const uint8_t* frame) {
+  const uint8_t* frames[1] = {frame};
+  float values[16];
+  if (!p_.forward(frames, 1, values, scratch_, scratch_bytes_).ok()) return 0.0f;
+  return values[first_argmax(values, config_.actions)];
+}
+
+Status Agent::store_frame(const uint8_t* frame, uint32_t* slot) {
+  bool is_new = false;
+  RLS_RETURN_IF_ERROR(replay_.acquire_frame(frame, slot, &is_new));
+  // P is frozen, so its value for a frame is computed once, when the frame is first stored.
+  if (is_new && config_.shaping && potential_trained_) {
+    replay_.set_potential(*slot, max_potential(frame));
+  }
+  return Status::Ok();
+}
+
+float Agent::epsilon() const {
+  if (counters_.env_steps < config_.replay_start) return config_.epsilon_start;
+  const double progress = static_cast<double>(counters_.env_steps - config_.replay_start) /
+                          static_cast<double>(config_.epsilon_decay_steps);
+  if (progress >= 1.0) return config_.epsilon_end;
+  return static_cast<float>(config_.epsilon_start +
+                            (config_.epsilon_end - config_.epsilon_start) * progress);
+}
+
+int Agent::greedy_action(const uint8_t* frame) {
+  const uint8_t* frames[1] = {frame};
+  float values[16];
+  if (!q_.forward(frames, 1, values, scratch_, scratch_bytes_).ok()) return 0;
+  return first_argmax(values, config_.actions);
+}
+
+Status Agent::begin_episode(Environment& env) {
+  end_episode();
+  env.reset();
+  env.observe(observation_);
+  return store_frame(observation_, &current_slot_);
+}
+
+void Agent::end_episode() {
+  if (current_slot_ != Replay::kNoSlot) replay_.release_frame(current_slot_);
+  current_slot_ = Replay::kNoSlot;
+}
+
+Status Agent::train_step(Environment& env, bool force_terminal, bool* episode_ended) {
+  if (config_.shaping && !potential_trained_) {
+    // The reference code shapes with an untrained P; refusing keeps that defect out.
+    return Status::Error(StatusCode::kFailedPrecondition,
+                         "agent: shaping is on but P has not been trained");
+  }
+  if (current_slot_ == Replay::kNoSlot) RLS_RETURN_IF_ERROR(begin_episode(env));
+  // Draw the exploration coin every step so the stream advances the same way whatever Q says.
+  Rng& explore = streams_[kExploreStream];
+  const bool random_action = explore.uniform_float() < epsilon();
+  const int action =
+      random_action
+          ? static_cast<int>(explore.uniform_below(static_cast<uint32_t>(config_.actions)))
+          : greedy_action(replay_.frame(current_slot_));
+  const StepResult result = env.step(action);
+  ++counters_.env_steps;
+  env.observe(observation_);
+  uint32_t next_slot = Replay::kNoSlot;
+  RLS_RETURN_IF_ERROR(store_frame(observation_, &next_slot));
+  const bool terminal = result.terminal || force_terminal;
+  const float reward =
+      result.reward > 1.0f ? 1.0f : (result.reward < -1.0f ? -1.0f : result.reward);
+  replay_.add(current_slot_, action, reward, terminal, next_slot);
+  replay_.release_frame(current_slot_);
+  current_slot_ = next_slot;
+  *episode_ended = terminal;
+  if (terminal) {
+    end_episode();
+    ++counters_.episodes;
+  }
+  if (replay_.size() >= config_.replay_start && counters_.env_steps % config_.train_every == 0) {
+    GradientStepStats stats;
+    RLS_RETURN_IF_ERROR(gradient_step(&stats));
+  }
+  return Status::Ok();
+}
+
+Status Agent::gradient_step(GradientStepStats* stats) {
+  const int batch = config_.batch;
+  const int actions = config_.actions;
+  RLS_RETURN_IF_ERROR(replay_.sample(batch, streams_[kSampleStream], batch_));
+  RLS_RETURN_IF_ERROR(
+      q_target_.forward(batch_->next_frames, batch, next_q_values_, scratch_, scratch_bytes_));
+  RLS_RETURN_IF_ERROR(
+      kernels::f32_row_max_argmax(batch, actions, next_q_values_, row_max_, nullptr));
+  const float gamma = config_.gamma;
+  for (int b = 0; b < batch; ++b) {
+    float target = batch_->rewards[b];
+    if (!batch_->terminals[b]) {
+      target += gamma * row_max_[b];
+      if (config_.shaping) target += gamma * batch_->next_potentials[b] - batch_->potentials[b];
+    }
+    targets_[b] = target;
+  }
+  RLS_RETURN_IF_ERROR(q_.forward(batch_->frames, batch, q_values_, scratch_, scratch_bytes_));
+  float loss_sum = 0;
+  float half_squared_sum = 0;
+  RLS_RETURN_IF_ERROR(kernels::f32_huber_td(batch, actions, q_values_, batch_->actions, targets_,
+                                            config_.huber_delta, grad_q_, &loss_sum,
+                                            &half_squared_sum));
+  RLS_RETURN_IF_ERROR(q_.backward(grad_q_, scratch_, scratch_bytes_));
+  RLS_RETURN_IF_ERROR(optimizer_.step(q_.parameters(), q_.gradients()));
+  ++counters_.grad_steps;
+  counters_.loss_accumulator += loss_sum;
+  ++counters_.loss_count;
+
+  bool update = false;
+  if (config_.target_update == TargetUpdate::kStatic) {
+    update = counters_.grad_steps % config_.target_period == 0;
+  } else {
+    const float threshold = config_.adaptive_threshold;
+    switch (config_.adaptive_rule) {
+      case AdaptiveRule::kSum:
+        update = loss_sum <= threshold;
+        break;
+      case AdaptiveRule::kCode:
+        update = std::sqrt(loss_sum) < threshold;
+        break;
+      case AdaptiveRule::kMean:
+        update = half_squared_sum / static_cast<float>(batch) <= threshold;
+        break;
+    }
+  }
+  if (update) {
+    RLS_RETURN_IF_ERROR(q_target_.copy_parameters_from(q_));
+    ++counters_.target_updates;
+  }
+  if (stats != nullptr) {
+    stats->loss_sum = loss_sum;
+    stats->half_squared_sum = half_squared_sum;
+    stats->target_updated = update;
+  }
+  return Status::Ok();
+}
+
+Status Agent::test_session(Environment& env, int max_steps, bool* success, int* steps_taken) {
+  end_episode();
+  env.reset();
+  *success = false;
+  int steps = 0;
+  while (steps < max_steps) {
+    env.observe(observation_);
+    const StepResult result = env.step(greedy_action(observation_));
+    ++steps;
+    if (result.terminal) {
+      *success = result.reward > 0.0f;
+      break;
+    }
+  }
+  if (steps_taken != nullptr) *steps_taken = steps;
+  return Status::Ok();
+}
+
+}  // namespace rls::models

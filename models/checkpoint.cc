@@ -1,1 +1,317 @@
-// placeholder: implemented in a following commit
+#include "models/checkpoint.h"
+
+#include <cstring>
+
+#include "runtime/crc32.h"
+
+namespace rls::models {
+namespace {
+
+constexpr char kMagic[8] = {'R', 'L', 'S', 'C', 'K', 'P', 'T', '1'};
+constexpr char kEndMagic[8] = {'R', 'L', 'S', 'C', 'K', 'E', 'N', 'D'};
+constexpr int kFieldNameBytes = 32;
+constexpr int kMaxFields = 64;
+
+// Checksums and counts the payload as it passes through.
+class ChecksumSink final : public ByteSink {
+ public:
+  explicit ChecksumSink(ByteSink& inner) : inner_(inner) {}
+  Status write(const void* data, size_t bytes) override {
+    crc_ = crc32(data, bytes, crc_);
+    size_ += bytes;
+    return inner_.write(data, bytes);
+  }
+  uint32_t crc() const { return crc_; }
+  uint64_t size() const { return size_; }
+
+ private:
+  ByteSink& inner_;
+  uint32_t crc_ = 0;
+  uint64_t size_ = 0;
+};
+
+class ChecksumSource final : public ByteSource {
+ public:
+  explicit ChecksumSource(ByteSource& inner) : inner_(inner) {}
+  Status read(void* data, size_t bytes) override {
+    RLS_RETURN_IF_ERROR(inner_.read(data, bytes));
+    crc_ = crc32(data, bytes, crc_);
+    size_ += bytes;
+    return Status::Ok();
+  }
+  uint32_t crc() const { return crc_; }
+  uint64_t size() const { return size_; }
+
+ private:
+  ByteSource& inner_;
+  uint32_t crc_ = 0;
+  uint64_t size_ = 0;
+};
+
+template <typename T>
+Status put(ByteSink& sink, const T& value) {
+  return sink.write(&value, sizeof(T));
+}
+template <typename T>
+Status get(ByteSource& source, T* value) {
+  return source.read(value, sizeof(T));
+}
+
+struct FieldList {
+  CheckpointField fields[kMaxFields];
+  int count = 0;
+  void add(const char* name, double value) {
+    if (count < kMaxFields) fields[count++] = CheckpointField{name, value};
+  }
+};
+
+// Everything that changes the meaning or the size of what follows in the file.
+void agent_fields(const AgentConfig& c, FieldList& list) {
+  list.add("actions", c.actions);
+  list.add("batch", c.batch);
+  list.add("gamma", c.gamma);
+  list.add("huber_delta", c.huber_delta);
+  list.add("replay_capacity", static_cast<double>(c.replay.capacity));
+  list.add("replay_frame_capacity", c.replay.frame_capacity);
+  list.add("replay_start", static_cast<double>(c.replay_start));
+  list.add("epsilon_start", c.epsilon_start);
+  list.add("epsilon_end", c.epsilon_end);
+  list.add("epsilon_decay_steps", static_cast<double>(c.epsilon_decay_steps));
+  list.add("train_every", c.train_every);
+  list.add("target_update", static_cast<double>(c.target_update));
+  list.add("target_period", static_cast<double>(c.target_period));
+  list.add("adaptive_rule", static_cast<double>(c.adaptive_rule));
+  list.add("adaptive_threshold", c.adaptive_threshold);
+  list.add("optimizer", static_cast<double>(c.q_optimizer.kind));
+  list.add("learning_rate", c.q_optimizer.learning_rate);
+  list.add("shaping", c.shaping ? 1 : 0);
+  list.add("init_q_from_p", c.init_q_from_p ? 1 : 0);
+  list.add("max_demonstrations", c.max_demonstrations);
+  list.add("seed", static_cast<double>(c.seed));
+}
+
+Status build_fields(const Agent& agent, const CheckpointField* task, int task_count,
+                    FieldList* list) {
+  if (task_count < 0 || task_count > kMaxFields / 2) {
+    return Status::Error(StatusCode::kInvalidArgument, "checkpoint: %d task fields, allowed 0..%d",
+                         task_count, kMaxFields / 2);
+  }
+  agent_fields(agent.config(), *list);
+  for (int i = 0; i < task_count; ++i)
+    list->add(task[i].name, task[i].value);
+  return Status::Ok();
+}
+
+Status put_floats(ByteSink& sink, const float* data, size_t count) {
+  return sink.write(data, count * sizeof(float));
+}
+
+}  // namespace
+
+Status save_checkpoint(const Agent& agent, const ProtocolState& protocol,
+                       const CheckpointField* task_fields, int task_field_count, ByteSink& out) {
+  FieldList fields;
+  RLS_RETURN_IF_ERROR(build_fields(agent, task_fields, task_field_count, &fields));
+  RLS_RETURN_IF_ERROR(out.write(kMagic, sizeof(kMagic)));
+  RLS_RETURN_IF_ERROR(put(out, kCheckpointVersion));
+  RLS_RETURN_IF_ERROR(put(out, uint32_t{0}));
+
+  ChecksumSink sink(out);
+  RLS_RETURN_IF_ERROR(put(sink, static_cast<uint32_t>(fields.count)));
+  for (int i = 0; i < fields.count; ++i) {
+    char name[kFieldNameBytes] = {};
+    std::strncpy(name, fields.fields[i].name, kFieldNameBytes - 1);
+    RLS_RETURN_IF_ERROR(sink.write(name, sizeof(name)));
+    RLS_RETURN_IF_ERROR(put(sink, fields.fields[i].value));
+  }
+  const AgentCounters& c = agent.counters();
+  const int64_t counters[] = {c.env_steps,
+                              c.grad_steps,
+                              c.target_updates,
+                              c.episodes,
+                              protocol.epoch,
+                              protocol.score,
+                              protocol.first_success_epoch};
+  RLS_RETURN_IF_ERROR(sink.write(counters, sizeof(counters)));
+  RLS_RETURN_IF_ERROR(put(sink, static_cast<uint32_t>(agent.potential_trained() ? 1 : 0)));
+  RLS_RETURN_IF_ERROR(put(sink, agent.current_slot()));
+  for (int i = 0; i < Agent::kStreamCount; ++i) {
+    const Rng::State state = agent.stream(i).save();
+    RLS_RETURN_IF_ERROR(put(sink, state.state));
+    RLS_RETURN_IF_ERROR(put(sink, state.increment));
+  }
+
+  const Optimizer& optimizer = agent.q_optimizer();
+  RLS_RETURN_IF_ERROR(put(sink, optimizer.step_count()));
+  RLS_RETURN_IF_ERROR(put_floats(sink, optimizer.state(), optimizer.state_count()));
+  const size_t parameters = agent.q().parameter_count();
+  RLS_RETURN_IF_ERROR(put_floats(sink, agent.q().parameters(), parameters));
+  RLS_RETURN_IF_ERROR(put_floats(sink, agent.q_target().parameters(), parameters));
+  if (uses_potential(agent.config())) {
+    RLS_RETURN_IF_ERROR(put_floats(sink, agent.p().parameters(), parameters));
+  }
+
+  const Replay::View replay = agent.replay().view();
+  const size_t size = static_cast<size_t>(replay.size);
+  const size_t frames = static_cast<size_t>(replay.frame_capacity);
+  RLS_RETURN_IF_ERROR(put(sink, replay.size));
+  RLS_RETURN_IF_ERROR(put(sink, replay.head));
+  RLS_RETURN_IF_ERROR(sink.write(replay.frame_index, size * sizeof(uint32_t)));
+  RLS_RETURN_IF_ERROR(sink.write(replay.next_frame_index, size * sizeof(uint32_t)));
+  RLS_RETURN_IF_ERROR(sink.write(replay.actions, size));
+  RLS_RETURN_IF_ERROR(sink.write(replay.rewards, size * sizeof(float)));
+  RLS_RETURN_IF_ERROR(sink.write(replay.terminals, size));
+  RLS_RETURN_IF_ERROR(sink.write(replay.ref_counts, frames * sizeof(uint32_t)));
+  RLS_RETURN_IF_ERROR(put_floats(sink, replay.potentials, frames));
+  // Only live frames: a young replay of a big grid is mostly empty slots.
+  for (size_t slot = 0; slot < frames; ++slot) {
+    if (replay.ref_counts[slot] == 0) continue;
+    RLS_RETURN_IF_ERROR(sink.write(replay.frames + slot * kFrameBytes, kFrameBytes));
+  }
+
+  const uint32_t crc = sink.crc();
+  const uint64_t payload = sink.size();
+  RLS_RETURN_IF_ERROR(put(out, crc));
+  RLS_RETURN_IF_ERROR(put(out, payload));
+  return out.write(kEndMagic, sizeof(kEndMagic));
+}
+
+Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointField* task_fields,
+                       int task_field_count, ByteSource& in) {
+  char magic[8];
+  RLS_RETURN_IF_ERROR(in.read(magic, sizeof(magic)));
+  if (std::memcmp(magic, kMagic, sizeof(magic)) != 0) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "checkpoint: not an rlshape checkpoint (bad magic)");
+  }
+  uint32_t version = 0;
+  uint32_t reserved = 0;
+  RLS_RETURN_IF_ERROR(get(in, &version));
+  RLS_RETURN_IF_ERROR(get(in, &reserved));
+  if (version != kCheckpointVersion) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "checkpoint: format version %u, this build reads %u", version,
+                         kCheckpointVersion);
+  }
+
+  FieldList expected;
+  RLS_RETURN_IF_ERROR(build_fields(agent, task_fields, task_field_count, &expected));
+  ChecksumSource source(in);
+  uint32_t field_count = 0;
+  RLS_RETURN_IF_ERROR(get(source, &field_count));
+  if (field_count != static_cast<uint32_t>(expected.count)) {
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: %u configuration fields, expected %d",
+                         field_count, expected.count);
+  }
+  for (int i = 0; i < expected.count; ++i) {
+    char name[kFieldNameBytes];
+    double value = 0;
+    RLS_RETURN_IF_ERROR(source.read(name, sizeof(name)));
+    RLS_RETURN_IF_ERROR(get(source, &value));
+    name[kFieldNameBytes - 1] = '\0';
+    if (std::strncmp(name, expected.fields[i].name, kFieldNameBytes - 1) != 0) {
+      return Status::Error(StatusCode::kDataLoss, "checkpoint: field %d is '%s', expected '%s'", i,
+                           name, expected.fields[i].name);
+    }
+    if (value != expected.fields[i].value) {
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "checkpoint: %s is %.9g in the file but %.9g in this run", name, value,
+                           expected.fields[i].value);
+    }
+  }
+  int64_t counters[7];
+  RLS_RETURN_IF_ERROR(source.read(counters, sizeof(counters)));
+  for (int64_t value : counters) {
+    if (value < -1) return Status::Error(StatusCode::kDataLoss, "checkpoint: negative counter");
+  }
+  AgentCounters& c = agent.counters();
+  c = AgentCounters();
+  c.env_steps = counters[0];
+  c.grad_steps = counters[1];
+  c.target_updates = counters[2];
+  c.episodes = counters[3];
+  protocol->epoch = counters[4];
+  protocol->score = counters[5];
+  protocol->first_success_epoch = counters[6];
+  if (protocol->score > protocol->epoch || protocol->first_success_epoch > protocol->epoch) {
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: score %lld after %lld epochs",
+                         static_cast<long long>(protocol->score),
+                         static_cast<long long>(protocol->epoch));
+  }
+  uint32_t trained = 0;
+  uint32_t current_slot = 0;
+  RLS_RETURN_IF_ERROR(get(source, &trained));
+  RLS_RETURN_IF_ERROR(get(source, &current_slot));
+  if (trained > 1)
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: bad P flag %u", trained);
+  for (int i = 0; i < Agent::kStreamCount; ++i) {
+    Rng::State state;
+    RLS_RETURN_IF_ERROR(get(source, &state.state));
+    RLS_RETURN_IF_ERROR(get(source, &state.increment));
+    agent.stream(i).restore(state);
+  }
+
+  Optimizer& optimizer = agent.q_optimizer();
+  uint64_t optimizer_steps = 0;
+  RLS_RETURN_IF_ERROR(get(source, &optimizer_steps));
+  optimizer.set_step_count(optimizer_steps);
+  RLS_RETURN_IF_ERROR(source.read(optimizer.state(), optimizer.state_count() * sizeof(float)));
+  const size_t parameter_bytes = agent.q().parameter_count() * sizeof(float);
+  RLS_RETURN_IF_ERROR(source.read(agent.q().parameters(), parameter_bytes));
+  RLS_RETURN_IF_ERROR(source.read(agent.q_target().parameters(), parameter_bytes));
+  if (uses_potential(agent.config())) {
+    RLS_RETURN_IF_ERROR(source.read(agent.p().parameters(), parameter_bytes));
+  }
+
+  Replay& replay = agent.replay();
+  const Replay::View view = replay.view();
+  int64_t size = 0;
+  int64_t head = 0;
+  RLS_RETURN_IF_ERROR(get(source, &size));
+  RLS_RETURN_IF_ERROR(get(source, &head));
+  if (size < 0 || size > replay.capacity()) {
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: replay holds %lld of %lld transitions",
+                         static_cast<long long>(size), static_cast<long long>(replay.capacity()));
+  }
+  const size_t n = static_cast<size_t>(size);
+  const size_t frames = static_cast<size_t>(view.frame_capacity);
+  RLS_RETURN_IF_ERROR(source.read(view.frame_index, n * sizeof(uint32_t)));
+  RLS_RETURN_IF_ERROR(source.read(view.next_frame_index, n * sizeof(uint32_t)));
+  RLS_RETURN_IF_ERROR(source.read(view.actions, n));
+  RLS_RETURN_IF_ERROR(source.read(view.rewards, n * sizeof(float)));
+  RLS_RETURN_IF_ERROR(source.read(view.terminals, n));
+  RLS_RETURN_IF_ERROR(source.read(view.ref_counts, frames * sizeof(uint32_t)));
+  RLS_RETURN_IF_ERROR(source.read(view.potentials, frames * sizeof(float)));
+  for (size_t slot = 0; slot < frames; ++slot) {
+    if (view.ref_counts[slot] == 0) continue;
+    RLS_RETURN_IF_ERROR(source.read(view.frames + slot * kFrameBytes, kFrameBytes));
+  }
+
+  uint32_t stored_crc = 0;
+  uint64_t stored_size = 0;
+  char end_magic[8];
+  const uint32_t crc = source.crc();
+  const uint64_t payload = source.size();
+  RLS_RETURN_IF_ERROR(get(in, &stored_crc));
+  RLS_RETURN_IF_ERROR(get(in, &stored_size));
+  RLS_RETURN_IF_ERROR(in.read(end_magic, sizeof(end_magic)));
+  if (std::memcmp(end_magic, kEndMagic, sizeof(end_magic)) != 0 || stored_size != payload) {
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: trailer damaged (payload %llu B)",
+                         static_cast<unsigned long long>(payload));
+  }
+  if (stored_crc != crc) {
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: CRC32 %08x in the file, %08x computed",
+                         stored_crc, crc);
+  }
+  RLS_RETURN_IF_ERROR(replay.restore(size, head));
+  if (current_slot != Replay::kNoSlot &&
+      (current_slot >= frames || view.ref_counts[current_slot] == 0)) {
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: current frame slot %u is not live",
+                         current_slot);
+  }
+  agent.set_current_slot(current_slot);
+  agent.set_potential_trained(trained == 1);
+  return Status::Ok();
+}
+
+}  // namespace rls::models

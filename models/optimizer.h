@@ -42,6 +42,7 @@ class Optimizer {
 
   // The state words a checkpoint saves: state_count() floats at state(), plus step_count().
   float* state() { return state_; }
+  const float* state() const { return state_; }
   size_t state_count() const;
   uint64_t step_count() const { return steps_; }
   void set_step_count(uint64_t steps) { steps_ = steps; }

@@ -1,6 +1,6 @@
 // Arena: bump allocation over one caller-given region. Persistent blocks are carved once at
-// startup; call-local scratch uses marks (take a mark, allocate, release back to it). Running out is
-// a Status that names the block and gives the numbers, never a null pointer passed on.
+// startup; call-local scratch uses marks (take a mark, allocate, release back to it). Running out
+// is a Status that names the block and gives the numbers, never a null pointer passed on.
 #pragma once
 
 #include <cstddef>

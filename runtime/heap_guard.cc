@@ -21,26 +21,34 @@ std::atomic<uint64_t> g_allocations{0};
 std::atomic<uint64_t> g_at_startup_done{0};
 std::atomic<bool> g_startup_done{false};
 
-inline void count_one() { g_allocations.fetch_add(1, std::memory_order_relaxed); }
+inline void count_one() {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
 }  // namespace
 
 namespace rls::heap_guard {
 
-uint64_t allocation_count() { return g_allocations.load(std::memory_order_relaxed); }
+uint64_t allocation_count() {
+  return g_allocations.load(std::memory_order_relaxed);
+}
 
 void mark_startup_done() {
   g_at_startup_done.store(allocation_count(), std::memory_order_relaxed);
   g_startup_done.store(true, std::memory_order_release);
 }
 
-bool startup_done() { return g_startup_done.load(std::memory_order_acquire); }
+bool startup_done() {
+  return g_startup_done.load(std::memory_order_acquire);
+}
 
 uint64_t allocations_since_startup() {
   if (!startup_done()) return 0;
   return allocation_count() - g_at_startup_done.load(std::memory_order_relaxed);
 }
 
-bool active() { return true; }
+bool active() {
+  return true;
+}
 
 }  // namespace rls::heap_guard
 
@@ -49,7 +57,9 @@ bool active() { return true; }
 #include <sanitizer/allocator_interface.h>
 
 namespace {
-void on_malloc(const volatile void*, size_t) { count_one(); }
+void on_malloc(const volatile void*, size_t) {
+  count_one();
+}
 void on_free(const volatile void*) {}
 struct InstallHooks {
   InstallHooks() { __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free); }
@@ -78,7 +88,9 @@ void* realloc(void* pointer, size_t size) {
   count_one();
   return __libc_realloc(pointer, size);
 }
-void free(void* pointer) { __libc_free(pointer); }
+void free(void* pointer) {
+  __libc_free(pointer);
+}
 void* memalign(size_t alignment, size_t size) {
   count_one();
   return __libc_memalign(alignment, size);
@@ -119,9 +131,15 @@ void* counted_new_aligned(size_t size, std::align_val_t alignment) {
 }
 }  // namespace
 
-void* operator new(size_t size) { return counted_new(size); }
-void* operator new[](size_t size) { return counted_new(size); }
-void* operator new(size_t size, const std::nothrow_t&) noexcept { return malloc(size == 0 ? 1 : size); }
+void* operator new(size_t size) {
+  return counted_new(size);
+}
+void* operator new[](size_t size) {
+  return counted_new(size);
+}
+void* operator new(size_t size, const std::nothrow_t&) noexcept {
+  return malloc(size == 0 ? 1 : size);
+}
 void* operator new[](size_t size, const std::nothrow_t&) noexcept {
   return malloc(size == 0 ? 1 : size);
 }
@@ -131,13 +149,29 @@ void* operator new(size_t size, std::align_val_t alignment) {
 void* operator new[](size_t size, std::align_val_t alignment) {
   return counted_new_aligned(size, alignment);
 }
-void operator delete(void* pointer) noexcept { free(pointer); }
-void operator delete[](void* pointer) noexcept { free(pointer); }
-void operator delete(void* pointer, size_t) noexcept { free(pointer); }
-void operator delete[](void* pointer, size_t) noexcept { free(pointer); }
-void operator delete(void* pointer, std::align_val_t) noexcept { free(pointer); }
-void operator delete[](void* pointer, std::align_val_t) noexcept { free(pointer); }
-void operator delete(void* pointer, size_t, std::align_val_t) noexcept { free(pointer); }
-void operator delete[](void* pointer, size_t, std::align_val_t) noexcept { free(pointer); }
+void operator delete(void* pointer) noexcept {
+  free(pointer);
+}
+void operator delete[](void* pointer) noexcept {
+  free(pointer);
+}
+void operator delete(void* pointer, size_t) noexcept {
+  free(pointer);
+}
+void operator delete[](void* pointer, size_t) noexcept {
+  free(pointer);
+}
+void operator delete(void* pointer, std::align_val_t) noexcept {
+  free(pointer);
+}
+void operator delete[](void* pointer, std::align_val_t) noexcept {
+  free(pointer);
+}
+void operator delete(void* pointer, size_t, std::align_val_t) noexcept {
+  free(pointer);
+}
+void operator delete[](void* pointer, size_t, std::align_val_t) noexcept {
+  free(pointer);
+}
 
 #endif

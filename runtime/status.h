@@ -9,13 +9,13 @@ namespace rls {
 
 enum class StatusCode : uint8_t {
   kOk = 0,
-  kInvalidArgument,    // a caller passed a bad size, pointer or flag value
-  kOutOfMemory,        // an arena or a caller-given buffer is too small
-  kOutOfRange,         // an index or value outside its allowed range
-  kDataLoss,           // a file or buffer is corrupt (CRC, magic, truncation)
-  kIoError,            // the operating system refused a read or a write
-  kFailedPrecondition, // called in the wrong state (e.g. bound twice)
-  kUnimplemented,      // the path exists but is not available on this build or CPU
+  kInvalidArgument,     // a caller passed a bad size, pointer or flag value
+  kOutOfMemory,         // an arena or a caller-given buffer is too small
+  kOutOfRange,          // an index or value outside its allowed range
+  kDataLoss,            // a file or buffer is corrupt (CRC, magic, truncation)
+  kIoError,             // the operating system refused a read or a write
+  kFailedPrecondition,  // called in the wrong state (e.g. bound twice)
+  kUnimplemented,       // the path exists but is not available on this build or CPU
 };
 
 const char* status_code_name(StatusCode code);
@@ -33,9 +33,15 @@ class Status {
 #endif
       ;
 
-  bool ok() const { return code_ == StatusCode::kOk; }
-  StatusCode code() const { return code_; }
-  const char* message() const { return message_; }
+  bool ok() const {
+    return code_ == StatusCode::kOk;
+  }
+  StatusCode code() const {
+    return code_;
+  }
+  const char* message() const {
+    return message_;
+  }
 
  private:
   StatusCode code_;
@@ -51,8 +57,8 @@ GroupedNumber grouped(uint64_t value);
 
 }  // namespace rls
 
-#define RLS_RETURN_IF_ERROR(expr)          \
-  do {                                     \
-    ::rls::Status rls_status_ = (expr);    \
+#define RLS_RETURN_IF_ERROR(expr)              \
+  do {                                         \
+    ::rls::Status rls_status_ = (expr);        \
     if (!rls_status_.ok()) return rls_status_; \
   } while (0)

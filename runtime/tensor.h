@@ -32,7 +32,8 @@ struct TensorView {
 
   int64_t element_count() const {
     int64_t count = rank > 0 ? 1 : 0;
-    for (int i = 0; i < rank; ++i) count *= dims[i];
+    for (int i = 0; i < rank; ++i)
+      count *= dims[i];
     return count;
   }
   bool is_dense() const {

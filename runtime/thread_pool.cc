@@ -7,11 +7,12 @@ Status ThreadPool::start(int threads) {
     return Status::Error(StatusCode::kFailedPrecondition, "thread pool: already started");
   }
   if (threads < 1 || threads > kMaxThreads) {
-    return Status::Error(StatusCode::kOutOfRange, "thread pool: %d threads, allowed 1..%d",
-                         threads, kMaxThreads);
+    return Status::Error(StatusCode::kOutOfRange, "thread pool: %d threads, allowed 1..%d", threads,
+                         kMaxThreads);
   }
   threads_ = threads;
-  for (int w = 1; w < threads; ++w) workers_[w] = std::thread(&ThreadPool::worker_loop, this, w);
+  for (int w = 1; w < threads; ++w)
+    workers_[w] = std::thread(&ThreadPool::worker_loop, this, w);
   return Status::Ok();
 }
 

@@ -1,0 +1,158 @@
+// The DQN agent of the paper's Algorithm 1: epsilon-greedy on Q, a replay of distinct frames, a
+// gradient step every few environment steps on the Huber TD loss, the target network Q' updated
+// statically every K steps or adaptively when the minibatch loss is small, and (optionally) the
+// reward shaped by a potential network P trained on demonstrations:
+//   y = r                                       at a terminal transition
+//   y = r + gamma * max Q'(s') + F(s, s')       otherwise, F = gamma max P(s') - max P(s)
+// Everything it uses is planned and carved from one arena; after bind() it never allocates.
+#pragma once
+
+#include <cstdint>
+
+#include "models/network.h"
+#include "models/optimizer.h"
+#include "models/potential_trainer.h"
+#include "models/replay.h"
+#include "runtime/arena.h"
+#include "runtime/environment.h"
+#include "runtime/plan.h"
+#include "runtime/rng.h"
+#include "runtime/status.h"
+
+namespace rls::models {
+
+enum class TargetUpdate : uint8_t { kStatic = 0, kAdaptive = 1 };
+// How the adaptive rule reduces the minibatch (REFERENCE.md): summed Huber <= threshold (the
+// paper's Eq. 2 as the code reduces it), sqrt(summed Huber) < threshold (what the code tests),
+// or mean of (Q - y)^2 / 2 <= threshold.
+enum class AdaptiveRule : uint8_t { kSum = 0, kCode = 1, kMean = 2 };
+
+const char* adaptive_rule_name(AdaptiveRule rule);
+
+struct AgentConfig {
+  int actions = 4;
+  int batch = 32;
+  float gamma = 0.99f;
+  float huber_delta = 1.0f;
+  ReplayConfig replay;  // capacity 1,000,000; frame_capacity set by the task (N*N for the grid)
+  int64_t replay_start = 500;
+  float epsilon_start = 1.0f;
+  float epsilon_end = 0.1f;
+  int64_t epsilon_decay_steps = 100000;
+  int train_every = 4;
+  TargetUpdate target_update = TargetUpdate::kAdaptive;
+  int64_t target_period = 500;  // gradient steps, static updates
+  AdaptiveRule adaptive_rule = AdaptiveRule::kSum;
+  float adaptive_threshold = 0.02f;
+  OptimizerConfig q_optimizer = centred_rmsprop_defaults();
+  bool shaping = true;
+  bool init_q_from_p = false;  // the reference code's choice; the paper does not say so
+  PotentialTrainingConfig potential;
+  int32_t max_demonstrations = 0;  // (frame, action) pairs the demonstration block holds
+  uint64_t seed = 1;
+};
+
+// Whether P exists in this configuration (shaping, or Q started from P).
+inline bool uses_potential(const AgentConfig& config) {
+  return config.shaping || config.init_q_from_p;
+}
+
+struct GradientStepStats {
+  float loss_sum = 0;          // summed Huber loss over the minibatch
+  float half_squared_sum = 0;  // sum of (Q - y)^2 / 2
+  bool target_updated = false;
+};
+
+struct AgentCounters {
+  int64_t env_steps = 0;
+  int64_t grad_steps = 0;
+  int64_t target_updates = 0;
+  int64_t episodes = 0;
+  double loss_accumulator = 0;  // summed loss of the gradient steps since the last reset
+  int64_t loss_count = 0;
+};
+
+class Agent {
+ public:
+  static Status validate(const AgentConfig& config);
+  static void plan(const AgentConfig& config, Plan& plan);
+  Status bind(const AgentConfig& config, Arena& arena);
+
+  // Initialises Q (and Q' = Q, P) from the seed and empties the replay.
+  Status initialise();
+
+  // Demonstrations: the caller (who knows the task's teacher) writes up to max_demonstrations
+  // frames and actions here, then trains P on the first `count`.
+  uint8_t* demonstration_frames() { return demo_frames_; }
+  int32_t* demonstration_actions() { return demo_actions_; }
+  Status train_potential(int32_t count, PotentialReport* report);
+
+  // Starts an episode: resets the environment and observes the start.
+  Status begin_episode(Environment& env);
+  // One environment step of training: act epsilon-greedily, store the transition (terminal when
+  // the episode ends or `force_terminal`, the epoch's last step), and take a gradient step when
+  // due. Starts a new episode after a terminal one.
+  Status train_step(Environment& env, bool force_terminal, bool* episode_ended);
+  // One gradient step on a minibatch from the replay (exposed for tests and benchmarks).
+  Status gradient_step(GradientStepStats* stats);
+  // A greedy test session from the start; *success when the goal is reached within max_steps.
+  Status test_session(Environment& env, int max_steps, bool* success, int* steps_taken);
+  // Drops the episode in progress (releases its frame) so a new epoch starts clean.
+  void end_episode();
+
+  float epsilon() const;
+  int greedy_action(const uint8_t* frame);  // argmax Q(frame), first maximum on ties
+
+  const AgentConfig& config() const { return config_; }
+  AgentCounters& counters() { return counters_; }
+  const AgentCounters& counters() const { return counters_; }
+  Network& q() { return q_; }
+  const Network& q() const { return q_; }
+  Network& q_target() { return q_target_; }
+  const Network& q_target() const { return q_target_; }
+  Network& p() { return p_; }
+  const Network& p() const { return p_; }
+  Optimizer& q_optimizer() { return optimizer_; }
+  const Optimizer& q_optimizer() const { return optimizer_; }
+  Replay& replay() { return replay_; }
+  const Replay& replay() const { return replay_; }
+  bool potential_trained() const { return potential_trained_; }
+  void set_potential_trained(bool trained) { potential_trained_ = trained; }
+  uint32_t current_slot() const { return current_slot_; }
+
+  // Random streams, saved and restored by checkpoints.
+  static constexpr int kStreamCount = 4;
+  Rng& stream(int index) { return streams_[index]; }
+  const Rng& stream(int index) const { return streams_[index]; }
+  void set_current_slot(uint32_t slot) { current_slot_ = slot; }
+
+ private:
+  float max_potential(const uint8_t* frame);
+  Status store_frame(const uint8_t* frame, uint32_t* slot);
+
+  AgentConfig config_;
+  Network q_;
+  Network q_target_;
+  Network p_;
+  Optimizer optimizer_;
+  PotentialTrainer potential_trainer_;
+  Replay replay_;
+  AgentCounters counters_;
+  Rng streams_[kStreamCount];  // init, explore, replay sampling, P training
+  bool potential_trained_ = false;
+
+  uint8_t* demo_frames_ = nullptr;
+  int32_t* demo_actions_ = nullptr;
+  uint8_t* observation_ = nullptr;  // the frame just observed
+  float* q_values_ = nullptr;       // [batch x actions] for Q(s)
+  float* next_q_values_ = nullptr;  // [batch x actions] for Q'(s')
+  float* grad_q_ = nullptr;         // [batch x actions]
+  float* targets_ = nullptr;        // [batch]
+  float* row_max_ = nullptr;        // [batch]
+  TransitionBatch* batch_ = nullptr;
+  void* scratch_ = nullptr;
+  size_t scratch_bytes_ = 0;
+  uint32_t current_slot_ = Replay::kNoSlot;  // the frame of the state the agent is in
+};
+
+}  // namespace rls::models

@@ -1,0 +1,54 @@
+#include "models/protocol.h"
+
+namespace rls::models {
+
+Status validate_protocol(const ProtocolConfig& config) {
+  if (config.steps_per_epoch < 1 || config.steps_per_epoch > 100000000) {
+    return Status::Error(StatusCode::kOutOfRange, "protocol: %lld steps per epoch outside 1..10^8",
+                         static_cast<long long>(config.steps_per_epoch));
+  }
+  if (config.test_steps < 1 || config.test_steps > 1000000) {
+    return Status::Error(StatusCode::kOutOfRange, "protocol: %d test steps outside 1..10^6",
+                         config.test_steps);
+  }
+  return Status::Ok();
+}
+
+Status run_epoch(Agent& agent, Environment& env, const ProtocolConfig& config, ProtocolState& state,
+                 EpochResult* result) {
+  AgentCounters& counters = agent.counters();
+  counters.loss_accumulator = 0;
+  counters.loss_count = 0;
+  RLS_RETURN_IF_ERROR(agent.begin_episode(env));
+  for (int64_t step = 0; step < config.steps_per_epoch; ++step) {
+    bool episode_ended = false;
+    // The epoch's budget ends the episode in progress; its last transition is stored as terminal.
+    const bool last = step + 1 == config.steps_per_epoch;
+    RLS_RETURN_IF_ERROR(agent.train_step(env, last, &episode_ended));
+  }
+  agent.end_episode();
+
+  bool success = false;
+  int steps = 0;
+  RLS_RETURN_IF_ERROR(agent.test_session(env, config.test_steps, &success, &steps));
+  ++state.epoch;
+  if (success) {
+    ++state.score;
+    if (state.first_success_epoch < 0) state.first_success_epoch = state.epoch;
+  }
+  result->epoch = state.epoch;
+  result->test_success = success;
+  result->test_steps = steps;
+  result->score = state.score;
+  result->env_steps = counters.env_steps;
+  result->grad_steps = counters.grad_steps;
+  result->target_updates = counters.target_updates;
+  result->mean_loss =
+      counters.loss_count > 0
+          ? static_cast<float>(counters.loss_accumulator / static_cast<double>(counters.loss_count))
+          : 0.0f;
+  result->epsilon = agent.epsilon();
+  return Status::Ok();
+}
+
+}  // namespace rls::models
