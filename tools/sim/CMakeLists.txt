@@ -2,6 +2,7 @@ add_executable(rlshape-sim
   main.cc
   flags.cc
   image_io.cc
+  grid_sheet.cc
   render_command.cc
   train_command.cc
   plan_command.cc

@@ -1,0 +1,84 @@
+// GridNav: the paper's N x N grid navigation task. The agent sees only the 84x84 image of the
+// current cell's number; it moves one cell per action, gets +1 (terminal) at the goal, -1 for a
+// move off the grid (it stays put, the episode goes on) and 0 otherwise.
+#pragma once
+
+#include <cstdint>
+
+#include "runtime/environment.h"
+#include "runtime/status.h"
+
+namespace rls {
+
+// The action numbering of the reference; FORWARD is y + 1 (up the page in the paper's Fig. 2).
+enum GridAction : int {
+  kActionLeft = 0,     // x - 1
+  kActionRight = 1,    // x + 1
+  kActionForward = 2,  // y + 1
+  kActionBack = 3,     // y - 1
+};
+constexpr int kGridActionCount = 4;
+
+struct GridConfig {
+  static constexpr int32_t kMinSize = 2;
+  // Numbers up to 1000 * 1000 = 1,000,000 are what the renderer is built (and tested) to draw
+  // legibly.
+  static constexpr int32_t kMaxSize = 1000;
+
+  int32_t size = 5;
+  int32_t start_x = 0;
+  int32_t start_y = 0;
+  int32_t goal_x = 3;
+  int32_t goal_y = 4;
+
+  // The paper's layout: start (0,0), goal (size-2, size-1). Not validated; GridNav::create checks.
+  static GridConfig paper(int32_t size);
+  // size in kMinSize..kMaxSize, start and goal inside the grid and distinct.
+  Status validate() const;
+};
+
+class GridNav final : public Environment {
+ public:
+  // The paper's 5x5 grid, at its start.
+  GridNav();
+  // Validates `config` and, only if it is valid, replaces *out with a grid at its start.
+  static Status create(const GridConfig& config, GridNav* out);
+
+  int action_count() const override { return kGridActionCount; }
+  void reset() override;
+  // An action outside 0..3 is treated like a move off the grid (-1, agent stays): it cannot happen
+  // with a well-formed agent, and a loud reward is easier to spot in logs than a silent no-op.
+  StepResult step(int action) override;
+  // The current cell's number drawn by render_cell_number().
+  void observe(uint8_t* frame) const override;
+  int32_t state_id() const override { return cell_number(x_, y_); }
+
+  // number = (y + 1) + x * N, so (0,0) is 1 and numbers run up each column.
+  int32_t cell_number(int32_t x, int32_t y) const { return (y + 1) + x * config_.size; }
+  // Inverse of cell_number; kOutOfRange unless number is in 1..N^2.
+  Status cell_position(int32_t number, int32_t* x, int32_t* y) const;
+  // Puts the agent on (x, y) without a step, e.g. to evaluate or render an arbitrary state.
+  Status place(int32_t x, int32_t y);
+
+  int32_t x() const { return x_; }
+  int32_t y() const { return y_; }
+  bool at_goal() const { return x_ == config_.goal_x && y_ == config_.goal_y; }
+  int32_t size() const { return config_.size; }
+  int32_t cell_count() const { return config_.size * config_.size; }
+  const GridConfig& config() const { return config_; }
+  // Manhattan distance start -> goal: the length of every shortest route (2N - 3 for the paper's
+  // layout), since the grid has no obstacles.
+  int32_t shortest_route_length() const;
+
+ private:
+  explicit GridNav(const GridConfig& config);
+  bool inside(int32_t x, int32_t y) const {
+    return x >= 0 && y >= 0 && x < config_.size && y < config_.size;
+  }
+
+  GridConfig config_;
+  int32_t x_ = 0;
+  int32_t y_ = 0;
+};
+
+}  // namespace rls

@@ -1,0 +1,27 @@
+// The whole grid in one RGB picture, laid out like the paper's Fig. 2: row y = N-1 at the top,
+// x from left to right, every cell's 84x84 observation separated by thin grey lines, the start
+// framed in green and the goal in red. For people; the agent never sees it.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "env/grid_nav.h"
+#include "runtime/status.h"
+
+namespace rls::sim {
+
+constexpr int kSheetSeparator = 3;
+// 50 megapixels (150 MB of RGB) keeps a sheet viewable and its PNG far from the 2 GB chunk limit;
+// it allows grids up to 82 x 82.
+constexpr uint64_t kMaxSheetPixels = 50000000;
+
+// Side of the square sheet in pixels for an N x N grid.
+uint64_t sheet_side(int32_t grid_size);
+// The largest grid whose sheet stays within kMaxSheetPixels.
+int32_t max_sheet_grid_size();
+
+// kOutOfRange above kMaxSheetPixels; otherwise *rgb holds side * side * 3 bytes.
+Status render_grid_sheet(const GridNav& grid, std::vector<uint8_t>* rgb, int* side);
+
+}  // namespace rls::sim

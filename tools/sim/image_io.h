@@ -1,0 +1,34 @@
+// Image files for people to look at: binary PGM (P5) and PNG, both written by rlshape itself. The
+// PNG holds stored (uncompressed) deflate blocks, so no zlib is needed; a render is small.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "runtime/status.h"
+
+namespace rls::sim {
+
+enum class PixelFormat { kGray8, kRgb8 };
+
+struct ImageView {
+  const uint8_t* pixels;  // row-major, rows packed (width * channels bytes each)
+  int width;
+  int height;
+  PixelFormat format;
+};
+
+// The whole file content; kInvalidArgument for an empty or oversized image.
+Status encode_png(const ImageView& image, std::vector<uint8_t>* out);
+// P5 with maxval 255; grey images only.
+Status encode_pgm(const ImageView& image, std::vector<uint8_t>* out);
+
+// Writes `bytes` to path + ".tmp", then renames it over path, so a reader never sees a half
+// written file (an old file stays intact if the write fails). kIoError names the path and errno.
+Status write_file_atomically(const std::string& path, const std::vector<uint8_t>& bytes);
+
+// PNG when the path ends in ".png" (any case), else PGM.
+bool has_png_extension(const std::string& path);
+
+}  // namespace rls::sim
