@@ -109,4 +109,15 @@ int32_t GridNav::shortest_route_length() const {
   return (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy);
 }
 
+Status GridNav::restore_state(int64_t state) {
+  if (state < 1 || state > static_cast<int64_t>(cell_count())) {
+    return Status::Error(StatusCode::kOutOfRange, "grid: state %lld is not a cell of 1..%d",
+                         static_cast<long long>(state), cell_count());
+  }
+  int32_t x = 0;
+  int32_t y = 0;
+  RLS_RETURN_IF_ERROR(cell_position(static_cast<int32_t>(state), &x, &y));
+  return place(x, y);
+}
+
 }  // namespace rls

@@ -52,6 +52,9 @@ class GridNav final : public Environment {
   // The current cell's number drawn by render_cell_number().
   void observe(uint8_t* frame) const override;
   int32_t state_id() const override { return cell_number(x_, y_); }
+  // The cell number is the task's whole state, so checkpoints store it and put it back.
+  int64_t save_state() const override { return state_id(); }
+  Status restore_state(int64_t state) override;
 
   // number = (y + 1) + x * N, so (0,0) is 1 and numbers run up each column.
   int32_t cell_number(int32_t x, int32_t y) const { return (y + 1) + x * config_.size; }

@@ -129,10 +129,14 @@ Status save_checkpoint(const Agent& agent, const ProtocolState& protocol,
                               c.grad_steps,
                               c.target_updates,
                               c.episodes,
+                              c.loss_count,
                               protocol.epoch,
                               protocol.score,
-                              protocol.first_success_epoch};
+                              protocol.first_success_epoch,
+                              protocol.step_in_epoch,
+                              protocol.env_state};
   RLS_RETURN_IF_ERROR(sink.write(counters, sizeof(counters)));
+  RLS_RETURN_IF_ERROR(put(sink, c.loss_accumulator));
   RLS_RETURN_IF_ERROR(put(sink, static_cast<uint32_t>(agent.potential_trained() ? 1 : 0)));
   RLS_RETURN_IF_ERROR(put(sink, agent.current_slot()));
   for (int i = 0; i < Agent::kStreamCount; ++i) {
@@ -219,10 +223,11 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
                            expected.fields[i].value);
     }
   }
-  int64_t counters[7];
+  int64_t counters[10];
   RLS_RETURN_IF_ERROR(source.read(counters, sizeof(counters)));
-  for (int64_t value : counters) {
-    if (value < -1) return Status::Error(StatusCode::kDataLoss, "checkpoint: negative counter");
+  for (int i = 0; i < 9; ++i) {  // env_state (the last) is the task's to check
+    if (counters[i] < -1)
+      return Status::Error(StatusCode::kDataLoss, "checkpoint: negative counter");
   }
   AgentCounters& c = agent.counters();
   c = AgentCounters();
@@ -230,9 +235,13 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
   c.grad_steps = counters[1];
   c.target_updates = counters[2];
   c.episodes = counters[3];
-  protocol->epoch = counters[4];
-  protocol->score = counters[5];
-  protocol->first_success_epoch = counters[6];
+  c.loss_count = counters[4];
+  RLS_RETURN_IF_ERROR(get(source, &c.loss_accumulator));
+  protocol->epoch = counters[5];
+  protocol->score = counters[6];
+  protocol->first_success_epoch = counters[7];
+  protocol->step_in_epoch = counters[8];
+  protocol->env_state = counters[9];
   if (protocol->score > protocol->epoch || protocol->first_success_epoch > protocol->epoch) {
     return Status::Error(StatusCode::kDataLoss, "checkpoint: score %lld after %lld epochs",
                          static_cast<long long>(protocol->score),

@@ -15,18 +15,37 @@ Status validate_protocol(const ProtocolConfig& config) {
 }
 
 Status run_epoch(Agent& agent, Environment& env, const ProtocolConfig& config, ProtocolState& state,
-                 EpochResult* result) {
+                 const volatile int* stop, EpochResult* result) {
+  RLS_RETURN_IF_ERROR(validate_protocol(config));
   AgentCounters& counters = agent.counters();
-  counters.loss_accumulator = 0;
-  counters.loss_count = 0;
-  RLS_RETURN_IF_ERROR(agent.begin_episode(env));
-  for (int64_t step = 0; step < config.steps_per_epoch; ++step) {
+  *result = EpochResult();
+  if (state.step_in_epoch < 0 || state.step_in_epoch >= config.steps_per_epoch) {
+    return Status::Error(StatusCode::kOutOfRange, "protocol: step %lld of an epoch of %lld",
+                         static_cast<long long>(state.step_in_epoch),
+                         static_cast<long long>(config.steps_per_epoch));
+  }
+  if (state.step_in_epoch == 0) {
+    counters.loss_accumulator = 0;
+    counters.loss_count = 0;
+    RLS_RETURN_IF_ERROR(agent.begin_episode(env));
+  } else {
+    RLS_RETURN_IF_ERROR(env.restore_state(state.env_state));
+  }
+  for (int64_t step = state.step_in_epoch; step < config.steps_per_epoch; ++step) {
+    if (stop != nullptr && *stop != 0) {
+      state.step_in_epoch = step;
+      state.env_state = env.save_state();
+      result->interrupted = true;
+      return Status::Ok();
+    }
     bool episode_ended = false;
     // The epoch's budget ends the episode in progress; its last transition is stored as terminal.
     const bool last = step + 1 == config.steps_per_epoch;
     RLS_RETURN_IF_ERROR(agent.train_step(env, last, &episode_ended));
   }
   agent.end_episode();
+  state.step_in_epoch = 0;
+  state.env_state = 0;
 
   bool success = false;
   int steps = 0;

@@ -19,6 +19,10 @@ struct ProtocolState {
   int64_t epoch = 0;                 // epochs completed
   int64_t score = 0;                 // successful test sessions so far
   int64_t first_success_epoch = -1;  // -1 until the first success
+  // Where a stopped epoch stands: training steps already taken in it (0 between epochs), and the
+  // task's state then (Environment::save_state), so that it resumes mid-episode.
+  int64_t step_in_epoch = 0;
+  int64_t env_state = 0;
 };
 
 struct EpochResult {
@@ -29,14 +33,17 @@ struct EpochResult {
   int64_t env_steps = 0;
   int64_t grad_steps = 0;
   int64_t target_updates = 0;
-  float mean_loss = 0;  // mean summed-Huber minibatch loss of this epoch's gradient steps
-  float epsilon = 0;    // at the end of the epoch
+  float mean_loss = 0;       // mean summed-Huber minibatch loss of this epoch's gradient steps
+  float epsilon = 0;         // at the end of the epoch
+  bool interrupted = false;  // stopped by the stop flag before the epoch ended; nothing counted
 };
 
 Status validate_protocol(const ProtocolConfig& config);
 
-// Trains one epoch, runs its test session and advances `state`.
+// Trains one epoch (or the rest of a stopped one), runs its test session and advances `state`.
+// When *stop becomes non-zero (a signal handler sets it) the epoch stops after the current step,
+// with state.step_in_epoch and state.env_state saying where; calling again continues it exactly.
 Status run_epoch(Agent& agent, Environment& env, const ProtocolConfig& config, ProtocolState& state,
-                 EpochResult* result);
+                 const volatile int* stop, EpochResult* result);
 
 }  // namespace rls::models

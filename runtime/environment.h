@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "runtime/status.h"
+
 namespace rls {
 
 constexpr int kFrameSide = 84;
@@ -25,6 +27,13 @@ class Environment {
   virtual void observe(uint8_t* frame) const = 0;
   // A small integer that identifies the current state (the grid's cell number); for logs and tests.
   virtual int32_t state_id() const = 0;
+  // The task's own state as one integer, so a checkpoint taken mid-episode can put it back.
+  virtual int64_t save_state() const { return state_id(); }
+  virtual Status restore_state(int64_t state) {
+    return Status::Error(StatusCode::kUnimplemented,
+                         "environment: cannot restore state %lld (task has no restore)",
+                         static_cast<long long>(state));
+  }
 };
 
 }  // namespace rls

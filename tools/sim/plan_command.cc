@@ -1,9 +1,42 @@
-// placeholder: implemented in a following commit
+// rlshape-sim plan: the memory plan of a training run (every block, its bytes, the total),
+// computed from the same options as `train`, without allocating or running anything.
 #include <cstdio>
+
+#include "models/agent.h"
+#include "runtime/plan.h"
 #include "tools/sim/commands.h"
+#include "tools/sim/flags.h"
+#include "tools/sim/run_options.h"
+
 namespace rls::sim {
-int plan_main(int, char**) {
-  std::fprintf(stderr, "rlshape-sim plan: not built yet\n");
-  return 1;
+
+int plan_main(int argc, char** argv) {
+  Flags flags("rlshape-sim plan", run_flag_specs(false));
+  if (!flags.parse(argc, argv)) return 2;
+  if (flags.help_requested()) {
+    flags.print_help(stdout, "rlshape-sim plan [the options of train]",
+                     "Prints the memory plan of a training run: each arena block and the total.");
+    return 0;
+  }
+  RunOptions options;
+  if (!read_run_options(flags, &options)) return 2;
+  Status status = models::Agent::validate(options.agent);
+  if (!status.ok()) {
+    std::fprintf(stderr, "rlshape-sim plan: %s\n", status.message());
+    return 2;
+  }
+  Plan plan;
+  models::Agent::plan(options.agent, plan);
+  if (!plan.status().ok()) {
+    std::fprintf(stderr, "rlshape-sim plan: %s\n", plan.status().message());
+    return 1;
+  }
+  std::printf("memory plan: grid %dx%d, shaping %s, replay %s transitions, batch %d\n",
+              options.grid.size, options.grid.size, options.agent.shaping ? "on" : "off",
+              grouped(static_cast<uint64_t>(options.agent.replay.capacity)).text,
+              options.agent.batch);
+  plan.print(stdout);
+  return 0;
 }
+
 }  // namespace rls::sim

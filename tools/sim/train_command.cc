@@ -1,9 +1,462 @@
-// placeholder: implemented in a following commit
+// rlshape-sim train: one training run of the paper's protocol on the grid, in one arena sized by
+// the plan, writing scores.csv as it goes, a checkpoint after every epoch, and summary.json at the
+// end. Everything that allocates (flag parsing, the region, file names) happens before
+// heap_guard::mark_startup_done(); the count after it is reported, not assumed.
+#include <sys/stat.h>
+
+#include <dirent.h>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "env/demonstrations.h"
+#include "env/grid_nav.h"
+#include "kernels/kernel_path.h"
+#include "models/agent.h"
+#include "models/checkpoint.h"
+#include "models/protocol.h"
+#include "runtime/arena.h"
+#include "runtime/heap_guard.h"
+#include "runtime/plan.h"
+#include "runtime/posix_file.h"
+#include "runtime/thread_pool.h"
 #include "tools/sim/commands.h"
+#include "tools/sim/flags.h"
+#include "tools/sim/run_options.h"
+
 namespace rls::sim {
-int train_main(int, char**) {
-  std::fprintf(stderr, "rlshape-sim train: not built yet\n");
-  return 1;
+namespace {
+
+constexpr const char* kCommand = "rlshape-sim train";
+constexpr const char* kUsage =
+    "rlshape-sim train [--grid N] [--shaping on|off] [--target-update adaptive|K] "
+    "[--adaptive-rule sum|code|mean] [--eps-start E] [--epochs N] [--steps-per-epoch S] "
+    "[--seed S] [--threads T] --out DIR [--resume]";
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_stop_signal(int) {
+  g_stop = 1;
 }
+
+bool directory_is_empty_or_missing(const std::string& path, bool* exists) {
+  struct stat info;
+  *exists = ::stat(path.c_str(), &info) == 0;
+  if (!*exists) return true;
+  if (!S_ISDIR(info.st_mode)) return false;
+  DIR* dir = ::opendir(path.c_str());
+  if (dir == nullptr) return false;
+  bool empty = true;
+  while (dirent* entry = ::readdir(dir)) {
+    if (std::strcmp(entry->d_name, ".") != 0 && std::strcmp(entry->d_name, "..") != 0) {
+      empty = false;
+      break;
+    }
+  }
+  ::closedir(dir);
+  return empty;
+}
+
+bool file_exists(const std::string& path) {
+  struct stat info;
+  return ::stat(path.c_str(), &info) == 0 && S_ISREG(info.st_mode);
+}
+
+// The run's flags, one "name=value" a line, so --resume can take them back.
+bool save_arguments(const Flags& flags, const std::string& path) {
+  std::ofstream out(path + ".tmp");
+  for (const auto& [name, value] : flags.given()) {
+    if (name == "resume" || name == "quiet" || name == "out") continue;
+    out << name << '=' << value << '\n';
+  }
+  out.close();
+  return out && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
+}
+
+// Rebuilds argv from the saved arguments plus those given now (which win: e.g. more --epochs).
+std::vector<std::string> merged_arguments(const std::string& path, int argc, char** argv) {
+  std::vector<std::string> args = {argv[0]};
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::string> given_names;
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg.rfind("--", 0) == 0) given_names.push_back(arg.substr(2, arg.find('=') - 2));
+  }
+  while (std::getline(in, line)) {
+    const size_t equals = line.find('=');
+    if (equals == std::string::npos) continue;
+    const std::string name = line.substr(0, equals);
+    bool overridden = false;
+    for (const std::string& given : given_names)
+      overridden |= given == name;
+    if (!overridden) args.push_back("--" + line);
+  }
+  for (int i = 1; i < argc; ++i)
+    args.push_back(argv[i]);
+  return args;
+}
+
+std::string json_escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+struct RunRecord {
+  const RunOptions* options;
+  size_t planned = 0;
+  size_t high_water = 0;
+  uint64_t heap_after_startup = 0;
+  double wall_seconds = 0;
+  models::ProtocolState protocol;
+  const models::AgentCounters* counters = nullptr;
+  models::PotentialReport potential;
+  bool potential_reported = false;
+  bool interrupted = false;
+  bool resumed = false;
+};
+
+bool write_summary(const std::string& path, const RunRecord& run) {
+  const RunOptions& o = *run.options;
+  const models::AgentConfig& a = o.agent;
+  std::ostringstream json;
+  json.precision(9);
+  json << "{\n"
+       << "  \"grid\": " << o.grid.size << ",\n"
+       << "  \"shaping\": " << (a.shaping ? "true" : "false") << ",\n"
+       << "  \"target_update\": \"" << target_update_text(a) << "\",\n"
+       << "  \"adaptive_rule\": \"" << models::adaptive_rule_name(a.adaptive_rule) << "\",\n"
+       << "  \"adaptive_threshold\": " << a.adaptive_threshold << ",\n"
+       << "  \"eps_start\": " << a.epsilon_start << ",\n"
+       << "  \"eps_end\": " << a.epsilon_end << ",\n"
+       << "  \"eps_decay_steps\": " << a.epsilon_decay_steps << ",\n"
+       << "  \"epochs\": " << o.epochs << ",\n"
+       << "  \"steps_per_epoch\": " << o.protocol.steps_per_epoch << ",\n"
+       << "  \"test_steps\": " << o.protocol.test_steps << ",\n"
+       << "  \"seed\": " << a.seed << ",\n"
+       << "  \"replay_capacity\": " << a.replay.capacity << ",\n"
+       << "  \"replay_start\": " << a.replay_start << ",\n"
+       << "  \"train_every\": " << a.train_every << ",\n"
+       << "  \"batch\": " << a.batch << ",\n"
+       << "  \"gamma\": " << a.gamma << ",\n"
+       << "  \"optimizer\": \""
+       << (a.q_optimizer.kind == models::OptimizerKind::kAdam ? "adam" : "centred-rmsprop")
+       << "\",\n"
+       << "  \"learning_rate\": " << a.q_optimizer.learning_rate << ",\n"
+       << "  \"init_q_from_p\": " << (a.init_q_from_p ? "true" : "false") << ",\n"
+       << "  \"demo_episodes\": " << o.demo_episodes << ",\n"
+       << "  \"epochs_completed\": " << run.protocol.epoch << ",\n"
+       << "  \"final_score\": " << run.protocol.score << ",\n"
+       << "  \"first_success_epoch\": ";
+  if (run.protocol.first_success_epoch < 0) {
+    json << "null";
+  } else {
+    json << run.protocol.first_success_epoch;
+  }
+  json << ",\n"
+       << "  \"env_steps\": " << run.counters->env_steps << ",\n"
+       << "  \"grad_steps\": " << run.counters->grad_steps << ",\n"
+       << "  \"target_updates\": " << run.counters->target_updates << ",\n"
+       << "  \"episodes\": " << run.counters->episodes << ",\n";
+  if (run.potential_reported) {
+    json << "  \"p_final_loss\": " << run.potential.final_loss << ",\n"
+         << "  \"p_teacher_agreement\": " << run.potential.teacher_agreement << ",\n"
+         << "  \"p_samples\": " << run.potential.samples << ",\n";
+  }
+  json << "  \"heap_allocations_after_startup\": " << run.heap_after_startup << ",\n"
+       << "  \"arena_bytes_planned\": " << run.planned << ",\n"
+       << "  \"arena_bytes_high_water\": " << run.high_water << ",\n"
+       << "  \"kernel_path\": \""
+       << json_escape(kernels::kernel_path_name(kernels::active_kernel_path())) << "\",\n"
+       << "  \"threads\": " << o.threads << ",\n"
+       << "  \"wall_seconds\": " << run.wall_seconds << ",\n"
+       << "  \"resumed\": " << (run.resumed ? "true" : "false") << ",\n"
+       << "  \"interrupted\": " << (run.interrupted ? "true" : "false") << "\n"
+       << "}\n";
+  std::ofstream out(path + ".tmp");
+  out << json.str();
+  out.close();
+  return out && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
+}
+
+Status write_checkpoint(const char* path, const models::Agent& agent,
+                        const models::ProtocolState& protocol,
+                        const models::CheckpointField* fields, int field_count) {
+  AtomicFileWriter writer;
+  RLS_RETURN_IF_ERROR(writer.open(path));
+  RLS_RETURN_IF_ERROR(models::save_checkpoint(agent, protocol, fields, field_count, writer));
+  return writer.commit();
+}
+
+// Keeps the rows of epochs 1..epochs of an existing scores.csv (a resumed run rewrites later ones).
+bool truncate_scores(const std::string& path, int64_t epochs) {
+  std::ifstream in(path);
+  std::string line;
+  std::string kept;
+  int64_t rows = -1;  // the header is row 0
+  while (std::getline(in, line) && rows < epochs) {
+    kept += line + "\n";
+    ++rows;
+  }
+  in.close();
+  std::ofstream out(path + ".tmp");
+  out << kept;
+  out.close();
+  return out && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
+}
+
+}  // namespace
+
+int train_main(int argc, char** argv) {
+  const auto started = std::chrono::steady_clock::now();
+  Flags flags(kCommand, run_flag_specs(true));
+  if (!flags.parse(argc, argv)) return 2;
+  if (flags.help_requested()) {
+    flags.print_help(stdout, kUsage,
+                     "Trains a DQN agent on the N x N grid from pixels, with the paper's protocol "
+                     "(epochs of training steps, each followed by a greedy test session).");
+    return 0;
+  }
+  if (!flags.has("out")) {
+    std::fprintf(stderr, "%s: --out DIR is required\n", kCommand);
+    return 2;
+  }
+  const std::string out_dir = flags.text("out", "");
+  const std::string args_path = out_dir + "/args";
+  const std::string checkpoint_path = out_dir + "/checkpoint";
+  const std::string scores_path = out_dir + "/scores.csv";
+  const std::string summary_path = out_dir + "/summary.json";
+
+  // A resumed run takes its saved flags back; flags given now override them.
+  std::vector<std::string> merged;
+  std::vector<char*> merged_argv;
+  if (flags.has("resume")) {
+    if (!file_exists(checkpoint_path)) {
+      std::fprintf(stderr, "%s: --resume: no checkpoint in %s\n", kCommand, out_dir.c_str());
+      return 2;
+    }
+    merged = merged_arguments(args_path, argc, argv);
+    for (std::string& arg : merged)
+      merged_argv.push_back(arg.data());
+    flags = Flags(kCommand, run_flag_specs(true));
+    if (!flags.parse(static_cast<int>(merged_argv.size()), merged_argv.data())) return 2;
+  }
+  RunOptions options;
+  if (!read_run_options(flags, &options)) return 2;
+
+  bool exists = false;
+  const bool empty = directory_is_empty_or_missing(out_dir, &exists);
+  if (!options.resume && !empty) {
+    std::fprintf(stderr, "%s: --out %s exists and is not empty (use --resume to continue it)\n",
+                 kCommand, out_dir.c_str());
+    return 2;
+  }
+  if (!exists && ::mkdir(out_dir.c_str(), 0755) != 0) {
+    std::fprintf(stderr, "%s: --out %s: cannot create the directory: %s\n", kCommand,
+                 out_dir.c_str(), std::strerror(errno));
+    return 1;
+  }
+  if (!options.resume && !save_arguments(flags, args_path)) {
+    std::fprintf(stderr, "%s: cannot write %s\n", kCommand, args_path.c_str());
+    return 1;
+  }
+
+  GridNav grid;
+  Status status = GridNav::create(options.grid, &grid);
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
+    return 2;
+  }
+
+  Plan plan;
+  models::Agent::plan(options.agent, plan);
+  if (!plan.status().ok()) {
+    std::fprintf(stderr, "%s: %s\n", kCommand, plan.status().message());
+    return 1;
+  }
+  // The one region of the run, exactly the planned size.
+  const size_t region_bytes = (plan.total_bytes() + 63) / 64 * 64;
+  std::unique_ptr<void, decltype(&std::free)> region(std::aligned_alloc(64, region_bytes),
+                                                     &std::free);
+  if (!region) {
+    std::fprintf(stderr, "%s: cannot allocate the %s B arena\n", kCommand,
+                 grouped(region_bytes).text);
+    return 1;
+  }
+  Arena arena(region.get(), plan.total_bytes());
+  auto agent = std::make_unique<models::Agent>();
+  status = agent->bind(options.agent, arena);
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
+    return 1;
+  }
+
+  ThreadPool pool;
+  status = pool.start(options.threads);
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
+    return 2;
+  }
+  kernels::set_parallel_runner(&pool);
+
+  const models::CheckpointField task_fields[] = {
+      {"grid_size", static_cast<double>(options.grid.size)},
+      {"steps_per_epoch", static_cast<double>(options.protocol.steps_per_epoch)},
+      {"test_steps", static_cast<double>(options.protocol.test_steps)},
+      {"demo_episodes", static_cast<double>(options.demo_episodes)},
+      {"p_epochs", static_cast<double>(options.agent.potential.epochs)},
+  };
+  const int task_field_count = static_cast<int>(sizeof(task_fields) / sizeof(task_fields[0]));
+
+  RunRecord run;
+  run.options = &options;
+  run.planned = plan.total_bytes();
+  run.counters = &agent->counters();
+  run.resumed = options.resume;
+  if (options.resume) {
+    FileReader reader;
+    status = reader.open(checkpoint_path.c_str());
+    if (status.ok()) {
+      status =
+          models::load_checkpoint(*agent, &run.protocol, task_fields, task_field_count, reader);
+    }
+    if (!status.ok()) {
+      std::fprintf(stderr, "%s: --resume: %s\n", kCommand, status.message());
+      return 1;
+    }
+    if (!truncate_scores(scores_path, run.protocol.epoch)) {
+      std::fprintf(stderr, "%s: cannot rewrite %s\n", kCommand, scores_path.c_str());
+      return 1;
+    }
+  }
+
+  std::FILE* scores = std::fopen(scores_path.c_str(), options.resume ? "a" : "w");
+  if (scores == nullptr) {
+    std::fprintf(stderr, "%s: cannot write %s: %s\n", kCommand, scores_path.c_str(),
+                 std::strerror(errno));
+    return 1;
+  }
+  if (!options.resume) {
+    std::fprintf(scores,
+                 "epoch,test_success,score,env_steps,grad_steps,target_updates,mean_loss,epsilon,"
+                 "seconds\n");
+  }
+  std::fflush(scores);  // the stdio buffer now exists: later rows allocate nothing
+  if (!options.quiet) {
+    std::printf(
+        "rlshape-sim train: grid %dx%d, shaping %s, target update %s, %lld epochs of "
+        "%lld steps, seed %llu\n",
+        options.grid.size, options.grid.size, options.agent.shaping ? "on" : "off",
+        target_update_text(options.agent).c_str(), static_cast<long long>(options.epochs),
+        static_cast<long long>(options.protocol.steps_per_epoch),
+        static_cast<unsigned long long>(options.agent.seed));
+    std::printf("arena %s B planned in %d blocks; kernels %s, %d thread%s\n",
+                grouped(plan.total_bytes()).text, plan.block_count(),
+                kernels::kernel_path_name(kernels::active_kernel_path()), options.threads,
+                options.threads == 1 ? "" : "s");
+    std::fflush(stdout);
+  }
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+
+  heap_guard::mark_startup_done();
+
+  if (!options.resume && models::uses_potential(options.agent)) {
+    int32_t count = 0;
+    status = collect_demonstrations(grid, options.demo_episodes, agent->demonstration_frames(),
+                                    agent->demonstration_actions(),
+                                    options.agent.max_demonstrations, &count);
+    if (status.ok()) status = agent->train_potential(count, &run.potential);
+    if (!status.ok()) {
+      std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
+      return 1;
+    }
+    run.potential_reported = true;
+    if (!options.quiet) {
+      std::printf("P trained on %d demonstration pairs: loss %.6f, teacher agreement %.1f%%\n",
+                  run.potential.samples, static_cast<double>(run.potential.final_loss),
+                  100.0 * static_cast<double>(run.potential.teacher_agreement));
+      std::fflush(stdout);
+    }
+  }
+
+  const char* checkpoint_file = checkpoint_path.c_str();
+  auto epoch_started = std::chrono::steady_clock::now();
+  while (run.protocol.epoch < options.epochs) {
+    models::EpochResult result;
+    status = models::run_epoch(*agent, grid, options.protocol, run.protocol, &g_stop, &result);
+    if (!status.ok()) {
+      std::fprintf(stderr, "%s: epoch %lld: %s\n", kCommand,
+                   static_cast<long long>(run.protocol.epoch + 1), status.message());
+      return 1;
+    }
+    if (result.interrupted) {
+      run.interrupted = true;
+      break;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(now - epoch_started).count();
+    epoch_started = now;
+    std::fprintf(
+        scores, "%lld,%d,%lld,%lld,%lld,%lld,%.6g,%.4f,%.3f\n",
+        static_cast<long long>(result.epoch), result.test_success ? 1 : 0,
+        static_cast<long long>(result.score), static_cast<long long>(result.env_steps),
+        static_cast<long long>(result.grad_steps), static_cast<long long>(result.target_updates),
+        static_cast<double>(result.mean_loss), static_cast<double>(result.epsilon), seconds);
+    std::fflush(scores);
+    status = write_checkpoint(checkpoint_file, *agent, run.protocol, task_fields, task_field_count);
+    if (!status.ok()) {
+      std::fprintf(stderr, "%s: checkpoint: %s\n", kCommand, status.message());
+      return 1;
+    }
+    if (!options.quiet) {
+      std::printf(
+          "epoch %lld/%lld  test %s  score %lld  loss %.5f  eps %.3f  target updates "
+          "%lld  %.0f steps/s\n",
+          static_cast<long long>(result.epoch), static_cast<long long>(options.epochs),
+          result.test_success ? "success" : "fail   ", static_cast<long long>(result.score),
+          static_cast<double>(result.mean_loss), static_cast<double>(result.epsilon),
+          static_cast<long long>(result.target_updates),
+          static_cast<double>(options.protocol.steps_per_epoch) / seconds);
+      std::fflush(stdout);
+    }
+  }
+  if (run.interrupted) {
+    status = write_checkpoint(checkpoint_file, *agent, run.protocol, task_fields, task_field_count);
+    if (!status.ok()) {
+      std::fprintf(stderr, "%s: checkpoint: %s\n", kCommand, status.message());
+      return 1;
+    }
+  }
+  run.heap_after_startup = heap_guard::allocations_since_startup();
+  run.high_water = arena.high_water();
+  run.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::fclose(scores);
+  kernels::set_parallel_runner(nullptr);
+  if (!write_summary(summary_path, run)) {
+    std::fprintf(stderr, "%s: cannot write %s\n", kCommand, summary_path.c_str());
+    return 1;
+  }
+  if (!options.quiet) {
+    std::printf(
+        "%s: score %lld after %lld epochs; %llu heap allocations after startup; arena "
+        "high-water %s B of %s B planned; %s\n",
+        run.interrupted ? "interrupted" : "done", static_cast<long long>(run.protocol.score),
+        static_cast<long long>(run.protocol.epoch),
+        static_cast<unsigned long long>(run.heap_after_startup), grouped(run.high_water).text,
+        grouped(run.planned).text, out_dir.c_str());
+  }
+  return run.interrupted ? 130 : 0;
+}
+
 }  // namespace rls::sim

@@ -1,0 +1,138 @@
+#include "tools/sim/run_options.h"
+
+#include "env/demonstrations.h"
+
+namespace rls::sim {
+
+std::vector<FlagSpec> run_flag_specs(bool with_output_flags) {
+  std::vector<FlagSpec> specs = {
+      {"grid", "N", "grid size N (2..1000; default 5)"},
+      {"shaping", "on|off", "shape rewards with the potential network P (default on)"},
+      {"target-update", "adaptive|K", "adaptive target updates, or copy every K gradient steps"},
+      {"adaptive-rule", "sum|code|mean", "how the adaptive rule reduces the loss (default sum)"},
+      {"adaptive-threshold", "X", "loss threshold of the adaptive rule (default 0.02)"},
+      {"eps-start", "E", "initial epsilon (0..1; default 1.0)"},
+      {"eps-end", "E", "final epsilon (0..1; default 0.1)"},
+      {"eps-decay-steps", "S", "environment steps of the linear epsilon decay (default 100000)"},
+      {"epochs", "N", "epochs to train (default 1000)"},
+      {"steps-per-epoch", "S", "training steps per epoch (default 2500)"},
+      {"test-steps", "S", "greedy steps of each test session (default 100)"},
+      {"seed", "S", "random seed (default 1)"},
+      {"threads", "T", "worker threads for the GEMMs (1..64; default 1)"},
+      {"replay-capacity", "N", "replay transitions (default 1000000)"},
+      {"replay-start", "N", "transitions before learning starts (default 500)"},
+      {"train-every", "N", "environment steps per gradient step (default 4)"},
+      {"batch", "N", "minibatch size (1..256; default 32)"},
+      {"gamma", "G", "discount (default 0.99)"},
+      {"lr", "X", "learning rate of Q's optimiser (default 0.00025)"},
+      {"optimizer", "rmsprop|adam", "Q's optimiser (default rmsprop: centred, DeepMind's)"},
+      {"init-q-from-p", "on|off", "start Q from P's weights, as the reference code does (off)"},
+      {"demo-episodes", "N", "teacher episodes for P (default 5)"},
+      {"p-epochs", "N", "training epochs of P (default 50)"},
+  };
+  if (with_output_flags) {
+    specs.push_back({"out", "DIR", "run directory (required; must be new or empty)"});
+    specs.push_back({"resume", nullptr, "continue the run in --out from its checkpoint"});
+    specs.push_back({"quiet", nullptr, "print nothing but errors"});
+  }
+  return specs;
+}
+
+std::string target_update_text(const models::AgentConfig& agent) {
+  if (agent.target_update == models::TargetUpdate::kStatic) {
+    return "static(" + std::to_string(agent.target_period) + ")";
+  }
+  return std::string("adaptive(") + models::adaptive_rule_name(agent.adaptive_rule) + ")";
+}
+
+bool read_run_options(const Flags& flags, RunOptions* options) {
+  RunOptions& o = *options;
+  int64_t value = 0;
+  double real = 0;
+  std::string text;
+
+  if (!flags.integer("grid", GridConfig::kMinSize, GridConfig::kMaxSize, 5, &value)) return false;
+  o.grid = GridConfig::paper(static_cast<int32_t>(value));
+  models::AgentConfig& a = o.agent;
+  if (!flags.on_off("shaping", true, &a.shaping)) return false;
+
+  text = flags.text("target-update", "adaptive");
+  if (text == "adaptive") {
+    a.target_update = models::TargetUpdate::kAdaptive;
+  } else {
+    if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) {
+      return flags.error("target-update",
+                         "'" + text + "' is not adaptive or a period 1..1000000000");
+    }
+    if (!flags.integer("target-update", 1, 1000000000, 500, &value)) return false;
+    a.target_update = models::TargetUpdate::kStatic;
+    a.target_period = value;
+  }
+  if (!flags.choice("adaptive-rule", {"sum", "code", "mean"}, "sum", &text)) return false;
+  a.adaptive_rule = text == "sum"    ? models::AdaptiveRule::kSum
+                    : text == "code" ? models::AdaptiveRule::kCode
+                                     : models::AdaptiveRule::kMean;
+  if (flags.has("adaptive-rule") && a.target_update == models::TargetUpdate::kStatic) {
+    return flags.error("adaptive-rule", "needs --target-update adaptive");
+  }
+  if (!flags.real("adaptive-threshold", 0.0, 1e6, 0.02, &real)) return false;
+  a.adaptive_threshold = static_cast<float>(real);
+  if (!flags.real("eps-start", 0.0, 1.0, 1.0, &real)) return false;
+  a.epsilon_start = static_cast<float>(real);
+  if (!flags.real("eps-end", 0.0, 1.0, 0.1, &real)) return false;
+  a.epsilon_end = static_cast<float>(real);
+  if (!flags.integer("eps-decay-steps", 1, int64_t{1} << 40, 100000, &a.epsilon_decay_steps)) {
+    return false;
+  }
+  if (!flags.integer("epochs", 1, 10000000, 1000, &o.epochs)) return false;
+  if (!flags.integer("steps-per-epoch", 1, 100000000, 2500, &o.protocol.steps_per_epoch)) {
+    return false;
+  }
+  if (!flags.integer("test-steps", 1, 1000000, 100, &value)) return false;
+  o.protocol.test_steps = static_cast<int>(value);
+  if (!flags.integer("seed", 0, INT64_MAX, 1, &value)) return false;
+  a.seed = static_cast<uint64_t>(value);
+  if (!flags.integer("threads", 1, 64, 1, &value)) return false;
+  o.threads = static_cast<int>(value);
+  if (!flags.integer("replay-capacity", 1, int64_t{1} << 31, 1000000, &a.replay.capacity)) {
+    return false;
+  }
+  if (!flags.integer("replay-start", 1, int64_t{1} << 40, 500, &a.replay_start)) return false;
+  if (!flags.integer("train-every", 1, 1000000, 4, &value)) return false;
+  a.train_every = static_cast<int>(value);
+  if (!flags.integer("batch", 1, models::TransitionBatch::kMaxBatch, 32, &value)) return false;
+  a.batch = static_cast<int>(value);
+  if (!flags.real("gamma", 0.0, 1.0, 0.99, &real)) return false;
+  a.gamma = static_cast<float>(real);
+  if (!flags.choice("optimizer", {"rmsprop", "adam"}, "rmsprop", &text)) return false;
+  a.q_optimizer = text == "rmsprop" ? models::centred_rmsprop_defaults() : models::adam_defaults();
+  if (!flags.real("lr", 1e-9, 10.0, a.q_optimizer.learning_rate, &real)) return false;
+  a.q_optimizer.learning_rate = static_cast<float>(real);
+  if (!flags.on_off("init-q-from-p", false, &a.init_q_from_p)) return false;
+  if (!flags.integer("demo-episodes", 1, 1000, 5, &value)) return false;
+  o.demo_episodes = static_cast<int32_t>(value);
+  if (!flags.integer("p-epochs", 1, 100000, 50, &value)) return false;
+  a.potential.epochs = static_cast<int>(value);
+
+  // The grid has exactly N*N distinct images, so that many frame slots hold every state.
+  a.replay.frame_capacity = o.grid.size * o.grid.size;
+  a.actions = kGridActionCount;
+  a.max_demonstrations = 0;
+  if (models::uses_potential(a)) {
+    GridNav grid;
+    if (!GridNav::create(o.grid, &grid).ok()) return flags.error("grid", "is not a valid grid");
+    const int64_t pairs = demonstration_pair_count(grid, o.demo_episodes);
+    if (pairs > 1000000) {
+      return flags.error("demo-episodes", std::to_string(o.demo_episodes) + " gives " +
+                                              std::to_string(pairs) +
+                                              " demonstration frames, more than 1000000");
+    }
+    a.max_demonstrations = static_cast<int32_t>(pairs);
+  }
+  o.out = flags.text("out", "");
+  o.resume = flags.has("resume");
+  o.quiet = flags.has("quiet");
+  return true;
+}
+
+}  // namespace rls::sim

@@ -1,0 +1,36 @@
+// The options of a training run, shared by `train` (which runs it) and `plan` (which prints its
+// memory plan): flag specs, parsing with range checks, and the configs they produce.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "env/grid_nav.h"
+#include "models/agent.h"
+#include "models/protocol.h"
+#include "tools/sim/flags.h"
+
+namespace rls::sim {
+
+struct RunOptions {
+  GridConfig grid;
+  models::AgentConfig agent;
+  models::ProtocolConfig protocol;
+  int64_t epochs = 1000;
+  int threads = 1;
+  int32_t demo_episodes = 5;
+  std::string out;
+  bool resume = false;
+  bool quiet = false;
+};
+
+std::vector<FlagSpec> run_flag_specs(bool with_output_flags);
+
+// Fills `options` from parsed flags; false after printing a one-line error.
+bool read_run_options(const Flags& flags, RunOptions* options);
+
+// "adaptive(sum)" or "static(500)".
+std::string target_update_text(const models::AgentConfig& agent);
+
+}  // namespace rls::sim
