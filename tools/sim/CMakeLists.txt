@@ -1,6 +1,7 @@
 add_executable(rlshape-sim
   main.cc
   flags.cc
+  run_options.cc
   image_io.cc
   grid_sheet.cc
   render_command.cc
