@@ -1,5 +1,23 @@
 add_library(rls_kernels STATIC
   kernel_path.cc
+  gemm.cc
+  gemm_scalar.cc
+  im2col.cc
+  conv2d.cc
+  conv2d_scalar.cc
+  elementwise.cc
 )
 target_link_libraries(rls_kernels PUBLIC rls_runtime)
 rls_embedded_library(rls_kernels)
+
+# Each ISA's code lives in its own file, compiled with that ISA's flags only: the rest of the
+# library stays baseline so it runs on any CPU, and the dispatcher reaches these files only after
+# cpuid (x86) or the build target (aarch64) said they can run.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
+  target_sources(rls_kernels PRIVATE gemm_avx2.cc)
+  set_source_files_properties(gemm_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_AVX2_KERNELS=1)
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
+  target_sources(rls_kernels PRIVATE gemm_neon.cc)
+  target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_NEON_KERNELS=1)
+endif()

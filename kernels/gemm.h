@@ -27,6 +27,11 @@ struct GemmShape {
 struct GemmEpilogue {
   const float* bias = nullptr;  // length n, added to every row of C; null for none
   bool relu = false;            // max(0, x) after the bias
+  // The ReLU backward of the layer below, fused: when non-null, C[i][j] is set to 0 wherever
+  // relu_mask[i * ldm + j] <= 0 (relu_mask is that layer's forward ReLU output, m x n, ldm >= n).
+  // Applied last. Saves a pass over the input gradient of a fully connected layer.
+  const float* relu_mask = nullptr;
+  int ldm = 0;
 };
 
 // Scratch the dispatched GEMM needs for packed panels (all workers included).

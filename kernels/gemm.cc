@@ -1,0 +1,253 @@
+// The dispatched GEMM: argument checks, the scratch query, the choice of path and the split of C
+// over the worker pool. Each worker owns a rectangle of C (a band of rows or of columns) and runs
+// the path's blocked GEMM on it with its own slice of scratch.
+#include "kernels/gemm.h"
+
+#include <cstdint>
+
+#include "kernels/gemm_internal.h"
+#include "kernels/kernel_path.h"
+#include "runtime/parallel.h"
+
+namespace rls::kernels {
+namespace {
+
+// Below this many flops a second thread costs more (wake-up, duplicated packing) than it saves.
+constexpr int64_t kMinFlopsPerWorker = int64_t{1} << 20;
+
+// Half-open byte extent of a row-major matrix view.
+struct Extent {
+  uintptr_t begin;
+  uintptr_t end;
+};
+
+Extent extent_of(const float* p, int rows, int cols, int ld) {
+  const uintptr_t begin = reinterpret_cast<uintptr_t>(p);
+  const uint64_t elements =
+      static_cast<uint64_t>(rows - 1) * static_cast<uint64_t>(ld) + static_cast<uint64_t>(cols);
+  return {begin, begin + elements * sizeof(float)};
+}
+
+bool overlaps(const Extent& x, const Extent& y) {
+  return x.begin < y.end && y.begin < x.end;
+}
+
+struct PathInfo {
+  int mr;  // row granularity of the split (the micro-kernel's rows)
+  int nr;  // column granularity
+  size_t (*worker_scratch)(const GemmShape&);
+  void (*block)(const GemmShape&, const float*, const float*, float*, const GemmEpilogue&, float*);
+};
+
+size_t no_scratch(const GemmShape&) {
+  return 0;
+}
+void scalar_block(const GemmShape& s, const float* a, const float* b, float* c,
+                  const GemmEpilogue& e, float*) {
+  internal::f32_gemm_scalar_block(s, a, b, c, e);
+}
+
+PathInfo path_info(KernelPath path) {
+  switch (path) {
+#if defined(RLS_HAVE_AVX2_KERNELS)
+    case KernelPath::kAvx2Fma:
+      return {6, 16, internal::f32_gemm_avx2_worker_scratch_bytes, internal::f32_gemm_avx2_block};
+#endif
+#if defined(RLS_HAVE_NEON_KERNELS)
+    case KernelPath::kNeon:
+      return {8, 12, internal::f32_gemm_neon_worker_scratch_bytes, internal::f32_gemm_neon_block};
+#endif
+    default:
+      return {1, 1, no_scratch, scalar_block};
+  }
+}
+
+// Split along the larger dimension (in micro-tiles): with A read in place, a column split costs
+// nothing extra, while a row split makes every worker pack all of B, so rows win only when M is
+// the long side.
+struct Split {
+  int workers;
+  bool by_rows;
+  int units;
+  int unit;
+};
+
+Split plan_split(const GemmShape& s, const PathInfo& info, int available_workers) {
+  Split split;
+  const int row_units = (s.m + info.mr - 1) / info.mr;
+  const int col_units = (s.n + info.nr - 1) / info.nr;
+  split.by_rows = s.m >= s.n;
+  split.units = split.by_rows ? row_units : col_units;
+  split.unit = split.by_rows ? info.mr : info.nr;
+  const int64_t flops = int64_t{2} * s.m * s.n * s.k;
+  int64_t workers = available_workers < 1 ? 1 : available_workers;
+  if (workers > flops / kMinFlopsPerWorker) workers = flops / kMinFlopsPerWorker;
+  if (workers > split.units) workers = split.units;
+  split.workers = workers < 1 ? 1 : static_cast<int>(workers);
+  return split;
+}
+
+int runner_workers() {
+  ParallelRunner* runner = parallel_runner();
+  return runner == nullptr ? 1 : runner->worker_count();
+}
+
+struct GemmJob {
+  GemmShape shape;
+  const float* a;
+  const float* b;
+  float* c;
+  GemmEpilogue epilogue;
+  PathInfo info;
+  Split split;
+  unsigned char* scratch;  // 64-byte aligned
+  size_t worker_bytes;
+};
+
+void run_gemm_worker(void* context, int worker, int worker_count) {
+  const GemmJob& job = *static_cast<const GemmJob*>(context);
+  (void)worker_count;
+  if (worker >= job.split.workers) return;
+  const int64_t units = job.split.units;
+  const int begin = static_cast<int>(units * worker / job.split.workers) * job.split.unit;
+  int end = static_cast<int>(units * (worker + 1) / job.split.workers) * job.split.unit;
+  const GemmShape& s = job.shape;
+  GemmShape sub = s;
+  const float* a = job.a;
+  const float* b = job.b;
+  float* c = job.c;
+  GemmEpilogue epi = job.epilogue;
+  if (job.split.by_rows) {
+    if (end > s.m) end = s.m;
+    if (begin >= end) return;
+    sub.m = end - begin;
+    a += s.trans_a ? begin : static_cast<ptrdiff_t>(begin) * s.lda;
+    c += static_cast<ptrdiff_t>(begin) * s.ldc;
+    if (epi.relu_mask != nullptr) epi.relu_mask += static_cast<ptrdiff_t>(begin) * epi.ldm;
+  } else {
+    if (end > s.n) end = s.n;
+    if (begin >= end) return;
+    sub.n = end - begin;
+    b += s.trans_b ? static_cast<ptrdiff_t>(begin) * s.ldb : begin;
+    c += begin;
+    if (epi.bias != nullptr) epi.bias += begin;
+    if (epi.relu_mask != nullptr) epi.relu_mask += begin;
+  }
+  float* scratch = job.worker_bytes == 0
+                       ? nullptr
+                       : reinterpret_cast<float*>(job.scratch + job.worker_bytes * worker);
+  job.info.block(sub, a, b, c, epi, scratch);
+}
+
+}  // namespace
+
+namespace internal {
+
+Status f32_gemm_validate_epilogue(const GemmShape& s, const float* c, const GemmEpilogue& e) {
+  const Extent c_extent = extent_of(c, s.m, s.n, s.ldc);
+  if (e.bias != nullptr && overlaps(extent_of(e.bias, 1, s.n, s.n), c_extent)) {
+    return Status::Error(StatusCode::kInvalidArgument, "gemm: bias (n=%d) overlaps C", s.n);
+  }
+  if (e.relu_mask != nullptr) {
+    if (e.ldm < s.n) {
+      return Status::Error(StatusCode::kInvalidArgument, "gemm: relu mask ldm=%d < n=%d", e.ldm,
+                           s.n);
+    }
+    if (overlaps(extent_of(e.relu_mask, s.m, s.n, e.ldm), c_extent)) {
+      return Status::Error(StatusCode::kInvalidArgument, "gemm: relu mask overlaps C");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace internal
+
+Status f32_gemm_validate(const GemmShape& s, const float* a, const float* b, const float* c) {
+  if (s.m <= 0 || s.n <= 0 || s.k <= 0) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "gemm: sizes must be positive (m=%d n=%d k=%d)", s.m, s.n, s.k);
+  }
+  const int a_cols = s.trans_a ? s.m : s.k;
+  const int b_cols = s.trans_b ? s.k : s.n;
+  if (s.lda < a_cols) {
+    return Status::Error(StatusCode::kInvalidArgument, "gemm: lda=%d < %d (%s, m=%d k=%d)", s.lda,
+                         a_cols, s.trans_a ? "trans_a" : "no trans_a", s.m, s.k);
+  }
+  if (s.ldb < b_cols) {
+    return Status::Error(StatusCode::kInvalidArgument, "gemm: ldb=%d < %d (%s, k=%d n=%d)", s.ldb,
+                         b_cols, s.trans_b ? "trans_b" : "no trans_b", s.k, s.n);
+  }
+  if (s.ldc < s.n) {
+    return Status::Error(StatusCode::kInvalidArgument, "gemm: ldc=%d < n=%d", s.ldc, s.n);
+  }
+  if (a == nullptr || b == nullptr || c == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument, "gemm: null pointer (a=%s b=%s c=%s)",
+                         a ? "set" : "null", b ? "set" : "null", c ? "set" : "null");
+  }
+  const Extent c_extent = extent_of(c, s.m, s.n, s.ldc);
+  if (overlaps(c_extent, extent_of(a, s.trans_a ? s.k : s.m, a_cols, s.lda))) {
+    return Status::Error(StatusCode::kInvalidArgument, "gemm: C overlaps A (m=%d n=%d k=%d)", s.m,
+                         s.n, s.k);
+  }
+  if (overlaps(c_extent, extent_of(b, s.trans_b ? s.n : s.k, b_cols, s.ldb))) {
+    return Status::Error(StatusCode::kInvalidArgument, "gemm: C overlaps B (m=%d n=%d k=%d)", s.m,
+                         s.n, s.k);
+  }
+  return Status::Ok();
+}
+
+size_t f32_gemm_scratch_bytes(const GemmShape& shape) {
+  if (shape.m <= 0 || shape.n <= 0 || shape.k <= 0) return 0;
+  const PathInfo info = path_info(active_kernel_path());
+  const size_t worker_bytes = info.worker_scratch(shape);
+  if (worker_bytes == 0) return 0;
+  const Split split = plan_split(shape, info, runner_workers());
+  // + 64: the caller's pointer need not be aligned; the kernels align it themselves.
+  return worker_bytes * static_cast<size_t>(split.workers) + 64;
+}
+
+Status f32_gemm(const GemmShape& shape, const float* a, const float* b, float* c,
+                const GemmEpilogue& epilogue, void* scratch, size_t scratch_bytes) {
+  RLS_RETURN_IF_ERROR(f32_gemm_validate(shape, a, b, c));
+  RLS_RETURN_IF_ERROR(internal::f32_gemm_validate_epilogue(shape, c, epilogue));
+  GemmJob job;
+  job.shape = shape;
+  job.a = a;
+  job.b = b;
+  job.c = c;
+  job.epilogue = epilogue;
+  job.info = path_info(active_kernel_path());
+  ParallelRunner* runner = parallel_runner();
+  job.split = plan_split(shape, job.info, runner == nullptr ? 1 : runner->worker_count());
+  job.worker_bytes = job.info.worker_scratch(shape);
+  job.scratch = nullptr;
+  if (job.worker_bytes != 0) {
+    if (scratch == nullptr) {
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "gemm: scratch is null, need %s B (m=%d n=%d k=%d)",
+                           grouped(job.worker_bytes + 64).text, shape.m, shape.n, shape.k);
+    }
+    const uintptr_t raw = reinterpret_cast<uintptr_t>(scratch);
+    const uintptr_t aligned = (raw + 63) & ~uintptr_t{63};
+    const size_t usable = scratch_bytes > aligned - raw ? scratch_bytes - (aligned - raw) : 0;
+    // Fewer workers than planned is still correct (results do not depend on the split), so a
+    // scratch sized for a smaller pool degrades speed, not correctness.
+    const size_t fit = usable / job.worker_bytes;
+    if (fit == 0) {
+      return Status::Error(StatusCode::kOutOfMemory,
+                           "gemm: scratch has %s B, need %s B (m=%d n=%d k=%d)",
+                           grouped(scratch_bytes).text, grouped(job.worker_bytes + 64).text,
+                           shape.m, shape.n, shape.k);
+    }
+    if (fit < static_cast<size_t>(job.split.workers)) job.split.workers = static_cast<int>(fit);
+    job.scratch = reinterpret_cast<unsigned char*>(aligned);
+  }
+  if (job.split.workers <= 1) {
+    run_gemm_worker(&job, 0, 1);
+  } else {
+    parallel_run(runner, run_gemm_worker, &job);
+  }
+  return Status::Ok();
+}
+
+}  // namespace rls::kernels

@@ -1,0 +1,309 @@
+// AVX2+FMA GEMM, Goto/BLIS structure: C is computed in NC-column by KC-deep blocks; each block of
+// op(B) is packed into 16-column micro-panels ([kc][16], zero padded) that stay in L1 while a 6x16
+// register tile walks down the rows of A. A is read in place with two stride layouts (k-contiguous
+// rows, or rows contiguous for trans_a): on the DQN shapes, packing A would cost 25% of the
+// compute for conv1 (N=32) and buys nothing the prefetchers do not already give.
+// Compiled with -mavx2 -mfma (this file only); reached only after cpuid said yes.
+#include <immintrin.h>
+
+#include <cstdint>
+
+#include "kernels/gemm_internal.h"
+
+namespace rls::kernels::internal {
+namespace {
+
+constexpr int kMr = 6;
+constexpr int kNr = 16;
+// 320 x 16 floats of B = 20 KB: the micro-panel plus a 6 x 320 sliver of A fit in a 32-48 KB L1.
+constexpr int kKcMax = 320;
+// A 320 x 512 packed B block is 640 KB: resident in L2 while the row blocks reuse it.
+constexpr int kNcMax = 512;
+// Rows of A per block: the MC x KC block of A is re-read once per micro-panel of B, so it should
+// live in L2 next to the B block.
+constexpr size_t kABlockBytes = 256 * 1024;
+
+// Equal k blocks no deeper than kKcMax (rounded to 8 for the packing's 8x8 transposes). A function
+// of k alone: every element of C is summed over the same blocks whatever the split of C.
+int k_block(int k) {
+  const int blocks = (k + kKcMax - 1) / kKcMax;
+  const int kc = (k + blocks - 1) / blocks;
+  return (kc + 7) & ~7;
+}
+
+alignas(32) const int32_t kLaneMask[16] = {-1, -1, -1, -1, -1, -1, -1, -1, 0, 0, 0, 0, 0, 0, 0, 0};
+
+// Lanes [0, count) set, count in [0, 8].
+inline __m256i lane_mask(int count) {
+  return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(kLaneMask + 8 - count));
+}
+
+// Transposes 8 rows of 8 floats in place: r[i][j] becomes r[j][i].
+inline void transpose8x8(__m256 r[8]) {
+  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]);
+  const __m256 t1 = _mm256_unpackhi_ps(r[0], r[1]);
+  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]);
+  const __m256 t3 = _mm256_unpackhi_ps(r[2], r[3]);
+  const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]);
+  const __m256 t5 = _mm256_unpackhi_ps(r[4], r[5]);
+  const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]);
+  const __m256 t7 = _mm256_unpackhi_ps(r[6], r[7]);
+  const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44);
+  const __m256 u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+  const __m256 u2 = _mm256_shuffle_ps(t1, t3, 0x44);
+  const __m256 u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+  const __m256 u4 = _mm256_shuffle_ps(t4, t6, 0x44);
+  const __m256 u5 = _mm256_shuffle_ps(t4, t6, 0xEE);
+  const __m256 u6 = _mm256_shuffle_ps(t5, t7, 0x44);
+  const __m256 u7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+  r[0] = _mm256_permute2f128_ps(u0, u4, 0x20);
+  r[1] = _mm256_permute2f128_ps(u1, u5, 0x20);
+  r[2] = _mm256_permute2f128_ps(u2, u6, 0x20);
+  r[3] = _mm256_permute2f128_ps(u3, u7, 0x20);
+  r[4] = _mm256_permute2f128_ps(u0, u4, 0x31);
+  r[5] = _mm256_permute2f128_ps(u1, u5, 0x31);
+  r[6] = _mm256_permute2f128_ps(u2, u6, 0x31);
+  r[7] = _mm256_permute2f128_ps(u3, u7, 0x31);
+}
+
+// op(B) = B, stored [k][n]: each packed row is 16 consecutive floats of a row of B.
+void f32_pack_b_16_avx2(const float* b, int ldb, int kc, int nc, float* out) {
+  for (int j0 = 0; j0 < nc; j0 += kNr) {
+    const int cols = nc - j0 < kNr ? nc - j0 : kNr;
+    const float* src = b + j0;
+    float* dst = out + static_cast<ptrdiff_t>(j0) * kc;
+    if (cols == kNr) {
+      for (int p = 0; p < kc; ++p) {
+        const float* row = src + static_cast<ptrdiff_t>(p) * ldb;
+        _mm256_store_ps(dst, _mm256_loadu_ps(row));
+        _mm256_store_ps(dst + 8, _mm256_loadu_ps(row + 8));
+        dst += kNr;
+      }
+    } else {
+      const __m256i m0 = lane_mask(cols < 8 ? cols : 8);
+      const __m256i m1 = lane_mask(cols > 8 ? cols - 8 : 0);
+      for (int p = 0; p < kc; ++p) {
+        const float* row = src + static_cast<ptrdiff_t>(p) * ldb;
+        _mm256_store_ps(dst, _mm256_maskload_ps(row, m0));
+        _mm256_store_ps(dst + 8, _mm256_maskload_ps(row + 8, m1));
+        dst += kNr;
+      }
+    }
+  }
+}
+
+// op(B) = B^T, B stored [n][k]: 16 rows of B become the 16 columns of a panel, by 8x8 transposes.
+void f32_pack_bt_16_avx2(const float* b, int ldb, int kc, int nc, float* out) {
+  for (int j0 = 0; j0 < nc; j0 += kNr) {
+    const int cols = nc - j0 < kNr ? nc - j0 : kNr;
+    float* dst = out + static_cast<ptrdiff_t>(j0) * kc;
+    const float* rows[kNr];
+    for (int j = 0; j < kNr; ++j) {
+      // Padding columns reread the first row; they are overwritten with zeros below.
+      rows[j] = b + static_cast<ptrdiff_t>(j0 + (j < cols ? j : 0)) * ldb;
+    }
+    int p = 0;
+    for (; p + 8 <= kc; p += 8) {
+      for (int half = 0; half < 2; ++half) {
+        __m256 r[8];
+        for (int j = 0; j < 8; ++j) {
+          const int col = half * 8 + j;
+          r[j] = col < cols ? _mm256_loadu_ps(rows[col] + p) : _mm256_setzero_ps();
+        }
+        transpose8x8(r);
+        for (int t = 0; t < 8; ++t)
+          _mm256_store_ps(dst + (p + t) * kNr + half * 8, r[t]);
+      }
+    }
+    for (; p < kc; ++p) {
+      for (int j = 0; j < kNr; ++j)
+        dst[p * kNr + j] = j < cols ? rows[j][p] : 0.0f;
+    }
+  }
+}
+
+struct TileEpilogue {
+  float alpha;
+  float beta;   // 1 after the first k block
+  bool load_c;  // false only on the first k block with beta == 0: C may hold NaN
+  bool last;    // last k block: bias, ReLU and mask now
+  const float* bias;
+  bool relu;
+  const float* mask;
+  ptrdiff_t ldm;
+};
+
+// The register tile: kRows x 16 accumulators (12 ymm at kRows = 6), B from the packed panel,
+// A broadcast from memory. kRowsContiguous: A(r, p) = a[p * a_cs + r] (trans_a);
+// otherwise A(r, p) = a[r * a_rs + p].
+template <int kRows, bool kRowsContiguous>
+void f32_gemm_6x16_avx2_fma(int kc, const float* a, ptrdiff_t a_rs, ptrdiff_t a_cs, const float* bp,
+                            float* c, ptrdiff_t ldc, int cols, const TileEpilogue& e) {
+  __m256 acc0[kRows];
+  __m256 acc1[kRows];
+  for (int r = 0; r < kRows; ++r) {
+    acc0[r] = _mm256_setzero_ps();
+    acc1[r] = _mm256_setzero_ps();
+  }
+  if (kRowsContiguous) {
+    const float* ap = a;
+#pragma GCC unroll 4
+    for (int p = 0; p < kc; ++p) {
+      const __m256 b0 = _mm256_load_ps(bp);
+      const __m256 b1 = _mm256_load_ps(bp + 8);
+      bp += kNr;
+      for (int r = 0; r < kRows; ++r) {
+        const __m256 av = _mm256_broadcast_ss(ap + r);
+        acc0[r] = _mm256_fmadd_ps(av, b0, acc0[r]);
+        acc1[r] = _mm256_fmadd_ps(av, b1, acc1[r]);
+      }
+      ap += a_cs;
+    }
+  } else {
+    const float* ar[kRows];
+    for (int r = 0; r < kRows; ++r)
+      ar[r] = a + r * a_rs;
+#pragma GCC unroll 4
+    for (int p = 0; p < kc; ++p) {
+      const __m256 b0 = _mm256_load_ps(bp);
+      const __m256 b1 = _mm256_load_ps(bp + 8);
+      bp += kNr;
+      for (int r = 0; r < kRows; ++r) {
+        const __m256 av = _mm256_broadcast_ss(ar[r] + p);
+        acc0[r] = _mm256_fmadd_ps(av, b0, acc0[r]);
+        acc1[r] = _mm256_fmadd_ps(av, b1, acc1[r]);
+      }
+    }
+  }
+
+  const __m256 alpha = _mm256_set1_ps(e.alpha);
+  const __m256 beta = _mm256_set1_ps(e.beta);
+  const __m256 zero = _mm256_setzero_ps();
+  const bool full = cols == kNr;
+  const __m256i m0 = lane_mask(cols < 8 ? cols : 8);
+  const __m256i m1 = lane_mask(cols > 8 ? cols - 8 : 0);
+  __m256 bias0 = zero;
+  __m256 bias1 = zero;
+  const bool add_bias = e.last && e.bias != nullptr;
+  if (add_bias) {
+    bias0 = full ? _mm256_loadu_ps(e.bias) : _mm256_maskload_ps(e.bias, m0);
+    bias1 = full ? _mm256_loadu_ps(e.bias + 8) : _mm256_maskload_ps(e.bias + 8, m1);
+  }
+  for (int r = 0; r < kRows; ++r) {
+    float* cr = c + r * ldc;
+    __m256 v0 = _mm256_mul_ps(alpha, acc0[r]);
+    __m256 v1 = _mm256_mul_ps(alpha, acc1[r]);
+    if (e.load_c) {
+      const __m256 c0 = full ? _mm256_loadu_ps(cr) : _mm256_maskload_ps(cr, m0);
+      const __m256 c1 = full ? _mm256_loadu_ps(cr + 8) : _mm256_maskload_ps(cr + 8, m1);
+      v0 = _mm256_fmadd_ps(beta, c0, v0);
+      v1 = _mm256_fmadd_ps(beta, c1, v1);
+    }
+    if (e.last) {
+      if (add_bias) {
+        v0 = _mm256_add_ps(v0, bias0);
+        v1 = _mm256_add_ps(v1, bias1);
+      }
+      if (e.relu) {
+        // max(v, 0) returns the second operand for NaN, as the reference's v > 0 ? v : 0 does.
+        v0 = _mm256_max_ps(v0, zero);
+        v1 = _mm256_max_ps(v1, zero);
+      }
+      if (e.mask != nullptr) {
+        const float* mr = e.mask + r * e.ldm;
+        const __m256 k0 = full ? _mm256_loadu_ps(mr) : _mm256_maskload_ps(mr, m0);
+        const __m256 k1 = full ? _mm256_loadu_ps(mr + 8) : _mm256_maskload_ps(mr + 8, m1);
+        v0 = _mm256_and_ps(v0, _mm256_cmp_ps(k0, zero, _CMP_GT_OQ));
+        v1 = _mm256_and_ps(v1, _mm256_cmp_ps(k1, zero, _CMP_GT_OQ));
+      }
+    }
+    if (full) {
+      _mm256_storeu_ps(cr, v0);
+      _mm256_storeu_ps(cr + 8, v1);
+    } else {
+      _mm256_maskstore_ps(cr, m0, v0);
+      _mm256_maskstore_ps(cr + 8, m1, v1);
+    }
+  }
+}
+
+using TileKernel = void (*)(int, const float*, ptrdiff_t, ptrdiff_t, const float*, float*,
+                            ptrdiff_t, int, const TileEpilogue&);
+
+const TileKernel kTileKernels[2][kMr + 1] = {
+    {nullptr, f32_gemm_6x16_avx2_fma<1, false>, f32_gemm_6x16_avx2_fma<2, false>,
+     f32_gemm_6x16_avx2_fma<3, false>, f32_gemm_6x16_avx2_fma<4, false>,
+     f32_gemm_6x16_avx2_fma<5, false>, f32_gemm_6x16_avx2_fma<6, false>},
+    {nullptr, f32_gemm_6x16_avx2_fma<1, true>, f32_gemm_6x16_avx2_fma<2, true>,
+     f32_gemm_6x16_avx2_fma<3, true>, f32_gemm_6x16_avx2_fma<4, true>,
+     f32_gemm_6x16_avx2_fma<5, true>, f32_gemm_6x16_avx2_fma<6, true>},
+};
+
+// Rows of the next tile: 6, except that a remainder of 7-9 rows is split into two near-equal
+// tiles (M = 32 runs as 6,6,6,6,4,4) so that no tile is too short to hide the FMA latency.
+int tile_rows(int left) {
+  if (left <= kMr) return left;
+  if (left < 10) return (left + 1) / 2;
+  return kMr;
+}
+
+size_t round_up_64(size_t bytes) {
+  return (bytes + 63) & ~size_t{63};
+}
+
+}  // namespace
+
+size_t f32_gemm_avx2_worker_scratch_bytes(const GemmShape& shape) {
+  const int nc = shape.n < kNcMax ? shape.n : kNcMax;
+  const size_t panels = static_cast<size_t>((nc + kNr - 1) / kNr);
+  return round_up_64(panels * kNr * static_cast<size_t>(k_block(shape.k)) * sizeof(float));
+}
+
+void f32_gemm_avx2_block(const GemmShape& s, const float* a, const float* b, float* c,
+                         const GemmEpilogue& epilogue, float* scratch) {
+  const int kc_step = k_block(s.k);
+  const ptrdiff_t a_rs = s.trans_a ? 1 : s.lda;
+  const ptrdiff_t a_cs = s.trans_a ? s.lda : 1;
+  const TileKernel* kernels = kTileKernels[s.trans_a ? 1 : 0];
+  int mc_step = static_cast<int>(kABlockBytes / (static_cast<size_t>(kc_step) * sizeof(float)));
+  mc_step = mc_step < kMr ? kMr : mc_step / kMr * kMr;
+
+  for (int jc = 0; jc < s.n; jc += kNcMax) {
+    const int nc = s.n - jc < kNcMax ? s.n - jc : kNcMax;
+    for (int pc = 0; pc < s.k; pc += kc_step) {
+      const int kc = s.k - pc < kc_step ? s.k - pc : kc_step;
+      if (s.trans_b) {
+        f32_pack_bt_16_avx2(b + static_cast<ptrdiff_t>(jc) * s.ldb + pc, s.ldb, kc, nc, scratch);
+      } else {
+        f32_pack_b_16_avx2(b + static_cast<ptrdiff_t>(pc) * s.ldb + jc, s.ldb, kc, nc, scratch);
+      }
+      TileEpilogue e;
+      e.alpha = s.alpha;
+      e.beta = pc == 0 ? s.beta : 1.0f;
+      e.load_c = pc != 0 || s.beta != 0.0f;
+      e.last = pc + kc == s.k;
+      e.relu = epilogue.relu;
+      e.ldm = epilogue.ldm;
+      for (int ic = 0; ic < s.m; ic += mc_step) {
+        const int mc = s.m - ic < mc_step ? s.m - ic : mc_step;
+        for (int jr = 0; jr < nc; jr += kNr) {
+          const int cols = nc - jr < kNr ? nc - jr : kNr;
+          const float* bp = scratch + static_cast<ptrdiff_t>(jr) * kc;
+          e.bias = epilogue.bias != nullptr ? epilogue.bias + jc + jr : nullptr;
+          for (int ir = 0; ir < mc;) {
+            const int rows = tile_rows(mc - ir);
+            const int row = ic + ir;
+            e.mask = epilogue.relu_mask != nullptr
+                         ? epilogue.relu_mask + row * static_cast<ptrdiff_t>(epilogue.ldm) + jc + jr
+                         : nullptr;
+            kernels[rows](kc, a + row * a_rs + pc * a_cs, a_rs, a_cs, bp,
+                          c + row * static_cast<ptrdiff_t>(s.ldc) + jc + jr, s.ldc, cols, e);
+            ir += rows;
+          }
+        }
+      }
+    }
+  }
+}
+
+}  // namespace rls::kernels::internal

@@ -1,0 +1,32 @@
+// What gemm.cc hands each instruction-set path: an already validated GEMM (possibly a sub-block of
+// the caller's, with pointers moved to its first row and column) and that worker's own scratch.
+// Not part of the public API; only the files of kernels/ include it.
+#pragma once
+
+#include <cstddef>
+
+#include "kernels/gemm.h"
+
+namespace rls::kernels::internal {
+
+// The epilogue's own checks (bias and mask pointers, ldm, no overlap with C).
+Status f32_gemm_validate_epilogue(const GemmShape& shape, const float* c,
+                                  const GemmEpilogue& epilogue);
+
+// Scratch one worker of a path needs for any sub-block of `shape` (bytes, 64-byte aligned
+// blocks included). Depends only on k and n, so every worker's share has the same size.
+size_t f32_gemm_avx2_worker_scratch_bytes(const GemmShape& shape);
+size_t f32_gemm_neon_worker_scratch_bytes(const GemmShape& shape);
+
+// Compute one block. The k dimension is never split, and the k blocking depends on k alone, so each
+// element of C sees the same sequence of operations whatever block it falls in: this is what makes
+// results independent of the worker count.
+void f32_gemm_avx2_block(const GemmShape& shape, const float* a, const float* b, float* c,
+                         const GemmEpilogue& epilogue, float* scratch);
+void f32_gemm_neon_block(const GemmShape& shape, const float* a, const float* b, float* c,
+                         const GemmEpilogue& epilogue, float* scratch);
+// The reference on a validated block (no argument checks).
+void f32_gemm_scalar_block(const GemmShape& shape, const float* a, const float* b, float* c,
+                           const GemmEpilogue& epilogue);
+
+}  // namespace rls::kernels::internal
