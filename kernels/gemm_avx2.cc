@@ -135,46 +135,60 @@ struct TileEpilogue {
 
 // The register tile: kRows x 16 accumulators (12 ymm at kRows = 6), B from the packed panel,
 // A broadcast from memory. kRowsContiguous: A(r, p) = a[p * a_cs + r] (trans_a);
-// otherwise A(r, p) = a[r * a_rs + p].
+// otherwise A(r, p) = a[r * a_rs + p]. The accumulators are named variables, not an array: GCC
+// keeps an array of __m256 on the stack and spills it on every iteration.
 template <int kRows, bool kRowsContiguous>
 void f32_gemm_6x16_avx2_fma(int kc, const float* a, ptrdiff_t a_rs, ptrdiff_t a_cs, const float* bp,
                             float* c, ptrdiff_t ldc, int cols, const TileEpilogue& e) {
-  __m256 acc0[kRows];
-  __m256 acc1[kRows];
-  for (int r = 0; r < kRows; ++r) {
-    acc0[r] = _mm256_setzero_ps();
-    acc1[r] = _mm256_setzero_ps();
+  __m256 c00 = _mm256_setzero_ps(), c01 = _mm256_setzero_ps();
+  __m256 c10 = _mm256_setzero_ps(), c11 = _mm256_setzero_ps();
+  __m256 c20 = _mm256_setzero_ps(), c21 = _mm256_setzero_ps();
+  __m256 c30 = _mm256_setzero_ps(), c31 = _mm256_setzero_ps();
+  __m256 c40 = _mm256_setzero_ps(), c41 = _mm256_setzero_ps();
+  __m256 c50 = _mm256_setzero_ps(), c51 = _mm256_setzero_ps();
+  // Row r of the tile at step p: rows contiguous (trans_a) walk one pointer by a_cs; otherwise
+  // six row pointers share one index.
+  const float* a0 = a;
+  const float* a1 = a + (kRows > 1 ? a_rs : 0);
+  const float* a2 = a + (kRows > 2 ? 2 * a_rs : 0);
+  const float* a3 = a + (kRows > 3 ? 3 * a_rs : 0);
+  const float* a4 = a + (kRows > 4 ? 4 * a_rs : 0);
+  const float* a5 = a + (kRows > 5 ? 5 * a_rs : 0);
+#define RLS_GEMM_ROW(r, ptr)                    \
+  if constexpr (kRows > r) {                    \
+    const __m256 av = _mm256_broadcast_ss(ptr); \
+    c##r##0 = _mm256_fmadd_ps(av, b0, c##r##0); \
+    c##r##1 = _mm256_fmadd_ps(av, b1, c##r##1); \
   }
-  if (kRowsContiguous) {
-    const float* ap = a;
+  if constexpr (kRowsContiguous) {
 #pragma GCC unroll 4
     for (int p = 0; p < kc; ++p) {
       const __m256 b0 = _mm256_load_ps(bp);
       const __m256 b1 = _mm256_load_ps(bp + 8);
       bp += kNr;
-      for (int r = 0; r < kRows; ++r) {
-        const __m256 av = _mm256_broadcast_ss(ap + r);
-        acc0[r] = _mm256_fmadd_ps(av, b0, acc0[r]);
-        acc1[r] = _mm256_fmadd_ps(av, b1, acc1[r]);
-      }
-      ap += a_cs;
+      RLS_GEMM_ROW(0, a0 + 0)
+      RLS_GEMM_ROW(1, a0 + 1)
+      RLS_GEMM_ROW(2, a0 + 2)
+      RLS_GEMM_ROW(3, a0 + 3)
+      RLS_GEMM_ROW(4, a0 + 4)
+      RLS_GEMM_ROW(5, a0 + 5)
+      a0 += a_cs;
     }
   } else {
-    const float* ar[kRows];
-    for (int r = 0; r < kRows; ++r)
-      ar[r] = a + r * a_rs;
 #pragma GCC unroll 4
     for (int p = 0; p < kc; ++p) {
       const __m256 b0 = _mm256_load_ps(bp);
       const __m256 b1 = _mm256_load_ps(bp + 8);
       bp += kNr;
-      for (int r = 0; r < kRows; ++r) {
-        const __m256 av = _mm256_broadcast_ss(ar[r] + p);
-        acc0[r] = _mm256_fmadd_ps(av, b0, acc0[r]);
-        acc1[r] = _mm256_fmadd_ps(av, b1, acc1[r]);
-      }
+      RLS_GEMM_ROW(0, a0 + p)
+      RLS_GEMM_ROW(1, a1 + p)
+      RLS_GEMM_ROW(2, a2 + p)
+      RLS_GEMM_ROW(3, a3 + p)
+      RLS_GEMM_ROW(4, a4 + p)
+      RLS_GEMM_ROW(5, a5 + p)
     }
   }
+#undef RLS_GEMM_ROW
 
   const __m256 alpha = _mm256_set1_ps(e.alpha);
   const __m256 beta = _mm256_set1_ps(e.beta);
@@ -182,22 +196,24 @@ void f32_gemm_6x16_avx2_fma(int kc, const float* a, ptrdiff_t a_rs, ptrdiff_t a_
   const bool full = cols == kNr;
   const __m256i m0 = lane_mask(cols < 8 ? cols : 8);
   const __m256i m1 = lane_mask(cols > 8 ? cols - 8 : 0);
+  const bool add_bias = e.last && e.bias != nullptr;
   __m256 bias0 = zero;
   __m256 bias1 = zero;
-  const bool add_bias = e.last && e.bias != nullptr;
   if (add_bias) {
     bias0 = full ? _mm256_loadu_ps(e.bias) : _mm256_maskload_ps(e.bias, m0);
     bias1 = full ? _mm256_loadu_ps(e.bias + 8) : _mm256_maskload_ps(e.bias + 8, m1);
   }
-  for (int r = 0; r < kRows; ++r) {
+  // One row of the tile through the epilogue, in the reference's order: alpha * acc + beta * C,
+  // + bias, ReLU, mask.
+  auto finish = [&](int r, __m256 v0, __m256 v1) {
     float* cr = c + r * ldc;
-    __m256 v0 = _mm256_mul_ps(alpha, acc0[r]);
-    __m256 v1 = _mm256_mul_ps(alpha, acc1[r]);
+    v0 = _mm256_mul_ps(alpha, v0);
+    v1 = _mm256_mul_ps(alpha, v1);
     if (e.load_c) {
-      const __m256 c0 = full ? _mm256_loadu_ps(cr) : _mm256_maskload_ps(cr, m0);
-      const __m256 c1 = full ? _mm256_loadu_ps(cr + 8) : _mm256_maskload_ps(cr + 8, m1);
-      v0 = _mm256_fmadd_ps(beta, c0, v0);
-      v1 = _mm256_fmadd_ps(beta, c1, v1);
+      const __m256 o0 = full ? _mm256_loadu_ps(cr) : _mm256_maskload_ps(cr, m0);
+      const __m256 o1 = full ? _mm256_loadu_ps(cr + 8) : _mm256_maskload_ps(cr + 8, m1);
+      v0 = _mm256_fmadd_ps(beta, o0, v0);
+      v1 = _mm256_fmadd_ps(beta, o1, v1);
     }
     if (e.last) {
       if (add_bias) {
@@ -224,7 +240,13 @@ void f32_gemm_6x16_avx2_fma(int kc, const float* a, ptrdiff_t a_rs, ptrdiff_t a_
       _mm256_maskstore_ps(cr, m0, v0);
       _mm256_maskstore_ps(cr + 8, m1, v1);
     }
-  }
+  };
+  finish(0, c00, c01);
+  if constexpr (kRows > 1) finish(1, c10, c11);
+  if constexpr (kRows > 2) finish(2, c20, c21);
+  if constexpr (kRows > 3) finish(3, c30, c31);
+  if constexpr (kRows > 4) finish(4, c40, c41);
+  if constexpr (kRows > 5) finish(5, c50, c51);
 }
 
 using TileKernel = void (*)(int, const float*, ptrdiff_t, ptrdiff_t, const float*, float*,
