@@ -86,13 +86,13 @@ constexpr Stroke kThree[] = {
 constexpr Stroke kFour[] = {
     line(212, kTop, 212, kBottom),
     line(212, kTop, kLeft, 338),
-    line(kLeft, 338, kRight + 10, 338),
+    line(kLeft, 338, kRight, 338),
 };
 
 constexpr Stroke kFive[] = {
-    line(84, kTop, 258, kTop),
-    line(84, kTop, 70, 250),
-    arc(kMid, 336, 118, 215, 520),
+    line(84, kTop, 262, kTop),
+    line(84, kTop, 72, 252),
+    arc(kMid, kBottom - kBowl, kBowl, 215, 520),
 };
 
 constexpr Stroke kSix[] = {

@@ -44,9 +44,11 @@ TextLayout layout_number(uint32_t number) {
   return layout;
 }
 
-uint64_t isqrt(uint64_t value) {
-  uint64_t root = 0;
-  uint64_t bit = uint64_t{1} << 62;
+// Glyph-local squared distances stay below 2^31 (the glyph box is 5,120 x 8,000 fine units and
+// farther points are rejected before a root is taken), so a 32-bit root is enough.
+uint32_t isqrt(uint32_t value) {
+  uint32_t root = 0;
+  uint32_t bit = uint32_t{1} << 30;
   while (bit > value)
     bit >>= 2;
   while (bit != 0) {
@@ -66,7 +68,8 @@ uint64_t isqrt(uint64_t value) {
 int32_t ramp(int64_t inside, int32_t half_pixel) {
   if (inside <= -half_pixel) return 0;
   if (inside >= half_pixel) return 255;
-  return static_cast<int32_t>(((inside + half_pixel) * 255 + half_pixel) / (2 * half_pixel));
+  const int32_t from_outer_edge = static_cast<int32_t>(inside) + half_pixel;
+  return (from_outer_edge * 255 + half_pixel) / (2 * half_pixel);
 }
 
 // Ink of a pen of radius `pen` whose centre line is at distance sqrt(distance_sq) from the point;
@@ -76,12 +79,15 @@ int32_t pen_ink(int64_t distance_sq, int64_t pen, int32_t half_pixel) {
   if (distance_sq >= outer * outer) return 0;
   const int64_t inner = pen - half_pixel;
   if (inner > 0 && distance_sq <= inner * inner) return 255;
-  return ramp(pen - static_cast<int64_t>(isqrt(static_cast<uint64_t>(distance_sq))), half_pixel);
+  return ramp(pen - isqrt(static_cast<uint32_t>(distance_sq)), half_pixel);
 }
 
 int32_t line_ink(const font::Stroke& s, int64_t px, int64_t py, int64_t pen, int32_t half_pixel) {
   const int64_t ax = s.x0 * kFine, ay = s.y0 * kFine;
   const int64_t ex = (s.x1 - s.x0) * kFine, ey = (s.y1 - s.y0) * kFine;
+  const int64_t reach = pen + half_pixel;
+  const int64_t low_y = (ey < 0 ? ay + ey : ay) - reach, high_y = (ey < 0 ? ay : ay + ey) + reach;
+  if (py <= low_y || py >= high_y) return 0;  // most strokes miss a given row entirely
   const int64_t wx = px - ax, wy = py - ay;
   const int64_t along = wx * ex + wy * ey;
   const int64_t length_sq = ex * ex + ey * ey;
@@ -101,9 +107,10 @@ int32_t line_ink(const font::Stroke& s, int64_t px, int64_t py, int64_t pen, int
 int32_t arc_ink(const font::Stroke& s, int64_t px, int64_t py, int64_t pen, int32_t half_pixel) {
   const int64_t vx = px - s.x0 * kFine, vy = py - s.y0 * kFine;
   const int64_t radius = s.x1 * kFine;
+  const int64_t reach = radius + pen + half_pixel;
+  if (vy <= -reach || vy >= reach || vx <= -reach || vx >= reach) return 0;
   const int64_t rho_sq = vx * vx + vy * vy;
-  const int64_t outer = radius + pen + half_pixel;
-  if (rho_sq >= outer * outer) return 0;
+  if (rho_sq >= reach * reach) return 0;
   const int64_t inner = radius - pen - half_pixel;
   if (inner > 0 && rho_sq <= inner * inner) return 0;
   int32_t ends = 255;
@@ -118,9 +125,14 @@ int32_t arc_ink(const font::Stroke& s, int64_t px, int64_t py, int64_t pen, int3
     ends = s.span_degrees <= 180 ? (a < b ? a : b) : (a > b ? a : b);
     if (ends == 0) return 0;
   }
-  const int64_t rho = static_cast<int64_t>(isqrt(static_cast<uint64_t>(rho_sq)));
-  const int64_t off = rho > radius ? rho - radius : radius - rho;
-  return ramp(pen - off, half_pixel) * ends / 255;
+  int32_t ring = 255;
+  const int64_t solid_inner = radius - pen + half_pixel;
+  const int64_t solid_outer = radius + pen - half_pixel;
+  if (rho_sq < solid_inner * solid_inner || rho_sq > solid_outer * solid_outer) {
+    const int64_t rho = isqrt(static_cast<uint32_t>(rho_sq));
+    ring = ramp(pen - (rho > radius ? rho - radius : radius - rho), half_pixel);
+  }
+  return ends == 255 ? ring : ring * ends / 255;
 }
 
 // Ink 0..255 at a point in the glyph's own fine coordinates.

@@ -1,11 +1,10 @@
 #include "tools/sim/image_io.h"
 
 #include <cctype>
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 
 #include "runtime/crc32.h"
+#include "runtime/posix_file.h"
 
 namespace rls::sim {
 namespace {
@@ -129,29 +128,11 @@ Status encode_pgm(const ImageView& image, std::vector<uint8_t>* out) {
 }
 
 Status write_file_atomically(const std::string& path, const std::vector<uint8_t>& bytes) {
-  const std::string temporary = path + ".tmp";
-  std::FILE* file = std::fopen(temporary.c_str(), "wb");
-  if (file == nullptr) {
-    return Status::Error(StatusCode::kIoError, "cannot write '%s': %s", temporary.c_str(),
-                         std::strerror(errno));
-  }
-  errno = 0;
-  const size_t written = bytes.empty() ? 0 : std::fwrite(bytes.data(), 1, bytes.size(), file);
-  const int write_errno = errno;
-  const bool flushed = std::fflush(file) == 0;
-  const bool closed = std::fclose(file) == 0;
-  if (written != bytes.size() || !flushed || !closed) {
-    std::remove(temporary.c_str());
-    return Status::Error(StatusCode::kIoError, "cannot write '%s': %s", temporary.c_str(),
-                         std::strerror(write_errno != 0 ? write_errno : EIO));
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    const int rename_errno = errno;
-    std::remove(temporary.c_str());
-    return Status::Error(StatusCode::kIoError, "cannot rename '%s' to '%s': %s", temporary.c_str(),
-                         path.c_str(), std::strerror(rename_errno));
-  }
-  return Status::Ok();
+  // The runtime's writer: a temporary next to the file, fsync, then rename over it.
+  AtomicFileWriter writer;
+  RLS_RETURN_IF_ERROR(writer.open(path.c_str()));
+  RLS_RETURN_IF_ERROR(writer.write(bytes.data(), bytes.size()));
+  return writer.commit();
 }
 
 bool has_png_extension(const std::string& path) {
