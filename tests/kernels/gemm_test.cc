@@ -1,0 +1,468 @@
+// The dispatched GEMM against a double-precision evaluation of the definition and against the
+// scalar reference, on random and directed shapes, every transpose combination, alpha/beta
+// (including beta = 0 over a C full of NaN), the epilogue, and 1, 2 and 3 workers.
+//
+// Tolerance. Every path forms each C element from k products accumulated in float (with or
+// without FMA, in k blocks of at most 320 whose partial results alpha * acc are added to C), then
+// beta * C, the bias and ReLU. By the standard bound on recursive summation (Higham, Thm 3.1) the
+// computed value differs from the exact one by at most gamma_n * S with S = |alpha| sum |a||b| +
+// |beta||c| + |bias|, n = k + 2 * (number of k blocks) + 4 roundings, gamma_n = n u / (1 - n u),
+// u = 2^-24. ReLU is 1-Lipschitz and the mask exact, so the bound survives them. The check uses
+// that bound against a double evaluation (whose own error is ~1e-16 relative, negligible).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "kernel_test_util.h"
+#include "kernels/gemm.h"
+#include "kernels/kernel_path.h"
+#include "runtime/heap_guard.h"
+
+namespace rls::kernels {
+namespace {
+
+using testing::kUnitRoundoff;
+using testing::PathScope;
+using testing::TestRng;
+
+constexpr float kCPadSentinel = 12345.0f;
+
+struct GemmCase {
+  GemmShape shape;
+  bool bias = false;
+  bool relu = false;
+  bool mask = false;
+};
+
+// Operands laid out as the shape says, with leading-dimension padding poisoned by NaN (A, B) so a
+// kernel that reads outside op(A), op(B) gives NaN, and C's padding holding a sentinel that must
+// survive.
+struct GemmData {
+  std::vector<float> a, b, c, bias, mask;
+  int a_rows = 0, b_rows = 0;
+
+  GemmData(const GemmCase& gc, TestRng& rng) {
+    const GemmShape& s = gc.shape;
+    a_rows = s.trans_a ? s.k : s.m;
+    const int a_cols = s.trans_a ? s.m : s.k;
+    b_rows = s.trans_b ? s.n : s.k;
+    const int b_cols = s.trans_b ? s.k : s.n;
+    a.assign(static_cast<size_t>(a_rows) * s.lda, testing::quiet_nan());
+    b.assign(static_cast<size_t>(b_rows) * s.ldb, testing::quiet_nan());
+    c.assign(static_cast<size_t>(s.m) * s.ldc, kCPadSentinel);
+    for (int r = 0; r < a_rows; ++r)
+      for (int q = 0; q < a_cols; ++q)
+        a[static_cast<size_t>(r) * s.lda + q] = rng.uniform(-1, 1);
+    for (int r = 0; r < b_rows; ++r)
+      for (int q = 0; q < b_cols; ++q)
+        b[static_cast<size_t>(r) * s.ldb + q] = rng.uniform(-1, 1);
+    for (int i = 0; i < s.m; ++i)
+      for (int j = 0; j < s.n; ++j)
+        c[static_cast<size_t>(i) * s.ldc + j] =
+            s.beta == 0.0f ? testing::quiet_nan() : rng.uniform(-1, 1);
+    bias.resize(s.n);
+    testing::fill_uniform(rng, bias);
+    mask.resize(static_cast<size_t>(s.m) * s.n);
+    // About a third of the mask is <= 0, as after a ReLU (exact zeros included).
+    for (float& x : mask)
+      x = rng.uniform(-0.5f, 1.0f) < 0.0f ? 0.0f : rng.uniform(-0.2f, 1.0f);
+  }
+
+  float op_a(const GemmShape& s, int i, int p) const {
+    return s.trans_a ? a[static_cast<size_t>(p) * s.lda + i]
+                     : a[static_cast<size_t>(i) * s.lda + p];
+  }
+  float op_b(const GemmShape& s, int p, int j) const {
+    return s.trans_b ? b[static_cast<size_t>(j) * s.ldb + p]
+                     : b[static_cast<size_t>(p) * s.ldb + j];
+  }
+  GemmEpilogue epilogue(const GemmCase& gc) const {
+    GemmEpilogue e;
+    e.bias = gc.bias ? bias.data() : nullptr;
+    e.relu = gc.relu;
+    if (gc.mask) {
+      e.relu_mask = mask.data();
+      e.ldm = gc.shape.n;
+    }
+    return e;
+  }
+};
+
+struct Reference {
+  std::vector<double> value;  // exact up to double rounding
+  std::vector<double> bound;  // gamma_n * S per element
+};
+
+Reference exact_gemm(const GemmCase& gc, const GemmData& d) {
+  const GemmShape& s = gc.shape;
+  Reference ref;
+  ref.value.resize(static_cast<size_t>(s.m) * s.n);
+  ref.bound.resize(ref.value.size());
+  const int blocks = (s.k + 255) / 256 + 1;
+  const double n_ops = s.k + 2.0 * blocks + 4.0;
+  const double gamma = n_ops * kUnitRoundoff / (1.0 - n_ops * kUnitRoundoff);
+  for (int i = 0; i < s.m; ++i) {
+    for (int j = 0; j < s.n; ++j) {
+      double dot = 0.0, abs_dot = 0.0;
+      for (int p = 0; p < s.k; ++p) {
+        const double prod = static_cast<double>(d.op_a(s, i, p)) * d.op_b(s, p, j);
+        dot += prod;
+        abs_dot += std::fabs(prod);
+      }
+      double v = static_cast<double>(s.alpha) * dot;
+      double mag = std::fabs(s.alpha) * abs_dot;
+      if (s.beta != 0.0f) {
+        const double old = d.c[static_cast<size_t>(i) * s.ldc + j];
+        v += static_cast<double>(s.beta) * old;
+        mag += std::fabs(s.beta * old);
+      }
+      if (gc.bias) {
+        v += d.bias[j];
+        mag += std::fabs(d.bias[j]);
+      }
+      if (gc.relu) v = v > 0.0 ? v : 0.0;
+      if (gc.mask && !(d.mask[static_cast<size_t>(i) * s.n + j] > 0.0f)) v = 0.0;
+      const size_t idx = static_cast<size_t>(i) * s.n + j;
+      ref.value[idx] = v;
+      // The smallest normal float covers results that underflow.
+      ref.bound[idx] = gamma * mag + 1e-37;
+    }
+  }
+  return ref;
+}
+
+// Runs the dispatched GEMM on the given path and worker count; returns C (padding included).
+std::vector<float> run_gemm(const GemmCase& gc, const GemmData& d, KernelPath path, int workers) {
+  PathScope scope(path, workers);
+  std::vector<float> c = d.c;
+  const size_t bytes = f32_gemm_scratch_bytes(gc.shape);
+  // Misalign the scratch on purpose: the kernels must align it themselves.
+  std::vector<unsigned char> scratch(bytes + 3);
+  const Status status = f32_gemm(gc.shape, d.a.data(), d.b.data(), c.data(), d.epilogue(gc),
+                                 bytes ? scratch.data() + 3 : nullptr, bytes);
+  EXPECT_TRUE(status.ok()) << status.message();
+  return c;
+}
+
+void expect_close(const GemmCase& gc, const GemmData& d, const Reference& ref,
+                  const std::vector<float>& c, const char* what) {
+  const GemmShape& s = gc.shape;
+  int reported = 0;
+  for (int i = 0; i < s.m; ++i) {
+    for (int j = 0; j < s.ldc; ++j) {
+      const float got = c[static_cast<size_t>(i) * s.ldc + j];
+      if (j >= s.n) {
+        if (got != kCPadSentinel && reported++ < 3) {
+          ADD_FAILURE() << what << ": wrote C padding at (" << i << ", " << j << ")";
+        }
+        continue;
+      }
+      const size_t idx = static_cast<size_t>(i) * s.n + j;
+      const double err = std::fabs(static_cast<double>(got) - ref.value[idx]);
+      if (!(err <= ref.bound[idx]) && reported++ < 3) {
+        ADD_FAILURE() << what << ": C(" << i << ", " << j << ") = " << got << ", exact "
+                      << ref.value[idx] << ", error " << err << " > bound " << ref.bound[idx];
+      }
+    }
+  }
+  (void)d;
+}
+
+std::string describe(const GemmCase& gc) {
+  const GemmShape& s = gc.shape;
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "m=%d n=%d k=%d trans_a=%d trans_b=%d lda=%d ldb=%d ldc=%d alpha=%g beta=%g "
+                "bias=%d relu=%d mask=%d",
+                s.m, s.n, s.k, s.trans_a, s.trans_b, s.lda, s.ldb, s.ldc, s.alpha, s.beta, gc.bias,
+                gc.relu, gc.mask);
+  return text;
+}
+
+// Every path within the bound of the exact result, and each path bit-identical for 1, 2 and 3
+// workers.
+void check_case(const GemmCase& gc, uint64_t seed, bool three_workers = true) {
+  SCOPED_TRACE(describe(gc));
+  TestRng rng(seed);
+  const GemmData d(gc, rng);
+  const Reference ref = exact_gemm(gc, d);
+  for (KernelPath path : testing::paths_under_test()) {
+    SCOPED_TRACE(kernel_path_name(path));
+    const std::vector<float> one = run_gemm(gc, d, path, 1);
+    expect_close(gc, d, ref, one, "1 worker");
+    const std::vector<float> two = run_gemm(gc, d, path, 2);
+    EXPECT_TRUE(testing::same_bits(one, two)) << "2 workers differ from 1";
+    if (three_workers) {
+      const std::vector<float> three = run_gemm(gc, d, path, 3);
+      EXPECT_TRUE(testing::same_bits(one, three)) << "3 workers differ from 1";
+    }
+  }
+}
+
+GemmShape make_shape(int m, int n, int k, bool trans_a, bool trans_b, int pad = 0) {
+  GemmShape s;
+  s.m = m;
+  s.n = n;
+  s.k = k;
+  s.trans_a = trans_a;
+  s.trans_b = trans_b;
+  s.lda = (trans_a ? m : k) + pad;
+  s.ldb = (trans_b ? k : n) + pad;
+  s.ldc = n + pad;
+  return s;
+}
+
+// Sizes around every blocking boundary of the paths: MR = 6 (AVX2) / 8 (NEON), NR = 16 / 12,
+// KC <= 320 with k split into equal blocks, NC = 512, MC = 256 KB / (4 KC) rows (204 at KC = 320,
+// 1,024 at KC = 64), plus 1 and primes.
+const int kRowSizes[] = {1,  2,  3,  4,  5,  6,  7,  8,  9,  11, 12,  13,  17,  23,  24,
+                         25, 31, 32, 33, 37, 47, 48, 49, 61, 97, 127, 203, 204, 205, 211};
+const int kColSizes[] = {1,  2,  3,  4,  5,  7,  8,  9,  11, 12, 13, 15,  16,  17,  23,
+                         24, 25, 31, 32, 33, 47, 48, 49, 64, 65, 97, 127, 511, 512, 513};
+const int kDepths[] = {1,   2,   3,   5,   7,   8,   9,   15,  16,  17,  31,  61, 64,
+                       127, 255, 256, 257, 319, 320, 321, 330, 577, 640, 641, 997};
+const float kAlphas[] = {1.0f, -0.5f, 2.25f, 0.0f, 1.0f};
+const float kBetas[] = {0.0f, 1.0f, -1.5f, 0.5f, 0.0f};
+
+TEST(Gemm, RandomShapesMatchExactWithinBound) {
+  TestRng rng(2024);
+  int cases = 0;
+  while (cases < 260) {
+    const int m = rng.pick(kRowSizes);
+    const int n = rng.pick(kColSizes);
+    const int k = rng.pick(kDepths);
+    if (static_cast<double>(m) * n * k > 2.5e6) continue;  // keep the double reference cheap
+    GemmCase gc;
+    // Cycle the transpose combinations so each gets a quarter of the cases.
+    gc.shape = make_shape(m, n, k, (cases & 1) != 0, (cases & 2) != 0,
+                          rng.uniform_int(0, 1) * rng.uniform_int(1, 5));
+    gc.shape.alpha = rng.pick(kAlphas);
+    gc.shape.beta = rng.pick(kBetas);
+    gc.bias = rng.uniform_int(0, 1) == 1;
+    gc.relu = rng.uniform_int(0, 1) == 1;
+    gc.mask = rng.uniform_int(0, 3) == 0;
+    check_case(gc, 100 + cases, /*three_workers=*/(cases % 3) == 0);
+    ++cases;
+  }
+}
+
+TEST(Gemm, EveryTransposeCombinationAtBlockBoundaries) {
+  const int dims[][3] = {{6, 16, 320},   {7, 17, 321}, {12, 32, 640}, {205, 33, 320},
+                         {1025, 16, 64}, {5, 513, 9},  {8, 12, 1},    {1, 1, 1}};
+  int seed = 1;
+  for (const auto& dim : dims) {
+    for (int t = 0; t < 4; ++t) {
+      GemmCase gc;
+      gc.shape = make_shape(dim[0], dim[1], dim[2], (t & 1) != 0, (t & 2) != 0, 3);
+      gc.shape.beta = 0.5f;
+      gc.bias = true;
+      gc.relu = true;
+      check_case(gc, seed++);
+    }
+  }
+}
+
+// The shapes of one DQN training step at batch 32 (forward, weight and input gradients).
+TEST(Gemm, DqnTrainingShapes) {
+  struct Dqn {
+    int m, n, k;
+    bool ta, tb, epilogue;
+  };
+  const Dqn shapes[] = {
+      {12800, 32, 64, false, true, true},    // conv1 forward
+      {2592, 64, 512, false, true, true},    // conv2 forward
+      {1568, 64, 576, false, true, true},    // conv3 forward
+      {32, 512, 3136, false, true, true},    // fc1 forward
+      {32, 4, 512, false, true, false},      // out forward
+      {512, 3136, 32, true, false, false},   // fc1 dW
+      {32, 3136, 512, false, false, false},  // fc1 dX
+      {64, 576, 1568, true, false, false},   // conv3 dW
+      {1568, 576, 64, false, false, false},  // conv3 dX
+  };
+  int seed = 7;
+  for (const Dqn& q : shapes) {
+    GemmCase gc;
+    gc.shape = make_shape(q.m, q.n, q.k, q.ta, q.tb);
+    gc.bias = q.epilogue;
+    gc.relu = q.epilogue;
+    check_case(gc, seed++, /*three_workers=*/false);
+  }
+}
+
+TEST(Gemm, BetaZeroNeverReadsC) {
+  GemmCase gc;
+  gc.shape = make_shape(13, 29, 37, false, false, 2);
+  gc.shape.beta = 0.0f;  // GemmData fills C with NaN
+  for (KernelPath path : testing::paths_under_test()) {
+    TestRng rng(5);
+    const GemmData d(gc, rng);
+    const std::vector<float> c = run_gemm(gc, d, path, 1);
+    for (int i = 0; i < gc.shape.m; ++i)
+      for (int j = 0; j < gc.shape.n; ++j)
+        ASSERT_TRUE(std::isfinite(c[static_cast<size_t>(i) * gc.shape.ldc + j]))
+            << kernel_path_name(path) << " (" << i << ", " << j << ")";
+  }
+}
+
+TEST(Gemm, ReluAndMaskMatchTheirDefinitions) {
+  // Exact inputs (small integers) so every path gives the exact result and equality is fair.
+  GemmShape s = make_shape(2, 3, 2, false, false);
+  const float a[] = {1, 2, -1, 3};
+  const float b[] = {1, -2, 0, 1, 1, -1};
+  const float bias[] = {0.5f, 0, -4};
+  const float mask[] = {1, 0, 1, -1, 2, 3};
+  // a*b = [[3, 0, -2], [2, 5, -3]]; + bias = [[3.5, 0, -6], [2.5, 5, -7]].
+  const float want_relu[] = {3.5f, 0, 0, 2.5f, 5, 0};
+  const float want_masked[] = {3.5f, 0, -6, 0, 5, -7};
+  for (KernelPath path : testing::paths_under_test()) {
+    PathScope scope(path, 1);
+    std::vector<unsigned char> scratch(f32_gemm_scratch_bytes(s) + 1);
+    float c[6];
+    GemmEpilogue e;
+    e.bias = bias;
+    e.relu = true;
+    ASSERT_TRUE(f32_gemm(s, a, b, c, e, scratch.data(), scratch.size()).ok());
+    for (int i = 0; i < 6; ++i)
+      EXPECT_EQ(c[i], want_relu[i]) << kernel_path_name(path) << i;
+    e.relu = false;
+    e.relu_mask = mask;
+    e.ldm = 3;
+    ASSERT_TRUE(f32_gemm(s, a, b, c, e, scratch.data(), scratch.size()).ok());
+    for (int i = 0; i < 6; ++i)
+      EXPECT_EQ(c[i], want_masked[i]) << kernel_path_name(path) << i;
+  }
+}
+
+TEST(Gemm, ScratchForFewerWorkersStillGivesTheSameResult) {
+  GemmCase gc;
+  gc.shape = make_shape(300, 200, 100, false, true);
+  TestRng rng(9);
+  const GemmData d(gc, rng);
+  const std::vector<float> one = run_gemm(gc, d, best_kernel_path(), 1);
+  size_t one_worker_bytes = 0;
+  {
+    PathScope scope(best_kernel_path(), 1);
+    one_worker_bytes = f32_gemm_scratch_bytes(gc.shape);
+  }
+  PathScope scope(best_kernel_path(), 2);
+  std::vector<float> c = d.c;
+  std::vector<unsigned char> scratch(one_worker_bytes + 1);
+  ASSERT_TRUE(f32_gemm(gc.shape, d.a.data(), d.b.data(), c.data(), GemmEpilogue{},
+                       one_worker_bytes ? scratch.data() : nullptr, one_worker_bytes)
+                  .ok());
+  EXPECT_TRUE(testing::same_bits(one, c));
+}
+
+TEST(Gemm, DoesNotAllocate) {
+  GemmCase gc;
+  gc.shape = make_shape(64, 96, 128, true, false);
+  TestRng rng(3);
+  GemmData d(gc, rng);
+  PathScope scope(best_kernel_path(), 2);
+  std::vector<unsigned char> scratch(f32_gemm_scratch_bytes(gc.shape) + 1);
+  const uint64_t before = heap_guard::allocation_count();
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(f32_gemm(gc.shape, d.a.data(), d.b.data(), d.c.data(), GemmEpilogue{},
+                         scratch.data(), scratch.size())
+                    .ok());
+  }
+  EXPECT_EQ(heap_guard::allocation_count(), before);
+}
+
+// --- Bad arguments: each returns a Status whose message names the problem. -------------------
+
+struct BadArgs : ::testing::Test {
+  float a[64] = {};
+  float b[64] = {};
+  float c[64] = {};
+  unsigned char scratch[1 << 16] = {};
+  GemmShape s = make_shape(4, 4, 4, false, false);
+
+  void expect_error(const GemmShape& shape, const float* pa, const float* pb, float* pc,
+                    const GemmEpilogue& e, StatusCode code, const char* text) {
+    const Status dispatched = f32_gemm(shape, pa, pb, pc, e, scratch, sizeof scratch);
+    EXPECT_EQ(dispatched.code(), code) << dispatched.message();
+    EXPECT_NE(std::strstr(dispatched.message(), text), nullptr) << dispatched.message();
+    const Status scalar = f32_gemm_scalar(shape, pa, pb, pc, e);
+    EXPECT_EQ(scalar.code(), code) << scalar.message();
+    EXPECT_NE(std::strstr(scalar.message(), text), nullptr) << scalar.message();
+  }
+};
+
+TEST_F(BadArgs, NonPositiveSizes) {
+  for (int which = 0; which < 3; ++which) {
+    GemmShape bad = s;
+    (which == 0 ? bad.m : which == 1 ? bad.n : bad.k) = which == 1 ? -3 : 0;
+    expect_error(bad, a, b, c, GemmEpilogue{}, StatusCode::kInvalidArgument,
+                 "sizes must be positive");
+  }
+  EXPECT_EQ(f32_gemm_scratch_bytes(make_shape(0, 4, 4, false, false)), 0u);
+}
+
+TEST_F(BadArgs, LeadingDimensions) {
+  GemmShape bad = s;
+  bad.lda = 3;
+  expect_error(bad, a, b, c, GemmEpilogue{}, StatusCode::kInvalidArgument, "lda=3 < 4");
+  bad = make_shape(5, 4, 4, true, false);
+  bad.lda = 4;  // trans_a: lda >= m
+  expect_error(bad, a, b, c, GemmEpilogue{}, StatusCode::kInvalidArgument, "lda=4 < 5");
+  bad = s;
+  bad.ldb = 2;
+  expect_error(bad, a, b, c, GemmEpilogue{}, StatusCode::kInvalidArgument, "ldb=2 < 4");
+  bad = make_shape(4, 4, 6, false, true);
+  bad.ldb = 5;  // trans_b: ldb >= k
+  expect_error(bad, a, b, c, GemmEpilogue{}, StatusCode::kInvalidArgument, "ldb=5 < 6");
+  bad = s;
+  bad.ldc = 1;
+  expect_error(bad, a, b, c, GemmEpilogue{}, StatusCode::kInvalidArgument, "ldc=1 < n=4");
+}
+
+TEST_F(BadArgs, NullPointers) {
+  expect_error(s, nullptr, b, c, GemmEpilogue{}, StatusCode::kInvalidArgument, "a=null");
+  expect_error(s, a, nullptr, c, GemmEpilogue{}, StatusCode::kInvalidArgument, "b=null");
+  expect_error(s, a, b, nullptr, GemmEpilogue{}, StatusCode::kInvalidArgument, "c=null");
+}
+
+TEST_F(BadArgs, OverlappingOperands) {
+  expect_error(s, c + 8, b, c, GemmEpilogue{}, StatusCode::kInvalidArgument, "C overlaps A");
+  expect_error(s, a, c + 15, c, GemmEpilogue{}, StatusCode::kInvalidArgument, "C overlaps B");
+  // Adjacent but disjoint is fine.
+  EXPECT_TRUE(f32_gemm_scalar(s, c + 16, b, c, GemmEpilogue{}).ok());
+  GemmEpilogue e;
+  e.bias = c + 2;
+  expect_error(s, a, b, c, e, StatusCode::kInvalidArgument, "bias (n=4) overlaps C");
+  e = GemmEpilogue{};
+  e.relu_mask = b;
+  e.ldm = 3;
+  expect_error(s, a, b, c, e, StatusCode::kInvalidArgument, "relu mask ldm=3 < n=4");
+  e.relu_mask = c + 4;
+  e.ldm = 4;
+  expect_error(s, a, b, c, e, StatusCode::kInvalidArgument, "relu mask overlaps C");
+}
+
+TEST(GemmScratch, MissingOrTooSmall) {
+  if (best_kernel_path() == KernelPath::kScalar) GTEST_SKIP() << "scalar path needs no scratch";
+  PathScope scope(best_kernel_path(), 1);
+  const GemmShape s = make_shape(40, 40, 40, false, false);
+  std::vector<float> a(1600, 1.0f), b(1600, 1.0f), c(1600);
+  const size_t need = f32_gemm_scratch_bytes(s);
+  ASSERT_GT(need, 0u);
+  Status status = f32_gemm(s, a.data(), b.data(), c.data(), GemmEpilogue{}, nullptr, need);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(std::strstr(status.message(), "scratch is null"), nullptr) << status.message();
+  std::vector<unsigned char> small(100);
+  status = f32_gemm(s, a.data(), b.data(), c.data(), GemmEpilogue{}, small.data(), small.size());
+  EXPECT_EQ(status.code(), StatusCode::kOutOfMemory);
+  EXPECT_NE(std::strstr(status.message(), "scratch has 100 B, need "), nullptr) << status.message();
+  // The exact query suffices even from an unaligned pointer.
+  std::vector<unsigned char> exact(need + 7);
+  status = f32_gemm(s, a.data(), b.data(), c.data(), GemmEpilogue{}, exact.data() + 7, need);
+  EXPECT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(c[0], 40.0f);
+}
+
+}  // namespace
+}  // namespace rls::kernels
