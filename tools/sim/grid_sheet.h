@@ -13,7 +13,7 @@ namespace rls::sim {
 
 constexpr int kSheetSeparator = 3;
 // 50 megapixels (150 MB of RGB) keeps a sheet viewable and its PNG far from the 2 GB chunk limit;
-// it allows grids up to 82 x 82.
+// it allows grids up to 81 x 81.
 constexpr uint64_t kMaxSheetPixels = 50000000;
 
 // Side of the square sheet in pixels for an N x N grid.
