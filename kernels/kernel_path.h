@@ -18,6 +18,7 @@ KernelPath active_kernel_path();
 Status set_kernel_path(KernelPath path);
 
 // The worker pool GEMMs split their rows over; null (the default) runs on the calling thread.
+// Set it before planning: scratch-size queries count its workers.
 // Results do not depend on the number of workers.
 void set_parallel_runner(ParallelRunner* runner);
 ParallelRunner* parallel_runner();

@@ -54,6 +54,19 @@ const char* adaptive_rule_name(AdaptiveRule rule) {
   return "unknown";
 }
 
+bool adaptive_update_due(AdaptiveRule rule, float threshold, float loss_sum, float half_squared_sum,
+                         int batch) {
+  switch (rule) {
+    case AdaptiveRule::kSum:
+      return loss_sum <= threshold;
+    case AdaptiveRule::kCode:
+      return std::sqrt(loss_sum) < threshold;
+    case AdaptiveRule::kMean:
+      return half_squared_sum / static_cast<float>(batch) <= threshold;
+  }
+  return false;
+}
+
 Status Agent::validate(const AgentConfig& config) {
   if (config.actions < 2 || config.actions > 16) {
     return Status::Error(StatusCode::kOutOfRange, "agent: %d actions, allowed 2..16",
@@ -292,23 +305,10 @@ Status Agent::gradient_step(GradientStepStats* stats) {
   counters_.loss_accumulator += loss_sum;
   ++counters_.loss_count;
 
-  bool update = false;
-  if (config_.target_update == TargetUpdate::kStatic) {
-    update = counters_.grad_steps % config_.target_period == 0;
-  } else {
-    const float threshold = config_.adaptive_threshold;
-    switch (config_.adaptive_rule) {
-      case AdaptiveRule::kSum:
-        update = loss_sum <= threshold;
-        break;
-      case AdaptiveRule::kCode:
-        update = std::sqrt(loss_sum) < threshold;
-        break;
-      case AdaptiveRule::kMean:
-        update = half_squared_sum / static_cast<float>(batch) <= threshold;
-        break;
-    }
-  }
+  const bool update = config_.target_update == TargetUpdate::kStatic
+                          ? counters_.grad_steps % config_.target_period == 0
+                          : adaptive_update_due(config_.adaptive_rule, config_.adaptive_threshold,
+                                                loss_sum, half_squared_sum, batch);
   if (update) {
     RLS_RETURN_IF_ERROR(q_target_.copy_parameters_from(q_));
     ++counters_.target_updates;

@@ -29,6 +29,11 @@ enum class AdaptiveRule : uint8_t { kSum = 0, kCode = 1, kMean = 2 };
 
 const char* adaptive_rule_name(AdaptiveRule rule);
 
+// The adaptive rule's decision for one minibatch: loss_sum is the summed Huber loss,
+// half_squared_sum the sum of (Q - y)^2 / 2 over the `batch` transitions.
+bool adaptive_update_due(AdaptiveRule rule, float threshold, float loss_sum, float half_squared_sum,
+                         int batch);
+
 struct AgentConfig {
   int actions = 4;
   int batch = 32;

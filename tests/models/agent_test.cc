@@ -1,1 +1,269 @@
-// placeholder: tests land with the code they test
+#include "models/agent.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "kernels/kernel_path.h"
+#include "models/protocol.h"
+#include "runtime/heap_guard.h"
+#include "runtime/thread_pool.h"
+#include "tests/models/agent_harness.h"
+
+namespace rls::models {
+namespace {
+
+TEST(AdaptiveRule, HandComputedDecisions) {
+  // Summed Huber 0.0004: sum rule 0.0004 <= 0.02 copies; the code's sqrt(0.0004) = 0.02 is not
+  // < 0.02, so it does not.
+  EXPECT_TRUE(adaptive_update_due(AdaptiveRule::kSum, 0.02f, 0.0004f, 0.0004f, 32));
+  EXPECT_FALSE(adaptive_update_due(AdaptiveRule::kCode, 0.02f, 0.0004f, 0.0004f, 32));
+  EXPECT_TRUE(adaptive_update_due(AdaptiveRule::kCode, 0.02f, 0.0003f, 0.0003f, 32));
+  // Summed 0.5 fails sum, but its mean over 32 of (Q-y)^2/2, 0.5/32 = 0.0156, passes mean.
+  EXPECT_FALSE(adaptive_update_due(AdaptiveRule::kSum, 0.02f, 0.5f, 0.5f, 32));
+  EXPECT_TRUE(adaptive_update_due(AdaptiveRule::kMean, 0.02f, 0.5f, 0.5f, 32));
+  EXPECT_FALSE(adaptive_update_due(AdaptiveRule::kMean, 0.02f, 0.7f, 0.7f, 32));
+  EXPECT_TRUE(adaptive_update_due(AdaptiveRule::kSum, 0.02f, 0.02f, 0.02f, 32));  // <= is inclusive
+}
+
+TEST(Agent, EpsilonScheduleFollowsTheReference) {
+  AgentConfig config = small_agent_config(5);
+  config.shaping = false;
+  config.replay_start = 500;
+  config.epsilon_decay_steps = 100000;
+  AgentHarness h(5, config);
+  ASSERT_TRUE(h.status.ok()) << h.status.message();
+  AgentCounters& counters = h.agent->counters();
+  counters.env_steps = 0;
+  EXPECT_FLOAT_EQ(h.agent->epsilon(), 1.0f);
+  counters.env_steps = 499;
+  EXPECT_FLOAT_EQ(h.agent->epsilon(), 1.0f);
+  counters.env_steps = 500 + 50000;
+  EXPECT_FLOAT_EQ(h.agent->epsilon(), 0.55f);
+  counters.env_steps = 500 + 100000;
+  EXPECT_FLOAT_EQ(h.agent->epsilon(), 0.1f);
+  counters.env_steps = 10000000;
+  EXPECT_FLOAT_EQ(h.agent->epsilon(), 0.1f);
+}
+
+TEST(Agent, PlanEqualsHighWaterAndShapingOffPlansNoP) {
+  AgentConfig config = small_agent_config(5);
+  AgentHarness with_p(5, config);
+  ASSERT_TRUE(with_p.status.ok()) << with_p.status.message();
+  EXPECT_EQ(with_p.arena.high_water(), with_p.plan.total_bytes());
+  config.shaping = false;
+  AgentHarness without_p(5, config);
+  ASSERT_TRUE(without_p.status.ok());
+  EXPECT_EQ(without_p.arena.high_water(), without_p.plan.total_bytes());
+  EXPECT_LT(without_p.plan.total_bytes(),
+            with_p.plan.total_bytes() - 2 * Network::parameter_count(4) * sizeof(float));
+}
+
+TEST(Agent, ShapingWithoutATrainedPIsRefused) {
+  AgentHarness h(5, small_agent_config(5));
+  ASSERT_TRUE(h.status.ok());
+  bool ended = false;
+  EXPECT_EQ(h.agent->train_step(h.grid, false, &ended).code(), StatusCode::kFailedPrecondition);
+}
+
+// The TD target of one stored transition, recomputed here from the networks' own outputs:
+// y = r (terminal) or r + gamma max Q'(s') + gamma max P(s') - max P(s).
+void check_single_transition_target(bool shaping, bool terminal) {
+  AgentConfig config = small_agent_config(5);
+  config.batch = 1;
+  config.shaping = shaping;
+  config.replay_start = 1;
+  config.target_update = TargetUpdate::kStatic;
+  config.target_period = 1000000;
+  AgentHarness h(5, config);
+  ASSERT_TRUE(h.status.ok()) << h.status.message();
+  if (shaping) {
+    ASSERT_TRUE(h.train_potential().ok());
+  }
+  Agent& agent = *h.agent;
+  // Make Q' differ from Q so the test sees which network the bootstrap uses.
+  for (size_t i = 0; i < agent.q_target().parameter_count(); i += 7) {
+    agent.q_target().parameters()[i] *= 1.5f;
+  }
+  std::vector<uint8_t> s(kFrameBytes), s_next(kFrameBytes);
+  h.grid.reset();
+  h.grid.observe(s.data());
+  const StepResult step = h.grid.step(kActionRight);
+  h.grid.observe(s_next.data());
+  ASSERT_EQ(step.reward, 0.0f);
+  const float reward = terminal ? 1.0f : 0.0f;
+
+  Replay& replay = agent.replay();
+  uint32_t slot_s = 0, slot_next = 0;
+  bool is_new = false;
+  ASSERT_TRUE(replay.acquire_frame(s.data(), &slot_s, &is_new).ok());
+  ASSERT_TRUE(replay.acquire_frame(s_next.data(), &slot_next, &is_new).ok());
+  float values[4];
+  const uint8_t* one[1];
+  auto max_of = [](const float* v) {
+    return std::fmax(std::fmax(v[0], v[1]), std::fmax(v[2], v[3]));
+  };
+  float p_s = 0, p_next = 0;
+  // The agent's cached potentials are what the target uses; compute them through P directly.
+  if (shaping) {
+    std::vector<uint8_t> scratch(Network::scratch_bytes(agent.p().config()));
+    one[0] = s.data();
+    ASSERT_TRUE(agent.p().forward(one, 1, values, scratch.data(), scratch.size()).ok());
+    p_s = max_of(values);
+    one[0] = s_next.data();
+    ASSERT_TRUE(agent.p().forward(one, 1, values, scratch.data(), scratch.size()).ok());
+    p_next = max_of(values);
+    replay.set_potential(slot_s, p_s);
+    replay.set_potential(slot_next, p_next);
+  }
+  replay.add(slot_s, kActionRight, reward, terminal, slot_next);
+
+  std::vector<uint8_t> scratch(Network::scratch_bytes(agent.q().config()));
+  one[0] = s_next.data();
+  ASSERT_TRUE(agent.q_target().forward(one, 1, values, scratch.data(), scratch.size()).ok());
+  const double bootstrap = max_of(values);
+  one[0] = s.data();
+  ASSERT_TRUE(agent.q().forward(one, 1, values, scratch.data(), scratch.size()).ok());
+  const double q_sa = values[kActionRight];
+  const double gamma = config.gamma;
+  double y = reward;
+  if (!terminal) y += gamma * bootstrap + (shaping ? gamma * p_next - p_s : 0.0);
+  const double d = q_sa - y;
+  const double huber = std::fabs(d) <= 1.0 ? 0.5 * d * d : std::fabs(d) - 0.5;
+
+  GradientStepStats stats;
+  ASSERT_TRUE(agent.gradient_step(&stats).ok());
+  EXPECT_NEAR(stats.loss_sum, huber, 1e-5 + 1e-4 * huber)
+      << "shaping " << shaping << " terminal " << terminal;
+  EXPECT_NEAR(stats.half_squared_sum, 0.5 * d * d, 1e-5 + 1e-4 * d * d);
+}
+
+TEST(Agent, TargetPlainNonTerminal) {
+  check_single_transition_target(false, false);
+}
+TEST(Agent, TargetPlainTerminal) {
+  check_single_transition_target(false, true);
+}
+TEST(Agent, TargetShapedNonTerminal) {
+  check_single_transition_target(true, false);
+}
+TEST(Agent, TargetShapedTerminalIgnoresPotentials) {
+  check_single_transition_target(true, true);
+}
+
+ProtocolConfig short_protocol(int64_t steps) {
+  ProtocolConfig protocol;
+  protocol.steps_per_epoch = steps;
+  protocol.test_steps = 100;
+  return protocol;
+}
+
+bool networks_equal(Agent& agent) {
+  return std::memcmp(agent.q().parameters(), agent.q_target().parameters(),
+                     agent.q().parameter_count() * sizeof(float)) == 0;
+}
+
+TEST(Agent, StaticTargetUpdatesEveryKGradientSteps) {
+  // 300 steps with learning from replay size 64 on: gradient steps at env steps 64, 68, ..., 300,
+  // i.e. (300 - 64) / 4 + 1 = 60 of them.
+  for (int64_t period : {7, 6}) {
+    AgentConfig config = small_agent_config(5);
+    config.shaping = false;
+    config.target_update = TargetUpdate::kStatic;
+    config.target_period = period;
+    AgentHarness h(5, config);
+    ASSERT_TRUE(h.status.ok());
+    ProtocolState state;
+    EpochResult result;
+    ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(300), state, nullptr, &result).ok());
+    EXPECT_EQ(result.grad_steps, 60);
+    EXPECT_EQ(result.target_updates, 60 / period);
+    // Period 6 copied on the last step (60), so Q' = Q; period 7 copied at 56 and Q moved on.
+    EXPECT_EQ(networks_equal(*h.agent), period == 6) << "period " << period;
+  }
+}
+
+// Each adaptive rule with a threshold nothing can reach never copies, and one everything reaches
+// copies on every gradient step.
+TEST(Agent, AdaptiveRulesFollowTheirThresholds) {
+  for (AdaptiveRule rule : {AdaptiveRule::kSum, AdaptiveRule::kCode, AdaptiveRule::kMean}) {
+    for (float threshold : {0.0f, 1e9f}) {
+      AgentConfig config = small_agent_config(5);
+      config.shaping = false;
+      config.adaptive_rule = rule;
+      config.adaptive_threshold = threshold;
+      AgentHarness h(5, config);
+      ASSERT_TRUE(h.status.ok());
+      ProtocolState state;
+      EpochResult result;
+      ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(200), state, nullptr, &result).ok());
+      EXPECT_EQ(result.grad_steps, 35);
+      EXPECT_EQ(result.target_updates, threshold == 0.0f ? 0 : 35) << adaptive_rule_name(rule);
+    }
+  }
+}
+
+TEST(Agent, ShortRunMakesNoHeapAllocationsAfterStartup) {
+  // The runner comes first: scratch sizes (and so the plan) count its workers.
+  ThreadPool pool;
+  ASSERT_TRUE(pool.start(2).ok());
+  kernels::set_parallel_runner(&pool);
+  AgentHarness h(5, small_agent_config(5));
+  ASSERT_TRUE(h.status.ok());
+  const uint64_t before = heap_guard::allocation_count();
+  ASSERT_TRUE(h.train_potential().ok());
+  ProtocolState state;
+  EpochResult result;
+  for (int epoch = 0; epoch < 2; ++epoch) {
+    ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(200), state, nullptr, &result).ok());
+  }
+  EXPECT_EQ(heap_guard::allocation_count(), before);
+  kernels::set_parallel_runner(nullptr);
+  EXPECT_EQ(h.arena.high_water(), h.plan.total_bytes());
+  EXPECT_GT(result.grad_steps, 0);
+}
+
+// Same seed, same build, same thread count: the same weights and scores, bit for bit; and
+// (because each GEMM output element has one owner) the same for 1 and 2 threads.
+TEST(Agent, RunsAreDeterministicAcrossRepeatsAndThreadCounts) {
+  uint32_t crcs[3];
+  int64_t updates[3];
+  for (int run = 0; run < 3; ++run) {
+    ThreadPool pool;
+    ASSERT_TRUE(pool.start(run == 2 ? 2 : 1).ok());
+    kernels::set_parallel_runner(&pool);
+    AgentHarness h(5, small_agent_config(5));
+    ASSERT_TRUE(h.status.ok());
+    ASSERT_TRUE(h.train_potential().ok());
+    ProtocolState state;
+    EpochResult result;
+    ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(400), state, nullptr, &result).ok());
+    crcs[run] = h.weights_crc();
+    updates[run] = result.target_updates;
+    kernels::set_parallel_runner(nullptr);
+  }
+  EXPECT_EQ(crcs[0], crcs[1]);
+  EXPECT_EQ(crcs[0], crcs[2]);
+  EXPECT_EQ(updates[0], updates[1]);
+  EXPECT_EQ(updates[0], updates[2]);
+}
+
+TEST(Agent, ValidateNamesTheBadValue) {
+  AgentConfig config = small_agent_config(5);
+  config.batch = 0;
+  Status status = Agent::validate(config);
+  EXPECT_EQ(status.code(), StatusCode::kOutOfRange);
+  EXPECT_NE(std::string(status.message()).find("batch 0"), std::string::npos);
+  config = small_agent_config(5);
+  config.gamma = 1.5f;
+  EXPECT_FALSE(Agent::validate(config).ok());
+  config = small_agent_config(5);
+  config.max_demonstrations = 0;  // shaping on needs room for demonstrations
+  EXPECT_EQ(Agent::validate(config).code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace rls::models

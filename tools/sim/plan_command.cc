@@ -2,8 +2,10 @@
 // computed from the same options as `train`, without allocating or running anything.
 #include <cstdio>
 
+#include "kernels/kernel_path.h"
 #include "models/agent.h"
 #include "runtime/plan.h"
+#include "runtime/thread_pool.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/flags.h"
 #include "tools/sim/run_options.h"
@@ -25,16 +27,25 @@ int plan_main(int argc, char** argv) {
     std::fprintf(stderr, "rlshape-sim plan: %s\n", status.message());
     return 2;
   }
+  // Scratch sizes count the GEMM workers, so the plan is made with the run's pool in place.
+  ThreadPool pool;
+  status = pool.start(options.threads);
+  if (!status.ok()) {
+    std::fprintf(stderr, "rlshape-sim plan: %s\n", status.message());
+    return 2;
+  }
+  kernels::set_parallel_runner(&pool);
   Plan plan;
   models::Agent::plan(options.agent, plan);
+  kernels::set_parallel_runner(nullptr);
   if (!plan.status().ok()) {
     std::fprintf(stderr, "rlshape-sim plan: %s\n", plan.status().message());
     return 1;
   }
-  std::printf("memory plan: grid %dx%d, shaping %s, replay %s transitions, batch %d\n",
+  std::printf("memory plan: grid %dx%d, shaping %s, replay %s transitions, batch %d, %d thread%s\n",
               options.grid.size, options.grid.size, options.agent.shaping ? "on" : "off",
               grouped(static_cast<uint64_t>(options.agent.replay.capacity)).text,
-              options.agent.batch);
+              options.agent.batch, options.threads, options.threads == 1 ? "" : "s");
   plan.print(stdout);
   return 0;
 }

@@ -102,6 +102,18 @@ std::vector<std::string> merged_arguments(const std::string& path, int argc, cha
   return args;
 }
 
+// A float as the shortest text that reads back to the same float ("0.02", not "0.0199999996").
+std::string real_text(float value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.9g", static_cast<double>(value));
+  for (int digits = 1; digits <= 9; ++digits) {
+    char shorter[32];
+    std::snprintf(shorter, sizeof(shorter), "%.*g", digits, static_cast<double>(value));
+    if (std::strtof(shorter, nullptr) == value) return shorter;
+  }
+  return text;
+}
+
 std::string json_escape(const std::string& text) {
   std::string out;
   for (char c : text) {
@@ -135,9 +147,9 @@ bool write_summary(const std::string& path, const RunRecord& run) {
        << "  \"shaping\": " << (a.shaping ? "true" : "false") << ",\n"
        << "  \"target_update\": \"" << target_update_text(a) << "\",\n"
        << "  \"adaptive_rule\": \"" << models::adaptive_rule_name(a.adaptive_rule) << "\",\n"
-       << "  \"adaptive_threshold\": " << a.adaptive_threshold << ",\n"
-       << "  \"eps_start\": " << a.epsilon_start << ",\n"
-       << "  \"eps_end\": " << a.epsilon_end << ",\n"
+       << "  \"adaptive_threshold\": " << real_text(a.adaptive_threshold) << ",\n"
+       << "  \"eps_start\": " << real_text(a.epsilon_start) << ",\n"
+       << "  \"eps_end\": " << real_text(a.epsilon_end) << ",\n"
        << "  \"eps_decay_steps\": " << a.epsilon_decay_steps << ",\n"
        << "  \"epochs\": " << o.epochs << ",\n"
        << "  \"steps_per_epoch\": " << o.protocol.steps_per_epoch << ",\n"
@@ -147,11 +159,11 @@ bool write_summary(const std::string& path, const RunRecord& run) {
        << "  \"replay_start\": " << a.replay_start << ",\n"
        << "  \"train_every\": " << a.train_every << ",\n"
        << "  \"batch\": " << a.batch << ",\n"
-       << "  \"gamma\": " << a.gamma << ",\n"
+       << "  \"gamma\": " << real_text(a.gamma) << ",\n"
        << "  \"optimizer\": \""
        << (a.q_optimizer.kind == models::OptimizerKind::kAdam ? "adam" : "centred-rmsprop")
        << "\",\n"
-       << "  \"learning_rate\": " << a.q_optimizer.learning_rate << ",\n"
+       << "  \"learning_rate\": " << real_text(a.q_optimizer.learning_rate) << ",\n"
        << "  \"init_q_from_p\": " << (a.init_q_from_p ? "true" : "false") << ",\n"
        << "  \"demo_episodes\": " << o.demo_episodes << ",\n"
        << "  \"epochs_completed\": " << run.protocol.epoch << ",\n"
@@ -168,8 +180,8 @@ bool write_summary(const std::string& path, const RunRecord& run) {
        << "  \"target_updates\": " << run.counters->target_updates << ",\n"
        << "  \"episodes\": " << run.counters->episodes << ",\n";
   if (run.potential_reported) {
-    json << "  \"p_final_loss\": " << run.potential.final_loss << ",\n"
-         << "  \"p_teacher_agreement\": " << run.potential.teacher_agreement << ",\n"
+    json << "  \"p_final_loss\": " << real_text(run.potential.final_loss) << ",\n"
+         << "  \"p_teacher_agreement\": " << real_text(run.potential.teacher_agreement) << ",\n"
          << "  \"p_samples\": " << run.potential.samples << ",\n";
   }
   json << "  \"heap_allocations_after_startup\": " << run.heap_after_startup << ",\n"
@@ -277,6 +289,15 @@ int train_main(int argc, char** argv) {
     return 2;
   }
 
+  // The pool comes before the plan: the kernels' scratch (a planned block) counts its workers.
+  ThreadPool pool;
+  status = pool.start(options.threads);
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
+    return 2;
+  }
+  kernels::set_parallel_runner(&pool);
+
   Plan plan;
   models::Agent::plan(options.agent, plan);
   if (!plan.status().ok()) {
@@ -299,14 +320,6 @@ int train_main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 1;
   }
-
-  ThreadPool pool;
-  status = pool.start(options.threads);
-  if (!status.ok()) {
-    std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
-    return 2;
-  }
-  kernels::set_parallel_runner(&pool);
 
   const models::CheckpointField task_fields[] = {
       {"grid_size", static_cast<double>(options.grid.size)},
