@@ -242,8 +242,11 @@ void render_cell_number(uint32_t number, uint8_t* frame) {
     const int32_t wy = row_tap.weight;
     uint8_t* out = frame + y * kFrameSide;
     for (int x = 0; x < kFrameSide; ++x) {
-      const int c = columns[x].first;
-      const int32_t wx = columns[x].weight;
+      // Recomputed per pixel rather than tabulated: the sizes are constants, so it is a few
+      // multiplies, and the frame's stack stays small for firmware.
+      const Tap column = bilinear_tap(x, kFrameSide, kCanvasWidth);
+      const int c = column.first;
+      const int32_t wx = column.weight;
       const int32_t upper = top[c] * (256 - wx) + top[c + 1] * wx;
       const int32_t lower = bottom[c] * (256 - wx) + bottom[c + 1] * wx;
       out[x] = static_cast<uint8_t>((upper * (256 - wy) + lower * wy + 32768) >> 16);

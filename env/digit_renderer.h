@@ -4,7 +4,7 @@
 // the 50 px band) so that every number up to 1,000,000 stays whole.
 //
 // The canvas is never stored: its pixels are computed two rows at a time while they are sampled, so
-// a render needs about 300 bytes of stack, no heap and no scratch. Integer arithmetic only, so the
+// a render needs under 0.5 KB of stack, no heap and no scratch. Integer arithmetic only, so the
 // host and the firmware produce the same bytes.
 #pragma once
 

@@ -253,6 +253,23 @@ TEST(GridNav, PlaceRejectsCellsOutsideTheGrid) {
   EXPECT_EQ(grid.state_id(), 1);
 }
 
+TEST(GridNav, SaveAndRestoreStateRoundTripEveryCell) {
+  GridNav grid = make_paper_grid(6);
+  GridNav other = make_paper_grid(6);
+  for (int32_t x = 0; x < 6; ++x) {
+    for (int32_t y = 0; y < 6; ++y) {
+      ASSERT_TRUE(grid.place(x, y).ok());
+      const Status status = other.restore_state(grid.save_state());
+      ASSERT_TRUE(status.ok()) << status.message();
+      EXPECT_EQ(other.x(), x);
+      EXPECT_EQ(other.y(), y);
+    }
+  }
+  EXPECT_EQ(other.restore_state(0).code(), StatusCode::kOutOfRange);
+  EXPECT_EQ(other.restore_state(37).code(), StatusCode::kOutOfRange);
+  EXPECT_EQ(other.restore_state(int64_t{1} << 40).code(), StatusCode::kOutOfRange);
+}
+
 TEST(GridNav, ObservesTheRenderedCellNumberThroughTheInterface) {
   GridNav grid = make_paper_grid(15);
   Environment& environment = grid;
