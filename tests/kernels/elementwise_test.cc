@@ -1,0 +1,145 @@
+// The small kernels: exact expected values on hand-made inputs (they are single float operations,
+// so equality is the right check), plus every argument error.
+#include "kernels/elementwise.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "kernel_test_util.h"
+
+namespace rls::kernels {
+namespace {
+
+void expect_message(const Status& status, StatusCode code, const char* text) {
+  EXPECT_EQ(status.code(), code) << status.message();
+  EXPECT_NE(std::strstr(status.message(), text), nullptr) << status.message();
+}
+
+TEST(FromU8, ScalesEveryByte) {
+  std::vector<uint8_t> in(300);
+  for (size_t i = 0; i < in.size(); ++i)
+    in[i] = static_cast<uint8_t>(i * 7);
+  std::vector<float> out(in.size());
+  ASSERT_TRUE(f32_from_u8(in.size(), in.data(), 1.0f / 255.0f, out.data()).ok());
+  for (size_t i = 0; i < in.size(); ++i)
+    EXPECT_EQ(out[i], static_cast<float>(in[i]) * (1.0f / 255.0f));
+  EXPECT_EQ(out[0], 0.0f);
+  EXPECT_TRUE(f32_from_u8(0, nullptr, 1.0f, nullptr).ok());
+  expect_message(f32_from_u8(3, nullptr, 1.0f, out.data()), StatusCode::kInvalidArgument,
+                 "in is null");
+  expect_message(f32_from_u8(3, in.data(), 1.0f, nullptr), StatusCode::kInvalidArgument,
+                 "out is null");
+}
+
+TEST(BiasRelu, AddsBiasPerColumnThenClamps) {
+  float data[] = {1, -2, 3, -4, 5, -6};
+  const float bias[] = {0.5f, 1, -10};
+  ASSERT_TRUE(f32_bias_relu(2, 3, bias, true, data).ok());
+  const float want[] = {1.5f, 0, 0, 0, 6, 0};
+  for (int i = 0; i < 6; ++i)
+    EXPECT_EQ(data[i], want[i]) << i;
+  float plain[] = {-1, 2};
+  ASSERT_TRUE(f32_bias_relu(1, 2, nullptr, false, plain).ok());
+  EXPECT_EQ(plain[0], -1);
+  ASSERT_TRUE(f32_bias_relu(2, 1, nullptr, true, plain).ok());
+  EXPECT_EQ(plain[0], 0);
+  EXPECT_EQ(plain[1], 2);
+  expect_message(f32_bias_relu(0, 3, bias, true, data), StatusCode::kInvalidArgument,
+                 "rows=0 cols=3");
+  expect_message(f32_bias_relu(2, 3, bias, true, nullptr), StatusCode::kInvalidArgument,
+                 "data is null");
+}
+
+TEST(ReluBackward, PassesGradientWhereOutputPositive) {
+  const float out[] = {0, 1, -1, 2, testing::quiet_nan()};
+  float grad[] = {5, 6, 7, 8, 9};
+  ASSERT_TRUE(f32_relu_backward(5, out, grad).ok());
+  const float want[] = {0, 6, 0, 8, 0};
+  for (int i = 0; i < 5; ++i)
+    EXPECT_EQ(grad[i], want[i]) << i;
+  EXPECT_TRUE(f32_relu_backward(0, nullptr, nullptr).ok());
+  expect_message(f32_relu_backward(5, nullptr, grad), StatusCode::kInvalidArgument,
+                 "output is null");
+  expect_message(f32_relu_backward(5, out, nullptr), StatusCode::kInvalidArgument, "grad is null");
+}
+
+TEST(ColumnSum, SumsEachColumnOverRows) {
+  const float grad[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
+  float sums[] = {99, 99, 99};
+  ASSERT_TRUE(f32_column_sum(4, 3, grad, sums).ok());
+  EXPECT_EQ(sums[0], 22);
+  EXPECT_EQ(sums[1], 26);
+  EXPECT_EQ(sums[2], 30);
+  expect_message(f32_column_sum(4, -1, grad, sums), StatusCode::kInvalidArgument, "rows=4 cols=-1");
+  expect_message(f32_column_sum(4, 3, nullptr, sums), StatusCode::kInvalidArgument, "grad is null");
+  expect_message(f32_column_sum(4, 3, grad, nullptr), StatusCode::kInvalidArgument,
+                 "grad_bias is null");
+}
+
+TEST(RowMaxArgmax, FirstMaximumWins) {
+  const float q[] = {1, 3, 3, 2, -5, -4, -4, -6, 0, 0, 0, 0};
+  float max[3];
+  int32_t arg[3];
+  ASSERT_TRUE(f32_row_max_argmax(3, 4, q, max, arg).ok());
+  EXPECT_EQ(max[0], 3);
+  EXPECT_EQ(arg[0], 1);
+  EXPECT_EQ(max[1], -4);
+  EXPECT_EQ(arg[1], 1);
+  EXPECT_EQ(max[2], 0);
+  EXPECT_EQ(arg[2], 0);
+  ASSERT_TRUE(f32_row_max_argmax(3, 4, q, max, nullptr).ok());
+  expect_message(f32_row_max_argmax(3, 0, q, max, arg), StatusCode::kInvalidArgument,
+                 "rows=3 cols=0");
+  expect_message(f32_row_max_argmax(3, 4, nullptr, max, arg), StatusCode::kInvalidArgument,
+                 "data is null");
+  expect_message(f32_row_max_argmax(3, 4, q, nullptr, arg), StatusCode::kInvalidArgument,
+                 "max_out is null");
+}
+
+TEST(HuberTd, LossGradientAndSums) {
+  // d = q[b][a_b] - y_b = 0.5, -2, 1 (the boundary is quadratic), -0.25.
+  const float q[] = {0, 1.5f, 0, 0, /**/ -1, 0, 0, 0, /**/ 0, 0, 0, 3, /**/ 0, 0, 0.75f, 0};
+  const int32_t action[] = {1, 0, 3, 2};
+  const float target[] = {1, 1, 2, 1};
+  std::vector<float> grad(16, 99.0f);
+  float loss = 0, half = 0;
+  ASSERT_TRUE(f32_huber_td(4, 4, q, action, target, 1.0f, grad.data(), &loss, &half).ok());
+  // Losses: 0.125, 1 * (2 - 0.5) = 1.5, 0.5, 0.03125.
+  EXPECT_FLOAT_EQ(loss, 0.125f + 1.5f + 0.5f + 0.03125f);
+  EXPECT_FLOAT_EQ(half, 0.125f + 2.0f + 0.5f + 0.03125f);
+  const float want[] = {0, 0.5f, 0, 0, -1, 0, 0, 0, 0, 0, 0, 1, 0, 0, -0.25f, 0};
+  for (int i = 0; i < 16; ++i)
+    EXPECT_EQ(grad[i], want[i]) << i;
+  // Other deltas scale the linear part.
+  ASSERT_TRUE(f32_huber_td(4, 4, q, action, target, 0.5f, grad.data(), &loss, nullptr).ok());
+  EXPECT_FLOAT_EQ(loss, 0.125f + 0.5f * (2 - 0.25f) + 0.5f * (1 - 0.25f) + 0.03125f);
+  EXPECT_EQ(grad[4], -0.5f);
+  // Every output optional.
+  EXPECT_TRUE(f32_huber_td(4, 4, q, action, target, 1.0f, nullptr, nullptr, nullptr).ok());
+}
+
+TEST(HuberTd, Errors) {
+  const float q[] = {0, 0};
+  const float target[] = {0};
+  const int32_t bad_action[] = {2};
+  const int32_t action[] = {1};
+  float loss;
+  expect_message(f32_huber_td(0, 2, q, action, target, 1.0f, nullptr, &loss, nullptr),
+                 StatusCode::kInvalidArgument, "batch=0 actions=2");
+  expect_message(f32_huber_td(1, 2, nullptr, action, target, 1.0f, nullptr, &loss, nullptr),
+                 StatusCode::kInvalidArgument, "q is null");
+  expect_message(f32_huber_td(1, 2, q, nullptr, target, 1.0f, nullptr, &loss, nullptr),
+                 StatusCode::kInvalidArgument, "action is null");
+  expect_message(f32_huber_td(1, 2, q, action, nullptr, 1.0f, nullptr, &loss, nullptr),
+                 StatusCode::kInvalidArgument, "target is null");
+  expect_message(f32_huber_td(1, 2, q, action, target, 0.0f, nullptr, &loss, nullptr),
+                 StatusCode::kInvalidArgument, "delta=0 must be positive");
+  expect_message(f32_huber_td(1, 2, q, bad_action, target, 1.0f, nullptr, &loss, nullptr),
+                 StatusCode::kOutOfRange, "action[0]=2 outside [0, 2)");
+}
+
+}  // namespace
+}  // namespace rls::kernels
