@@ -13,8 +13,8 @@ namespace rls::kernels::internal {
 Status f32_gemm_validate_epilogue(const GemmShape& shape, const float* c,
                                   const GemmEpilogue& epilogue);
 
-// Scratch one worker of a path needs for any sub-block of `shape` (bytes, 64-byte aligned
-// blocks included). Depends only on k and n, so every worker's share has the same size.
+// Scratch one worker of a path needs for any sub-block of `shape` (bytes, a multiple of 64 so
+// that every worker's slice stays aligned). A sub-block never needs more than the whole shape.
 size_t f32_gemm_avx2_worker_scratch_bytes(const GemmShape& shape);
 size_t f32_gemm_neon_worker_scratch_bytes(const GemmShape& shape);
 
