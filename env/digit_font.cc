@@ -30,10 +30,6 @@ constexpr Stroke line(int32_t x0, int32_t y0, int32_t x1, int32_t y1) {
   return Stroke{StrokeKind::kLine, x0, y0, x1, y1, 0, 0, 0, 0, 0};
 }
 
-constexpr Stroke dot(int32_t x, int32_t y) {
-  return line(x, y, x, y);
-}
-
 // Angles in degrees, 0 = +x, 90 = +y (down on screen); the arc runs from `from` to `to` > `from`.
 constexpr Stroke arc(int32_t cx, int32_t cy, int32_t radius, int32_t from, int32_t to) {
   const double a = from * kPi / 180.0;
