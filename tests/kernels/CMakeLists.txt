@@ -2,3 +2,8 @@
 rls_add_test(kernels_tests LABEL kernels
   SOURCES kernel_path_test.cc gemm_test.cc conv2d_test.cc elementwise_test.cc
   LIBS rls_kernels rls_threads)
+if(RLS_SANITIZE AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # UBSan's vptr check needs the typeinfo of every polymorphic class the tests touch, but
+  # rls_threads (ThreadPool) is built with -fno-rtti; the check itself is of no use here.
+  target_compile_options(kernels_tests PRIVATE -fno-sanitize=vptr)
+endif()
