@@ -9,3 +9,5 @@ add_library(rls_models STATIC
 )
 target_link_libraries(rls_models PUBLIC rls_kernels rls_runtime)
 rls_embedded_library(rls_models)
+# Nothing reads errno after maths; without it GCC will not vectorise std::sqrt in the optimisers.
+target_compile_options(rls_models PRIVATE -fno-math-errno)

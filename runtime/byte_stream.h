@@ -12,15 +12,23 @@ namespace rls {
 
 class ByteSink {
  public:
-  virtual ~ByteSink() = default;
   virtual Status write(const void* data, size_t bytes) = 0;
+
+ protected:
+  // Not virtual: nothing is deleted through the interface, and a virtual destructor would pull
+  // operator delete into heap-free firmware.
+  ~ByteSink() = default;
 };
 
 class ByteSource {
  public:
-  virtual ~ByteSource() = default;
   // Reads exactly `bytes` or fails (kDataLoss on a short read: the file was truncated).
   virtual Status read(void* data, size_t bytes) = 0;
+
+ protected:
+  // Not virtual: nothing is deleted through the interface, and a virtual destructor would pull
+  // operator delete into heap-free firmware.
+  ~ByteSource() = default;
 };
 
 // A sink into a caller-given buffer; fails instead of overflowing.

@@ -18,7 +18,6 @@ struct StepResult {
 
 class Environment {
  public:
-  virtual ~Environment() = default;
   virtual int action_count() const = 0;
   // Back to the start state.
   virtual void reset() = 0;
@@ -34,6 +33,11 @@ class Environment {
                          "environment: cannot restore state %lld (task has no restore)",
                          static_cast<long long>(state));
   }
+
+ protected:
+  // Not virtual: nothing is deleted through the interface, and a virtual destructor would pull
+  // operator delete into heap-free firmware.
+  ~Environment() = default;
 };
 
 }  // namespace rls

@@ -54,7 +54,10 @@ bool active() {
 
 #if defined(RLS_HEAP_GUARD_HOOKS)
 
-#include <sanitizer/allocator_interface.h>
+// Declared here rather than through <sanitizer/allocator_interface.h>, which GCC does not ship;
+// both GCC's and Clang's sanitizer runtimes export it.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void*, size_t), void (*free_hook)(const volatile void*));
 
 namespace {
 void on_malloc(const volatile void*, size_t) {

@@ -8,11 +8,15 @@ using ParallelTask = void (*)(void* context, int worker, int worker_count);
 
 class ParallelRunner {
  public:
-  virtual ~ParallelRunner() = default;
   virtual int worker_count() const = 0;
   // Calls task(context, w, worker_count()) once for every w in [0, worker_count()) and returns
   // when all calls have finished. Worker 0 is the calling thread.
   virtual void run(ParallelTask task, void* context) = 0;
+
+ protected:
+  // Not virtual: nothing is deleted through the interface, and a virtual destructor would pull
+  // operator delete into heap-free firmware.
+  ~ParallelRunner() = default;
 };
 
 // Runs a task on `runner`, or inline as the only worker when runner is null.

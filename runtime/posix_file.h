@@ -16,7 +16,7 @@ class AtomicFileWriter final : public ByteSink {
   static constexpr size_t kMaxPath = 1024;
 
   AtomicFileWriter() = default;
-  ~AtomicFileWriter() override;
+  ~AtomicFileWriter();
   AtomicFileWriter(const AtomicFileWriter&) = delete;
   AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
 
@@ -33,7 +33,7 @@ class AtomicFileWriter final : public ByteSink {
 class FileReader final : public ByteSource {
  public:
   FileReader() = default;
-  ~FileReader() override;
+  ~FileReader();
   FileReader(const FileReader&) = delete;
   FileReader& operator=(const FileReader&) = delete;
 

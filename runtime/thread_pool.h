@@ -17,7 +17,7 @@ class ThreadPool final : public ParallelRunner {
   static constexpr int kMaxThreads = 64;
 
   ThreadPool() = default;
-  ~ThreadPool() override;
+  ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;
 

@@ -7,6 +7,9 @@ add_executable(rlshape-sim
   render_command.cc
   train_command.cc
   plan_command.cc
+  experiment.cc
+  experiment_command.cc
+  svg_plot.cc
   $<TARGET_OBJECTS:rls_heap_guard>
 )
 target_link_libraries(rlshape-sim PRIVATE rls_models rls_env rls_threads)

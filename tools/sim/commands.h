@@ -7,5 +7,6 @@ namespace rls::sim {
 int render_main(int argc, char** argv);
 int train_main(int argc, char** argv);
 int plan_main(int argc, char** argv);
+int experiment_main(int argc, char** argv);
 
 }  // namespace rls::sim

@@ -14,6 +14,8 @@ struct Command {
 const Command kCommands[] = {
     {"train", rls::sim::train_main, "train a DQN agent (with or without shaping) on the grid"},
     {"plan", rls::sim::plan_main, "print the memory plan of a training run without running it"},
+    {"experiment", rls::sim::experiment_main,
+     "run every curve of a paper figure over seeds, then the CSV and the SVG plot"},
     {"render", rls::sim::render_main, "write a grid state's 84x84 image, or the whole grid sheet"},
 };
 

@@ -1,0 +1,104 @@
+#include "tools/sim/experiment.h"
+
+#include <dirent.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+namespace rls::sim {
+
+std::vector<CurveSpec> figure_curves(const std::string& figure) {
+  if (figure == "fig3") {
+    std::vector<CurveSpec> curves = {
+        {"adaptive", "adaptive", {"--shaping", "off", "--target-update", "adaptive"}}};
+    for (const char* k : {"10000", "2500", "500", "100"}) {
+      curves.push_back({std::string("static-") + k,
+                        std::string("static K=") + k,
+                        {"--shaping", "off", "--target-update", k}});
+    }
+    return curves;
+  }
+  if (figure == "fig4" || figure == "fig5" || figure == "fig6") {
+    const std::string update = figure == "fig5" ? "500" : "adaptive";
+    const std::string eps = figure == "fig6" ? "0.4" : "1.0";
+    return {
+        {"shaping",
+         "shaping (DQN + P)",
+         {"--shaping", "on", "--target-update", update, "--eps-start", eps}},
+        {"plain", "plain DQN", {"--shaping", "off", "--target-update", update, "--eps-start", eps}},
+    };
+  }
+  return {};
+}
+
+std::string figure_title(const std::string& figure) {
+  if (figure == "fig3") return "Fig. 3: adaptive vs static target updates (no shaping)";
+  if (figure == "fig4") return "Fig. 4: shaping vs plain DQN, adaptive target updates";
+  if (figure == "fig5") return "Fig. 5: shaping vs plain DQN, static K=500";
+  if (figure == "fig6") return "Fig. 6: shaping vs plain DQN, adaptive, initial epsilon 0.4";
+  return figure;
+}
+
+namespace {
+
+std::vector<int> read_scores(const std::string& path) {
+  std::vector<int> scores;
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return scores;  // header
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string epoch, success, score;
+    if (!std::getline(row, epoch, ',') || !std::getline(row, success, ',') ||
+        !std::getline(row, score, ',')) {
+      break;
+    }
+    scores.push_back(std::atoi(score.c_str()));
+  }
+  return scores;
+}
+
+}  // namespace
+
+CurveSummary summarise_curve(const std::string& dir, const CurveSpec& curve) {
+  CurveSummary summary;
+  summary.name = curve.name;
+  summary.label = curve.label;
+  std::vector<std::vector<int>> runs;
+  const std::string curve_dir = dir + "/" + curve.name;
+  if (DIR* d = opendir(curve_dir.c_str())) {
+    std::vector<std::string> seeds;
+    while (dirent* entry = readdir(d)) {
+      if (std::string(entry->d_name).rfind("seed", 0) == 0) seeds.push_back(entry->d_name);
+    }
+    closedir(d);
+    std::sort(seeds.begin(), seeds.end());
+    for (const std::string& seed : seeds) {
+      std::vector<int> scores = read_scores(curve_dir + "/" + seed + "/scores.csv");
+      if (!scores.empty()) runs.push_back(std::move(scores));
+    }
+  }
+  summary.runs = static_cast<int>(runs.size());
+  if (runs.empty()) return summary;
+  size_t epochs = runs[0].size();
+  for (const auto& run : runs)
+    epochs = std::min(epochs, run.size());
+  for (size_t e = 0; e < epochs; ++e) {
+    double sum = 0;
+    int low = runs[0][e];
+    int high = runs[0][e];
+    for (const auto& run : runs) {
+      sum += run[e];
+      low = std::min(low, run[e]);
+      high = std::max(high, run[e]);
+    }
+    summary.epochs.push_back(static_cast<int>(e + 1));
+    summary.mean.push_back(sum / static_cast<double>(runs.size()));
+    summary.min.push_back(low);
+    summary.max.push_back(high);
+  }
+  return summary;
+}
+
+}  // namespace rls::sim
