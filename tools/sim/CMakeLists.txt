@@ -10,6 +10,8 @@ add_executable(rlshape-sim
   experiment.cc
   experiment_command.cc
   svg_plot.cc
+  eval_command.cc
+  demo_command.cc
   $<TARGET_OBJECTS:rls_heap_guard>
 )
 target_link_libraries(rlshape-sim PRIVATE rls_models rls_env rls_threads)

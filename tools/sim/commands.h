@@ -8,5 +8,7 @@ int render_main(int argc, char** argv);
 int train_main(int argc, char** argv);
 int plan_main(int argc, char** argv);
 int experiment_main(int argc, char** argv);
+int eval_main(int argc, char** argv);
+int demo_main(int argc, char** argv);
 
 }  // namespace rls::sim

@@ -12,10 +12,12 @@ struct Command {
 };
 
 const Command kCommands[] = {
+    {"demo", rls::sim::demo_main, "the 5x5 demo: shaping vs plain DQN, plot, sheet and weights"},
     {"train", rls::sim::train_main, "train a DQN agent (with or without shaping) on the grid"},
     {"plan", rls::sim::plan_main, "print the memory plan of a training run without running it"},
     {"experiment", rls::sim::experiment_main,
      "run every curve of a paper figure over seeds, then the CSV and the SVG plot"},
+    {"eval", rls::sim::eval_main, "greedy test sessions with exported weights (f32 or int8)"},
     {"render", rls::sim::render_main, "write a grid state's 84x84 image, or the whole grid sheet"},
 };
 
