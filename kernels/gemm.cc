@@ -160,6 +160,38 @@ Status f32_gemm_validate_epilogue(const GemmShape& s, const float* c, const Gemm
   return Status::Ok();
 }
 
+size_t f32_gemm_serial_scratch_bytes(const GemmShape& shape) {
+  if (shape.m <= 0 || shape.n <= 0 || shape.k <= 0) return 0;
+  const size_t worker_bytes = path_info(active_kernel_path()).worker_scratch(shape);
+  return worker_bytes == 0 ? 0 : worker_bytes + 64;
+}
+
+int f32_gemm_column_unit() {
+  return path_info(active_kernel_path()).nr;
+}
+
+Status f32_gemm_serial(const GemmShape& shape, const float* a, const float* b, float* c,
+                       const GemmEpilogue& epilogue, void* scratch, size_t scratch_bytes) {
+  RLS_RETURN_IF_ERROR(f32_gemm_validate(shape, a, b, c));
+  RLS_RETURN_IF_ERROR(f32_gemm_validate_epilogue(shape, c, epilogue));
+  const PathInfo info = path_info(active_kernel_path());
+  const size_t need = info.worker_scratch(shape);
+  float* aligned_scratch = nullptr;
+  if (need != 0) {
+    const uintptr_t raw = reinterpret_cast<uintptr_t>(scratch);
+    const uintptr_t aligned = (raw + 63) & ~uintptr_t{63};
+    if (scratch == nullptr || scratch_bytes < need + (aligned - raw)) {
+      return Status::Error(StatusCode::kOutOfMemory,
+                           "gemm: scratch has %s B, need %s B (m=%d n=%d k=%d)",
+                           grouped(scratch == nullptr ? 0 : scratch_bytes).text,
+                           grouped(need + 64).text, shape.m, shape.n, shape.k);
+    }
+    aligned_scratch = reinterpret_cast<float*>(aligned);
+  }
+  info.block(shape, a, b, c, epilogue, aligned_scratch);
+  return Status::Ok();
+}
+
 }  // namespace internal
 
 Status f32_gemm_validate(const GemmShape& s, const float* a, const float* b, const float* c) {

@@ -9,6 +9,16 @@
 
 namespace rls::kernels::internal {
 
+// The GEMM on the calling thread only, for callers that split work themselves (conv2d runs
+// im2col and the GEMM of one chunk on the same worker so the chunk stays in its cache).
+// The scratch query includes the 64 bytes of alignment slack; 0 when the path needs none.
+size_t f32_gemm_serial_scratch_bytes(const GemmShape& shape);
+Status f32_gemm_serial(const GemmShape& shape, const float* a, const float* b, float* c,
+                       const GemmEpilogue& epilogue, void* scratch, size_t scratch_bytes);
+// Columns of the active path's register tile: column splits that are multiples of it keep every
+// worker's tiles full.
+int f32_gemm_column_unit();
+
 // The epilogue's own checks (bias and mask pointers, ldm, no overlap with C).
 Status f32_gemm_validate_epilogue(const GemmShape& shape, const float* c,
                                   const GemmEpilogue& epilogue);

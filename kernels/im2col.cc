@@ -1,74 +1,110 @@
 #include "kernels/im2col.h"
 
-#include <cstddef>
-#include <cstring>
-
 namespace rls::kernels::internal {
+namespace {
 
-void f32_im2col(const Conv2dShape& s, const float* input, int row_begin, int row_end, float* cols) {
+// Short runs (a kernel row of a 1-channel input is 8 floats) make memcpy's call overhead the
+// main cost of im2col; a plain loop the compiler vectorises is faster here.
+inline void copy_floats(float* dst, const float* src, int count) {
+  for (int i = 0; i < count; ++i)
+    dst[i] = src[i];
+}
+
+inline void zero_floats(float* dst, int count) {
+  for (int i = 0; i < count; ++i)
+    dst[i] = 0.0f;
+}
+
+}  // namespace
+
+void f32_im2col(const Conv2dShape& s, const float* input, int row_begin, int row_end, int col_begin,
+                int col_end, float* out, ptrdiff_t ldo) {
   const int oh = s.out_h();
   const int ow = s.out_w();
-  const int patch = s.patch();
-  const size_t run = static_cast<size_t>(s.kernel_w) * s.in_c;  // one kernel row, contiguous
+  const int run = s.kernel_w * s.in_c;  // one kernel row: contiguous in the patch and the input
+  const bool all_columns = col_begin == 0 && col_end == s.patch();
+  // One division for the first row, then the output position is stepped: the divisions cost as
+  // much as the copies when a patch is 64 floats (conv1).
+  int b = row_begin / (oh * ow);
+  int oy = row_begin / ow % oh;
+  int ox = row_begin % ow;
   for (int row = row_begin; row < row_end; ++row) {
-    const int b = row / (oh * ow);
-    const int oy = row / ow % oh;
-    const int ox = row % ow;
-    float* out = cols + static_cast<ptrdiff_t>(row - row_begin) * patch;
+    float* dst = out + static_cast<ptrdiff_t>(row - row_begin) * ldo;
     const int ix0 = ox * s.stride - s.pad;
-    const bool x_inside = ix0 >= 0 && ix0 + s.kernel_w <= s.in_w;
+    // Kernel columns that fall inside the image; the rest read the zero padding.
+    const int kx_lo = ix0 < 0 ? -ix0 : 0;
+    const int kx_hi = ix0 + s.kernel_w > s.in_w ? s.in_w - ix0 : s.kernel_w;
+    const float* image = input + static_cast<ptrdiff_t>(b) * s.in_h * s.in_w * s.in_c;
     for (int ky = 0; ky < s.kernel_h; ++ky) {
+      const int base = ky * run;
       const int iy = oy * s.stride - s.pad + ky;
-      float* dst = out + static_cast<ptrdiff_t>(ky) * run;
-      if (iy < 0 || iy >= s.in_h) {
-        std::memset(dst, 0, run * sizeof(float));
-        continue;
-      }
-      const float* src = input + (static_cast<ptrdiff_t>(b) * s.in_h + iy) * s.in_w * s.in_c;
-      if (x_inside) {
-        std::memcpy(dst, src + static_cast<ptrdiff_t>(ix0) * s.in_c, run * sizeof(float));
-        continue;
-      }
-      for (int kx = 0; kx < s.kernel_w; ++kx) {
-        const int ix = ix0 + kx;
-        float* d = dst + static_cast<ptrdiff_t>(kx) * s.in_c;
-        if (ix < 0 || ix >= s.in_w) {
-          std::memset(d, 0, static_cast<size_t>(s.in_c) * sizeof(float));
-        } else {
-          std::memcpy(d, src + static_cast<ptrdiff_t>(ix) * s.in_c,
-                      static_cast<size_t>(s.in_c) * sizeof(float));
+      const bool empty = iy < 0 || iy >= s.in_h || kx_lo >= kx_hi;
+      const float* src =
+          empty ? nullptr : image + (static_cast<ptrdiff_t>(iy) * s.in_w + ix0 + kx_lo) * s.in_c;
+      if (all_columns) {
+        float* d = dst + base;
+        if (empty) {
+          zero_floats(d, run);
+          continue;
         }
+        zero_floats(d, kx_lo * s.in_c);
+        copy_floats(d + kx_lo * s.in_c, src, (kx_hi - kx_lo) * s.in_c);
+        zero_floats(d + kx_hi * s.in_c, (s.kernel_w - kx_hi) * s.in_c);
+        continue;
+      }
+      if (base >= col_end || base + run <= col_begin) continue;
+      // Patch offsets [off, off + len) clipped to the requested columns; from null is zeros.
+      auto put = [&](int off, int len, const float* from) {
+        const int lo = off > col_begin ? off : col_begin;
+        const int hi = off + len < col_end ? off + len : col_end;
+        if (lo >= hi) return;
+        if (from == nullptr) {
+          zero_floats(dst + (lo - col_begin), hi - lo);
+        } else {
+          copy_floats(dst + (lo - col_begin), from + (lo - off), hi - lo);
+        }
+      };
+      if (empty) {
+        put(base, run, nullptr);
+        continue;
+      }
+      put(base, kx_lo * s.in_c, nullptr);
+      put(base + kx_lo * s.in_c, (kx_hi - kx_lo) * s.in_c, src);
+      put(base + kx_hi * s.in_c, (s.kernel_w - kx_hi) * s.in_c, nullptr);
+    }
+    if (++ox == ow) {
+      ox = 0;
+      if (++oy == oh) {
+        oy = 0;
+        ++b;
       }
     }
   }
 }
 
-void f32_col2im(const Conv2dShape& s, const float* cols, int batch_begin, int batch_end,
-                float* grad_input) {
+void f32_col2im_add(const Conv2dShape& s, const float* cols, int row_begin, int row_end,
+                    float* grad_input) {
   const int oh = s.out_h();
   const int ow = s.out_w();
   const int patch = s.patch();
-  const ptrdiff_t image = static_cast<ptrdiff_t>(s.in_h) * s.in_w * s.in_c;
-  for (int b = batch_begin; b < batch_end; ++b) {
-    float* gi = grad_input + b * image;
-    std::memset(gi, 0, static_cast<size_t>(image) * sizeof(float));
-    for (int oy = 0; oy < oh; ++oy) {
-      for (int ox = 0; ox < ow; ++ox) {
-        const float* col = cols + ((static_cast<ptrdiff_t>(b) * oh + oy) * ow + ox) *
-                                      static_cast<ptrdiff_t>(patch);
-        for (int ky = 0; ky < s.kernel_h; ++ky) {
-          const int iy = oy * s.stride - s.pad + ky;
-          if (iy < 0 || iy >= s.in_h) continue;
-          for (int kx = 0; kx < s.kernel_w; ++kx) {
-            const int ix = ox * s.stride - s.pad + kx;
-            if (ix < 0 || ix >= s.in_w) continue;
-            float* dst = gi + (static_cast<ptrdiff_t>(iy) * s.in_w + ix) * s.in_c;
-            const float* src = col + (static_cast<ptrdiff_t>(ky) * s.kernel_w + kx) * s.in_c;
-            for (int ic = 0; ic < s.in_c; ++ic)
-              dst[ic] += src[ic];
-          }
-        }
-      }
+  for (int row = row_begin; row < row_end; ++row) {
+    const int b = row / (oh * ow);
+    const int oy = row / ow % oh;
+    const int ox = row % ow;
+    const float* col = cols + static_cast<ptrdiff_t>(row - row_begin) * patch;
+    const int ix0 = ox * s.stride - s.pad;
+    const int kx_lo = ix0 < 0 ? -ix0 : 0;
+    const int kx_hi = ix0 + s.kernel_w > s.in_w ? s.in_w - ix0 : s.kernel_w;
+    if (kx_lo >= kx_hi) continue;
+    const int count = (kx_hi - kx_lo) * s.in_c;
+    for (int ky = 0; ky < s.kernel_h; ++ky) {
+      const int iy = oy * s.stride - s.pad + ky;
+      if (iy < 0 || iy >= s.in_h) continue;
+      float* dst =
+          grad_input + ((static_cast<ptrdiff_t>(b) * s.in_h + iy) * s.in_w + ix0 + kx_lo) * s.in_c;
+      const float* src = col + (static_cast<ptrdiff_t>(ky) * s.kernel_w + kx_lo) * s.in_c;
+      for (int i = 0; i < count; ++i)
+        dst[i] += src[i];
     }
   }
 }

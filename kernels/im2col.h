@@ -4,18 +4,22 @@
 // Internal to kernels/.
 #pragma once
 
+#include <cstddef>
+
 #include "kernels/conv2d.h"
 
 namespace rls::kernels::internal {
 
-// Writes im2col rows [row_begin, row_end) to cols (row-major, patch() floats per row).
+// Writes columns [col_begin, col_end) of im2col rows [row_begin, row_end) to out (row-major,
+// leading dimension ldo >= col_end - col_begin). A column range lets each worker of the backward
+// filter pass build only the columns of the weight gradient it owns.
 void f32_im2col(const Conv2dShape& shape, const float* input, int row_begin, int row_end,
-                float* cols);
+                int col_begin, int col_end, float* out, ptrdiff_t ldo);
 
-// grad_input of images [batch_begin, batch_end) = sum of the column rows that read it
-// (overwritten). Rows are added in increasing order, so the result does not depend on how images
-// are split.
-void f32_col2im(const Conv2dShape& shape, const float* cols, int batch_begin, int batch_end,
-                float* grad_input);
+// Adds im2col rows [row_begin, row_end) (cols holds them, patch() floats per row) into
+// grad_input. Rows are added in increasing order, so the sum each input element receives does not
+// depend on how the rows are chunked, provided chunks are added in order.
+void f32_col2im_add(const Conv2dShape& shape, const float* cols, int row_begin, int row_end,
+                    float* grad_input);
 
 }  // namespace rls::kernels::internal
