@@ -1,11 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# rls_add_test(<name> LABEL <label> SOURCES <files...> LIBS <targets...>)
+# rls_add_test(<name> LABEL <labels...> SOURCES <files...> LIBS <targets...> [TIMEOUT s] [WHOLE])
 # One GoogleTest executable, its tests registered with ctest under the given label. Every test
 # binary links the heap guard so that any test can assert on allocations.
 function(rls_add_test name)
-  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "WHOLE" "TIMEOUT" "LABEL;SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:rls_heap_guard>)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} rls_runtime GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
@@ -13,8 +13,15 @@ function(rls_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
-                       DISCOVERY_TIMEOUT 60)
+  if(ARG_WHOLE)
+    # One ctest entry for the whole binary: needed for several labels, which
+    # gtest_discover_tests flattens.
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABEL}" TIMEOUT ${ARG_TIMEOUT})
+  else()
+    gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
+                         DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 add_subdirectory(runtime)

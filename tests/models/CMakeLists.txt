@@ -6,3 +6,8 @@ rls_add_test(models_network_tests LABEL models
 rls_add_test(models_agent_tests LABEL models TIMEOUT 900
   SOURCES replay_test.cc agent_test.cc checkpoint_test.cc
   LIBS rls_models rls_env rls_threads)
+# The bounded learning run (about a minute in the release build; label slow so emulated and
+# sanitizer runs may leave it out).
+rls_add_test(models_learning_tests WHOLE LABEL models slow TIMEOUT 900
+  SOURCES learning_test.cc
+  LIBS rls_models rls_env)
