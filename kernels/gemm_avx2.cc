@@ -137,7 +137,7 @@ struct TileEpilogue {
 // A broadcast from memory. kRowsContiguous: A(r, p) = a[p * a_cs + r] (trans_a);
 // otherwise A(r, p) = a[r * a_rs + p]. The accumulators are named variables, not an array: GCC
 // keeps an array of __m256 on the stack and spills it on every iteration.
-template <int kRows, bool kRowsContiguous>
+template <int kRows, bool kRowsContiguous, bool kTransposedOut>
 void f32_gemm_6x16_avx2_fma(int kc, const float* a, ptrdiff_t a_rs, ptrdiff_t a_cs, const float* bp,
                             float* c, ptrdiff_t ldc, int cols, const TileEpilogue& e) {
   __m256 c00 = _mm256_setzero_ps(), c01 = _mm256_setzero_ps();
@@ -241,25 +241,68 @@ void f32_gemm_6x16_avx2_fma(int kc, const float* a, ptrdiff_t a_rs, ptrdiff_t a_
       _mm256_maskstore_ps(cr + 8, m1, v1);
     }
   };
-  finish(0, c00, c01);
-  if constexpr (kRows > 1) finish(1, c10, c11);
-  if constexpr (kRows > 2) finish(2, c20, c21);
-  if constexpr (kRows > 3) finish(3, c30, c31);
-  if constexpr (kRows > 4) finish(4, c40, c41);
-  if constexpr (kRows > 5) finish(5, c50, c51);
+  if constexpr (!kTransposedOut) {
+    finish(0, c00, c01);
+    if constexpr (kRows > 1) finish(1, c10, c11);
+    if constexpr (kRows > 2) finish(2, c20, c21);
+    if constexpr (kRows > 3) finish(3, c30, c31);
+    if constexpr (kRows > 4) finish(4, c40, c41);
+    if constexpr (kRows > 5) finish(5, c50, c51);
+  } else {
+    (void)finish;
+    // The tile is of C^T: tile row r is column r of C, tile column t is row t of C. Two 8x8
+    // transposes turn the accumulators into C rows of kRows valid lanes, which then take the
+    // same epilogue operations as the direct layout (bias per lane, mask per C row).
+    const __m256i rows_mask = lane_mask(kRows);
+    const __m256 bias_row = add_bias ? _mm256_maskload_ps(e.bias, rows_mask) : _mm256_setzero_ps();
+    auto store_row = [&](int t, __m256 v) {
+      float* cr = c + t * ldc;
+      v = _mm256_mul_ps(alpha, v);
+      if (e.load_c) v = _mm256_fmadd_ps(beta, _mm256_maskload_ps(cr, rows_mask), v);
+      if (e.last) {
+        if (add_bias) v = _mm256_add_ps(v, bias_row);
+        if (e.relu) v = _mm256_max_ps(v, zero);
+        if (e.mask != nullptr) {
+          const __m256 k = _mm256_maskload_ps(e.mask + t * e.ldm, rows_mask);
+          v = _mm256_and_ps(v, _mm256_cmp_ps(k, zero, _CMP_GT_OQ));
+        }
+      }
+      _mm256_maskstore_ps(cr, rows_mask, v);
+    };
+    __m256 lo[8] = {c00, c10, c20, c30, c40, c50, zero, zero};
+    transpose8x8(lo);
+    for (int t = 0; t < 8 && t < cols; ++t)
+      store_row(t, lo[t]);
+    if (cols > 8) {
+      __m256 hi[8] = {c01, c11, c21, c31, c41, c51, zero, zero};
+      transpose8x8(hi);
+      for (int t = 8; t < cols; ++t)
+        store_row(t, hi[t - 8]);
+    }
+  }
 }
 
 using TileKernel = void (*)(int, const float*, ptrdiff_t, ptrdiff_t, const float*, float*,
                             ptrdiff_t, int, const TileEpilogue&);
 
-const TileKernel kTileKernels[2][kMr + 1] = {
-    {nullptr, f32_gemm_6x16_avx2_fma<1, false>, f32_gemm_6x16_avx2_fma<2, false>,
-     f32_gemm_6x16_avx2_fma<3, false>, f32_gemm_6x16_avx2_fma<4, false>,
-     f32_gemm_6x16_avx2_fma<5, false>, f32_gemm_6x16_avx2_fma<6, false>},
-    {nullptr, f32_gemm_6x16_avx2_fma<1, true>, f32_gemm_6x16_avx2_fma<2, true>,
-     f32_gemm_6x16_avx2_fma<3, true>, f32_gemm_6x16_avx2_fma<4, true>,
-     f32_gemm_6x16_avx2_fma<5, true>, f32_gemm_6x16_avx2_fma<6, true>},
+// [transposed output][rows contiguous][rows]
+template <bool kRowsContiguous, bool kTransposedOut>
+constexpr TileKernel kKernelsByRows[kMr + 1] = {
+    nullptr,
+    f32_gemm_6x16_avx2_fma<1, kRowsContiguous, kTransposedOut>,
+    f32_gemm_6x16_avx2_fma<2, kRowsContiguous, kTransposedOut>,
+    f32_gemm_6x16_avx2_fma<3, kRowsContiguous, kTransposedOut>,
+    f32_gemm_6x16_avx2_fma<4, kRowsContiguous, kTransposedOut>,
+    f32_gemm_6x16_avx2_fma<5, kRowsContiguous, kTransposedOut>,
+    f32_gemm_6x16_avx2_fma<6, kRowsContiguous, kTransposedOut>,
 };
+
+const TileKernel* tile_kernels(bool rows_contiguous, bool transposed_out) {
+  if (transposed_out) {
+    return rows_contiguous ? kKernelsByRows<true, true> : kKernelsByRows<false, true>;
+  }
+  return rows_contiguous ? kKernelsByRows<true, false> : kKernelsByRows<false, false>;
+}
 
 // Rows of the next tile: 6, except that a remainder of 7-9 rows is split into two near-equal
 // tiles (M = 32 runs as 6,6,6,6,4,4) so that no tile is too short to hide the FMA latency.
@@ -273,20 +316,16 @@ size_t round_up_64(size_t bytes) {
   return (bytes + 63) & ~size_t{63};
 }
 
-}  // namespace
-
-size_t f32_gemm_avx2_worker_scratch_bytes(const GemmShape& shape) {
-  const int nc = shape.n < kNcMax ? shape.n : kNcMax;
-  const size_t panels = static_cast<size_t>((nc + kNr - 1) / kNr);
-  return round_up_64(panels * kNr * static_cast<size_t>(k_block(shape.k)) * sizeof(float));
-}
-
-void f32_gemm_avx2_block(const GemmShape& s, const float* a, const float* b, float* c,
-                         const GemmEpilogue& epilogue, float* scratch) {
+// The blocked loops on C (transposed_out false) or on C^T = op(B)^T op(A)^T with s, a, b already
+// swapped by the caller (transposed_out true: tile (i, j) of the swapped problem is C(j, i)).
+void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
+                  const GemmEpilogue& epilogue, float* scratch, bool transposed_out) {
   const int kc_step = k_block(s.k);
   const ptrdiff_t a_rs = s.trans_a ? 1 : s.lda;
   const ptrdiff_t a_cs = s.trans_a ? s.lda : 1;
-  const TileKernel* kernels = kTileKernels[s.trans_a ? 1 : 0];
+  const TileKernel* kernels = tile_kernels(s.trans_a, transposed_out);
+  const ptrdiff_t ldc = s.ldc;
+  const ptrdiff_t ldm = epilogue.ldm;
   int mc_step = static_cast<int>(kABlockBytes / (static_cast<size_t>(kc_step) * sizeof(float)));
   mc_step = mc_step < kMr ? kMr : mc_step / kMr * kMr;
 
@@ -305,27 +344,67 @@ void f32_gemm_avx2_block(const GemmShape& s, const float* a, const float* b, flo
       e.load_c = pc != 0 || s.beta != 0.0f;
       e.last = pc + kc == s.k;
       e.relu = epilogue.relu;
-      e.ldm = epilogue.ldm;
+      e.ldm = ldm;
       for (int ic = 0; ic < s.m; ic += mc_step) {
         const int mc = s.m - ic < mc_step ? s.m - ic : mc_step;
         for (int jr = 0; jr < nc; jr += kNr) {
           const int cols = nc - jr < kNr ? nc - jr : kNr;
+          const int col = jc + jr;
           const float* bp = scratch + static_cast<ptrdiff_t>(jr) * kc;
-          e.bias = epilogue.bias != nullptr ? epilogue.bias + jc + jr : nullptr;
+          if (!transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + col : nullptr;
           for (int ir = 0; ir < mc;) {
             const int rows = tile_rows(mc - ir);
             const int row = ic + ir;
-            e.mask = epilogue.relu_mask != nullptr
-                         ? epilogue.relu_mask + row * static_cast<ptrdiff_t>(epilogue.ldm) + jc + jr
-                         : nullptr;
-            kernels[rows](kc, a + row * a_rs + pc * a_cs, a_rs, a_cs, bp,
-                          c + row * static_cast<ptrdiff_t>(s.ldc) + jc + jr, s.ldc, cols, e);
+            // (row, col) is a position in the problem being blocked; in C it is (col, row) when
+            // the problem is C^T.
+            const ptrdiff_t c_row = transposed_out ? col : row;
+            const ptrdiff_t c_col = transposed_out ? row : col;
+            if (transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + row : nullptr;
+            e.mask =
+                epilogue.relu_mask != nullptr ? epilogue.relu_mask + c_row * ldm + c_col : nullptr;
+            kernels[rows](kc, a + row * a_rs + pc * a_cs, a_rs, a_cs, bp, c + c_row * ldc + c_col,
+                          ldc, cols, e);
             ir += rows;
           }
         }
       }
     }
   }
+}
+
+// Whether to block C^T instead of C. The packed operand is then op(A) (k x m) rather than op(B)
+// (k x n), and the other is read in place: with a short M (fc1 at batch 32: m = 32, n = 512 or
+// 3,136) packing B costs a sixth of the compute, packing A almost nothing. Both ways give the same
+// bits (the same FMA chain per element), so this is purely a speed choice.
+bool block_transposed(const GemmShape& s) {
+  return s.m < 64 && s.n >= 2 * s.m;
+}
+
+}  // namespace
+
+size_t f32_gemm_avx2_worker_scratch_bytes(const GemmShape& shape) {
+  // Either operand may be the packed one (see block_transposed).
+  const int packed = shape.n > shape.m ? shape.n : shape.m;
+  const int nc = packed < kNcMax ? packed : kNcMax;
+  const size_t panels = static_cast<size_t>((nc + kNr - 1) / kNr);
+  return round_up_64(panels * kNr * static_cast<size_t>(k_block(shape.k)) * sizeof(float));
+}
+
+void f32_gemm_avx2_block(const GemmShape& s, const float* a, const float* b, float* c,
+                         const GemmEpilogue& epilogue, float* scratch) {
+  if (!block_transposed(s)) {
+    gemm_blocked(s, a, b, c, epilogue, scratch, false);
+    return;
+  }
+  // C^T = op(B)^T op(A)^T: op(B)^T is B read with the opposite transpose flag, likewise A.
+  GemmShape t = s;
+  t.m = s.n;
+  t.n = s.m;
+  t.trans_a = !s.trans_b;
+  t.trans_b = !s.trans_a;
+  t.lda = s.ldb;
+  t.ldb = s.lda;
+  gemm_blocked(t, b, a, c, epilogue, scratch, true);
 }
 
 }  // namespace rls::kernels::internal

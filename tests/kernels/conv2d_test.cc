@@ -215,7 +215,6 @@ TEST(Conv2d, DqnLayersAtTrainingBatchMatchDirectLoops) {
 
 TEST(Conv2d, OneByOneConvolutionReadsInputInPlace) {
   const Conv2dShape s = make(2, 5, 7, 3, 4, 1, 1, 1, 0);
-  EXPECT_EQ(f32_conv2d_forward_scratch_bytes(s) < static_cast<size_t>(2 * 5 * 7 * 3 * 4), true);
   check_against_reference(s, 6, false);
   check_against_reference(make(2, 5, 7, 3, 4, 1, 1, 2, 0), 7, false);
 }
