@@ -7,6 +7,11 @@ Status validate_protocol(const ProtocolConfig& config) {
     return Status::Error(StatusCode::kOutOfRange, "protocol: %lld steps per epoch outside 1..10^8",
                          static_cast<long long>(config.steps_per_epoch));
   }
+  if (config.progress_every < 1) {
+    return Status::Error(StatusCode::kOutOfRange,
+                         "protocol: progress every %lld steps, must be >= 1",
+                         static_cast<long long>(config.progress_every));
+  }
   if (config.test_steps < 1 || config.test_steps > 1000000) {
     return Status::Error(StatusCode::kOutOfRange, "protocol: %d test steps outside 1..10^6",
                          config.test_steps);
@@ -42,6 +47,9 @@ Status run_epoch(Agent& agent, Environment& env, const ProtocolConfig& config, P
     // The epoch's budget ends the episode in progress; its last transition is stored as terminal.
     const bool last = step + 1 == config.steps_per_epoch;
     RLS_RETURN_IF_ERROR(agent.train_step(env, last, &episode_ended));
+    if (config.on_progress != nullptr && (step + 1) % config.progress_every == 0) {
+      config.on_progress(config.progress_context, step + 1);
+    }
   }
   agent.end_episode();
   state.step_in_epoch = 0;

@@ -13,6 +13,11 @@ namespace rls::models {
 struct ProtocolConfig {
   int64_t steps_per_epoch = 2500;
   int test_steps = 100;
+  // Optional: called after every `progress_every` training steps with the steps done in the epoch
+  // (a terminal's progress line). It runs inside the training loop, so it must not allocate.
+  void (*on_progress)(void* context, int64_t step_in_epoch) = nullptr;
+  void* progress_context = nullptr;
+  int64_t progress_every = 250;
 };
 
 struct ProtocolState {

@@ -3,6 +3,7 @@
 // end. Everything that allocates (flag parsing, the region, file names) happens before
 // heap_guard::mark_startup_done(); the count after it is reported, not assumed.
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <dirent.h>
 #include <chrono>
@@ -198,6 +199,47 @@ bool write_summary(const std::string& path, const RunRecord& run) {
   out << json.str();
   out.close();
   return out && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
+}
+
+// The terminal's progress line, rewritten in place every few hundred steps.
+struct Progress {
+  const RunOptions* options;
+  const models::ProtocolState* protocol;
+  const models::Agent* agent;
+  std::chrono::steady_clock::time_point started;
+  int64_t env_steps_at_start;
+};
+
+void format_duration(double seconds, char* out, size_t size) {
+  const long long total = static_cast<long long>(seconds);
+  if (total >= 3600) {
+    std::snprintf(out, size, "%lldh%02lldm", total / 3600, total / 60 % 60);
+  } else {
+    std::snprintf(out, size, "%lldm%02llds", total / 60, total % 60);
+  }
+}
+
+extern "C" void print_progress(void* context, int64_t step_in_epoch) {
+  const Progress& p = *static_cast<const Progress*>(context);
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - p.started).count();
+  const int64_t done = p.agent->counters().env_steps - p.env_steps_at_start;
+  const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
+  const int64_t total = p.options->epochs * p.options->protocol.steps_per_epoch;
+  const int64_t finished = p.protocol->epoch * p.options->protocol.steps_per_epoch + step_in_epoch;
+  char eta[32];
+  format_duration(rate > 0 ? static_cast<double>(total - finished) / rate : 0.0, eta, sizeof(eta));
+  const models::AgentCounters& c = p.agent->counters();
+  std::printf(
+      "\r\033[Kepoch %lld/%lld  step %lld/%lld  score %lld  loss %.4f  eps %.3f  "
+      "%.0f steps/s  %s left",
+      static_cast<long long>(p.protocol->epoch + 1), static_cast<long long>(p.options->epochs),
+      static_cast<long long>(step_in_epoch),
+      static_cast<long long>(p.options->protocol.steps_per_epoch),
+      static_cast<long long>(p.protocol->score),
+      c.loss_count > 0 ? c.loss_accumulator / static_cast<double>(c.loss_count) : 0.0,
+      static_cast<double>(p.agent->epsilon()), rate, eta);
+  std::fflush(stdout);
 }
 
 Status write_checkpoint(const char* path, const models::Agent& agent,
@@ -404,6 +446,15 @@ int train_main(int argc, char** argv) {
 
   const char* checkpoint_file = checkpoint_path.c_str();
   auto epoch_started = std::chrono::steady_clock::now();
+  // The progress line is for people at a terminal; logs and pipes get only the summary lines.
+  const bool interactive = !options.quiet && ::isatty(STDOUT_FILENO) == 1;
+  Progress progress{&options, &run.protocol, agent.get(), epoch_started,
+                    agent->counters().env_steps};
+  if (interactive) {
+    options.protocol.on_progress = print_progress;
+    options.protocol.progress_context = &progress;
+    options.protocol.progress_every = 100;
+  }
   while (run.protocol.epoch < options.epochs) {
     models::EpochResult result;
     status = models::run_epoch(*agent, grid, options.protocol, run.protocol, &g_stop, &result);
@@ -431,9 +482,9 @@ int train_main(int argc, char** argv) {
       std::fprintf(stderr, "%s: checkpoint: %s\n", kCommand, status.message());
       return 1;
     }
-    if (!options.quiet) {
+    if (interactive) {
       std::printf(
-          "epoch %lld/%lld  test %s  score %lld  loss %.5f  eps %.3f  target updates "
+          "\r\033[Kepoch %lld/%lld  test %s  score %lld  loss %.5f  eps %.3f  target updates "
           "%lld  %.0f steps/s\n",
           static_cast<long long>(result.epoch), static_cast<long long>(options.epochs),
           result.test_success ? "success" : "fail   ", static_cast<long long>(result.score),
@@ -443,6 +494,7 @@ int train_main(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
+  if (interactive && run.interrupted) std::printf("\n");
   if (run.interrupted) {
     status = write_checkpoint(checkpoint_file, *agent, run.protocol, task_fields, task_field_count);
     if (!status.ok()) {
