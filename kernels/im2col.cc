@@ -1,18 +1,29 @@
 #include "kernels/im2col.h"
 
+#include <cstring>
+
 namespace rls::kernels::internal {
 namespace {
 
-// Short runs (a kernel row of a 1-channel input is 8 floats) make memcpy's call overhead the
-// main cost of im2col; a plain loop the compiler vectorises is faster here.
+// Runs are short (a kernel row of a 1-channel input is 8 floats): a plain loop makes the
+// compiler add an overlap check and a scalar tail to every call, which cost more than the copy
+// (im2col of conv1 ran at 0.45 floats per cycle). Fixed-size memcpy compiles to plain moves.
 inline void copy_floats(float* dst, const float* src, int count) {
-  for (int i = 0; i < count; ++i)
+  if (count == 8) {  // the DQN's conv1 (8x8 kernel, one channel): its whole row in two moves
+    std::memcpy(dst, src, 8 * sizeof(float));
+    return;
+  }
+  int i = 0;
+  for (; i + 8 <= count; i += 8)
+    std::memcpy(dst + i, src + i, 8 * sizeof(float));
+  for (; i + 4 <= count; i += 4)
+    std::memcpy(dst + i, src + i, 4 * sizeof(float));
+  for (; i < count; ++i)
     dst[i] = src[i];
 }
 
 inline void zero_floats(float* dst, int count) {
-  for (int i = 0; i < count; ++i)
-    dst[i] = 0.0f;
+  if (count > 0) std::memset(dst, 0, static_cast<size_t>(count) * sizeof(float));
 }
 
 }  // namespace
@@ -35,42 +46,52 @@ void f32_im2col(const Conv2dShape& s, const float* input, int row_begin, int row
     const int kx_lo = ix0 < 0 ? -ix0 : 0;
     const int kx_hi = ix0 + s.kernel_w > s.in_w ? s.in_w - ix0 : s.kernel_w;
     const float* image = input + static_cast<ptrdiff_t>(b) * s.in_h * s.in_w * s.in_c;
-    for (int ky = 0; ky < s.kernel_h; ++ky) {
-      const int base = ky * run;
-      const int iy = oy * s.stride - s.pad + ky;
-      const bool empty = iy < 0 || iy >= s.in_h || kx_lo >= kx_hi;
-      const float* src =
-          empty ? nullptr : image + (static_cast<ptrdiff_t>(iy) * s.in_w + ix0 + kx_lo) * s.in_c;
-      if (all_columns) {
-        float* d = dst + base;
-        if (empty) {
-          zero_floats(d, run);
+    const int iy0 = oy * s.stride - s.pad;
+    if (all_columns && kx_lo == 0 && kx_hi == s.kernel_w && iy0 >= 0 &&
+        iy0 + s.kernel_h <= s.in_h) {
+      // The whole patch inside the image (every row of an unpadded convolution): kernel_h copies.
+      const float* src = image + (static_cast<ptrdiff_t>(iy0) * s.in_w + ix0) * s.in_c;
+      const ptrdiff_t image_row = static_cast<ptrdiff_t>(s.in_w) * s.in_c;
+      for (int ky = 0; ky < s.kernel_h; ++ky)
+        copy_floats(dst + ky * run, src + ky * image_row, run);
+    } else {
+      for (int ky = 0; ky < s.kernel_h; ++ky) {
+        const int base = ky * run;
+        const int iy = oy * s.stride - s.pad + ky;
+        const bool empty = iy < 0 || iy >= s.in_h || kx_lo >= kx_hi;
+        const float* src =
+            empty ? nullptr : image + (static_cast<ptrdiff_t>(iy) * s.in_w + ix0 + kx_lo) * s.in_c;
+        if (all_columns) {
+          float* d = dst + base;
+          if (empty) {
+            zero_floats(d, run);
+            continue;
+          }
+          zero_floats(d, kx_lo * s.in_c);
+          copy_floats(d + kx_lo * s.in_c, src, (kx_hi - kx_lo) * s.in_c);
+          zero_floats(d + kx_hi * s.in_c, (s.kernel_w - kx_hi) * s.in_c);
           continue;
         }
-        zero_floats(d, kx_lo * s.in_c);
-        copy_floats(d + kx_lo * s.in_c, src, (kx_hi - kx_lo) * s.in_c);
-        zero_floats(d + kx_hi * s.in_c, (s.kernel_w - kx_hi) * s.in_c);
-        continue;
-      }
-      if (base >= col_end || base + run <= col_begin) continue;
-      // Patch offsets [off, off + len) clipped to the requested columns; from null is zeros.
-      auto put = [&](int off, int len, const float* from) {
-        const int lo = off > col_begin ? off : col_begin;
-        const int hi = off + len < col_end ? off + len : col_end;
-        if (lo >= hi) return;
-        if (from == nullptr) {
-          zero_floats(dst + (lo - col_begin), hi - lo);
-        } else {
-          copy_floats(dst + (lo - col_begin), from + (lo - off), hi - lo);
+        if (base >= col_end || base + run <= col_begin) continue;
+        // Patch offsets [off, off + len) clipped to the requested columns; from null is zeros.
+        auto put = [&](int off, int len, const float* from) {
+          const int lo = off > col_begin ? off : col_begin;
+          const int hi = off + len < col_end ? off + len : col_end;
+          if (lo >= hi) return;
+          if (from == nullptr) {
+            zero_floats(dst + (lo - col_begin), hi - lo);
+          } else {
+            copy_floats(dst + (lo - col_begin), from + (lo - off), hi - lo);
+          }
+        };
+        if (empty) {
+          put(base, run, nullptr);
+          continue;
         }
-      };
-      if (empty) {
-        put(base, run, nullptr);
-        continue;
+        put(base, kx_lo * s.in_c, nullptr);
+        put(base + kx_lo * s.in_c, (kx_hi - kx_lo) * s.in_c, src);
+        put(base + kx_hi * s.in_c, (s.kernel_w - kx_hi) * s.in_c, nullptr);
       }
-      put(base, kx_lo * s.in_c, nullptr);
-      put(base + kx_lo * s.in_c, (kx_hi - kx_lo) * s.in_c, src);
-      put(base + kx_hi * s.in_c, (s.kernel_w - kx_hi) * s.in_c, nullptr);
     }
     if (++ox == ow) {
       ox = 0;
