@@ -1,13 +1,147 @@
-// placeholder until rlshape-sim demo lands
-#include <cstdio>
+// rlshape-sim demo: the README's main job. The 5x5 grid, shaping against plain DQN (the fig4
+// curves), one seed, a budget that ends in a few minutes on 2 cores; then the CSV, the SVG plot,
+// the grid sheet and the trained Q into one directory, and the final scores on the terminal.
+#include <sys/stat.h>
 
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "env/grid_nav.h"
 #include "tools/sim/commands.h"
+#include "tools/sim/flags.h"
+#include "tools/sim/grid_sheet.h"
+#include "tools/sim/image_io.h"
 
 namespace rls::sim {
+namespace {
 
-int demo_main(int, char**) {
-  std::fprintf(stderr, "rlshape-sim demo: not built yet\n");
-  return 1;
+constexpr const char* kCommand = "rlshape-sim demo";
+
+// The value of a top-level number field in a summary.json written by train.
+std::string json_field(const std::string& path, const std::string& key) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string json = text.str();
+  const std::string tag = "\"" + key + "\": ";
+  const size_t at = json.find(tag);
+  if (at == std::string::npos) return "?";
+  const size_t start = at + tag.size();
+  return json.substr(start, json.find_first_of(",\n", start) - start);
+}
+
+bool copy_file(const std::string& from, const std::string& to) {
+  std::ifstream in(from, std::ios::binary);
+  if (!in) return false;
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  const std::string body = bytes.str();
+  return write_file_atomically(to, std::vector<uint8_t>(body.begin(), body.end())).ok();
+}
+
+}  // namespace
+
+int demo_main(int argc, char** argv) {
+  Flags flags(kCommand, {
+                            {"out", "DIR", "where everything goes (default ./rlshape-demo)"},
+                            {"epochs", "E", "epochs per run (default 10)"},
+                            {"steps-per-epoch", "S", "training steps per epoch (default 1000)"},
+                            {"jobs", "J", "runs at a time (default 2: the two runs in parallel)"},
+                        });
+  if (!flags.parse(argc, argv)) return 2;
+  if (flags.help_requested()) {
+    flags.print_help(stdout, "rlshape-sim demo [--out DIR] [--epochs E] [--steps-per-epoch S]",
+                     "Trains shaped and plain DQN on the 5x5 grid side by side (the paper's Fig. 4 "
+                     "at a small budget) and writes the scores, the plot, the grid sheet and the "
+                     "trained Q. Finished runs in DIR are reused.");
+    return 0;
+  }
+  int64_t epochs = 0, steps = 0, jobs = 0;
+  if (!flags.integer("epochs", 1, 100000, 10, &epochs) ||
+      !flags.integer("steps-per-epoch", 100, 1000000, 1000, &steps) ||
+      !flags.integer("jobs", 1, 64, 2, &jobs)) {
+    return 2;
+  }
+  const std::string dir = flags.text("out", "rlshape-demo");
+  struct stat info;
+  if (::stat(dir.c_str(), &info) == 0 && !S_ISDIR(info.st_mode)) {
+    std::fprintf(stderr, "%s: --out %s exists and is not a directory\n", kCommand, dir.c_str());
+    return 2;
+  }
+  ::mkdir(dir.c_str(), 0755);
+  const std::string runs = dir + "/runs";
+  // The budget: epsilon decays over 4 epochs and learning starts after 200 transitions, so that
+  // the 10,000 steps show the difference shaping makes (the paper decays over 100,000 steps).
+  std::vector<std::string> args = {"experiment",
+                                   "fig4",
+                                   "--grid",
+                                   "5",
+                                   "--seeds",
+                                   "1",
+                                   "--epochs",
+                                   std::to_string(epochs),
+                                   "--steps-per-epoch",
+                                   std::to_string(steps),
+                                   "--eps-decay-steps",
+                                   std::to_string(4 * steps),
+                                   "--replay-start",
+                                   "200",
+                                   "--jobs",
+                                   std::to_string(jobs),
+                                   "--out",
+                                   runs};
+  std::vector<char*> argv_experiment;
+  for (std::string& arg : args)
+    argv_experiment.push_back(arg.data());
+  std::printf("%s: shaping vs plain DQN on 5x5, %lld epochs of %lld steps, %lld runs at a time\n",
+              kCommand, static_cast<long long>(epochs), static_cast<long long>(steps),
+              static_cast<long long>(jobs));
+  std::fflush(stdout);
+  const int code =
+      experiment_main(static_cast<int>(argv_experiment.size()), argv_experiment.data());
+  if (code != 0) return code;
+
+  if (!copy_file(runs + "/fig4.csv", dir + "/scores.csv") ||
+      !copy_file(runs + "/fig4.svg", dir + "/scores.svg")) {
+    std::fprintf(stderr, "%s: cannot copy the plot into %s\n", kCommand, dir.c_str());
+    return 1;
+  }
+  GridNav grid;
+  std::vector<uint8_t> rgb;
+  int side = 0;
+  std::vector<uint8_t> png;
+  Status status = render_grid_sheet(grid, &rgb, &side);
+  if (status.ok()) status = encode_png({rgb.data(), side, side, PixelFormat::kRgb8}, &png);
+  if (status.ok()) status = write_file_atomically(dir + "/grid.png", png);
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s: grid sheet: %s\n", kCommand, status.message());
+    return 1;
+  }
+  if (!copy_file(runs + "/shaping/seed1/checkpoint", dir + "/q-shaping.checkpoint")) {
+    std::fprintf(stderr, "%s: cannot copy the trained Q\n", kCommand);
+    return 1;
+  }
+
+  std::printf("\nfinal scores after %lld epochs (successful greedy test sessions):\n",
+              static_cast<long long>(epochs));
+  for (const char* curve : {"shaping", "plain"}) {
+    const std::string summary = runs + "/" + curve + "/seed1/summary.json";
+    std::printf("  %-8s score %s, first success at epoch %s, %s target updates, %s s\n", curve,
+                json_field(summary, "final_score").c_str(),
+                json_field(summary, "first_success_epoch").c_str(),
+                json_field(summary, "target_updates").c_str(),
+                json_field(summary, "wall_seconds").c_str());
+  }
+  std::printf("\n  %s/scores.csv    score per epoch and curve\n", dir.c_str());
+  std::printf("  %s/scores.svg    the plot (open it in a browser)\n", dir.c_str());
+  std::printf("  %s/grid.png      the 5x5 grid as the agent sees it (start green, goal red)\n",
+              dir.c_str());
+  std::printf("  %s/q-shaping.checkpoint  the shaped run's trained state\n", dir.c_str());
+  std::printf("  %s/runs/         both runs: scores.csv, summary.json, checkpoint\n", dir.c_str());
+  return 0;
 }
 
 }  // namespace rls::sim
