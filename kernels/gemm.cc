@@ -166,10 +166,6 @@ size_t f32_gemm_serial_scratch_bytes(const GemmShape& shape) {
   return worker_bytes == 0 ? 0 : worker_bytes + 64;
 }
 
-int f32_gemm_column_unit() {
-  return path_info(active_kernel_path()).nr;
-}
-
 Status f32_gemm_serial(const GemmShape& shape, const float* a, const float* b, float* c,
                        const GemmEpilogue& epilogue, void* scratch, size_t scratch_bytes) {
   RLS_RETURN_IF_ERROR(f32_gemm_validate(shape, a, b, c));

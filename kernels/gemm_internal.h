@@ -15,9 +15,6 @@ namespace rls::kernels::internal {
 size_t f32_gemm_serial_scratch_bytes(const GemmShape& shape);
 Status f32_gemm_serial(const GemmShape& shape, const float* a, const float* b, float* c,
                        const GemmEpilogue& epilogue, void* scratch, size_t scratch_bytes);
-// Columns of the active path's register tile: column splits that are multiples of it keep every
-// worker's tiles full.
-int f32_gemm_column_unit();
 
 // The epilogue's own checks (bias and mask pointers, ldm, no overlap with C).
 Status f32_gemm_validate_epilogue(const GemmShape& shape, const float* c,

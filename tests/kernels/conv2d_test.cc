@@ -17,6 +17,7 @@
 #include "kernel_test_util.h"
 #include "kernels/conv2d.h"
 #include "kernels/kernel_path.h"
+#include "runtime/heap_guard.h"
 
 namespace rls::kernels {
 namespace {
@@ -217,6 +218,39 @@ TEST(Conv2d, OneByOneConvolutionReadsInputInPlace) {
   const Conv2dShape s = make(2, 5, 7, 3, 4, 1, 1, 1, 0);
   check_against_reference(s, 6, false);
   check_against_reference(make(2, 5, 7, 3, 4, 1, 1, 2, 0), 7, false);
+}
+
+// A scratch sized for one worker must still work (on fewer workers) when a pool is set, give the
+// same bits, and no pass may allocate.
+TEST(Conv2d, OneWorkerScratchUnderAPoolAndNoAllocation) {
+  const Conv2dShape s = dqn_conv2(4);
+  TestRng rng(31);
+  const ConvData d(s, rng);
+  const ConvResults one = run_dispatched(s, d, true, best_kernel_path(), 1);
+  size_t bytes = 0;
+  {
+    PathScope scope(best_kernel_path(), 1);
+    bytes = scratch_for_all(s);
+  }
+  PathScope scope(best_kernel_path(), 2);
+  std::vector<unsigned char> scratch(bytes);
+  ConvResults two = one;
+  const uint64_t before = heap_guard::allocation_count();
+  ASSERT_TRUE(f32_conv2d_forward(s, d.input.data(), d.weights.data(), d.bias.data(), true,
+                                 two.output.data(), scratch.data(), bytes)
+                  .ok());
+  ASSERT_TRUE(f32_conv2d_backward_data(s, d.grad_output.data(), d.weights.data(),
+                                       two.grad_input.data(), scratch.data(), bytes)
+                  .ok());
+  ASSERT_TRUE(f32_conv2d_backward_filter(s, d.input.data(), d.grad_output.data(),
+                                         two.grad_weights.data(), two.grad_bias.data(),
+                                         scratch.data(), bytes)
+                  .ok());
+  EXPECT_EQ(heap_guard::allocation_count(), before);
+  EXPECT_TRUE(testing::same_bits(one.output, two.output));
+  EXPECT_TRUE(testing::same_bits(one.grad_input, two.grad_input));
+  EXPECT_TRUE(testing::same_bits(one.grad_weights, two.grad_weights));
+  EXPECT_TRUE(testing::same_bits(one.grad_bias, two.grad_bias));
 }
 
 // --- Finite differences ---------------------------------------------------------------------
