@@ -1,7 +1,8 @@
 // Symmetric int8 weights and unsigned 8-bit activations, the quantisation of rlshape's int8 path.
 //
 // Weights: one scale per output channel (row of the [out][...] weight layout):
-//   scale = max |w| / 127 over the row (1 for an all-zero row), q = clamp(round(w / scale), -127, 127)
+//   scale = max |w| / 127 over the row (1 for an all-zero row), q = clamp(round(w / scale), -127,
+//   127)
 // so the real weight is scale * q and -128 is never used (the range stays symmetric).
 //
 // Activations: every layer input of the DQN is non-negative (the frame, then ReLU outputs), so they

@@ -3,6 +3,7 @@ add_library(rls_runtime STATIC
   crc32.cc
   plan.cc
   status.cc
+  weight_file.cc
 )
 target_include_directories(rls_runtime PUBLIC ${PROJECT_SOURCE_DIR})
 rls_embedded_library(rls_runtime)
