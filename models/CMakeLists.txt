@@ -6,6 +6,7 @@ add_library(rls_models STATIC
   agent.cc
   protocol.cc
   checkpoint.cc
+  inference_network.cc
 )
 target_link_libraries(rls_models PUBLIC rls_kernels rls_runtime)
 rls_embedded_library(rls_models)

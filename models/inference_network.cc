@@ -1,0 +1,205 @@
+#include "models/inference_network.h"
+
+#include <cstdio>
+
+#include "kernels/conv2d.h"
+#include "kernels/direct.h"
+#include "kernels/gemm_s8.h"
+#include "kernels/quantize.h"
+#include "models/network.h"
+#include "runtime/environment.h"
+
+namespace rls::models {
+namespace {
+
+// Table I, as models/network.h lays it out; the shapes are checked against Network::tensor().
+constexpr int kConvCount = 3;
+struct ConvSpec {
+  int in_side, in_c, out_c, kernel, stride;
+};
+constexpr ConvSpec kConv[kConvCount] = {{84, 1, 32, 8, 4}, {20, 32, 64, 4, 2}, {9, 64, 64, 3, 1}};
+constexpr size_t kConv1Out = 20 * 20 * 32;
+constexpr size_t kConv2Out = 9 * 9 * 64;
+constexpr size_t kConv3Out = 7 * 7 * 64;
+constexpr int kFc1In = 3136;
+constexpr int kFc1Out = 512;
+constexpr int kMaxActions = 4096;
+static_assert(kConv1Out >= kConv3Out && kConv2Out >= kFc1Out, "ping-pong buffer sizes");
+
+kernels::Conv2dShape conv_shape(int layer) {
+  kernels::Conv2dShape shape;
+  shape.batch = 1;
+  shape.in_h = shape.in_w = kConv[layer].in_side;
+  shape.in_c = kConv[layer].in_c;
+  shape.out_c = kConv[layer].out_c;
+  shape.kernel_h = shape.kernel_w = kConv[layer].kernel;
+  shape.stride = kConv[layer].stride;
+  shape.pad = 0;
+  return shape;
+}
+
+struct Blocks {
+  const char* suffix;
+  size_t bytes;
+};
+
+// The last layer writes straight into the caller's q_out, so no block depends on the actions.
+int block_list(WeightDtype dtype, Blocks* out) {
+  if (dtype == WeightDtype::kF32) {
+    out[0] = {"act_a", sizeof(float) * kConv1Out};
+    out[1] = {"act_b", sizeof(float) * kConv2Out};
+    return 2;
+  }
+  out[0] = {"act_f32", sizeof(float) * kConv1Out};
+  out[1] = {"act_u8_a", kConv1Out};
+  out[2] = {"act_u8_b", kConv2Out};
+  return 3;
+}
+
+void block_name(const char* prefix, const char* suffix, char (&name)[48]) {
+  std::snprintf(name, sizeof(name), "%s.%s", prefix, suffix);
+}
+
+}  // namespace
+
+void InferenceNetwork::expected_tensors(int actions, ExpectedTensor* out) {
+  for (int i = 0; i < kTensorCount; ++i) {
+    const ParameterTensor t = Network::tensor(actions, i);
+    ExpectedTensor& e = out[i];
+    e.name = t.name;
+    e.rank = t.rank;
+    for (int d = 0; d < 4; ++d)
+      e.shape[d] = d < t.rank ? static_cast<int32_t>(t.shape[d]) : 0;
+    e.quantizable = i % 2 == 0;  // weights; biases (odd entries) stay f32
+  }
+}
+
+Status InferenceNetwork::check(const WeightFile& file) {
+  if (!file.valid()) {
+    return Status::Error(StatusCode::kFailedPrecondition, "inference: weight file not opened");
+  }
+  const uint32_t actions = file.header().actions;
+  if (actions < 1 || actions > static_cast<uint32_t>(kMaxActions)) {
+    return Status::Error(StatusCode::kInvalidArgument, "inference: actions %u not in 1..%d",
+                         actions, kMaxActions);
+  }
+  ExpectedTensor expected[kTensorCount];
+  expected_tensors(static_cast<int>(actions), expected);
+  return file.expect(WeightArch::kNatureDqn84, expected, kTensorCount);
+}
+
+void InferenceNetwork::plan(const WeightFile& file, const char* prefix, Plan& plan) {
+  if (!check(file).ok()) {
+    // A size overflow naming this network: the plan fails the way Network::plan's does.
+    char name[48];
+    block_name(prefix, "invalid_weights", name);
+    plan.add_array(name, SIZE_MAX, 2);
+    return;
+  }
+  Blocks blocks[3];
+  const int count = block_list(file.header().dtype, blocks);
+  for (int i = 0; i < count; ++i) {
+    char name[48];
+    block_name(prefix, blocks[i].suffix, name);
+    plan.add(name, blocks[i].bytes, Arena::kDefaultAlignment);
+  }
+}
+
+Status InferenceNetwork::bind(const WeightFile& file, const char* prefix, Arena& arena) {
+  if (file_ != nullptr) {
+    return Status::Error(StatusCode::kFailedPrecondition, "inference %s: bound twice", prefix);
+  }
+  RLS_RETURN_IF_ERROR(check(file));
+  const WeightDtype dtype = file.header().dtype;
+  const int actions = static_cast<int>(file.header().actions);
+  Blocks blocks[3];
+  const int count = block_list(dtype, blocks);
+  void* carved[3] = {};
+  for (int i = 0; i < count; ++i) {
+    char name[48];
+    block_name(prefix, blocks[i].suffix, name);
+    RLS_RETURN_IF_ERROR(
+        arena.allocate(name, blocks[i].bytes, Arena::kDefaultAlignment, &carved[i]));
+  }
+  act_a_ = static_cast<float*>(carved[0]);
+  if (dtype == WeightDtype::kF32) {
+    act_b_ = static_cast<float*>(carved[1]);
+  } else {
+    act_u8_a_ = static_cast<uint8_t*>(carved[1]);
+    act_u8_b_ = static_cast<uint8_t*>(carved[2]);
+  }
+  file_ = &file;
+  dtype_ = dtype;
+  actions_ = actions;
+  return Status::Ok();
+}
+
+int InferenceNetwork::greedy(const float* q, int actions) {
+  int best = 0;
+  for (int a = 1; a < actions; ++a)
+    if (q[a] > q[best]) best = a;
+  return best;
+}
+
+Status InferenceNetwork::forward(const uint8_t* frame, float* q_out) {
+  if (file_ == nullptr) {
+    return Status::Error(StatusCode::kFailedPrecondition, "inference: forward before bind");
+  }
+  if (frame == nullptr || q_out == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument, "inference: null frame or q_out");
+  }
+  return dtype_ == WeightDtype::kF32 ? forward_f32(frame, q_out) : forward_s8(frame, q_out);
+}
+
+Status InferenceNetwork::forward_f32(const uint8_t* frame, float* q_out) {
+  const WeightFile& f = *file_;
+  // conv1 reads the frame bytes directly (scale 1/255): no 28 KB float copy of the input.
+  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct_u8(
+      conv_shape(0), frame, 1.0f / 255.0f, f.tensor(0).f32(), f.tensor(1).f32(), true, act_a_));
+  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct(conv_shape(1), act_a_, f.tensor(2).f32(),
+                                                 f.tensor(3).f32(), true, act_b_));
+  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct(conv_shape(2), act_b_, f.tensor(4).f32(),
+                                                 f.tensor(5).f32(), true, act_a_));
+  // conv3's NHWC output is fc1's input flattened H,W,C, the order fc1.weight's columns use.
+  RLS_RETURN_IF_ERROR(kernels::f32_dense_direct(1, kFc1In, kFc1Out, act_a_, f.tensor(6).f32(),
+                                                f.tensor(7).f32(), true, act_b_));
+  return kernels::f32_dense_direct(1, kFc1Out, actions_, act_b_, f.tensor(8).f32(),
+                                   f.tensor(9).f32(), false, q_out);
+}
+
+Status InferenceNetwork::forward_s8(const uint8_t* frame, float* q_out) {
+  const WeightFile& f = *file_;
+  float scale = 0;
+  // The frame is already uint8 with scale 1/255: the input is quantised exactly, for free.
+  RLS_RETURN_IF_ERROR(kernels::s8_conv2d_direct(conv_shape(0), frame, 1.0f / 255.0f,
+                                                f.tensor(0).s8(), f.tensor(0).scales,
+                                                f.tensor(1).f32(), true, act_a_));
+  RLS_RETURN_IF_ERROR(kernels::u8_quantize_activations(kConv1Out, act_a_, act_u8_a_, &scale));
+  RLS_RETURN_IF_ERROR(kernels::s8_conv2d_direct(conv_shape(1), act_u8_a_, scale, f.tensor(2).s8(),
+                                                f.tensor(2).scales, f.tensor(3).f32(), true,
+                                                act_a_));
+  RLS_RETURN_IF_ERROR(kernels::u8_quantize_activations(kConv2Out, act_a_, act_u8_b_, &scale));
+  RLS_RETURN_IF_ERROR(kernels::s8_conv2d_direct(conv_shape(2), act_u8_b_, scale, f.tensor(4).s8(),
+                                                f.tensor(4).scales, f.tensor(5).f32(), true,
+                                                act_a_));
+  RLS_RETURN_IF_ERROR(kernels::u8_quantize_activations(kConv3Out, act_a_, act_u8_a_, &scale));
+  kernels::S8GemmShape fc1;
+  fc1.m = 1;
+  fc1.n = kFc1Out;
+  fc1.k = kFc1In;
+  fc1.lda = fc1.ldb = kFc1In;
+  fc1.ldc = kFc1Out;
+  RLS_RETURN_IF_ERROR(kernels::s8_gemm(fc1, act_u8_a_, scale, f.tensor(6).s8(), f.tensor(6).scales,
+                                       f.tensor(7).f32(), true, act_a_, nullptr, 0));
+  RLS_RETURN_IF_ERROR(kernels::u8_quantize_activations(kFc1Out, act_a_, act_u8_b_, &scale));
+  kernels::S8GemmShape out;
+  out.m = 1;
+  out.n = actions_;
+  out.k = kFc1Out;
+  out.lda = out.ldb = kFc1Out;
+  out.ldc = actions_;
+  return kernels::s8_gemm(out, act_u8_b_, scale, f.tensor(8).s8(), f.tensor(8).scales,
+                          f.tensor(9).f32(), false, q_out, nullptr, 0);
+}
+
+}  // namespace rls::models
