@@ -95,3 +95,55 @@ rls_cli_test(render.sheet_too_large EXIT 2 ONE_LINE_ERROR STDERR "--grid .*2\\.\
 # Runtime failure: exit 1 naming the path.
 rls_cli_test(render.unwritable_out EXIT 1 STDERR "/nonexistent-rls-dir/x.pgm"
              ARGS "render --grid 5 --cell 1 --out /nonexistent-rls-dir/x.pgm")
+
+# rlshape-sim train/plan/experiment: every flag's bad value is a one-line error naming the flag,
+# exit 2. Each entry: "flag|bad value".
+set(rls_bad_train_values
+    "grid|1" "grid|1001" "grid|abc" "shaping|maybe" "target-update|0" "target-update|often"
+    "adaptive-rule|max" "adaptive-threshold|-1" "eps-start|1.5" "eps-end|-0.1"
+    "eps-decay-steps|0" "epochs|0" "steps-per-epoch|0" "test-steps|0" "seed|-1" "threads|0"
+    "threads|65" "replay-capacity|0" "replay-start|0" "train-every|0" "batch|0" "batch|257"
+    "gamma|2" "lr|0" "optimizer|sgd" "init-q-from-p|yes" "demo-episodes|0" "p-epochs|0")
+foreach(entry ${rls_bad_train_values})
+  string(REPLACE "|" ";" parts "${entry}")
+  list(GET parts 0 flag)
+  list(GET parts 1 value)
+  string(MAKE_C_IDENTIFIER "${flag}_${value}" id)
+  rls_cli_test(train.bad.${id} EXIT 2 ONE_LINE_ERROR STDERR "--${flag}"
+               ARGS "train --${flag} ${value} --out ${RLS_CLI_OUT}/never")
+  rls_cli_test(plan.bad.${id} EXIT 2 ONE_LINE_ERROR STDERR "--${flag}" ARGS "plan --${flag} ${value}")
+endforeach()
+rls_cli_test(train.unknown_flag EXIT 2 ONE_LINE_ERROR STDERR "--bogus" ARGS "train --bogus 1")
+rls_cli_test(train.missing_value EXIT 2 ONE_LINE_ERROR STDERR "--grid" ARGS "train --out x --grid")
+rls_cli_test(train.missing_out EXIT 2 ONE_LINE_ERROR STDERR "--out" ARGS "train --grid 5")
+rls_cli_test(train.rule_needs_adaptive EXIT 2 ONE_LINE_ERROR STDERR "--adaptive-rule"
+             ARGS "train --target-update 500 --adaptive-rule code --out ${RLS_CLI_OUT}/never")
+rls_cli_test(train.resume_without_checkpoint EXIT 2 ONE_LINE_ERROR STDERR "no checkpoint"
+             ARGS "train --resume --out ${RLS_CLI_OUT}/no-such-run")
+rls_cli_test(train.help EXIT 0 ARGS "train --help" STDOUT "--adaptive-rule sum\\|code\\|mean")
+rls_cli_test(plan.prints_blocks EXIT 0 ARGS "plan --grid 15"
+             STDOUT "replay.frames.*1,587,600.*total \\(with alignment\\)")
+rls_cli_test(sim.unknown_command EXIT 2 ARGS "fly" STDERR "unknown command 'fly'")
+rls_cli_test(sim.no_command EXIT 2 ARGS "" STDERR "usage: rlshape-sim")
+rls_cli_test(experiment.unknown_figure EXIT 2 ONE_LINE_ERROR STDERR "unknown figure 'fig9'"
+             ARGS "experiment fig9 --out ${RLS_CLI_OUT}/never")
+rls_cli_test(experiment.bad_seeds EXIT 2 ONE_LINE_ERROR STDERR "--seeds"
+             ARGS "experiment fig4 --seeds 0 --out ${RLS_CLI_OUT}/never")
+rls_cli_test(experiment.bad_pass_through EXIT 2 ONE_LINE_ERROR STDERR "--gamma"
+             ARGS "experiment fig4 --gamma 7 --out ${RLS_CLI_OUT}/never")
+rls_cli_test(experiment.curve_flag_refused EXIT 2 ONE_LINE_ERROR STDERR "--shaping"
+             ARGS "experiment fig4 --shaping on --out ${RLS_CLI_OUT}/never")
+rls_cli_test(experiment.collect_not_an_experiment EXIT 2 ONE_LINE_ERROR STDERR "experiment.txt"
+             ARGS "experiment collect ${RLS_CLI_OUT}")
+rls_cli_test(experiment.emit_commands EXIT 0
+             ARGS "experiment fig3 --grid 5 --seeds 2 --epochs 3 --emit-commands --out ${RLS_CLI_OUT}/e"
+             STDOUT "train --grid 5 --epochs 3 .*static-100/seed2")
+
+# Whole runs: a tiny experiment's CSV and SVG, and a run stopped by SIGINT then resumed.
+add_test(NAME cli.experiment.tiny
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_tiny_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/experiment-tiny)
+add_test(NAME cli.train.sigint_resume
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/resume)
+set_tests_properties(cli.experiment.tiny cli.train.sigint_resume PROPERTIES LABELS tools TIMEOUT 600)
