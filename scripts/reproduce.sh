@@ -13,8 +13,9 @@ sim=${SIM:-build/release/tools/sim/rlshape-sim}
 # The budget: 15 epochs of 1,000 steps, epsilon decayed over 10,000 steps (the paper: 1,000 epochs of
 # 2,500 steps, decay over 100,000), 3 seeds. Everything else is the paper's default.
 budget=(--seeds 3 --epochs 15 --steps-per-epoch 1000 --eps-decay-steps 10000)
-for grid in "${grids[@]}"; do
-  for fig in fig4 fig3 fig5 fig6; do
+# Figures outermost, so that each figure has every grid before the next figure starts.
+for fig in fig4 fig3 fig5 fig6; do
+  for grid in "${grids[@]}"; do
     dir="$work/${fig}-${grid}x${grid}"
     "$sim" experiment "$fig" --grid "$grid" "${budget[@]}" --jobs "${JOBS:-2}" --out "$dir"
     dest="results/${fig}-${grid}x${grid}"
