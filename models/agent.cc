@@ -194,11 +194,12 @@ Status Agent::train_potential(int32_t count, PotentialReport* report) {
   return Status::Ok();
 }
 
-float Agent::max_potential(const uint8_t* frame) {
+Status Agent::max_potential(const uint8_t* frame, float* value) {
   const uint8_t* frames[1] = {frame};
   float values[16];
-  if (!p_.forward(frames, 1, values, scratch_, scratch_bytes_).ok()) return 0.0f;
-  return values[first_argmax(values, config_.actions)];
+  RLS_RETURN_IF_ERROR(p_.forward(frames, 1, values, scratch_, scratch_bytes_));
+  *value = values[first_argmax(values, config_.actions)];
+  return Status::Ok();
 }
 
 Status Agent::store_frame(const uint8_t* frame, uint32_t* slot) {
@@ -206,7 +207,9 @@ Status Agent::store_frame(const uint8_t* frame, uint32_t* slot) {
   RLS_RETURN_IF_ERROR(replay_.acquire_frame(frame, slot, &is_new));
   // P is frozen, so its value for a frame is computed once, when the frame is first stored.
   if (is_new && config_.shaping && potential_trained_) {
-    replay_.set_potential(*slot, max_potential(frame));
+    float potential = 0.0f;
+    RLS_RETURN_IF_ERROR(max_potential(frame, &potential));
+    replay_.set_potential(*slot, potential);
   }
   return Status::Ok();
 }
@@ -220,11 +223,12 @@ float Agent::epsilon() const {
                             (config_.epsilon_end - config_.epsilon_start) * progress);
 }
 
-int Agent::greedy_action(const uint8_t* frame) {
+Status Agent::greedy_action(const uint8_t* frame, int* action) {
   const uint8_t* frames[1] = {frame};
   float values[16];
-  if (!q_.forward(frames, 1, values, scratch_, scratch_bytes_).ok()) return 0;
-  return first_argmax(values, config_.actions);
+  RLS_RETURN_IF_ERROR(q_.forward(frames, 1, values, scratch_, scratch_bytes_));
+  *action = first_argmax(values, config_.actions);
+  return Status::Ok();
 }
 
 Status Agent::begin_episode(Environment& env) {
@@ -249,10 +253,12 @@ Status Agent::train_step(Environment& env, bool force_terminal, bool* episode_en
   // Draw the exploration coin every step so the stream advances the same way whatever Q says.
   Rng& explore = streams_[kExploreStream];
   const bool random_action = explore.uniform_float() < epsilon();
-  const int action =
-      random_action
-          ? static_cast<int>(explore.uniform_below(static_cast<uint32_t>(config_.actions)))
-          : greedy_action(replay_.frame(current_slot_));
+  int action = 0;
+  if (random_action) {
+    action = static_cast<int>(explore.uniform_below(static_cast<uint32_t>(config_.actions)));
+  } else {
+    RLS_RETURN_IF_ERROR(greedy_action(replay_.frame(current_slot_), &action));
+  }
   const StepResult result = env.step(action);
   ++counters_.env_steps;
   env.observe(observation_);
@@ -328,7 +334,9 @@ Status Agent::test_session(Environment& env, int max_steps, bool* success, int* 
   int steps = 0;
   while (steps < max_steps) {
     env.observe(observation_);
-    const StepResult result = env.step(greedy_action(observation_));
+    int action = 0;
+    RLS_RETURN_IF_ERROR(greedy_action(observation_, &action));
+    const StepResult result = env.step(action);
     ++steps;
     if (result.terminal) {
       *success = result.reward > 0.0f;

@@ -106,7 +106,8 @@ class Agent {
   void end_episode();
 
   float epsilon() const;
-  int greedy_action(const uint8_t* frame);  // argmax Q(frame), first maximum on ties
+  // argmax_a Q(frame, a), the first maximum on ties.
+  Status greedy_action(const uint8_t* frame, int* action);
 
   const AgentConfig& config() const { return config_; }
   AgentCounters& counters() { return counters_; }
@@ -132,7 +133,7 @@ class Agent {
   void set_current_slot(uint32_t slot) { current_slot_ = slot; }
 
  private:
-  float max_potential(const uint8_t* frame);
+  Status max_potential(const uint8_t* frame, float* value);
   Status store_frame(const uint8_t* frame, uint32_t* slot);
 
   AgentConfig config_;
