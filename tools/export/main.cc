@@ -1,0 +1,270 @@
+// rlshape-export: a training run's Q or P as a flat weight file (rlsw, f32 or int8) or as
+// safetensors; `inspect` prints a file's header and tensor table, `verify` checks everything the
+// firmware's loader checks, `emit-c` turns a file into a source that places it in flash.
+// Exit codes: 0 success, 1 a file is bad or unreadable (one line on stderr saying why), 2 bad
+// usage.
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "models/inference_network.h"
+#include "models/network.h"
+#include "runtime/posix_file.h"
+#include "runtime/weight_file.h"
+#include "tools/export/rlsw_writer.h"
+#include "tools/export/run_loader.h"
+#include "tools/sim/flags.h"
+
+namespace rls::exporter {
+namespace {
+
+constexpr const char* kUsage =
+    "rlshape-export --from RUN_DIR --net q|p [--dtype f32|int8] [--format rlsw|safetensors] "
+    "--out FILE [--emit-c SRC] [--symbol NAME]\n"
+    "       rlshape-export inspect FILE\n"
+    "       rlshape-export verify FILE\n"
+    "       rlshape-export emit-c FILE --out SRC [--symbol NAME]";
+
+int fail(const char* command, const std::string& message, int code) {
+  std::fprintf(stderr, "%s: %s\n", command, message.c_str());
+  return code;
+}
+
+bool read_file(const std::string& path, std::vector<uint8_t>* bytes, std::string* error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *error = path + ": cannot open";
+    return false;
+  }
+  bytes->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  if (in.bad()) {
+    *error = path + ": read error";
+    return false;
+  }
+  return true;
+}
+
+Status write_file(const std::string& path, const void* data, size_t size) {
+  AtomicFileWriter writer;
+  RLS_RETURN_IF_ERROR(writer.open(path.c_str()));
+  RLS_RETURN_IF_ERROR(writer.write(data, size));
+  return writer.commit();
+}
+
+// The C identifier rule, so a bad --symbol is a usage error here, not a compile error later.
+bool valid_symbol(const std::string& s) {
+  if (s.empty() || (s[0] >= '0' && s[0] <= '9')) return false;
+  for (char c : s) {
+    const bool ok =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+Status emit_source(const std::vector<uint8_t>& bytes, const std::string& weights_path,
+                   const std::string& source_path, const std::string& symbol) {
+  std::string text;
+  if (ends_with(source_path, ".S") || ends_with(source_path, ".s")) {
+    // .incbin reads the weight file at assembly time: give it an absolute path.
+    char resolved[4096];
+    const std::string path = ::realpath(weights_path.c_str(), resolved) ? resolved : weights_path;
+    text = emit_asm_source(path, symbol);
+  } else {
+    text = emit_c_source(bytes, symbol);
+  }
+  return write_file(source_path, text.data(), text.size());
+}
+
+// Opens and fully validates a file held in `bytes` (format and network).
+Status open_and_check(const std::vector<uint8_t>& bytes, WeightFile* file) {
+  RLS_RETURN_IF_ERROR(WeightFile::open(bytes.data(), bytes.size(), file));
+  return models::InferenceNetwork::check(*file);
+}
+
+int inspect_main(int argc, char** argv, bool verify_only) {
+  const char* command = verify_only ? "rlshape-export verify" : "rlshape-export inspect";
+  if (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::printf("usage: %s FILE\n", command);
+    return 0;
+  }
+  if (argc != 2) return fail(command, "expected one FILE argument", 2);
+  std::vector<uint8_t> bytes;
+  std::string error;
+  if (!read_file(argv[1], &bytes, &error)) return fail(command, error, 1);
+  WeightFile file;
+  Status status = WeightFile::open(bytes.data(), bytes.size(), &file);
+  if (status.ok()) status = models::InferenceNetwork::check(file);
+  if (!status.ok()) return fail(command, std::string(argv[1]) + ": " + status.message(), 1);
+  const WeightHeader& h = file.header();
+  if (verify_only) {
+    std::printf("%s: ok (rlsw v%u, %s, %u actions, %u tensors, %llu B, CRC %08x)\n", argv[1],
+                h.version, weight_dtype_name(h.dtype), h.actions, h.tensor_count,
+                static_cast<unsigned long long>(h.total_bytes), h.payload_crc);
+    return 0;
+  }
+  std::printf("file          %s\n", argv[1]);
+  std::printf("format        rlsw version %u, header %u B, table entries %u B\n", h.version,
+              h.header_bytes, h.entry_bytes);
+  std::printf("architecture  %u (nature-dqn-84x84x1)\n", static_cast<unsigned>(h.arch));
+  std::printf("dtype         %s\n", weight_dtype_name(h.dtype));
+  std::printf("actions       %u\n", h.actions);
+  std::printf("tensors       %u, data from byte %u\n", h.tensor_count, h.data_offset);
+  std::printf("size          %llu B\n", static_cast<unsigned long long>(h.total_bytes));
+  std::printf("header CRC32  %08x\npayload CRC32 %08x\n\n", h.header_crc, h.payload_crc);
+  std::printf("%-2s %-14s %-5s %-16s %10s %10s %10s\n", "#", "name", "dtype", "shape", "offset",
+              "bytes", "scales@");
+  for (int i = 0; i < file.tensor_count(); ++i) {
+    const WeightTensor& t = file.tensor(i);
+    std::string shape;
+    for (int d = 0; d < t.rank; ++d)
+      shape += (d ? "x" : "") + std::to_string(t.shape[d]);
+    char scales[32] = "-";
+    if (t.dtype == WeightDtype::kS8) {
+      float lo = t.scales[0], hi = t.scales[0];
+      for (uint32_t r = 1; r < t.scale_count; ++r) {
+        lo = t.scales[r] < lo ? t.scales[r] : lo;
+        hi = t.scales[r] > hi ? t.scales[r] : hi;
+      }
+      std::snprintf(scales, sizeof(scales), "%u", t.scales_offset);
+      std::printf("%-2d %-14s %-5s %-16s %10u %10u %10s  %u scales %.3g..%.3g\n", i, t.name,
+                  weight_dtype_name(t.dtype), shape.c_str(), t.offset, t.bytes, scales,
+                  t.scale_count, static_cast<double>(lo), static_cast<double>(hi));
+    } else {
+      std::printf("%-2d %-14s %-5s %-16s %10u %10u %10s\n", i, t.name, weight_dtype_name(t.dtype),
+                  shape.c_str(), t.offset, t.bytes, scales);
+    }
+  }
+  return 0;
+}
+
+int emit_c_main(int argc, char** argv) {
+  const char* command = "rlshape-export emit-c";
+  if (argc < 2 || argv[1][0] == '-') {
+    if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+      std::printf(
+          "usage: rlshape-export emit-c FILE --out SRC [--symbol NAME]\n"
+          "  SRC ending in .S or .s: assembler with .incbin; otherwise C/C++ source\n");
+      return 0;
+    }
+    return fail(command, "expected FILE then --out SRC", 2);
+  }
+  const std::string input = argv[1];
+  sim::Flags flags(command, {{"out", "SRC", "source to write (.c/.cc, or .S for .incbin)"},
+                             {"symbol", "NAME", "array name (default rls_weights)"}});
+  if (!flags.parse(argc - 1, argv + 1)) return 2;
+  if (!flags.has("out")) return fail(command, "--out SRC is required", 2);
+  const std::string symbol = flags.text("symbol", "rls_weights");
+  if (!valid_symbol(symbol))
+    return fail(command, "--symbol '" + symbol + "' is not a C identifier", 2);
+  std::vector<uint8_t> bytes;
+  std::string error;
+  if (!read_file(input, &bytes, &error)) return fail(command, error, 1);
+  WeightFile file;
+  Status status = open_and_check(bytes, &file);
+  if (!status.ok()) return fail(command, input + ": " + status.message(), 1);
+  status = emit_source(bytes, input, flags.text("out", ""), symbol);
+  if (!status.ok()) return fail(command, status.message(), 1);
+  std::printf("wrote %s (%s, %zu B of weights)\n", flags.text("out", "").c_str(), symbol.c_str(),
+              bytes.size());
+  return 0;
+}
+
+int export_main(int argc, char** argv) {
+  const char* command = "rlshape-export";
+  sim::Flags flags(command,
+                   {
+                       {"from", "RUN_DIR", "training run (rlshape-sim train --out)"},
+                       {"net", "q|p", "which network: Q (online) or P (potential)"},
+                       {"dtype", "f32|int8", "weights dtype of an rlsw file (default f32)"},
+                       {"format", "rlsw|safetensors", "file format (default rlsw)"},
+                       {"out", "FILE", "file to write (atomically)"},
+                       {"emit-c", "SRC", "also write a C/C++ (or .S) source of the file"},
+                       {"symbol", "NAME", "array name for --emit-c (default rls_weights)"},
+                   });
+  if (!flags.parse(argc, argv)) return 2;
+  if (flags.help_requested()) {
+    flags.print_help(stdout, kUsage,
+                     "Exports a training run's network as an rlsw weight file (docs/FORMAT.md) or "
+                     "safetensors; inspect/verify/emit-c work on rlsw files.");
+    return 0;
+  }
+  if (!flags.has("from")) return fail(command, "--from RUN_DIR is required", 2);
+  if (!flags.has("net")) return fail(command, "--net q|p is required", 2);
+  if (!flags.has("out")) return fail(command, "--out FILE is required", 2);
+  std::string net, dtype, format;
+  if (!flags.choice("net", {"q", "p"}, "q", &net)) return 2;
+  if (!flags.choice("dtype", {"f32", "int8"}, "f32", &dtype)) return 2;
+  if (!flags.choice("format", {"rlsw", "safetensors"}, "rlsw", &format)) return 2;
+  if (format == "safetensors" && dtype != "f32") {
+    return fail(command, "--dtype int8 needs --format rlsw (safetensors export is f32)", 2);
+  }
+  if (format == "safetensors" && flags.has("emit-c")) {
+    return fail(command, "--emit-c needs --format rlsw", 2);
+  }
+  const std::string symbol = flags.text("symbol", "rls_weights");
+  if (!valid_symbol(symbol))
+    return fail(command, "--symbol '" + symbol + "' is not a C identifier", 2);
+  const std::string out = flags.text("out", "");
+
+  LoadedRun run;
+  Status status = load_run(flags.text("from", ""), &run);
+  if (!status.ok()) return fail(command, status.message(), 1);
+  if (net == "p" && !run.has_potential) {
+    return fail(command, "--net p: the run has no trained potential network (shaping off?)", 1);
+  }
+  const std::vector<float>& parameters = net == "q" ? run.q : run.p;
+  std::vector<uint8_t> bytes;
+  if (format == "rlsw") {
+    status = build_rlsw(parameters.data(), run.actions,
+                        dtype == "int8" ? WeightDtype::kS8 : WeightDtype::kF32, &bytes);
+    // Never ship a file the loader would refuse.
+    WeightFile check;
+    if (status.ok()) status = open_and_check(bytes, &check);
+  } else {
+    status = build_safetensors(parameters.data(), run.actions,
+                               {{"format", "pt"},
+                                {"network", net},
+                                {"grid", std::to_string(run.grid)},
+                                {"producer", "rlshape-export"}},
+                               &bytes);
+  }
+  if (status.ok()) status = write_file(out, bytes.data(), bytes.size());
+  if (status.ok() && flags.has("emit-c")) {
+    status = emit_source(bytes, out, flags.text("emit-c", ""), symbol);
+  }
+  if (!status.ok()) return fail(command, status.message(), 1);
+  std::printf("wrote %s: %s of %s, %s, %s B\n", out.c_str(), net == "q" ? "Q" : "P",
+              flags.text("from", "").c_str(),
+              format == "rlsw" ? (dtype == "int8" ? "rlsw int8" : "rlsw f32") : "safetensors f32",
+              grouped(bytes.size()).text);
+  return 0;
+}
+
+}  // namespace
+}  // namespace rls::exporter
+
+int main(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "inspect") == 0) {
+    return rls::exporter::inspect_main(argc - 1, argv + 1, false);
+  }
+  if (argc >= 2 && std::strcmp(argv[1], "verify") == 0) {
+    return rls::exporter::inspect_main(argc - 1, argv + 1, true);
+  }
+  if (argc >= 2 && std::strcmp(argv[1], "emit-c") == 0) {
+    return rls::exporter::emit_c_main(argc - 1, argv + 1);
+  }
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s\n", rls::exporter::kUsage);
+    return 2;
+  }
+  return rls::exporter::export_main(argc, argv);
+}

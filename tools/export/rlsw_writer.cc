@@ -1,0 +1,225 @@
+#include "tools/export/rlsw_writer.h"
+
+#include <cstdio>
+#include <cstring>
+
+#include "kernels/quantize.h"
+#include "models/network.h"
+#include "runtime/crc32.h"
+
+namespace rls::exporter {
+namespace {
+
+using namespace weight_layout;
+
+size_t align_up(size_t value, size_t alignment) {
+  return (value + alignment - 1) / alignment * alignment;
+}
+
+}  // namespace
+
+Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
+                  std::vector<uint8_t>* out) {
+  if (parameters == nullptr || out == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument, "export: null parameters or output");
+  }
+  if (actions < 1 || actions > 4096) {
+    return Status::Error(StatusCode::kInvalidArgument, "export: actions %d not in 1..4096",
+                         actions);
+  }
+  const bool s8 = dtype == WeightDtype::kS8;
+  const uint32_t count = models::kTensorCount;
+  const size_t data_offset =
+      align_up(kWeightHeaderBytes + count * kWeightEntryBytes, kWeightDataAlignment);
+  // Lay the regions out first: data of each tensor, then (int8) its scales, each 64-aligned.
+  struct Region {
+    models::ParameterTensor t;
+    bool quantised;
+    size_t data_offset, data_bytes, scales_offset, scale_count;
+  };
+  Region regions[models::kTensorCount];
+  size_t cursor = data_offset;
+  for (uint32_t i = 0; i < count; ++i) {
+    Region& r = regions[i];
+    r.t = models::Network::tensor(actions, static_cast<int>(i));
+    r.quantised = s8 && i % 2 == 0;  // weight tensors; biases stay f32
+    r.data_offset = align_up(cursor, kWeightDataAlignment);
+    r.data_bytes = r.t.count * (r.quantised ? 1 : 4);
+    cursor = r.data_offset + r.data_bytes;
+    r.scales_offset = 0;
+    r.scale_count = 0;
+    if (r.quantised) {
+      r.scale_count = static_cast<size_t>(r.t.shape[0]);
+      r.scales_offset = align_up(cursor, kWeightDataAlignment);
+      cursor = r.scales_offset + 4 * r.scale_count;
+    }
+  }
+  const size_t total = cursor;
+  if (total > 0xFFFFFFFFu) {
+    return Status::Error(StatusCode::kInvalidArgument, "export: %zu B over the 4 GiB limit", total);
+  }
+  std::vector<uint8_t>& file = *out;
+  file.assign(total, 0);
+  uint8_t* p = file.data();
+  for (uint32_t i = 0; i < count; ++i) {
+    const Region& r = regions[i];
+    uint8_t* e = p + kWeightHeaderBytes + i * kWeightEntryBytes;
+    std::strncpy(reinterpret_cast<char*>(e + kEntryName), r.t.name, kWeightNameBytes - 1);
+    store_u32(e + kEntryDtype,
+              static_cast<uint32_t>(r.quantised ? WeightDtype::kS8 : WeightDtype::kF32));
+    store_u32(e + kEntryRank, static_cast<uint32_t>(r.t.rank));
+    for (int d = 0; d < r.t.rank; ++d)
+      store_u32(e + kEntryShape + 4 * d, static_cast<uint32_t>(r.t.shape[d]));
+    store_u32(e + kEntryOffset, static_cast<uint32_t>(r.data_offset));
+    store_u32(e + kEntryBytesField, static_cast<uint32_t>(r.data_bytes));
+    store_u32(e + kEntryScalesOffset, static_cast<uint32_t>(r.scales_offset));
+    store_u32(e + kEntryScaleCount, static_cast<uint32_t>(r.scale_count));
+    const float* src = parameters + r.t.offset;
+    if (r.quantised) {
+      const int rows = static_cast<int>(r.t.shape[0]);
+      const int cols = static_cast<int>(r.t.count / static_cast<size_t>(rows));
+      std::vector<float> scales(static_cast<size_t>(rows));
+      RLS_RETURN_IF_ERROR(kernels::s8_quantize_rows(
+          rows, cols, src, reinterpret_cast<int8_t*>(p + r.data_offset), scales.data()));
+      for (int row = 0; row < rows; ++row) {
+        uint32_t bits;
+        std::memcpy(&bits, &scales[static_cast<size_t>(row)], 4);
+        store_u32(p + r.scales_offset + 4 * static_cast<size_t>(row), bits);
+      }
+    } else {
+      for (size_t k = 0; k < r.t.count; ++k) {
+        uint32_t bits;
+        std::memcpy(&bits, &src[k], 4);
+        if ((bits & 0x7F800000u) == 0x7F800000u) {
+          return Status::Error(StatusCode::kInvalidArgument, "export: %s element %zu is not finite",
+                               r.t.name, k);
+        }
+        store_u32(p + r.data_offset + 4 * k, bits);
+      }
+    }
+  }
+  std::memcpy(p + kMagic, kWeightMagic, sizeof(kWeightMagic));
+  store_u32(p + kVersion, kWeightFormatVersion);
+  store_u32(p + kHeaderBytes, kWeightHeaderBytes);
+  store_u32(p + kArch, static_cast<uint32_t>(WeightArch::kNatureDqn84));
+  store_u32(p + kDtype, static_cast<uint32_t>(dtype));
+  store_u32(p + kActions, static_cast<uint32_t>(actions));
+  store_u32(p + kTensorCount, count);
+  store_u32(p + kEntryBytes, kWeightEntryBytes);
+  store_u64(p + kTotalBytes, total);
+  store_u32(p + kDataOffset, static_cast<uint32_t>(data_offset));
+  store_u32(p + kPayloadCrc, crc32(p + kWeightHeaderBytes, total - kWeightHeaderBytes));
+  store_u32(p + kHeaderCrc, crc32(p, kHeaderCrc));
+  return Status::Ok();
+}
+
+Status build_safetensors(const float* parameters, int actions,
+                         const std::vector<std::pair<std::string, std::string>>& metadata,
+                         std::vector<uint8_t>* out) {
+  if (parameters == nullptr || out == nullptr || actions < 1 || actions > 4096) {
+    return Status::Error(StatusCode::kInvalidArgument, "export: bad safetensors arguments");
+  }
+  // Data in PyTorch's layouts, tensor after tensor.
+  std::vector<float> data;
+  std::string header = "{";
+  for (int i = 0; i < models::kTensorCount; ++i) {
+    const models::ParameterTensor t = models::Network::tensor(actions, i);
+    const float* src = parameters + t.offset;
+    const size_t begin = data.size();
+    std::vector<int64_t> shape(t.shape, t.shape + t.rank);
+    if (t.rank == 4) {
+      // [O][KH][KW][I] -> [O][I][KH][KW]
+      const int64_t o = t.shape[0], kh = t.shape[1], kw = t.shape[2], in = t.shape[3];
+      shape = {o, in, kh, kw};
+      data.resize(begin + t.count);
+      for (int64_t a = 0; a < o; ++a)
+        for (int64_t y = 0; y < kh; ++y)
+          for (int64_t x = 0; x < kw; ++x)
+            for (int64_t c = 0; c < in; ++c)
+              data[begin + static_cast<size_t>(((a * in + c) * kh + y) * kw + x)] =
+                  src[((a * kh + y) * kw + x) * in + c];
+    } else if (i == 6) {
+      // fc1.weight [512][3136]: rlshape's column (h*7 + w)*64 + c is PyTorch's c*49 + h*7 + w,
+      // because nn.Flatten flattens conv3's N,C,H,W output in C,H,W order.
+      const int64_t rows = t.shape[0], side = 7, channels = 64;
+      data.resize(begin + t.count);
+      for (int64_t r = 0; r < rows; ++r)
+        for (int64_t h = 0; h < side; ++h)
+          for (int64_t w = 0; w < side; ++w)
+            for (int64_t c = 0; c < channels; ++c)
+              data[begin + static_cast<size_t>(r * 3136 + c * 49 + h * 7 + w)] =
+                  src[r * 3136 + (h * 7 + w) * channels + c];
+    } else {
+      data.insert(data.end(), src, src + t.count);
+    }
+    char entry[256];
+    std::string dims;
+    for (size_t d = 0; d < shape.size(); ++d)
+      dims += (d ? "," : "") + std::to_string(shape[d]);
+    std::snprintf(entry, sizeof(entry),
+                  "%s\"%s\":{\"dtype\":\"F32\",\"shape\":[%s],"
+                  "\"data_offsets\":[%zu,%zu]}",
+                  i ? "," : "", t.name, dims.c_str(), begin * 4, data.size() * 4);
+    header += entry;
+  }
+  if (!metadata.empty()) {
+    header += ",\"__metadata__\":{";
+    for (size_t m = 0; m < metadata.size(); ++m) {
+      header += (m ? ",\"" : "\"") + metadata[m].first + "\":\"" + metadata[m].second + "\"";
+    }
+    header += "}";
+  }
+  header += "}";
+  // Padding the header with spaces to a multiple of 8 keeps the data 8-byte aligned for mmap.
+  while (header.size() % 8 != 0)
+    header += ' ';
+  out->clear();
+  const uint64_t n = header.size();
+  for (int b = 0; b < 8; ++b)
+    out->push_back(static_cast<uint8_t>(n >> (8 * b)));
+  out->insert(out->end(), header.begin(), header.end());
+  const size_t at = out->size();
+  out->resize(at + data.size() * 4);
+  for (size_t k = 0; k < data.size(); ++k) {
+    uint32_t bits;
+    std::memcpy(&bits, &data[k], 4);
+    store_u32(out->data() + at + 4 * k, bits);
+  }
+  return Status::Ok();
+}
+
+std::string emit_c_source(const std::vector<uint8_t>& bytes, const std::string& symbol) {
+  std::string s;
+  s.reserve(bytes.size() * 5 + 1024);
+  s += "/* Generated by rlshape-export --emit-c: an rlsw weight file (docs/FORMAT.md), " +
+       std::to_string(bytes.size()) +
+       " B.\n   const and 64-byte aligned: the linker puts it in flash (.rodata) and\n"
+       "   rls::WeightFile::open() reads it in place. Compiles as C or C++. */\n"
+       "#include <stddef.h>\n#include <stdint.h>\n\n#ifdef __cplusplus\nextern \"C\" {\n"
+       "#endif\nextern const uint8_t " +
+       symbol + "[];\nextern const size_t " + symbol +
+       "_size;\n__attribute__((aligned(64))) "
+       "const uint8_t " +
+       symbol + "[" + std::to_string(bytes.size()) + "] = {\n";
+  static const char kHex[] = "0123456789abcdef";
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    s += "0x";
+    s += kHex[bytes[i] >> 4];
+    s += kHex[bytes[i] & 15];
+    s += (i + 1) % 16 == 0 ? ",\n" : ",";
+  }
+  s += "};\nconst size_t " + symbol + "_size = " + std::to_string(bytes.size()) +
+       ";\n#ifdef __cplusplus\n}\n#endif\n";
+  return s;
+}
+
+std::string emit_asm_source(const std::string& incbin_path, const std::string& symbol) {
+  return "/* Generated by rlshape-export --emit-c: places an rlsw weight file in flash. */\n"
+         "  .section .rodata." +
+         symbol + ",\"a\"\n  .balign 64\n  .global " + symbol + "\n" + symbol + ":\n  .incbin \"" +
+         incbin_path + "\"\n  .global " + symbol + "_end\n" + symbol +
+         "_end:\n  .balign 8\n  .global " + symbol + "_size\n" + symbol + "_size:\n  .dc.a " +
+         symbol + "_end - " + symbol + "\n" + "  .section .note.GNU-stack,\"\",%progbits\n";
+}
+
+}  // namespace rls::exporter

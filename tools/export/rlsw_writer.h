@@ -1,0 +1,31 @@
+// Writers of a network's parameters (rlshape's contiguous block, models/network.h) as an rlsw file
+// (docs/FORMAT.md, read by runtime/weight_file.h) or as safetensors for PyTorch. Host code: they
+// build the whole file in a vector, which the caller writes atomically.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "runtime/status.h"
+#include "runtime/weight_file.h"
+
+namespace rls::exporter {
+
+// rlsw, f32 or int8 (weights quantised per output channel, biases f32).
+Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
+                  std::vector<uint8_t>* out);
+
+// safetensors with PyTorch's names and layouts: conv weights OIHW, fc1.weight's columns in C,H,W
+// order, "F32" little-endian. `metadata` pairs go into "__metadata__".
+Status build_safetensors(const float* parameters, int actions,
+                         const std::vector<std::pair<std::string, std::string>>& metadata,
+                         std::vector<uint8_t>* out);
+
+// A C/C++ source (or, for a path ending in .S/.s, an assembler file using .incbin of
+// `incbin_path`) that defines `symbol` (64-byte aligned, const, so it lands in flash) and
+// `symbol`_size.
+std::string emit_c_source(const std::vector<uint8_t>& bytes, const std::string& symbol);
+std::string emit_asm_source(const std::string& incbin_path, const std::string& symbol);
+
+}  // namespace rls::exporter

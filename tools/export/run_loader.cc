@@ -1,0 +1,83 @@
+#include "tools/export/run_loader.h"
+
+#include <cstdlib>
+#include <fstream>
+
+#include "models/checkpoint.h"
+#include "runtime/arena.h"
+#include "runtime/plan.h"
+#include "runtime/posix_file.h"
+#include "tools/sim/flags.h"
+#include "tools/sim/run_options.h"
+
+namespace rls::exporter {
+
+Status load_run(const std::string& run_dir, LoadedRun* out) {
+  const std::string args_path = run_dir + "/args";
+  std::ifstream in(args_path);
+  if (!in) {
+    return Status::Error(StatusCode::kIoError, "%s: cannot read the run's flags (not a run dir?)",
+                         args_path.c_str());
+  }
+  std::vector<std::string> arguments = {"train"};
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t equals = line.find('=');
+    if (equals == std::string::npos) continue;
+    out->args.emplace_back(line.substr(0, equals), line.substr(equals + 1));
+    arguments.push_back("--" + line);
+  }
+  std::vector<char*> argv;
+  for (std::string& a : arguments)
+    argv.push_back(a.data());
+  // Parsed exactly as `train --resume` parses them, so the agent matches the checkpoint.
+  sim::Flags flags("rlshape-export: " + args_path, sim::run_flag_specs(true));
+  sim::RunOptions options;
+  if (!flags.parse(static_cast<int>(argv.size()), argv.data()) ||
+      !sim::read_run_options(flags, &options)) {
+    return Status::Error(StatusCode::kDataLoss, "%s: the run's flags do not parse",
+                         args_path.c_str());
+  }
+  // The checkpoint's task fields, as train_command.cc writes them.
+  const models::CheckpointField task_fields[] = {
+      {"grid_size", static_cast<double>(options.grid.size)},
+      {"steps_per_epoch", static_cast<double>(options.protocol.steps_per_epoch)},
+      {"test_steps", static_cast<double>(options.protocol.test_steps)},
+      {"demo_episodes", static_cast<double>(options.demo_episodes)},
+      {"p_epochs", static_cast<double>(options.agent.potential.epochs)},
+  };
+  Plan plan;
+  models::Agent::plan(options.agent, plan);
+  RLS_RETURN_IF_ERROR(plan.status());
+  const size_t region_bytes = (plan.total_bytes() + 63) / 64 * 64;
+  std::unique_ptr<void, decltype(&std::free)> region(std::aligned_alloc(64, region_bytes),
+                                                     &std::free);
+  if (!region) {
+    return Status::Error(StatusCode::kOutOfMemory, "cannot allocate the %s B agent arena",
+                         grouped(region_bytes).text);
+  }
+  Arena arena(region.get(), plan.total_bytes());
+  auto agent = std::make_unique<models::Agent>();
+  RLS_RETURN_IF_ERROR(agent->bind(options.agent, arena));
+  const std::string checkpoint_path = run_dir + "/checkpoint";
+  FileReader reader;
+  RLS_RETURN_IF_ERROR(reader.open(checkpoint_path.c_str()));
+  models::ProtocolState protocol;
+  Status status = models::load_checkpoint(*agent, &protocol, task_fields,
+                                          static_cast<int>(std::size(task_fields)), reader);
+  if (!status.ok()) {
+    return Status::Error(status.code(), "%s: %s", checkpoint_path.c_str(), status.message());
+  }
+  out->grid = options.grid.size;
+  out->actions = options.agent.actions;
+  const models::Network& q = agent->q();
+  out->q.assign(q.parameters(), q.parameters() + q.parameter_count());
+  out->has_potential = models::uses_potential(options.agent) && agent->potential_trained();
+  if (out->has_potential) {
+    const models::Network& p = agent->p();
+    out->p.assign(p.parameters(), p.parameters() + p.parameter_count());
+  }
+  return Status::Ok();
+}
+
+}  // namespace rls::exporter
