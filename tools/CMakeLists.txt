@@ -1,3 +1,2 @@
 add_subdirectory(sim)
 add_subdirectory(export)
-add_subdirectory(bench)
