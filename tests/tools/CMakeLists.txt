@@ -1,6 +1,16 @@
 # Tests of the tool programs (tools label): their library pieces as GoogleTest, and the command
 # lines themselves through run_cli.cmake.
 
+# rlshape-bench: every case once and the JSON keys (no assertion on time).
+if(TARGET rlshape-bench)
+  add_test(NAME bench.smoke
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:rlshape-bench>
+                   "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
+                   -DJSON=${CMAKE_CURRENT_BINARY_DIR}/bench_smoke.json
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke.cmake)
+  set_tests_properties(bench.smoke PROPERTIES LABELS tools TIMEOUT 600)
+endif()
+
 if(NOT TARGET rlshape-sim)
   return()
 endif()

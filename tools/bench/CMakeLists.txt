@@ -1,0 +1,38 @@
+# rlshape-bench: the training step, its GEMMs and one-frame inference timed side by side with
+# OpenBLAS (linked here only, when found) and the PyTorch peer (run as a child process).
+add_executable(rlshape-bench
+  main.cc
+  bench_util.cc
+  fma_peak.cc
+  gemm_cases.cc
+  conv_cases.cc
+  step_cases.cc
+  openblas_sgemm.cc
+  torch_peer.cc
+  report.cc
+)
+target_link_libraries(rlshape-bench PRIVATE rls_models rls_env rls_threads)
+target_include_directories(rlshape-bench PRIVATE ${PROJECT_SOURCE_DIR})
+rls_target_defaults(rlshape-bench)
+# The default --torch-anchor is ../shared/anchors/torch_dqn_step.py next to the source tree.
+target_compile_definitions(rlshape-bench PRIVATE RLS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The peak loop is the only code here built for a specific ISA; main checks cpuid before calling it.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
+  target_sources(rlshape-bench PRIVATE fma_peak_avx2.cc)
+  set_source_files_properties(fma_peak_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  target_compile_definitions(rlshape-bench PRIVATE RLS_BENCH_HAVE_AVX2=1)
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
+  target_sources(rlshape-bench PRIVATE fma_peak_neon.cc)
+  target_compile_definitions(rlshape-bench PRIVATE RLS_BENCH_HAVE_NEON=1)
+endif()
+
+# OpenBLAS is a yardstick, never a dependency: without it the OpenBLAS columns print n.a./null.
+find_library(RLS_OPENBLAS_LIBRARY NAMES openblas)
+if(RLS_OPENBLAS_LIBRARY)
+  target_link_libraries(rlshape-bench PRIVATE ${RLS_OPENBLAS_LIBRARY})
+  target_compile_definitions(rlshape-bench PRIVATE RLS_BENCH_HAVE_OPENBLAS=1)
+  message(STATUS "rlshape-bench: OpenBLAS ${RLS_OPENBLAS_LIBRARY}")
+else()
+  message(STATUS "rlshape-bench: OpenBLAS not found, its columns will be n.a.")
+endif()

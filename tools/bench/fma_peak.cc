@@ -1,0 +1,78 @@
+#include "tools/bench/fma_peak.h"
+
+#include <algorithm>
+#include <atomic>
+#include <thread>
+#include <vector>
+
+#include "tools/bench/bench_util.h"
+
+namespace rls::bench {
+namespace {
+
+using Loop = uint64_t (*)(int64_t, float*);
+
+Loop available_loop() {
+#if defined(RLS_BENCH_HAVE_AVX2)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return fma_loop_avx2;
+  return nullptr;
+#elif defined(RLS_BENCH_HAVE_NEON)
+  return fma_loop_neon;
+#else
+  return nullptr;
+#endif
+}
+
+// One measurement: every thread runs `iterations` at once; flops of all threads / wall time.
+double measure(Loop loop, int threads, int64_t iterations) {
+  std::vector<float> sinks(static_cast<size_t>(threads) * 16);
+  std::atomic<int> ready{0};
+  std::atomic<bool> go{false};
+  std::vector<std::thread> others;
+  for (int t = 1; t < threads; ++t) {
+    others.emplace_back([&, t] {
+      ready.fetch_add(1);
+      while (!go.load()) {
+      }
+      loop(iterations, &sinks[static_cast<size_t>(t) * 16]);
+    });
+  }
+  while (ready.load() < threads - 1) {
+  }
+  const double start = now_ms();
+  go.store(true);
+  uint64_t flops = loop(iterations, &sinks[0]);
+  for (std::thread& t : others)
+    t.join();
+  const double elapsed = now_ms() - start;
+  flops *= static_cast<uint64_t>(threads);
+  return static_cast<double>(flops) / (elapsed * 1e6);
+}
+
+}  // namespace
+
+double fma_peak_gflops(int threads, double milliseconds, int trials) {
+  const Loop loop = available_loop();
+  if (loop == nullptr) return kMissing;
+  // Size the loop from a short calibration run on one thread.
+  int64_t iterations = 1 << 16;
+  float sink = 0;
+  double start = now_ms();
+  loop(iterations, &sink);
+  double elapsed = now_ms() - start;
+  while (elapsed < 1.0) {
+    iterations *= 4;
+    start = now_ms();
+    loop(iterations, &sink);
+    elapsed = now_ms() - start;
+  }
+  iterations = static_cast<int64_t>(static_cast<double>(iterations) * milliseconds / elapsed) + 1;
+  // Best, not median: the peak is what the core can do, and any other process only lowers it.
+  double best = 0;
+  for (int trial = 0; trial < (trials < 1 ? 1 : trials); ++trial)
+    best = std::max(best, measure(loop, threads, iterations));
+  return best;
+}
+
+}  // namespace rls::bench

@@ -1,0 +1,19 @@
+// The machine's floating-point peak as the kernels could reach it: a loop of independent fused
+// multiply-adds on the widest vectors the kernel path uses (AVX2 on x86, NEON on aarch64).
+#pragma once
+
+#include <cstdint>
+
+namespace rls::bench {
+
+// GFLOP/s of `threads` threads each running the loop at once (NaN when this CPU or build has no
+// FMA vector path). Takes about `milliseconds` per measurement, best of `trials`.
+double fma_peak_gflops(int threads, double milliseconds, int trials);
+
+// Per-ISA loops: `iterations` rounds of kFmaChains independent FMAs, returns flops performed.
+// The result is stored through sink so that the compiler cannot drop the loop.
+constexpr int kFmaChains = 12;
+uint64_t fma_loop_avx2(int64_t iterations, float* sink);
+uint64_t fma_loop_neon(int64_t iterations, float* sink);
+
+}  // namespace rls::bench

@@ -1,0 +1,191 @@
+#include "tools/bench/gemm_cases.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "kernels/kernel_path.h"
+#include "tools/bench/openblas_sgemm.h"
+
+namespace rls::bench {
+namespace {
+
+struct ConvSpec {
+  int in_side, in_c, out_c, kernel, stride;
+};
+constexpr ConvSpec kConv[3] = {{84, 1, 32, 8, 4}, {20, 32, 64, 4, 2}, {9, 64, 64, 3, 1}};
+
+kernels::GemmShape make_shape(int m, int n, int k, bool trans_a, bool trans_b) {
+  kernels::GemmShape s;
+  s.m = m;
+  s.n = n;
+  s.k = k;
+  s.trans_a = trans_a;
+  s.trans_b = trans_b;
+  s.lda = trans_a ? m : k;
+  s.ldb = trans_b ? k : n;
+  s.ldc = n;
+  return s;
+}
+
+size_t a_floats(const kernels::GemmShape& s) {
+  return static_cast<size_t>(s.trans_a ? s.k : s.m) * s.lda;
+}
+size_t b_floats(const kernels::GemmShape& s) {
+  return static_cast<size_t>(s.trans_b ? s.n : s.k) * s.ldb;
+}
+size_t c_floats(const kernels::GemmShape& s) {
+  return static_cast<size_t>(s.m) * s.ldc;
+}
+
+}  // namespace
+
+kernels::Conv2dShape dqn_conv_shape(int layer, int batch) {
+  kernels::Conv2dShape s;
+  s.batch = batch;
+  s.in_h = s.in_w = kConv[layer].in_side;
+  s.in_c = kConv[layer].in_c;
+  s.out_c = kConv[layer].out_c;
+  s.kernel_h = s.kernel_w = kConv[layer].kernel;
+  s.stride = kConv[layer].stride;
+  s.pad = 0;
+  return s;
+}
+
+const char* gemm_role_name(GemmRole role) {
+  switch (role) {
+    case GemmRole::kForward:
+      return "forward";
+    case GemmRole::kWeightGrad:
+      return "weight_grad";
+    case GemmRole::kInputGrad:
+      return "input_grad";
+  }
+  return "?";
+}
+
+double StepGemm::gflop() const {
+  return 2.0 * shape.m * shape.n * static_cast<double>(shape.k) * 1e-9;
+}
+
+std::vector<StepGemm> step_gemms(int batch, int actions) {
+  std::vector<StepGemm> g;
+  static const char* const kFwd[3] = {"conv1.fwd", "conv2.fwd", "conv3.fwd"};
+  static const char* const kDw[3] = {"conv1.dW", "conv2.dW", "conv3.dW"};
+  static const char* const kDx[3] = {"conv1.dX", "conv2.dX", "conv3.dX"};
+  // Forward: im2col rows x W^T (weights [out_c][patch]), then fc1, out (weights [out][in]).
+  for (int l = 0; l < 3; ++l) {
+    const kernels::Conv2dShape c = dqn_conv_shape(l, batch);
+    const int rows = c.batch * c.out_h() * c.out_w();
+    g.push_back(
+        {kFwd[l], GemmRole::kForward, make_shape(rows, c.out_c, c.patch(), false, true), 2});
+  }
+  g.push_back({"fc1.fwd", GemmRole::kForward, make_shape(batch, kFc1Out, kFc1In, false, true), 2});
+  g.push_back({"out.fwd", GemmRole::kForward, make_shape(batch, actions, kFc1Out, false, true), 2});
+  // Backward, in the order Network::backward runs it.
+  g.push_back(
+      {"out.dW", GemmRole::kWeightGrad, make_shape(actions, kFc1Out, batch, true, false), 1});
+  g.push_back(
+      {"out.dX", GemmRole::kInputGrad, make_shape(batch, kFc1Out, actions, false, false), 1});
+  g.push_back(
+      {"fc1.dW", GemmRole::kWeightGrad, make_shape(kFc1Out, kFc1In, batch, true, false), 1});
+  g.push_back(
+      {"fc1.dX", GemmRole::kInputGrad, make_shape(batch, kFc1In, kFc1Out, false, false), 1});
+  for (int l = 2; l >= 0; --l) {
+    const kernels::Conv2dShape c = dqn_conv_shape(l, batch);
+    const int rows = c.batch * c.out_h() * c.out_w();
+    // dW^T[patch x out_c] = cols^T dY (conv2d's way round: im2col read in place as trans_a).
+    g.push_back(
+        {kDw[l], GemmRole::kWeightGrad, make_shape(c.patch(), c.out_c, rows, true, false), 1});
+    if (l > 0) {
+      // dcols[rows x patch] = dY W, then col2im.
+      g.push_back(
+          {kDx[l], GemmRole::kInputGrad, make_shape(rows, c.patch(), c.out_c, false, false), 1});
+    }
+  }
+  return g;
+}
+
+double step_gflop(const std::vector<StepGemm>& gemms) {
+  double total = 0;
+  for (const StepGemm& g : gemms)
+    total += g.gflop() * g.per_step;
+  return total;
+}
+
+double forward_gflop(const std::vector<StepGemm>& gemms) {
+  double total = 0;
+  for (const StepGemm& g : gemms) {
+    if (g.role == GemmRole::kForward) total += g.gflop();
+  }
+  return total;
+}
+
+bool run_gemm_cases(const TimingOptions& options, ParallelRunner* pool,
+                    std::vector<GemmResult>* results) {
+  Rng rng(42, 7);
+  for (const StepGemm& gemm : step_gemms(32, 4)) {
+    const kernels::GemmShape& s = gemm.shape;
+    GemmResult r;
+    r.gemm = gemm;
+    AlignedBuffer a(a_floats(s) * sizeof(float));
+    AlignedBuffer b(b_floats(s) * sizeof(float));
+    AlignedBuffer c[2] = {AlignedBuffer(c_floats(s) * sizeof(float)),
+                          AlignedBuffer(c_floats(s) * sizeof(float))};
+    AlignedBuffer c_blas(c_floats(s) * sizeof(float));
+    fill_uniform(a.floats(), a_floats(s), rng);
+    fill_uniform(b.floats(), b_floats(s), rng);
+    for (int t = 0; t < 2; ++t) {
+      // The runner first: the scratch query counts its workers.
+      kernels::set_parallel_runner(t == 0 ? nullptr : pool);
+      const size_t scratch_bytes = kernels::f32_gemm_scratch_bytes(s);
+      AlignedBuffer scratch(scratch_bytes);
+      float* out = c[t].floats();
+      Status status;
+      bool ok = false;
+      const Timing timing = time_median(
+          options,
+          [&] {
+            status = kernels::f32_gemm(s, a.floats(), b.floats(), out, kernels::GemmEpilogue{},
+                                       scratch.data(), scratch_bytes);
+            return status.ok();
+          },
+          &ok);
+      if (!ok) {
+        kernels::set_parallel_runner(nullptr);
+        std::fprintf(stderr, "rlshape-bench: %s: %s\n", gemm.name, status.message());
+        return false;
+      }
+      r.rlshape_ms[t] = timing.median_ms;
+      r.rlshape_gflops[t] = gemm.gflop() / (timing.median_ms * 1e-3);
+    }
+    kernels::set_parallel_runner(nullptr);
+    r.threads_identical = std::memcmp(c[0].data(), c[1].data(), c_floats(s) * sizeof(float)) == 0;
+    if (openblas_available()) {
+      for (int t = 0; t < 2; ++t) {
+        openblas_set_threads(t + 1);
+        bool ok = false;
+        const Timing timing = time_median(
+            options,
+            [&] {
+              openblas_sgemm(s, a.floats(), b.floats(), c_blas.floats());
+              return true;
+            },
+            &ok);
+        r.openblas_gflops[t] = gemm.gflop() / (timing.median_ms * 1e-3);
+      }
+      openblas_set_threads(1);
+      double diff = 0, scale = 0;
+      for (size_t i = 0; i < c_floats(s); ++i) {
+        diff =
+            std::fmax(diff, std::fabs(static_cast<double>(c[0].floats()[i]) - c_blas.floats()[i]));
+        scale = std::fmax(scale, std::fabs(static_cast<double>(c_blas.floats()[i])));
+      }
+      r.rel_diff_vs_openblas = scale > 0 ? diff / scale : diff;
+    }
+    results->push_back(r);
+  }
+  return true;
+}
+
+}  // namespace rls::bench

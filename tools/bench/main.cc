@@ -1,0 +1,245 @@
+// rlshape-bench: times the training step, its GEMMs, the convolution kernels and one-frame
+// inference on one and two threads, next to OpenBLAS sgemm (when linked) and the PyTorch peer
+// (when /usr/bin/python3 imports torch), and checks that two threads give the same results.
+// Prints a table; --json FILE writes every figure (see BENCHMARKS.md).
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <thread>
+
+#include "kernels/kernel_path.h"
+#include "runtime/thread_pool.h"
+#include "tools/bench/bench_util.h"
+#include "tools/bench/conv_cases.h"
+#include "tools/bench/fma_peak.h"
+#include "tools/bench/gemm_cases.h"
+#include "tools/bench/openblas_sgemm.h"
+#include "tools/bench/report.h"
+#include "tools/bench/step_cases.h"
+#include "tools/bench/torch_peer.h"
+
+namespace rls::bench {
+namespace {
+
+constexpr const char* kAllCases = "fma,gemm,conv,step,inference,torch";
+
+void usage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: rlshape-bench [options]\n"
+               "  --json FILE            write every figure as JSON\n"
+               "  --cases LIST           comma list of %s (default all)\n"
+               "  --repeats N            samples per case, median reported (default 15)\n"
+               "  --warmup N             samples thrown away first (default 3)\n"
+               "  --min-sample-ms X      a sample repeats a fast call to last X ms (default 2)\n"
+               "  --fma-ms X             length of one FMA peak measurement (default 200)\n"
+               "  --replay-frames N      distinct random frames in the replay (default 1024)\n"
+               "  --determinism-steps N  steps compared between 1 and 2 threads (default 3)\n"
+               "  --torch-anchor PATH    the PyTorch peer script (default %s;\n"
+               "                         \"\" skips it)\n"
+               "  --torch-python PATH    interpreter for the peer (default /usr/bin/python3)\n"
+               "  --torch-steps N        timed steps per peer run (default 50)\n"
+               "  --torch-warmup N       peer warm-up steps (default 10)\n",
+               kAllCases, RLS_SOURCE_DIR "/../shared/anchors/torch_dqn_step.py");
+}
+
+bool parse_int(const char* flag, const char* text, int low, int high, int* out) {
+  char* end = nullptr;
+  errno = 0;
+  const long value = std::strtol(text, &end, 10);
+  if (errno != 0 || end == text || *end != '\0' || value < low || value > high) {
+    std::fprintf(stderr, "rlshape-bench: %s must be an integer in %d..%d, got '%s'\n", flag, low,
+                 high, text);
+    return false;
+  }
+  *out = static_cast<int>(value);
+  return true;
+}
+
+bool parse_double(const char* flag, const char* text, double low, double high, double* out) {
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(text, &end);
+  if (errno != 0 || end == text || *end != '\0' || !(value >= low && value <= high)) {
+    std::fprintf(stderr, "rlshape-bench: %s must be a number in %g..%g, got '%s'\n", flag, low,
+                 high, text);
+    return false;
+  }
+  *out = value;
+  return true;
+}
+
+bool has_case(const std::string& list, const char* name) {
+  const std::string padded = "," + list + ",";
+  return padded.find("," + std::string(name) + ",") != std::string::npos;
+}
+
+bool valid_cases(const std::string& list) {
+  size_t begin = 0;
+  while (begin <= list.size()) {
+    size_t end = list.find(',', begin);
+    if (end == std::string::npos) end = list.size();
+    const std::string name = list.substr(begin, end - begin);
+    if (!has_case(kAllCases, name.c_str())) {
+      std::fprintf(stderr, "rlshape-bench: --cases: unknown case '%s' (allowed: %s)\n",
+                   name.c_str(), kAllCases);
+      return false;
+    }
+    begin = end + 1;
+  }
+  return true;
+}
+
+struct Options {
+  std::string json;
+  std::string cases = kAllCases;
+  TimingOptions timing;
+  StepOptions step;
+  TorchOptions torch;
+  double fma_ms = 200;
+};
+
+// 0 on success, 2 on bad usage, 3 for --help.
+int parse(int argc, char** argv, Options* o) {
+  o->torch.anchor = RLS_SOURCE_DIR "/../shared/anchors/torch_dqn_step.py";
+  for (int i = 1; i < argc; ++i) {
+    std::string flag = argv[i];
+    std::string value;
+    bool has_value = false;
+    const size_t eq = flag.find('=');
+    if (flag.rfind("--", 0) == 0 && eq != std::string::npos) {
+      value = flag.substr(eq + 1);
+      flag = flag.substr(0, eq);
+      has_value = true;
+    }
+    if (flag == "--help" || flag == "-h") {
+      usage(stdout);
+      return 3;
+    }
+    const char* const kValued[] = {
+        "--json",          "--cases",        "--repeats",       "--warmup",
+        "--min-sample-ms", "--fma-ms",       "--replay-frames", "--determinism-steps",
+        "--torch-anchor",  "--torch-python", "--torch-steps",   "--torch-warmup"};
+    bool known = false;
+    for (const char* name : kValued)
+      known = known || flag == name;
+    if (!known) {
+      std::fprintf(stderr, "rlshape-bench: unknown flag '%s' (see --help)\n", flag.c_str());
+      return 2;
+    }
+    if (!has_value) {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "rlshape-bench: %s needs a value\n", flag.c_str());
+        return 2;
+      }
+      value = argv[++i];
+    }
+    const char* f = flag.c_str();
+    const char* v = value.c_str();
+    bool ok = true;
+    if (flag == "--json") {
+      o->json = value;
+    } else if (flag == "--cases") {
+      o->cases = value == "all" ? kAllCases : value;
+      ok = valid_cases(o->cases);
+    } else if (flag == "--repeats") {
+      ok = parse_int(f, v, 1, 100000, &o->timing.repeats);
+    } else if (flag == "--warmup") {
+      ok = parse_int(f, v, 0, 100000, &o->timing.warmup);
+    } else if (flag == "--min-sample-ms") {
+      ok = parse_double(f, v, 0, 10000, &o->timing.min_sample_ms);
+    } else if (flag == "--fma-ms") {
+      ok = parse_double(f, v, 1, 60000, &o->fma_ms);
+    } else if (flag == "--replay-frames") {
+      ok = parse_int(f, v, 2, 1000000, &o->step.replay_frames);
+    } else if (flag == "--determinism-steps") {
+      ok = parse_int(f, v, 0, 100000, &o->step.determinism_steps);
+    } else if (flag == "--torch-anchor") {
+      o->torch.anchor = value;
+    } else if (flag == "--torch-python") {
+      o->torch.python = value;
+    } else if (flag == "--torch-steps") {
+      // The peer's statistics.quantiles needs at least two samples.
+      ok = parse_int(f, v, 2, 100000, &o->torch.steps);
+    } else if (flag == "--torch-warmup") {
+      ok = parse_int(f, v, 0, 100000, &o->torch.warmup);
+    }
+    if (!ok) return 2;
+  }
+  return 0;
+}
+
+int run(int argc, char** argv) {
+  Options options;
+  const int parsed = parse(argc, argv, &options);
+  if (parsed == 3) return 0;
+  if (parsed != 0) return 2;
+
+  BenchReport report;
+  for (int i = 0; i < argc; ++i)
+    report.command += (i == 0 ? "" : " ") + std::string(argv[i]);
+  report.kernel_path = kernels::kernel_path_name(kernels::active_kernel_path());
+  report.cpu = cpu_model();
+  report.hardware_threads = static_cast<int>(std::thread::hardware_concurrency());
+  report.load_start = load_average_1m();
+  report.openblas = openblas_available() ? openblas_config() : "";
+  report.timing = options.timing;
+  report.cases = options.cases;
+  const std::vector<StepGemm> gemms = step_gemms(32, 4);
+  report.step_gflop = step_gflop(gemms);
+  report.forward_gflop = forward_gflop(gemms);
+  std::fprintf(stderr, "rlshape-bench: kernel path %s, cases %s\n", report.kernel_path.c_str(),
+               options.cases.c_str());
+
+  ThreadPool pool;
+  const Status started = pool.start(2);
+  if (!started.ok()) {
+    std::fprintf(stderr, "rlshape-bench: thread pool: %s\n", started.message());
+    return 1;
+  }
+  if (openblas_available()) openblas_set_threads(1);
+
+  bool ok = true;
+  if (has_case(options.cases, "fma")) {
+    std::fprintf(stderr, "rlshape-bench: FMA peak\n");
+    report.fma_peak_gflops[0] = fma_peak_gflops(1, options.fma_ms, 3);
+    report.fma_peak_gflops[1] = fma_peak_gflops(2, options.fma_ms, 3);
+  }
+  if (ok && has_case(options.cases, "gemm")) {
+    std::fprintf(stderr, "rlshape-bench: GEMMs\n");
+    ok = run_gemm_cases(options.timing, &pool, &report.gemm);
+  }
+  if (ok && has_case(options.cases, "conv")) {
+    std::fprintf(stderr, "rlshape-bench: convolution kernels\n");
+    ok = run_conv_cases(options.timing, &pool, &report.conv);
+  }
+  if (ok && has_case(options.cases, "step")) {
+    std::fprintf(stderr, "rlshape-bench: training step\n");
+    ok = run_step_cases(options.timing, options.step, &pool, &report.step);
+  }
+  if (ok && has_case(options.cases, "inference")) {
+    std::fprintf(stderr, "rlshape-bench: inference\n");
+    ok = run_inference_cases(options.timing, &pool, &report.inference);
+  }
+  if (ok && has_case(options.cases, "torch")) {
+    std::fprintf(stderr, "rlshape-bench: PyTorch peer\n");
+    run_torch_peer(options.torch, &report.torch);
+  } else if (!has_case(options.cases, "torch")) {
+    report.torch.skipped = "case not selected";
+  }
+  report.load_end = load_average_1m();
+  if (!ok) return 1;
+
+  print_report(report);
+  if (!options.json.empty() && !write_json(report, options.json)) return 1;
+  const bool deterministic = !report.step.checked || report.step.deterministic;
+  return deterministic ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace rls::bench
+
+int main(int argc, char** argv) {
+  return rls::bench::run(argc, argv);
+}

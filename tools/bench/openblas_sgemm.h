@@ -1,0 +1,16 @@
+// OpenBLAS's sgemm on an rlshape GemmShape, when the bench was linked with it.
+#pragma once
+
+#include <string>
+
+#include "kernels/gemm.h"
+
+namespace rls::bench {
+
+bool openblas_available();
+std::string openblas_config();  // OpenBLAS's own build description, "" when absent
+void openblas_set_threads(int threads);
+// C = alpha op(A) op(B) + beta C, row-major, exactly the GemmShape's meaning (no epilogue).
+void openblas_sgemm(const kernels::GemmShape& shape, const float* a, const float* b, float* c);
+
+}  // namespace rls::bench

@@ -1,0 +1,261 @@
+#include "tools/bench/step_cases.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "kernels/kernel_path.h"
+#include "models/agent.h"
+#include "models/network.h"
+#include "runtime/arena.h"
+#include "runtime/crc32.h"
+#include "runtime/environment.h"
+#include "runtime/plan.h"
+
+namespace rls::bench {
+namespace {
+
+bool report(const char* what, const Status& status) {
+  if (!status.ok()) std::fprintf(stderr, "rlshape-bench: %s: %s\n", what, status.message());
+  return status.ok();
+}
+
+// An agent in its own exactly-planned region, as rlshape-sim builds one, whose replay holds
+// `frames` distinct random frames chained into transitions (s' of one is s of the next).
+class BenchAgent {
+ public:
+  Status create(bool shaping, int frames) {
+    frames_ = frames;
+    config_.shaping = shaping;
+    config_.replay.capacity = frames;
+    config_.replay.frame_capacity = frames + 1;
+    // A static period no run reaches: the PyTorch peer never refreshes its target either, and a
+    // 6.7 MB copy now and then would only add noise.
+    config_.target_update = models::TargetUpdate::kStatic;
+    config_.target_period = int64_t{1} << 40;
+    if (shaping) config_.max_demonstrations = 1;  // P is planned; its training is not timed
+    plan_ = std::make_unique<Plan>();
+    models::Agent::plan(config_, *plan_);
+    RLS_RETURN_IF_ERROR(plan_->status());
+    region_ = AlignedBuffer(plan_->total_bytes());
+    if (region_.data() == nullptr) {
+      return Status::Error(StatusCode::kOutOfMemory, "bench: no host memory for the arena");
+    }
+    arena_ = Arena(region_.data(), plan_->total_bytes());
+    agent_ = std::make_unique<models::Agent>();
+    RLS_RETURN_IF_ERROR(agent_->bind(config_, arena_));
+    if (shaping) {
+      potential_scratch_bytes_ = models::Network::scratch_bytes(agent_->p().config());
+      potential_scratch_ = AlignedBuffer(potential_scratch_bytes_);
+    }
+    return Status::Ok();
+  }
+
+  // Re-initialises the agent from its seed and refills the replay; the same seed gives the same
+  // frames, transitions and potentials whatever the thread count.
+  Status fill(uint64_t seed) {
+    RLS_RETURN_IF_ERROR(agent_->initialise());
+    models::Replay& replay = agent_->replay();
+    Rng rng(seed, 99);
+    std::vector<uint8_t> frame(kFrameBytes);
+    std::vector<uint32_t> slots(static_cast<size_t>(frames_));
+    for (int i = 0; i < frames_; ++i) {
+      for (uint8_t& pixel : frame)
+        pixel = static_cast<uint8_t>(rng.next_u32() >> 24);
+      bool is_new = false;
+      RLS_RETURN_IF_ERROR(replay.acquire_frame(frame.data(), &slots[i], &is_new));
+    }
+    if (config_.shaping) RLS_RETURN_IF_ERROR(cache_potentials(slots));
+    for (int i = 0; i + 1 < frames_; ++i) {
+      const int32_t action = static_cast<int32_t>(rng.uniform_below(4));
+      const float reward = static_cast<float>(static_cast<int>(rng.uniform_below(3)) - 1);
+      replay.add(slots[i], action, reward, false, slots[i + 1]);
+    }
+    // The transitions hold their frames now; drop the pins taken while storing them.
+    for (uint32_t slot : slots)
+      replay.release_frame(slot);
+    return Status::Ok();
+  }
+
+  models::Agent& agent() { return *agent_; }
+  const models::AgentConfig& config() const { return config_; }
+
+  uint32_t weights_crc() const {
+    const size_t bytes = agent_->q().parameter_count() * sizeof(float);
+    const uint32_t crc = crc32(agent_->q().parameters(), bytes);
+    return crc32(agent_->q_target().parameters(), bytes, crc);
+  }
+
+ private:
+  // max_a P(frame), once per frame at insertion, as Agent::store_frame does (P is frozen).
+  Status cache_potentials(const std::vector<uint32_t>& slots) {
+    models::Network& p = agent_->p();
+    models::Replay& replay = agent_->replay();
+    const int batch = 32;
+    const int actions = config_.actions;
+    std::vector<float> values(static_cast<size_t>(batch) * actions);
+    for (size_t first = 0; first < slots.size(); first += batch) {
+      const int count =
+          static_cast<int>(slots.size() - first < size_t{32} ? slots.size() - first : 32);
+      const uint8_t* frames[32];
+      for (int b = 0; b < count; ++b)
+        frames[b] = replay.frame(slots[first + b]);
+      RLS_RETURN_IF_ERROR(p.forward(frames, count, values.data(), potential_scratch_.data(),
+                                    potential_scratch_bytes_));
+      for (int b = 0; b < count; ++b) {
+        float best = values[static_cast<size_t>(b) * actions];
+        for (int a = 1; a < actions; ++a)
+          best = std::max(best, values[static_cast<size_t>(b) * actions + a]);
+        replay.set_potential(slots[first + b], best);
+      }
+    }
+    return Status::Ok();
+  }
+
+  models::AgentConfig config_;
+  int frames_ = 0;
+  std::unique_ptr<Plan> plan_;
+  AlignedBuffer region_;
+  Arena arena_;
+  std::unique_ptr<models::Agent> agent_;
+  AlignedBuffer potential_scratch_;
+  size_t potential_scratch_bytes_ = 0;
+};
+
+constexpr uint64_t kSeed = 2017;
+
+// The step's parts on the agent's own networks, with a scratch of the size the agent plans.
+bool time_breakdown(const TimingOptions& options, BenchAgent& bench, StepBreakdown* out) {
+  models::Agent& agent = bench.agent();
+  models::Replay& replay = agent.replay();
+  const size_t scratch_bytes = std::max(models::Network::scratch_bytes(agent.q().config()),
+                                        models::Network::scratch_bytes(agent.q_target().config()));
+  AlignedBuffer scratch(scratch_bytes);
+  const int batch = bench.config().batch;
+  const int actions = bench.config().actions;
+  models::TransitionBatch sample;
+  Rng rng(kSeed, 5);
+  if (!report("replay sample", replay.sample(batch, rng, &sample))) return false;
+  std::vector<float> q(static_cast<size_t>(batch) * actions);
+  std::vector<float> grad_q(q.size());
+  fill_uniform(grad_q.data(), grad_q.size(), rng);
+  Status status;
+  bool ok = false;
+  auto time = [&](const char* what, auto&& call) {
+    const Timing t = time_median(
+        options,
+        [&] {
+          status = call();
+          return status.ok();
+        },
+        &ok);
+    if (!ok) report(what, status);
+    return t.median_ms;
+  };
+  out->target_forward = time("target forward", [&] {
+    return agent.q_target().forward(sample.next_frames, batch, q.data(), scratch.data(),
+                                    scratch_bytes);
+  });
+  if (!ok) return false;
+  out->online_forward = time("online forward", [&] {
+    return agent.q().forward(sample.frames, batch, q.data(), scratch.data(), scratch_bytes);
+  });
+  if (!ok) return false;
+  out->backward = time(
+      "backward", [&] { return agent.q().backward(grad_q.data(), scratch.data(), scratch_bytes); });
+  if (!ok) return false;
+  out->optimiser = time("optimiser", [&] {
+    return agent.q_optimizer().step(agent.q().parameters(), agent.q().gradients());
+  });
+  return ok;
+}
+
+}  // namespace
+
+bool run_step_cases(const TimingOptions& options, const StepOptions& step_options,
+                    ParallelRunner* pool, StepResults* results) {
+  results->determinism_steps = step_options.determinism_steps;
+  for (int shaping = 0; shaping < 2; ++shaping) {
+    for (int t = 0; t < 2; ++t) {
+      // The runner before planning: the agent's scratch is sized for its workers.
+      kernels::set_parallel_runner(t == 0 ? nullptr : pool);
+      BenchAgent bench;
+      bool ok = report("agent", bench.create(shaping == 1, step_options.replay_frames)) &&
+                report("replay fill", bench.fill(kSeed));
+      if (ok) {
+        Status status;
+        const Timing timing = time_median(
+            options,
+            [&] {
+              status = bench.agent().gradient_step(nullptr);
+              return status.ok();
+            },
+            &ok);
+        if (!ok) report("gradient step", status);
+        (shaping == 1 ? results->step_shaping_ms : results->step_ms)[t] = timing.median_ms;
+      }
+      // The parts are the same with shaping on (the potentials are read, not computed).
+      if (ok && shaping == 0) ok = time_breakdown(options, bench, &results->breakdown[t]);
+      if (ok && step_options.determinism_steps > 0) {
+        ok = report("replay fill", bench.fill(kSeed));
+        for (int i = 0; ok && i < step_options.determinism_steps; ++i)
+          ok = report("gradient step", bench.agent().gradient_step(nullptr));
+        results->weights_crc[shaping][t] = bench.weights_crc();
+      }
+      kernels::set_parallel_runner(nullptr);
+      if (!ok) return false;
+    }
+  }
+  if (step_options.determinism_steps > 0) {
+    results->checked = true;
+    results->deterministic = results->weights_crc[0][0] == results->weights_crc[0][1] &&
+                             results->weights_crc[1][0] == results->weights_crc[1][1];
+  }
+  return true;
+}
+
+bool run_inference_cases(const TimingOptions& options, ParallelRunner* pool,
+                         InferenceResults* results) {
+  const models::NetworkConfig config{1, 4, false};
+  std::vector<float> q[2] = {std::vector<float>(4), std::vector<float>(4)};
+  for (int t = 0; t < 2; ++t) {
+    kernels::set_parallel_runner(t == 0 ? nullptr : pool);
+    Plan plan;
+    models::Network::plan(config, "q", plan);
+    const size_t scratch_bytes = models::Network::scratch_bytes(config);
+    plan.add("q.scratch", scratch_bytes);
+    bool ok = report("inference plan", plan.status());
+    AlignedBuffer region(plan.total_bytes());
+    Arena arena(region.data(), plan.total_bytes());
+    models::Network network;
+    void* scratch = nullptr;
+    ok = ok && report("inference bind", network.bind(config, "q", arena)) &&
+         report("inference scratch", arena.allocate("q.scratch", scratch_bytes, 64, &scratch));
+    if (ok) {
+      Rng rng(kSeed, 1);
+      network.initialise(rng);
+      std::vector<uint8_t> frame(kFrameBytes);
+      for (uint8_t& pixel : frame)
+        pixel = static_cast<uint8_t>(rng.next_u32() >> 24);
+      const uint8_t* frames[1] = {frame.data()};
+      Status status;
+      const Timing timing = time_median(
+          options,
+          [&] {
+            status = network.forward(frames, 1, q[t].data(), scratch, scratch_bytes);
+            return status.ok();
+          },
+          &ok);
+      if (!ok) report("inference", status);
+      results->ms[t] = timing.median_ms;
+    }
+    kernels::set_parallel_runner(nullptr);
+    if (!ok) return false;
+  }
+  results->threads_identical = std::memcmp(q[0].data(), q[1].data(), 4 * sizeof(float)) == 0;
+  return true;
+}
+
+}  // namespace rls::bench

@@ -1,0 +1,30 @@
+// The PyTorch peer (../shared/anchors/torch_dqn_step.py) run as a child process; its one JSON line
+// is parsed for the median step time.
+#pragma once
+
+#include <string>
+
+#include "tools/bench/bench_util.h"
+
+namespace rls::bench {
+
+struct TorchOptions {
+  std::string python = "/usr/bin/python3";
+  std::string anchor;  // empty or missing file: the peer is skipped
+  int steps = 50;
+  int warmup = 10;
+};
+
+struct TorchResults {
+  bool ran = false;
+  std::string version;                       // torch.__version__
+  std::string skipped;                       // why the peer did not run
+  double step_ms[2] = {kMissing, kMissing};  // shaping off, threads 1 and 2
+  double step_shaping_ms[2] = {kMissing, kMissing};
+};
+
+// Runs the peer for every (shaping, threads) pair with OPENBLAS_NUM_THREADS=1, as the issue asks
+// (PyTorch's own intra-op threads are set by --threads).
+void run_torch_peer(const TorchOptions& options, TorchResults* results);
+
+}  // namespace rls::bench
