@@ -18,38 +18,42 @@ size_t align_up(size_t value, size_t alignment) {
 
 }  // namespace
 
-Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
-                  std::vector<uint8_t>* out) {
-  if (parameters == nullptr || out == nullptr) {
-    return Status::Error(StatusCode::kInvalidArgument, "export: null parameters or output");
-  }
-  if (actions < 1 || actions > 4096) {
-    return Status::Error(StatusCode::kInvalidArgument, "export: actions %d not in 1..4096",
-                         actions);
+Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions,
+                          const RlswTensorInput* tensors, int count, std::vector<uint8_t>* out) {
+  if (tensors == nullptr || out == nullptr || count < 1 ||
+      count > static_cast<int>(kWeightMaxTensors)) {
+    return Status::Error(StatusCode::kInvalidArgument, "export: %d tensors, allowed 1..%u", count,
+                         kWeightMaxTensors);
   }
   const bool s8 = dtype == WeightDtype::kS8;
-  const uint32_t count = models::kTensorCount;
+  const uint32_t n = static_cast<uint32_t>(count);
   const size_t data_offset =
-      align_up(kWeightHeaderBytes + count * kWeightEntryBytes, kWeightDataAlignment);
+      align_up(kWeightHeaderBytes + n * kWeightEntryBytes, kWeightDataAlignment);
   // Lay the regions out first: data of each tensor, then (int8) its scales, each 64-aligned.
   struct Region {
-    models::ParameterTensor t;
+    size_t count, data_offset, data_bytes, scales_offset, scale_count;
     bool quantised;
-    size_t data_offset, data_bytes, scales_offset, scale_count;
   };
-  Region regions[models::kTensorCount];
+  std::vector<Region> regions(n);
   size_t cursor = data_offset;
-  for (uint32_t i = 0; i < count; ++i) {
+  for (uint32_t i = 0; i < n; ++i) {
+    const RlswTensorInput& t = tensors[i];
     Region& r = regions[i];
-    r.t = models::Network::tensor(actions, static_cast<int>(i));
-    r.quantised = s8 && i % 2 == 0;  // weight tensors; biases stay f32
+    if (t.rank < 1 || t.rank > static_cast<int>(kWeightMaxRank) || t.data == nullptr ||
+        t.name == nullptr || std::strlen(t.name) >= kWeightNameBytes) {
+      return Status::Error(StatusCode::kInvalidArgument, "export: tensor %u is malformed", i);
+    }
+    r.count = 1;
+    for (int d = 0; d < t.rank; ++d)
+      r.count *= static_cast<size_t>(t.shape[d]);
+    r.quantised = s8 && t.quantise;
     r.data_offset = align_up(cursor, kWeightDataAlignment);
-    r.data_bytes = r.t.count * (r.quantised ? 1 : 4);
+    r.data_bytes = r.count * (r.quantised ? 1 : 4);
     cursor = r.data_offset + r.data_bytes;
     r.scales_offset = 0;
     r.scale_count = 0;
     if (r.quantised) {
-      r.scale_count = static_cast<size_t>(r.t.shape[0]);
+      r.scale_count = static_cast<size_t>(t.shape[0]);
       r.scales_offset = align_up(cursor, kWeightDataAlignment);
       cursor = r.scales_offset + 4 * r.scale_count;
     }
@@ -61,38 +65,38 @@ Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
   std::vector<uint8_t>& file = *out;
   file.assign(total, 0);
   uint8_t* p = file.data();
-  for (uint32_t i = 0; i < count; ++i) {
+  for (uint32_t i = 0; i < n; ++i) {
+    const RlswTensorInput& t = tensors[i];
     const Region& r = regions[i];
     uint8_t* e = p + kWeightHeaderBytes + i * kWeightEntryBytes;
-    std::strncpy(reinterpret_cast<char*>(e + kEntryName), r.t.name, kWeightNameBytes - 1);
+    std::memcpy(e + kEntryName, t.name, std::strlen(t.name));
     store_u32(e + kEntryDtype,
               static_cast<uint32_t>(r.quantised ? WeightDtype::kS8 : WeightDtype::kF32));
-    store_u32(e + kEntryRank, static_cast<uint32_t>(r.t.rank));
-    for (int d = 0; d < r.t.rank; ++d)
-      store_u32(e + kEntryShape + 4 * d, static_cast<uint32_t>(r.t.shape[d]));
+    store_u32(e + kEntryRank, static_cast<uint32_t>(t.rank));
+    for (int d = 0; d < t.rank; ++d)
+      store_u32(e + kEntryShape + 4 * d, static_cast<uint32_t>(t.shape[d]));
     store_u32(e + kEntryOffset, static_cast<uint32_t>(r.data_offset));
     store_u32(e + kEntryBytesField, static_cast<uint32_t>(r.data_bytes));
     store_u32(e + kEntryScalesOffset, static_cast<uint32_t>(r.scales_offset));
     store_u32(e + kEntryScaleCount, static_cast<uint32_t>(r.scale_count));
-    const float* src = parameters + r.t.offset;
     if (r.quantised) {
-      const int rows = static_cast<int>(r.t.shape[0]);
-      const int cols = static_cast<int>(r.t.count / static_cast<size_t>(rows));
+      const int rows = static_cast<int>(t.shape[0]);
+      const int cols = static_cast<int>(r.count / static_cast<size_t>(rows));
       std::vector<float> scales(static_cast<size_t>(rows));
       RLS_RETURN_IF_ERROR(kernels::s8_quantize_rows(
-          rows, cols, src, reinterpret_cast<int8_t*>(p + r.data_offset), scales.data()));
+          rows, cols, t.data, reinterpret_cast<int8_t*>(p + r.data_offset), scales.data()));
       for (int row = 0; row < rows; ++row) {
         uint32_t bits;
         std::memcpy(&bits, &scales[static_cast<size_t>(row)], 4);
         store_u32(p + r.scales_offset + 4 * static_cast<size_t>(row), bits);
       }
     } else {
-      for (size_t k = 0; k < r.t.count; ++k) {
+      for (size_t k = 0; k < r.count; ++k) {
         uint32_t bits;
-        std::memcpy(&bits, &src[k], 4);
+        std::memcpy(&bits, &t.data[k], 4);
         if ((bits & 0x7F800000u) == 0x7F800000u) {
           return Status::Error(StatusCode::kInvalidArgument, "export: %s element %zu is not finite",
-                               r.t.name, k);
+                               t.name, k);
         }
         store_u32(p + r.data_offset + 4 * k, bits);
       }
@@ -101,16 +105,40 @@ Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
   std::memcpy(p + kMagic, kWeightMagic, sizeof(kWeightMagic));
   store_u32(p + kVersion, kWeightFormatVersion);
   store_u32(p + kHeaderBytes, kWeightHeaderBytes);
-  store_u32(p + kArch, static_cast<uint32_t>(WeightArch::kNatureDqn84));
+  store_u32(p + kArch, static_cast<uint32_t>(arch));
   store_u32(p + kDtype, static_cast<uint32_t>(dtype));
   store_u32(p + kActions, static_cast<uint32_t>(actions));
-  store_u32(p + kTensorCount, count);
+  store_u32(p + kTensorCount, n);
   store_u32(p + kEntryBytes, kWeightEntryBytes);
   store_u64(p + kTotalBytes, total);
   store_u32(p + kDataOffset, static_cast<uint32_t>(data_offset));
   store_u32(p + kPayloadCrc, crc32(p + kWeightHeaderBytes, total - kWeightHeaderBytes));
   store_u32(p + kHeaderCrc, crc32(p, kHeaderCrc));
   return Status::Ok();
+}
+
+Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
+                  std::vector<uint8_t>* out) {
+  if (parameters == nullptr || out == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument, "export: null parameters or output");
+  }
+  if (actions < 1 || actions > 4096) {
+    return Status::Error(StatusCode::kInvalidArgument, "export: actions %d not in 1..4096",
+                         actions);
+  }
+  RlswTensorInput tensors[models::kTensorCount];
+  for (int i = 0; i < models::kTensorCount; ++i) {
+    const models::ParameterTensor t = models::Network::tensor(actions, i);
+    RlswTensorInput& in = tensors[i];
+    in.name = t.name;
+    in.rank = t.rank;
+    for (int d = 0; d < 4; ++d)
+      in.shape[d] = d < t.rank ? t.shape[d] : 0;
+    in.data = parameters + t.offset;
+    in.quantise = i % 2 == 0;  // weight tensors; biases stay f32
+  }
+  return build_rlsw_tensors(WeightArch::kNatureDqn84, dtype, actions, tensors, models::kTensorCount,
+                            out);
 }
 
 Status build_safetensors(const float* parameters, int actions,

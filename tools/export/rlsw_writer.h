@@ -12,6 +12,20 @@
 
 namespace rls::exporter {
 
+// One tensor for the generic writer: real values in rlshape's layout, quantised to int8 per row
+// of shape[0] when `quantise` and the file is int8.
+struct RlswTensorInput {
+  const char* name;
+  int rank;
+  int64_t shape[kWeightMaxRank];
+  const float* data;
+  bool quantise;
+};
+
+// Any table (tests build small files with it); build_rlsw is this with the DQN's table.
+Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions,
+                          const RlswTensorInput* tensors, int count, std::vector<uint8_t>* out);
+
 // rlsw, f32 or int8 (weights quantised per output channel, biases f32).
 Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
                   std::vector<uint8_t>* out);
