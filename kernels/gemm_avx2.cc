@@ -383,8 +383,10 @@ bool block_transposed(const GemmShape& s) {
 }  // namespace
 
 size_t f32_gemm_avx2_worker_scratch_bytes(const GemmShape& shape) {
-  // Either operand may be the packed one (see block_transposed).
-  const int packed = shape.n > shape.m ? shape.n : shape.m;
+  // op(B) is packed (n columns), or op(A) when a block is run as C^T, which block_transposed()
+  // allows only for fewer than 64 rows; sub-blocks are never larger than the shape.
+  const int short_m = shape.m < 63 ? shape.m : 63;
+  const int packed = shape.n > short_m ? shape.n : short_m;
   const int nc = packed < kNcMax ? packed : kNcMax;
   const size_t panels = static_cast<size_t>((nc + kNr - 1) / kNr);
   return round_up_64(panels * kNr * static_cast<size_t>(k_block(shape.k)) * sizeof(float));
