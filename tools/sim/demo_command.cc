@@ -10,6 +10,9 @@
 #include <vector>
 
 #include "env/grid_nav.h"
+#include "runtime/weight_file.h"
+#include "tools/export/rlsw_writer.h"
+#include "tools/export/run_loader.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/flags.h"
 #include "tools/sim/grid_sheet.h"
@@ -120,8 +123,18 @@ int demo_main(int argc, char** argv) {
     std::fprintf(stderr, "%s: grid sheet: %s\n", kCommand, status.message());
     return 1;
   }
-  if (!copy_file(runs + "/shaping/seed1/checkpoint", dir + "/q-shaping.checkpoint")) {
-    std::fprintf(stderr, "%s: cannot copy the trained Q\n", kCommand);
+  // The shaped run's Q as flat binaries a robot controller reads in place (f32 and int8).
+  exporter::LoadedRun trained;
+  status = exporter::load_run(runs + "/shaping/seed1", &trained);
+  for (const auto& [dtype, name] : {std::make_pair(WeightDtype::kF32, "q-shaping-f32.rlsw"),
+                                    std::make_pair(WeightDtype::kS8, "q-shaping-int8.rlsw")}) {
+    std::vector<uint8_t> bytes;
+    if (status.ok())
+      status = exporter::build_rlsw(trained.q.data(), trained.actions, dtype, &bytes);
+    if (status.ok()) status = write_file_atomically(dir + "/" + name, bytes);
+  }
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s: exporting the trained Q: %s\n", kCommand, status.message());
     return 1;
   }
 
@@ -139,7 +152,10 @@ int demo_main(int argc, char** argv) {
   std::printf("  %s/scores.svg    the plot (open it in a browser)\n", dir.c_str());
   std::printf("  %s/grid.png      the 5x5 grid as the agent sees it (start green, goal red)\n",
               dir.c_str());
-  std::printf("  %s/q-shaping.checkpoint  the shaped run's trained state\n", dir.c_str());
+  std::printf(
+      "  %s/q-shaping-f32.rlsw, q-shaping-int8.rlsw  the shaped run's Q for a controller\n"
+      "      (try: rlshape-sim eval --weights %s/q-shaping-int8.rlsw --grid 5)\n",
+      dir.c_str(), dir.c_str());
   std::printf("  %s/runs/         both runs: scores.csv, summary.json, checkpoint\n", dir.c_str());
   return 0;
 }
