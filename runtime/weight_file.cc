@@ -145,7 +145,7 @@ Status check_region(const char* what, int index, uint32_t offset, uint64_t bytes
                          "region)",
                          index, what, offset, static_cast<unsigned long long>(*cursor));
   }
-  if (bytes > size - offset) {
+  if (offset > size || bytes > size - offset) {  // offset first: size - offset must not wrap
     return Status::Error(StatusCode::kDataLoss,
                          "weights: tensor %d %s [%u, +%llu) past the end of the %llu B file", index,
                          what, offset, static_cast<unsigned long long>(bytes),
@@ -401,7 +401,7 @@ Status WeightFile::expect(WeightArch arch, const ExpectedTensor* tensors, int co
                                   : WeightDtype::kF32;
     if (have.dtype != dtype) {
       return Status::Error(StatusCode::kInvalidArgument,
-                           "weights: tensor %d (%s) dtype expected %s in a %s file, found %s", i,
+                           "weights: tensor %d (%s) dtype expected %s (file dtype %s), found %s", i,
                            want.name, weight_dtype_name(dtype), weight_dtype_name(header_.dtype),
                            weight_dtype_name(have.dtype));
     }
