@@ -7,3 +7,6 @@ if(RLS_SANITIZE AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   # rls_threads (ThreadPool) is built with -fno-rtti; the check itself is of no use here.
   target_compile_options(kernels_tests PRIVATE -fno-sanitize=vptr)
 endif()
+
+# The int8 path and the direct convolutions of batch-1 inference.
+rls_add_test(kernels_s8_tests LABEL kernels SOURCES s8_kernels_test.cc LIBS rls_kernels rls_threads)
