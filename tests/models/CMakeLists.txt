@@ -11,3 +11,8 @@ rls_add_test(models_agent_tests LABEL models TIMEOUT 900
 rls_add_test(models_learning_tests WHOLE LABEL models slow TIMEOUT 900
   SOURCES learning_test.cc
   LIBS rls_models rls_env)
+# Inference from rlsw weight files (f32 and int8), the path firmware runs.
+if(TARGET rls_export)
+  rls_add_test(models_inference_tests LABEL models SOURCES inference_network_test.cc
+    LIBS rls_export rls_models rls_env)
+endif()
