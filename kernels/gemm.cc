@@ -25,7 +25,8 @@ Extent extent_of(const float* p, int rows, int cols, int ld) {
   const uintptr_t begin = reinterpret_cast<uintptr_t>(p);
   const uint64_t elements =
       static_cast<uint64_t>(rows - 1) * static_cast<uint64_t>(ld) + static_cast<uint64_t>(cols);
-  return {begin, begin + elements * sizeof(float)};
+  // Cast: uintptr_t is 32 bits on Cortex-M, and the view lies inside the address space anyway.
+  return {begin, begin + static_cast<uintptr_t>(elements * sizeof(float))};
 }
 
 bool overlaps(const Extent& x, const Extent& y) {

@@ -28,7 +28,10 @@ class Status {
   static Status Ok() { return Status(); }
   // printf-style message; longer messages are truncated, never allocated.
   static Status Error(StatusCode code, const char* format, ...)
-#if defined(__GNUC__)
+// Format strings are checked by every hosted build. Bare-metal ARM (newlib) is left out: its
+// int32_t is `long`, so each "%d" given an int32_t would be flagged although both are the same
+// 32-bit type on that ABI; the host builds check the same strings with int32_t = int.
+#if defined(__GNUC__) && !(defined(__arm__) && !defined(__linux__))
       __attribute__((format(printf, 2, 3)))
 #endif
       ;

@@ -389,9 +389,11 @@ Status WeightFile::expect(WeightArch arch, const ExpectedTensor* tensors, int co
       int w = 0;
       int f = 0;
       for (int d = 0; d < want.rank && d < 4; ++d)
-        w += std::snprintf(wanted + w, sizeof(wanted) - w, d ? "x%d" : "%d", want.shape[d]);
+        w += std::snprintf(wanted + w, sizeof(wanted) - w, d ? "x%d" : "%d",
+                           static_cast<int>(want.shape[d]));
       for (int d = 0; d < have.rank; ++d)
-        f += std::snprintf(found + f, sizeof(found) - f, d ? "x%d" : "%d", have.shape[d]);
+        f += std::snprintf(found + f, sizeof(found) - f, d ? "x%d" : "%d",
+                           static_cast<int>(have.shape[d]));
       return Status::Error(StatusCode::kInvalidArgument,
                            "weights: tensor %d (%s) shape expected %s, found %s", i, want.name,
                            wanted, found);
