@@ -319,8 +319,14 @@ Status WeightFile::open(const void* data, size_t size, WeightFile* out) {
     return Status::Error(StatusCode::kInvalidArgument, "weights: null output");
   }
   *out = WeightFile();
-  if (data == nullptr) {
+  // An empty file may come with a null pointer (an empty buffer): say it is empty, not null.
+  if (data == nullptr && size >= kWeightHeaderBytes) {
     return Status::Error(StatusCode::kInvalidArgument, "weights: null data (%zu B)", size);
+  }
+  if (size < kWeightHeaderBytes) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "weights: file is %zu B, expected at least the %u B header", size,
+                         kWeightHeaderBytes);
   }
   const uintptr_t address = reinterpret_cast<uintptr_t>(data);
   if (address % 4 != 0) {

@@ -341,7 +341,8 @@ TEST(WeightFile, AlignmentAndArgumentsAreChecked) {
   Status status = WeightFile::open(shifted.data() + 1, f.bytes.size(), &file);
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(std::strstr(status.message(), "4-byte alignment"), nullptr) << status.message();
-  EXPECT_EQ(WeightFile::open(nullptr, 10, &file).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(WeightFile::open(nullptr, 100, &file).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(WeightFile::open(nullptr, 0, &file).code(), StatusCode::kDataLoss);
   EXPECT_EQ(WeightFile::open(f.bytes.data(), f.bytes.size(), nullptr).code(),
             StatusCode::kInvalidArgument);
   // An f32 file may not hold int8 tensors.

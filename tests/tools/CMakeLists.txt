@@ -157,3 +157,4 @@ add_test(NAME cli.train.sigint_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume)
 set_tests_properties(cli.experiment.tiny cli.train.sigint_resume PROPERTIES LABELS tools TIMEOUT 600)
+add_subdirectory(export)

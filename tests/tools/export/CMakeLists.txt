@@ -1,0 +1,136 @@
+# rlshape-export's command lines (and rlshape-sim eval on its files), label tools. A fixture trains
+# a tiny 2x2 run once; the exports, inspect/verify, emit-c and eval run on it. Corrupt inputs come
+# from the committed fuzz corpus.
+if(NOT TARGET rlshape-export OR NOT TARGET rlshape-sim)
+  return()
+endif()
+
+set(EXPORT_OUT ${CMAKE_CURRENT_BINARY_DIR}/out)
+set(EXPORT_RUN ${EXPORT_OUT}/run)
+set(CORPUS ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus)
+set(RUN_CLI ${PROJECT_SOURCE_DIR}/tests/tools/run_cli.cmake)
+
+# rls_export_cli_test(<name> PROGRAM <target> EXIT <code> ARGS <"arguments"> [STDOUT re] [STDERR re]
+#                     [ONE_LINE_ERROR] [FILE path [SIZE bytes]] [FIXTURES a;b] [SETUP fixture])
+function(rls_export_cli_test name)
+  cmake_parse_arguments(ARG "ONE_LINE_ERROR" "PROGRAM;EXIT;ARGS;STDOUT;STDERR;FILE;SIZE;SETUP"
+                        "FIXTURES" ${ARGN})
+  set(defines -DPROGRAM=$<TARGET_FILE:${ARG_PROGRAM}> "-DARGS=${ARG_ARGS}"
+              -DEXPECT_EXIT=${ARG_EXIT})
+  if(ARG_STDOUT)
+    list(APPEND defines "-DSTDOUT_REGEX=${ARG_STDOUT}")
+  endif()
+  if(ARG_STDERR)
+    list(APPEND defines "-DSTDERR_REGEX=${ARG_STDERR}")
+  endif()
+  if(ARG_ONE_LINE_ERROR)
+    list(APPEND defines -DONE_LINE_ERROR=1)
+  endif()
+  if(ARG_FILE)
+    list(APPEND defines "-DEXPECT_FILE=${ARG_FILE}" "-DREMOVE=${ARG_FILE}")
+  endif()
+  if(ARG_SIZE)
+    list(APPEND defines -DEXPECT_SIZE=${ARG_SIZE})
+  endif()
+  add_test(NAME cli.export.${name} COMMAND ${CMAKE_COMMAND} ${defines} -P ${RUN_CLI})
+  set_tests_properties(cli.export.${name} PROPERTIES LABELS tools TIMEOUT 300)
+  if(ARG_FIXTURES)
+    set_tests_properties(cli.export.${name} PROPERTIES FIXTURES_REQUIRED "${ARG_FIXTURES}")
+  endif()
+  if(ARG_SETUP)
+    set_tests_properties(cli.export.${name} PROPERTIES FIXTURES_SETUP ${ARG_SETUP})
+  endif()
+endfunction()
+
+# The run: one short epoch on the 2x2 grid with a small replay (a few seconds).
+file(MAKE_DIRECTORY ${EXPORT_OUT})
+add_test(NAME cli.export.clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${EXPORT_RUN})
+set_tests_properties(cli.export.clean PROPERTIES LABELS tools FIXTURES_SETUP export_clean)
+rls_export_cli_test(train PROGRAM rlshape-sim EXIT 0 SETUP export_run FIXTURES export_clean
+  ARGS "train --grid 2 --epochs 1 --steps-per-epoch 60 --replay-start 10 --replay-capacity 500 --p-epochs 3 --quiet --out ${EXPORT_RUN}"
+  FILE ${EXPORT_RUN}/checkpoint)
+
+# Exports. Sizes: f32 = 704 B of header and table + 1,680,036 floats; int8 = the same table, int8
+# weights, f32 biases and scales, each region 64-byte aligned (docs/FORMAT.md).
+rls_export_cli_test(q_f32 PROGRAM rlshape-export EXIT 0 FIXTURES export_run SETUP export_q32
+  ARGS "--from ${EXPORT_RUN} --net q --out ${EXPORT_OUT}/q.rlsw" STDOUT "rlsw f32, 6,720,848 B"
+  FILE ${EXPORT_OUT}/q.rlsw SIZE 6720848)
+rls_export_cli_test(q_int8 PROGRAM rlshape-export EXIT 0 FIXTURES export_run SETUP export_q8
+  ARGS "--from=${EXPORT_RUN} --net=q --dtype=int8 --out=${EXPORT_OUT}/q8.rlsw"
+  FILE ${EXPORT_OUT}/q8.rlsw SIZE 1685520)
+rls_export_cli_test(p_safetensors PROGRAM rlshape-export EXIT 0 FIXTURES export_run
+  ARGS "--from ${EXPORT_RUN} --net p --format safetensors --out ${EXPORT_OUT}/p.safetensors"
+  STDOUT "safetensors f32" FILE ${EXPORT_OUT}/p.safetensors SIZE 6720992)
+rls_export_cli_test(q_int8_emit_c PROGRAM rlshape-export EXIT 0 FIXTURES export_run
+  ARGS "--from ${EXPORT_RUN} --net q --dtype int8 --out ${EXPORT_OUT}/q8b.rlsw --emit-c ${EXPORT_OUT}/q8b.S --symbol rls_q"
+  FILE ${EXPORT_OUT}/q8b.S)
+
+# inspect and verify.
+rls_export_cli_test(inspect PROGRAM rlshape-export EXIT 0 FIXTURES export_q8
+  ARGS "inspect ${EXPORT_OUT}/q8.rlsw"
+  STDOUT "dtype +int8.*6 +fc1.weight +int8 +512x3136 +73664 +1605632 +1679296 +512 scales")
+rls_export_cli_test(verify_f32 PROGRAM rlshape-export EXIT 0 FIXTURES export_q32
+  ARGS "verify ${EXPORT_OUT}/q.rlsw" STDOUT "ok \\(rlsw v1, f32, 4 actions, 10 tensors, 6720848 B")
+rls_export_cli_test(verify_int8 PROGRAM rlshape-export EXIT 0 FIXTURES export_q8
+  ARGS "verify ${EXPORT_OUT}/q8.rlsw" STDOUT "ok \\(rlsw v1, int8")
+rls_export_cli_test(verify_bad_crc PROGRAM rlshape-export EXIT 1 ONE_LINE_ERROR
+  ARGS "verify ${CORPUS}/one_tensor_bad_crc.rlsw" STDERR "payload CRC .* expected [0-9a-f]+, found")
+rls_export_cli_test(verify_truncated PROGRAM rlshape-export EXIT 1 ONE_LINE_ERROR
+  ARGS "verify ${CORPUS}/small_int8_truncated.rlsw" STDERR "total size expected 532 B")
+rls_export_cli_test(verify_header_only PROGRAM rlshape-export EXIT 1 ONE_LINE_ERROR
+  ARGS "verify ${CORPUS}/header_only.rlsw" STDERR "expected")
+rls_export_cli_test(verify_empty PROGRAM rlshape-export EXIT 1 ONE_LINE_ERROR
+  ARGS "verify ${CORPUS}/empty" STDERR "at least the 64 B header")
+rls_export_cli_test(verify_not_the_network PROGRAM rlshape-export EXIT 1 ONE_LINE_ERROR
+  ARGS "verify ${CORPUS}/small_int8.rlsw" STDERR "expected 10 tensors, found 3")
+rls_export_cli_test(verify_missing PROGRAM rlshape-export EXIT 1 ONE_LINE_ERROR
+  ARGS "verify ${EXPORT_OUT}/none.rlsw" STDERR "cannot open")
+rls_export_cli_test(verify_no_file PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR ARGS "verify"
+  STDERR "one FILE")
+
+# emit-c: the .S assembles (it .incbins the file), the C source compiles.
+rls_export_cli_test(emit_c PROGRAM rlshape-export EXIT 0 FIXTURES export_q8 SETUP export_c
+  ARGS "emit-c ${EXPORT_OUT}/q8.rlsw --out ${EXPORT_OUT}/q8.c --symbol rls_q_weights"
+  FILE ${EXPORT_OUT}/q8.c)
+add_test(NAME cli.export.emit_c_compiles
+         COMMAND ${CMAKE_C_COMPILER} -c ${EXPORT_OUT}/q8.c -o ${EXPORT_OUT}/q8.o)
+set_tests_properties(cli.export.emit_c_compiles PROPERTIES LABELS tools TIMEOUT 300
+                     FIXTURES_REQUIRED export_c)
+rls_export_cli_test(emit_asm PROGRAM rlshape-export EXIT 0 FIXTURES export_q8 SETUP export_asm
+  ARGS "emit-c ${EXPORT_OUT}/q8.rlsw --out ${EXPORT_OUT}/q8.S" FILE ${EXPORT_OUT}/q8.S)
+add_test(NAME cli.export.emit_asm_assembles
+         COMMAND ${CMAKE_C_COMPILER} -c ${EXPORT_OUT}/q8.S -o ${EXPORT_OUT}/q8s.o)
+set_tests_properties(cli.export.emit_asm_assembles PROPERTIES LABELS tools TIMEOUT 120
+                     FIXTURES_REQUIRED export_asm)
+rls_export_cli_test(emit_bad_symbol PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  ARGS "emit-c ${CORPUS}/small_f32.rlsw --out ${EXPORT_OUT}/x.c --symbol 9lives"
+  STDERR "not a C identifier")
+rls_export_cli_test(emit_refuses_bad_file PROGRAM rlshape-export EXIT 1 ONE_LINE_ERROR
+  ARGS "emit-c ${CORPUS}/one_tensor_bad_crc.rlsw --out ${EXPORT_OUT}/x.c" STDERR "CRC")
+
+# Usage errors: exit 2, one line naming the flag.
+rls_export_cli_test(no_out PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  ARGS "--from ${EXPORT_RUN} --net q" STDERR "--out FILE is required")
+rls_export_cli_test(bad_dtype PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  ARGS "--from ${EXPORT_RUN} --net q --dtype int4 --out ${EXPORT_OUT}/x" STDERR "--dtype")
+rls_export_cli_test(bad_net PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  ARGS "--from ${EXPORT_RUN} --net v --out ${EXPORT_OUT}/x" STDERR "--net")
+rls_export_cli_test(int8_safetensors PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  ARGS "--from ${EXPORT_RUN} --net q --dtype int8 --format safetensors --out ${EXPORT_OUT}/x"
+  STDERR "needs --format rlsw")
+rls_export_cli_test(unknown_flag PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  ARGS "--from ${EXPORT_RUN} --net q --bits 4 --out ${EXPORT_OUT}/x" STDERR "--bits")
+rls_export_cli_test(no_run PROGRAM rlshape-export EXIT 1 ONE_LINE_ERROR
+  ARGS "--from ${EXPORT_OUT}/no-such-run --net q --out ${EXPORT_OUT}/x" STDERR "no-such-run/args")
+
+# rlshape-sim eval runs both files.
+rls_export_cli_test(eval_int8_vs_f32 PROGRAM rlshape-sim EXIT 0 FIXTURES "export_q8;export_q32"
+  ARGS "eval --weights ${EXPORT_OUT}/q8.rlsw --grid 2 --reference ${EXPORT_OUT}/q.rlsw"
+  STDOUT "int8, 4 actions\\) on 2x2: test session .*arena 69,184 B.*greedy action agrees on [0-9]+ of 4 states")
+rls_export_cli_test(eval_dump_q PROGRAM rlshape-sim EXIT 0 FIXTURES export_q32
+  ARGS "eval --weights ${EXPORT_OUT}/q.rlsw --grid 2 --dump-q"
+  STDOUT "^cell,q0,q1,q2,q3\n1,[-0-9.e]+,[-0-9.e]+,[-0-9.e]+,[-0-9.e]+\n2,.*\n4,[^\n]*\n$")
+rls_export_cli_test(eval_bad_file PROGRAM rlshape-sim EXIT 1 ONE_LINE_ERROR
+  ARGS "eval --weights ${CORPUS}/one_tensor_bad_crc.rlsw" STDERR "CRC")
+rls_export_cli_test(eval_no_weights PROGRAM rlshape-sim EXIT 2 ONE_LINE_ERROR ARGS "eval --grid 5"
+  STDERR "--weights FILE is required")
