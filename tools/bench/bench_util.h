@@ -75,6 +75,43 @@ Timing time_median(const TimingOptions& options, Call&& call, bool* ok) {
   return summarise(std::move(per_call), calls);
 }
 
+// Times two callables side by side, sample by sample (A, B, A, B...), so that a load that comes
+// and goes on a shared machine falls on both alike: what a ratio between them needs.
+template <class CallA, class CallB>
+void time_pair(const TimingOptions& options, CallA&& call_a, CallB&& call_b, Timing* timing_a,
+               Timing* timing_b, bool* ok) {
+  *ok = true;
+  int calls[2] = {1, 1};
+  for (int which = 0; which < 2; ++which) {
+    const double start = now_ms();
+    if (!(which == 0 ? call_a() : call_b())) {
+      *ok = false;
+      return;
+    }
+    const double first = now_ms() - start;
+    if (options.min_sample_ms > 0 && first < options.min_sample_ms) {
+      calls[which] = static_cast<int>(options.min_sample_ms / (first > 1e-4 ? first : 1e-4)) + 1;
+      if (calls[which] > 100000) calls[which] = 100000;
+    }
+  }
+  std::vector<double> per_call[2];
+  for (int sample = 0; sample < options.warmup + options.repeats; ++sample) {
+    for (int which = 0; which < 2; ++which) {
+      const double start = now_ms();
+      for (int i = 0; i < calls[which]; ++i) {
+        if (!(which == 0 ? call_a() : call_b())) {
+          *ok = false;
+          return;
+        }
+      }
+      const double elapsed = now_ms() - start;
+      if (sample >= options.warmup) per_call[which].push_back(elapsed / calls[which]);
+    }
+  }
+  *timing_a = summarise(std::move(per_call[0]), calls[0]);
+  *timing_b = summarise(std::move(per_call[1]), calls[1]);
+}
+
 // 64-byte-aligned floats or bytes, freed on destruction.
 class AlignedBuffer {
  public:

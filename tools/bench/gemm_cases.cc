@@ -135,6 +135,7 @@ bool run_gemm_cases(const TimingOptions& options, ParallelRunner* pool,
     AlignedBuffer c_blas(c_floats(s) * sizeof(float));
     fill_uniform(a.floats(), a_floats(s), rng);
     fill_uniform(b.floats(), b_floats(s), rng);
+    const bool blas = openblas_available();
     for (int t = 0; t < 2; ++t) {
       // The runner first: the scratch query counts its workers.
       kernels::set_parallel_runner(t == 0 ? nullptr : pool);
@@ -142,39 +143,46 @@ bool run_gemm_cases(const TimingOptions& options, ParallelRunner* pool,
       AlignedBuffer scratch(scratch_bytes);
       float* out = c[t].floats();
       Status status;
+      auto rlshape_call = [&] {
+        status = kernels::f32_gemm(s, a.floats(), b.floats(), out, kernels::GemmEpilogue{},
+                                   scratch.data(), scratch_bytes);
+        return status.ok();
+      };
+      auto blas_call = [&] {
+        openblas_sgemm(s, a.floats(), b.floats(), c_blas.floats());
+        return true;
+      };
       bool ok = false;
-      const Timing timing = time_median(
-          options,
-          [&] {
-            status = kernels::f32_gemm(s, a.floats(), b.floats(), out, kernels::GemmEpilogue{},
-                                       scratch.data(), scratch_bytes);
-            return status.ok();
-          },
-          &ok);
+      Timing rls_timing, blas_timing;
+      if (blas && t == 0) {
+        // One thread: alternate the two, sample by sample, so a shared machine's load falls on
+        // both alike.
+        openblas_set_threads(1);
+        time_pair(options, rlshape_call, blas_call, &rls_timing, &blas_timing, &ok);
+      } else {
+        // Two threads run one after the other: OpenBLAS's idle workers spin for a while after
+        // each call and would take the second core from rlshape's pool.
+        rls_timing = time_median(options, rlshape_call, &ok);
+        if (ok && blas) {
+          openblas_set_threads(2);
+          blas_timing = time_median(options, blas_call, &ok);
+          openblas_set_threads(1);
+        }
+      }
       if (!ok) {
         kernels::set_parallel_runner(nullptr);
         std::fprintf(stderr, "rlshape-bench: %s: %s\n", gemm.name, status.message());
         return false;
       }
-      r.rlshape_ms[t] = timing.median_ms;
-      r.rlshape_gflops[t] = gemm.gflop() / (timing.median_ms * 1e-3);
+      r.rlshape_ms[t] = rls_timing.median_ms;
+      r.rlshape_gflops[t] = gemm.gflop() / (rls_timing.median_ms * 1e-3);
+      if (blas) r.openblas_gflops[t] = gemm.gflop() / (blas_timing.median_ms * 1e-3);
     }
     kernels::set_parallel_runner(nullptr);
     r.threads_identical = std::memcmp(c[0].data(), c[1].data(), c_floats(s) * sizeof(float)) == 0;
-    if (openblas_available()) {
-      for (int t = 0; t < 2; ++t) {
-        openblas_set_threads(t + 1);
-        bool ok = false;
-        const Timing timing = time_median(
-            options,
-            [&] {
-              openblas_sgemm(s, a.floats(), b.floats(), c_blas.floats());
-              return true;
-            },
-            &ok);
-        r.openblas_gflops[t] = gemm.gflop() / (timing.median_ms * 1e-3);
-      }
-      openblas_set_threads(1);
+    if (blas) {
+      // A sanity check that both computed the same product (not a test: the kernels' tests are).
+      openblas_sgemm(s, a.floats(), b.floats(), c_blas.floats());
       double diff = 0, scale = 0;
       for (size_t i = 0; i < c_floats(s); ++i) {
         diff =
