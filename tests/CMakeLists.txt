@@ -1,4 +1,8 @@
-find_package(GTest REQUIRED)
+if(CMAKE_CROSSCOMPILING)
+  include(${PROJECT_SOURCE_DIR}/cmake/RlsCrossGTest.cmake)
+else()
+  find_package(GTest REQUIRED)
+endif()
 include(GoogleTest)
 
 # rls_add_test(<name> LABEL <labels...> SOURCES <files...> LIBS <targets...> [TIMEOUT s] [WHOLE])

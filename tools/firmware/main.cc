@@ -1,0 +1,122 @@
+// rlshape-firmware: the Cortex-M example. The int8 Q network of a trained 5x5 agent sits in flash
+// (weights/q5x5_int8.rlsw, placed by weights.S); its activations live in a static arena. For
+// every cell of the grid the firmware renders the observation with env/, runs Q and takes the
+// greedy action, then compares frames and actions with the table the host produced from the same
+// file (weights/q5x5_int8_expected.h, which also sizes the arena). One summary line goes out over semihosting; the exit code
+// is 0 only on a full match.
+//
+// Nothing here allocates: no heap exists (the build checks that the image references no malloc,
+// new or free), and the only RAM is the arena, one frame buffer and the stack.
+#include <cstddef>
+#include <cstdint>
+
+#include "env/digit_renderer.h"
+#include "env/grid_nav.h"
+#include "models/inference_network.h"
+#include "runtime/arena.h"
+#include "runtime/crc32.h"
+#include "runtime/environment.h"
+#include "runtime/weight_file.h"
+#include "tools/firmware/semihosting.h"
+#include "tools/firmware/text.h"
+#include "tools/firmware/weights/q5x5_int8_expected.h"
+
+extern "C" {
+// weights.S: the bytes of the weight file, in the .weights flash section.
+extern const uint8_t rls_q_weights[];
+extern const uint8_t rls_q_weights_end[];
+// startup_cm7.c: stack painted at reset, measured here.
+size_t rls_stack_used_bytes(void);
+size_t rls_stack_size_bytes(void);
+}
+
+namespace {
+
+using rls::firmware::Text;
+namespace expected = rls::firmware::expected;
+
+// The arena is a static array, so its size is fixed at compile time: the host's plan of the same
+// weight file (InferenceNetwork::plan, written into the table by rlshape-firmware-table). The
+// firmware does not plan again: a Plan holds 160 named blocks (11.5 KB), more than the rest of the
+// run's stack. Instead it checks after bind() that the network carved exactly this much.
+constexpr size_t kArenaBytes = expected::kArenaBytes;
+alignas(64) __attribute__((section(".rls_arena"))) uint8_t g_arena[kArenaBytes];
+
+uint8_t g_frame[rls::kFrameBytes];
+float g_q[expected::kActions];
+
+[[noreturn]] void fail(const char* what, const char* detail) {
+  Text line;
+  line.add("rlshape-firmware: FAIL: ").add(what);
+  if (detail != nullptr) line.add(": ").add(detail);
+  rls_semihost_write0(line.add("\n").c_str());
+  rls_semihost_exit(1);
+}
+
+void check(const rls::Status& status, const char* what) {
+  if (!status.ok()) fail(what, status.message());
+}
+
+}  // namespace
+
+int main() {
+  rls::WeightFile file;
+  check(rls::WeightFile::open(rls_q_weights, static_cast<size_t>(rls_q_weights_end - rls_q_weights),
+                              &file),
+        "weights");
+  // The table is only evidence if it came from these bytes.
+  if (file.header().payload_crc != expected::kWeightsPayloadCrc) {
+    fail("weights", "payload CRC differs from the one the expected table was made from");
+  }
+
+  rls::Arena arena(g_arena, sizeof(g_arena));
+  rls::models::InferenceNetwork q;
+  check(q.bind(file, "q", arena), "bind");
+  if (arena.used() != kArenaBytes) {
+    Text detail;
+    detail.add("bind carved ").add_grouped(arena.used()).add(" B, the host planned ");
+    fail("arena", detail.add_grouped(kArenaBytes).add(" B").c_str());
+  }
+  if (q.actions() != expected::kActions) fail("weights", "action count differs from the table");
+
+  rls::GridNav grid;
+  rls::GridConfig config = rls::GridConfig::paper(expected::kGridSize);
+  check(rls::GridNav::create(config, &grid), "grid");
+
+  int action_matches = 0;
+  int frame_matches = 0;
+  int first_mismatch = 0;
+  Text actions;
+  // x outer, y inner: cell numbers ((y + 1) + x * N) in increasing order, as the table lists them.
+  for (int x = 0; x < grid.size(); ++x) {
+    for (int y = 0; y < grid.size(); ++y) {
+      check(grid.place(x, y), "place");
+      const int32_t number = grid.state_id();
+      grid.observe(g_frame);
+      const bool frame_ok = rls::crc32(g_frame, sizeof(g_frame)) ==
+                            expected::kFrameCrc[number - 1];
+      check(q.forward(g_frame, g_q), "forward");
+      const int action = rls::models::InferenceNetwork::greedy(g_q, q.actions());
+      const bool action_ok = action == expected::kGreedyAction[number - 1];
+      frame_matches += frame_ok ? 1 : 0;
+      action_matches += action_ok ? 1 : 0;
+      if ((!frame_ok || !action_ok) && first_mismatch == 0) first_mismatch = number;
+      actions.add_int(action);
+    }
+  }
+
+  const int cells = grid.cell_count();
+  const bool pass = action_matches == cells && frame_matches == cells;
+  Text line;
+  line.add("rlshape-firmware: ").add(pass ? "PASS" : "FAIL").add(": greedy actions ");
+  line.add_int(action_matches).add("/").add_int(cells).add(" match the host, frames ");
+  line.add_int(frame_matches).add("/").add_int(cells).add(", actions by cell ");
+  line.add(actions.c_str());
+  if (!pass) line.add(", first mismatch at cell ").add_int(first_mismatch);
+  line.add("; arena ").add_grouped(arena.high_water()).add("/").add_grouped(kArenaBytes);
+  line.add(" B high-water, stack ").add_grouped(rls_stack_used_bytes()).add("/");
+  line.add_grouped(rls_stack_size_bytes()).add(" B used, weights ");
+  line.add_grouped(file.size()).add(" B ").add(rls::weight_dtype_name(file.header().dtype));
+  rls_semihost_write0(line.add("\n").c_str());
+  rls_semihost_exit(pass ? 0 : 1);
+}
