@@ -200,6 +200,7 @@ struct ConvJob {
   const float* grad_output;  // backward
   float* out;                // output, grad_input or grad_weights
   std::atomic<bool> failed{false};
+  Status failure;  // the first failed chunk's Status, written by the worker that set `failed`
 
   float* chunk_buffer(int worker) const {
     return reinterpret_cast<float*>(scratch + plan.worker_bytes() * worker);
@@ -211,9 +212,8 @@ struct ConvJob {
   void run_gemm(int worker, const GemmShape& g, const float* a, const float* b, float* c,
                 const GemmEpilogue& e) {
     // Cannot fail after the checks in the entry points; kept as a flag, not a crash.
-    if (!internal::f32_gemm_serial(g, a, b, c, e, gemm_scratch(worker), plan.gemm_bytes).ok()) {
-      failed.store(true, std::memory_order_relaxed);
-    }
+    Status status = internal::f32_gemm_serial(g, a, b, c, e, gemm_scratch(worker), plan.gemm_bytes);
+    if (!status.ok() && !failed.exchange(true, std::memory_order_acq_rel)) failure = status;
   }
 };
 
@@ -301,8 +301,9 @@ Status run(ConvJob& job, ParallelTask task) {
   } else {
     parallel_run(parallel_runner(), task, &job);
   }
-  if (job.failed.load(std::memory_order_relaxed)) {
-    return Status::Error(StatusCode::kFailedPrecondition, "conv2d: a chunk GEMM failed");
+  if (job.failed.load(std::memory_order_acquire)) {
+    return Status::Error(job.failure.code(), "conv2d: a chunk GEMM failed: %s",
+                         job.failure.message());
   }
   return Status::Ok();
 }

@@ -389,7 +389,11 @@ size_t f32_gemm_avx2_worker_scratch_bytes(const GemmShape& shape) {
   const int packed = shape.n > short_m ? shape.n : short_m;
   const int nc = packed < kNcMax ? packed : kNcMax;
   const size_t panels = static_cast<size_t>((nc + kNr - 1) / kNr);
-  return round_up_64(panels * kNr * static_cast<size_t>(k_block(shape.k)) * sizeof(float));
+  // Not k_block(k) itself: balancing the K blocks makes it non-monotonic (k = 1264 takes 320 while
+  // k = 1536 takes 312), and callers size one buffer for a shape and run its smaller sub-shapes
+  // (a convolution's last chunk) in it. This bound holds for every k' <= k.
+  const int kc_bound = ((shape.k < kKcMax ? shape.k : kKcMax) + 7) & ~7;
+  return round_up_64(panels * kNr * static_cast<size_t>(kc_bound) * sizeof(float));
 }
 
 void f32_gemm_avx2_block(const GemmShape& s, const float* a, const float* b, float* c,

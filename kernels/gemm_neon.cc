@@ -222,7 +222,9 @@ void f32_gemm_8x12_neon_edge(int kc, const float* ap, const float* bp, float* c,
 }  // namespace
 
 size_t f32_gemm_neon_worker_scratch_bytes(const GemmShape& shape) {
-  const int kc = k_block(shape.k);
+  // A bound for every k' <= k, not k_block(k): balanced K blocks are not monotonic in k, and a
+  // buffer sized for one shape also runs its smaller sub-shapes (a convolution's last chunk).
+  const int kc = ((shape.k < kKcMax ? shape.k : kKcMax) + 3) & ~3;
   return packed_b_bytes(shape.n, kc) + packed_a_bytes(shape.m, kc);
 }
 
