@@ -22,7 +22,8 @@
 
 namespace {
 
-constexpr const char* kUsage = "usage: rlshape-firmware-table WEIGHTS.rlsw [--grid N] [--out HEADER]";
+constexpr const char* kUsage =
+    "usage: rlshape-firmware-table WEIGHTS.rlsw [--grid N] [--out HEADER]";
 
 int fail(const std::string& message) {
   std::fprintf(stderr, "rlshape-firmware-table: %s\n", message.c_str());

@@ -2,8 +2,8 @@
 // (weights/q5x5_int8.rlsw, placed by weights.S); its activations live in a static arena. For
 // every cell of the grid the firmware renders the observation with env/, runs Q and takes the
 // greedy action, then compares frames and actions with the table the host produced from the same
-// file (weights/q5x5_int8_expected.h, which also sizes the arena). One summary line goes out over semihosting; the exit code
-// is 0 only on a full match.
+// file (weights/q5x5_int8_expected.h, which also sizes the arena). One summary line goes out over
+// semihosting; the exit code is 0 only on a full match.
 //
 // Nothing here allocates: no heap exists (the build checks that the image references no malloc,
 // new or free), and the only RAM is the arena, one frame buffer and the stack.
@@ -63,7 +63,7 @@ int main() {
   rls::WeightFile file;
   check(rls::WeightFile::open(rls_q_weights, static_cast<size_t>(rls_q_weights_end - rls_q_weights),
                               &file),
-        "weights");
+        "WeightFile::open");
   // The table is only evidence if it came from these bytes.
   if (file.header().payload_crc != expected::kWeightsPayloadCrc) {
     fail("weights", "payload CRC differs from the one the expected table was made from");
@@ -93,8 +93,7 @@ int main() {
       check(grid.place(x, y), "place");
       const int32_t number = grid.state_id();
       grid.observe(g_frame);
-      const bool frame_ok = rls::crc32(g_frame, sizeof(g_frame)) ==
-                            expected::kFrameCrc[number - 1];
+      const bool frame_ok = rls::crc32(g_frame, sizeof(g_frame)) == expected::kFrameCrc[number - 1];
       check(q.forward(g_frame, g_q), "forward");
       const int action = rls::models::InferenceNetwork::greedy(g_q, q.actions());
       const bool action_ok = action == expected::kGreedyAction[number - 1];

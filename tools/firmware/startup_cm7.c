@@ -14,7 +14,7 @@
 #include "tools/firmware/semihosting.h"
 
 /* From the linker script (mps2_an500.ld). */
-extern uint32_t __data_load__;  /* .data's initial values, in flash */
+extern uint32_t __data_load__; /* .data's initial values, in flash */
 extern uint32_t __data_start__;
 extern uint32_t __data_end__;
 extern uint32_t __bss_start__;
@@ -45,14 +45,19 @@ void Reset_Handler(void) {
    * use right now and is counted as used anyway. */
   uint32_t sp;
   __asm volatile("mov %0, sp" : "=r"(sp));
-  for (volatile uint32_t* p = &__stack_limit__; (uint32_t)p < sp - 64u; ++p) *p = RLS_STACK_PAINT;
+  for (volatile uint32_t* p = &__stack_limit__; (uint32_t)p < sp - 64u; ++p)
+    *p = RLS_STACK_PAINT;
 
   const uint32_t* src = &__data_load__;
-  for (uint32_t* dst = &__data_start__; dst < &__data_end__;) *dst++ = *src++;
-  for (uint32_t* dst = &__bss_start__; dst < &__bss_end__;) *dst++ = 0;
+  for (uint32_t* dst = &__data_start__; dst < &__data_end__;)
+    *dst++ = *src++;
+  for (uint32_t* dst = &__bss_start__; dst < &__bss_end__;)
+    *dst++ = 0;
 
-  for (InitFunction* f = __preinit_array_start; f < __preinit_array_end; ++f) (*f)();
-  for (InitFunction* f = __init_array_start; f < __init_array_end; ++f) (*f)();
+  for (InitFunction* f = __preinit_array_start; f < __preinit_array_end; ++f)
+    (*f)();
+  for (InitFunction* f = __init_array_start; f < __init_array_end; ++f)
+    (*f)();
 
   main();
   for (;;) {
@@ -61,7 +66,8 @@ void Reset_Handler(void) {
 
 size_t rls_stack_used_bytes(void) {
   const uint32_t* p = &__stack_limit__;
-  while (p < &__stack_top__ && *p == RLS_STACK_PAINT) ++p;
+  while (p < &__stack_top__ && *p == RLS_STACK_PAINT)
+    ++p;
   return (size_t)((const uint8_t*)&__stack_top__ - (const uint8_t*)p);
 }
 
@@ -96,7 +102,7 @@ struct VectorTable {
 __attribute__((section(".isr_vector"), used)) const struct VectorTable rls_vector_table = {
     &__stack_top__,
     {
-        Reset_Handler,
+        Reset_Handler,   /* Reset */
         Default_Handler, /* NMI */
         Default_Handler, /* HardFault */
         Default_Handler, /* MemManage */

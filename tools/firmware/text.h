@@ -16,7 +16,8 @@ class Text {
 
   Text() { text_[0] = '\0'; }
   Text& add(const char* s) {
-    while (*s != '\0' && length_ + 1 < kCapacity) text_[length_++] = *s++;
+    while (*s != '\0' && length_ + 1 < kCapacity)
+      text_[length_++] = *s++;
     text_[length_] = '\0';
     return *this;
   }
@@ -34,7 +35,8 @@ class Text {
       magnitude /= 10;
     } while (magnitude != 0);
     char out[24];
-    for (int i = 0; i < count; ++i) out[i] = digits[count - 1 - i];
+    for (int i = 0; i < count; ++i)
+      out[i] = digits[count - 1 - i];
     out[count] = '\0';
     return add(out);
   }

@@ -11,6 +11,15 @@
 #include <stdint.h>
 #include <stdio.h>
 
+/* The host test (tiny_printf_test.cc) builds this file under other names, to compare it with the
+ * C library's printf without replacing it. */
+#if defined(RLS_TINY_PRINTF_HOST_TEST)
+#define vsnprintf rls_tiny_vsnprintf
+#define snprintf rls_tiny_snprintf
+int rls_tiny_vsnprintf(char* out, size_t capacity, const char* format, va_list args);
+int rls_tiny_snprintf(char* out, size_t capacity, const char* format, ...);
+#endif
+
 typedef struct {
   char* out;
   size_t capacity; /* bytes of out, including the final NUL */
@@ -23,7 +32,8 @@ static void put(Sink* s, char c) {
 }
 
 static void pad(Sink* s, char c, int count) {
-  for (int i = 0; i < count; ++i) put(s, c);
+  for (int i = 0; i < count; ++i)
+    put(s, c);
 }
 
 typedef struct {
@@ -39,15 +49,18 @@ typedef struct {
 static void emit_number(Sink* s, const Spec* spec, const char* prefix, const char* digits,
                         int count) {
   int prefix_length = 0;
-  while (prefix[prefix_length] != '\0') ++prefix_length;
+  while (prefix[prefix_length] != '\0')
+    ++prefix_length;
   int zeros = spec->precision > count ? spec->precision - count : 0;
   int total = prefix_length + zeros + count;
   const int fill = spec->width > total ? spec->width - total : 0;
   if (!spec->left && !(spec->zero && spec->precision < 0)) pad(s, ' ', fill);
-  for (int i = 0; i < prefix_length; ++i) put(s, prefix[i]);
+  for (int i = 0; i < prefix_length; ++i)
+    put(s, prefix[i]);
   if (!spec->left && spec->zero && spec->precision < 0) pad(s, '0', fill);
   pad(s, '0', zeros);
-  for (int i = 0; i < count; ++i) put(s, digits[i]);
+  for (int i = 0; i < count; ++i)
+    put(s, digits[i]);
   if (spec->left) pad(s, ' ', fill);
 }
 
@@ -59,7 +72,8 @@ static int to_digits(uint64_t value, unsigned base, int upper, char* out) {
     reversed[count++] = set[value % base];
     value /= base;
   } while (value != 0);
-  for (int i = 0; i < count; ++i) out[i] = reversed[count - 1 - i];
+  for (int i = 0; i < count; ++i)
+    out[i] = reversed[count - 1 - i];
   return count;
 }
 
@@ -87,8 +101,8 @@ static void emit_double(Sink* s, const Spec* spec, double value, char conversion
   int precision = spec->precision < 0 ? 6 : spec->precision;
   if (precision > 9) precision = 9;
   int exponent = 0;
-  const int scientific = conversion == 'e' || value >= 1e9 || (conversion == 'g' && value != 0 &&
-                                                                value < 1e-4);
+  const int scientific =
+      conversion == 'e' || value >= 1e9 || (conversion == 'g' && value != 0 && value < 1e-4);
   if (scientific) {
     while (value >= 10) {
       value /= 10;
@@ -100,7 +114,8 @@ static void emit_double(Sink* s, const Spec* spec, double value, char conversion
     }
   }
   uint64_t scale = 1;
-  for (int i = 0; i < precision; ++i) scale *= 10;
+  for (int i = 0; i < precision; ++i)
+    scale *= 10;
   uint64_t scaled = (uint64_t)(value * (double)scale + 0.5);
   uint64_t whole = scaled / scale;
   uint64_t fraction = scaled % scale;
@@ -117,11 +132,13 @@ static void emit_double(Sink* s, const Spec* spec, double value, char conversion
     }
     int keep = precision;
     if (conversion == 'g') { /* %g drops trailing zeros, and the point with them */
-      while (keep > 0 && fraction_digits[keep - 1] == '0') --keep;
+      while (keep > 0 && fraction_digits[keep - 1] == '0')
+        --keep;
     }
     if (keep > 0) {
       digits[count++] = '.';
-      for (int i = 0; i < keep; ++i) digits[count++] = fraction_digits[i];
+      for (int i = 0; i < keep; ++i)
+        digits[count++] = fraction_digits[i];
     }
   }
   if (scientific) {
@@ -167,7 +184,8 @@ int vsnprintf(char* out, size_t capacity, const char* format, va_list args) {
       }
       ++f;
     } else {
-      while (*f >= '0' && *f <= '9') spec.width = spec.width * 10 + (*f++ - '0');
+      while (*f >= '0' && *f <= '9')
+        spec.width = spec.width * 10 + (*f++ - '0');
     }
     if (*f == '.') {
       ++f;
@@ -176,7 +194,8 @@ int vsnprintf(char* out, size_t capacity, const char* format, va_list args) {
         spec.precision = va_arg(args, int);
         ++f;
       } else {
-        while (*f >= '0' && *f <= '9') spec.precision = spec.precision * 10 + (*f++ - '0');
+        while (*f >= '0' && *f <= '9')
+          spec.precision = spec.precision * 10 + (*f++ - '0');
       }
     }
     int longs = 0; /* 0 int, 1 long, 2 long long, 3 size_t/ptrdiff_t, 4 intmax_t */
@@ -245,7 +264,8 @@ int vsnprintf(char* out, size_t capacity, const char* format, va_list args) {
         const char* text = va_arg(args, const char*);
         if (text == NULL) text = "(null)";
         int length = 0;
-        while (text[length] != '\0' && (spec.precision < 0 || length < spec.precision)) ++length;
+        while (text[length] != '\0' && (spec.precision < 0 || length < spec.precision))
+          ++length;
         Spec plain = spec;
         plain.precision = -1;
         plain.zero = 0;
@@ -259,7 +279,10 @@ int vsnprintf(char* out, size_t capacity, const char* format, va_list args) {
       case 'g':
       case 'G':
         emit_double(&s, &spec, va_arg(args, double),
-                    (char)(*f == 'F' ? 'f' : *f == 'E' ? 'e' : *f == 'G' ? 'g' : *f));
+                    (char)(*f == 'F'   ? 'f'
+                           : *f == 'E' ? 'e'
+                           : *f == 'G' ? 'g'
+                                       : *f));
         break;
       case '%':
         put(&s, '%');
