@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 
 namespace rls::bench {
 
@@ -11,13 +12,30 @@ double now_ms() {
   return std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count();
 }
 
-Timing summarise(std::vector<double> per_call_ms, int calls_per_sample) {
+double thread_cpu_ms() {
+  timespec t{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) != 0) return kMissing;
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+}
+
+namespace {
+
+double median_of_sorted(const std::vector<double>& v) {
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+Timing summarise(std::vector<double> per_call_ms, std::vector<double> cpu_per_call_ms,
+                 int calls_per_sample) {
   Timing t;
   if (per_call_ms.empty()) return t;
   std::sort(per_call_ms.begin(), per_call_ms.end());
+  std::sort(cpu_per_call_ms.begin(), cpu_per_call_ms.end());
   const size_t n = per_call_ms.size();
-  t.median_ms =
-      n % 2 == 1 ? per_call_ms[n / 2] : 0.5 * (per_call_ms[n / 2 - 1] + per_call_ms[n / 2]);
+  t.median_ms = median_of_sorted(per_call_ms);
+  if (!cpu_per_call_ms.empty()) t.cpu_median_ms = median_of_sorted(cpu_per_call_ms);
   t.min_ms = per_call_ms.front();
   t.max_ms = per_call_ms.back();
   t.samples = static_cast<int>(n);

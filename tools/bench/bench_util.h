@@ -31,7 +31,10 @@ struct TimingOptions {
 };
 
 struct Timing {
-  double median_ms = kMissing;  // per call
+  double median_ms = kMissing;  // per call, wall clock
+  // Per call, CPU time of the calling thread: the same as wall time on an idle machine, but
+  // blind to the time other processes hold the core. Meaningful for one-thread work only.
+  double cpu_median_ms = kMissing;
   double min_ms = kMissing;
   double max_ms = kMissing;
   int samples = 0;
@@ -39,9 +42,11 @@ struct Timing {
 };
 
 double now_ms();
+double thread_cpu_ms();
 
-// Median, min and max of the per-call times, in milliseconds.
-Timing summarise(std::vector<double> per_call_ms, int calls_per_sample);
+// Median, min and max of the per-call times, in milliseconds (and the median CPU time).
+Timing summarise(std::vector<double> per_call_ms, std::vector<double> cpu_per_call_ms,
+                 int calls_per_sample);
 
 // Times `call` (a callable returning bool: false stops and reports failure via *ok).
 template <class Call>
@@ -59,20 +64,24 @@ Timing time_median(const TimingOptions& options, Call&& call, bool* ok) {
     calls = static_cast<int>(options.min_sample_ms / (first > 1e-4 ? first : 1e-4)) + 1;
     if (calls > 100000) calls = 100000;
   }
-  std::vector<double> per_call;
-  per_call.reserve(static_cast<size_t>(options.repeats));
+  std::vector<double> per_call, cpu_per_call;
   for (int sample = 0; sample < options.warmup + options.repeats; ++sample) {
     start = now_ms();
+    const double cpu_start = thread_cpu_ms();
     for (int i = 0; i < calls; ++i) {
       if (!call()) {
         *ok = false;
         return Timing{};
       }
     }
+    const double cpu = thread_cpu_ms() - cpu_start;
     const double elapsed = now_ms() - start;
-    if (sample >= options.warmup) per_call.push_back(elapsed / calls);
+    if (sample >= options.warmup) {
+      per_call.push_back(elapsed / calls);
+      cpu_per_call.push_back(cpu / calls);
+    }
   }
-  return summarise(std::move(per_call), calls);
+  return summarise(std::move(per_call), std::move(cpu_per_call), calls);
 }
 
 // Times two callables side by side, sample by sample (A, B, A, B...), so that a load that comes
@@ -94,22 +103,27 @@ void time_pair(const TimingOptions& options, CallA&& call_a, CallB&& call_b, Tim
       if (calls[which] > 100000) calls[which] = 100000;
     }
   }
-  std::vector<double> per_call[2];
+  std::vector<double> per_call[2], cpu_per_call[2];
   for (int sample = 0; sample < options.warmup + options.repeats; ++sample) {
     for (int which = 0; which < 2; ++which) {
       const double start = now_ms();
+      const double cpu_start = thread_cpu_ms();
       for (int i = 0; i < calls[which]; ++i) {
         if (!(which == 0 ? call_a() : call_b())) {
           *ok = false;
           return;
         }
       }
+      const double cpu = thread_cpu_ms() - cpu_start;
       const double elapsed = now_ms() - start;
-      if (sample >= options.warmup) per_call[which].push_back(elapsed / calls[which]);
+      if (sample >= options.warmup) {
+        per_call[which].push_back(elapsed / calls[which]);
+        cpu_per_call[which].push_back(cpu / calls[which]);
+      }
     }
   }
-  *timing_a = summarise(std::move(per_call[0]), calls[0]);
-  *timing_b = summarise(std::move(per_call[1]), calls[1]);
+  *timing_a = summarise(std::move(per_call[0]), std::move(cpu_per_call[0]), calls[0]);
+  *timing_b = summarise(std::move(per_call[1]), std::move(cpu_per_call[1]), calls[1]);
 }
 
 // 64-byte-aligned floats or bytes, freed on destruction.

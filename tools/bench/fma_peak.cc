@@ -24,8 +24,9 @@ Loop available_loop() {
 #endif
 }
 
-// One measurement: every thread runs `iterations` at once; flops of all threads / wall time.
-double measure(Loop loop, int threads, int64_t iterations) {
+// One measurement: every thread runs `iterations` at once; flops of all threads / wall time
+// (and / the calling thread's CPU time, meaningful with one thread).
+double measure(Loop loop, int threads, int64_t iterations, double* cpu_gflops) {
   std::vector<float> sinks(static_cast<size_t>(threads) * 16);
   std::atomic<int> ready{0};
   std::atomic<bool> go{false};
@@ -41,19 +42,23 @@ double measure(Loop loop, int threads, int64_t iterations) {
   while (ready.load() < threads - 1) {
   }
   const double start = now_ms();
+  const double cpu_start = thread_cpu_ms();
   go.store(true);
   uint64_t flops = loop(iterations, &sinks[0]);
+  const double cpu = thread_cpu_ms() - cpu_start;
   for (std::thread& t : others)
     t.join();
   const double elapsed = now_ms() - start;
+  *cpu_gflops = static_cast<double>(flops) / (cpu * 1e6);
   flops *= static_cast<uint64_t>(threads);
   return static_cast<double>(flops) / (elapsed * 1e6);
 }
 
 }  // namespace
 
-double fma_peak_gflops(int threads, double milliseconds, int trials) {
+double fma_peak_gflops(int threads, double milliseconds, int trials, double* cpu_gflops) {
   const Loop loop = available_loop();
+  if (cpu_gflops != nullptr) *cpu_gflops = kMissing;
   if (loop == nullptr) return kMissing;
   // Size the loop from a short calibration run on one thread.
   int64_t iterations = 1 << 16;
@@ -69,9 +74,13 @@ double fma_peak_gflops(int threads, double milliseconds, int trials) {
   }
   iterations = static_cast<int64_t>(static_cast<double>(iterations) * milliseconds / elapsed) + 1;
   // Best, not median: the peak is what the core can do, and any other process only lowers it.
-  double best = 0;
-  for (int trial = 0; trial < (trials < 1 ? 1 : trials); ++trial)
-    best = std::max(best, measure(loop, threads, iterations));
+  double best = 0, best_cpu = 0;
+  for (int trial = 0; trial < (trials < 1 ? 1 : trials); ++trial) {
+    double cpu = 0;
+    best = std::max(best, measure(loop, threads, iterations, &cpu));
+    best_cpu = std::max(best_cpu, cpu);
+  }
+  if (cpu_gflops != nullptr && threads == 1) *cpu_gflops = best_cpu;
   return best;
 }
 

@@ -7,8 +7,9 @@
 namespace rls::bench {
 
 // GFLOP/s of `threads` threads each running the loop at once (NaN when this CPU or build has no
-// FMA vector path). Takes about `milliseconds` per measurement, best of `trials`.
-double fma_peak_gflops(int threads, double milliseconds, int trials);
+// FMA vector path). Takes about `milliseconds` per measurement, best of `trials`. With one
+// thread, *cpu_gflops (if not null) gets the same figure over the thread's CPU time.
+double fma_peak_gflops(int threads, double milliseconds, int trials, double* cpu_gflops);
 
 // Per-ISA loops: `iterations` rounds of kFmaChains independent FMAs, returns flops performed.
 // The result is stored through sink so that the compiler cannot drop the loop.

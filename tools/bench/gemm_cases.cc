@@ -177,6 +177,10 @@ bool run_gemm_cases(const TimingOptions& options, ParallelRunner* pool,
       r.rlshape_ms[t] = rls_timing.median_ms;
       r.rlshape_gflops[t] = gemm.gflop() / (rls_timing.median_ms * 1e-3);
       if (blas) r.openblas_gflops[t] = gemm.gflop() / (blas_timing.median_ms * 1e-3);
+      if (t == 0) {
+        r.rlshape_gflops_cpu = gemm.gflop() / (rls_timing.cpu_median_ms * 1e-3);
+        if (blas) r.openblas_gflops_cpu = gemm.gflop() / (blas_timing.cpu_median_ms * 1e-3);
+      }
     }
     kernels::set_parallel_runner(nullptr);
     r.threads_identical = std::memcmp(c[0].data(), c[1].data(), c_floats(s) * sizeof(float)) == 0;

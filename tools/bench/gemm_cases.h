@@ -41,6 +41,9 @@ struct GemmResult {
   double rlshape_gflops[2] = {kMissing, kMissing};  // 1 thread, 2 threads
   double openblas_gflops[2] = {kMissing, kMissing};
   double rlshape_ms[2] = {kMissing, kMissing};
+  // One thread, over CPU time (see Timing::cpu_median_ms).
+  double rlshape_gflops_cpu = kMissing;
+  double openblas_gflops_cpu = kMissing;
   bool threads_identical = false;          // 2-thread C bit-identical to 1-thread C
   double rel_diff_vs_openblas = kMissing;  // max |C - C_openblas| / max |C_openblas|
 };

@@ -203,8 +203,8 @@ int run(int argc, char** argv) {
   bool ok = true;
   if (has_case(options.cases, "fma")) {
     std::fprintf(stderr, "rlshape-bench: FMA peak\n");
-    report.fma_peak_gflops[0] = fma_peak_gflops(1, options.fma_ms, 3);
-    report.fma_peak_gflops[1] = fma_peak_gflops(2, options.fma_ms, 3);
+    report.fma_peak_gflops[0] = fma_peak_gflops(1, options.fma_ms, 3, &report.fma_peak_gflops_cpu);
+    report.fma_peak_gflops[1] = fma_peak_gflops(2, options.fma_ms, 3, nullptr);
   }
   if (ok && has_case(options.cases, "gemm")) {
     std::fprintf(stderr, "rlshape-bench: GEMMs\n");

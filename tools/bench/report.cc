@@ -24,10 +24,11 @@ std::string fixed(double value, int width, int precision) {
   return buffer;
 }
 
-double min_gemm_ratio(const BenchReport& r) {
+double min_gemm_ratio(const BenchReport& r, bool cpu) {
   double worst = kMissing;
   for (const GemmResult& g : r.gemm) {
-    const double x = ratio(g.rlshape_gflops[0], g.openblas_gflops[0]);
+    const double x = cpu ? ratio(g.rlshape_gflops_cpu, g.openblas_gflops_cpu)
+                         : ratio(g.rlshape_gflops[0], g.openblas_gflops[0]);
     if (present(x) && (!present(worst) || x < worst)) worst = x;
   }
   return worst;
@@ -123,18 +124,21 @@ class Json {
 
 std::vector<Target> targets(const BenchReport& r) {
   const double step_gflops_1t = gflops_of(r.step_gflop, r.step.step_ms[0]);
+  const double step_gflops_cpu = gflops_of(r.step_gflop, r.step.step_cpu_ms);
   return {
       {"gemm_min_ratio_vs_openblas_1t", "every GEMM >= OpenBLAS (worst rlshape/OpenBLAS, 1t)",
-       min_gemm_ratio(r), 1.0, false},
+       min_gemm_ratio(r, false), 1.0, false, min_gemm_ratio(r, true)},
       {"step_ratio_vs_torch_1t", "step <= 0.75x PyTorch (1t)",
-       ratio(r.step.step_ms[0], r.torch.step_ms[0]), 0.75, true},
+       ratio(r.step.step_ms[0], r.torch.step_ms[0]), 0.75, true, kMissing},
       {"step_shaping_ratio_vs_torch_1t", "step with shaping <= 0.45x PyTorch (1t)",
-       ratio(r.step.step_shaping_ms[0], r.torch.step_shaping_ms[0]), 0.45, true},
+       ratio(r.step.step_shaping_ms[0], r.torch.step_shaping_ms[0]), 0.45, true, kMissing},
       {"step_fma_efficiency_1t", "step >= 80% of FMA peak (1t)",
-       ratio(step_gflops_1t, r.fma_peak_gflops[0]), 0.80, false},
+       ratio(step_gflops_1t, r.fma_peak_gflops[0]), 0.80, false,
+       ratio(step_gflops_cpu, r.fma_peak_gflops_cpu)},
       {"step_speedup_2t", "2 threads >= 1.8x one thread",
-       ratio(r.step.step_ms[0], r.step.step_ms[1]), 1.8, false},
-      {"inference_ms_1t", "one-frame inference < 0.3 ms (1t)", r.inference.ms[0], 0.3, true},
+       ratio(r.step.step_ms[0], r.step.step_ms[1]), 1.8, false, kMissing},
+      {"inference_ms_1t", "one-frame inference < 0.3 ms (1t)", r.inference.ms[0], 0.3, true,
+       r.inference.cpu_ms},
   };
 }
 
@@ -149,23 +153,26 @@ void print_report(const BenchReport& r) {
   std::printf("PyTorch:  %s\n\n", r.torch.ran ? ("torch " + r.torch.version).c_str()
                                               : ("n.a. (" + r.torch.skipped + ")").c_str());
 
-  std::printf("FMA peak GFLOP/s     1t %s   2t %s\n\n", fixed(r.fma_peak_gflops[0], 7, 1).c_str(),
-              fixed(r.fma_peak_gflops[1], 7, 1).c_str());
+  std::printf("FMA peak GFLOP/s     1t %s   2t %s   (1t over CPU time %s)\n\n",
+              fixed(r.fma_peak_gflops[0], 7, 1).c_str(), fixed(r.fma_peak_gflops[1], 7, 1).c_str(),
+              fixed(r.fma_peak_gflops_cpu, 0, 1).c_str());
 
   if (!r.gemm.empty()) {
     std::printf("GEMMs of the step (batch 32), GFLOP/s    [op: N/T of A,B]\n");
-    std::printf("%-10s %6s %5s %6s %2s %7s | %8s %8s %6s | %8s %8s %6s | %s\n", "gemm", "m", "n",
-                "k", "op", "MFLOP", "rls 1t", "blas 1t", "ratio", "rls 2t", "blas 2t", "ratio",
-                "2t==1t");
+    std::printf("%-10s %6s %5s %6s %2s %7s | %8s %8s %6s | %8s %8s %6s | %8s %8s %6s | %s\n",
+                "gemm", "m", "n", "k", "op", "MFLOP", "rls 1t", "blas 1t", "ratio", "rls 2t",
+                "blas 2t", "ratio", "rls cpu", "blas cpu", "ratio", "2t==1t");
     for (const GemmResult& g : r.gemm) {
       const kernels::GemmShape& s = g.gemm.shape;
       std::printf(
-          "%-10s %6d %5d %6d %c%c %7.1f | %s %s %s | %s %s %s | %s\n", g.gemm.name, s.m, s.n, s.k,
-          s.trans_a ? 'T' : 'N', s.trans_b ? 'T' : 'N', g.gemm.gflop() * 1e3,
+          "%-10s %6d %5d %6d %c%c %7.1f | %s %s %s | %s %s %s | %s %s %s | %s\n", g.gemm.name, s.m,
+          s.n, s.k, s.trans_a ? 'T' : 'N', s.trans_b ? 'T' : 'N', g.gemm.gflop() * 1e3,
           fixed(g.rlshape_gflops[0], 8, 1).c_str(), fixed(g.openblas_gflops[0], 8, 1).c_str(),
           fixed(ratio(g.rlshape_gflops[0], g.openblas_gflops[0]), 6, 2).c_str(),
           fixed(g.rlshape_gflops[1], 8, 1).c_str(), fixed(g.openblas_gflops[1], 8, 1).c_str(),
           fixed(ratio(g.rlshape_gflops[1], g.openblas_gflops[1]), 6, 2).c_str(),
+          fixed(g.rlshape_gflops_cpu, 8, 1).c_str(), fixed(g.openblas_gflops_cpu, 8, 1).c_str(),
+          fixed(ratio(g.rlshape_gflops_cpu, g.openblas_gflops_cpu), 6, 2).c_str(),
           g.threads_identical ? "yes" : "NO");
     }
     std::printf("\n");
@@ -198,6 +205,12 @@ void print_report(const BenchReport& r) {
               fixed(r.torch.step_shaping_ms[0], 8, 2).c_str(),
               fixed(r.torch.step_shaping_ms[1], 8, 2).c_str(),
               fixed(ratio(r.step.step_shaping_ms[0], r.torch.step_shaping_ms[0]), 8, 3).c_str());
+  std::printf("%-22s %s (shaping off) %s (on): 1t over CPU time, %s GFLOP/s, %s of peak\n",
+              "step, CPU time", fixed(r.step.step_cpu_ms, 8, 2).c_str(),
+              fixed(r.step.step_shaping_cpu_ms, 0, 2).c_str(),
+              fixed(gflops_of(r.step_gflop, r.step.step_cpu_ms), 0, 1).c_str(),
+              fixed(ratio(gflops_of(r.step_gflop, r.step.step_cpu_ms), r.fma_peak_gflops_cpu), 0, 3)
+                  .c_str());
   const double gflops_1t = gflops_of(r.step_gflop, r.step.step_ms[0]);
   const double gflops_2t = gflops_of(r.step_gflop, r.step.step_ms[1]);
   std::printf("%-22s %s %s  GFLOP/s; of FMA peak %s %s\n", "step throughput",
@@ -218,9 +231,10 @@ void print_report(const BenchReport& r) {
     std::printf("%-22s %s %s %s\n", kParts[part], fixed(v[0], 8, 2).c_str(),
                 fixed(v[1], 8, 2).c_str(), fixed(ratio(v[0], v[1]), 8, 2).c_str());
   }
-  std::printf("%-22s %s %s %s\n", "inference, 1 frame", fixed(r.inference.ms[0], 8, 3).c_str(),
-              fixed(r.inference.ms[1], 8, 3).c_str(),
-              fixed(ratio(r.inference.ms[0], r.inference.ms[1]), 8, 2).c_str());
+  std::printf("%-22s %s %s %s   (1t over CPU time %s)\n", "inference, 1 frame",
+              fixed(r.inference.ms[0], 8, 3).c_str(), fixed(r.inference.ms[1], 8, 3).c_str(),
+              fixed(ratio(r.inference.ms[0], r.inference.ms[1]), 8, 2).c_str(),
+              fixed(r.inference.cpu_ms, 0, 3).c_str());
   std::printf("\nDeterminism (2 threads vs 1): ");
   if (r.step.checked) {
     std::printf("weights after %d steps %s (crc %08x/%08x off, %08x/%08x on)",
@@ -238,8 +252,9 @@ void print_report(const BenchReport& r) {
   }
   std::printf("\n\nTargets (issue 8)\n");
   for (const Target& t : targets(r)) {
-    std::printf("  %-54s %s  %s\n", t.what, fixed(t.value, 8, 3).c_str(),
-                !t.measured() ? "not measured" : (t.met() ? "met" : "MISSED"));
+    std::printf("  %-54s %s  %-12s (CPU time: %s)\n", t.what, fixed(t.value, 8, 3).c_str(),
+                !t.measured() ? "not measured" : (t.met() ? "met" : "MISSED"),
+                fixed(t.value_cpu, 0, 3).c_str());
   }
 }
 
@@ -281,6 +296,7 @@ bool write_json(const BenchReport& r, const std::string& path) {
 
   j.key("fma_peak_gflops_1t").number(r.fma_peak_gflops[0]);
   j.key("fma_peak_gflops_2t").number(r.fma_peak_gflops[1]);
+  j.key("fma_peak_gflops_cpu_1t").number(r.fma_peak_gflops_cpu);
   j.key("step_gflop").number(r.step_gflop);
   j.key("forward_gflop").number(r.forward_gflop);
   j.key("train_step_ms_1t").number(r.step.step_ms[0]);
@@ -293,6 +309,9 @@ bool write_json(const BenchReport& r, const std::string& path) {
   j.key("torch_step_shaping_ms_2t").number(r.torch.step_shaping_ms[1]);
   j.key("inference_ms_1t").number(r.inference.ms[0]);
   j.key("inference_ms_2t").number(r.inference.ms[1]);
+  j.key("train_step_cpu_ms_1t").number(r.step.step_cpu_ms);
+  j.key("train_step_shaping_cpu_ms_1t").number(r.step.step_shaping_cpu_ms);
+  j.key("inference_cpu_ms_1t").number(r.inference.cpu_ms);
   const double gflops_1t = gflops_of(r.step_gflop, r.step.step_ms[0]);
   const double gflops_2t = gflops_of(r.step_gflop, r.step.step_ms[1]);
   j.key("train_step_gflops_1t").number(gflops_1t);
@@ -348,6 +367,8 @@ bool write_json(const BenchReport& r, const std::string& path) {
     j.key("rlshape_gflops_2t").number(g.rlshape_gflops[1]);
     j.key("openblas_gflops_2t").number(g.openblas_gflops[1]);
     j.key("ratio_vs_openblas").number(ratio(g.rlshape_gflops[0], g.openblas_gflops[0]));
+    j.key("rlshape_gflops_cpu").number(g.rlshape_gflops_cpu);
+    j.key("openblas_gflops_cpu").number(g.openblas_gflops_cpu);
     j.key("rlshape_ms").number(g.rlshape_ms[0]);
     j.key("rlshape_ms_2t").number(g.rlshape_ms[1]);
     j.key("fma_efficiency").number(ratio(g.rlshape_gflops[0], r.fma_peak_gflops[0]));
@@ -380,6 +401,7 @@ bool write_json(const BenchReport& r, const std::string& path) {
     j.key("value").number(t.value);
     j.key("bound").number(t.bound);
     j.key("at_most").boolean(t.at_most);
+    j.key("value_cpu").number(t.value_cpu);
     j.key("met");
     if (t.measured()) {
       j.boolean(t.met());

@@ -25,6 +25,7 @@ struct BenchReport {
   std::string cases;
 
   double fma_peak_gflops[2] = {kMissing, kMissing};
+  double fma_peak_gflops_cpu = kMissing;  // one thread, over its CPU time
   std::vector<GemmResult> gemm;
   std::vector<ConvResult> conv;
   StepResults step;
@@ -41,6 +42,9 @@ struct Target {
   double value;
   double bound;
   bool at_most;  // value <= bound (else value >= bound)
+  // The same figure from one-thread CPU times (NaN where it has no such form): on a machine
+  // shared with other work it shows what the wall-clock figure would be on an idle one.
+  double value_cpu;
   bool measured() const { return present(value); }
   bool met() const { return at_most ? value <= bound : value >= bound; }
 };

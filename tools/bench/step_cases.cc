@@ -195,6 +195,10 @@ bool run_step_cases(const TimingOptions& options, const StepOptions& step_option
             &ok);
         if (!ok) report("gradient step", status);
         (shaping == 1 ? results->step_shaping_ms : results->step_ms)[t] = timing.median_ms;
+        if (t == 0) {
+          (shaping == 1 ? results->step_shaping_cpu_ms : results->step_cpu_ms) =
+              timing.cpu_median_ms;
+        }
       }
       // The parts are the same with shaping on (the potentials are read, not computed).
       if (ok && shaping == 0) ok = time_breakdown(options, bench, &results->breakdown[t]);
@@ -250,6 +254,7 @@ bool run_inference_cases(const TimingOptions& options, ParallelRunner* pool,
           &ok);
       if (!ok) report("inference", status);
       results->ms[t] = timing.median_ms;
+      if (t == 0) results->cpu_ms = timing.cpu_median_ms;
     }
     kernels::set_parallel_runner(nullptr);
     if (!ok) return false;

@@ -25,6 +25,8 @@ struct StepBreakdown {               // ms per call, one thread count
 struct StepResults {
   double step_ms[2] = {kMissing, kMissing};          // shaping off; [threads - 1]
   double step_shaping_ms[2] = {kMissing, kMissing};  // shaping on (potentials cached)
+  double step_cpu_ms = kMissing;  // one thread, CPU time (see Timing::cpu_median_ms)
+  double step_shaping_cpu_ms = kMissing;
   StepBreakdown breakdown[2];
   int determinism_steps = 0;
   // After determinism_steps steps from the same seed: Q and Q' parameters' CRC32, per thread count.
@@ -35,6 +37,7 @@ struct StepResults {
 
 struct InferenceResults {
   double ms[2] = {kMissing, kMissing};
+  double cpu_ms = kMissing;  // one thread, CPU time
   bool threads_identical = false;
 };
 
