@@ -25,6 +25,11 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
   target_sources(rlshape-bench PRIVATE fma_peak_neon.cc)
   target_compile_definitions(rlshape-bench PRIVATE RLS_BENCH_HAVE_NEON=1)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    # Debian's aarch64-linux-gnu-g++ 12 crashes vectorising a reduction in gemm_cases.cc
+    # (internal compiler error in vect_transform_reduction); timing code loses nothing without it.
+    set_source_files_properties(gemm_cases.cc PROPERTIES COMPILE_OPTIONS "-fno-tree-vectorize")
+  endif()
 endif()
 
 # OpenBLAS is a yardstick, never a dependency: without it the OpenBLAS columns print n.a./null.
