@@ -38,14 +38,7 @@ Status load_run(const std::string& run_dir, LoadedRun* out) {
     return Status::Error(StatusCode::kDataLoss, "%s: the run's flags do not parse",
                          args_path.c_str());
   }
-  // The checkpoint's task fields, as train_command.cc writes them.
-  const models::CheckpointField task_fields[] = {
-      {"grid_size", static_cast<double>(options.grid.size)},
-      {"steps_per_epoch", static_cast<double>(options.protocol.steps_per_epoch)},
-      {"test_steps", static_cast<double>(options.protocol.test_steps)},
-      {"demo_episodes", static_cast<double>(options.demo_episodes)},
-      {"p_epochs", static_cast<double>(options.agent.potential.epochs)},
-  };
+  const std::vector<models::CheckpointField> task_fields = sim::checkpoint_task_fields(options);
   Plan plan;
   models::Agent::plan(options.agent, plan);
   RLS_RETURN_IF_ERROR(plan.status());
@@ -63,8 +56,8 @@ Status load_run(const std::string& run_dir, LoadedRun* out) {
   FileReader reader;
   RLS_RETURN_IF_ERROR(reader.open(checkpoint_path.c_str()));
   models::ProtocolState protocol;
-  Status status = models::load_checkpoint(*agent, &protocol, task_fields,
-                                          static_cast<int>(std::size(task_fields)), reader);
+  Status status = models::load_checkpoint(*agent, &protocol, task_fields.data(),
+                                          static_cast<int>(task_fields.size()), reader);
   if (!status.ok()) {
     return Status::Error(status.code(), "%s: %s", checkpoint_path.c_str(), status.message());
   }

@@ -38,6 +38,17 @@ std::vector<FlagSpec> run_flag_specs(bool with_output_flags) {
   return specs;
 }
 
+std::vector<models::CheckpointField> checkpoint_task_fields(const RunOptions& options) {
+  // Not the thread count: results do not depend on it, so a run may resume with another.
+  return {
+      {"grid_size", static_cast<double>(options.grid.size)},
+      {"steps_per_epoch", static_cast<double>(options.protocol.steps_per_epoch)},
+      {"test_steps", static_cast<double>(options.protocol.test_steps)},
+      {"demo_episodes", static_cast<double>(options.demo_episodes)},
+      {"p_epochs", static_cast<double>(options.agent.potential.epochs)},
+  };
+}
+
 std::string target_update_text(const models::AgentConfig& agent) {
   if (agent.target_update == models::TargetUpdate::kStatic) {
     return "static(" + std::to_string(agent.target_period) + ")";

@@ -8,6 +8,7 @@
 
 #include "env/grid_nav.h"
 #include "models/agent.h"
+#include "models/checkpoint.h"
 #include "models/protocol.h"
 #include "tools/sim/flags.h"
 
@@ -29,6 +30,10 @@ std::vector<FlagSpec> run_flag_specs(bool with_output_flags);
 
 // Fills `options` from parsed flags; false after printing a one-line error.
 bool read_run_options(const Flags& flags, RunOptions* options);
+
+// The task's fields a run's checkpoint records beside the agent's own configuration; a checkpoint
+// loads only into a run whose fields match. Shared by train and by everything that reads a run.
+std::vector<models::CheckpointField> checkpoint_task_fields(const RunOptions& options);
 
 // "adaptive(sum)" or "static(500)".
 std::string target_update_text(const models::AgentConfig& agent);

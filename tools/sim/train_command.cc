@@ -363,14 +363,9 @@ int train_main(int argc, char** argv) {
     return 1;
   }
 
-  const models::CheckpointField task_fields[] = {
-      {"grid_size", static_cast<double>(options.grid.size)},
-      {"steps_per_epoch", static_cast<double>(options.protocol.steps_per_epoch)},
-      {"test_steps", static_cast<double>(options.protocol.test_steps)},
-      {"demo_episodes", static_cast<double>(options.demo_episodes)},
-      {"p_epochs", static_cast<double>(options.agent.potential.epochs)},
-  };
-  const int task_field_count = static_cast<int>(sizeof(task_fields) / sizeof(task_fields[0]));
+  const std::vector<models::CheckpointField> task_list = checkpoint_task_fields(options);
+  const models::CheckpointField* task_fields = task_list.data();
+  const int task_field_count = static_cast<int>(task_list.size());
 
   RunRecord run;
   run.options = &options;
