@@ -129,9 +129,11 @@ std::vector<Target> targets(const BenchReport& r) {
       {"gemm_min_ratio_vs_openblas_1t", "every GEMM >= OpenBLAS (worst rlshape/OpenBLAS, 1t)",
        min_gemm_ratio(r, false), 1.0, false, min_gemm_ratio(r, true)},
       {"step_ratio_vs_torch_1t", "step <= 0.75x PyTorch (1t)",
-       ratio(r.step.step_ms[0], r.torch.step_ms[0]), 0.75, true, kMissing},
+       ratio(r.step.step_ms[0], r.torch.step_ms[0]), 0.75, true,
+       ratio(r.step.step_cpu_ms, r.torch.step_cpu_ms)},
       {"step_shaping_ratio_vs_torch_1t", "step with shaping <= 0.45x PyTorch (1t)",
-       ratio(r.step.step_shaping_ms[0], r.torch.step_shaping_ms[0]), 0.45, true, kMissing},
+       ratio(r.step.step_shaping_ms[0], r.torch.step_shaping_ms[0]), 0.45, true,
+       ratio(r.step.step_shaping_cpu_ms, r.torch.step_shaping_cpu_ms)},
       {"step_fma_efficiency_1t", "step >= 80% of FMA peak (1t)",
        ratio(step_gflops_1t, r.fma_peak_gflops[0]), 0.80, false,
        ratio(step_gflops_cpu, r.fma_peak_gflops_cpu)},
@@ -205,10 +207,16 @@ void print_report(const BenchReport& r) {
               fixed(r.torch.step_shaping_ms[0], 8, 2).c_str(),
               fixed(r.torch.step_shaping_ms[1], 8, 2).c_str(),
               fixed(ratio(r.step.step_shaping_ms[0], r.torch.step_shaping_ms[0]), 8, 3).c_str());
-  std::printf("%-22s %s (shaping off) %s (on): 1t over CPU time, %s GFLOP/s, %s of peak\n",
-              "step, CPU time", fixed(r.step.step_cpu_ms, 8, 2).c_str(),
-              fixed(r.step.step_shaping_cpu_ms, 0, 2).c_str(),
-              fixed(gflops_of(r.step_gflop, r.step.step_cpu_ms), 0, 1).c_str(),
+  std::printf("%-22s %s %8s %8s | %s %8s | %s\n", "step off, 1t CPU time",
+              fixed(r.step.step_cpu_ms, 8, 2).c_str(), "", "",
+              fixed(r.torch.step_cpu_ms, 8, 2).c_str(), "",
+              fixed(ratio(r.step.step_cpu_ms, r.torch.step_cpu_ms), 8, 3).c_str());
+  std::printf("%-22s %s %8s %8s | %s %8s | %s\n", "step on, 1t CPU time",
+              fixed(r.step.step_shaping_cpu_ms, 8, 2).c_str(), "", "",
+              fixed(r.torch.step_shaping_cpu_ms, 8, 2).c_str(), "",
+              fixed(ratio(r.step.step_shaping_cpu_ms, r.torch.step_shaping_cpu_ms), 8, 3).c_str());
+  std::printf("%-22s %s GFLOP/s, %s of the FMA peak over CPU time\n", "step off, 1t CPU time",
+              fixed(gflops_of(r.step_gflop, r.step.step_cpu_ms), 8, 1).c_str(),
               fixed(ratio(gflops_of(r.step_gflop, r.step.step_cpu_ms), r.fma_peak_gflops_cpu), 0, 3)
                   .c_str());
   const double gflops_1t = gflops_of(r.step_gflop, r.step.step_ms[0]);
@@ -310,6 +318,8 @@ bool write_json(const BenchReport& r, const std::string& path) {
   j.key("inference_ms_1t").number(r.inference.ms[0]);
   j.key("inference_ms_2t").number(r.inference.ms[1]);
   j.key("train_step_cpu_ms_1t").number(r.step.step_cpu_ms);
+  j.key("torch_step_cpu_ms_1t").number(r.torch.step_cpu_ms);
+  j.key("torch_step_shaping_cpu_ms_1t").number(r.torch.step_shaping_cpu_ms);
   j.key("train_step_shaping_cpu_ms_1t").number(r.step.step_shaping_cpu_ms);
   j.key("inference_cpu_ms_1t").number(r.inference.cpu_ms);
   const double gflops_1t = gflops_of(r.step_gflop, r.step.step_ms[0]);

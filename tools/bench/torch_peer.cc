@@ -1,5 +1,6 @@
 #include "tools/bench/torch_peer.h"
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -43,11 +44,23 @@ std::string shell_quote(const std::string& s) {
   return out + "'";
 }
 
-// Runs one configuration; returns the JSON line ("" on failure, with *error set).
-std::string run_once(const TorchOptions& options, int threads, bool shaping, std::string* error) {
+double children_cpu_ms() {
+  rusage usage{};
+  if (getrusage(RUSAGE_CHILDREN, &usage) != 0) return kMissing;
+  const auto ms = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_usec) * 1e-3;
+  };
+  return ms(usage.ru_utime) + ms(usage.ru_stime);
+}
+
+// Runs one configuration; returns the JSON line ("" on failure, with *error set) and the CPU
+// time the child used.
+std::string run_once(const TorchOptions& options, int threads, bool shaping, int steps,
+                     std::string* error, double* cpu_ms) {
   char args[128];
-  std::snprintf(args, sizeof(args), " --threads %d --steps %d --warmup %d%s", threads,
-                options.steps, options.warmup, shaping ? " --shaping" : "");
+  std::snprintf(args, sizeof(args), " --threads %d --steps %d --warmup %d%s", threads, steps,
+                options.warmup, shaping ? " --shaping" : "");
+  const double cpu_start = children_cpu_ms();
   const std::string command = "OPENBLAS_NUM_THREADS=1 " + shell_quote(options.python) + " " +
                               shell_quote(options.anchor) + args + " 2>&1";
   std::FILE* pipe = popen(command.c_str(), "r");
@@ -62,6 +75,7 @@ std::string run_once(const TorchOptions& options, int threads, bool shaping, std
     if (std::strstr(buffer, "\"peer\": \"pytorch\"") != nullptr) json = buffer;
   }
   const int status = pclose(pipe);
+  *cpu_ms = children_cpu_ms() - cpu_start;
   if (json.empty() || status != 0) {
     while (!last.empty() && (last.back() == '\n' || last.back() == '\r'))
       last.pop_back();
@@ -89,7 +103,9 @@ void run_torch_peer(const TorchOptions& options, TorchResults* results) {
   for (int shaping = 0; shaping < 2; ++shaping) {
     for (int t = 0; t < 2; ++t) {
       std::string error;
-      const std::string line = run_once(options, t + 1, shaping == 1, &error);
+      double cpu_ms = 0;
+      const std::string line =
+          run_once(options, t + 1, shaping == 1, options.steps, &error, &cpu_ms);
       if (line.empty()) {
         // Most often "No module named 'torch'": no point trying the other configurations.
         results->skipped = error;
@@ -99,6 +115,14 @@ void run_torch_peer(const TorchOptions& options, TorchResults* results) {
       results->version = json_string(line, "torch");
       (shaping == 1 ? results->step_shaping_ms : results->step_ms)[t] =
           json_number(line, "step_ms_median");
+      const int short_steps = options.steps / 10 < 2 ? 2 : options.steps / 10;
+      if (t == 0 && options.steps > short_steps) {
+        double short_cpu_ms = 0;
+        if (!run_once(options, 1, shaping == 1, short_steps, &error, &short_cpu_ms).empty()) {
+          (shaping == 1 ? results->step_shaping_cpu_ms : results->step_cpu_ms) =
+              (cpu_ms - short_cpu_ms) / (options.steps - short_steps);
+        }
+      }
     }
   }
 }

@@ -21,6 +21,11 @@ struct TorchResults {
   std::string skipped;                       // why the peer did not run
   double step_ms[2] = {kMissing, kMissing};  // shaping off, threads 1 and 2
   double step_shaping_ms[2] = {kMissing, kMissing};
+  // One thread, CPU ms per step: the children's CPU time of a run of `steps` minus that of a run
+  // of steps/10, over the difference in steps (import and warm-up cancel). Like the bench's own
+  // CPU-time figures, blind to other processes holding the core.
+  double step_cpu_ms = kMissing;
+  double step_shaping_cpu_ms = kMissing;
 };
 
 // Runs the peer for every (shaping, threads) pair with OPENBLAS_NUM_THREADS=1, as the issue asks
