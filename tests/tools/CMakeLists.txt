@@ -157,4 +157,16 @@ add_test(NAME cli.train.sigint_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume)
 set_tests_properties(cli.experiment.tiny cli.train.sigint_resume PROPERTIES LABELS tools TIMEOUT 600)
+# A short training run of rlshape-sim (label models: it is the training loop, and the emulated
+# aarch64 suite, which leaves the tools label out, runs it on NEON).
+set(RLS_EXPECT_KERNEL_PATH "")
+if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+  set(RLS_EXPECT_KERNEL_PATH neon)
+endif()
+add_test(NAME train.short_run_summary
+         COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:rlshape-sim>
+                 "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}" -DOUT=${RLS_CLI_OUT}/short-run
+                 -DEXPECT_KERNEL_PATH=${RLS_EXPECT_KERNEL_PATH}
+                 -P ${PROJECT_SOURCE_DIR}/cmake/RlsShortTrainingRun.cmake)
+set_tests_properties(train.short_run_summary PROPERTIES LABELS models TIMEOUT 600)
 add_subdirectory(export)
