@@ -15,8 +15,14 @@ function(rls_target_defaults target)
   target_compile_options(${target} PRIVATE ${RLS_WARNING_FLAGS})
 endfunction()
 
-# A library that may ship in firmware: no exceptions, no RTTI.
+# A library that may ship in firmware: no exceptions, no RTTI. No floating-point contraction
+# either: GCC fuses a * b + c into an FMA wherever the target has one (aarch64, Cortex-M7, x86
+# files built with -mfma) and the x86 baseline has none, so the same source would round
+# differently on the controller than on the host. Explicit FMA intrinsics (the NEON and AVX2
+# GEMMs) are unaffected; scalar code gives the same bits everywhere (the int8 epilogue is tested
+# bit for bit, and the firmware compares its actions with the host's).
 function(rls_embedded_library target)
   rls_target_defaults(${target})
-  target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>)
+  target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>
+                         -ffp-contract=off)
 endfunction()
