@@ -251,6 +251,20 @@ TEST(Agent, RunsAreDeterministicAcrossRepeatsAndThreadCounts) {
   EXPECT_EQ(updates[0], updates[2]);
 }
 
+// The reference code's option: Q (and Q') start from the trained P.
+TEST(Agent, InitQFromPCopiesTheTrainedPotential) {
+  AgentConfig config = small_agent_config(5);
+  config.shaping = false;
+  config.init_q_from_p = true;
+  AgentHarness h(5, config);
+  ASSERT_TRUE(h.status.ok()) << h.status.message();
+  const size_t bytes = h.agent->q().parameter_count() * sizeof(float);
+  EXPECT_NE(std::memcmp(h.agent->q().parameters(), h.agent->p().parameters(), bytes), 0);
+  ASSERT_TRUE(h.train_potential().ok());
+  EXPECT_EQ(std::memcmp(h.agent->q().parameters(), h.agent->p().parameters(), bytes), 0);
+  EXPECT_EQ(std::memcmp(h.agent->q_target().parameters(), h.agent->p().parameters(), bytes), 0);
+}
+
 TEST(Agent, ValidateNamesTheBadValue) {
   AgentConfig config = small_agent_config(5);
   config.batch = 0;

@@ -170,3 +170,13 @@ add_test(NAME train.short_run_summary
                  -P ${PROJECT_SOURCE_DIR}/cmake/RlsShortTrainingRun.cmake)
 set_tests_properties(train.short_run_summary PROPERTIES LABELS models TIMEOUT 600)
 add_subdirectory(export)
+
+# An existing non-empty --out is refused and left as it was (the file keeps its contents).
+file(WRITE ${RLS_CLI_OUT}/occupied/keep.txt "an earlier run's file\n")
+rls_cli_test(train.refuses_non_empty_out EXIT 2 ONE_LINE_ERROR STDERR "is not empty"
+             ARGS "train --grid 5 --out ${RLS_CLI_OUT}/occupied")
+add_test(NAME cli.train.non_empty_out_untouched
+         COMMAND ${CMAKE_COMMAND} -E compare_files ${RLS_CLI_OUT}/occupied/keep.txt
+                 ${CMAKE_CURRENT_SOURCE_DIR}/occupied_keep.txt)
+set_tests_properties(cli.train.non_empty_out_untouched PROPERTIES LABELS tools
+                     DEPENDS cli.train.refuses_non_empty_out)
