@@ -34,11 +34,22 @@ set_tests_properties(sim_image_tests PROPERTIES LABELS "tools;env" TIMEOUT 120)
 set(RLS_CLI_OUT ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
 file(MAKE_DIRECTORY ${RLS_CLI_OUT})
 
-# rls_cli_test(<name> EXIT <code> ARGS <"argument string"> [STDOUT <regex>] [STDERR <regex>]
-#              [ONE_LINE_ERROR] [FILE <path> [SIZE <bytes>]])
+# rls_cli_test(<name> EXIT <code> ARGS <"argument string"> [PROGRAM <target>] [STDOUT <regex>]
+#              [STDERR <regex>] [ONE_LINE_ERROR] [FILE <path> [SIZE <bytes>]]
+#              [FIXTURES <required...>] [SETUP <fixture>] [TIMEOUT <s>])
+# One command line of a tool program (default rlshape-sim) checked by run_cli.cmake; ctest name
+# cli.<name>, label tools.
 function(rls_cli_test name)
-  cmake_parse_arguments(ARG "ONE_LINE_ERROR" "EXIT;ARGS;STDOUT;STDERR;FILE;SIZE" "" ${ARGN})
-  set(defines -DPROGRAM=$<TARGET_FILE:rlshape-sim> "-DARGS=${ARG_ARGS}" -DEXPECT_EXIT=${ARG_EXIT})
+  cmake_parse_arguments(ARG "ONE_LINE_ERROR"
+                        "PROGRAM;EXIT;ARGS;STDOUT;STDERR;FILE;SIZE;SETUP;TIMEOUT" "FIXTURES" ${ARGN})
+  if(NOT ARG_PROGRAM)
+    set(ARG_PROGRAM rlshape-sim)
+  endif()
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
+  set(defines -DPROGRAM=$<TARGET_FILE:${ARG_PROGRAM}> "-DARGS=${ARG_ARGS}"
+              -DEXPECT_EXIT=${ARG_EXIT})
   if(ARG_STDOUT)
     list(APPEND defines "-DSTDOUT_REGEX=${ARG_STDOUT}")
   endif()
@@ -55,8 +66,14 @@ function(rls_cli_test name)
     list(APPEND defines -DEXPECT_SIZE=${ARG_SIZE})
   endif()
   add_test(NAME cli.${name}
-           COMMAND ${CMAKE_COMMAND} ${defines} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
-  set_tests_properties(cli.${name} PROPERTIES LABELS tools TIMEOUT 120)
+           COMMAND ${CMAKE_COMMAND} ${defines} -P ${PROJECT_SOURCE_DIR}/tests/tools/run_cli.cmake)
+  set_tests_properties(cli.${name} PROPERTIES LABELS tools TIMEOUT ${ARG_TIMEOUT})
+  if(ARG_FIXTURES)
+    set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED "${ARG_FIXTURES}")
+  endif()
+  if(ARG_SETUP)
+    set_tests_properties(cli.${name} PROPERTIES FIXTURES_SETUP ${ARG_SETUP})
+  endif()
 endfunction()
 
 # Successful renders. Sizes: PGM = 13-byte header + 84*84; PNG = signature, IHDR, one IDAT of

@@ -10,36 +10,10 @@ set(EXPORT_RUN ${EXPORT_OUT}/run)
 set(CORPUS ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus)
 set(RUN_CLI ${PROJECT_SOURCE_DIR}/tests/tools/run_cli.cmake)
 
-# rls_export_cli_test(<name> PROGRAM <target> EXIT <code> ARGS <"arguments"> [STDOUT re] [STDERR re]
-#                     [ONE_LINE_ERROR] [FILE path [SIZE bytes]] [FIXTURES a;b] [SETUP fixture])
+# rls_export_cli_test(<name> PROGRAM <target> ...): tests/tools' rls_cli_test, named cli.export.<name>
+# and given the longer timeout that the training fixture needs.
 function(rls_export_cli_test name)
-  cmake_parse_arguments(ARG "ONE_LINE_ERROR" "PROGRAM;EXIT;ARGS;STDOUT;STDERR;FILE;SIZE;SETUP"
-                        "FIXTURES" ${ARGN})
-  set(defines -DPROGRAM=$<TARGET_FILE:${ARG_PROGRAM}> "-DARGS=${ARG_ARGS}"
-              -DEXPECT_EXIT=${ARG_EXIT})
-  if(ARG_STDOUT)
-    list(APPEND defines "-DSTDOUT_REGEX=${ARG_STDOUT}")
-  endif()
-  if(ARG_STDERR)
-    list(APPEND defines "-DSTDERR_REGEX=${ARG_STDERR}")
-  endif()
-  if(ARG_ONE_LINE_ERROR)
-    list(APPEND defines -DONE_LINE_ERROR=1)
-  endif()
-  if(ARG_FILE)
-    list(APPEND defines "-DEXPECT_FILE=${ARG_FILE}" "-DREMOVE=${ARG_FILE}")
-  endif()
-  if(ARG_SIZE)
-    list(APPEND defines -DEXPECT_SIZE=${ARG_SIZE})
-  endif()
-  add_test(NAME cli.export.${name} COMMAND ${CMAKE_COMMAND} ${defines} -P ${RUN_CLI})
-  set_tests_properties(cli.export.${name} PROPERTIES LABELS tools TIMEOUT 300)
-  if(ARG_FIXTURES)
-    set_tests_properties(cli.export.${name} PROPERTIES FIXTURES_REQUIRED "${ARG_FIXTURES}")
-  endif()
-  if(ARG_SETUP)
-    set_tests_properties(cli.export.${name} PROPERTIES FIXTURES_SETUP ${ARG_SETUP})
-  endif()
+  rls_cli_test(export.${name} TIMEOUT 300 ${ARGN})
 endfunction()
 
 # The run: one short epoch on the 2x2 grid with a small replay (a few seconds).
