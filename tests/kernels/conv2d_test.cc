@@ -18,6 +18,7 @@
 #include "kernels/conv2d.h"
 #include "kernels/kernel_path.h"
 #include "runtime/heap_guard.h"
+#include "runtime/parallel.h"
 
 namespace rls::kernels {
 namespace {
@@ -235,6 +236,10 @@ TEST(Conv2d, OneWorkerScratchUnderAPoolAndNoAllocation) {
   PathScope scope(best_kernel_path(), 2);
   std::vector<unsigned char> scratch(bytes);
   ConvResults two = one;
+  // Wait until the new pool's workers have run once: a starting thread may allocate (ASan's
+  // per-thread set-up does), racing with the count; what must not allocate are the calls.
+  parallel_run(
+      parallel_runner(), [](void*, int, int) {}, nullptr);
   const uint64_t before = heap_guard::allocation_count();
   ASSERT_TRUE(f32_conv2d_forward(s, d.input.data(), d.weights.data(), d.bias.data(), true,
                                  two.output.data(), scratch.data(), bytes)

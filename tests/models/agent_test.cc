@@ -213,6 +213,9 @@ TEST(Agent, ShortRunMakesNoHeapAllocationsAfterStartup) {
   kernels::set_parallel_runner(&pool);
   AgentHarness h(5, small_agent_config(5));
   ASSERT_TRUE(h.status.ok());
+  // The workers must have started before counting: a starting thread may allocate (under ASan).
+  parallel_run(
+      &pool, [](void*, int, int) {}, nullptr);
   const uint64_t before = heap_guard::allocation_count();
   ASSERT_TRUE(h.train_potential().ok());
   ProtocolState state;
