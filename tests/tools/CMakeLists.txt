@@ -197,3 +197,5 @@ add_test(NAME cli.train.non_empty_out_untouched
                  ${CMAKE_CURRENT_SOURCE_DIR}/occupied_keep.txt)
 set_tests_properties(cli.train.non_empty_out_untouched PROPERTIES LABELS tools
                      DEPENDS cli.train.refuses_non_empty_out)
+rls_cli_test(demo.uncreatable_out EXIT 1 ONE_LINE_ERROR STDERR "--out .*cannot create"
+             ARGS "demo --out ${RLS_CLI_OUT}/no-such-parent/demo")

@@ -3,7 +3,9 @@
 // the grid sheet and the trained Q into one directory, and the final scores on the terminal.
 #include <sys/stat.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -74,7 +76,11 @@ int demo_main(int argc, char** argv) {
     std::fprintf(stderr, "%s: --out %s exists and is not a directory\n", kCommand, dir.c_str());
     return 2;
   }
-  ::mkdir(dir.c_str(), 0755);
+  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
+    std::fprintf(stderr, "%s: --out %s: cannot create the directory: %s\n", kCommand, dir.c_str(),
+                 std::strerror(errno));
+    return 1;
+  }
   const std::string runs = dir + "/runs";
   // The budget: epsilon decays over 4 epochs and learning starts after 200 transitions, so that
   // the 10,000 steps show the difference shaping makes (the paper decays over 100,000 steps).
