@@ -7,8 +7,6 @@ add_library(rls_kernels STATIC
   conv2d_scalar.cc
   elementwise.cc
   quantize.cc
-  gemm_s8.cc
-  gemm_s8_scalar.cc
   direct.cc
 )
 target_link_libraries(rls_kernels PUBLIC rls_runtime)

@@ -34,30 +34,4 @@ Status s8_quantize_rows(int rows, int cols, const float* w, int8_t* q, float* sc
   return Status::Ok();
 }
 
-Status u8_quantize_activations(size_t count, const float* x, uint8_t* q, float* scale) {
-  if (count == 0 || x == nullptr || q == nullptr || scale == nullptr) {
-    return Status::Error(StatusCode::kInvalidArgument,
-                         "u8_quantize_activations: count %zu (>= 1) and non-null pointers", count);
-  }
-  float max_value = 0;
-  for (size_t i = 0; i < count; ++i)
-    max_value = x[i] > max_value ? x[i] : max_value;
-  if (!(max_value > 0)) {
-    *scale = 1.0f;
-    for (size_t i = 0; i < count; ++i)
-      q[i] = 0;
-    return Status::Ok();
-  }
-  const float inverse = 255.0f / max_value;
-  for (size_t i = 0; i < count; ++i) {
-    // +0.5 and truncation rounds the non-negative values to nearest without a libm call per
-    // element (this runs on every activation of every layer, on a Cortex-M too).
-    float v = x[i] > 0 ? x[i] * inverse + 0.5f : 0.0f;
-    v = v > 255.0f ? 255.0f : v;
-    q[i] = static_cast<uint8_t>(v);
-  }
-  *scale = max_value / 255.0f;
-  return Status::Ok();
-}
-
 }  // namespace rls::kernels

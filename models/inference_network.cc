@@ -4,8 +4,6 @@
 
 #include "kernels/conv2d.h"
 #include "kernels/direct.h"
-#include "kernels/gemm_s8.h"
-#include "kernels/quantize.h"
 #include "models/network.h"
 #include "runtime/environment.h"
 
@@ -44,16 +42,11 @@ struct Blocks {
 };
 
 // The last layer writes straight into the caller's q_out, so no block depends on the actions.
-int block_list(WeightDtype dtype, Blocks* out) {
-  if (dtype == WeightDtype::kF32) {
-    out[0] = {"act_a", sizeof(float) * kConv1Out};
-    out[1] = {"act_b", sizeof(float) * kConv2Out};
-    return 2;
-  }
-  out[0] = {"act_f32", sizeof(float) * kConv1Out};
-  out[1] = {"act_u8_a", kConv1Out};
-  out[2] = {"act_u8_b", kConv2Out};
-  return 3;
+// Both dtypes keep f32 activations in two ping-pong buffers.
+int block_list(Blocks* out) {
+  out[0] = {"act_a", sizeof(float) * kConv1Out};
+  out[1] = {"act_b", sizeof(float) * kConv2Out};
+  return 2;
 }
 
 void block_name(const char* prefix, const char* suffix, char (&name)[48]) {
@@ -96,8 +89,8 @@ void InferenceNetwork::plan(const WeightFile& file, const char* prefix, Plan& pl
     plan.add_array(name, SIZE_MAX, 2);
     return;
   }
-  Blocks blocks[3];
-  const int count = block_list(file.header().dtype, blocks);
+  Blocks blocks[2];
+  const int count = block_list(blocks);
   for (int i = 0; i < count; ++i) {
     char name[48];
     block_name(prefix, blocks[i].suffix, name);
@@ -112,9 +105,9 @@ Status InferenceNetwork::bind(const WeightFile& file, const char* prefix, Arena&
   RLS_RETURN_IF_ERROR(check(file));
   const WeightDtype dtype = file.header().dtype;
   const int actions = static_cast<int>(file.header().actions);
-  Blocks blocks[3];
-  const int count = block_list(dtype, blocks);
-  void* carved[3] = {};
+  Blocks blocks[2];
+  const int count = block_list(blocks);
+  void* carved[2] = {};
   for (int i = 0; i < count; ++i) {
     char name[48];
     block_name(prefix, blocks[i].suffix, name);
@@ -122,12 +115,7 @@ Status InferenceNetwork::bind(const WeightFile& file, const char* prefix, Arena&
         arena.allocate(name, blocks[i].bytes, Arena::kDefaultAlignment, &carved[i]));
   }
   act_a_ = static_cast<float*>(carved[0]);
-  if (dtype == WeightDtype::kF32) {
-    act_b_ = static_cast<float*>(carved[1]);
-  } else {
-    act_u8_a_ = static_cast<uint8_t*>(carved[1]);
-    act_u8_b_ = static_cast<uint8_t*>(carved[2]);
-  }
+  act_b_ = static_cast<float*>(carved[1]);
   file_ = &file;
   dtype_ = dtype;
   actions_ = actions;
@@ -169,37 +157,22 @@ Status InferenceNetwork::forward_f32(const uint8_t* frame, float* q_out) {
 
 Status InferenceNetwork::forward_s8(const uint8_t* frame, float* q_out) {
   const WeightFile& f = *file_;
-  float scale = 0;
-  // The frame is already uint8 with scale 1/255: the input is quantised exactly, for free.
+  // conv1: the frame is already uint8 with scale 1/255, so its integer sums are exact.
   RLS_RETURN_IF_ERROR(kernels::s8_conv2d_direct(conv_shape(0), frame, 1.0f / 255.0f,
                                                 f.tensor(0).s8(), f.tensor(0).scales,
                                                 f.tensor(1).f32(), true, act_a_));
-  RLS_RETURN_IF_ERROR(kernels::u8_quantize_activations(kConv1Out, act_a_, act_u8_a_, &scale));
-  RLS_RETURN_IF_ERROR(kernels::s8_conv2d_direct(conv_shape(1), act_u8_a_, scale, f.tensor(2).s8(),
-                                                f.tensor(2).scales, f.tensor(3).f32(), true,
-                                                act_a_));
-  RLS_RETURN_IF_ERROR(kernels::u8_quantize_activations(kConv2Out, act_a_, act_u8_b_, &scale));
-  RLS_RETURN_IF_ERROR(kernels::s8_conv2d_direct(conv_shape(2), act_u8_b_, scale, f.tensor(4).s8(),
-                                                f.tensor(4).scales, f.tensor(5).f32(), true,
-                                                act_a_));
-  RLS_RETURN_IF_ERROR(kernels::u8_quantize_activations(kConv3Out, act_a_, act_u8_a_, &scale));
-  kernels::S8GemmShape fc1;
-  fc1.m = 1;
-  fc1.n = kFc1Out;
-  fc1.k = kFc1In;
-  fc1.lda = fc1.ldb = kFc1In;
-  fc1.ldc = kFc1Out;
-  RLS_RETURN_IF_ERROR(kernels::s8_gemm(fc1, act_u8_a_, scale, f.tensor(6).s8(), f.tensor(6).scales,
-                                       f.tensor(7).f32(), true, act_a_, nullptr, 0));
-  RLS_RETURN_IF_ERROR(kernels::u8_quantize_activations(kFc1Out, act_a_, act_u8_b_, &scale));
-  kernels::S8GemmShape out;
-  out.m = 1;
-  out.n = actions_;
-  out.k = kFc1Out;
-  out.lda = out.ldb = kFc1Out;
-  out.ldc = actions_;
-  return kernels::s8_gemm(out, act_u8_b_, scale, f.tensor(8).s8(), f.tensor(8).scales,
-                          f.tensor(9).f32(), false, q_out, nullptr, 0);
+  // From conv2 on the activations stay f32: int8 weights, dequantised by their row's scale.
+  RLS_RETURN_IF_ERROR(kernels::s8w_conv2d_direct(conv_shape(1), act_a_, f.tensor(2).s8(),
+                                                 f.tensor(2).scales, f.tensor(3).f32(), true,
+                                                 act_b_));
+  RLS_RETURN_IF_ERROR(kernels::s8w_conv2d_direct(conv_shape(2), act_b_, f.tensor(4).s8(),
+                                                 f.tensor(4).scales, f.tensor(5).f32(), true,
+                                                 act_a_));
+  RLS_RETURN_IF_ERROR(kernels::s8w_dense_direct(1, kFc1In, kFc1Out, act_a_, f.tensor(6).s8(),
+                                                f.tensor(6).scales, f.tensor(7).f32(), true,
+                                                act_b_));
+  return kernels::s8w_dense_direct(1, kFc1Out, actions_, act_b_, f.tensor(8).s8(),
+                                   f.tensor(8).scales, f.tensor(9).f32(), false, q_out);
 }
 
 }  // namespace rls::models

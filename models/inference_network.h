@@ -2,15 +2,15 @@
 // the weights are read where they lie (a mapped file, or flash on a Cortex-M), and only the
 // activations live in the arena. Both file dtypes run:
 //   f32: f32 activations, f32 direct convolutions (kernels/direct.h).
-//   int8: int8 weights with per-output-channel scales; every layer input quantised to uint8 with
-//         a per-tensor scale computed at run time (kernels/quantize.h); int32 accumulation; the
-//         layer output dequantised to f32 with the f32 bias added, ReLU, then quantised again for
-//         the next layer. The last layer's output (Q) stays f32.
+//   int8: int8 weights with per-output-channel scales on f32 activations ("W8A32"). conv1 reads
+//         the uint8 frame and sums in exact int32; every later layer sums int8 weights times f32
+//         activations and applies its row's scale, the f32 bias and ReLU. f32 activations cost
+//         nothing in flash and keep the int8 network within 0.001 of the f32 one, where 8-bit
+//         activations cost 0.004-0.009 and flipped greedy actions (docs/FORMAT.md).
 //
-// Arena (batch 1), named blocks of the plan:
-//   f32:  act_a 51,200 B (conv1 out, conv3 out) + act_b 20,736 B (conv2 out, fc1 out)  = 71,936 B
-//   int8: act_f32 51,200 B (each layer's f32 output) + act_u8_a 12,800 B + act_u8_b 5,184 B
-//         + the frame is read as uint8 in place (no input buffer)                      = 69,184 B
+// Arena (batch 1), named blocks of the plan, for both dtypes:
+//   act_a 51,200 B (conv1 out, conv3 out) + act_b 20,736 B (conv2 out, fc1 out) = 71,936 B;
+//   the frame is read as uint8 in place (no input buffer).
 //
 // Use: WeightFile::open(flash, size, &file); InferenceNetwork::plan(file, "q", plan); carve an
 // arena of plan.total_bytes(); net.bind(file, "q", arena); net.forward(frame, q).
@@ -56,10 +56,8 @@ class InferenceNetwork {
   const WeightFile* file_ = nullptr;
   WeightDtype dtype_ = WeightDtype::kF32;
   int actions_ = 0;
-  float* act_a_ = nullptr;       // f32: conv1/conv3 outputs; int8: every layer's f32 output
-  float* act_b_ = nullptr;       // f32 only: conv2/fc1 outputs
-  uint8_t* act_u8_a_ = nullptr;  // int8 only: conv1 out, conv3 out quantised
-  uint8_t* act_u8_b_ = nullptr;  // int8 only: conv2 out, fc1 out quantised
+  float* act_a_ = nullptr;  // conv1 and conv3 outputs
+  float* act_b_ = nullptr;  // conv2 and fc1 outputs
 };
 
 }  // namespace rls::models

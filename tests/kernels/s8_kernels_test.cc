@@ -1,7 +1,7 @@
-// The int8 path and the direct (scratch-free) convolutions: the quantisation rules of
-// kernels/quantize.h, the s8 GEMM against an int64 reference (integer sums are exact, so the
-// results must match to the bit), and the direct convolutions against the scalar im2col-free
-// reference of conv2d.h.
+// The int8 path and the direct (scratch-free) convolutions: the weight quantisation of
+// kernels/quantize.h, the u8 x s8 convolution against an int64 reference (integer sums are exact,
+// so the results must match to the bit), the int8-weight f32-activation layers against double
+// loops, and the f32 direct convolutions against the scalar reference of conv2d.h.
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -10,7 +10,6 @@
 
 #include "kernels/conv2d.h"
 #include "kernels/direct.h"
-#include "kernels/gemm_s8.h"
 #include "kernels/quantize.h"
 #include "tests/kernels/kernel_test_util.h"
 
@@ -28,88 +27,12 @@ float reference_epilogue(int64_t sum, float a_scale, float b_scale, const float*
   return v;
 }
 
-TEST(S8Gemm, MatchesInt64ReferenceBitForBitOnRaggedShapes) {
-  TestRng rng(5);
-  const int sizes[] = {1, 2, 3, 4, 5, 7, 8, 15, 16, 17, 31, 64, 97, 512};
-  for (int trial = 0; trial < 150; ++trial) {
-    S8GemmShape s;
-    s.m = rng.pick(sizes) % 40 + 1;
-    s.n = rng.pick(sizes);
-    s.k = trial == 0 ? 3136 : rng.pick(sizes);
-    s.lda = s.k + trial % 3;
-    s.ldb = s.k + trial % 2;
-    s.ldc = s.n + trial % 4;
-    std::vector<uint8_t> a(static_cast<size_t>(s.m) * s.lda);
-    std::vector<int8_t> b(static_cast<size_t>(s.n) * s.ldb);
-    std::vector<float> scales(s.n), bias(s.n);
-    for (auto& v : a)
-      v = static_cast<uint8_t>(rng.uniform_int(0, 255));
-    for (auto& v : b)
-      v = static_cast<int8_t>(rng.uniform_int(-127, 127));
-    for (auto& v : scales)
-      v = rng.uniform(1e-4f, 1e-2f);
-    for (auto& v : bias)
-      v = rng.uniform(-1, 1);
-    const float a_scale = rng.uniform(1e-3f, 1e-1f);
-    const bool relu = trial % 2 == 0;
-    const bool with_bias = trial % 3 != 0;
-    std::vector<float> c(static_cast<size_t>(s.m) * s.ldc, -7.0f);
-    std::vector<float> c_scalar = c;
-    ASSERT_TRUE(s8_gemm(s, a.data(), a_scale, b.data(), scales.data(),
-                        with_bias ? bias.data() : nullptr, relu, c.data(), nullptr, 0)
-                    .ok());
-    ASSERT_TRUE(s8_gemm_scalar(s, a.data(), a_scale, b.data(), scales.data(),
-                               with_bias ? bias.data() : nullptr, relu, c_scalar.data())
-                    .ok());
-    for (int i = 0; i < s.m; ++i) {
-      for (int j = 0; j < s.ldc; ++j) {
-        const size_t at = static_cast<size_t>(i) * s.ldc + j;
-        if (j >= s.n) {
-          ASSERT_EQ(c[at], -7.0f) << "padding column written";
-          continue;
-        }
-        int64_t sum = 0;
-        for (int p = 0; p < s.k; ++p)
-          sum += int64_t{a[static_cast<size_t>(i) * s.lda + p]} *
-                 b[static_cast<size_t>(j) * s.ldb + p];
-        const float want =
-            reference_epilogue(sum, a_scale, scales[j], with_bias ? bias.data() : nullptr, j, relu);
-        ASSERT_EQ(c[at], want) << trial << " " << i << "," << j;
-        ASSERT_EQ(c_scalar[at], want);
-      }
-    }
-  }
-}
-
-TEST(S8Gemm, LargestKDoesNotOverflow) {
-  std::vector<uint8_t> a(kS8GemmMaxK, 255);
-  std::vector<int8_t> b(kS8GemmMaxK, -127);
-  EXPECT_EQ(u8s8_dot(a.data(), b.data(), kS8GemmMaxK), -255 * 127 * kS8GemmMaxK);
+TEST(U8S8Dot, LargestKDoesNotOverflow) {
+  std::vector<uint8_t> a(kS8DotMaxK, 255);
+  std::vector<int8_t> b(kS8DotMaxK, -127);
+  EXPECT_EQ(u8s8_dot(a.data(), b.data(), kS8DotMaxK), -255 * 127 * kS8DotMaxK);
   std::fill(b.begin(), b.end(), int8_t{127});
-  EXPECT_EQ(u8s8_dot(a.data(), b.data(), kS8GemmMaxK), 255 * 127 * kS8GemmMaxK);
-}
-
-TEST(S8Gemm, BadArgumentsAreStatuses) {
-  uint8_t a[4] = {};
-  int8_t b[4] = {};
-  float s[1] = {1}, c[1] = {};
-  S8GemmShape shape{1, 1, 4, 4, 4, 1};
-  EXPECT_TRUE(s8_gemm(shape, a, 1, b, s, nullptr, false, c, nullptr, 0).ok());
-  S8GemmShape bad = shape;
-  bad.k = 0;
-  EXPECT_EQ(s8_gemm(bad, a, 1, b, s, nullptr, false, c, nullptr, 0).code(),
-            StatusCode::kInvalidArgument);
-  bad = shape;
-  bad.k = kS8GemmMaxK + 1;
-  bad.lda = bad.ldb = bad.k;
-  EXPECT_EQ(s8_gemm(bad, a, 1, b, s, nullptr, false, c, nullptr, 0).code(),
-            StatusCode::kInvalidArgument);
-  bad = shape;
-  bad.lda = 3;
-  EXPECT_FALSE(s8_gemm(bad, a, 1, b, s, nullptr, false, c, nullptr, 0).ok());
-  EXPECT_FALSE(s8_gemm(shape, a, 1, b, nullptr, nullptr, false, c, nullptr, 0).ok());
-  EXPECT_FALSE(s8_gemm(shape, nullptr, 1, b, s, nullptr, false, c, nullptr, 0).ok());
-  EXPECT_EQ(s8_gemm_scratch_bytes(shape), 0u);
+  EXPECT_EQ(u8s8_dot(a.data(), b.data(), kS8DotMaxK), 255 * 127 * kS8DotMaxK);
 }
 
 TEST(Quantize, RowsAreSymmetricPerChannel) {
@@ -149,24 +72,6 @@ TEST(Quantize, RandomRowsStayWithinHalfAStep) {
     }
     EXPECT_EQ(max_q, 127);  // the row's largest magnitude lands on the end of the range
   }
-}
-
-TEST(Quantize, ActivationsAreUnsignedWithADynamicScale) {
-  const float x[5] = {0.0f, 2.0f, 1.0f, -3.0f, 0.004f};
-  uint8_t q[5];
-  float scale = 0;
-  ASSERT_TRUE(u8_quantize_activations(5, x, q, &scale).ok());
-  EXPECT_EQ(scale, 2.0f / 255.0f);
-  EXPECT_EQ(q[0], 0);
-  EXPECT_EQ(q[1], 255);
-  EXPECT_EQ(q[2], 128);  // 127.5 rounds half up
-  EXPECT_EQ(q[3], 0);    // negative: clamped
-  EXPECT_EQ(q[4], 1);    // 0.51 rounds up
-  const float zeros[3] = {0, -1, 0};
-  ASSERT_TRUE(u8_quantize_activations(3, zeros, q, &scale).ok());
-  EXPECT_EQ(scale, 1.0f);
-  EXPECT_EQ(q[0] + q[1] + q[2], 0);
-  EXPECT_FALSE(u8_quantize_activations(0, x, q, &scale).ok());
 }
 
 Conv2dShape random_conv(TestRng& rng) {
@@ -261,6 +166,103 @@ TEST(DirectConv, S8MatchesAnInt64Reference) {
   }
 }
 
+// int8 weights on f32 activations: against a double loop over the dequantised weights.
+TEST(DirectConv, S8WeightsOnF32ActivationsMatchADoubleReference) {
+  TestRng rng(19);
+  for (int trial = 0; trial < 120; ++trial) {
+    Conv2dShape s = trial == 0 ? Conv2dShape{1, 20, 20, 32, 64, 4, 4, 2, 0} : random_conv(rng);
+    std::vector<float> in(static_cast<size_t>(s.batch) * s.in_h * s.in_w * s.in_c);
+    std::vector<int8_t> w(static_cast<size_t>(s.out_c) * s.patch());
+    std::vector<float> scales(s.out_c), bias(s.out_c);
+    for (auto& v : in)
+      v = rng.uniform(0, 1);
+    for (auto& v : w)
+      v = static_cast<int8_t>(rng.uniform_int(-127, 127));
+    for (auto& v : scales)
+      v = rng.uniform(1e-4f, 1e-2f);
+    for (auto& v : bias)
+      v = rng.uniform(-1, 1);
+    const bool relu = trial % 2 == 0;
+    const int oh = s.out_h(), ow = s.out_w();
+    std::vector<float> got(static_cast<size_t>(s.batch) * oh * ow * s.out_c);
+    ASSERT_TRUE(
+        s8w_conv2d_direct(s, in.data(), w.data(), scales.data(), bias.data(), relu, got.data())
+            .ok());
+    for (int b = 0; b < s.batch; ++b)
+      for (int oy = 0; oy < oh; ++oy)
+        for (int ox = 0; ox < ow; ++ox)
+          for (int oc = 0; oc < s.out_c; ++oc) {
+            double sum = 0, magnitude = 0;
+            for (int ky = 0; ky < s.kernel_h; ++ky)
+              for (int kx = 0; kx < s.kernel_w; ++kx)
+                for (int ic = 0; ic < s.in_c; ++ic) {
+                  const size_t x =
+                      ((static_cast<size_t>(b) * s.in_h + oy * s.stride + ky) * s.in_w +
+                       ox * s.stride + kx) *
+                          s.in_c +
+                      ic;
+                  const size_t k =
+                      ((static_cast<size_t>(oc) * s.kernel_h + ky) * s.kernel_w + kx) * s.in_c + ic;
+                  sum += double{in[x]} * w[k];
+                  magnitude += std::fabs(double{in[x]} * w[k]);
+                }
+            double want = sum * scales[oc] + bias[oc];
+            if (relu && !(want > 0)) want = 0;
+            const size_t at = ((static_cast<size_t>(b) * oh + oy) * ow + ox) * s.out_c + oc;
+            // patch() + 2 float roundings of partial sums bounded by the magnitude of the sum.
+            const double bound = (s.patch() + 3.0) * testing::kUnitRoundoff *
+                                     (magnitude * scales[oc] + std::fabs(bias[oc])) +
+                                 1e-7;
+            ASSERT_NEAR(got[at], want, bound) << trial;
+          }
+  }
+}
+
+TEST(DenseDirect, S8WeightsOnF32ActivationsMatchADoubleReference) {
+  TestRng rng(23);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int batch = rng.uniform_int(1, 3), in = trial == 0 ? 3136 : rng.uniform_int(1, 700),
+              out = rng.uniform_int(1, 20);
+    std::vector<float> x(static_cast<size_t>(batch) * in), scales(out), bias(out),
+        y(static_cast<size_t>(batch) * out);
+    std::vector<int8_t> w(static_cast<size_t>(out) * in);
+    for (auto& v : x)
+      v = rng.uniform(-1, 1);
+    for (auto& v : w)
+      v = static_cast<int8_t>(rng.uniform_int(-127, 127));
+    for (auto& v : scales)
+      v = rng.uniform(1e-4f, 1e-2f);
+    for (auto& v : bias)
+      v = rng.uniform(-1, 1);
+    const bool relu = trial % 2 == 1;
+    ASSERT_TRUE(s8w_dense_direct(batch, in, out, x.data(), w.data(), scales.data(), bias.data(),
+                                 relu, y.data())
+                    .ok());
+    for (int b = 0; b < batch; ++b)
+      for (int o = 0; o < out; ++o) {
+        double sum = 0, magnitude = 0;
+        for (int i = 0; i < in; ++i) {
+          const double p = static_cast<double>(w[static_cast<size_t>(o) * in + i]) *
+                           x[static_cast<size_t>(b) * in + i];
+          sum += p;
+          magnitude += std::fabs(p);
+        }
+        double want = sum * scales[o] + bias[o];
+        if (relu && !(want > 0)) want = 0;
+        ASSERT_NEAR(
+            y[static_cast<size_t>(b) * out + o], want,
+            (in + 3.0) * testing::kUnitRoundoff * (magnitude * scales[o] + std::fabs(bias[o])) +
+                1e-7)
+            << trial;
+      }
+  }
+  float x[4] = {}, scale = 1, y[1] = {};
+  int8_t w[4] = {};
+  EXPECT_FALSE(s8w_dense_direct(1, 4, 1, x, w, nullptr, nullptr, false, y).ok());
+  EXPECT_FALSE(s8w_dense_direct(1, 0, 1, x, w, &scale, nullptr, false, y).ok());
+  EXPECT_TRUE(s8w_dense_direct(1, 4, 1, x, w, &scale, nullptr, false, y).ok());
+}
+
 TEST(DirectConv, PaddingAndNullsAreStatuses) {
   Conv2dShape s{1, 4, 4, 1, 1, 3, 3, 1, 1};
   float in[16] = {}, w[9] = {}, out[16] = {};
@@ -271,6 +273,7 @@ TEST(DirectConv, PaddingAndNullsAreStatuses) {
   uint8_t in8[16] = {};
   int8_t w8[9] = {};
   EXPECT_FALSE(s8_conv2d_direct(s, in8, 1, w8, nullptr, nullptr, false, out).ok());
+  EXPECT_FALSE(s8w_conv2d_direct(s, in, w8, nullptr, nullptr, false, out).ok());
   EXPECT_EQ(direct_conv2d_scratch_bytes(s), 0u);
   EXPECT_FALSE(f32_dense_direct(0, 1, 1, in, w, nullptr, false, out).ok());
 }

@@ -112,9 +112,34 @@ TEST(InferenceNetwork, Int8FileStaysCloseToF32) {
       max_q = std::fmax(max_q, std::fabs(q32[a]));
     }
   }
-  // 8-bit weights and activations: about 1% of the output's scale on this untrained network.
+  // 8-bit weights (plain rounding), f32 activations: under 1% of the output's scale.
   EXPECT_LT(max_diff, 0.02 * max_q + 1e-4) << max_diff << " of " << max_q;
   EXPECT_GT(max_diff, 0.0);  // it really is a different computation
+}
+
+// The int8 file computes the documented function: the f32 network with each weight replaced by
+// scale * q (f32 activations throughout), here run by the training network's own kernels.
+TEST(InferenceNetwork, Int8FileIsTheNetworkOfItsDequantisedWeights) {
+  Reference ref(8);
+  auto s8 = bind_file(ref.net.parameters(), WeightDtype::kS8);
+  Reference dequantised(8);
+  float* p = dequantised.net.parameters();
+  for (int i = 0; i < kTensorCount; i += 2) {
+    const ParameterTensor t = Network::tensor(4, i);
+    const WeightTensor& view = s8->file.tensor(i);
+    ASSERT_EQ(view.dtype, WeightDtype::kS8);
+    const size_t cols = t.count / static_cast<size_t>(t.shape[0]);
+    for (size_t k = 0; k < t.count; ++k)
+      p[t.offset + k] = view.scales[k / cols] * static_cast<float>(view.s8()[k]);
+  }
+  for (const auto& frame : grid_frames(5)) {
+    float want[4], got[4];
+    dequantised.forward(frame.data(), want);
+    ASSERT_TRUE(s8->net.forward(frame.data(), got).ok());
+    // Same real weights, different summation orders (and the int8 path scales after summing).
+    for (int a = 0; a < 4; ++a)
+      ASSERT_NEAR(got[a], want[a], 1e-5f * (1 + std::fabs(want[a])));
+  }
 }
 
 TEST(InferenceNetwork, ArenaIsThePlanAndSmall) {
@@ -123,7 +148,8 @@ TEST(InferenceNetwork, ArenaIsThePlanAndSmall) {
   for (WeightDtype dtype : {WeightDtype::kF32, WeightDtype::kS8}) {
     auto b = bind_file(ref.net.parameters(), dtype);
     EXPECT_EQ(b->arena.high_water(), b->plan.total_bytes());
-    EXPECT_EQ(b->plan.total_bytes(), dtype == WeightDtype::kF32 ? 71936u : 69184u);
+    // Both dtypes keep f32 activations in the same two buffers.
+    EXPECT_EQ(b->plan.total_bytes(), 71936u);
     // Forward allocates nothing, from the arena or the heap.
     const uint64_t before = heap_guard::allocation_count();
     float q[4];
@@ -166,7 +192,7 @@ TEST(InferenceNetwork, RefusesFilesOfAnotherNetworkAndMisuse) {
   ASSERT_TRUE(WeightFile::open(good.data(), good.size(), &good_file).ok());
   status = net.bind(good_file, "q", arena);
   EXPECT_EQ(status.code(), StatusCode::kOutOfMemory);
-  EXPECT_NE(std::strstr(status.message(), "q.act_f32"), nullptr) << status.message();
+  EXPECT_NE(std::strstr(status.message(), "q.act_a"), nullptr) << status.message();
   WeightFile unopened;
   EXPECT_EQ(InferenceNetwork::check(unopened).code(), StatusCode::kFailedPrecondition);
 }

@@ -11,6 +11,12 @@ if(TARGET rlshape-bench)
   set_tests_properties(bench.smoke PROPERTIES LABELS tools TIMEOUT 600)
 endif()
 
+# Calibrated int8 export: GPTQ rounding and the whole calibration checked through the runtime.
+if(TARGET rls_export)
+  rls_add_test(tools_calibration_tests LABEL tools TIMEOUT 900 SOURCES int8_calibration_test.cc
+    LIBS rls_export rls_models rls_env)
+endif()
+
 if(NOT TARGET rlshape-sim)
   return()
 endif()

@@ -3,6 +3,7 @@
 // firmware's loader checks, `emit-c` turns a file into a source that places it in flash.
 // Exit codes: 0 success, 1 a file is bad or unreadable (one line on stderr saying why), 2 bad
 // usage.
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "env/grid_nav.h"
 #include "models/inference_network.h"
 #include "models/network.h"
 #include "runtime/posix_file.h"
@@ -23,7 +25,8 @@ namespace {
 
 constexpr const char* kUsage =
     "rlshape-export --from RUN_DIR --net q|p [--dtype f32|int8] [--format rlsw|safetensors] "
-    "--out FILE [--emit-c SRC] [--symbol NAME]\n"
+    "--out FILE [--rounding calibrated|nearest] [--calibration-states N] [--emit-c SRC] "
+    "[--symbol NAME]\n"
     "       rlshape-export inspect FILE\n"
     "       rlshape-export verify FILE\n"
     "       rlshape-export emit-c FILE --out SRC [--symbol NAME]";
@@ -178,6 +181,36 @@ int emit_c_main(int argc, char** argv) {
   return 0;
 }
 
+// The calibration frames: `wanted` evenly spaced cells of the run's grid (0: all of them, at most
+// kMaxCalibrationStates), the states the exported network will be asked about.
+constexpr int64_t kMaxCalibrationStates = 1024;
+
+Status calibrate_on_grid(const std::vector<float>& parameters, const LoadedRun& run, int64_t wanted,
+                         CalibratedInt8* calibrated, int* states) {
+  GridNav grid;
+  RLS_RETURN_IF_ERROR(GridNav::create(GridConfig::paper(run.grid), &grid));
+  const int64_t cells = grid.cell_count();
+  if (wanted > cells) {
+    return Status::Error(
+        StatusCode::kInvalidArgument, "--calibration-states %lld: the %dx%d grid has %lld states",
+        static_cast<long long>(wanted), run.grid, run.grid, static_cast<long long>(cells));
+  }
+  const int64_t count = wanted > 0 ? wanted : std::min(cells, kMaxCalibrationStates);
+  std::vector<uint8_t> frames(static_cast<size_t>(count) * kFrameBytes);
+  for (int64_t i = 0; i < count; ++i) {
+    // Cells 1..cells, spread evenly (all of them when count == cells).
+    const int64_t cell = 1 + i * cells / count;
+    int32_t x = 0;
+    int32_t y = 0;
+    RLS_RETURN_IF_ERROR(grid.cell_position(static_cast<int32_t>(cell), &x, &y));
+    RLS_RETURN_IF_ERROR(grid.place(x, y));
+    grid.observe(&frames[static_cast<size_t>(i) * kFrameBytes]);
+  }
+  *states = static_cast<int>(count);
+  return calibrate_int8(parameters.data(), run.actions, frames.data(), static_cast<int>(count),
+                        calibrated);
+}
+
 int export_main(int argc, char** argv) {
   const char* command = "rlshape-export";
   sim::Flags flags(command,
@@ -186,6 +219,12 @@ int export_main(int argc, char** argv) {
                        {"net", "q|p", "which network: Q (online) or P (potential)"},
                        {"dtype", "f32|int8", "weights dtype of an rlsw file (default f32)"},
                        {"format", "rlsw|safetensors", "file format (default rlsw)"},
+                       {"rounding", "calibrated|nearest",
+                        "int8: rounding calibrated on the run's grid states (default) or plain "
+                        "round-to-nearest"},
+                       {"calibration-states", "N",
+                        "int8 calibrated: N evenly spaced states of the grid (default all, at "
+                        "most 1,024)"},
                        {"out", "FILE", "file to write (atomically)"},
                        {"emit-c", "SRC", "also write a C/C++ (or .S) source of the file"},
                        {"symbol", "NAME", "array name for --emit-c (default rls_weights)"},
@@ -207,6 +246,16 @@ int export_main(int argc, char** argv) {
   if (format == "safetensors" && dtype != "f32") {
     return fail(command, "--dtype int8 needs --format rlsw (safetensors export is f32)", 2);
   }
+  std::string rounding;
+  if (!flags.choice("rounding", {"calibrated", "nearest"}, "calibrated", &rounding)) return 2;
+  int64_t calibration_states = 0;
+  if (!flags.integer("calibration-states", 1, 1000000, 0, &calibration_states)) return 2;
+  if (dtype != "int8" && (flags.has("rounding") || flags.has("calibration-states"))) {
+    return fail(command, "--rounding and --calibration-states need --dtype int8", 2);
+  }
+  if (rounding == "nearest" && flags.has("calibration-states")) {
+    return fail(command, "--calibration-states needs --rounding calibrated", 2);
+  }
   if (format == "safetensors" && flags.has("emit-c")) {
     return fail(command, "--emit-c needs --format rlsw", 2);
   }
@@ -223,7 +272,25 @@ int export_main(int argc, char** argv) {
   }
   const std::vector<float>& parameters = net == "q" ? run.q : run.p;
   std::vector<uint8_t> bytes;
-  if (format == "rlsw") {
+  std::string calibration_note;
+  if (format == "rlsw" && dtype == "int8" && rounding == "calibrated") {
+    CalibratedInt8 calibrated;
+    int states = 0;
+    status = calibrate_on_grid(parameters, run, calibration_states, &calibrated, &states);
+    if (status.ok())
+      status = build_rlsw_calibrated(parameters.data(), run.actions, calibrated, &bytes);
+    if (status.ok()) {
+      char note[160];
+      std::snprintf(note, sizeof(note),
+                    "; calibrated on %d of %d states, max |Q_int8 - Q_f32| on them %.5f "
+                    "(nearest rounding %.5f)",
+                    states, run.grid * run.grid, calibrated.report.max_q_error_calibrated,
+                    calibrated.report.max_q_error_plain);
+      calibration_note = note;
+    }
+    WeightFile check;
+    if (status.ok()) status = open_and_check(bytes, &check);
+  } else if (format == "rlsw") {
     status = build_rlsw(parameters.data(), run.actions,
                         dtype == "int8" ? WeightDtype::kS8 : WeightDtype::kF32, &bytes);
     // Never ship a file the loader would refuse.
@@ -242,10 +309,10 @@ int export_main(int argc, char** argv) {
     status = emit_source(bytes, out, flags.text("emit-c", ""), symbol);
   }
   if (!status.ok()) return fail(command, status.message(), 1);
-  std::printf("wrote %s: %s of %s, %s, %s B\n", out.c_str(), net == "q" ? "Q" : "P",
+  std::printf("wrote %s: %s of %s, %s, %s B%s\n", out.c_str(), net == "q" ? "Q" : "P",
               flags.text("from", "").c_str(),
               format == "rlsw" ? (dtype == "int8" ? "rlsw int8" : "rlsw f32") : "safetensors f32",
-              grouped(bytes.size()).text);
+              grouped(bytes.size()).text, calibration_note.c_str());
   return 0;
 }
 

@@ -1,5 +1,6 @@
 #include "tools/export/rlsw_writer.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 
@@ -83,8 +84,31 @@ Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions,
       const int rows = static_cast<int>(t.shape[0]);
       const int cols = static_cast<int>(r.count / static_cast<size_t>(rows));
       std::vector<float> scales(static_cast<size_t>(rows));
-      RLS_RETURN_IF_ERROR(kernels::s8_quantize_rows(
-          rows, cols, t.data, reinterpret_cast<int8_t*>(p + r.data_offset), scales.data()));
+      int8_t* values = reinterpret_cast<int8_t*>(p + r.data_offset);
+      if (t.values == nullptr) {
+        RLS_RETURN_IF_ERROR(kernels::s8_quantize_rows(rows, cols, t.data, values, scales.data()));
+      } else {
+        if (t.scales == nullptr) {
+          return Status::Error(StatusCode::kInvalidArgument, "export: %s has values, no scales",
+                               t.name);
+        }
+        for (size_t k = 0; k < r.count; ++k) {
+          if (t.values[k] < -127) {
+            return Status::Error(StatusCode::kInvalidArgument,
+                                 "export: %s element %zu is -128 (the range is -127..127)", t.name,
+                                 k);
+          }
+        }
+        for (int row = 0; row < rows; ++row) {
+          const float s = t.scales[row];
+          if (!(s > 0) || !std::isfinite(s)) {
+            return Status::Error(StatusCode::kInvalidArgument,
+                                 "export: %s scale %d is not finite and > 0", t.name, row);
+          }
+        }
+        std::memcpy(values, t.values, r.count);
+        std::memcpy(scales.data(), t.scales, sizeof(float) * static_cast<size_t>(rows));
+      }
       for (int row = 0; row < rows; ++row) {
         uint32_t bits;
         std::memcpy(&bits, &scales[static_cast<size_t>(row)], 4);
@@ -117,8 +141,11 @@ Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions,
   return Status::Ok();
 }
 
-Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
-                  std::vector<uint8_t>* out) {
+namespace {
+
+// The DQN's table; with `calibrated`, int8 weights and biases come from it.
+Status build_dqn_rlsw(const float* parameters, int actions, WeightDtype dtype,
+                      const CalibratedInt8* calibrated, std::vector<uint8_t>* out) {
   if (parameters == nullptr || out == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument, "export: null parameters or output");
   }
@@ -136,9 +163,37 @@ Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
       in.shape[d] = d < t.rank ? t.shape[d] : 0;
     in.data = parameters + t.offset;
     in.quantise = i % 2 == 0;  // weight tensors; biases stay f32
+    if (calibrated != nullptr) {
+      const CalibratedLayer& layer = calibrated->layers[i / 2];
+      const size_t rows = static_cast<size_t>(t.shape[0]);
+      const bool fits = in.quantise ? layer.values.size() == t.count && layer.scales.size() == rows
+                                    : layer.bias.size() == t.count;
+      if (!fits) {
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "export: calibrated %s does not match the network's shape", t.name);
+      }
+      if (in.quantise) {
+        in.values = layer.values.data();
+        in.scales = layer.scales.data();
+      } else {
+        in.data = layer.bias.data();
+      }
+    }
   }
   return build_rlsw_tensors(WeightArch::kNatureDqn84, dtype, actions, tensors, models::kTensorCount,
                             out);
+}
+
+}  // namespace
+
+Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
+                  std::vector<uint8_t>* out) {
+  return build_dqn_rlsw(parameters, actions, dtype, nullptr, out);
+}
+
+Status build_rlsw_calibrated(const float* parameters, int actions, const CalibratedInt8& calibrated,
+                             std::vector<uint8_t>* out) {
+  return build_dqn_rlsw(parameters, actions, WeightDtype::kS8, &calibrated, out);
 }
 
 Status build_safetensors(const float* parameters, int actions,

@@ -9,17 +9,21 @@
 
 #include "runtime/status.h"
 #include "runtime/weight_file.h"
+#include "tools/export/int8_calibration.h"
 
 namespace rls::exporter {
 
 // One tensor for the generic writer: real values in rlshape's layout, quantised to int8 per row
-// of shape[0] when `quantise` and the file is int8.
+// of shape[0] when `quantise` and the file is int8 -- by plain rounding (kernels/quantize.h), or
+// taken as given from `values` and `scales` when those are set (calibrated rounding).
 struct RlswTensorInput {
   const char* name;
   int rank;
   int64_t shape[kWeightMaxRank];
   const float* data;
   bool quantise;
+  const int8_t* values = nullptr;  // [shape[0] x rest], each in -127..127
+  const float* scales = nullptr;   // [shape[0]], finite and > 0
 };
 
 // Any table (tests build small files with it); build_rlsw is this with the DQN's table.
@@ -29,6 +33,10 @@ Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions,
 // rlsw, f32 or int8 (weights quantised per output channel, biases f32).
 Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
                   std::vector<uint8_t>* out);
+
+// int8 rlsw from calibrated integers, scales and biases (tools/export/int8_calibration.h).
+Status build_rlsw_calibrated(const float* parameters, int actions, const CalibratedInt8& calibrated,
+                             std::vector<uint8_t>* out);
 
 // safetensors with PyTorch's names and layouts: conv weights OIHW, fc1.weight's columns in C,H,W
 // order, "F32" little-endian. `metadata` pairs go into "__metadata__".

@@ -31,12 +31,33 @@ rls_export_cli_test(q_f32 PROGRAM rlshape-export EXIT 0 FIXTURES export_run SETU
   FILE ${EXPORT_OUT}/q.rlsw SIZE 6720848)
 rls_export_cli_test(q_int8 PROGRAM rlshape-export EXIT 0 FIXTURES export_run SETUP export_q8
   ARGS "--from=${EXPORT_RUN} --net=q --dtype=int8 --out=${EXPORT_OUT}/q8.rlsw"
+  STDOUT "rlsw int8, 1,685,520 B; calibrated on 4 of 4 states, max \\|Q_int8 - Q_f32\\| on them [0-9.]+ \\(nearest rounding [0-9.]+\\)"
   FILE ${EXPORT_OUT}/q8.rlsw SIZE 1685520)
+rls_export_cli_test(q_int8_nearest PROGRAM rlshape-export EXIT 0 FIXTURES export_run
+  ARGS "--from ${EXPORT_RUN} --net q --dtype int8 --rounding nearest --out ${EXPORT_OUT}/q8n.rlsw"
+  STDOUT "rlsw int8, 1,685,520 B\n$" FILE ${EXPORT_OUT}/q8n.rlsw SIZE 1685520)
+rls_export_cli_test(q_int8_some_states PROGRAM rlshape-export EXIT 0 FIXTURES export_run
+  ARGS "--from ${EXPORT_RUN} --net q --dtype int8 --calibration-states 2 --out ${EXPORT_OUT}/q8s.rlsw"
+  STDOUT "calibrated on 2 of 4 states")
+rls_export_cli_test(too_many_states PROGRAM rlshape-export EXIT 1 ONE_LINE_ERROR FIXTURES export_run
+  ARGS "--from ${EXPORT_RUN} --net q --dtype int8 --calibration-states 5 --out ${EXPORT_OUT}/q8x.rlsw"
+  STDERR "--calibration-states 5: the 2x2 grid has 4 states")
+rls_export_cli_test(bad_rounding PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  ARGS "--from ${EXPORT_RUN} --net q --dtype int8 --rounding up --out ${EXPORT_OUT}/x" STDERR "--rounding")
+rls_export_cli_test(bad_calibration_states PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  ARGS "--from ${EXPORT_RUN} --net q --dtype int8 --calibration-states 0 --out ${EXPORT_OUT}/x"
+  STDERR "--calibration-states")
+rls_export_cli_test(rounding_needs_int8 PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  ARGS "--from ${EXPORT_RUN} --net q --rounding nearest --out ${EXPORT_OUT}/x"
+  STDERR "need --dtype int8")
+rls_export_cli_test(states_need_calibrated PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  ARGS "--from ${EXPORT_RUN} --net q --dtype int8 --rounding nearest --calibration-states 2 --out ${EXPORT_OUT}/x"
+  STDERR "needs --rounding calibrated")
 rls_export_cli_test(p_safetensors PROGRAM rlshape-export EXIT 0 FIXTURES export_run
   ARGS "--from ${EXPORT_RUN} --net p --format safetensors --out ${EXPORT_OUT}/p.safetensors"
   STDOUT "safetensors f32" FILE ${EXPORT_OUT}/p.safetensors SIZE 6720992)
 rls_export_cli_test(q_int8_emit_c PROGRAM rlshape-export EXIT 0 FIXTURES export_run
-  ARGS "--from ${EXPORT_RUN} --net q --dtype int8 --out ${EXPORT_OUT}/q8b.rlsw --emit-c ${EXPORT_OUT}/q8b.S --symbol rls_q"
+  ARGS "--from ${EXPORT_RUN} --net q --dtype int8 --rounding nearest --out ${EXPORT_OUT}/q8b.rlsw --emit-c ${EXPORT_OUT}/q8b.S --symbol rls_q"
   FILE ${EXPORT_OUT}/q8b.S)
 
 # inspect and verify.
@@ -100,7 +121,7 @@ rls_export_cli_test(no_run PROGRAM rlshape-export EXIT 1 ONE_LINE_ERROR
 # rlshape-sim eval runs both files.
 rls_export_cli_test(eval_int8_vs_f32 PROGRAM rlshape-sim EXIT 0 FIXTURES "export_q8;export_q32"
   ARGS "eval --weights ${EXPORT_OUT}/q8.rlsw --grid 2 --reference ${EXPORT_OUT}/q.rlsw"
-  STDOUT "int8, 4 actions\\) on 2x2: test session .*arena 69,184 B.*greedy action agrees on [0-9]+ of 4 states")
+  STDOUT "int8, 4 actions\\) on 2x2: test session .*arena 71,936 B.*greedy action agrees on [0-9]+ of 4 states")
 rls_export_cli_test(eval_dump_q PROGRAM rlshape-sim EXIT 0 FIXTURES export_q32
   ARGS "eval --weights ${EXPORT_OUT}/q.rlsw --grid 2 --dump-q"
   STDOUT "^cell,q0,q1,q2,q3\n1,[-0-9.e]+,[-0-9.e]+,[-0-9.e]+,[-0-9.e]+\n2,.*\n4,[^\n]*\n$")

@@ -1,0 +1,226 @@
+// Calibrated int8 export (tools/export/int8_calibration.h): GPTQ rounding against plain rounding
+// on hand-checkable cases, and the whole calibration on a network, checked with the runtime's
+// InferenceNetwork (the numbers the exporter reports are the ones a controller will compute).
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "env/grid_nav.h"
+#include "kernels/quantize.h"
+#include "models/inference_network.h"
+#include "models/network.h"
+#include "runtime/rng.h"
+#include "tools/export/int8_calibration.h"
+#include "tools/export/rlsw_writer.h"
+
+namespace rls::exporter {
+namespace {
+
+std::vector<float> random_matrix(Rng& rng, size_t count, float lo, float hi) {
+  std::vector<float> v(count);
+  for (auto& x : v)
+    x = lo + (hi - lo) * rng.uniform_float();
+  return v;
+}
+
+// With a diagonal Hessian no column's error says anything about another's: GPTQ spreads nothing
+// and must give plain rounding, bit for bit.
+TEST(Gptq, DiagonalHessianGivesPlainRounding) {
+  Rng rng(3, 1);
+  const int rows = 7, cols = 40;
+  const std::vector<float> w = random_matrix(rng, static_cast<size_t>(rows) * cols, -2, 2);
+  std::vector<double> h(static_cast<size_t>(cols) * cols, 0.0);
+  for (int i = 0; i < cols; ++i)
+    h[static_cast<size_t>(i) * cols + i] = 0.1 + rng.uniform_float();
+  std::vector<int8_t> q(w.size()), plain(w.size());
+  std::vector<float> scales(rows), plain_scales(rows);
+  ASSERT_TRUE(gptq_round_rows(rows, cols, w.data(), &h, q.data(), scales.data()).ok());
+  ASSERT_TRUE(
+      kernels::s8_quantize_rows(rows, cols, w.data(), plain.data(), plain_scales.data()).ok());
+  EXPECT_EQ(q, plain);
+  EXPECT_EQ(scales, plain_scales);
+}
+
+// Correlated inputs (x = A z, z of lower dimension): GPTQ's output error on them, ||(W - Q) X||,
+// must be well below plain rounding's, with the same scales and the values in -127..127.
+TEST(Gptq, LowersTheOutputErrorOnCorrelatedInputs) {
+  Rng rng(5, 1);
+  const int rows = 16, cols = 96, latent = 12, samples = 400;
+  const std::vector<float> w = random_matrix(rng, static_cast<size_t>(rows) * cols, -1, 1);
+  const std::vector<float> a = random_matrix(rng, static_cast<size_t>(cols) * latent, -1, 1);
+  std::vector<double> x(static_cast<size_t>(samples) * cols);
+  for (int s = 0; s < samples; ++s) {
+    std::vector<float> z = random_matrix(rng, latent, -1, 1);
+    for (int c = 0; c < cols; ++c) {
+      double v = 0;
+      for (int l = 0; l < latent; ++l)
+        v += double{a[static_cast<size_t>(c) * latent + l]} * z[static_cast<size_t>(l)];
+      x[static_cast<size_t>(s) * cols + c] = v;
+    }
+  }
+  std::vector<double> h(static_cast<size_t>(cols) * cols, 0.0);
+  for (int s = 0; s < samples; ++s)
+    for (int i = 0; i < cols; ++i)
+      for (int j = 0; j < cols; ++j)
+        h[static_cast<size_t>(i) * cols + j] +=
+            x[static_cast<size_t>(s) * cols + i] * x[static_cast<size_t>(s) * cols + j];
+  std::vector<int8_t> q(w.size()), plain(w.size());
+  std::vector<float> scales(rows), plain_scales(rows);
+  ASSERT_TRUE(gptq_round_rows(rows, cols, w.data(), &h, q.data(), scales.data()).ok());
+  ASSERT_TRUE(
+      kernels::s8_quantize_rows(rows, cols, w.data(), plain.data(), plain_scales.data()).ok());
+  EXPECT_EQ(scales, plain_scales);
+  auto output_error = [&](const std::vector<int8_t>& values) {
+    double sum = 0;
+    for (int s = 0; s < samples; ++s)
+      for (int r = 0; r < rows; ++r) {
+        double e = 0;
+        for (int c = 0; c < cols; ++c) {
+          const size_t k = static_cast<size_t>(r) * cols + c;
+          e += (double{w[k]} - double{scales[static_cast<size_t>(r)]} * values[k]) *
+               x[static_cast<size_t>(s) * cols + c];
+        }
+        sum += e * e;
+      }
+    return sum;
+  };
+  const double gptq = output_error(q), nearest = output_error(plain);
+  EXPECT_LT(gptq, 0.25 * nearest) << gptq << " vs " << nearest;
+  for (int8_t v : q)
+    EXPECT_GE(v, -127);
+}
+
+TEST(Gptq, BadArgumentsAreStatuses) {
+  std::vector<double> h(4, 0.0);
+  float w[4] = {}, scales[2] = {};
+  int8_t q[4] = {};
+  EXPECT_FALSE(gptq_round_rows(2, 2, w, nullptr, q, scales).ok());
+  EXPECT_FALSE(gptq_round_rows(2, 3, w, &h, q, scales).ok());  // H is not 3 x 3
+  EXPECT_FALSE(gptq_round_rows(0, 2, w, &h, q, scales).ok());
+  // All-zero inputs (H = 0) are allowed: every weight is as good as any other, plain rounding.
+  EXPECT_TRUE(gptq_round_rows(2, 2, w, &h, q, scales).ok());
+}
+
+struct Bound {
+  std::vector<uint8_t> bytes;
+  WeightFile file;
+  std::vector<uint8_t> region;
+  Arena arena;
+  models::InferenceNetwork net;
+  explicit Bound(std::vector<uint8_t> b) : bytes(std::move(b)) {
+    EXPECT_TRUE(WeightFile::open(bytes.data(), bytes.size(), &file).ok());
+    Plan plan;
+    models::InferenceNetwork::plan(file, "q", plan);
+    region.resize(plan.total_bytes() + 64);
+    void* base = region.data() + (64 - reinterpret_cast<uintptr_t>(region.data()) % 64) % 64;
+    arena = Arena(base, plan.total_bytes());
+    EXPECT_TRUE(net.bind(file, "q", arena).ok());
+  }
+};
+
+// The whole calibration on the reference-initialised DQN and the 4x4 grid's 16 frames: the file
+// is a valid int8 file of the usual size, the runtime's Q on the frames is what the report says,
+// and calibration beats plain rounding.
+TEST(CalibrateInt8, RuntimeAgreesWithTheReportAndBeatsPlainRounding) {
+  Plan plan;
+  models::NetworkConfig config;
+  config.max_batch = 1;
+  config.trainable = false;
+  models::Network::plan(config, "ref", plan);
+  std::vector<uint8_t> region(plan.total_bytes() + 64);
+  void* base = region.data() + (64 - reinterpret_cast<uintptr_t>(region.data()) % 64) % 64;
+  Arena arena(base, plan.total_bytes());
+  models::Network net;
+  ASSERT_TRUE(net.bind(config, "ref", arena).ok());
+  Rng rng(11, 1);
+  net.initialise(rng);
+  const float* parameters = net.parameters();
+
+  GridNav grid;
+  ASSERT_TRUE(GridNav::create(GridConfig::paper(4), &grid).ok());
+  std::vector<uint8_t> frames(16 * kFrameBytes);
+  for (int32_t cell = 1; cell <= 16; ++cell) {
+    int32_t x = 0, y = 0;
+    ASSERT_TRUE(grid.cell_position(cell, &x, &y).ok());
+    ASSERT_TRUE(grid.place(x, y).ok());
+    grid.observe(&frames[static_cast<size_t>(cell - 1) * kFrameBytes]);
+  }
+  CalibratedInt8 calibrated;
+  ASSERT_TRUE(calibrate_int8(parameters, 4, frames.data(), 16, &calibrated).ok());
+  EXPECT_EQ(calibrated.report.frames, 16);
+  EXPECT_LT(calibrated.report.max_q_error_calibrated, 0.5 * calibrated.report.max_q_error_plain);
+
+  std::vector<uint8_t> bytes, plain_bytes, f32_bytes;
+  ASSERT_TRUE(build_rlsw_calibrated(parameters, 4, calibrated, &bytes).ok());
+  ASSERT_TRUE(build_rlsw(parameters, 4, WeightDtype::kS8, &plain_bytes).ok());
+  ASSERT_TRUE(build_rlsw(parameters, 4, WeightDtype::kF32, &f32_bytes).ok());
+  EXPECT_EQ(bytes.size(), plain_bytes.size());
+  Bound s8(bytes), plain(plain_bytes), f32(f32_bytes);
+  ASSERT_EQ(s8.file.header().dtype, WeightDtype::kS8);
+  // Biases are stored as calibrated: each one moved, none by much.
+  for (int layer = 0; layer < models::kLayerCount; ++layer) {
+    const models::ParameterTensor t = models::Network::tensor(4, 2 * layer + 1);
+    for (size_t i = 0; i < t.count; ++i) {
+      EXPECT_EQ(s8.file.tensor(2 * layer + 1).f32()[i], calibrated.layers[layer].bias[i]);
+      EXPECT_NEAR(calibrated.layers[layer].bias[i], parameters[t.offset + i], 0.05);
+    }
+  }
+  double max_s8 = 0, max_plain = 0;
+  for (int f = 0; f < 16; ++f) {
+    const uint8_t* frame = &frames[static_cast<size_t>(f) * kFrameBytes];
+    float q32[4], q8[4], qp[4];
+    ASSERT_TRUE(f32.net.forward(frame, q32).ok());
+    ASSERT_TRUE(s8.net.forward(frame, q8).ok());
+    ASSERT_TRUE(plain.net.forward(frame, qp).ok());
+    for (int a = 0; a < 4; ++a) {
+      max_s8 = std::fmax(max_s8, std::fabs(double{q8[a]} - q32[a]));
+      max_plain = std::fmax(max_plain, std::fabs(double{qp[a]} - q32[a]));
+    }
+  }
+  // The report's f32 side scales conv1's sums per input, the runtime's once: a few ulps apart.
+  EXPECT_NEAR(max_s8, calibrated.report.max_q_error_calibrated, 1e-6);
+  EXPECT_NEAR(max_plain, calibrated.report.max_q_error_plain, 1e-6);
+}
+
+TEST(CalibrateInt8, BadArgumentsAreStatuses) {
+  CalibratedInt8 out;
+  const float p[1] = {};
+  const uint8_t frame[kFrameBytes] = {};
+  EXPECT_FALSE(calibrate_int8(nullptr, 4, frame, 1, &out).ok());
+  EXPECT_FALSE(calibrate_int8(p, 4, frame, 0, &out).ok());
+  EXPECT_FALSE(calibrate_int8(p, 0, frame, 1, &out).ok());
+  // Calibrated layers that do not fit the network are refused by the writer.
+  std::vector<uint8_t> bytes;
+  EXPECT_FALSE(build_rlsw_calibrated(p, 4, out, &bytes).ok());
+}
+
+// Given int8 values must keep the file's rules: no -128, every scale finite and > 0.
+TEST(RlswWriter, GivenInt8ValuesFollowTheFormatRules) {
+  const float w[4] = {0.5f, -0.5f, 0.25f, 1.0f};
+  int8_t values[4] = {64, -64, 32, 127};
+  float scales[2] = {0.0078125f, 0.0078125f};
+  RlswTensorInput t{"t.weight", 2, {2, 2}, w, true, values, scales};
+  std::vector<uint8_t> bytes;
+  ASSERT_TRUE(
+      build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, &t, 1, &bytes).ok());
+  WeightFile file;
+  ASSERT_TRUE(WeightFile::open(bytes.data(), bytes.size(), &file).ok());
+  EXPECT_EQ(file.tensor(0).s8()[1], -64);
+  EXPECT_EQ(file.tensor(0).scales[1], 0.0078125f);
+  values[2] = -128;
+  EXPECT_FALSE(
+      build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, &t, 1, &bytes).ok());
+  values[2] = 0;
+  scales[1] = 0;
+  EXPECT_FALSE(
+      build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, &t, 1, &bytes).ok());
+  scales[1] = 1;
+  t.scales = nullptr;
+  EXPECT_FALSE(
+      build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, &t, 1, &bytes).ok());
+}
+
+}  // namespace
+}  // namespace rls::exporter

@@ -1,0 +1,309 @@
+#include "tools/export/int8_calibration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "kernels/direct.h"
+#include "kernels/quantize.h"
+#include "models/network.h"
+#include "runtime/environment.h"
+
+namespace rls::exporter {
+namespace {
+
+// GPTQ's damping: a fraction of the mean diagonal keeps H invertible when the calibration inputs
+// span fewer directions than the layer has columns (25 states against fc1's 3,136 inputs). The
+// GPTQ paper uses 1%; on the trained 5x5 agents 0.1% halved the remaining Q error.
+constexpr double kDampFraction = 0.001;
+
+struct LayerSpec {
+  bool conv;
+  int in_side, in_c, out_c, kernel, stride;  // conv only
+  int in, out;                               // dense only
+  int rows() const { return conv ? out_c : out; }
+  int cols() const { return conv ? kernel * kernel * in_c : in; }
+  int out_side() const { return conv ? (in_side - kernel) / stride + 1 : 1; }
+  size_t in_count() const {
+    return conv ? static_cast<size_t>(in_side) * in_side * in_c : static_cast<size_t>(in);
+  }
+  size_t out_count() const {
+    return conv ? static_cast<size_t>(out_side()) * out_side() * out_c : static_cast<size_t>(out);
+  }
+  kernels::Conv2dShape shape() const {
+    kernels::Conv2dShape s;
+    s.batch = 1;
+    s.in_h = s.in_w = in_side;
+    s.in_c = in_c;
+    s.out_c = out_c;
+    s.kernel_h = s.kernel_w = kernel;
+    s.stride = stride;
+    s.pad = 0;
+    return s;
+  }
+};
+
+LayerSpec layer_spec(int layer, int actions) {
+  switch (layer) {
+    case 0:
+      return {true, 84, 1, 32, 8, 4, 0, 0};
+    case 1:
+      return {true, 20, 32, 64, 4, 2, 0, 0};
+    case 2:
+      return {true, 9, 64, 64, 3, 1, 0, 0};
+    case 3:
+      return {false, 0, 0, 0, 0, 0, 3136, 512};
+    default:
+      return {false, 0, 0, 0, 0, 0, 512, actions};
+  }
+}
+
+// Pre-activation outputs (no ReLU) of one layer, f32 weights on an f32 input.
+Status forward_f32(const LayerSpec& spec, const float* input, const float* w, const float* b,
+                   float* out) {
+  if (spec.conv) return kernels::f32_conv2d_direct(spec.shape(), input, w, b, false, out);
+  return kernels::f32_dense_direct(1, spec.in, spec.out, input, w, b, false, out);
+}
+
+// The same as the int8 runtime computes it (models/inference_network.cc): conv1 on the frame's
+// bytes, every later layer on f32 activations.
+Status forward_s8(int layer, const LayerSpec& spec, const uint8_t* frame, const float* input,
+                  const CalibratedLayer& l, float* out) {
+  if (layer == 0) {
+    return kernels::s8_conv2d_direct(spec.shape(), frame, 1.0f / 255.0f, l.values.data(),
+                                     l.scales.data(), l.bias.data(), false, out);
+  }
+  if (spec.conv) {
+    return kernels::s8w_conv2d_direct(spec.shape(), input, l.values.data(), l.scales.data(),
+                                      l.bias.data(), false, out);
+  }
+  return kernels::s8w_dense_direct(1, spec.in, spec.out, input, l.values.data(), l.scales.data(),
+                                   l.bias.data(), false, out);
+}
+
+// Adds x x^T (upper triangle) for every patch of one layer input to h.
+void accumulate_hessian(const LayerSpec& spec, const float* input, double* h,
+                        std::vector<double>& patch) {
+  const int n = spec.cols();
+  const int side = spec.out_side();
+  for (int oy = 0; oy < side; ++oy) {
+    for (int ox = 0; ox < side; ++ox) {
+      if (spec.conv) {
+        // [kh][kw][in_c], the order of a conv weight row.
+        const int run = spec.kernel * spec.in_c;
+        for (int ky = 0; ky < spec.kernel; ++ky) {
+          const size_t at = (static_cast<size_t>(oy * spec.stride + ky) * spec.in_side +
+                             static_cast<size_t>(ox * spec.stride)) *
+                            spec.in_c;
+          for (int i = 0; i < run; ++i)
+            patch[static_cast<size_t>(ky * run + i)] = input[at + static_cast<size_t>(i)];
+        }
+      } else {
+        for (int i = 0; i < n; ++i)
+          patch[static_cast<size_t>(i)] = input[i];
+      }
+      for (int i = 0; i < n; ++i) {
+        const double xi = patch[static_cast<size_t>(i)];
+        if (xi == 0) continue;  // ReLU outputs are mostly zero: skip their rows
+        double* row = h + static_cast<size_t>(i) * n;
+        for (int j = i; j < n; ++j)
+          row[j] += xi * patch[static_cast<size_t>(j)];
+      }
+    }
+  }
+}
+
+double dot(const double* a, const double* b, int n) {
+  // Four partial sums: the compiler may not reassociate a double reduction by itself.
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  int k = 0;
+  for (; k + 4 <= n; k += 4) {
+    s0 += a[k] * b[k];
+    s1 += a[k + 1] * b[k + 1];
+    s2 += a[k + 2] * b[k + 2];
+    s3 += a[k + 3] * b[k + 3];
+  }
+  for (; k < n; ++k)
+    s0 += a[k] * b[k];
+  return (s0 + s1) + (s2 + s3);
+}
+
+}  // namespace
+
+Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* h_io, int8_t* q,
+                       float* scales) {
+  const size_t n = static_cast<size_t>(cols);
+  if (rows < 1 || cols < 1 || w == nullptr || h_io == nullptr || h_io->size() != n * n ||
+      q == nullptr || scales == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "gptq: rows %d, cols %d (>= 1), a cols x cols Hessian, non-null outputs",
+                         rows, cols);
+  }
+  // The scales are plain rounding's, so the file means the same thing either way.
+  RLS_RETURN_IF_ERROR(kernels::s8_quantize_rows(rows, cols, w, q, scales));
+  std::vector<double>& h = *h_io;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j < i; ++j)
+      h[i * n + j] = h[j * n + i];
+  double mean_diag = 0;
+  for (size_t i = 0; i < n; ++i) {
+    // An input that is zero on every calibration frame: any value of its weight is as good.
+    if (!(h[i * n + i] > 0)) h[i * n + i] = 1;
+    mean_diag += h[i * n + i];
+  }
+  const double damp = kDampFraction * mean_diag / static_cast<double>(n);
+  // GPTQ needs U, upper triangular with U^T U = H^-1. With R the reversal of the index order and
+  // R H R = M M^T (Cholesky, M lower), U = R M^-1 R: one factorisation and one triangular inverse.
+  std::vector<double> m(n * n, 0.0);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j <= i; ++j)
+      m[i * n + j] = h[(n - 1 - i) * n + (n - 1 - j)] + (i == j ? damp : 0.0);
+  for (size_t j = 0; j < n; ++j) {
+    double* mj = &m[j * n];
+    const double pivot = mj[j] - dot(mj, mj, static_cast<int>(j));
+    if (!(pivot > 0)) {
+      return Status::Error(StatusCode::kFailedPrecondition,
+                           "gptq: Hessian not positive definite at %zu", j);
+    }
+    mj[j] = std::sqrt(pivot);
+    for (size_t i = j + 1; i < n; ++i) {
+      double* mi = &m[i * n];
+      mi[j] = (mi[j] - dot(mi, mj, static_cast<int>(j))) / mj[j];
+    }
+  }
+  // inv = M^-1, column by column (forward substitution on e_j); x is column j, contiguous.
+  std::vector<double> inv(n * n, 0.0);
+  std::vector<double> x(n, 0.0);
+  for (size_t j = 0; j < n; ++j) {
+    std::fill(x.begin(), x.end(), 0.0);
+    x[j] = 1.0 / m[j * n + j];
+    for (size_t i = j + 1; i < n; ++i) {
+      const double* mi = &m[i * n];
+      x[i] = -dot(mi + j, &x[j], static_cast<int>(i - j)) / mi[i];
+    }
+    for (size_t i = j; i < n; ++i)
+      inv[i * n + j] = x[i];
+  }
+  // U[j][k] = inv[n-1-j][n-1-k] for k >= j, stored row by row into h (no longer needed).
+  for (size_t j = 0; j < n; ++j)
+    for (size_t k = j; k < n; ++k)
+      h[j * n + k] = inv[(n - 1 - j) * n + (n - 1 - k)];
+  std::vector<double> row(n);
+  for (int r = 0; r < rows; ++r) {
+    const float s = scales[r];
+    const float* wr = w + static_cast<size_t>(r) * n;
+    int8_t* qr = q + static_cast<size_t>(r) * n;
+    for (size_t k = 0; k < n; ++k)
+      row[k] = wr[k];
+    for (size_t j = 0; j < n; ++j) {
+      float v = std::nearbyint(static_cast<float>(row[j]) / s);
+      v = v > 127.0f ? 127.0f : (v < -127.0f ? -127.0f : v);
+      qr[j] = static_cast<int8_t>(v);
+      const double* uj = &h[j * n];
+      const double err = (row[j] - static_cast<double>(v) * s) / uj[j];
+      for (size_t k = j + 1; k < n; ++k)
+        row[k] -= err * uj[k];
+    }
+  }
+  return Status::Ok();
+}
+
+Status calibrate_int8(const float* parameters, int actions, const uint8_t* frames, int frame_count,
+                      CalibratedInt8* out) {
+  if (parameters == nullptr || frames == nullptr || out == nullptr || frame_count < 1 ||
+      actions < 1) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "calibrate: %d frames and %d actions (both >= 1), non-null pointers",
+                         frame_count, actions);
+  }
+  const size_t count = static_cast<size_t>(frame_count);
+  // Each frame's input to the current layer in the three pipelines: f32, calibrated int8 and
+  // plain int8 (carried along only to report what calibration gained).
+  std::vector<std::vector<float>> f32_in(count), s8_in(count), plain_in(count);
+  for (size_t f = 0; f < count; ++f) {
+    const uint8_t* frame = frames + f * kFrameBytes;
+    f32_in[f].resize(kFrameBytes);
+    for (int i = 0; i < kFrameBytes; ++i)
+      f32_in[f][static_cast<size_t>(i)] = frame[i] / 255.0f;
+    s8_in[f] = f32_in[f];
+  }
+  std::vector<float> f32_out, s8_out, plain_out;
+  double max_plain = 0, max_calibrated = 0;
+  for (int layer = 0; layer < models::kLayerCount; ++layer) {
+    const LayerSpec spec = layer_spec(layer, actions);
+    const int rows = spec.rows();
+    const int cols = spec.cols();
+    const models::ParameterTensor wt = models::Network::tensor(actions, 2 * layer);
+    const models::ParameterTensor bt = models::Network::tensor(actions, 2 * layer + 1);
+    const float* w = parameters + wt.offset;
+    const float* b = parameters + bt.offset;
+    const size_t outs = spec.out_count();
+    const bool last = layer == models::kLayerCount - 1;
+
+    CalibratedLayer plain;
+    plain.values.resize(static_cast<size_t>(rows) * cols);
+    plain.scales.resize(static_cast<size_t>(rows));
+    plain.bias.assign(b, b + rows);
+    RLS_RETURN_IF_ERROR(
+        kernels::s8_quantize_rows(rows, cols, w, plain.values.data(), plain.scales.data()));
+
+    CalibratedLayer& l = out->layers[layer];
+    l.values.resize(static_cast<size_t>(rows) * cols);
+    l.scales.resize(static_cast<size_t>(rows));
+    l.bias.assign(b, b + rows);
+    {
+      std::vector<double> h(static_cast<size_t>(cols) * cols, 0.0);
+      std::vector<double> patch(static_cast<size_t>(cols));
+      for (size_t f = 0; f < count; ++f)
+        accumulate_hessian(spec, s8_in[f].data(), h.data(), patch);
+      RLS_RETURN_IF_ERROR(gptq_round_rows(rows, cols, w, &h, l.values.data(), l.scales.data()));
+    }
+
+    // Bias correction: the mean error per output channel, over frames and output positions.
+    std::vector<double> error_sum(static_cast<size_t>(rows), 0.0);
+    f32_out.resize(outs);
+    s8_out.resize(outs);
+    plain_out.resize(outs);
+    for (size_t f = 0; f < count; ++f) {
+      const uint8_t* frame = frames + f * kFrameBytes;
+      RLS_RETURN_IF_ERROR(forward_f32(spec, f32_in[f].data(), w, b, f32_out.data()));
+      RLS_RETURN_IF_ERROR(forward_s8(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
+      for (size_t i = 0; i < outs; ++i)
+        error_sum[i % static_cast<size_t>(rows)] += static_cast<double>(f32_out[i]) - s8_out[i];
+    }
+    const double per_channel = static_cast<double>(outs / static_cast<size_t>(rows)) * count;
+    for (int r = 0; r < rows; ++r)
+      l.bias[static_cast<size_t>(r)] +=
+          static_cast<float>(error_sum[static_cast<size_t>(r)] / per_channel);
+
+    // The next layer's inputs (after ReLU), or, after the last layer, the errors in Q.
+    for (size_t f = 0; f < count; ++f) {
+      const uint8_t* frame = frames + f * kFrameBytes;
+      RLS_RETURN_IF_ERROR(forward_f32(spec, f32_in[f].data(), w, b, f32_out.data()));
+      RLS_RETURN_IF_ERROR(forward_s8(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
+      RLS_RETURN_IF_ERROR(
+          forward_s8(layer, spec, frame, plain_in[f].data(), plain, plain_out.data()));
+      if (last) {
+        for (size_t i = 0; i < outs; ++i) {
+          max_calibrated = std::max(max_calibrated, std::fabs(double{s8_out[i]} - f32_out[i]));
+          max_plain = std::max(max_plain, std::fabs(double{plain_out[i]} - f32_out[i]));
+        }
+        continue;
+      }
+      for (size_t i = 0; i < outs; ++i) {
+        f32_out[i] = std::max(f32_out[i], 0.0f);
+        s8_out[i] = std::max(s8_out[i], 0.0f);
+        plain_out[i] = std::max(plain_out[i], 0.0f);
+      }
+      f32_in[f] = f32_out;
+      s8_in[f] = s8_out;
+      plain_in[f] = plain_out;
+    }
+  }
+  out->report.frames = frame_count;
+  out->report.max_q_error_plain = max_plain;
+  out->report.max_q_error_calibrated = max_calibrated;
+  return Status::Ok();
+}
+
+}  // namespace rls::exporter

@@ -1,0 +1,55 @@
+// Calibrated int8 export of the DQN: the same file format and runtime numerics as plain rounding
+// (docs/FORMAT.md: per-row int8 weights, f32 biases, f32 activations), but the integers and the
+// biases are chosen with calibration frames so that the int8 network's outputs on them stay close
+// to the f32 network's.
+//
+// Layer by layer, in forward order, each layer sees the inputs the int8 runtime will give it (the
+// earlier layers already quantised), computed with the runtime's own kernels:
+//   1. Weights: error-compensating rounding (GPTQ, Frantar et al. 2022). Columns are rounded one by
+//      one; each rounding error is spread over the row's not-yet-rounded columns along the inverse
+//      of H = X^T X + damping, X being the layer's calibration inputs, which minimises the layer's
+//      output error on those inputs rather than each weight's own error. The per-row scales are
+//      those of plain rounding (max |w| / 127), so nothing in the file changes meaning.
+//   2. Bias correction: each output channel's mean error over the calibration inputs (int8 layer
+//      on int8-pipeline inputs against the f32 layer on f32-pipeline inputs) is subtracted from the
+//      f32 bias, which removes the systematic shift the earlier layers' errors leave.
+// Host code (vectors, doubles); the firmware only ever sees the resulting file.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "runtime/status.h"
+
+namespace rls::exporter {
+
+struct CalibratedLayer {
+  std::vector<int8_t> values;  // [rows x cols], rlshape's layout
+  std::vector<float> scales;   // [rows]
+  std::vector<float> bias;     // [rows], corrected
+};
+
+struct CalibrationReport {
+  int frames = 0;
+  // Over the calibration frames, the largest |Q_int8 - Q_f32| with plain rounding and after
+  // calibration (the runtime's own int8 kernels compute both).
+  double max_q_error_plain = 0;
+  double max_q_error_calibrated = 0;
+};
+
+struct CalibratedInt8 {
+  CalibratedLayer layers[5];  // conv1, conv2, conv3, fc1, out
+  CalibrationReport report;
+};
+
+// `parameters` in rlshape's layout (models/network.h) for `actions` outputs; `frames` holds
+// frame_count observations of kFrameBytes each (the states the network will be asked about).
+Status calibrate_int8(const float* parameters, int actions, const uint8_t* frames, int frame_count,
+                      CalibratedInt8* out);
+
+// The rounding of step 1 alone, exposed for tests: rounds the [rows x cols] matrix w with the
+// Hessian h ([cols x cols], symmetric, overwritten) into q and scales (scales as plain rounding).
+Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* h, int8_t* q,
+                       float* scales);
+
+}  // namespace rls::exporter
