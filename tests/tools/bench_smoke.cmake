@@ -32,7 +32,7 @@ foreach(key fma_peak_gflops_1t torch_step_ms_1t torch_step_shaping_ms_1t torch_s
 endforeach()
 # Measured by rlshape itself, so never null.
 foreach(key train_step_ms_1t train_step_ms_2t train_step_shaping_ms_1t inference_ms_1t
-        step_gflop)
+        inference_file_f32_ms_1t inference_file_int8_ms_1t step_gflop)
   string(JSON type ERROR_VARIABLE error TYPE "${json}" ${key})
   if(error OR NOT type STREQUAL "NUMBER")
     message(FATAL_ERROR "JSON '${key}' should be a number, is ${type} ${error}\n${json}")

@@ -11,7 +11,7 @@ add_executable(rlshape-bench
   torch_peer.cc
   report.cc
 )
-target_link_libraries(rlshape-bench PRIVATE rls_models rls_env rls_threads)
+target_link_libraries(rlshape-bench PRIVATE rls_export rls_models rls_env rls_threads)
 target_include_directories(rlshape-bench PRIVATE ${PROJECT_SOURCE_DIR})
 rls_target_defaults(rlshape-bench)
 # The default --torch-anchor is ../shared/anchors/torch_dqn_step.py next to the source tree.

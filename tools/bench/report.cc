@@ -243,6 +243,12 @@ void print_report(const BenchReport& r) {
               fixed(r.inference.ms[0], 8, 3).c_str(), fixed(r.inference.ms[1], 8, 3).c_str(),
               fixed(ratio(r.inference.ms[0], r.inference.ms[1]), 8, 2).c_str(),
               fixed(r.inference.cpu_ms, 0, 3).c_str());
+  const char* kFiles[2] = {"  rlsw f32 file (1t)", "  rlsw int8 file (1t)"};
+  for (int d = 0; d < 2; ++d) {
+    std::printf("%-22s %s %8s %8s   (CPU time %s)\n", kFiles[d],
+                fixed(r.inference.file_ms[d], 8, 3).c_str(), "", "",
+                fixed(r.inference.file_cpu_ms[d], 0, 3).c_str());
+  }
   std::printf("\nDeterminism (2 threads vs 1): ");
   if (r.step.checked) {
     std::printf("weights after %d steps %s (crc %08x/%08x off, %08x/%08x on)",
@@ -322,6 +328,10 @@ bool write_json(const BenchReport& r, const std::string& path) {
   j.key("torch_step_shaping_cpu_ms_1t").number(r.torch.step_shaping_cpu_ms);
   j.key("train_step_shaping_cpu_ms_1t").number(r.step.step_shaping_cpu_ms);
   j.key("inference_cpu_ms_1t").number(r.inference.cpu_ms);
+  j.key("inference_file_f32_ms_1t").number(r.inference.file_ms[0]);
+  j.key("inference_file_int8_ms_1t").number(r.inference.file_ms[1]);
+  j.key("inference_file_f32_cpu_ms_1t").number(r.inference.file_cpu_ms[0]);
+  j.key("inference_file_int8_cpu_ms_1t").number(r.inference.file_cpu_ms[1]);
   const double gflops_1t = gflops_of(r.step_gflop, r.step.step_ms[0]);
   const double gflops_2t = gflops_of(r.step_gflop, r.step.step_ms[1]);
   j.key("train_step_gflops_1t").number(gflops_1t);

@@ -8,11 +8,14 @@
 
 #include "kernels/kernel_path.h"
 #include "models/agent.h"
+#include "models/inference_network.h"
 #include "models/network.h"
 #include "runtime/arena.h"
 #include "runtime/crc32.h"
 #include "runtime/environment.h"
 #include "runtime/plan.h"
+#include "runtime/weight_file.h"
+#include "tools/export/rlsw_writer.h"
 
 namespace rls::bench {
 namespace {
@@ -260,6 +263,59 @@ bool run_inference_cases(const TimingOptions& options, ParallelRunner* pool,
     if (!ok) return false;
   }
   results->threads_identical = std::memcmp(q[0].data(), q[1].data(), 4 * sizeof(float)) == 0;
+
+  // The same network as flat files, through InferenceNetwork (what a controller runs).
+  std::vector<float> parameters(models::Network::parameter_count(4));
+  {
+    Rng rng(kSeed, 1);
+    Plan plan;
+    models::Network::plan(config, "p", plan);
+    AlignedBuffer region(plan.total_bytes());
+    Arena arena(region.data(), plan.total_bytes());
+    models::Network network;
+    if (!report("file inference bind", network.bind(config, "p", arena))) return false;
+    network.initialise(rng);
+    std::memcpy(parameters.data(), network.parameters(), parameters.size() * sizeof(float));
+  }
+  std::vector<uint8_t> frame(kFrameBytes);
+  Rng pixels(kSeed, 2);
+  for (uint8_t& pixel : frame)
+    pixel = static_cast<uint8_t>(pixels.next_u32() >> 24);
+  for (int d = 0; d < 2; ++d) {
+    std::vector<uint8_t> bytes;
+    if (!report("file inference export",
+                exporter::build_rlsw(parameters.data(), 4,
+                                     d == 0 ? WeightDtype::kF32 : WeightDtype::kS8, &bytes))) {
+      return false;
+    }
+    AlignedBuffer file_bytes(bytes.size());
+    std::memcpy(file_bytes.data(), bytes.data(), bytes.size());
+    WeightFile file;
+    if (!report(
+            "file inference open",
+            WeightFile::open(static_cast<const uint8_t*>(file_bytes.data()), bytes.size(), &file)))
+      return false;
+    Plan plan;
+    models::InferenceNetwork::plan(file, "q", plan);
+    if (!report("file inference plan", plan.status())) return false;
+    AlignedBuffer region(plan.total_bytes());
+    Arena arena(region.data(), plan.total_bytes());
+    models::InferenceNetwork net;
+    if (!report("file inference bind", net.bind(file, "q", arena))) return false;
+    float values[4];
+    Status status;
+    bool ok = true;
+    const Timing timing = time_median(
+        options,
+        [&] {
+          status = net.forward(frame.data(), values);
+          return status.ok();
+        },
+        &ok);
+    if (!ok) return report("file inference", status);
+    results->file_ms[d] = timing.median_ms;
+    results->file_cpu_ms[d] = timing.cpu_median_ms;
+  }
   return true;
 }
 

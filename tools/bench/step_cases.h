@@ -39,6 +39,10 @@ struct InferenceResults {
   double ms[2] = {kMissing, kMissing};
   double cpu_ms = kMissing;  // one thread, CPU time
   bool threads_identical = false;
+  // models::InferenceNetwork from an rlsw file, the path firmware runs (one thread, direct
+  // kernels, no scratch): [0] f32 file, [1] int8 file. Wall and CPU time.
+  double file_ms[2] = {kMissing, kMissing};
+  double file_cpu_ms[2] = {kMissing, kMissing};
 };
 
 bool run_step_cases(const TimingOptions& options, const StepOptions& step_options,
