@@ -2,6 +2,8 @@
 # Runs the paper's figures 3-6 at this project's reduced budget (see REPRODUCTION.md) and copies each
 # run's small result files (scores.csv, summary.json; never checkpoints) into results/.
 # Usage: scripts/reproduce.sh WORK_DIR [GRID...]   (default grids: 5 15). Unfinished runs resume.
+# FIGS="fig4 fig6" picks figures and their order (default: fig4 fig3 fig5 fig6); JOBS=N runs at a
+# time (default 2); SIM=path uses another rlshape-sim binary.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work=${1:?usage: scripts/reproduce.sh WORK_DIR [GRID...]}
@@ -14,7 +16,8 @@ sim=${SIM:-build/release/tools/sim/rlshape-sim}
 # 2,500 steps, decay over 100,000), 3 seeds. Everything else is the paper's default.
 budget=(--seeds 3 --epochs 15 --steps-per-epoch 1000 --eps-decay-steps 10000)
 # Figures outermost, so that each figure has every grid before the next figure starts.
-for fig in fig4 fig3 fig5 fig6; do
+read -r -a figs <<<"${FIGS:-fig4 fig3 fig5 fig6}"
+for fig in "${figs[@]}"; do
   for grid in "${grids[@]}"; do
     dir="$work/${fig}-${grid}x${grid}"
     "$sim" experiment "$fig" --grid "$grid" "${budget[@]}" --jobs "${JOBS:-2}" --out "$dir"

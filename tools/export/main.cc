@@ -3,7 +3,6 @@
 // firmware's loader checks, `emit-c` turns a file into a source that places it in flash.
 // Exit codes: 0 success, 1 a file is bad or unreadable (one line on stderr saying why), 2 bad
 // usage.
-#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -11,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "env/grid_nav.h"
 #include "models/inference_network.h"
 #include "models/network.h"
 #include "runtime/posix_file.h"
 #include "runtime/weight_file.h"
+#include "tools/export/grid_states.h"
 #include "tools/export/rlsw_writer.h"
 #include "tools/export/run_loader.h"
 #include "tools/sim/flags.h"
@@ -181,36 +180,6 @@ int emit_c_main(int argc, char** argv) {
   return 0;
 }
 
-// The calibration frames: `wanted` evenly spaced cells of the run's grid (0: all of them, at most
-// kMaxCalibrationStates), the states the exported network will be asked about.
-constexpr int64_t kMaxCalibrationStates = 1024;
-
-Status calibrate_on_grid(const std::vector<float>& parameters, const LoadedRun& run, int64_t wanted,
-                         CalibratedInt8* calibrated, int* states) {
-  GridNav grid;
-  RLS_RETURN_IF_ERROR(GridNav::create(GridConfig::paper(run.grid), &grid));
-  const int64_t cells = grid.cell_count();
-  if (wanted > cells) {
-    return Status::Error(
-        StatusCode::kInvalidArgument, "--calibration-states %lld: the %dx%d grid has %lld states",
-        static_cast<long long>(wanted), run.grid, run.grid, static_cast<long long>(cells));
-  }
-  const int64_t count = wanted > 0 ? wanted : std::min(cells, kMaxCalibrationStates);
-  std::vector<uint8_t> frames(static_cast<size_t>(count) * kFrameBytes);
-  for (int64_t i = 0; i < count; ++i) {
-    // Cells 1..cells, spread evenly (all of them when count == cells).
-    const int64_t cell = 1 + i * cells / count;
-    int32_t x = 0;
-    int32_t y = 0;
-    RLS_RETURN_IF_ERROR(grid.cell_position(static_cast<int32_t>(cell), &x, &y));
-    RLS_RETURN_IF_ERROR(grid.place(x, y));
-    grid.observe(&frames[static_cast<size_t>(i) * kFrameBytes]);
-  }
-  *states = static_cast<int>(count);
-  return calibrate_int8(parameters.data(), run.actions, frames.data(), static_cast<int>(count),
-                        calibrated);
-}
-
 int export_main(int argc, char** argv) {
   const char* command = "rlshape-export";
   sim::Flags flags(command,
@@ -275,8 +244,12 @@ int export_main(int argc, char** argv) {
   std::string calibration_note;
   if (format == "rlsw" && dtype == "int8" && rounding == "calibrated") {
     CalibratedInt8 calibrated;
+    std::vector<uint8_t> frames;
     int states = 0;
-    status = calibrate_on_grid(parameters, run, calibration_states, &calibrated, &states);
+    status = render_grid_states(run.grid, calibration_states, &frames, &states);
+    if (status.ok()) {
+      status = calibrate_int8(parameters.data(), run.actions, frames.data(), states, &calibrated);
+    }
     if (status.ok())
       status = build_rlsw_calibrated(parameters.data(), run.actions, calibrated, &bytes);
     if (status.ok()) {

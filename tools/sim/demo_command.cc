@@ -13,6 +13,8 @@
 
 #include "env/grid_nav.h"
 #include "runtime/weight_file.h"
+#include "tools/export/grid_states.h"
+#include "tools/export/int8_calibration.h"
 #include "tools/export/rlsw_writer.h"
 #include "tools/export/run_loader.h"
 #include "tools/sim/commands.h"
@@ -129,16 +131,27 @@ int demo_main(int argc, char** argv) {
     std::fprintf(stderr, "%s: grid sheet: %s\n", kCommand, status.message());
     return 1;
   }
-  // The shaped run's Q as flat binaries a robot controller reads in place (f32 and int8).
+  // The shaped run's Q as flat binaries a robot controller reads in place: f32, and int8 with
+  // calibrated rounding on the grid's states, as rlshape-export makes it by default.
   exporter::LoadedRun trained;
   status = exporter::load_run(runs + "/shaping/seed1", &trained);
-  for (const auto& [dtype, name] : {std::make_pair(WeightDtype::kF32, "q-shaping-f32.rlsw"),
-                                    std::make_pair(WeightDtype::kS8, "q-shaping-int8.rlsw")}) {
-    std::vector<uint8_t> bytes;
-    if (status.ok())
-      status = exporter::build_rlsw(trained.q.data(), trained.actions, dtype, &bytes);
-    if (status.ok()) status = write_file_atomically(dir + "/" + name, bytes);
+  std::vector<uint8_t> f32_bytes, int8_bytes, frames;
+  exporter::CalibratedInt8 calibrated;
+  int states = 0;
+  if (status.ok()) {
+    status = exporter::build_rlsw(trained.q.data(), trained.actions, WeightDtype::kF32, &f32_bytes);
   }
+  if (status.ok()) status = exporter::render_grid_states(trained.grid, 0, &frames, &states);
+  if (status.ok()) {
+    status = exporter::calibrate_int8(trained.q.data(), trained.actions, frames.data(), states,
+                                      &calibrated);
+  }
+  if (status.ok()) {
+    status =
+        exporter::build_rlsw_calibrated(trained.q.data(), trained.actions, calibrated, &int8_bytes);
+  }
+  if (status.ok()) status = write_file_atomically(dir + "/q-shaping-f32.rlsw", f32_bytes);
+  if (status.ok()) status = write_file_atomically(dir + "/q-shaping-int8.rlsw", int8_bytes);
   if (!status.ok()) {
     std::fprintf(stderr, "%s: exporting the trained Q: %s\n", kCommand, status.message());
     return 1;
@@ -160,8 +173,9 @@ int demo_main(int argc, char** argv) {
               dir.c_str());
   std::printf(
       "  %s/q-shaping-f32.rlsw, q-shaping-int8.rlsw  the shaped run's Q for a controller\n"
-      "      (try: rlshape-sim eval --weights %s/q-shaping-int8.rlsw --grid 5)\n",
-      dir.c_str(), dir.c_str());
+      "      (try: rlshape-sim eval --weights %s/q-shaping-int8.rlsw --grid 5 \\\n"
+      "            --reference %s/q-shaping-f32.rlsw)\n",
+      dir.c_str(), dir.c_str(), dir.c_str());
   std::printf("  %s/runs/         both runs: scores.csv, summary.json, checkpoint\n", dir.c_str());
   return 0;
 }
