@@ -1,5 +1,5 @@
 # The writers are a library so the tests build files the same way the tool does.
-add_library(rls_export STATIC rlsw_writer.cc int8_calibration.cc grid_states.cc)
+add_library(rls_export STATIC rlsw_writer.cc int8_calibration.cc grid_calibration.cc)
 target_link_libraries(rls_export PUBLIC rls_models rls_env rls_runtime)
 target_include_directories(rls_export PUBLIC ${PROJECT_SOURCE_DIR})
 rls_target_defaults(rls_export)

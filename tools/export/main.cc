@@ -14,7 +14,7 @@
 #include "models/network.h"
 #include "runtime/posix_file.h"
 #include "runtime/weight_file.h"
-#include "tools/export/grid_states.h"
+#include "tools/export/grid_calibration.h"
 #include "tools/export/rlsw_writer.h"
 #include "tools/export/run_loader.h"
 #include "tools/sim/flags.h"
@@ -242,30 +242,25 @@ int export_main(int argc, char** argv) {
   const std::vector<float>& parameters = net == "q" ? run.q : run.p;
   std::vector<uint8_t> bytes;
   std::string calibration_note;
-  if (format == "rlsw" && dtype == "int8" && rounding == "calibrated") {
-    CalibratedInt8 calibrated;
-    std::vector<uint8_t> frames;
-    int states = 0;
-    status = render_grid_states(run.grid, calibration_states, &frames, &states);
-    if (status.ok()) {
-      status = calibrate_int8(parameters.data(), run.actions, frames.data(), states, &calibrated);
+  if (format == "rlsw") {
+    if (dtype == "int8" && rounding == "calibrated") {
+      CalibrationReport report;
+      int states = 0;
+      status = build_rlsw_calibrated_on_grid(parameters.data(), run.actions, run.grid,
+                                             calibration_states, &bytes, &report, &states);
+      if (status.ok()) {
+        char note[160];
+        std::snprintf(note, sizeof(note),
+                      "; calibrated on %d of %d states, max |Q_int8 - Q_f32| on them %.5f "
+                      "(nearest rounding %.5f)",
+                      states, run.grid * run.grid, report.max_q_error_calibrated,
+                      report.max_q_error_plain);
+        calibration_note = note;
+      }
+    } else {
+      status = build_rlsw(parameters.data(), run.actions,
+                          dtype == "int8" ? WeightDtype::kS8 : WeightDtype::kF32, &bytes);
     }
-    if (status.ok())
-      status = build_rlsw_calibrated(parameters.data(), run.actions, calibrated, &bytes);
-    if (status.ok()) {
-      char note[160];
-      std::snprintf(note, sizeof(note),
-                    "; calibrated on %d of %d states, max |Q_int8 - Q_f32| on them %.5f "
-                    "(nearest rounding %.5f)",
-                    states, run.grid * run.grid, calibrated.report.max_q_error_calibrated,
-                    calibrated.report.max_q_error_plain);
-      calibration_note = note;
-    }
-    WeightFile check;
-    if (status.ok()) status = open_and_check(bytes, &check);
-  } else if (format == "rlsw") {
-    status = build_rlsw(parameters.data(), run.actions,
-                        dtype == "int8" ? WeightDtype::kS8 : WeightDtype::kF32, &bytes);
     // Never ship a file the loader would refuse.
     WeightFile check;
     if (status.ok()) status = open_and_check(bytes, &check);

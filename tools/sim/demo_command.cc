@@ -13,8 +13,7 @@
 
 #include "env/grid_nav.h"
 #include "runtime/weight_file.h"
-#include "tools/export/grid_states.h"
-#include "tools/export/int8_calibration.h"
+#include "tools/export/grid_calibration.h"
 #include "tools/export/rlsw_writer.h"
 #include "tools/export/run_loader.h"
 #include "tools/sim/commands.h"
@@ -135,20 +134,15 @@ int demo_main(int argc, char** argv) {
   // calibrated rounding on the grid's states, as rlshape-export makes it by default.
   exporter::LoadedRun trained;
   status = exporter::load_run(runs + "/shaping/seed1", &trained);
-  std::vector<uint8_t> f32_bytes, int8_bytes, frames;
-  exporter::CalibratedInt8 calibrated;
+  std::vector<uint8_t> f32_bytes, int8_bytes;
+  exporter::CalibrationReport report;
   int states = 0;
   if (status.ok()) {
     status = exporter::build_rlsw(trained.q.data(), trained.actions, WeightDtype::kF32, &f32_bytes);
   }
-  if (status.ok()) status = exporter::render_grid_states(trained.grid, 0, &frames, &states);
   if (status.ok()) {
-    status = exporter::calibrate_int8(trained.q.data(), trained.actions, frames.data(), states,
-                                      &calibrated);
-  }
-  if (status.ok()) {
-    status =
-        exporter::build_rlsw_calibrated(trained.q.data(), trained.actions, calibrated, &int8_bytes);
+    status = exporter::build_rlsw_calibrated_on_grid(
+        trained.q.data(), trained.actions, trained.grid, 0, &int8_bytes, &report, &states);
   }
   if (status.ok()) status = write_file_atomically(dir + "/q-shaping-f32.rlsw", f32_bytes);
   if (status.ok()) status = write_file_atomically(dir + "/q-shaping-int8.rlsw", int8_bytes);

@@ -1,9 +1,10 @@
-#include "tools/export/grid_states.h"
+#include "tools/export/grid_calibration.h"
 
 #include <algorithm>
 
 #include "env/grid_nav.h"
 #include "runtime/environment.h"
+#include "tools/export/rlsw_writer.h"
 
 namespace rls::exporter {
 
@@ -33,6 +34,21 @@ Status render_grid_states(int grid_size, int64_t wanted, std::vector<uint8_t>* f
     grid.observe(frames->data() + static_cast<size_t>(i) * kFrameBytes);
   }
   *count = static_cast<int>(n);
+  return Status::Ok();
+}
+
+Status build_rlsw_calibrated_on_grid(const float* parameters, int actions, int grid, int64_t wanted,
+                                     std::vector<uint8_t>* out, CalibrationReport* report,
+                                     int* states) {
+  if (report == nullptr || states == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument, "calibrated export: null report or states");
+  }
+  std::vector<uint8_t> frames;
+  RLS_RETURN_IF_ERROR(render_grid_states(grid, wanted, &frames, states));
+  CalibratedInt8 calibrated;
+  RLS_RETURN_IF_ERROR(calibrate_int8(parameters, actions, frames.data(), *states, &calibrated));
+  RLS_RETURN_IF_ERROR(build_rlsw_calibrated(parameters, actions, calibrated, out));
+  *report = calibrated.report;
   return Status::Ok();
 }
 
