@@ -142,9 +142,6 @@ Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* 
   // The scales are plain rounding's, so the file means the same thing either way.
   RLS_RETURN_IF_ERROR(kernels::s8_quantize_rows(rows, cols, w, q, scales));
   std::vector<double>& h = *h_io;
-  for (size_t i = 0; i < n; ++i)
-    for (size_t j = 0; j < i; ++j)
-      h[i * n + j] = h[j * n + i];
   double mean_diag = 0;
   for (size_t i = 0; i < n; ++i) {
     // An input that is zero on every calibration frame: any value of its weight is as good.
@@ -171,8 +168,9 @@ Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* 
       mi[j] = (mi[j] - dot(mi, mj, static_cast<int>(j))) / mj[j];
     }
   }
-  // inv = M^-1, column by column (forward substitution on e_j); x is column j, contiguous.
-  std::vector<double> inv(n * n, 0.0);
+  // M^-1 into h (H itself is in m now, damped and reversed), column by column: forward
+  // substitution on e_j, x being column j, contiguous.
+  std::fill(h.begin(), h.end(), 0.0);
   std::vector<double> x(n, 0.0);
   for (size_t j = 0; j < n; ++j) {
     std::fill(x.begin(), x.end(), 0.0);
@@ -182,12 +180,11 @@ Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* 
       x[i] = -dot(mi + j, &x[j], static_cast<int>(i - j)) / mi[i];
     }
     for (size_t i = j; i < n; ++i)
-      inv[i * n + j] = x[i];
+      h[i * n + j] = x[i];
   }
-  // U[j][k] = inv[n-1-j][n-1-k] for k >= j, stored row by row into h (no longer needed).
-  for (size_t j = 0; j < n; ++j)
-    for (size_t k = j; k < n; ++k)
-      h[j * n + k] = inv[(n - 1 - j) * n + (n - 1 - k)];
+  m = std::vector<double>();
+  // U[j][k] = M^-1[n-1-j][n-1-k]: turning a row-major matrix by 180 degrees reverses it.
+  std::reverse(h.begin(), h.end());
   std::vector<double> row(n);
   for (int r = 0; r < rows; ++r) {
     const float s = scales[r];

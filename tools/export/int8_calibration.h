@@ -48,7 +48,8 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
                       CalibratedInt8* out);
 
 // The rounding of step 1 alone, exposed for tests: rounds the [rows x cols] matrix w with the
-// Hessian h ([cols x cols], symmetric, overwritten) into q and scales (scales as plain rounding).
+// Hessian h ([cols x cols], symmetric; only its upper triangle is read; overwritten) into q and
+// scales (scales as plain rounding).
 Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* h, int8_t* q,
                        float* scales);
 
