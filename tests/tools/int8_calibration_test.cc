@@ -92,6 +92,82 @@ TEST(Gptq, LowersTheOutputErrorOnCorrelatedInputs) {
     EXPECT_GE(v, -127);
 }
 
+// Statistics of sample rows xq (int8-pipeline inputs) and xf (f32-pipeline inputs).
+void statistics(const std::vector<double>& xq, const std::vector<double>& xf, int samples, int cols,
+                std::vector<double>* h, std::vector<double>* c) {
+  h->assign(static_cast<size_t>(cols) * cols, 0.0);
+  c->assign(static_cast<size_t>(cols) * cols, 0.0);
+  for (int s = 0; s < samples; ++s)
+    for (int i = 0; i < cols; ++i)
+      for (int j = 0; j < cols; ++j) {
+        const size_t at = static_cast<size_t>(s) * cols;
+        (*h)[static_cast<size_t>(i) * cols + j] += xq[at + i] * xq[at + j];
+        (*c)[static_cast<size_t>(i) * cols + j] += xq[at + i] * xf[at + j];
+      }
+}
+
+// When both pipelines see the same inputs there is nothing to undo: W' = W.
+TEST(Compensation, SameInputsKeepTheWeights) {
+  Rng rng(7, 1);
+  const int rows = 5, cols = 30, samples = 12;  // fewer samples than columns: H is singular
+  const std::vector<float> w = random_matrix(rng, static_cast<size_t>(rows) * cols, -1, 1);
+  std::vector<double> x(static_cast<size_t>(samples) * cols);
+  for (auto& v : x)
+    v = rng.uniform_float();
+  std::vector<double> h, c;
+  statistics(x, x, samples, cols, &h, &c);
+  std::vector<float> out;
+  ASSERT_TRUE(compensate_rows(rows, cols, w.data(), h, c, &out).ok());
+  ASSERT_EQ(out.size(), w.size());
+  for (size_t k = 0; k < w.size(); ++k)
+    EXPECT_NEAR(out[k], w[k], 1e-5) << k;
+}
+
+// Inputs distorted by a fixed linear map (an earlier layer's systematic error): W' on xq gives
+// back W on xf, up to the damping, where W itself is far off.
+TEST(Compensation, UndoesAnInputErrorOnTheCalibrationInputs) {
+  Rng rng(9, 1);
+  const int rows = 6, cols = 24, samples = 200;
+  const std::vector<float> w = random_matrix(rng, static_cast<size_t>(rows) * cols, -1, 1);
+  std::vector<double> xf(static_cast<size_t>(samples) * cols), xq(xf.size());
+  std::vector<double> distortion(static_cast<size_t>(cols) * cols);  // I + small cross-talk
+  for (int i = 0; i < cols; ++i)
+    for (int j = 0; j < cols; ++j)
+      distortion[static_cast<size_t>(i) * cols + j] =
+          (i == j ? 1.0 : 0.0) + 0.05 * (rng.uniform_float() - 0.5);
+  for (int sample = 0; sample < samples; ++sample) {
+    const size_t at = static_cast<size_t>(sample) * cols;
+    for (int i = 0; i < cols; ++i)
+      xf[at + i] = rng.uniform_float();
+    for (int i = 0; i < cols; ++i) {
+      double v = 0;
+      for (int j = 0; j < cols; ++j)
+        v += distortion[static_cast<size_t>(i) * cols + j] * xf[at + j];
+      xq[at + i] = v;
+    }
+  }
+  std::vector<double> h, c;
+  statistics(xq, xf, samples, cols, &h, &c);
+  std::vector<float> out;
+  ASSERT_TRUE(compensate_rows(rows, cols, w.data(), h, c, &out).ok());
+  auto error = [&](const std::vector<float>& weights) {
+    double sum = 0;
+    for (int s = 0; s < samples; ++s)
+      for (int r = 0; r < rows; ++r) {
+        double e = 0;
+        for (int i = 0; i < cols; ++i) {
+          const size_t at = static_cast<size_t>(s) * cols + i;
+          e += double{w[static_cast<size_t>(r) * cols + i]} * xf[at] -
+               double{weights[static_cast<size_t>(r) * cols + i]} * xq[at];
+        }
+        sum += e * e;
+      }
+    return sum;
+  };
+  EXPECT_LT(error(out), 0.01 * error(w)) << error(out) << " vs " << error(w);
+  EXPECT_FALSE(compensate_rows(rows, cols + 1, w.data(), h, c, &out).ok());
+}
+
 TEST(Gptq, BadArgumentsAreStatuses) {
   std::vector<double> h(4, 0.0);
   float w[4] = {}, scales[2] = {};

@@ -81,33 +81,43 @@ Status forward_s8(int layer, const LayerSpec& spec, const uint8_t* frame, const 
                                    l.bias.data(), false, out);
 }
 
-// Adds x x^T (upper triangle) for every patch of one layer input to h.
-void accumulate_hessian(const LayerSpec& spec, const float* input, double* h,
-                        std::vector<double>& patch) {
+// The layer input under output position (oy, ox) as a weight row orders it: [kh][kw][in_c] for a
+// convolution, the whole input for a dense layer.
+void gather_patch(const LayerSpec& spec, const float* input, int oy, int ox, double* patch) {
+  if (!spec.conv) {
+    for (int i = 0; i < spec.in; ++i)
+      patch[i] = input[i];
+    return;
+  }
+  const int run = spec.kernel * spec.in_c;
+  for (int ky = 0; ky < spec.kernel; ++ky) {
+    const size_t at = (static_cast<size_t>(oy * spec.stride + ky) * spec.in_side +
+                       static_cast<size_t>(ox * spec.stride)) *
+                      spec.in_c;
+    for (int i = 0; i < run; ++i)
+      patch[ky * run + i] = input[at + static_cast<size_t>(i)];
+  }
+}
+
+// For every patch of one frame: h += xq xq^T (upper triangle) and c += xq xf^T, xq being the
+// int8 pipeline's input and xf the f32 pipeline's.
+void accumulate_statistics(const LayerSpec& spec, const float* int8_input, const float* f32_input,
+                           double* h, double* c, std::vector<double>& xq, std::vector<double>& xf) {
   const int n = spec.cols();
   const int side = spec.out_side();
   for (int oy = 0; oy < side; ++oy) {
     for (int ox = 0; ox < side; ++ox) {
-      if (spec.conv) {
-        // [kh][kw][in_c], the order of a conv weight row.
-        const int run = spec.kernel * spec.in_c;
-        for (int ky = 0; ky < spec.kernel; ++ky) {
-          const size_t at = (static_cast<size_t>(oy * spec.stride + ky) * spec.in_side +
-                             static_cast<size_t>(ox * spec.stride)) *
-                            spec.in_c;
-          for (int i = 0; i < run; ++i)
-            patch[static_cast<size_t>(ky * run + i)] = input[at + static_cast<size_t>(i)];
-        }
-      } else {
-        for (int i = 0; i < n; ++i)
-          patch[static_cast<size_t>(i)] = input[i];
-      }
+      gather_patch(spec, int8_input, oy, ox, xq.data());
+      gather_patch(spec, f32_input, oy, ox, xf.data());
       for (int i = 0; i < n; ++i) {
-        const double xi = patch[static_cast<size_t>(i)];
+        const double xi = xq[static_cast<size_t>(i)];
         if (xi == 0) continue;  // ReLU outputs are mostly zero: skip their rows
-        double* row = h + static_cast<size_t>(i) * n;
+        double* h_row = h + static_cast<size_t>(i) * n;
         for (int j = i; j < n; ++j)
-          row[j] += xi * patch[static_cast<size_t>(j)];
+          h_row[j] += xi * xq[static_cast<size_t>(j)];
+        double* c_row = c + static_cast<size_t>(i) * n;
+        for (int j = 0; j < n; ++j)
+          c_row[j] += xi * xf[static_cast<size_t>(j)];
       }
     }
   }
@@ -128,6 +138,14 @@ double dot(const double* a, const double* b, int n) {
   return (s0 + s1) + (s2 + s3);
 }
 
+// kDampFraction of H's mean diagonal, a zero diagonal entry (an input never seen) counted as 1.
+double damping(const std::vector<double>& h, size_t n) {
+  double mean_diag = 0;
+  for (size_t i = 0; i < n; ++i)
+    mean_diag += h[i * n + i] > 0 ? h[i * n + i] : 1.0;
+  return kDampFraction * mean_diag / static_cast<double>(n);
+}
+
 }  // namespace
 
 Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* h_io, int8_t* q,
@@ -142,13 +160,11 @@ Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* 
   // The scales are plain rounding's, so the file means the same thing either way.
   RLS_RETURN_IF_ERROR(kernels::s8_quantize_rows(rows, cols, w, q, scales));
   std::vector<double>& h = *h_io;
-  double mean_diag = 0;
   for (size_t i = 0; i < n; ++i) {
     // An input that is zero on every calibration frame: any value of its weight is as good.
     if (!(h[i * n + i] > 0)) h[i * n + i] = 1;
-    mean_diag += h[i * n + i];
   }
-  const double damp = kDampFraction * mean_diag / static_cast<double>(n);
+  const double damp = damping(h, n);
   // GPTQ needs U, upper triangular with U^T U = H^-1. With R the reversal of the index order and
   // R H R = M M^T (Cholesky, M lower), U = R M^-1 R: one factorisation and one triangular inverse.
   std::vector<double> m(n * n, 0.0);
@@ -205,6 +221,56 @@ Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* 
   return Status::Ok();
 }
 
+Status compensate_rows(int rows, int cols, const float* w, const std::vector<double>& h,
+                       const std::vector<double>& c, std::vector<float>* out) {
+  const size_t n = static_cast<size_t>(cols);
+  if (rows < 1 || cols < 1 || w == nullptr || out == nullptr || h.size() != n * n ||
+      c.size() != n * n) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "compensation: rows %d, cols %d (>= 1), cols x cols H and C, non-null",
+                         rows, cols);
+  }
+  const double damp = damping(h, n);
+  std::vector<double> l(n * n, 0.0);  // Cholesky of H + damp I, lower
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j <= i; ++j)
+      l[i * n + j] = h[j * n + i] + (i == j ? damp : 0.0);
+  for (size_t j = 0; j < n; ++j) {
+    double* lj = &l[j * n];
+    const double pivot = lj[j] - dot(lj, lj, static_cast<int>(j));
+    if (!(pivot > 0)) {
+      return Status::Error(StatusCode::kFailedPrecondition,
+                           "compensation: H not positive definite at %zu", j);
+    }
+    lj[j] = std::sqrt(pivot);
+    for (size_t i = j + 1; i < n; ++i) {
+      double* li = &l[i * n];
+      li[j] = (li[j] - dot(li, lj, static_cast<int>(j))) / lj[j];
+    }
+  }
+  std::vector<double> lt(n * n, 0.0);  // L^T, so that the back substitution reads rows
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j <= i; ++j)
+      lt[j * n + i] = l[i * n + j];
+  out->resize(static_cast<size_t>(rows) * n);
+  std::vector<double> wr(n), v(n), y(n);
+  for (int r = 0; r < rows; ++r) {
+    for (size_t k = 0; k < n; ++k)
+      wr[k] = w[static_cast<size_t>(r) * n + k];
+    for (size_t i = 0; i < n; ++i)
+      v[i] = dot(&c[i * n], wr.data(), cols) + damp * wr[i];
+    for (size_t i = 0; i < n; ++i)
+      y[i] = (v[i] - dot(&l[i * n], y.data(), static_cast<int>(i))) / l[i * n + i];
+    for (size_t i = n; i-- > 0;) {
+      const double* row = &lt[i * n];
+      y[i] = (y[i] - dot(row + i + 1, &y[i + 1], static_cast<int>(n - i - 1))) / row[i];
+    }
+    for (size_t k = 0; k < n; ++k)
+      (*out)[static_cast<size_t>(r) * n + k] = static_cast<float>(y[k]);
+  }
+  return Status::Ok();
+}
+
 Status calibrate_int8(const float* parameters, int actions, const uint8_t* frames, int frame_count,
                       CalibratedInt8* out) {
   if (parameters == nullptr || frames == nullptr || out == nullptr || frame_count < 1 ||
@@ -249,11 +315,16 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
     l.scales.resize(static_cast<size_t>(rows));
     l.bias.assign(b, b + rows);
     {
-      std::vector<double> h(static_cast<size_t>(cols) * cols, 0.0);
-      std::vector<double> patch(static_cast<size_t>(cols));
+      const size_t nn = static_cast<size_t>(cols) * cols;
+      std::vector<double> h(nn, 0.0), c(nn, 0.0);
+      std::vector<double> xq(static_cast<size_t>(cols)), xf(static_cast<size_t>(cols));
       for (size_t f = 0; f < count; ++f)
-        accumulate_hessian(spec, s8_in[f].data(), h.data(), patch);
-      RLS_RETURN_IF_ERROR(gptq_round_rows(rows, cols, w, &h, l.values.data(), l.scales.data()));
+        accumulate_statistics(spec, s8_in[f].data(), f32_in[f].data(), h.data(), c.data(), xq, xf);
+      std::vector<float> compensated;
+      RLS_RETURN_IF_ERROR(compensate_rows(rows, cols, w, h, c, &compensated));
+      c = std::vector<double>();
+      RLS_RETURN_IF_ERROR(
+          gptq_round_rows(rows, cols, compensated.data(), &h, l.values.data(), l.scales.data()));
     }
 
     // Bias correction: the mean error per output channel, over frames and output positions.

@@ -5,12 +5,15 @@
 //
 // Layer by layer, in forward order, each layer sees the inputs the int8 runtime will give it (the
 // earlier layers already quantised), computed with the runtime's own kernels:
-//   1. Weights: error-compensating rounding (GPTQ, Frantar et al. 2022). Columns are rounded one by
-//      one; each rounding error is spread over the row's not-yet-rounded columns along the inverse
-//      of H = X^T X + damping, X being the layer's calibration inputs, which minimises the layer's
-//      output error on those inputs rather than each weight's own error. The per-row scales are
-//      those of plain rounding (max |w| / 127), so nothing in the file changes meaning.
-//   2. Bias correction: each output channel's mean error over the calibration inputs (int8 layer
+//   1. Compensation: real weights W' that map those inputs Xq onto what the f32 layer makes of the
+//      f32 network's inputs Xf (least squares, damped towards W), so that a layer undoes on the
+//      calibration states what rounding the earlier layers did.
+//   2. Weights: error-compensating rounding of W' (GPTQ, Frantar et al. 2022). Columns are rounded
+//      one by one; each rounding error is spread over the row's not-yet-rounded columns along the
+//      inverse of H = Xq^T Xq + damping, which minimises the layer's output error on the
+//      calibration inputs rather than each weight's own error. The per-row scales are plain
+//      rounding's (max |w'| / 127), so nothing in the file changes meaning.
+//   3. Bias correction: each output channel's mean error over the calibration inputs (int8 layer
 //      on int8-pipeline inputs against the f32 layer on f32-pipeline inputs) is subtracted from the
 //      f32 bias, which removes the systematic shift the earlier layers' errors leave.
 // Host code (vectors, doubles); the firmware only ever sees the resulting file.
@@ -47,7 +50,15 @@ struct CalibratedInt8 {
 Status calibrate_int8(const float* parameters, int actions, const uint8_t* frames, int frame_count,
                       CalibratedInt8* out);
 
-// The rounding of step 1 alone, exposed for tests: rounds the [rows x cols] matrix w with the
+// Step 1 alone, exposed for tests: with H = sum xq xq^T (upper triangle read) and
+// C = sum xq xf^T over the calibration inputs (both [cols x cols]), each row of *out is
+//   w'_r = argmin sum (xf . w_r - xq . w'_r)^2 + damp |w'_r - w_r|^2
+//        = (H + damp I)^-1 (C + damp I) w_r,
+// damp being GPTQ's damping of H.
+Status compensate_rows(int rows, int cols, const float* w, const std::vector<double>& h,
+                       const std::vector<double>& c, std::vector<float>* out);
+
+// The rounding of step 2 alone, exposed for tests: rounds the [rows x cols] matrix w with the
 // Hessian h ([cols x cols], symmetric; only its upper triangle is read; overwritten) into q and
 // scales (scales as plain rounding).
 Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* h, int8_t* q,

@@ -9,7 +9,7 @@ namespace rls::firmware::expected {
 constexpr int kGridSize = 5;
 constexpr int kActions = 4;
 // The file's payload CRC32 (header field): ties this table to the weights.
-constexpr uint32_t kWeightsPayloadCrc = 0x764d0ee5;
+constexpr uint32_t kWeightsPayloadCrc = 0x3e11d7ad;
 
 // The int8 network's arena at batch 1, as InferenceNetwork::plan gives it.
 constexpr unsigned kArenaBytes = 71936;
@@ -23,7 +23,7 @@ constexpr uint32_t kFrameCrc[25] = {
     0xb50576ba,
 };
 constexpr uint8_t kGreedyAction[25] = {
-    1, 1, 1, 1, 1, 2, 2, 1, 1, 3, 2, 1, 1, 1, 3, 2, 2, 2, 2, 3, 2, 2, 2, 0, 0,
+    1, 1, 1, 1, 1, 2, 2, 1, 1, 3, 2, 1, 2, 1, 3, 2, 2, 2, 2, 3, 2, 2, 2, 0, 0,
 };
 
 }  // namespace rls::firmware::expected
