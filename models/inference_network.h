@@ -5,8 +5,9 @@
 //   int8: int8 weights with per-output-channel scales on f32 activations ("W8A32"). conv1 reads
 //         the uint8 frame and sums in exact int32; every later layer sums int8 weights times f32
 //         activations and applies its row's scale, the f32 bias and ReLU. f32 activations cost
-//         nothing in flash and keep the int8 network within 0.001 of the f32 one, where 8-bit
-//         activations cost 0.004-0.009 and flipped greedy actions (docs/FORMAT.md).
+//         nothing in flash; with calibrated weights they kept the measured agents' Q within
+//         0.0004 (5x5) to 0.0013 (15x15) of the f32 one, where 8-bit activations alone cost
+//         0.004-0.009 and flipped greedy actions (docs/FORMAT.md).
 //
 // Arena (batch 1), named blocks of the plan, for both dtypes:
 //   act_a 51,200 B (conv1 out, conv3 out) + act_b 20,736 B (conv2 out, fc1 out) = 71,936 B;
