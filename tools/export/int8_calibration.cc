@@ -14,7 +14,7 @@ namespace {
 
 // GPTQ's damping: a fraction of the mean diagonal keeps H invertible when the calibration inputs
 // span fewer directions than the layer has columns (25 states against fc1's 3,136 inputs). The
-// GPTQ paper uses 1%; on the trained 5x5 agents 0.1% halved the remaining Q error.
+// GPTQ paper uses 1%; on the trained 5x5 agents 0.1% left 15-30% less error in Q.
 constexpr double kDampFraction = 0.001;
 
 struct LayerSpec {
@@ -24,9 +24,6 @@ struct LayerSpec {
   int rows() const { return conv ? out_c : out; }
   int cols() const { return conv ? kernel * kernel * in_c : in; }
   int out_side() const { return conv ? (in_side - kernel) / stride + 1 : 1; }
-  size_t in_count() const {
-    return conv ? static_cast<size_t>(in_side) * in_side * in_c : static_cast<size_t>(in);
-  }
   size_t out_count() const {
     return conv ? static_cast<size_t>(out_side()) * out_side() * out_c : static_cast<size_t>(out);
   }
@@ -146,6 +143,26 @@ double damping(const std::vector<double>& h, size_t n) {
   return kDampFraction * mean_diag / static_cast<double>(n);
 }
 
+// a (n x n, lower triangle read) = L L^T; L overwrites that triangle. Row-oriented so that every
+// inner product runs over contiguous memory.
+Status cholesky_in_place(size_t n, std::vector<double>* a, const char* who) {
+  std::vector<double>& m = *a;
+  for (size_t j = 0; j < n; ++j) {
+    double* mj = &m[j * n];
+    const double pivot = mj[j] - dot(mj, mj, static_cast<int>(j));
+    if (!(pivot > 0)) {
+      return Status::Error(StatusCode::kFailedPrecondition,
+                           "%s: matrix not positive definite at %zu", who, j);
+    }
+    mj[j] = std::sqrt(pivot);
+    for (size_t i = j + 1; i < n; ++i) {
+      double* mi = &m[i * n];
+      mi[j] = (mi[j] - dot(mi, mj, static_cast<int>(j))) / mj[j];
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* h_io, int8_t* q,
@@ -171,19 +188,7 @@ Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* 
   for (size_t i = 0; i < n; ++i)
     for (size_t j = 0; j <= i; ++j)
       m[i * n + j] = h[(n - 1 - i) * n + (n - 1 - j)] + (i == j ? damp : 0.0);
-  for (size_t j = 0; j < n; ++j) {
-    double* mj = &m[j * n];
-    const double pivot = mj[j] - dot(mj, mj, static_cast<int>(j));
-    if (!(pivot > 0)) {
-      return Status::Error(StatusCode::kFailedPrecondition,
-                           "gptq: Hessian not positive definite at %zu", j);
-    }
-    mj[j] = std::sqrt(pivot);
-    for (size_t i = j + 1; i < n; ++i) {
-      double* mi = &m[i * n];
-      mi[j] = (mi[j] - dot(mi, mj, static_cast<int>(j))) / mj[j];
-    }
-  }
+  RLS_RETURN_IF_ERROR(cholesky_in_place(n, &m, "gptq"));
   // M^-1 into h (H itself is in m now, damped and reversed), column by column: forward
   // substitution on e_j, x being column j, contiguous.
   std::fill(h.begin(), h.end(), 0.0);
@@ -235,19 +240,7 @@ Status compensate_rows(int rows, int cols, const float* w, const std::vector<dou
   for (size_t i = 0; i < n; ++i)
     for (size_t j = 0; j <= i; ++j)
       l[i * n + j] = h[j * n + i] + (i == j ? damp : 0.0);
-  for (size_t j = 0; j < n; ++j) {
-    double* lj = &l[j * n];
-    const double pivot = lj[j] - dot(lj, lj, static_cast<int>(j));
-    if (!(pivot > 0)) {
-      return Status::Error(StatusCode::kFailedPrecondition,
-                           "compensation: H not positive definite at %zu", j);
-    }
-    lj[j] = std::sqrt(pivot);
-    for (size_t i = j + 1; i < n; ++i) {
-      double* li = &l[i * n];
-      li[j] = (li[j] - dot(li, lj, static_cast<int>(j))) / lj[j];
-    }
-  }
+  RLS_RETURN_IF_ERROR(cholesky_in_place(n, &l, "compensation"));
   std::vector<double> lt(n * n, 0.0);  // L^T, so that the back substitution reads rows
   for (size_t i = 0; i < n; ++i)
     for (size_t j = 0; j <= i; ++j)
