@@ -170,6 +170,10 @@ int demo_main(int argc, char** argv) {
       "      (try: rlshape-sim eval --weights %s/q-shaping-int8.rlsw --grid 5 \\\n"
       "            --reference %s/q-shaping-f32.rlsw)\n",
       dir.c_str(), dir.c_str(), dir.c_str());
+  std::printf(
+      "      int8 calibrated on the grid's %d states: max |Q_int8 - Q_f32| %.5f there "
+      "(nearest rounding %.5f)\n",
+      states, report.max_q_error_calibrated, report.max_q_error_plain);
   std::printf("  %s/runs/         both runs: scores.csv, summary.json, checkpoint\n", dir.c_str());
   return 0;
 }
