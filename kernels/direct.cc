@@ -49,6 +49,40 @@ void conv_f32(const Conv2dShape& s, const In* input, float input_scale, const fl
   }
 }
 
+// One loop for both int8-weight convolutions: In is the input type (uint8_t frame bytes or f32
+// activations), Sum the accumulator (exact int32 or f32) that dot returns; the real output is
+// sum * (input_scale * w_scales[oc]) + bias[oc] (input_scale 1 for f32 activations, which changes
+// no bit: 1 * x == x).
+template <typename In, typename Sum>
+void conv_s8_weights(const Conv2dShape& s, const In* input, float input_scale,
+                     const int8_t* weights, const float* w_scales, const float* bias, bool relu,
+                     Sum (*dot)(const In*, const int8_t*, int), float* output) {
+  const int out_h = s.out_h();
+  const int out_w = s.out_w();
+  const int run = s.kernel_w * s.in_c;
+  const size_t row_stride = static_cast<size_t>(s.in_w) * s.in_c;
+  for (int b = 0; b < s.batch; ++b) {
+    const In* image = input + static_cast<size_t>(b) * s.in_h * row_stride;
+    for (int oy = 0; oy < out_h; ++oy) {
+      for (int ox = 0; ox < out_w; ++ox) {
+        const In* corner = image + static_cast<size_t>(oy) * s.stride * row_stride +
+                           static_cast<size_t>(ox) * s.stride * s.in_c;
+        float* out = output + ((static_cast<size_t>(b) * out_h + oy) * out_w + ox) * s.out_c;
+        for (int oc = 0; oc < s.out_c; ++oc) {
+          const int8_t* w = weights + static_cast<size_t>(oc) * s.kernel_h * run;
+          Sum sum = 0;
+          for (int ky = 0; ky < s.kernel_h; ++ky)
+            sum += dot(corner + ky * row_stride, w + ky * run, run);
+          float v = static_cast<float>(sum) * (input_scale * w_scales[oc]) +
+                    (bias != nullptr ? bias[oc] : 0.0f);
+          if (relu && !(v > 0)) v = 0;
+          out[oc] = v;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 size_t direct_conv2d_scratch_bytes(const Conv2dShape&) {
@@ -81,30 +115,7 @@ Status s8_conv2d_direct(const Conv2dShape& s, const uint8_t* input, float input_
                          "s8 direct conv2d: patch %d over %d (int32 sums could overflow)",
                          s.patch(), kS8DotMaxK);
   }
-  const int out_h = s.out_h();
-  const int out_w = s.out_w();
-  const int run = s.kernel_w * s.in_c;
-  const size_t row_stride = static_cast<size_t>(s.in_w) * s.in_c;
-  for (int b = 0; b < s.batch; ++b) {
-    const uint8_t* image = input + static_cast<size_t>(b) * s.in_h * row_stride;
-    for (int oy = 0; oy < out_h; ++oy) {
-      for (int ox = 0; ox < out_w; ++ox) {
-        const uint8_t* corner = image + static_cast<size_t>(oy) * s.stride * row_stride +
-                                static_cast<size_t>(ox) * s.stride * s.in_c;
-        float* out = output + ((static_cast<size_t>(b) * out_h + oy) * out_w + ox) * s.out_c;
-        for (int oc = 0; oc < s.out_c; ++oc) {
-          const int8_t* w = weights + static_cast<size_t>(oc) * s.kernel_h * run;
-          int32_t sum = 0;
-          for (int ky = 0; ky < s.kernel_h; ++ky)
-            sum += u8s8_dot(corner + ky * row_stride, w + ky * run, run);
-          float v = static_cast<float>(sum) * (input_scale * w_scales[oc]) +
-                    (bias != nullptr ? bias[oc] : 0.0f);
-          if (relu && !(v > 0)) v = 0;
-          out[oc] = v;
-        }
-      }
-    }
-  }
+  conv_s8_weights(s, input, input_scale, weights, w_scales, bias, relu, u8s8_dot, output);
   return Status::Ok();
 }
 
@@ -142,29 +153,7 @@ Status s8w_conv2d_direct(const Conv2dShape& s, const float* input, const int8_t*
   if (w_scales == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument, "s8w direct conv2d: null weight scales");
   }
-  const int out_h = s.out_h();
-  const int out_w = s.out_w();
-  const int run = s.kernel_w * s.in_c;
-  const size_t row_stride = static_cast<size_t>(s.in_w) * s.in_c;
-  for (int b = 0; b < s.batch; ++b) {
-    const float* image = input + static_cast<size_t>(b) * s.in_h * row_stride;
-    for (int oy = 0; oy < out_h; ++oy) {
-      for (int ox = 0; ox < out_w; ++ox) {
-        const float* corner = image + static_cast<size_t>(oy) * s.stride * row_stride +
-                              static_cast<size_t>(ox) * s.stride * s.in_c;
-        float* out = output + ((static_cast<size_t>(b) * out_h + oy) * out_w + ox) * s.out_c;
-        for (int oc = 0; oc < s.out_c; ++oc) {
-          const int8_t* w = weights + static_cast<size_t>(oc) * s.kernel_h * run;
-          float sum = 0;
-          for (int ky = 0; ky < s.kernel_h; ++ky)
-            sum += f32s8_dot(corner + ky * row_stride, w + ky * run, run);
-          float v = sum * w_scales[oc] + (bias != nullptr ? bias[oc] : 0.0f);
-          if (relu && !(v > 0)) v = 0;
-          out[oc] = v;
-        }
-      }
-    }
-  }
+  conv_s8_weights(s, input, 1.0f, weights, w_scales, bias, relu, f32s8_dot, output);
   return Status::Ok();
 }
 
