@@ -50,6 +50,11 @@ void scalar_block(const GemmShape& s, const float* a, const float* b, float* c,
 
 PathInfo path_info(KernelPath path) {
   switch (path) {
+#if defined(RLS_HAVE_AVX512_KERNELS)
+    case KernelPath::kAvx512:
+      return {12, 32, internal::f32_gemm_avx512_worker_scratch_bytes,
+              internal::f32_gemm_avx512_block};
+#endif
 #if defined(RLS_HAVE_AVX2_KERNELS)
     case KernelPath::kAvx2Fma:
       return {6, 16, internal::f32_gemm_avx2_worker_scratch_bytes, internal::f32_gemm_avx2_block};

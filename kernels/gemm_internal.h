@@ -22,12 +22,15 @@ Status f32_gemm_validate_epilogue(const GemmShape& shape, const float* c,
 
 // Scratch one worker of a path needs for any sub-block of `shape` (bytes, a multiple of 64 so
 // that every worker's slice stays aligned). A sub-block never needs more than the whole shape.
+size_t f32_gemm_avx512_worker_scratch_bytes(const GemmShape& shape);
 size_t f32_gemm_avx2_worker_scratch_bytes(const GemmShape& shape);
 size_t f32_gemm_neon_worker_scratch_bytes(const GemmShape& shape);
 
 // Compute one block. The k dimension is never split, and the k blocking depends on k alone, so each
 // element of C sees the same sequence of operations whatever block it falls in: this is what makes
 // results independent of the worker count.
+void f32_gemm_avx512_block(const GemmShape& shape, const float* a, const float* b, float* c,
+                           const GemmEpilogue& epilogue, float* scratch);
 void f32_gemm_avx2_block(const GemmShape& shape, const float* a, const float* b, float* c,
                          const GemmEpilogue& epilogue, float* scratch);
 void f32_gemm_neon_block(const GemmShape& shape, const float* a, const float* b, float* c,

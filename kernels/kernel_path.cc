@@ -1,6 +1,11 @@
 #include "kernels/kernel_path.h"
 
 #include <atomic>
+#include <cstring>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <cpuid.h>
+#endif
 
 namespace rls::kernels {
 namespace {
@@ -10,13 +15,53 @@ namespace {
 std::atomic<int> g_active_path{-1};
 std::atomic<ParallelRunner*> g_runner{nullptr};
 
-bool path_supported(KernelPath path) {
+#if defined(__x86_64__) || defined(__i386__)
+// XCR0: which register state the OS saves on a context switch. cpuid alone says what the core
+// can do; without the OS saving YMM (bits 1-2) or ZMM and the mask registers (bits 5-7), using
+// them corrupts other processes' state or faults.
+unsigned long long read_xcr0() {
+  unsigned int eax = 0, ebx = 0, ecx = 0, edx = 0;
+  if (!__get_cpuid(1, &eax, &ebx, &ecx, &edx)) return 0;
+  if ((ecx & bit_OSXSAVE) == 0) return 0;
+  unsigned int lo = 0, hi = 0;
+  __asm__ volatile("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+  return (static_cast<unsigned long long>(hi) << 32) | lo;
+}
+
+bool x86_has_avx2_fma() {
+  unsigned int eax = 0, ebx = 0, ecx = 0, edx = 0;
+  if (!__get_cpuid(1, &eax, &ebx, &ecx, &edx)) return false;
+  const bool fma = (ecx & bit_FMA) != 0;
+  if (!__get_cpuid_count(7, 0, &eax, &ebx, &ecx, &edx)) return false;
+  const bool avx2 = (ebx & bit_AVX2) != 0;
+  return fma && avx2 && (read_xcr0() & 0x6) == 0x6;
+}
+
+// AVX-512 F, DQ, BW and VL (every AVX-512 CPU since Skylake-SP has all four), with the OS saving
+// XMM/YMM (bits 1-2), the opmask registers and both halves of ZMM (bits 5-7).
+bool x86_has_avx512() {
+  unsigned int eax = 0, ebx = 0, ecx = 0, edx = 0;
+  if (!__get_cpuid_count(7, 0, &eax, &ebx, &ecx, &edx)) return false;
+  const unsigned int need = bit_AVX512F | bit_AVX512DQ | bit_AVX512BW | bit_AVX512VL;
+  return (ebx & need) == need && x86_has_avx2_fma() && (read_xcr0() & 0xE6) == 0xE6;
+}
+#endif
+
+}  // namespace
+
+bool kernel_path_supported(KernelPath path) {
   switch (path) {
     case KernelPath::kScalar:
       return true;
     case KernelPath::kAvx2Fma:
 #if defined(RLS_HAVE_AVX2_KERNELS) && (defined(__x86_64__) || defined(__i386__))
-      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+      return x86_has_avx2_fma();
+#else
+      return false;
+#endif
+    case KernelPath::kAvx512:
+#if defined(RLS_HAVE_AVX512_KERNELS) && (defined(__x86_64__) || defined(__i386__))
+      return x86_has_avx512();
 #else
       return false;
 #endif
@@ -30,8 +75,6 @@ bool path_supported(KernelPath path) {
   return false;
 }
 
-}  // namespace
-
 const char* kernel_path_name(KernelPath path) {
   switch (path) {
     case KernelPath::kScalar:
@@ -40,13 +83,39 @@ const char* kernel_path_name(KernelPath path) {
       return "avx2+fma";
     case KernelPath::kNeon:
       return "neon";
+    case KernelPath::kAvx512:
+      return "avx512";
   }
   return "unknown";
 }
 
+Status parse_kernel_path(const char* name, KernelPath* path) {
+  struct Choice {
+    const char* name;
+    KernelPath path;
+  };
+  static constexpr Choice kChoices[] = {
+      {"scalar", KernelPath::kScalar}, {"avx2", KernelPath::kAvx2Fma},
+      {"avx2+fma", KernelPath::kAvx2Fma}, {"avx512", KernelPath::kAvx512},
+      {"neon", KernelPath::kNeon},
+  };
+  if (name != nullptr) {
+    for (const Choice& choice : kChoices) {
+      if (std::strcmp(name, choice.name) == 0) {
+        *path = choice.path;
+        return Status::Ok();
+      }
+    }
+  }
+  return Status::Error(StatusCode::kInvalidArgument,
+                       "kernel path '%s' is not one of avx512, avx2, scalar, neon",
+                       name == nullptr ? "(null)" : name);
+}
+
 KernelPath best_kernel_path() {
-  if (path_supported(KernelPath::kAvx2Fma)) return KernelPath::kAvx2Fma;
-  if (path_supported(KernelPath::kNeon)) return KernelPath::kNeon;
+  if (kernel_path_supported(KernelPath::kAvx512)) return KernelPath::kAvx512;
+  if (kernel_path_supported(KernelPath::kAvx2Fma)) return KernelPath::kAvx2Fma;
+  if (kernel_path_supported(KernelPath::kNeon)) return KernelPath::kNeon;
   return KernelPath::kScalar;
 }
 
@@ -61,7 +130,7 @@ KernelPath active_kernel_path() {
 }
 
 Status set_kernel_path(KernelPath path) {
-  if (!path_supported(path)) {
+  if (!kernel_path_supported(path)) {
     return Status::Error(StatusCode::kUnimplemented,
                          "kernel path %s (%d) is not available on this CPU or build; best is %s",
                          kernel_path_name(path), static_cast<int>(path),
@@ -69,6 +138,12 @@ Status set_kernel_path(KernelPath path) {
   }
   g_active_path.store(static_cast<int>(path), std::memory_order_relaxed);
   return Status::Ok();
+}
+
+Status select_kernel_path(const char* name) {
+  KernelPath path = KernelPath::kScalar;
+  RLS_RETURN_IF_ERROR(parse_kernel_path(name, &path));
+  return set_kernel_path(path);
 }
 
 void set_parallel_runner(ParallelRunner* runner) {

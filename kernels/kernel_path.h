@@ -1,5 +1,6 @@
-// Which instruction set the kernels run on. Chosen once at startup (cpuid on x86; compile time on
-// ARM) and printed in every log; tests may force a path to compare it with the scalar reference.
+// Which instruction set the kernels run on. Chosen once at startup (cpuid and XGETBV on x86;
+// compile time on ARM) and printed in every log; RLS_KERNELS or a program's --kernels flag, and
+// tests, may force a path to compare it with another.
 #pragma once
 
 #include "runtime/parallel.h"
@@ -7,15 +8,23 @@
 
 namespace rls::kernels {
 
-enum class KernelPath : int { kScalar = 0, kAvx2Fma = 1, kNeon = 2 };
+// The values are stable (logs and tests name them); kAvx512 came last.
+enum class KernelPath : int { kScalar = 0, kAvx2Fma = 1, kNeon = 2, kAvx512 = 3 };
 
+// "scalar", "avx2+fma", "neon", "avx512".
 const char* kernel_path_name(KernelPath path);
+// The inverse, also accepting "avx2" for "avx2+fma"; kInvalidArgument names the choices.
+Status parse_kernel_path(const char* name, KernelPath* path);
+// Whether this CPU and build can run a path.
+bool kernel_path_supported(KernelPath path);
 // The best path this CPU and build support.
 KernelPath best_kernel_path();
 // The path in use (best_kernel_path() unless forced).
 KernelPath active_kernel_path();
 // Forces a path; kUnimplemented when the CPU or build lacks it.
 Status set_kernel_path(KernelPath path);
+// parse_kernel_path then set_kernel_path: what RLS_KERNELS and --kernels do.
+Status select_kernel_path(const char* name);
 
 // The worker pool GEMMs split their rows over; null (the default) runs on the calling thread.
 // Set it before planning: scratch-size queries count its workers.

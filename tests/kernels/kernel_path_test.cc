@@ -11,6 +11,7 @@ TEST(KernelPath, NamesEveryPath) {
   EXPECT_STREQ(kernel_path_name(KernelPath::kScalar), "scalar");
   EXPECT_STREQ(kernel_path_name(KernelPath::kAvx2Fma), "avx2+fma");
   EXPECT_STREQ(kernel_path_name(KernelPath::kNeon), "neon");
+  EXPECT_STREQ(kernel_path_name(KernelPath::kAvx512), "avx512");
   EXPECT_STREQ(kernel_path_name(static_cast<KernelPath>(42)), "unknown");
 }
 
@@ -37,10 +38,51 @@ TEST(KernelPath, UnavailablePathIsUnimplemented) {
   EXPECT_EQ(set_kernel_path(static_cast<KernelPath>(9)).code(), StatusCode::kUnimplemented);
 }
 
+TEST(KernelPath, ParsesEveryNameAndRefusesOthers) {
+  const struct {
+    const char* name;
+    KernelPath path;
+  } names[] = {{"scalar", KernelPath::kScalar}, {"avx2", KernelPath::kAvx2Fma},
+               {"avx2+fma", KernelPath::kAvx2Fma}, {"avx512", KernelPath::kAvx512},
+               {"neon", KernelPath::kNeon}};
+  for (const auto& n : names) {
+    KernelPath path = KernelPath::kScalar;
+    ASSERT_TRUE(parse_kernel_path(n.name, &path).ok()) << n.name;
+    EXPECT_EQ(path, n.path) << n.name;
+    EXPECT_STREQ(kernel_path_name(path), n.path == KernelPath::kAvx2Fma ? "avx2+fma" : n.name);
+  }
+  for (const char* bad : {"", "AVX512", "avx", "sse", "avx512 "}) {
+    KernelPath path = KernelPath::kNeon;
+    const Status status = parse_kernel_path(bad, &path);
+    EXPECT_EQ(status.code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(std::strstr(status.message(), "avx512, avx2, scalar"), nullptr) << status.message();
+    EXPECT_EQ(path, KernelPath::kNeon) << "a refused name must not change the output";
+  }
+  EXPECT_EQ(parse_kernel_path(nullptr, nullptr).code(), StatusCode::kInvalidArgument);
+}
+
+TEST(KernelPath, SelectForcesAKnownPathOnly) {
+  ASSERT_TRUE(select_kernel_path("scalar").ok());
+  EXPECT_EQ(active_kernel_path(), KernelPath::kScalar);
+  EXPECT_EQ(select_kernel_path("mmx").code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(active_kernel_path(), KernelPath::kScalar);
+  ASSERT_TRUE(set_kernel_path(best_kernel_path()).ok());
+}
+
 #if defined(__x86_64__)
-TEST(KernelPath, X86ChoosesAvx2WhenCpuHasIt) {
-  const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  EXPECT_EQ(best_kernel_path() == KernelPath::kAvx2Fma, has);
+// The best path follows the CPU's own report (GCC's cpuid reading, independent of ours): AVX-512
+// (F, DQ, BW, VL) first, then AVX2+FMA.
+TEST(KernelPath, X86ChoosesTheWidestPathTheCpuHas) {
+  const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  const bool avx512 = avx2 && __builtin_cpu_supports("avx512f") &&
+                      __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") &&
+                      __builtin_cpu_supports("avx512vl");
+  EXPECT_EQ(kernel_path_supported(KernelPath::kAvx2Fma), avx2);
+  EXPECT_EQ(kernel_path_supported(KernelPath::kAvx512), avx512);
+  const KernelPath want =
+      avx512 ? KernelPath::kAvx512 : (avx2 ? KernelPath::kAvx2Fma : KernelPath::kScalar);
+  EXPECT_EQ(best_kernel_path(), want);
+  EXPECT_FALSE(kernel_path_supported(KernelPath::kNeon));
 }
 #endif
 

@@ -75,10 +75,13 @@ class PathScope {
   ThreadPool pool_;
 };
 
-// The paths worth comparing with the reference on this machine (scalar always, plus the best).
+// Every path this CPU and build can run (scalar always): each is compared with the reference.
 inline std::vector<KernelPath> paths_under_test() {
-  std::vector<KernelPath> paths{KernelPath::kScalar};
-  if (best_kernel_path() != KernelPath::kScalar) paths.push_back(best_kernel_path());
+  std::vector<KernelPath> paths;
+  for (KernelPath path : {KernelPath::kScalar, KernelPath::kAvx2Fma, KernelPath::kAvx512,
+                          KernelPath::kNeon}) {
+    if (kernel_path_supported(path)) paths.push_back(path);
+  }
   return paths;
 }
 

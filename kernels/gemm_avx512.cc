@@ -1,0 +1,401 @@
+// AVX-512 GEMM, the Goto/BLIS structure of gemm_avx2.cc with a tile sized for 32 ZMM registers:
+// op(B) is packed into 32-column micro-panels ([kc][32], zero padded), and a 12x32 register tile
+// (24 accumulators, two B vectors, one broadcast) walks down the rows of A, which is read in place
+// as in the AVX2 path (with N = 32 or 64 on most DQN shapes, each element of A meets only one or
+// two panels, so packing A would cost as much as it saves).
+// The tile has 12 rows because each row of A costs one broadcast per 2 FMAs: 14 loads per 24
+// FMAs keeps Zen 5's two 512-bit FMA pipes fed from its load ports, and 12 row pointers still fit
+// the general registers as 4 bases plus a stride.
+// Compiled with -mavx512f -mavx512dq -mavx512bw -mavx512vl -mavx2 -mfma (this file only); reached
+// only after cpuid and XGETBV said yes.
+#include <immintrin.h>
+
+#include <cstdint>
+
+#include "kernels/gemm_internal.h"
+
+namespace rls::kernels::internal {
+namespace {
+
+constexpr int kMr = 12;
+constexpr int kNr = 32;
+// 256 x 32 floats of B = 32 KB: the micro-panel stays in Zen 5's 48 KB L1 next to a 12-row
+// sliver of A.
+constexpr int kKcMax = 256;
+// A 256 x 512 packed B block is 512 KB: resident in the 1 MB L2 while the row blocks reuse it.
+constexpr int kNcMax = 512;
+// Rows of A per block: re-read once per micro-panel of B, so it should live in L2 beside B.
+constexpr size_t kABlockBytes = 256 * 1024;
+
+// Equal k blocks no deeper than kKcMax (rounded to 16 for the packing's 16x16 transposes). A
+// function of k alone: every element of C is summed over the same blocks whatever the split of C
+// and whichever way (C or C^T) a block is run.
+int k_block(int k) {
+  const int blocks = (k + kKcMax - 1) / kKcMax;
+  const int kc = (k + blocks - 1) / blocks;
+  return (kc + 15) & ~15;
+}
+
+// Lanes [0, count) of a 16-lane mask, count in [0, 16].
+inline __mmask16 lanes(int count) {
+  return static_cast<__mmask16>((1u << count) - 1u);
+}
+
+// Transposes 16 rows of 16 floats in place: r[i][j] becomes r[j][i].
+inline void transpose16x16(__m512 r[16]) {
+  __m512 t[16];
+  for (int i = 0; i < 16; i += 2) {
+    t[i] = _mm512_unpacklo_ps(r[i], r[i + 1]);
+    t[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);
+  }
+  // Pairs of pairs: 4x4 blocks within each 128-bit lane.
+  for (int i = 0; i < 16; i += 4) {
+    r[i] = _mm512_shuffle_ps(t[i], t[i + 2], 0x44);
+    r[i + 1] = _mm512_shuffle_ps(t[i], t[i + 2], 0xEE);
+    r[i + 2] = _mm512_shuffle_ps(t[i + 1], t[i + 3], 0x44);
+    r[i + 3] = _mm512_shuffle_ps(t[i + 1], t[i + 3], 0xEE);
+  }
+  // 128-bit lanes: first across pairs of 4-row groups, then across pairs of 8-row groups.
+  for (int i = 0; i < 4; ++i) {
+    t[i] = _mm512_shuffle_f32x4(r[i], r[i + 4], 0x88);
+    t[i + 4] = _mm512_shuffle_f32x4(r[i], r[i + 4], 0xDD);
+    t[i + 8] = _mm512_shuffle_f32x4(r[i + 8], r[i + 12], 0x88);
+    t[i + 12] = _mm512_shuffle_f32x4(r[i + 8], r[i + 12], 0xDD);
+  }
+  for (int i = 0; i < 8; ++i) {
+    r[i] = _mm512_shuffle_f32x4(t[i], t[i + 8], 0x88);
+    r[i + 8] = _mm512_shuffle_f32x4(t[i], t[i + 8], 0xDD);
+  }
+}
+
+// op(B) = B, stored [k][n]: each packed row is 32 consecutive floats of a row of B.
+void f32_pack_b_32_avx512(const float* b, int ldb, int kc, int nc, float* out) {
+  for (int j0 = 0; j0 < nc; j0 += kNr) {
+    const int cols = nc - j0 < kNr ? nc - j0 : kNr;
+    const __mmask16 m0 = lanes(cols < 16 ? cols : 16);
+    const __mmask16 m1 = lanes(cols > 16 ? cols - 16 : 0);
+    const float* src = b + j0;
+    float* dst = out + static_cast<ptrdiff_t>(j0) * kc;
+    for (int p = 0; p < kc; ++p) {
+      const float* row = src + static_cast<ptrdiff_t>(p) * ldb;
+      _mm512_store_ps(dst, _mm512_maskz_loadu_ps(m0, row));
+      _mm512_store_ps(dst + 16, _mm512_maskz_loadu_ps(m1, row + 16));
+      dst += kNr;
+    }
+  }
+}
+
+// op(B) = B^T, B stored [n][k]: 32 rows of B become the 32 columns of a panel, 16x16 at a time.
+void f32_pack_bt_32_avx512(const float* b, int ldb, int kc, int nc, float* out) {
+  for (int j0 = 0; j0 < nc; j0 += kNr) {
+    const int cols = nc - j0 < kNr ? nc - j0 : kNr;
+    float* dst = out + static_cast<ptrdiff_t>(j0) * kc;
+    int p = 0;
+    for (; p + 16 <= kc; p += 16) {
+      for (int half = 0; half < 2; ++half) {
+        __m512 r[16];
+        for (int j = 0; j < 16; ++j) {
+          const int col = half * 16 + j;
+          r[j] = col < cols ? _mm512_loadu_ps(b + static_cast<ptrdiff_t>(j0 + col) * ldb + p)
+                            : _mm512_setzero_ps();
+        }
+        transpose16x16(r);
+        for (int t = 0; t < 16; ++t)
+          _mm512_store_ps(dst + (p + t) * kNr + half * 16, r[t]);
+      }
+    }
+    for (; p < kc; ++p) {
+      for (int j = 0; j < kNr; ++j)
+        dst[p * kNr + j] = j < cols ? b[static_cast<ptrdiff_t>(j0 + j) * ldb + p] : 0.0f;
+    }
+  }
+}
+
+struct TileEpilogue {
+  float alpha;
+  float beta;   // 1 after the first k block
+  bool load_c;  // false only on the first k block with beta == 0: C may hold NaN
+  bool last;    // last k block: bias, ReLU and mask now
+  const float* bias;
+  bool relu;
+  const float* mask;
+  ptrdiff_t ldm;
+};
+
+// One vector of C through the epilogue, in the reference's order: alpha * acc + beta * C, + bias,
+// ReLU, mask. `m` selects the lanes that exist in C.
+inline void finish_vector(__m512 v, float* cp, const float* bias_p, const float* mask_p,
+                          __mmask16 m, const TileEpilogue& e) {
+  const __m512 zero = _mm512_setzero_ps();
+  v = _mm512_mul_ps(_mm512_set1_ps(e.alpha), v);
+  if (e.load_c) v = _mm512_fmadd_ps(_mm512_set1_ps(e.beta), _mm512_maskz_loadu_ps(m, cp), v);
+  if (e.last) {
+    if (bias_p != nullptr) v = _mm512_add_ps(v, _mm512_maskz_loadu_ps(m, bias_p));
+    // max(v, 0) returns the second operand for NaN, as the reference's v > 0 ? v : 0 does.
+    if (e.relu) v = _mm512_max_ps(v, zero);
+    if (mask_p != nullptr) {
+      const __mmask16 keep =
+          _mm512_cmp_ps_mask(_mm512_maskz_loadu_ps(m, mask_p), zero, _CMP_GT_OQ);
+      v = _mm512_maskz_mov_ps(keep, v);
+    }
+  }
+  _mm512_mask_storeu_ps(cp, m, v);
+}
+
+// The register tile: kRows x 32 accumulators, B from the packed panel, A broadcast from memory.
+// kRowsContiguous: A(r, p) = a[p * a_cs + r] (trans_a); otherwise A(r, p) = a[r * a_rs + p], the
+// twelve rows reached from four base pointers and the row stride. The accumulators are named
+// variables, not an array, so that GCC keeps them in registers.
+template <int kRows, bool kRowsContiguous, bool kTransposedOut>
+void f32_gemm_12x32_avx512(int kc, const float* a, ptrdiff_t a_rs, ptrdiff_t a_cs, const float* bp,
+                           float* c, ptrdiff_t ldc, int cols, const TileEpilogue& e) {
+  __m512 c00 = _mm512_setzero_ps(), c01 = _mm512_setzero_ps();
+  __m512 c10 = _mm512_setzero_ps(), c11 = _mm512_setzero_ps();
+  __m512 c20 = _mm512_setzero_ps(), c21 = _mm512_setzero_ps();
+  __m512 c30 = _mm512_setzero_ps(), c31 = _mm512_setzero_ps();
+  __m512 c40 = _mm512_setzero_ps(), c41 = _mm512_setzero_ps();
+  __m512 c50 = _mm512_setzero_ps(), c51 = _mm512_setzero_ps();
+  __m512 c60 = _mm512_setzero_ps(), c61 = _mm512_setzero_ps();
+  __m512 c70 = _mm512_setzero_ps(), c71 = _mm512_setzero_ps();
+  __m512 c80 = _mm512_setzero_ps(), c81 = _mm512_setzero_ps();
+  __m512 c90 = _mm512_setzero_ps(), c91 = _mm512_setzero_ps();
+  __m512 ca0 = _mm512_setzero_ps(), ca1 = _mm512_setzero_ps();
+  __m512 cb0 = _mm512_setzero_ps(), cb1 = _mm512_setzero_ps();
+#define RLS_GEMM_ROW(r, ptr)                      \
+  if constexpr (kRows > 0x##r) {                  \
+    const __m512 av = _mm512_set1_ps(*(ptr));     \
+    c##r##0 = _mm512_fmadd_ps(av, b0, c##r##0);   \
+    c##r##1 = _mm512_fmadd_ps(av, b1, c##r##1);   \
+  }
+  if constexpr (kRowsContiguous) {
+    const float* ap = a;
+#pragma GCC unroll 4
+    for (int p = 0; p < kc; ++p) {
+      const __m512 b0 = _mm512_load_ps(bp);
+      const __m512 b1 = _mm512_load_ps(bp + 16);
+      bp += kNr;
+      RLS_GEMM_ROW(0, ap + 0)
+      RLS_GEMM_ROW(1, ap + 1)
+      RLS_GEMM_ROW(2, ap + 2)
+      RLS_GEMM_ROW(3, ap + 3)
+      RLS_GEMM_ROW(4, ap + 4)
+      RLS_GEMM_ROW(5, ap + 5)
+      RLS_GEMM_ROW(6, ap + 6)
+      RLS_GEMM_ROW(7, ap + 7)
+      RLS_GEMM_ROW(8, ap + 8)
+      RLS_GEMM_ROW(9, ap + 9)
+      RLS_GEMM_ROW(a, ap + 10)
+      RLS_GEMM_ROW(b, ap + 11)
+      ap += a_cs;
+    }
+  } else {
+    // Rows 3q..3q+2 are base q plus 0, 1 and 2 strides: x86 addressing does the rest.
+    const float* a0 = a;
+    const float* a3 = a + (kRows > 3 ? 3 * a_rs : 0);
+    const float* a6 = a + (kRows > 6 ? 6 * a_rs : 0);
+    const float* a9 = a + (kRows > 9 ? 9 * a_rs : 0);
+    const ptrdiff_t rs = kRows > 1 ? a_rs : 0;
+#pragma GCC unroll 4
+    for (int p = 0; p < kc; ++p) {
+      const __m512 b0 = _mm512_load_ps(bp);
+      const __m512 b1 = _mm512_load_ps(bp + 16);
+      bp += kNr;
+      RLS_GEMM_ROW(0, a0)
+      RLS_GEMM_ROW(1, a0 + rs)
+      RLS_GEMM_ROW(2, a0 + 2 * rs)
+      RLS_GEMM_ROW(3, a3)
+      RLS_GEMM_ROW(4, a3 + rs)
+      RLS_GEMM_ROW(5, a3 + 2 * rs)
+      RLS_GEMM_ROW(6, a6)
+      RLS_GEMM_ROW(7, a6 + rs)
+      RLS_GEMM_ROW(8, a6 + 2 * rs)
+      RLS_GEMM_ROW(9, a9)
+      RLS_GEMM_ROW(a, a9 + rs)
+      RLS_GEMM_ROW(b, a9 + 2 * rs)
+      ++a0;
+      ++a3;
+      ++a6;
+      ++a9;
+    }
+  }
+#undef RLS_GEMM_ROW
+
+  if constexpr (!kTransposedOut) {
+    const __mmask16 m0 = lanes(cols < 16 ? cols : 16);
+    const __mmask16 m1 = lanes(cols > 16 ? cols - 16 : 0);
+    const float* bias0 = e.last ? e.bias : nullptr;
+    const float* bias1 = bias0 != nullptr ? bias0 + 16 : nullptr;
+    auto finish = [&](int r, __m512 v0, __m512 v1) {
+      float* cr = c + r * ldc;
+      const float* mr = e.mask != nullptr ? e.mask + r * e.ldm : nullptr;
+      finish_vector(v0, cr, bias0, mr, m0, e);
+      if (m1 != 0) finish_vector(v1, cr + 16, bias1, mr != nullptr ? mr + 16 : nullptr, m1, e);
+    };
+    finish(0, c00, c01);
+    if constexpr (kRows > 1) finish(1, c10, c11);
+    if constexpr (kRows > 2) finish(2, c20, c21);
+    if constexpr (kRows > 3) finish(3, c30, c31);
+    if constexpr (kRows > 4) finish(4, c40, c41);
+    if constexpr (kRows > 5) finish(5, c50, c51);
+    if constexpr (kRows > 6) finish(6, c60, c61);
+    if constexpr (kRows > 7) finish(7, c70, c71);
+    if constexpr (kRows > 8) finish(8, c80, c81);
+    if constexpr (kRows > 9) finish(9, c90, c91);
+    if constexpr (kRows > 10) finish(10, ca0, ca1);
+    if constexpr (kRows > 11) finish(11, cb0, cb1);
+  } else {
+    // The tile is of C^T: tile row r is column r of C, tile column t is row t of C. The
+    // accumulators go through a small buffer; column t of it, gathered, is row t of C with
+    // kRows valid lanes, which takes the same epilogue (bias per lane, mask per C row).
+    alignas(64) float tile[kMr * kNr];
+    const __m512 acc[2 * kMr] = {c00, c01, c10, c11, c20, c21, c30, c31, c40, c41, c50, c51,
+                                 c60, c61, c70, c71, c80, c81, c90, c91, ca0, ca1, cb0, cb1};
+    for (int i = 0; i < 2 * kRows; ++i)
+      _mm512_store_ps(tile + 16 * i, acc[i]);
+    const __mmask16 rows_mask = lanes(kRows);
+    const __m512i column = _mm512_mullo_epi32(_mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6,
+                                                               5, 4, 3, 2, 1, 0),
+                                              _mm512_set1_epi32(kNr));
+    const float* bias_row = e.last ? e.bias : nullptr;
+    for (int t = 0; t < cols; ++t) {
+      const __m512 v = _mm512_mask_i32gather_ps(_mm512_setzero_ps(), rows_mask, column, tile + t, 4);
+      finish_vector(v, c + t * ldc, bias_row, e.mask != nullptr ? e.mask + t * e.ldm : nullptr,
+                    rows_mask, e);
+    }
+  }
+}
+
+using TileKernel = void (*)(int, const float*, ptrdiff_t, ptrdiff_t, const float*, float*,
+                            ptrdiff_t, int, const TileEpilogue&);
+
+template <bool kRowsContiguous, bool kTransposedOut>
+constexpr TileKernel kKernelsByRows[kMr + 1] = {
+    nullptr,
+    f32_gemm_12x32_avx512<1, kRowsContiguous, kTransposedOut>,
+    f32_gemm_12x32_avx512<2, kRowsContiguous, kTransposedOut>,
+    f32_gemm_12x32_avx512<3, kRowsContiguous, kTransposedOut>,
+    f32_gemm_12x32_avx512<4, kRowsContiguous, kTransposedOut>,
+    f32_gemm_12x32_avx512<5, kRowsContiguous, kTransposedOut>,
+    f32_gemm_12x32_avx512<6, kRowsContiguous, kTransposedOut>,
+    f32_gemm_12x32_avx512<7, kRowsContiguous, kTransposedOut>,
+    f32_gemm_12x32_avx512<8, kRowsContiguous, kTransposedOut>,
+    f32_gemm_12x32_avx512<9, kRowsContiguous, kTransposedOut>,
+    f32_gemm_12x32_avx512<10, kRowsContiguous, kTransposedOut>,
+    f32_gemm_12x32_avx512<11, kRowsContiguous, kTransposedOut>,
+    f32_gemm_12x32_avx512<12, kRowsContiguous, kTransposedOut>,
+};
+
+const TileKernel* tile_kernels(bool rows_contiguous, bool transposed_out) {
+  if (transposed_out) {
+    return rows_contiguous ? kKernelsByRows<true, true> : kKernelsByRows<false, true>;
+  }
+  return rows_contiguous ? kKernelsByRows<true, false> : kKernelsByRows<false, false>;
+}
+
+// Rows of the next tile: 12, except that a remainder of 13-17 rows is split into two near-equal
+// tiles so that no tile is too short to keep both FMA pipes busy.
+int tile_rows(int left) {
+  if (left <= kMr) return left;
+  if (left < 18) return (left + 1) / 2;
+  return kMr;
+}
+
+size_t round_up_64(size_t bytes) {
+  return (bytes + 63) & ~size_t{63};
+}
+
+// The blocked loops on C (transposed_out false) or on C^T = op(B)^T op(A)^T with s, a, b already
+// swapped by the caller (transposed_out true: tile (i, j) of the swapped problem is C(j, i)).
+void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
+                  const GemmEpilogue& epilogue, float* scratch, bool transposed_out) {
+  const int kc_step = k_block(s.k);
+  const ptrdiff_t a_rs = s.trans_a ? 1 : s.lda;
+  const ptrdiff_t a_cs = s.trans_a ? s.lda : 1;
+  const TileKernel* kernels = tile_kernels(s.trans_a, transposed_out);
+  const ptrdiff_t ldc = s.ldc;
+  const ptrdiff_t ldm = epilogue.ldm;
+  int mc_step = static_cast<int>(kABlockBytes / (static_cast<size_t>(kc_step) * sizeof(float)));
+  mc_step = mc_step < kMr ? kMr : mc_step / kMr * kMr;
+
+  for (int jc = 0; jc < s.n; jc += kNcMax) {
+    const int nc = s.n - jc < kNcMax ? s.n - jc : kNcMax;
+    for (int pc = 0; pc < s.k; pc += kc_step) {
+      const int kc = s.k - pc < kc_step ? s.k - pc : kc_step;
+      if (s.trans_b) {
+        f32_pack_bt_32_avx512(b + static_cast<ptrdiff_t>(jc) * s.ldb + pc, s.ldb, kc, nc, scratch);
+      } else {
+        f32_pack_b_32_avx512(b + static_cast<ptrdiff_t>(pc) * s.ldb + jc, s.ldb, kc, nc, scratch);
+      }
+      TileEpilogue e;
+      e.alpha = s.alpha;
+      e.beta = pc == 0 ? s.beta : 1.0f;
+      e.load_c = pc != 0 || s.beta != 0.0f;
+      e.last = pc + kc == s.k;
+      e.relu = epilogue.relu;
+      e.ldm = ldm;
+      for (int ic = 0; ic < s.m; ic += mc_step) {
+        const int mc = s.m - ic < mc_step ? s.m - ic : mc_step;
+        for (int jr = 0; jr < nc; jr += kNr) {
+          const int cols = nc - jr < kNr ? nc - jr : kNr;
+          const int col = jc + jr;
+          const float* bp = scratch + static_cast<ptrdiff_t>(jr) * kc;
+          if (!transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + col : nullptr;
+          for (int ir = 0; ir < mc;) {
+            const int rows = tile_rows(mc - ir);
+            const int row = ic + ir;
+            // (row, col) is a position in the problem being blocked; in C it is (col, row) when
+            // the problem is C^T.
+            const ptrdiff_t c_row = transposed_out ? col : row;
+            const ptrdiff_t c_col = transposed_out ? row : col;
+            if (transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + row : nullptr;
+            e.mask =
+                epilogue.relu_mask != nullptr ? epilogue.relu_mask + c_row * ldm + c_col : nullptr;
+            kernels[rows](kc, a + row * a_rs + pc * a_cs, a_rs, a_cs, bp, c + c_row * ldc + c_col,
+                          ldc, cols, e);
+            ir += rows;
+          }
+        }
+      }
+    }
+  }
+}
+
+// Whether to block C^T instead of C: with a short M (fc1 at batch 32: m = 32, n = 512 or 3,136)
+// packing op(B) would cost a sixth of the compute, packing op(A) almost nothing. Both ways give
+// the same bits (the same FMA chain and k blocks per element), so this is purely a speed choice.
+bool block_transposed(const GemmShape& s) {
+  return s.m < 64 && s.n >= 2 * s.m;
+}
+
+}  // namespace
+
+size_t f32_gemm_avx512_worker_scratch_bytes(const GemmShape& shape) {
+  // op(B) is packed (n columns), or op(A) when a block is run as C^T, which block_transposed()
+  // allows only for fewer than 64 rows; sub-blocks are never larger than the shape.
+  const int short_m = shape.m < 63 ? shape.m : 63;
+  const int packed = shape.n > short_m ? shape.n : short_m;
+  const int nc = packed < kNcMax ? packed : kNcMax;
+  const size_t panels = static_cast<size_t>((nc + kNr - 1) / kNr);
+  // A bound on k_block(k') for every k' <= k (k_block itself is not monotonic).
+  const int kc_bound = ((shape.k < kKcMax ? shape.k : kKcMax) + 15) & ~15;
+  return round_up_64(panels * kNr * static_cast<size_t>(kc_bound) * sizeof(float));
+}
+
+void f32_gemm_avx512_block(const GemmShape& s, const float* a, const float* b, float* c,
+                           const GemmEpilogue& epilogue, float* scratch) {
+  if (!block_transposed(s)) {
+    gemm_blocked(s, a, b, c, epilogue, scratch, false);
+    return;
+  }
+  // C^T = op(B)^T op(A)^T: op(B)^T is B read with the opposite transpose flag, likewise A.
+  GemmShape t = s;
+  t.m = s.n;
+  t.n = s.m;
+  t.trans_a = !s.trans_b;
+  t.trans_b = !s.trans_a;
+  t.lda = s.ldb;
+  t.ldb = s.lda;
+  gemm_blocked(t, b, a, c, epilogue, scratch, true);
+}
+
+}  // namespace rls::kernels::internal
