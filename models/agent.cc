@@ -124,6 +124,11 @@ void Agent::plan(const AgentConfig& config, Plan& plan) {
   plan.add_array("agent.targets", static_cast<size_t>(config.batch), sizeof(float));
   plan.add_array("agent.row_max", static_cast<size_t>(config.batch), sizeof(float));
   plan.add_array("agent.batch", 1, sizeof(TransitionBatch));
+  if (config.cache_target_values) {
+    const size_t slots = static_cast<size_t>(config.replay.frame_capacity);
+    plan.add_array("agent.target_max", slots, sizeof(float));
+    plan.add_array("agent.target_stamp", slots, sizeof(uint64_t));
+  }
   plan.add("agent.scratch", shared_scratch_bytes(config));
 }
 
@@ -155,6 +160,11 @@ Status Agent::bind(const AgentConfig& config, Arena& arena) {
   RLS_RETURN_IF_ERROR(
       arena.allocate_array("agent.row_max", static_cast<size_t>(config.batch), &row_max_));
   RLS_RETURN_IF_ERROR(arena.allocate_array("agent.batch", 1, &batch_));
+  if (config.cache_target_values) {
+    const size_t slots = static_cast<size_t>(config.replay.frame_capacity);
+    RLS_RETURN_IF_ERROR(arena.allocate_array("agent.target_max", slots, &target_max_));
+    RLS_RETURN_IF_ERROR(arena.allocate_array("agent.target_stamp", slots, &target_stamp_));
+  }
   scratch_bytes_ = shared_scratch_bytes(config);
   RLS_RETURN_IF_ERROR(arena.allocate("agent.scratch", scratch_bytes_, 64, &scratch_));
   return initialise();
@@ -171,6 +181,9 @@ Status Agent::initialise() {
   counters_ = AgentCounters();
   potential_trained_ = false;
   current_slot_ = Replay::kNoSlot;
+  if (target_stamp_ != nullptr) {
+    std::memset(target_stamp_, 0, static_cast<size_t>(config_.replay.frame_capacity) * sizeof(uint64_t));
+  }
   return Status::Ok();
 }
 
@@ -205,6 +218,8 @@ Status Agent::max_potential(const uint8_t* frame, float* value) {
 Status Agent::store_frame(const uint8_t* frame, uint32_t* slot) {
   bool is_new = false;
   RLS_RETURN_IF_ERROR(replay_.acquire_frame(frame, slot, &is_new));
+  // A slot reused for another frame must not keep the old frame's target value.
+  if (is_new && target_stamp_ != nullptr) target_stamp_[*slot] = 0;
   // P is frozen, so its value for a frame is computed once, when the frame is first stored.
   if (is_new && config_.shaping && potential_trained_) {
     float potential = 0.0f;
@@ -286,10 +301,7 @@ Status Agent::gradient_step(GradientStepStats* stats) {
   const int batch = config_.batch;
   const int actions = config_.actions;
   RLS_RETURN_IF_ERROR(replay_.sample(batch, streams_[kSampleStream], batch_));
-  RLS_RETURN_IF_ERROR(
-      q_target_.forward(batch_->next_frames, batch, next_q_values_, scratch_, scratch_bytes_));
-  RLS_RETURN_IF_ERROR(
-      kernels::f32_row_max_argmax(batch, actions, next_q_values_, row_max_, nullptr));
+  RLS_RETURN_IF_ERROR(target_maxima());
   const float gamma = config_.gamma;
   for (int b = 0; b < batch; ++b) {
     float target = batch_->rewards[b];
@@ -323,6 +335,39 @@ Status Agent::gradient_step(GradientStepStats* stats) {
     stats->loss_sum = loss_sum;
     stats->half_squared_sum = half_squared_sum;
     stats->target_updated = update;
+  }
+  return Status::Ok();
+}
+
+Status Agent::target_maxima() {
+  const int batch = batch_->size;
+  const int actions = config_.actions;
+  if (target_stamp_ == nullptr) {
+    RLS_RETURN_IF_ERROR(
+        q_target_.forward(batch_->next_frames, batch, next_q_values_, scratch_, scratch_bytes_));
+    return kernels::f32_row_max_argmax(batch, actions, next_q_values_, row_max_, nullptr);
+  }
+  const uint64_t generation = q_target_.generation();
+  int pending = 0;
+  for (int b = 0; b < batch; ++b) {
+    if (batch_->terminals[b]) continue;
+    const uint32_t slot = batch_->next_frame_slots[b];
+    if (target_stamp_[slot] == generation) continue;  // cached, or queued by an earlier b
+    target_stamp_[slot] = generation;
+    pending_slots_[pending] = slot;
+    pending_frames_[pending] = batch_->next_frames[b];
+    ++pending;
+  }
+  if (pending > 0) {
+    RLS_RETURN_IF_ERROR(
+        q_target_.forward(pending_frames_, pending, next_q_values_, scratch_, scratch_bytes_));
+    RLS_RETURN_IF_ERROR(
+        kernels::f32_row_max_argmax(pending, actions, next_q_values_, row_max_, nullptr));
+    for (int i = 0; i < pending; ++i)
+      target_max_[pending_slots_[i]] = row_max_[i];
+  }
+  for (int b = 0; b < batch; ++b) {
+    row_max_[b] = batch_->terminals[b] ? 0.0f : target_max_[batch_->next_frame_slots[b]];
   }
   return Status::Ok();
 }

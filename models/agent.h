@@ -54,6 +54,12 @@ struct AgentConfig {
   bool init_q_from_p = false;  // the reference code's choice; the paper does not say so
   PotentialTrainingConfig potential;
   int32_t max_demonstrations = 0;  // (frame, action) pairs the demonstration block holds
+  // Keep max_a Q'(s', a) per replay frame slot until Q' changes, and run Q' only on the distinct
+  // frames of a minibatch that are not cached yet (as one batch). Q' is frozen between copies and
+  // each frame's row of the batched forward is computed the same way in any batch, so targets
+  // are bit-identical to running Q' on every s'; off runs Q' on all of them (the benchmark's
+  // plain step).
+  bool cache_target_values = true;
   uint64_t seed = 1;
 };
 
@@ -134,6 +140,9 @@ class Agent {
 
  private:
   Status max_potential(const uint8_t* frame, float* value);
+  // row_max_[b] = max_a Q'(s'_b, a) for every non-terminal transition of batch_ (0 at terminals,
+  // where the target does not use it).
+  Status target_maxima();
   Status store_frame(const uint8_t* frame, uint32_t* slot);
 
   AgentConfig config_;
@@ -156,6 +165,13 @@ class Agent {
   float* targets_ = nullptr;        // [batch]
   float* row_max_ = nullptr;        // [batch]
   TransitionBatch* batch_ = nullptr;
+  // The target cache (cache_target_values): per frame slot, max Q'(frame) and the Q' generation
+  // it was computed under (0: none).
+  float* target_max_ = nullptr;
+  uint64_t* target_stamp_ = nullptr;
+  // The frames of one minibatch that Q' still has to see.
+  uint32_t pending_slots_[TransitionBatch::kMaxBatch];
+  const uint8_t* pending_frames_[TransitionBatch::kMaxBatch];
   void* scratch_ = nullptr;
   size_t scratch_bytes_ = 0;
   uint32_t current_slot_ = Replay::kNoSlot;  // the frame of the state the agent is in

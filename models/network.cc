@@ -315,6 +315,7 @@ Status Network::bind(const NetworkConfig& config, const char* prefix, Arena& are
     fc1_out_ = targets.input;
   }
   last_batch_ = 0;
+  ++generation_;
   // Arena memory is whatever was there before: zero it so that checksums of an uninitialised
   // network, and gradients before the first backward, are deterministic.
   const size_t parameters = parameter_count();
@@ -325,6 +326,7 @@ Status Network::bind(const NetworkConfig& config, const char* prefix, Arena& are
 
 void Network::initialise(Rng& rng) {
   if (parameters_ == nullptr) return;
+  ++generation_;
   for (int layer = 0; layer < kLayerCount; ++layer) {
     const ParameterTensor weight = tensor(config_.actions, 2 * layer);
     const ParameterTensor bias = tensor(config_.actions, 2 * layer + 1);
@@ -356,6 +358,7 @@ Status Network::copy_parameters_from(const Network& source) {
   if (source.parameters_ != parameters_) {
     std::memcpy(parameters_, source.parameters_, parameter_count() * sizeof(float));
   }
+  ++generation_;
   return Status::Ok();
 }
 

@@ -63,8 +63,15 @@ class Network {
   // the last forward() of this network. Trainable networks only.
   Status backward(const float* grad_q, void* scratch, size_t scratch_bytes);
 
-  float* parameters() { return parameters_; }
+  // Mutable access counts as a change of the parameters (see generation()).
+  float* parameters() {
+    ++generation_;
+    return parameters_;
+  }
   const float* parameters() const { return parameters_; }
+  // Changes whenever the parameters may have changed (bind, initialise, a copy, mutable access):
+  // what a cache of this network's outputs is keyed by. Never 0.
+  uint64_t generation() const { return generation_; }
   float* gradients() { return gradients_; }
   size_t parameter_count() const { return parameter_count(config_.actions); }
   const NetworkConfig& config() const { return config_; }
@@ -86,6 +93,7 @@ class Network {
   float* grad_a_ = nullptr;
   float* grad_b_ = nullptr;
   int last_batch_ = 0;
+  uint64_t generation_ = 1;
 };
 
 }  // namespace rls::models

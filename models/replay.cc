@@ -202,6 +202,8 @@ Status Replay::sample(int batch, Rng& rng, TransitionBatch* out) const {
     const uint32_t s_next = next_frame_index_[i];
     out->frames[b] = frame(s);
     out->next_frames[b] = frame(s_next);
+    out->frame_slots[b] = s;
+    out->next_frame_slots[b] = s_next;
     out->actions[b] = actions_[i];
     out->rewards[b] = rewards_[i];
     out->terminals[b] = terminals_[i];

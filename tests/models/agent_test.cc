@@ -254,6 +254,45 @@ TEST(Agent, RunsAreDeterministicAcrossRepeatsAndThreadCounts) {
   EXPECT_EQ(updates[0], updates[2]);
 }
 
+// The target cache (max Q'(s') kept per frame slot between copies of Q', Q' run only on the
+// distinct uncached frames of a minibatch) is pure memoisation: a run with it ends with the same
+// weights bit for bit as one that runs Q' on every s', for static updates (Q' frozen for 5 steps
+// at a time) and adaptive ones (copies whenever the loss allows), plain and shaped. A cache that
+// missed an invalidation (a copy, a slot reused for another frame) would train on stale targets.
+TEST(Agent, TargetCacheLeavesEveryWeightAsWithout) {
+  struct Setting {
+    bool shaping;
+    TargetUpdate update;
+  };
+  for (const Setting setting : {Setting{false, TargetUpdate::kStatic},
+                                Setting{true, TargetUpdate::kAdaptive}}) {
+    uint32_t crcs[2];
+    int64_t updates[2];
+    for (int cached = 0; cached < 2; ++cached) {
+      AgentConfig config = small_agent_config(5);
+      config.shaping = setting.shaping;
+      config.target_update = setting.update;
+      config.target_period = 5;
+      config.adaptive_threshold = 3.0f;  // copies on some steps, not all
+      config.cache_target_values = cached == 1;
+      AgentHarness h(5, config);
+      ASSERT_TRUE(h.status.ok()) << h.status.message();
+      if (setting.shaping) {
+        ASSERT_TRUE(h.train_potential().ok());
+      }
+      ProtocolState state;
+      EpochResult result;
+      ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(400), state, nullptr, &result).ok());
+      crcs[cached] = h.weights_crc();
+      updates[cached] = result.target_updates;
+      EXPECT_GT(result.target_updates, 0) << result.grad_steps;
+      EXPECT_LT(result.target_updates, result.grad_steps);
+    }
+    EXPECT_EQ(crcs[0], crcs[1]) << "shaping " << setting.shaping;
+    EXPECT_EQ(updates[0], updates[1]) << "shaping " << setting.shaping;
+  }
+}
+
 // The reference code's option: Q (and Q') start from the trained P.
 TEST(Agent, InitQFromPCopiesTheTrainedPotential) {
   AgentConfig config = small_agent_config(5);

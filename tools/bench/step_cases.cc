@@ -38,6 +38,9 @@ class BenchAgent {
     // 6.7 MB copy now and then would only add noise.
     config_.target_update = models::TargetUpdate::kStatic;
     config_.target_period = int64_t{1} << 40;
+    // With Q' never copied the target cache would soon skip Q'(s') altogether: the step timed
+    // here is every GEMM of a step, as the peer runs it.
+    config_.cache_target_values = false;
     if (shaping) config_.max_demonstrations = 1;  // P is planned; its training is not timed
     plan_ = std::make_unique<Plan>();
     models::Agent::plan(config_, *plan_);
