@@ -124,6 +124,11 @@ void Agent::plan(const AgentConfig& config, Plan& plan) {
   plan.add_array("agent.targets", static_cast<size_t>(config.batch), sizeof(float));
   plan.add_array("agent.row_max", static_cast<size_t>(config.batch), sizeof(float));
   plan.add_array("agent.batch", 1, sizeof(TransitionBatch));
+  if (config.merge_repeated_frames) {
+    plan.add_array("agent.slot_to_distinct", static_cast<size_t>(config.replay.frame_capacity),
+                   sizeof(int32_t));
+    plan.add_array("agent.distinct_values", values, sizeof(float));
+  }
   if (config.cache_target_values) {
     const size_t slots = static_cast<size_t>(config.replay.frame_capacity);
     plan.add_array("agent.target_max", slots, sizeof(float));
@@ -160,6 +165,13 @@ Status Agent::bind(const AgentConfig& config, Arena& arena) {
   RLS_RETURN_IF_ERROR(
       arena.allocate_array("agent.row_max", static_cast<size_t>(config.batch), &row_max_));
   RLS_RETURN_IF_ERROR(arena.allocate_array("agent.batch", 1, &batch_));
+  if (config.merge_repeated_frames) {
+    const size_t slots = static_cast<size_t>(config.replay.frame_capacity);
+    RLS_RETURN_IF_ERROR(arena.allocate_array("agent.slot_to_distinct", slots, &slot_to_distinct_));
+    for (size_t i = 0; i < slots; ++i)
+      slot_to_distinct_[i] = -1;
+    RLS_RETURN_IF_ERROR(arena.allocate_array("agent.distinct_values", values, &distinct_values_));
+  }
   if (config.cache_target_values) {
     const size_t slots = static_cast<size_t>(config.replay.frame_capacity);
     RLS_RETURN_IF_ERROR(arena.allocate_array("agent.target_max", slots, &target_max_));
@@ -311,13 +323,29 @@ Status Agent::gradient_step(GradientStepStats* stats) {
     }
     targets_[b] = target;
   }
-  RLS_RETURN_IF_ERROR(q_.forward(batch_->frames, batch, q_values_, scratch_, scratch_bytes_));
+  int distinct = batch;
+  RLS_RETURN_IF_ERROR(online_forward(&distinct));
   float loss_sum = 0;
   float half_squared_sum = 0;
   RLS_RETURN_IF_ERROR(kernels::f32_huber_td(batch, actions, q_values_, batch_->actions, targets_,
                                             config_.huber_delta, grad_q_, &loss_sum,
                                             &half_squared_sum));
-  RLS_RETURN_IF_ERROR(q_.backward(grad_q_, scratch_, scratch_bytes_));
+  const float* output_gradient = grad_q_;
+  if (distinct < batch) {
+    // dQ of a distinct frame: its items' rows summed in item order (the first one copied, so a
+    // frame seen once passes its row on unchanged, signed zeros included).
+    bool seen[TransitionBatch::kMaxBatch] = {};
+    for (int b = 0; b < batch; ++b) {
+      const int d = item_distinct_[b];
+      float* dst = distinct_values_ + static_cast<size_t>(d) * actions;
+      const float* src = grad_q_ + static_cast<size_t>(b) * actions;
+      for (int a = 0; a < actions; ++a)
+        dst[a] = seen[d] ? dst[a] + src[a] : src[a];
+      seen[d] = true;
+    }
+    output_gradient = distinct_values_;
+  }
+  RLS_RETURN_IF_ERROR(q_.backward(output_gradient, scratch_, scratch_bytes_));
   RLS_RETURN_IF_ERROR(optimizer_.step(q_.parameters(), q_.gradients()));
   ++counters_.grad_steps;
   counters_.loss_accumulator += loss_sum;
@@ -335,6 +363,39 @@ Status Agent::gradient_step(GradientStepStats* stats) {
     stats->loss_sum = loss_sum;
     stats->half_squared_sum = half_squared_sum;
     stats->target_updated = update;
+  }
+  return Status::Ok();
+}
+
+Status Agent::online_forward(int* distinct) {
+  const int batch = batch_->size;
+  const int actions = config_.actions;
+  if (slot_to_distinct_ == nullptr) {
+    *distinct = batch;
+    return q_.forward(batch_->frames, batch, q_values_, scratch_, scratch_bytes_);
+  }
+  int count = 0;
+  for (int b = 0; b < batch; ++b) {
+    int32_t& index = slot_to_distinct_[batch_->frame_slots[b]];
+    if (index < 0) {
+      index = count;
+      distinct_frames_[count++] = batch_->frames[b];
+    }
+    item_distinct_[b] = index;
+  }
+  for (int b = 0; b < batch; ++b)
+    slot_to_distinct_[batch_->frame_slots[b]] = -1;
+  *distinct = count;
+  if (count == batch) {
+    // No repeats: distinct_frames_ is batch_->frames, in order.
+    return q_.forward(batch_->frames, batch, q_values_, scratch_, scratch_bytes_);
+  }
+  RLS_RETURN_IF_ERROR(
+      q_.forward(distinct_frames_, count, distinct_values_, scratch_, scratch_bytes_));
+  for (int b = 0; b < batch; ++b) {
+    std::memcpy(q_values_ + static_cast<size_t>(b) * actions,
+                distinct_values_ + static_cast<size_t>(item_distinct_[b]) * actions,
+                static_cast<size_t>(actions) * sizeof(float));
   }
   return Status::Ok();
 }

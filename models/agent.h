@@ -60,6 +60,13 @@ struct AgentConfig {
   // are bit-identical to running Q' on every s'; off runs Q' on all of them (the benchmark's
   // plain step).
   bool cache_target_values = true;
+  // Run Q(s) once per distinct frame of a minibatch and back-propagate the sum of its items'
+  // output gradients (a grid has only N*N frames, so a batch of 32 repeats some; a trained
+  // agent's replay repeats its path's frames most). The loss and every Q(s) are bit-identical;
+  // each weight gradient is the same sum of products in another order, so it differs from the
+  // per-item computation only by float reassociation. A batch without repeats gives the same
+  // bits either way.
+  bool merge_repeated_frames = true;
   uint64_t seed = 1;
 };
 
@@ -169,9 +176,17 @@ class Agent {
   // it was computed under (0: none).
   float* target_max_ = nullptr;
   uint64_t* target_stamp_ = nullptr;
+  // Q(s) on the distinct frames of batch_ (first appearances in order); returns their count.
+  Status online_forward(int* distinct);
   // The frames of one minibatch that Q' still has to see.
   uint32_t pending_slots_[TransitionBatch::kMaxBatch];
   const uint8_t* pending_frames_[TransitionBatch::kMaxBatch];
+  // Repeated frames (merge_repeated_frames): per frame slot, its index among the batch's distinct
+  // frames (-1: not in this batch); per item, that index; Q and dQ of the distinct frames.
+  int32_t* slot_to_distinct_ = nullptr;
+  int32_t item_distinct_[TransitionBatch::kMaxBatch];
+  const uint8_t* distinct_frames_[TransitionBatch::kMaxBatch];
+  float* distinct_values_ = nullptr;
   void* scratch_ = nullptr;
   size_t scratch_bytes_ = 0;
   uint32_t current_slot_ = Replay::kNoSlot;  // the frame of the state the agent is in

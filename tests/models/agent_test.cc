@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -290,6 +291,54 @@ TEST(Agent, TargetCacheLeavesEveryWeightAsWithout) {
     }
     EXPECT_EQ(crcs[0], crcs[1]) << "shaping " << setting.shaping;
     EXPECT_EQ(updates[0], updates[1]) << "shaping " << setting.shaping;
+  }
+}
+
+// Merging repeated frames of a minibatch (Q(s) once per distinct frame, the items' output
+// gradients summed) against the per-item step, on the same replay and the same sampled batch.
+// The 5x5 grid has 25 frames, so a batch of 32 always repeats some. Loss and Q(s) are computed
+// by the same operations per frame, hence bit-identical. Each weight gradient is the same sum of
+// products, reassociated: with n the longest such sum (conv1's filter gradient: 32 images x 400
+// positions) the two differ by at most 2 gamma_n sum|products|; sum|products| is not available
+// here, so the check uses |g| summed over the tensor as a stand-in scale (a conv gradient is a
+// sum of same-signed and opposite-signed products alike, which makes this the looser side) and
+// additionally asks for 5 significant digits on the largest entry of each tensor.
+TEST(Agent, MergedRepeatedFramesGiveTheSameLossAndGradientsWithinRounding) {
+  AgentConfig base = small_agent_config(5);
+  base.shaping = false;
+  std::vector<float> gradients[2];
+  float losses[2];
+  for (int merged = 0; merged < 2; ++merged) {
+    AgentConfig config = base;
+    config.merge_repeated_frames = merged == 1;
+    AgentHarness h(5, config);
+    ASSERT_TRUE(h.status.ok()) << h.status.message();
+    ProtocolState state;
+    EpochResult result;
+    ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(200), state, nullptr, &result).ok());
+    GradientStepStats stats;
+    ASSERT_TRUE(h.agent->gradient_step(&stats).ok());
+    const float* g = h.agent->q().gradients();
+    gradients[merged].assign(g, g + h.agent->q().parameter_count());
+    losses[merged] = stats.loss_sum;
+  }
+  EXPECT_EQ(losses[0], losses[1]);
+  const bool any_difference = gradients[0] != gradients[1];
+  EXPECT_TRUE(any_difference) << "a batch of 32 on 25 frames must repeat some: nothing merged?";
+  for (int t = 0; t < kTensorCount; ++t) {
+    const ParameterTensor tensor = Network::tensor(4, t);
+    double scale = 0;
+    double largest = 0;
+    double worst = 0;
+    for (size_t i = tensor.offset; i < tensor.offset + tensor.count; ++i) {
+      scale += std::fabs(gradients[0][i]);
+      largest = std::max(largest, static_cast<double>(std::fabs(gradients[0][i])));
+      worst = std::max(worst, static_cast<double>(std::fabs(gradients[0][i] - gradients[1][i])));
+    }
+    const double n = 32.0 * 400.0;
+    const double gamma = n * 0x1p-24 / (1.0 - n * 0x1p-24);
+    EXPECT_LE(worst, 2.0 * gamma * scale) << tensor.name;
+    EXPECT_LE(worst, 1e-5 * largest) << tensor.name;
   }
 }
 
