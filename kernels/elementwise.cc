@@ -1,9 +1,16 @@
-// Memory-bound loops written so the compiler vectorises them; none is worth an ISA file of its
-// own next to the GEMMs (together they are well under 1% of a training step).
+// Memory-bound loops written so the compiler vectorises them. Those that show in a training
+// step's profile (the frame conversion, the ReLU mask, the optimiser's update) also have an
+// AVX-512 version that computes the same bits (elementwise_avx512.cc); the optimiser's update is
+// split over the worker pool, each element owned by one worker.
 #include "kernels/elementwise.h"
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+
+#include "kernels/elementwise_internal.h"
+#include "kernels/kernel_path.h"
+#include "runtime/parallel.h"
 
 namespace rls::kernels {
 namespace {
@@ -17,12 +24,88 @@ Status null_pointer(const char* what, const char* name) {
   return Status::Error(StatusCode::kInvalidArgument, "%s: %s is null", what, name);
 }
 
+bool use_avx512() {
+#if defined(RLS_HAVE_AVX512_KERNELS)
+  return active_kernel_path() == KernelPath::kAvx512;
+#else
+  return false;
+#endif
+}
+
+void centred_rmsprop_scalar(size_t count, float lr, float rho, float epsilon, float* __restrict p,
+                            const float* __restrict grad, float* __restrict g,
+                            float* __restrict g2) {
+  const float one_minus_rho = 1.0f - rho;
+  for (size_t i = 0; i < count; ++i) {
+    const float d = grad[i];
+    const float gi = rho * g[i] + one_minus_rho * d;
+    const float g2i = rho * g2[i] + one_minus_rho * d * d;
+    g[i] = gi;
+    g2[i] = g2i;
+    p[i] -= lr * d / std::sqrt(g2i - gi * gi + epsilon);
+  }
+}
+
+struct RmsPropJob {
+  size_t count;
+  float lr, rho, epsilon;
+  float* p;
+  const float* grad;
+  float* g;
+  float* g2;
+  bool avx512;
+};
+
+// Worker w of n takes a contiguous range, cut at multiples of 16 elements (one cache line).
+void rmsprop_task(void* context, int worker, int workers) {
+  const RmsPropJob& j = *static_cast<const RmsPropJob*>(context);
+  const size_t lines = (j.count + 15) / 16;
+  const size_t begin = lines * static_cast<size_t>(worker) / static_cast<size_t>(workers) * 16;
+  size_t end = lines * static_cast<size_t>(worker + 1) / static_cast<size_t>(workers) * 16;
+  if (end > j.count) end = j.count;
+  if (begin >= end) return;
+  const size_t n = end - begin;
+#if defined(RLS_HAVE_AVX512_KERNELS)
+  if (j.avx512) {
+    internal::f32_centred_rmsprop_avx512(n, j.lr, j.rho, j.epsilon, j.p + begin, j.grad + begin,
+                                         j.g + begin, j.g2 + begin);
+    return;
+  }
+#endif
+  centred_rmsprop_scalar(n, j.lr, j.rho, j.epsilon, j.p + begin, j.grad + begin, j.g + begin,
+                         j.g2 + begin);
+}
+
+// Below this many parameters a second worker's wake-up costs more than its half of the loop.
+constexpr size_t kMinParallelParameters = size_t{1} << 16;
+
 }  // namespace
+
+Status f32_centred_rmsprop_step(size_t count, float lr, float rho, float epsilon, float* p,
+                                const float* grad, float* g, float* g2) {
+  if (count == 0) return Status::Ok();
+  if (p == nullptr || grad == nullptr || g == nullptr || g2 == nullptr) {
+    return null_pointer("f32_centred_rmsprop_step", "a parameter, gradient or state array");
+  }
+  RmsPropJob job{count, lr, rho, epsilon, p, grad, g, g2, use_avx512()};
+  if (count < kMinParallelParameters) {
+    rmsprop_task(&job, 0, 1);
+  } else {
+    parallel_run(parallel_runner(), rmsprop_task, &job);
+  }
+  return Status::Ok();
+}
 
 Status f32_from_u8(size_t count, const uint8_t* in, float scale, float* out) {
   if (count == 0) return Status::Ok();
   if (in == nullptr) return null_pointer("f32_from_u8", "in");
   if (out == nullptr) return null_pointer("f32_from_u8", "out");
+#if defined(RLS_HAVE_AVX512_KERNELS)
+  if (use_avx512()) {
+    internal::f32_from_u8_avx512(count, in, scale, out);
+    return Status::Ok();
+  }
+#endif
   for (size_t i = 0; i < count; ++i)
     out[i] = static_cast<float>(in[i]) * scale;
   return Status::Ok();
@@ -49,6 +132,12 @@ Status f32_relu_backward(size_t count, const float* output, float* grad) {
   if (count == 0) return Status::Ok();
   if (output == nullptr) return null_pointer("f32_relu_backward", "output");
   if (grad == nullptr) return null_pointer("f32_relu_backward", "grad");
+#if defined(RLS_HAVE_AVX512_KERNELS)
+  if (use_avx512()) {
+    internal::f32_relu_backward_avx512(count, output, grad);
+    return Status::Ok();
+  }
+#endif
   for (size_t i = 0; i < count; ++i)
     grad[i] = output[i] > 0.0f ? grad[i] : 0.0f;
   return Status::Ok();

@@ -33,4 +33,10 @@ Status f32_huber_td(int batch, int actions, const float* q, const int32_t* actio
                     const float* target, float delta, float* grad_q, float* loss_sum,
                     float* half_squared_sum);
 
+// DeepMind's centred RMSProp, one step over `count` parameters (the optimiser's hot loop):
+//   g = rho g + (1 - rho) d;  g2 = rho g2 + (1 - rho) d^2;  p -= lr d / sqrt(g2 - g^2 + epsilon).
+// Split over parallel_runner() for large counts; bit-identical for any path and worker count.
+Status f32_centred_rmsprop_step(size_t count, float lr, float rho, float epsilon, float* p,
+                                const float* grad, float* g, float* g2);
+
 }  // namespace rls::kernels

@@ -21,6 +21,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "kernels/elementwise.h"
+
 namespace rls::models {
 namespace {
 
@@ -91,19 +93,6 @@ Status validate(const OptimizerConfig& config, size_t parameter_count) {
 
 void state_name(const char* prefix, char (&name)[48]) {
   std::snprintf(name, sizeof(name), "%s.state", prefix);
-}
-
-void centred_rmsprop_step(size_t count, float lr, float rho, float epsilon, float* __restrict p,
-                          const float* __restrict grad, float* __restrict g, float* __restrict g2) {
-  const float one_minus_rho = 1.0f - rho;
-  for (size_t i = 0; i < count; ++i) {
-    const float d = grad[i];
-    const float gi = rho * g[i] + one_minus_rho * d;
-    const float g2i = rho * g2[i] + one_minus_rho * d * d;
-    g[i] = gi;
-    g2[i] = g2i;
-    p[i] -= lr * d / std::sqrt(g2i - gi * gi + epsilon);
-  }
 }
 
 void nesterov_step(size_t count, float lr, float mu, float* __restrict p,
@@ -216,9 +205,9 @@ Status Optimizer::step(float* parameters, const float* gradients) {
   ++steps_;
   switch (config_.kind) {
     case OptimizerKind::kCentredRmsProp:
-      centred_rmsprop_step(count_, config_.learning_rate, config_.rho, config_.epsilon, parameters,
-                           gradients, state_, state_ + count_);
-      break;
+      return kernels::f32_centred_rmsprop_step(count_, config_.learning_rate, config_.rho,
+                                               config_.epsilon, parameters, gradients, state_,
+                                               state_ + count_);
     case OptimizerKind::kNesterovSgd:
       nesterov_step(count_, config_.learning_rate, config_.momentum, parameters, gradients, state_);
       break;

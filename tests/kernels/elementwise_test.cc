@@ -143,3 +143,98 @@ TEST(HuberTd, Errors) {
 
 }  // namespace
 }  // namespace rls::kernels
+
+namespace rls::kernels {
+namespace {
+
+using testing::PathScope;
+using testing::TestRng;
+
+// Counts around the 16-lane vectors and the worker split, plus the DQN's parameter count.
+const size_t kCounts[] = {1, 7, 15, 16, 17, 31, 33, 255, 65536 + 5, 1680036};
+
+// The update by its definition, in double: each float operation of the kernel rounds once, so
+// the kernel is within a few units in the last place of this (checked loosely), and every path
+// and worker count must give the same bits (checked exactly).
+TEST(CentredRmsProp, EveryPathAndWorkerCountGivesTheDefinitionsBits) {
+  const float lr = 0.00025f, rho = 0.95f, eps = 0.01f;
+  for (size_t count : kCounts) {
+    SCOPED_TRACE(count);
+    TestRng rng(count);
+    std::vector<float> p0(count), d(count), g0(count), g20(count);
+    testing::fill_uniform(rng, p0);
+    testing::fill_uniform(rng, d);
+    testing::fill_uniform(rng, g0, -0.1f, 0.1f);
+    for (size_t i = 0; i < count; ++i)  // g2 >= g^2, as running averages keep it
+      g20[i] = g0[i] * g0[i] + rng.uniform(0.0f, 0.2f);
+    std::vector<float> want_p;
+    for (KernelPath path : testing::paths_under_test()) {
+      for (int workers : {1, 2, 3}) {
+        SCOPED_TRACE(kernel_path_name(path));
+        SCOPED_TRACE(workers);
+        PathScope scope(path, workers);
+        std::vector<float> p = p0, g = g0, g2 = g20;
+        ASSERT_TRUE(
+            f32_centred_rmsprop_step(count, lr, rho, eps, p.data(), d.data(), g.data(), g2.data())
+                .ok());
+        if (want_p.empty()) {
+          want_p = p;
+          for (size_t i = 0; i < count; i += 97) {
+            const double gi = rho * double{g0[i]} + (1.0 - rho) * d[i];
+            const double g2i = rho * double{g20[i]} + (1.0 - rho) * d[i] * d[i];
+            const double want = p0[i] - lr * d[i] / std::sqrt(g2i - gi * gi + eps);
+            EXPECT_NEAR(p[i], want, 1e-6 * (std::fabs(want) + 1e-3)) << i;
+            EXPECT_NEAR(g[i], gi, 1e-6) << i;
+            EXPECT_NEAR(g2[i], g2i, 1e-6) << i;
+          }
+        }
+        EXPECT_TRUE(testing::same_bits(p, want_p));
+      }
+    }
+  }
+  EXPECT_EQ(f32_centred_rmsprop_step(3, lr, rho, eps, nullptr, nullptr, nullptr, nullptr).code(),
+            StatusCode::kInvalidArgument);
+}
+
+// The frame conversion and the ReLU mask: every path gives the scalar loop's bits, tails
+// included, and the mask keeps NaN gradients only where the output is positive.
+TEST(Elementwise, FromU8AndReluBackwardGiveTheSameBitsOnEveryPath) {
+  for (size_t count : {size_t{1}, size_t{15}, size_t{16}, size_t{17}, size_t{7056}, size_t{7057}}) {
+    SCOPED_TRACE(count);
+    TestRng rng(count + 1);
+    std::vector<uint8_t> bytes(count);
+    for (uint8_t& b : bytes)
+      b = static_cast<uint8_t>(rng.uniform_int(0, 255));
+    std::vector<float> output(count), grad0(count);
+    testing::fill_uniform(rng, output);
+    testing::fill_uniform(rng, grad0);
+    output[0] = 0.0f;
+    if (count > 2) {
+      output[1] = testing::quiet_nan();
+      grad0[2] = testing::quiet_nan();
+    }
+    std::vector<float> want_frame(count), want_grad = grad0;
+    for (size_t i = 0; i < count; ++i) {
+      want_frame[i] = static_cast<float>(bytes[i]) * (1.0f / 255.0f);
+      want_grad[i] = output[i] > 0.0f ? grad0[i] : 0.0f;
+    }
+    for (KernelPath path : testing::paths_under_test()) {
+      SCOPED_TRACE(kernel_path_name(path));
+      PathScope scope(path, 1);
+      std::vector<float> frame(count + 1, 7.0f);  // one past the end must survive
+      ASSERT_TRUE(f32_from_u8(count, bytes.data(), 1.0f / 255.0f, frame.data()).ok());
+      EXPECT_EQ(frame[count], 7.0f);
+      frame.pop_back();
+      EXPECT_TRUE(testing::same_bits(frame, want_frame));
+      std::vector<float> grad = grad0;
+      grad.push_back(7.0f);
+      ASSERT_TRUE(f32_relu_backward(count, output.data(), grad.data()).ok());
+      EXPECT_EQ(grad[count], 7.0f);
+      grad.pop_back();
+      EXPECT_TRUE(testing::same_bits(grad, want_grad));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace rls::kernels
