@@ -31,6 +31,8 @@ namespace {
 constexpr size_t kChunkBytes = 384 * 1024;
 // Row chunks are multiples of every path's tile height (6 for AVX2, 8 for NEON).
 constexpr int kRowUnit = 24;
+// The backward filter pass splits dW^T's rows (patch positions) over workers in these units.
+constexpr int kPatchUnit = 8;
 
 size_t align64(size_t bytes) {
   return (bytes + 63) & ~size_t{63};
@@ -144,9 +146,11 @@ Plan backward_data_plan(const Conv2dShape& s, int workers) {
 
 Plan backward_filter_plan(const Conv2dShape& s, int workers) {
   Plan p;
-  const int units = (s.patch() + kRowUnit - 1) / kRowUnit;
+  // Patch positions in groups of 8: equal shares for the DQN's patches (64, 512, 576) on 2
+  // workers, and whole kernel rows of conv1 (8 floats), which im2col copies without clipping.
+  const int units = (s.patch() + kPatchUnit - 1) / kPatchUnit;
   p.workers = cap_workers(workers, units);
-  const int cols = (units + p.workers - 1) / p.workers * kRowUnit;
+  const int cols = (units + p.workers - 1) / p.workers * kPatchUnit;
   p.cols_per_worker = cols < s.patch() ? cols : s.patch();
   // The chunk depends on the shape only (it decides the summation order of dW).
   p.chunk = chunk_rows(s.patch(), rows_of(s));

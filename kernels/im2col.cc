@@ -34,6 +34,11 @@ void f32_im2col(const Conv2dShape& s, const float* input, int row_begin, int row
   const int ow = s.out_w();
   const int run = s.kernel_w * s.in_c;  // one kernel row: contiguous in the patch and the input
   const bool all_columns = col_begin == 0 && col_end == s.patch();
+  // Columns that are whole kernel rows [ky_begin, ky_end) (a worker's share of the backward
+  // filter pass) take the same fast path as all columns.
+  const bool whole_rows = col_begin % run == 0 && col_end % run == 0;
+  const int ky_begin = col_begin / run;
+  const int ky_end = col_end / run;
   // One division for the first row, then the output position is stepped: the divisions cost as
   // much as the copies when a patch is 64 floats (conv1).
   int b = row_begin / (oh * ow);
@@ -47,13 +52,14 @@ void f32_im2col(const Conv2dShape& s, const float* input, int row_begin, int row
     const int kx_hi = ix0 + s.kernel_w > s.in_w ? s.in_w - ix0 : s.kernel_w;
     const float* image = input + static_cast<ptrdiff_t>(b) * s.in_h * s.in_w * s.in_c;
     const int iy0 = oy * s.stride - s.pad;
-    if (all_columns && kx_lo == 0 && kx_hi == s.kernel_w && iy0 >= 0 &&
+    if (whole_rows && kx_lo == 0 && kx_hi == s.kernel_w && iy0 >= 0 &&
         iy0 + s.kernel_h <= s.in_h) {
-      // The whole patch inside the image (every row of an unpadded convolution): kernel_h copies.
+      // The whole patch inside the image (every row of an unpadded convolution), and the columns
+      // whole kernel rows: one copy per kernel row.
       const float* src = image + (static_cast<ptrdiff_t>(iy0) * s.in_w + ix0) * s.in_c;
       const ptrdiff_t image_row = static_cast<ptrdiff_t>(s.in_w) * s.in_c;
-      for (int ky = 0; ky < s.kernel_h; ++ky)
-        copy_floats(dst + ky * run, src + ky * image_row, run);
+      for (int ky = ky_begin; ky < ky_end; ++ky)
+        copy_floats(dst + (ky - ky_begin) * run, src + ky * image_row, run);
     } else {
       for (int ky = 0; ky < s.kernel_h; ++ky) {
         const int base = ky * run;
