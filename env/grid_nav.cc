@@ -2,6 +2,8 @@
 
 #include "env/digit_renderer.h"
 
+#include <cstring>
+
 namespace rls {
 
 GridConfig GridConfig::paper(int32_t size) {
@@ -80,7 +82,38 @@ StepResult GridNav::step(int action) {
 }
 
 void GridNav::observe(uint8_t* frame) const {
-  render_cell_number(static_cast<uint32_t>(state_id()), frame);
+  if (frame_cache_ == nullptr) {
+    render_cell_number(static_cast<uint32_t>(state_id()), frame);
+    return;
+  }
+  const size_t cell = static_cast<size_t>(state_id() - 1);
+  uint8_t* cached = frame_cache_ + cell * kFrameBytes;
+  if (frame_rendered_[cell] == 0) {
+    render_cell_number(static_cast<uint32_t>(state_id()), cached);
+    frame_rendered_[cell] = 1;
+  }
+  std::memcpy(frame, cached, kFrameBytes);
+}
+
+void GridNav::plan_frame_cache(const GridConfig& config, Plan& plan) {
+  const size_t cells = static_cast<size_t>(config.size) * static_cast<size_t>(config.size);
+  plan.add_array("grid.frame_cache", cells, kFrameBytes);
+  plan.add_array("grid.frame_rendered", cells, 1);
+}
+
+Status GridNav::bind_frame_cache(Arena& arena) {
+  if (frame_cache_ != nullptr) {
+    return Status::Error(StatusCode::kFailedPrecondition, "grid: frame cache bound twice");
+  }
+  const size_t cells = static_cast<size_t>(cell_count());
+  uint8_t* frames = nullptr;
+  uint8_t* rendered = nullptr;
+  RLS_RETURN_IF_ERROR(arena.allocate_array("grid.frame_cache", cells * kFrameBytes, &frames));
+  RLS_RETURN_IF_ERROR(arena.allocate_array("grid.frame_rendered", cells, &rendered));
+  std::memset(rendered, 0, cells);
+  frame_cache_ = frames;
+  frame_rendered_ = rendered;
+  return Status::Ok();
 }
 
 Status GridNav::cell_position(int32_t number, int32_t* x, int32_t* y) const {

@@ -5,7 +5,9 @@
 
 #include <cstdint>
 
+#include "runtime/arena.h"
 #include "runtime/environment.h"
+#include "runtime/plan.h"
 #include "runtime/status.h"
 
 namespace rls {
@@ -49,8 +51,15 @@ class GridNav final : public Environment {
   // An action outside 0..3 is treated like a move off the grid (-1, agent stays): it cannot happen
   // with a well-formed agent, and a loud reward is easier to spot in logs than a silent no-op.
   StepResult step(int action) override;
-  // The current cell's number drawn by render_cell_number().
+  // The current cell's number drawn by render_cell_number() (copied from the frame cache when
+  // one is bound: the same bytes).
   void observe(uint8_t* frame) const override;
+
+  // An optional cache of every cell's frame (N*N frames: 1.6 MB for 15x15), so that each state is
+  // rendered once per run instead of at every step (rendering costs ~90 us, a copy ~1). Planned
+  // and carved like every other block; a grid without one renders each time (firmware, tests).
+  static void plan_frame_cache(const GridConfig& config, Plan& plan);
+  Status bind_frame_cache(Arena& arena);
   int32_t state_id() const override { return cell_number(x_, y_); }
   // The cell number is the task's whole state, so checkpoints store it and put it back.
   int64_t save_state() const override { return state_id(); }
@@ -82,6 +91,10 @@ class GridNav final : public Environment {
   GridConfig config_;
   int32_t x_ = 0;
   int32_t y_ = 0;
+  // The frame cache: frames by cell number - 1, and whether each is rendered yet. Filling it is
+  // not a change of the task's state, hence mutable under the const observe().
+  mutable uint8_t* frame_cache_ = nullptr;
+  mutable uint8_t* frame_rendered_ = nullptr;
 };
 
 }  // namespace rls

@@ -2,12 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstring>
 #include <deque>
 #include <string>
 #include <vector>
 
 #include "env/digit_renderer.h"
+#include "runtime/arena.h"
+#include "runtime/plan.h"
 
 namespace rls {
 namespace {
@@ -281,6 +284,41 @@ TEST(GridNav, ObservesTheRenderedCellNumberThroughTheInterface) {
   render_cell_number(static_cast<uint32_t>(grid.cell_number(1, 1)), expected.data());
   EXPECT_EQ(environment.state_id(), 17);
   EXPECT_EQ(observed, expected);
+}
+
+}  // namespace
+}  // namespace rls
+
+namespace rls {
+namespace {
+
+// With a frame cache every observation is the renderer's frame for the cell, byte for byte,
+// whether the cell is seen for the first time or again (visiting every cell twice, in two
+// orders), the cache lives in the planned block, and a second bind is refused.
+TEST(GridNav, FrameCacheGivesTheRenderedFramesAndStaysInItsPlan) {
+  GridNav grid;
+  ASSERT_TRUE(GridNav::create(GridConfig::paper(4), &grid).ok());
+  Plan plan;
+  GridNav::plan_frame_cache(grid.config(), plan);
+  ASSERT_TRUE(plan.status().ok());
+  std::vector<uint8_t> region(plan.total_bytes() + 64);
+  const uintptr_t raw = reinterpret_cast<uintptr_t>(region.data());
+  Arena arena(region.data() + (((raw + 63) & ~uintptr_t{63}) - raw), plan.total_bytes());
+  const Status bound = grid.bind_frame_cache(arena);
+  ASSERT_TRUE(bound.ok()) << bound.message();
+  EXPECT_EQ(arena.high_water(), plan.total_bytes());
+  std::vector<uint8_t> want(kFrameBytes), got(kFrameBytes, 0x5A);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int i = 0; i < grid.cell_count(); ++i) {
+      const int cell = pass == 0 ? i : grid.cell_count() - 1 - i;
+      ASSERT_TRUE(grid.place(cell / 4, cell % 4).ok());
+      render_cell_number(static_cast<uint32_t>(grid.state_id()), want.data());
+      grid.observe(got.data());
+      ASSERT_EQ(std::memcmp(got.data(), want.data(), kFrameBytes), 0)
+          << "cell " << grid.state_id() << " pass " << pass;
+    }
+  }
+  EXPECT_EQ(grid.bind_frame_cache(arena).code(), StatusCode::kFailedPrecondition);
 }
 
 }  // namespace

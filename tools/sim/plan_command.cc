@@ -2,6 +2,7 @@
 // computed from the same options as `train`, without allocating or running anything.
 #include <cstdio>
 
+#include "env/grid_nav.h"
 #include "kernels/kernel_path.h"
 #include "models/agent.h"
 #include "runtime/plan.h"
@@ -37,6 +38,7 @@ int plan_main(int argc, char** argv) {
   kernels::set_parallel_runner(&pool);
   Plan plan;
   models::Agent::plan(options.agent, plan);
+  GridNav::plan_frame_cache(options.grid, plan);
   kernels::set_parallel_runner(nullptr);
   if (!plan.status().ok()) {
     std::fprintf(stderr, "rlshape-sim plan: %s\n", plan.status().message());

@@ -342,6 +342,7 @@ int train_main(int argc, char** argv) {
 
   Plan plan;
   models::Agent::plan(options.agent, plan);
+  GridNav::plan_frame_cache(options.grid, plan);
   if (!plan.status().ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, plan.status().message());
     return 1;
@@ -358,6 +359,7 @@ int train_main(int argc, char** argv) {
   Arena arena(region.get(), plan.total_bytes());
   auto agent = std::make_unique<models::Agent>();
   status = agent->bind(options.agent, arena);
+  if (status.ok()) status = grid.bind_frame_cache(arena);
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 1;
