@@ -1,6 +1,31 @@
 #include "runtime/thread_pool.h"
 
 namespace rls {
+namespace {
+
+// About 50-100 us of PAUSE: longer than the gaps between the GEMMs of a step, far shorter than
+// the environment steps between gradient steps.
+constexpr int kSpinIterations = 2000;
+
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  __asm__ volatile("yield");
+#endif
+}
+
+// Spins until done() or the budget runs out; true when done.
+template <typename Done>
+bool spin_until(Done done) {
+  for (int i = 0; i < kSpinIterations; ++i) {
+    if (done()) return true;
+    cpu_relax();
+  }
+  return done();
+}
+
+}  // namespace
 
 Status ThreadPool::start(int threads) {
   if (threads_ > 1) {
@@ -19,7 +44,7 @@ Status ThreadPool::start(int threads) {
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    stopping_ = true;
+    stopping_.store(true, std::memory_order_release);
   }
   wake_.notify_all();
   for (int w = 1; w < threads_; ++w) {
@@ -36,13 +61,16 @@ void ThreadPool::run(ParallelTask task, void* context) {
     std::lock_guard<std::mutex> lock(mutex_);
     task_ = task;
     context_ = context;
-    pending_ = threads_ - 1;
-    ++generation_;
+    pending_.store(threads_ - 1, std::memory_order_relaxed);
+    // Release: a worker that sees the new generation sees task_ and context_.
+    generation_.fetch_add(1, std::memory_order_release);
   }
   wake_.notify_all();
   task(context, 0, threads_);
+  auto all_done = [this] { return pending_.load(std::memory_order_acquire) == 0; };
+  if (spin_until(all_done)) return;
   std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, [this] { return pending_ == 0; });
+  done_.wait(lock, all_done);
 }
 
 void ThreadPool::worker_loop(int worker) {
@@ -50,18 +78,24 @@ void ThreadPool::worker_loop(int worker) {
   for (;;) {
     ParallelTask task;
     void* context;
-    {
+    auto woken = [&] {
+      return stopping_.load(std::memory_order_acquire) ||
+             generation_.load(std::memory_order_acquire) != seen;
+    };
+    if (!spin_until(woken)) {
       std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait(lock, [&] { return stopping_ || generation_ != seen; });
-      if (stopping_) return;
-      seen = generation_;
-      task = task_;
-      context = context_;
+      wake_.wait(lock, woken);
     }
+    if (stopping_.load(std::memory_order_acquire)) return;
+    seen = generation_.load(std::memory_order_acquire);
+    // run() does not return (and so never writes these again) before this worker's decrement.
+    task = task_;
+    context = context_;
     task(context, worker, threads_);
-    {
+    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      // Under the mutex, so the notification cannot fall between run()'s check and its wait.
       std::lock_guard<std::mutex> lock(mutex_);
-      if (--pending_ == 0) done_.notify_one();
+      done_.notify_one();
     }
   }
 }

@@ -1,7 +1,11 @@
 // A fixed pool of worker threads made once at startup. run() hands every worker the same task and
 // waits; no allocation happens per run, so the training loop may call it freely.
+// A training step calls run() ~30 times, microseconds apart: waking a sleeping thread through the
+// kernel costs tens of microseconds each time, so workers (and the caller waiting for them) spin
+// for a short while on an atomic before they block on the condition variables.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
@@ -36,9 +40,10 @@ class ThreadPool final : public ParallelRunner {
   std::condition_variable done_;
   ParallelTask task_ = nullptr;
   void* context_ = nullptr;
-  uint64_t generation_ = 0;
-  int pending_ = 0;
-  bool stopping_ = false;
+  // Written under mutex_ (so that blocked waiters see them), read without it while spinning.
+  std::atomic<uint64_t> generation_{0};
+  std::atomic<int> pending_{0};
+  std::atomic<bool> stopping_{false};
 };
 
 }  // namespace rls

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <thread>
 
 #include "runtime/heap_guard.h"
 
@@ -31,6 +33,22 @@ TEST(ThreadPool, EveryWorkerRunsOncePerRun) {
     EXPECT_EQ(work.calls.load(), 3);
     for (int w = 0; w < 3; ++w) EXPECT_EQ(work.seen[w], 1);
     EXPECT_EQ(work.count_reported, 3);
+  }
+}
+
+// Runs back to back (workers still spinning) and runs after a pause long enough for them to
+// block again: each run sees every worker exactly once and only its own context, and a run's
+// writes are visible to the caller when run() returns.
+TEST(ThreadPool, BackToBackAndSpacedRunsEachSeeEveryWorkerOnce) {
+  ThreadPool pool;
+  ASSERT_TRUE(pool.start(2).ok());
+  for (int round = 0; round < 4000; ++round) {
+    Work work;
+    pool.run(record, &work);
+    ASSERT_EQ(work.calls.load(), 2) << round;
+    ASSERT_EQ(work.seen[0], 1) << round;
+    ASSERT_EQ(work.seen[1], 1) << round;
+    if (round % 1000 == 999) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
 }
 
