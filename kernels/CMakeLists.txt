@@ -2,6 +2,7 @@ add_library(rls_kernels STATIC
   kernel_path.cc
   gemm.cc
   gemm_scalar.cc
+  gemv.cc
   im2col.cc
   conv2d.cc
   conv2d_scalar.cc
@@ -16,14 +17,15 @@ rls_embedded_library(rls_kernels)
 # library stays baseline so it runs on any CPU, and the dispatcher reaches these files only after
 # cpuid (x86) or the build target (aarch64) said they can run.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
-  target_sources(rls_kernels PRIVATE gemm_avx2.cc gemm_avx512.cc elementwise_avx512.cc)
+  target_sources(rls_kernels PRIVATE gemm_avx2.cc gemm_avx512.cc gemv_avx512.cc
+    elementwise_avx512.cc)
   set_source_files_properties(gemm_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
   # GCC 12's _mm512_undefined_ps() initialises a variable with itself, which its own
   # -Wmaybe-uninitialized reports in every intrinsic that uses it (GCC bug 105593, fixed in 13).
   set(RLS_AVX512_FLAGS -mavx512f -mavx512dq -mavx512bw -mavx512vl -mavx2 -mfma
       $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
-  set_source_files_properties(gemm_avx512.cc elementwise_avx512.cc PROPERTIES COMPILE_OPTIONS
-    "${RLS_AVX512_FLAGS}")
+  set_source_files_properties(gemm_avx512.cc gemv_avx512.cc elementwise_avx512.cc
+    PROPERTIES COMPILE_OPTIONS "${RLS_AVX512_FLAGS}")
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_AVX2_KERNELS=1 RLS_HAVE_AVX512_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
   target_sources(rls_kernels PRIVATE gemm_neon.cc)

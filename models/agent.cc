@@ -251,9 +251,8 @@ float Agent::epsilon() const {
 }
 
 Status Agent::greedy_action(const uint8_t* frame, int* action) {
-  const uint8_t* frames[1] = {frame};
   float values[16];
-  RLS_RETURN_IF_ERROR(q_.forward(frames, 1, values, scratch_, scratch_bytes_));
+  RLS_RETURN_IF_ERROR(q_.forward_one(frame, values, scratch_, scratch_bytes_));
   *action = first_argmax(values, config_.actions);
   return Status::Ok();
 }

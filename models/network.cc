@@ -7,6 +7,7 @@
 #include "kernels/conv2d.h"
 #include "kernels/elementwise.h"
 #include "kernels/gemm.h"
+#include "kernels/gemv.h"
 #include "runtime/environment.h"
 
 namespace rls::models {
@@ -404,6 +405,33 @@ Status Network::forward(const uint8_t* const* frames, int batch, float* q_out, v
                         kernels::GemmEpilogue{p + w[9].offset, false}, scratch, scratch_bytes));
   last_batch_ = batch;
   return Status::Ok();
+}
+
+Status Network::forward_one(const uint8_t* frame, float* q_out, void* scratch,
+                            size_t scratch_bytes) {
+  if (parameters_ == nullptr) {
+    return Status::Error(StatusCode::kFailedPrecondition, "network: forward before bind");
+  }
+  if (frame == nullptr || q_out == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument, "network: null frame or q_out");
+  }
+  last_batch_ = 0;
+  const int actions = config_.actions;
+  RLS_RETURN_IF_ERROR(kernels::f32_from_u8(kInput, frame, 1.0f / 255.0f, input_));
+  const float* p = parameters_;
+  const float* conv_in[kConvCount] = {input_, conv1_out_, conv2_out_};
+  float* conv_out[kConvCount] = {conv1_out_, conv2_out_, conv3_out_};
+  for (int layer = 0; layer < kConvCount; ++layer) {
+    RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward(
+        conv_shape(layer, 1), conv_in[layer], p + tensor(actions, 2 * layer).offset,
+        p + tensor(actions, 2 * layer + 1).offset, true, conv_out[layer], scratch, scratch_bytes));
+  }
+  RLS_RETURN_IF_ERROR(kernels::f32_gemv(kernels::GemvShape{kFc1Out, kFc1In, kFc1In},
+                                        p + tensor(actions, 6).offset, conv3_out_,
+                                        p + tensor(actions, 7).offset, true, fc1_out_));
+  return kernels::f32_gemv(kernels::GemvShape{actions, kFc1Out, kFc1Out},
+                           p + tensor(actions, 8).offset, fc1_out_, p + tensor(actions, 9).offset,
+                           false, q_out);
 }
 
 Status Network::backward(const float* grad_q, void* scratch, size_t scratch_bytes) {

@@ -59,6 +59,12 @@ class Network {
   // q_out[b][a] for b < batch: frames[b] points at a kFrameBytes u8 frame (pixel/255 is the input).
   Status forward(const uint8_t* const* frames, int batch, float* q_out, void* scratch,
                  size_t scratch_bytes);
+  // One frame, for an action choice: the convolutions as forward() runs them, the fully
+  // connected layers as matrix-vector products that read each weight once (kernels/gemv.h).
+  // Those sum in another order than a batch's GEMM, so the values may differ from forward()'s in
+  // the last bits: use forward() where a result must match a batched one (cached targets).
+  // Leaves nothing for backward().
+  Status forward_one(const uint8_t* frame, float* q_out, void* scratch, size_t scratch_bytes);
   // Gradients (overwritten) of the loss whose d/dq is grad_q [batch x actions], for the batch of
   // the last forward() of this network. Trainable networks only.
   Status backward(const float* grad_q, void* scratch, size_t scratch_bytes);

@@ -310,6 +310,48 @@ TEST(NetworkTest, ForwardMatchesDoubleReference) {
   EXPECT_EQ(std::memcmp(q, q_inference, sizeof(q)), 0);
 }
 
+// The one-frame pass of the action choice (fully connected layers as matrix-vector products):
+// within the same bound of the double reference as forward(), for a training and an inference
+// network (the same bits on both), and the same greedy action as forward() on these frames.
+TEST(NetworkTest, ForwardOneMatchesDoubleReference) {
+  constexpr int kFrames = 3;
+  Bound training(NetworkConfig{32, kActions, true});
+  Bound inference(NetworkConfig{1, kActions, false});
+  ASSERT_TRUE(training.bind_status.ok());
+  ASSERT_TRUE(inference.bind_status.ok());
+  Rng rng(12, 1);
+  training.network.initialise(rng);
+  ASSERT_TRUE(inference.network.copy_parameters_from(training.network).ok());
+  const std::vector<uint8_t> frames = random_frames(kFrames, 4);
+  const std::vector<double> p =
+      as_double(training.network.parameters(), Network::parameter_count(kActions));
+  std::vector<double> expected;
+  ref_forward(p, frames, kFrames, kActions, &expected);
+  for (int b = 0; b < kFrames; ++b) {
+    const uint8_t* frame = frames.data() + static_cast<size_t>(b) * kFrameBytes;
+    float q[kActions], q_inference[kActions], q_batched[kActions];
+    ASSERT_TRUE(training.network
+                    .forward_one(frame, q, training.scratch_data(), training.scratch_size())
+                    .ok());
+    ASSERT_TRUE(inference.network
+                    .forward_one(frame, q_inference, inference.scratch_data(),
+                                 inference.scratch_size())
+                    .ok());
+    ASSERT_TRUE(training.network
+                    .forward(&frame, 1, q_batched, training.scratch_data(),
+                             training.scratch_size())
+                    .ok());
+    for (int a = 0; a < kActions; ++a) {
+      const double want = expected[static_cast<size_t>(b) * kActions + a];
+      EXPECT_NEAR(q[a], want, 1e-5 + 1e-4 * std::fabs(want)) << "frame " << b << " action " << a;
+      EXPECT_NEAR(q[a], q_batched[a], 1e-5 + 1e-4 * std::fabs(want));
+    }
+    EXPECT_EQ(std::memcmp(q, q_inference, sizeof(q)), 0);
+  }
+  EXPECT_EQ(training.network.forward_one(nullptr, nullptr, nullptr, 0).code(),
+            StatusCode::kInvalidArgument);
+}
+
 TEST(NetworkTest, BackwardMatchesFiniteDifferences) {
   constexpr int kBatch = 2;
   Bound bound(NetworkConfig{kBatch, kActions, true});

@@ -254,7 +254,7 @@ bool run_inference_cases(const TimingOptions& options, ParallelRunner* pool,
       const Timing timing = time_median(
           options,
           [&] {
-            status = network.forward(frames, 1, q[t].data(), scratch, scratch_bytes);
+            status = network.forward_one(frames[0], q[t].data(), scratch, scratch_bytes);
             return status.ok();
           },
           &ok);

@@ -1,0 +1,91 @@
+// The dispatched matrix-vector product: argument checks, the split of W's rows over the worker
+// pool (each output owned by one worker) and the choice of path.
+#include "kernels/gemv.h"
+
+#include <cstdint>
+
+#include "kernels/gemv_internal.h"
+#include "kernels/kernel_path.h"
+#include "runtime/parallel.h"
+
+namespace rls::kernels {
+namespace {
+
+// Below this many multiply-adds a second worker's wake-up costs more than it saves.
+constexpr int64_t kMinParallelMacs = int64_t{1} << 18;
+
+Status validate(const GemvShape& s, const float* w, const float* x, const float* y) {
+  if (s.n <= 0 || s.k <= 0 || s.ldw < s.k) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "gemv: sizes must be positive and ldw >= k (n=%d k=%d ldw=%d)", s.n, s.k,
+                         s.ldw);
+  }
+  if (w == nullptr || x == nullptr || y == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument, "gemv: null pointer (w=%s x=%s y=%s)",
+                         w ? "set" : "null", x ? "set" : "null", y ? "set" : "null");
+  }
+  return Status::Ok();
+}
+
+void rows_scalar(int row_begin, int row_end, int k, int ldw, const float* w, const float* x,
+                 const float* bias, bool relu, float* y) {
+  for (int j = row_begin; j < row_end; ++j) {
+    const float* row = w + static_cast<ptrdiff_t>(j) * ldw;
+    float sum = 0.0f;
+    for (int p = 0; p < k; ++p)
+      sum += row[p] * x[p];
+    if (bias != nullptr) sum += bias[j];
+    y[j] = relu && !(sum > 0.0f) ? 0.0f : sum;
+  }
+}
+
+struct GemvJob {
+  GemvShape shape;
+  const float* w;
+  const float* x;
+  const float* bias;
+  bool relu;
+  float* y;
+  bool avx512;
+};
+
+void gemv_task(void* context, int worker, int workers) {
+  const GemvJob& j = *static_cast<const GemvJob*>(context);
+  // Bands of 4 rows, the AVX-512 kernel's block (a band's rows come out the same in any band).
+  const int bands = (j.shape.n + 3) / 4;
+  const int begin = static_cast<int>(int64_t{bands} * worker / workers) * 4;
+  int end = static_cast<int>(int64_t{bands} * (worker + 1) / workers) * 4;
+  if (end > j.shape.n) end = j.shape.n;
+  if (begin >= end) return;
+#if defined(RLS_HAVE_AVX512_KERNELS)
+  if (j.avx512) {
+    internal::f32_gemv_rows_avx512(begin, end, j.shape.k, j.shape.ldw, j.w, j.x, j.bias, j.relu,
+                                   j.y);
+    return;
+  }
+#endif
+  rows_scalar(begin, end, j.shape.k, j.shape.ldw, j.w, j.x, j.bias, j.relu, j.y);
+}
+
+}  // namespace
+
+Status f32_gemv_scalar(const GemvShape& s, const float* w, const float* x, const float* bias,
+                       bool relu, float* y) {
+  RLS_RETURN_IF_ERROR(validate(s, w, x, y));
+  rows_scalar(0, s.n, s.k, s.ldw, w, x, bias, relu, y);
+  return Status::Ok();
+}
+
+Status f32_gemv(const GemvShape& s, const float* w, const float* x, const float* bias, bool relu,
+                float* y) {
+  RLS_RETURN_IF_ERROR(validate(s, w, x, y));
+  GemvJob job{s, w, x, bias, relu, y, active_kernel_path() == KernelPath::kAvx512};
+  if (int64_t{s.n} * s.k < kMinParallelMacs) {
+    gemv_task(&job, 0, 1);
+  } else {
+    parallel_run(parallel_runner(), gemv_task, &job);
+  }
+  return Status::Ok();
+}
+
+}  // namespace rls::kernels
