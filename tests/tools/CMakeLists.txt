@@ -179,7 +179,11 @@ add_test(NAME cli.experiment.tiny
 add_test(NAME cli.train.sigint_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume)
-set_tests_properties(cli.experiment.tiny cli.train.sigint_resume PROPERTIES LABELS tools TIMEOUT 600)
+add_test(NAME cli.train.resume_heap_free
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_heap_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/resume-heap)
+set_tests_properties(cli.experiment.tiny cli.train.sigint_resume cli.train.resume_heap_free
+                     PROPERTIES LABELS tools TIMEOUT 600)
 # A short training run of rlshape-sim (label models: it is the training loop, and the emulated
 # aarch64 suite, which leaves the tools label out, runs it on NEON).
 set(RLS_EXPECT_KERNEL_PATH "")

@@ -395,12 +395,20 @@ int train_main(int argc, char** argv) {
                  std::strerror(errno));
     return 1;
   }
+  // stdio allocates a stream's buffer on its first write, which for a resumed run (nothing to
+  // write before the first row) came after startup: give it one that lives as long as the stream.
+  static char scores_buffer[BUFSIZ];
+  if (std::setvbuf(scores, scores_buffer, _IOFBF, sizeof(scores_buffer)) != 0) {
+    std::fprintf(stderr, "%s: cannot buffer %s\n", kCommand, scores_path.c_str());
+    std::fclose(scores);
+    return 1;
+  }
   if (!options.resume) {
     std::fprintf(scores,
                  "epoch,test_success,score,env_steps,grad_steps,target_updates,mean_loss,epsilon,"
                  "seconds\n");
   }
-  std::fflush(scores);  // the stdio buffer now exists: later rows allocate nothing
+  std::fflush(scores);
   if (!options.quiet) {
     std::printf(
         "rlshape-sim train: grid %dx%d, shaping %s, target update %s, %lld epochs of "
