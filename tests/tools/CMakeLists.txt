@@ -166,6 +166,14 @@ rls_cli_test(experiment.bad_pass_through EXIT 2 ONE_LINE_ERROR STDERR "--gamma"
              ARGS "experiment fig4 --gamma 7 --out ${RLS_CLI_OUT}/never")
 rls_cli_test(experiment.curve_flag_refused EXIT 2 ONE_LINE_ERROR STDERR "--shaping"
              ARGS "experiment fig4 --shaping on --out ${RLS_CLI_OUT}/never")
+rls_cli_test(experiment.overview_not_an_experiment EXIT 2 ONE_LINE_ERROR STDERR "experiment.txt"
+             ARGS "experiment overview ${RLS_CLI_OUT} --out ${RLS_CLI_OUT}/never.svg")
+rls_cli_test(experiment.overview_needs_out EXIT 2 ONE_LINE_ERROR STDERR "--out is required"
+             ARGS "experiment overview ${RLS_CLI_OUT}")
+rls_cli_test(experiment.overview_svg_only EXIT 2 ONE_LINE_ERROR STDERR "--out must end in .svg"
+             ARGS "experiment overview ${RLS_CLI_OUT} --out ${RLS_CLI_OUT}/x.png")
+rls_cli_test(experiment.emit_both EXIT 2 ONE_LINE_ERROR STDERR "--emit-slurm"
+             ARGS "experiment fig4 --emit-commands --emit-slurm x.sbatch --out ${RLS_CLI_OUT}/never")
 rls_cli_test(experiment.collect_not_an_experiment EXIT 2 ONE_LINE_ERROR STDERR "experiment.txt"
              ARGS "experiment collect ${RLS_CLI_OUT}")
 rls_cli_test(experiment.emit_commands EXIT 0
@@ -179,11 +187,14 @@ add_test(NAME cli.experiment.tiny
 add_test(NAME cli.train.sigint_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume)
+add_test(NAME cli.experiment.reuse
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_reuse_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/reuse)
 add_test(NAME cli.train.resume_heap_free
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_heap_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume-heap)
 set_tests_properties(cli.experiment.tiny cli.train.sigint_resume cli.train.resume_heap_free
-                     PROPERTIES LABELS tools TIMEOUT 600)
+                     cli.experiment.reuse PROPERTIES LABELS tools TIMEOUT 600)
 # A short training run of rlshape-sim (label models: it is the training loop, and the emulated
 # aarch64 suite, which leaves the tools label out, runs it on NEON).
 set(RLS_EXPECT_KERNEL_PATH "")

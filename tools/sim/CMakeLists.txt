@@ -2,6 +2,9 @@ add_executable(rlshape-sim
   main.cc
   flags.cc
   run_options.cc
+  run_dir.cc
+  run_summary.cc
+  experiment_collect.cc
   image_io.cc
   grid_sheet.cc
   render_command.cc
@@ -9,6 +12,7 @@ add_executable(rlshape-sim
   plan_command.cc
   experiment.cc
   experiment_command.cc
+  experiment_runs.cc
   svg_plot.cc
   eval_command.cc
   demo_command.cc

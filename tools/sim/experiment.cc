@@ -1,9 +1,9 @@
 #include "tools/sim/experiment.h"
 
-#include <dirent.h>
-
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace rls::sim {
@@ -61,23 +61,19 @@ std::vector<int> read_scores(const std::string& path) {
 
 }  // namespace
 
-CurveSummary summarise_curve(const std::string& dir, const CurveSpec& curve) {
+CurveSummary summarise_curve(const std::string& dir, const CurveSpec& curve, int64_t seeds,
+                             int64_t max_epochs) {
   CurveSummary summary;
   summary.name = curve.name;
   summary.label = curve.label;
   std::vector<std::vector<int>> runs;
-  const std::string curve_dir = dir + "/" + curve.name;
-  if (DIR* d = opendir(curve_dir.c_str())) {
-    std::vector<std::string> seeds;
-    while (dirent* entry = readdir(d)) {
-      if (std::string(entry->d_name).rfind("seed", 0) == 0) seeds.push_back(entry->d_name);
+  for (int64_t seed = 1; seed <= seeds; ++seed) {
+    std::vector<int> scores =
+        read_scores(dir + "/" + curve.name + "/seed" + std::to_string(seed) + "/scores.csv");
+    if (max_epochs > 0 && static_cast<int64_t>(scores.size()) > max_epochs) {
+      scores.resize(static_cast<size_t>(max_epochs));
     }
-    closedir(d);
-    std::sort(seeds.begin(), seeds.end());
-    for (const std::string& seed : seeds) {
-      std::vector<int> scores = read_scores(curve_dir + "/" + seed + "/scores.csv");
-      if (!scores.empty()) runs.push_back(std::move(scores));
-    }
+    if (!scores.empty()) runs.push_back(std::move(scores));
   }
   summary.runs = static_cast<int>(runs.size());
   if (runs.empty()) return summary;
@@ -99,6 +95,47 @@ CurveSummary summarise_curve(const std::string& dir, const CurveSpec& curve) {
     summary.max.push_back(high);
   }
   return summary;
+}
+
+std::string manifest_text(const ExperimentManifest& m) {
+  std::ostringstream text;
+  text << "figure=" << m.figure << "\ngrid=" << m.grid << "\nseeds=" << m.seeds
+       << "\nepochs=" << m.epochs << "\nsteps_per_epoch=" << m.steps_per_epoch << "\n";
+  return text.str();
+}
+
+bool read_manifest(const std::string& dir, ExperimentManifest* manifest, std::string* error) {
+  const std::string path = dir + "/experiment.txt";
+  std::ifstream in(path);
+  if (!in) {
+    *error = path + " is missing (not an experiment directory)";
+    return false;
+  }
+  std::map<std::string, std::string> values;
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t equals = line.find('=');
+    if (equals != std::string::npos) values[line.substr(0, equals)] = line.substr(equals + 1);
+  }
+  manifest->figure = values["figure"];
+  if (figure_curves(manifest->figure).empty()) {
+    *error = "unknown figure '" + manifest->figure + "' in " + path;
+    return false;
+  }
+  for (auto [key, field] :
+       {std::make_pair("grid", &manifest->grid), std::make_pair("seeds", &manifest->seeds),
+        std::make_pair("epochs", &manifest->epochs),
+        std::make_pair("steps_per_epoch", &manifest->steps_per_epoch)}) {
+    const std::string& text = values[key];
+    char* end = nullptr;
+    const long long value = std::strtoll(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || value < 1) {
+      *error = path + ": " + key + " is missing or not a positive integer";
+      return false;
+    }
+    *field = value;
+  }
+  return true;
 }
 
 }  // namespace rls::sim

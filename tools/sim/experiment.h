@@ -2,6 +2,7 @@
 // them, and the aggregation of their scores.csv files into a per-epoch table and a plot.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -25,7 +26,25 @@ struct CurveSummary {
   std::vector<double> mean, min, max;
 };
 
-// Reads DIR/<curve>/seed*/scores.csv; epochs are kept while every run of the curve has them.
-CurveSummary summarise_curve(const std::string& dir, const CurveSpec& curve);
+// Reads DIR/<curve>/seed1..seeds/scores.csv (runs without one are left out); epochs are kept
+// while every run that has data has them, and at most `max_epochs` (0: no limit).
+CurveSummary summarise_curve(const std::string& dir, const CurveSpec& curve, int64_t seeds,
+                             int64_t max_epochs);
+
+// DIR/experiment.txt: what `experiment` was asked for, written before any run starts.
+struct ExperimentManifest {
+  std::string figure;
+  int64_t grid = 0;
+  int64_t seeds = 0;
+  int64_t epochs = 0;
+  int64_t steps_per_epoch = 0;
+};
+std::string manifest_text(const ExperimentManifest& manifest);
+// False with a one-line reason (missing file, unknown figure, a missing or bad field).
+bool read_manifest(const std::string& dir, ExperimentManifest* manifest, std::string* error);
+
+// `experiment collect DIR` and `experiment overview DIR... --out FILE.svg`.
+int collect_experiment(const std::string& dir);
+int overview_main(int argc, char** argv);
 
 }  // namespace rls::sim

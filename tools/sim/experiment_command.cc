@@ -1,6 +1,7 @@
 // rlshape-sim experiment: every curve of one of the paper's figures for K seeds, each run a
 // separate `rlshape-sim train` process, J at a time; then a per-epoch CSV (mean, min, max of the
-// score over seeds) and an SVG plot. Finished runs are not run again, stopped ones resume.
+// score over seeds) and an SVG plot. Finished runs are not run again, stopped ones resume, and a
+// run identical to one of another experiment in the same work folder is reused, not retrained.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/stat.h>
@@ -12,17 +13,19 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <map>
-#include <sstream>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "tools/sim/commands.h"
 #include "tools/sim/experiment.h"
+#include "tools/sim/experiment_runs.h"
 #include "tools/sim/flags.h"
+#include "tools/sim/run_dir.h"
 #include "tools/sim/run_options.h"
-#include "tools/sim/svg_plot.h"
 
 extern char** environ;
 
@@ -32,16 +35,21 @@ namespace {
 constexpr const char* kCommand = "rlshape-sim experiment";
 constexpr const char* kUsage =
     "rlshape-sim experiment fig3|fig4|fig5|fig6 --grid N [--seeds K] [--epochs E] "
-    "[--steps-per-epoch S] [--jobs J] [--emit-commands] [train flags...] --out DIR\n"
-    "       rlshape-sim experiment collect DIR";
+    "[--steps-per-epoch S] [--jobs J] [--no-reuse] [--emit-commands | --emit-slurm FILE] "
+    "[train flags...] --out DIR\n"
+    "       rlshape-sim experiment collect DIR\n"
+    "       rlshape-sim experiment overview DIR... --out FILE.svg";
 
 // Flags every curve sets itself, so they may not be passed through.
 const char* const kCurveFlags[] = {"shaping", "target-update",   "eps-start", "grid",
                                    "epochs",  "steps-per-epoch", "seed"};
+// The experiment's own flags, not passed to train.
+const char* const kOwnFlags[] = {"grid", "seeds",         "epochs",     "steps-per-epoch", "jobs",
+                                 "out",  "emit-commands", "emit-slurm", "no-reuse"};
 
-bool is_curve_flag(const std::string& name) {
-  for (const char* flag : kCurveFlags) {
-    if (name == flag) return true;
+bool listed(const char* const* names, size_t count, const std::string& name) {
+  for (size_t i = 0; i < count; ++i) {
+    if (name == names[i]) return true;
   }
   return false;
 }
@@ -54,52 +62,7 @@ std::string self_path() {
   return path;
 }
 
-std::string shell_quote(const std::string& text) {
-  if (!text.empty() && text.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                              "0123456789-_./=:,+") == std::string::npos) {
-    return text;
-  }
-  std::string out = "'";
-  for (char c : text)
-    out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-bool file_exists(const std::string& path) {
-  struct stat info;
-  return ::stat(path.c_str(), &info) == 0;
-}
-
-std::map<std::string, std::string> read_key_values(const std::string& path) {
-  std::map<std::string, std::string> values;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    const size_t equals = line.find('=');
-    if (equals != std::string::npos) values[line.substr(0, equals)] = line.substr(equals + 1);
-  }
-  return values;
-}
-
-// A finished run has a summary saying it completed the epochs asked for.
-bool run_finished(const std::string& run_dir, int64_t epochs) {
-  std::ifstream in(run_dir + "/summary.json");
-  if (!in) return false;
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::string json = text.str();
-  return json.find("\"epochs_completed\": " + std::to_string(epochs) + ",") != std::string::npos &&
-         json.find("\"interrupted\": false") != std::string::npos;
-}
-
-struct Run {
-  std::string curve;
-  int seed;
-  std::string dir;
-  std::vector<std::string> argv;
-};
-
-pid_t spawn(const Run& run, const std::string& log_path) {
+pid_t spawn(const ExperimentRun& run, const std::string& log_path) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(),
@@ -115,61 +78,91 @@ pid_t spawn(const Run& run, const std::string& log_path) {
   return error == 0 ? pid : -1;
 }
 
-int collect(const std::string& dir) {
-  const auto meta = read_key_values(dir + "/experiment.txt");
-  if (meta.count("figure") == 0) {
-    std::fprintf(stderr, "%s collect: %s/experiment.txt is missing (not an experiment directory)\n",
-                 kCommand, dir.c_str());
-    return 2;
+// The identity of a run's options, parsed from its train arguments by train's own parser.
+bool identity_of(const std::vector<std::string>& argv, std::string* identity) {
+  std::vector<std::string> args(argv.begin() + 1, argv.end());
+  std::vector<char*> pointers;
+  for (std::string& arg : args)
+    pointers.push_back(arg.data());
+  Flags flags(kCommand, run_flag_specs(true));
+  RunOptions options;
+  if (!flags.parse(static_cast<int>(pointers.size()), pointers.data()) ||
+      !read_run_options(flags, &options)) {
+    return false;
   }
-  const std::string figure = meta.at("figure");
-  const std::vector<CurveSpec> curves = figure_curves(figure);
-  if (curves.empty()) {
-    std::fprintf(stderr, "%s collect: unknown figure '%s' in %s/experiment.txt\n", kCommand,
-                 figure.c_str(), dir.c_str());
-    return 2;
-  }
-  std::ostringstream csv;
-  csv << "epoch,curve,runs,mean,min,max\n";
-  std::vector<PlotSeries> series;
-  int curves_with_data = 0;
-  for (const CurveSpec& curve : curves) {
-    const CurveSummary summary = summarise_curve(dir, curve);
-    PlotSeries s;
-    s.label = curve.label + " (" + std::to_string(summary.runs) + ")";
-    for (size_t e = 0; e < summary.epochs.size(); ++e) {
-      csv << summary.epochs[e] << ',' << curve.name << ',' << summary.runs << ',' << summary.mean[e]
-          << ',' << summary.min[e] << ',' << summary.max[e] << '\n';
-      s.x.push_back(summary.epochs[e]);
-      s.mean.push_back(summary.mean[e]);
-      s.low.push_back(summary.min[e]);
-      s.high.push_back(summary.max[e]);
+  *identity = run_identity(options);
+  return true;
+}
+
+bool finished(const ExperimentRun& run, int64_t epochs) {
+  return summarised_epochs(run.dir) >= epochs;
+}
+
+// Runs the pending runs J at a time. A run that another process is training (another
+// experiment's, through a reused link) waits until that process ends, then is resumed here if it
+// still lacks epochs. Returns the number of failed runs.
+int run_pending(std::vector<ExperimentRun*> pending, int64_t epochs, int64_t jobs) {
+  std::map<pid_t, ExperimentRun*> running;
+  std::set<std::string> waiting_reported;
+  const size_t total = pending.size();
+  int done = 0, failed = 0;
+  while (!pending.empty() || !running.empty()) {
+    bool waiting = false;
+    for (auto it = pending.begin();
+         it != pending.end() && static_cast<int64_t>(running.size()) < jobs;) {
+      ExperimentRun* run = *it;
+      if (finished(*run, epochs)) {  // finished meanwhile by the process it waited for
+        std::printf("[%d/%zu] %s seed %d finished by another process\n", ++done, total,
+                    run->curve.c_str(), run->seed);
+        it = pending.erase(it);
+        continue;
+      }
+      bool busy = run_is_locked(run->dir);
+      for (const auto& [pid, other] : running)
+        busy |= absolute_path(other->dir) == absolute_path(run->dir);
+      if (busy) {
+        if (waiting_reported.insert(run->dir).second) {
+          std::printf("waiting for %s seed %d: %s is being trained by another process\n",
+                      run->curve.c_str(), run->seed,
+                      run->reused_from.empty() ? run->dir.c_str() : run->reused_from.c_str());
+        }
+        waiting = true;
+        ++it;
+        continue;
+      }
+      const pid_t pid = spawn(*run, run->dir + ".log");
+      if (pid < 0) {
+        std::fprintf(stderr, "%s: cannot start %s\n", kCommand, run->argv[0].c_str());
+        ++failed;
+      } else {
+        running[pid] = run;
+      }
+      it = pending.erase(it);
     }
-    curves_with_data += summary.epochs.empty() ? 0 : 1;
-    series.push_back(std::move(s));
-  }
-  const std::string grid = meta.count("grid") ? meta.at("grid") : "?";
-  const std::string steps = meta.count("steps_per_epoch") ? meta.at("steps_per_epoch") : "?";
-  PlotText text;
-  text.title =
-      figure_title(figure) + " - " + grid + "x" + grid + " grid, " + steps + " steps per epoch";
-  text.x_label = "epoch";
-  text.y_label = "score (successful test sessions so far)";
-  const std::string csv_path = dir + "/" + figure + ".csv";
-  const std::string svg_path = dir + "/" + figure + ".svg";
-  for (const auto& [path, body] : {std::make_pair(csv_path, csv.str()),
-                                   std::make_pair(svg_path, render_svg_plot(text, series))}) {
-    std::ofstream out(path + ".tmp");
-    out << body;
-    out.close();
-    if (!out || std::rename((path + ".tmp").c_str(), path.c_str()) != 0) {
-      std::fprintf(stderr, "%s collect: cannot write %s\n", kCommand, path.c_str());
-      return 1;
+    std::fflush(stdout);
+    if (running.empty()) {
+      if (pending.empty()) break;
+      ::sleep(2);  // every remaining run waits for another process
+      continue;
     }
+    int wait_status = 0;
+    const pid_t pid = ::waitpid(-1, &wait_status, waiting ? WNOHANG : 0);
+    if (pid == 0) {
+      ::sleep(1);
+      continue;
+    }
+    if (pid < 0) break;
+    auto it = running.find(pid);
+    if (it == running.end()) continue;
+    ExperimentRun* run = it->second;
+    running.erase(it);
+    const bool ok = WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0;
+    failed += ok ? 0 : 1;
+    std::printf("[%d/%zu] %s seed %d %s (log %s.log)\n", ++done, total, run->curve.c_str(),
+                run->seed, ok ? "done" : "FAILED", run->dir.c_str());
+    std::fflush(stdout);
   }
-  std::printf("%s: %d of %zu curves have data; wrote %s and %s\n", figure.c_str(), curves_with_data,
-              curves.size(), csv_path.c_str(), svg_path.c_str());
-  return 0;
+  return failed;
 }
 
 }  // namespace
@@ -180,8 +173,9 @@ int experiment_main(int argc, char** argv) {
       std::fprintf(stderr, "usage: rlshape-sim experiment collect DIR\n");
       return 2;
     }
-    return collect(argv[2]);
+    return collect_experiment(argv[2]);
   }
+  if (argc >= 2 && std::strcmp(argv[1], "overview") == 0) return overview_main(argc - 1, argv + 1);
   std::vector<FlagSpec> specs = {
       {"grid", "N", "grid size (2..1000; default 5)"},
       {"seeds", "K", "seeds per curve (1..1000; default 3)"},
@@ -189,10 +183,14 @@ int experiment_main(int argc, char** argv) {
       {"steps-per-epoch", "S", "training steps per epoch (default 2500)"},
       {"jobs", "J", "runs at a time (default: the number of cores)"},
       {"out", "DIR", "experiment directory (required)"},
-      {"emit-commands", nullptr, "print the runs' command lines and run nothing"},
+      {"no-reuse", nullptr,
+       "train every run here, even one identical to a run of another experiment in DIR's parent"},
+      {"emit-commands", nullptr,
+       "prepare DIR, print the runs' command lines (also in DIR/commands.txt), run nothing"},
+      {"emit-slurm", "FILE", "prepare DIR and write an sbatch job array running the commands"},
   };
   for (const FlagSpec& spec : run_flag_specs(false)) {
-    if (!is_curve_flag(spec.name)) specs.push_back(spec);
+    if (!listed(kCurveFlags, std::size(kCurveFlags), spec.name)) specs.push_back(spec);
   }
   if (argc < 2 || argv[1][0] == '-') {
     if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
@@ -200,15 +198,16 @@ int experiment_main(int argc, char** argv) {
           .print_help(stdout, kUsage, "Runs every curve of one of the paper's figures.");
       return 0;
     }
-    std::fprintf(stderr, "%s: name a figure (fig3, fig4, fig5, fig6) or collect\nusage: %s\n",
+    std::fprintf(stderr,
+                 "%s: name a figure (fig3, fig4, fig5, fig6), collect or overview\nusage: %s\n",
                  kCommand, kUsage);
     return 2;
   }
   const std::string figure = argv[1];
   const std::vector<CurveSpec> curves = figure_curves(figure);
   if (curves.empty()) {
-    std::fprintf(stderr, "%s: unknown figure '%s' (fig3, fig4, fig5, fig6 or collect)\n", kCommand,
-                 figure.c_str());
+    std::fprintf(stderr, "%s: unknown figure '%s' (fig3, fig4, fig5, fig6, collect or overview)\n",
+                 kCommand, figure.c_str());
     return 2;
   }
   Flags flags(kCommand, specs);
@@ -217,51 +216,43 @@ int experiment_main(int argc, char** argv) {
     flags.print_help(stdout, kUsage, "Runs every curve of one of the paper's figures.");
     return 0;
   }
-  int64_t grid = 0, seeds = 0, epochs = 0, steps = 0, jobs = 0;
+  int64_t grid = 0, seeds = 0, epochs = 0, steps = 0, jobs = 0, threads = 0;
   const int64_t cores = std::max(1u, std::thread::hardware_concurrency());
   if (!flags.integer("grid", 2, 1000, 5, &grid) || !flags.integer("seeds", 1, 1000, 3, &seeds) ||
       !flags.integer("epochs", 1, 10000000, 1000, &epochs) ||
       !flags.integer("steps-per-epoch", 1, 100000000, 2500, &steps) ||
-      !flags.integer("jobs", 1, 256, cores, &jobs)) {
+      !flags.integer("jobs", 1, 256, cores, &jobs) ||
+      !flags.integer("threads", 1, 64, 1, &threads)) {
     return 2;
   }
   if (!flags.has("out")) {
     std::fprintf(stderr, "%s: --out DIR is required\n", kCommand);
     return 2;
   }
-  const std::string dir = flags.text("out", "");
+  const bool emit = flags.has("emit-commands") || flags.has("emit-slurm");
+  if (flags.has("emit-commands") && flags.has("emit-slurm")) {
+    flags.error("emit-slurm", "and --emit-commands: choose one");
+    return 2;
+  }
+  if (flags.has("emit-slurm") && flags.text("emit-slurm", "").empty()) {
+    flags.error("emit-slurm", "needs a file name");
+    return 2;
+  }
+  // Absolute, so the emitted lines run from any directory and on hosts sharing the filesystem.
+  const std::string dir = absolute_path(flags.text("out", ""));
   // Pass-through flags, checked now by the same parser train uses, so a typo fails here once
   // instead of in every run.
   std::vector<std::string> pass_through;
   for (const auto& [name, value] : flags.given()) {
-    bool own = false;
-    for (const char* flag :
-         {"grid", "seeds", "epochs", "steps-per-epoch", "jobs", "out", "emit-commands"}) {
-      own |= name == flag;
-    }
-    if (own) continue;
+    if (listed(kOwnFlags, std::size(kOwnFlags), name)) continue;
     pass_through.push_back("--" + name);
     pass_through.push_back(value);
   }
-  {
-    std::vector<std::string> check_args = {"train"};
-    check_args.insert(check_args.end(), pass_through.begin(), pass_through.end());
-    std::vector<char*> check_argv;
-    for (std::string& arg : check_args)
-      check_argv.push_back(arg.data());
-    Flags check("rlshape-sim experiment", run_flag_specs(false));
-    RunOptions ignored;
-    if (!check.parse(static_cast<int>(check_argv.size()), check_argv.data()) ||
-        !read_run_options(check, &ignored)) {
-      return 2;
-    }
-  }
-
   const std::string exe = self_path();
-  std::vector<Run> runs;
+  std::vector<ExperimentRun> runs;
   for (const CurveSpec& curve : curves) {
     for (int seed = 1; seed <= seeds; ++seed) {
-      Run run;
+      ExperimentRun run;
       run.curve = curve.name;
       run.seed = seed;
       run.dir = dir + "/" + curve.name + "/seed" + std::to_string(seed);
@@ -277,102 +268,73 @@ int experiment_main(int argc, char** argv) {
                   std::to_string(seed)};
       run.argv.insert(run.argv.end(), curve.flags.begin(), curve.flags.end());
       run.argv.insert(run.argv.end(), pass_through.begin(), pass_through.end());
-      run.argv.insert(run.argv.end(), {"--quiet", "--out", run.dir});
+      run.argv.insert(run.argv.end(), {"--resume-or-start", "--quiet", "--out", run.dir});
+      if (!identity_of(run.argv, &run.identity)) return 2;
       runs.push_back(std::move(run));
     }
   }
-  if (flags.has("emit-commands")) {
-    for (const Run& run : runs) {
-      std::string line;
-      for (const std::string& arg : run.argv)
-        line += (line.empty() ? "" : " ") + shell_quote(arg);
-      std::printf("%s\n", line.c_str());
-    }
-    return 0;
-  }
 
   // The experiment's identity; a directory made for another figure or grid is refused.
-  const std::string meta_path = dir + "/experiment.txt";
-  std::ostringstream meta;
-  meta << "figure=" << figure << "\ngrid=" << grid << "\nseeds=" << seeds << "\nepochs=" << epochs
-       << "\nsteps_per_epoch=" << steps << "\n";
-  if (file_exists(meta_path)) {
-    const auto old = read_key_values(meta_path);
-    if (old.count("figure") &&
-        (old.at("figure") != figure || old.at("grid") != std::to_string(grid) ||
-         old.at("steps_per_epoch") != std::to_string(steps))) {
-      std::fprintf(stderr,
-                   "%s: --out %s holds %s on a %sx%s grid with %s steps per epoch; use another "
-                   "directory\n",
-                   kCommand, dir.c_str(), old.at("figure").c_str(), old.at("grid").c_str(),
-                   old.at("grid").c_str(), old.at("steps_per_epoch").c_str());
-      return 2;
-    }
+  ExperimentManifest manifest{figure, grid, seeds, epochs, steps};
+  ExperimentManifest old;
+  std::string error;
+  if (path_exists(dir + "/experiment.txt") && read_manifest(dir, &old, &error) &&
+      (old.figure != figure || old.grid != grid || old.steps_per_epoch != steps)) {
+    std::fprintf(stderr,
+                 "%s: --out %s holds %s on a %lldx%lld grid with %lld steps per epoch; use "
+                 "another directory\n",
+                 kCommand, dir.c_str(), old.figure.c_str(), static_cast<long long>(old.grid),
+                 static_cast<long long>(old.grid), static_cast<long long>(old.steps_per_epoch));
+    return 2;
   }
-  if (!file_exists(dir) && ::mkdir(dir.c_str(), 0755) != 0) {
-    std::fprintf(stderr, "%s: --out %s: cannot create: %s\n", kCommand, dir.c_str(),
-                 std::strerror(errno));
-    return 1;
+  for (const CurveSpec& curve : curves) {
+    if (!make_directories(dir + "/" + curve.name, &error)) {
+      std::fprintf(stderr, "%s: --out %s: cannot create %s\n", kCommand, dir.c_str(),
+                   error.c_str());
+      return 1;
+    }
   }
   {
-    std::ofstream out(meta_path);
-    out << meta.str();
+    std::ofstream out(dir + "/experiment.txt.tmp");
+    out << manifest_text(manifest);
+    out.close();
+    if (!out || std::rename((dir + "/experiment.txt.tmp").c_str(),
+                            (dir + "/experiment.txt").c_str()) != 0) {
+      std::fprintf(stderr, "%s: cannot write %s/experiment.txt\n", kCommand, dir.c_str());
+      return 1;
+    }
   }
-  for (const CurveSpec& curve : curves)
-    ::mkdir((dir + "/" + curve.name).c_str(), 0755);
+  for (ExperimentRun& run : runs)
+    resolve_reuse(dir, !flags.has("no-reuse"), emit ? stderr : stdout, &run);
+  if (!write_reuse_list(dir, runs)) {
+    std::fprintf(stderr, "%s: cannot write %s/reused.txt\n", kCommand, dir.c_str());
+    return 1;
+  }
+  if (emit) {
+    return emit_commands(dir, "rlshape-" + figure + "-" + std::to_string(grid), runs, epochs,
+                         static_cast<int>(threads), flags.text("emit-slurm", ""));
+  }
 
-  std::vector<Run*> pending;
-  int skipped = 0;
-  for (Run& run : runs) {
-    if (run_finished(run.dir, epochs)) {
+  std::vector<ExperimentRun*> pending;
+  std::set<std::string> planned;  // two runs of this experiment linked to one directory run once
+  int skipped = 0, reused = 0;
+  for (ExperimentRun& run : runs) {
+    reused += run.reused_from.empty() ? 0 : 1;
+    if (finished(run, epochs)) {
       ++skipped;
-      continue;
+    } else if (planned.insert(absolute_path(run.reused_from.empty() ? run.dir : run.reused_from))
+                   .second) {
+      pending.push_back(&run);
     }
-    if (file_exists(run.dir + "/checkpoint")) {
-      run.argv.insert(run.argv.end() - 2, "--resume");
-    } else if (file_exists(run.dir)) {
-      // Started but stopped before its first checkpoint: nothing in it is worth keeping.
-      for (const char* name : {"args", "scores.csv", "summary.json"}) {
-        ::unlink((run.dir + "/" + name).c_str());
-      }
-      ::rmdir(run.dir.c_str());
-    }
-    pending.push_back(&run);
   }
-  std::printf("%s on %lldx%lld: %zu runs (%d already finished), %lld at a time, in %s\n",
-              figure.c_str(), static_cast<long long>(grid), static_cast<long long>(grid),
-              runs.size(), skipped, static_cast<long long>(jobs), dir.c_str());
+  std::printf(
+      "%s on %lldx%lld: %zu runs (%d already finished, %d reused from other experiments), "
+      "%lld at a time, in %s\n",
+      figure.c_str(), static_cast<long long>(grid), static_cast<long long>(grid), runs.size(),
+      skipped, reused, static_cast<long long>(jobs), dir.c_str());
   std::fflush(stdout);
-
-  std::map<pid_t, Run*> running;
-  size_t next = 0;
-  int finished = 0, failed = 0;
-  while (next < pending.size() || !running.empty()) {
-    while (next < pending.size() && static_cast<int64_t>(running.size()) < jobs) {
-      Run* run = pending[next++];
-      const pid_t pid = spawn(*run, run->dir + ".log");
-      if (pid < 0) {
-        std::fprintf(stderr, "%s: cannot start %s\n", kCommand, run->argv[0].c_str());
-        ++failed;
-        continue;
-      }
-      running[pid] = run;
-    }
-    int wait_status = 0;
-    const pid_t pid = ::wait(&wait_status);
-    if (pid < 0) break;
-    auto it = running.find(pid);
-    if (it == running.end()) continue;
-    Run* run = it->second;
-    running.erase(it);
-    ++finished;
-    const bool ok = WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0;
-    failed += ok ? 0 : 1;
-    std::printf("[%d/%zu] %s seed %d %s (log %s.log)\n", finished, pending.size(),
-                run->curve.c_str(), run->seed, ok ? "done" : "FAILED", run->dir.c_str());
-    std::fflush(stdout);
-  }
-  const int collected = collect(dir);
+  const int failed = run_pending(pending, epochs, jobs);
+  const int collected = collect_experiment(dir);
   if (failed > 0) {
     std::fprintf(stderr, "%s: %d run(s) failed; see their logs\n", kCommand, failed);
     return 1;

@@ -21,8 +21,9 @@ bool Flags::parse(int argc, char** argv) {
       continue;
     }
     if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) {
-      std::fprintf(stderr, "%s: unexpected argument '%s' (flags start with --)\n", command_.c_str(),
-                   arg.c_str());
+      if (errors_ != nullptr)
+        std::fprintf(errors_, "%s: unexpected argument '%s' (flags start with --)\n",
+                     command_.c_str(), arg.c_str());
       return false;
     }
     std::string name = arg.substr(2);
@@ -36,26 +37,30 @@ bool Flags::parse(int argc, char** argv) {
     }
     const FlagSpec* spec = find(name);
     if (spec == nullptr) {
-      std::fprintf(stderr, "%s: unknown flag --%s (see %s --help)\n", command_.c_str(),
-                   name.c_str(), command_.c_str());
+      if (errors_ != nullptr)
+        std::fprintf(errors_, "%s: unknown flag --%s (see %s --help)\n", command_.c_str(),
+                     name.c_str(), command_.c_str());
       return false;
     }
     if (spec->value == nullptr) {
       if (inline_value) {
-        std::fprintf(stderr, "%s: --%s takes no value\n", command_.c_str(), name.c_str());
+        if (errors_ != nullptr)
+          std::fprintf(errors_, "%s: --%s takes no value\n", command_.c_str(), name.c_str());
         return false;
       }
       value = "1";
     } else if (!inline_value) {
       if (i + 1 >= argc) {
-        std::fprintf(stderr, "%s: --%s needs a value (%s)\n", command_.c_str(), name.c_str(),
-                     spec->value);
+        if (errors_ != nullptr)
+          std::fprintf(errors_, "%s: --%s needs a value (%s)\n", command_.c_str(), name.c_str(),
+                       spec->value);
         return false;
       }
       value = argv[++i];
     }
     if (values_.count(name) != 0) {
-      std::fprintf(stderr, "%s: --%s given twice\n", command_.c_str(), name.c_str());
+      if (errors_ != nullptr)
+        std::fprintf(errors_, "%s: --%s given twice\n", command_.c_str(), name.c_str());
       return false;
     }
     values_[name] = value;
@@ -80,7 +85,8 @@ std::string Flags::text(const std::string& name, const std::string& fallback) co
 }
 
 bool Flags::error(const std::string& name, const std::string& message) const {
-  std::fprintf(stderr, "%s: --%s %s\n", command_.c_str(), name.c_str(), message.c_str());
+  if (errors_ != nullptr)
+    std::fprintf(errors_, "%s: --%s %s\n", command_.c_str(), name.c_str(), message.c_str());
   return false;
 }
 

@@ -42,6 +42,8 @@ class Flags {
   // Reports a bad value of a flag in the standard one-line form; always returns false.
   bool error(const std::string& name, const std::string& message) const;
   const std::string& command() const { return command_; }
+  // Where the errors go (stderr by default); null silences them, e.g. for another run's file.
+  void set_error_stream(std::FILE* stream) { errors_ = stream; }
   // The flags as given, in order, for saving a run's arguments.
   const std::vector<std::pair<std::string, std::string>>& given() const { return order_; }
 
@@ -53,6 +55,7 @@ class Flags {
   std::map<std::string, std::string> values_;
   std::vector<std::pair<std::string, std::string>> order_;
   bool help_ = false;
+  std::FILE* errors_ = stderr;
 };
 
 }  // namespace rls::sim

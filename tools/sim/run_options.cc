@@ -33,6 +33,8 @@ std::vector<FlagSpec> run_flag_specs(bool with_output_flags) {
   if (with_output_flags) {
     specs.push_back({"out", "DIR", "run directory (required; must be new or empty)"});
     specs.push_back({"resume", nullptr, "continue the run in --out from its checkpoint"});
+    specs.push_back({"resume-or-start", nullptr,
+                     "resume from the checkpoint in --out if there is one, else start the run"});
     specs.push_back({"quiet", nullptr, "print nothing but errors"});
   }
   return specs;

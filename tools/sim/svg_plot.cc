@@ -58,9 +58,9 @@ std::string number(double value) {
   return text;
 }
 
-}  // namespace
-
-std::string render_svg_plot(const PlotText& text, const std::vector<PlotSeries>& series) {
+// One plot's elements, in a kWidth x kHeight box at the origin.
+void write_plot(std::ostringstream& svg, const PlotText& text,
+                const std::vector<PlotSeries>& series) {
   double x_max = 1;
   double y_max = 1;
   for (const PlotSeries& s : series) {
@@ -74,12 +74,7 @@ std::string render_svg_plot(const PlotText& text, const std::vector<PlotSeries>&
   auto px = [&](double x) { return kLeft + plot_w * x / x_max; };
   auto py = [&](double y) { return kTop + plot_h * (1.0 - y / y_max); };
 
-  std::ostringstream svg;
-  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth << "\" height=\"" << kHeight
-      << "\" viewBox=\"0 0 " << kWidth << ' ' << kHeight
-      << "\" font-family=\"sans-serif\" font-size=\"13\">\n"
-      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      << "<text x=\"" << kLeft + plot_w / 2 << "\" y=\"28\" text-anchor=\"middle\" "
+  svg << "<text x=\"" << kLeft + plot_w / 2 << "\" y=\"28\" text-anchor=\"middle\" "
       << "font-size=\"16\">" << escape(text.title) << "</text>\n";
 
   const double x_step = tick_step(x_max, 8);
@@ -127,8 +122,40 @@ std::string render_svg_plot(const PlotText& text, const std::vector<PlotSeries>&
       << "\" font-size=\"11\" fill=\"#555\">line: mean over seeds</text>\n"
       << "<text x=\"" << kLeft + plot_w + 15 << "\" y=\""
       << kTop + 22 * static_cast<double>(series.size()) + 35
-      << "\" font-size=\"11\" fill=\"#555\">band: min to max</text>\n"
-      << "</svg>\n";
+      << "\" font-size=\"11\" fill=\"#555\">band: min to max</text>\n";
+}
+
+void open_svg(std::ostringstream& svg, double width, double height) {
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
+      << "\" viewBox=\"0 0 " << width << ' ' << height
+      << "\" font-family=\"sans-serif\" font-size=\"13\">\n"
+      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+}
+
+}  // namespace
+
+std::string render_svg_plot(const PlotText& text, const std::vector<PlotSeries>& series) {
+  std::ostringstream svg;
+  open_svg(svg, kWidth, kHeight);
+  write_plot(svg, text, series);
+  svg << "</svg>\n";
+  return svg.str();
+}
+
+std::string render_svg_panels(const std::string& title, const std::vector<PlotPanel>& panels) {
+  constexpr double kTitle = 44;
+  std::ostringstream svg;
+  const double width = kWidth * static_cast<double>(std::max<size_t>(panels.size(), 1));
+  open_svg(svg, width, kHeight + kTitle);
+  svg << "<text x=\"" << width / 2 << "\" y=\"30\" text-anchor=\"middle\" font-size=\"19\">"
+      << escape(title) << "</text>\n";
+  for (size_t i = 0; i < panels.size(); ++i) {
+    svg << "<g transform=\"translate(" << kWidth * static_cast<double>(i) << ',' << kTitle
+        << ")\">\n";
+    write_plot(svg, panels[i].text, panels[i].series);
+    svg << "</g>\n";
+  }
+  svg << "</svg>\n";
   return svg.str();
 }
 

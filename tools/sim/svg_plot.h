@@ -23,4 +23,11 @@ struct PlotText {
 
 std::string render_svg_plot(const PlotText& text, const std::vector<PlotSeries>& series);
 
+// Several plots side by side under one title (the paper's three grids of one figure).
+struct PlotPanel {
+  PlotText text;
+  std::vector<PlotSeries> series;
+};
+std::string render_svg_panels(const std::string& title, const std::vector<PlotPanel>& panels);
+
 }  // namespace rls::sim

@@ -29,7 +29,9 @@
 #include "runtime/thread_pool.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/flags.h"
+#include "tools/sim/run_dir.h"
 #include "tools/sim/run_options.h"
+#include "tools/sim/run_summary.h"
 
 namespace rls::sim {
 namespace {
@@ -38,29 +40,36 @@ constexpr const char* kCommand = "rlshape-sim train";
 constexpr const char* kUsage =
     "rlshape-sim train [--grid N] [--shaping on|off] [--target-update adaptive|K] "
     "[--adaptive-rule sum|code|mean] [--eps-start E] [--epochs N] [--steps-per-epoch S] "
-    "[--seed S] [--threads T] --out DIR [--resume]";
+    "[--seed S] [--threads T] --out DIR [--resume|--resume-or-start]";
 
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void on_stop_signal(int) {
   g_stop = 1;
 }
 
-bool directory_is_empty_or_missing(const std::string& path, bool* exists) {
+// Whether `path` may hold a new run: missing, empty, or (with `allow_stale`) holding only the files
+// of a run that stopped before its first checkpoint, which cannot be resumed.
+bool directory_is_free(const std::string& path, bool allow_stale, bool* exists) {
   struct stat info;
   *exists = ::stat(path.c_str(), &info) == 0;
   if (!*exists) return true;
   if (!S_ISDIR(info.st_mode)) return false;
   DIR* dir = ::opendir(path.c_str());
   if (dir == nullptr) return false;
-  bool empty = true;
+  bool free = true;
   while (dirent* entry = ::readdir(dir)) {
-    if (std::strcmp(entry->d_name, ".") != 0 && std::strcmp(entry->d_name, "..") != 0) {
-      empty = false;
+    const char* name = entry->d_name;
+    if (std::strcmp(name, ".") == 0 || std::strcmp(name, "..") == 0) continue;
+    bool stale = false;
+    for (const char* own : {"args", "scores.csv", "summary.json", "lock"})
+      stale |= std::strcmp(name, own) == 0;
+    if (!allow_stale || !stale) {
+      free = false;
       break;
     }
   }
   ::closedir(dir);
-  return empty;
+  return free;
 }
 
 bool file_exists(const std::string& path) {
@@ -72,7 +81,9 @@ bool file_exists(const std::string& path) {
 bool save_arguments(const Flags& flags, const std::string& path) {
   std::ofstream out(path + ".tmp");
   for (const auto& [name, value] : flags.given()) {
-    if (name == "resume" || name == "quiet" || name == "out") continue;
+    if (name == "resume" || name == "resume-or-start" || name == "quiet" || name == "out") {
+      continue;
+    }
     out << name << '=' << value << '\n';
   }
   out.close();
@@ -101,104 +112,6 @@ std::vector<std::string> merged_arguments(const std::string& path, int argc, cha
   for (int i = 1; i < argc; ++i)
     args.push_back(argv[i]);
   return args;
-}
-
-// A float as the shortest text that reads back to the same float ("0.02", not "0.0199999996").
-std::string real_text(float value) {
-  char text[32];
-  std::snprintf(text, sizeof(text), "%.9g", static_cast<double>(value));
-  for (int digits = 1; digits <= 9; ++digits) {
-    char shorter[32];
-    std::snprintf(shorter, sizeof(shorter), "%.*g", digits, static_cast<double>(value));
-    if (std::strtof(shorter, nullptr) == value) return shorter;
-  }
-  return text;
-}
-
-std::string json_escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out;
-}
-
-struct RunRecord {
-  const RunOptions* options;
-  size_t planned = 0;
-  size_t high_water = 0;
-  uint64_t heap_after_startup = 0;
-  double wall_seconds = 0;
-  models::ProtocolState protocol;
-  const models::AgentCounters* counters = nullptr;
-  models::PotentialReport potential;
-  bool potential_reported = false;
-  bool interrupted = false;
-  bool resumed = false;
-};
-
-bool write_summary(const std::string& path, const RunRecord& run) {
-  const RunOptions& o = *run.options;
-  const models::AgentConfig& a = o.agent;
-  std::ostringstream json;
-  json.precision(9);
-  json << "{\n"
-       << "  \"grid\": " << o.grid.size << ",\n"
-       << "  \"shaping\": " << (a.shaping ? "true" : "false") << ",\n"
-       << "  \"target_update\": \"" << target_update_text(a) << "\",\n"
-       << "  \"adaptive_rule\": \"" << models::adaptive_rule_name(a.adaptive_rule) << "\",\n"
-       << "  \"adaptive_threshold\": " << real_text(a.adaptive_threshold) << ",\n"
-       << "  \"eps_start\": " << real_text(a.epsilon_start) << ",\n"
-       << "  \"eps_end\": " << real_text(a.epsilon_end) << ",\n"
-       << "  \"eps_decay_steps\": " << a.epsilon_decay_steps << ",\n"
-       << "  \"epochs\": " << o.epochs << ",\n"
-       << "  \"steps_per_epoch\": " << o.protocol.steps_per_epoch << ",\n"
-       << "  \"test_steps\": " << o.protocol.test_steps << ",\n"
-       << "  \"seed\": " << a.seed << ",\n"
-       << "  \"replay_capacity\": " << a.replay.capacity << ",\n"
-       << "  \"replay_start\": " << a.replay_start << ",\n"
-       << "  \"train_every\": " << a.train_every << ",\n"
-       << "  \"batch\": " << a.batch << ",\n"
-       << "  \"gamma\": " << real_text(a.gamma) << ",\n"
-       << "  \"optimizer\": \""
-       << (a.q_optimizer.kind == models::OptimizerKind::kAdam ? "adam" : "centred-rmsprop")
-       << "\",\n"
-       << "  \"learning_rate\": " << real_text(a.q_optimizer.learning_rate) << ",\n"
-       << "  \"init_q_from_p\": " << (a.init_q_from_p ? "true" : "false") << ",\n"
-       << "  \"demo_episodes\": " << o.demo_episodes << ",\n"
-       << "  \"epochs_completed\": " << run.protocol.epoch << ",\n"
-       << "  \"final_score\": " << run.protocol.score << ",\n"
-       << "  \"first_success_epoch\": ";
-  if (run.protocol.first_success_epoch < 0) {
-    json << "null";
-  } else {
-    json << run.protocol.first_success_epoch;
-  }
-  json << ",\n"
-       << "  \"env_steps\": " << run.counters->env_steps << ",\n"
-       << "  \"grad_steps\": " << run.counters->grad_steps << ",\n"
-       << "  \"target_updates\": " << run.counters->target_updates << ",\n"
-       << "  \"episodes\": " << run.counters->episodes << ",\n";
-  if (run.potential_reported) {
-    json << "  \"p_final_loss\": " << real_text(run.potential.final_loss) << ",\n"
-         << "  \"p_teacher_agreement\": " << real_text(run.potential.teacher_agreement) << ",\n"
-         << "  \"p_samples\": " << run.potential.samples << ",\n";
-  }
-  json << "  \"heap_allocations_after_startup\": " << run.heap_after_startup << ",\n"
-       << "  \"arena_bytes_planned\": " << run.planned << ",\n"
-       << "  \"arena_bytes_high_water\": " << run.high_water << ",\n"
-       << "  \"kernel_path\": \""
-       << json_escape(kernels::kernel_path_name(kernels::active_kernel_path())) << "\",\n"
-       << "  \"threads\": " << o.threads << ",\n"
-       << "  \"wall_seconds\": " << run.wall_seconds << ",\n"
-       << "  \"resumed\": " << (run.resumed ? "true" : "false") << ",\n"
-       << "  \"interrupted\": " << (run.interrupted ? "true" : "false") << "\n"
-       << "}\n";
-  std::ofstream out(path + ".tmp");
-  out << json.str();
-  out.close();
-  return out && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
 }
 
 // The terminal's progress line, rewritten in place every few hundred steps.
@@ -290,10 +203,13 @@ int train_main(int argc, char** argv) {
   const std::string scores_path = out_dir + "/scores.csv";
   const std::string summary_path = out_dir + "/summary.json";
 
-  // A resumed run takes its saved flags back; flags given now override them.
+  // A resumed run takes its saved flags back; flags given now override them. --resume-or-start
+  // resumes when there is a checkpoint and starts the run otherwise (a requeued cluster task).
+  const bool resuming =
+      flags.has("resume") || (flags.has("resume-or-start") && file_exists(checkpoint_path));
   std::vector<std::string> merged;
   std::vector<char*> merged_argv;
-  if (flags.has("resume")) {
+  if (resuming) {
     if (!file_exists(checkpoint_path)) {
       std::fprintf(stderr, "%s: --resume: no checkpoint in %s\n", kCommand, out_dir.c_str());
       return 2;
@@ -306,18 +222,35 @@ int train_main(int argc, char** argv) {
   }
   RunOptions options;
   if (!read_run_options(flags, &options)) return 2;
+  options.resume = resuming;
 
   bool exists = false;
-  const bool empty = directory_is_empty_or_missing(out_dir, &exists);
-  if (!options.resume && !empty) {
+  const bool free = directory_is_free(out_dir, flags.has("resume-or-start"), &exists);
+  if (!options.resume && !free) {
     std::fprintf(stderr, "%s: --out %s exists and is not empty (use --resume to continue it)\n",
                  kCommand, out_dir.c_str());
     return 2;
   }
-  if (!exists && ::mkdir(out_dir.c_str(), 0755) != 0) {
+  if (!exists && ::mkdir(out_dir.c_str(), 0755) != 0 && errno != EEXIST) {
     std::fprintf(stderr, "%s: --out %s: cannot create the directory: %s\n", kCommand,
                  out_dir.c_str(), std::strerror(errno));
     return 1;
+  }
+  // Held until the process ends: a second train of the same run (another experiment, a requeued
+  // task whose first copy still runs) stops here instead of writing over this one's files.
+  RunLock lock;
+  std::string lock_error;
+  if (!lock.acquire(out_dir, &lock_error)) {
+    std::fprintf(stderr, "%s: --out %s\n", kCommand, lock_error.c_str());
+    return 1;
+  }
+  if (options.resume && summarised_epochs(out_dir) >= options.epochs) {
+    // Nothing to train: leave the run's files as they are (its summary keeps P's report).
+    if (!options.quiet) {
+      std::printf("%s: %s has already completed %lld epochs\n", kCommand, out_dir.c_str(),
+                  static_cast<long long>(summarised_epochs(out_dir)));
+    }
+    return 0;
   }
   if (!options.resume && !save_arguments(flags, args_path)) {
     std::fprintf(stderr, "%s: cannot write %s\n", kCommand, args_path.c_str());

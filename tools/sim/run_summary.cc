@@ -1,0 +1,100 @@
+#include "tools/sim/run_summary.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "kernels/kernel_path.h"
+
+namespace rls::sim {
+namespace {
+
+// A float as the shortest text that reads back to the same float ("0.02", not "0.0199999996").
+std::string real_text(float value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.9g", static_cast<double>(value));
+  for (int digits = 1; digits <= 9; ++digits) {
+    char shorter[32];
+    std::snprintf(shorter, sizeof(shorter), "%.*g", digits, static_cast<double>(value));
+    if (std::strtof(shorter, nullptr) == value) return shorter;
+  }
+  return text;
+}
+
+std::string json_escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+bool write_summary(const std::string& path, const RunRecord& run) {
+  const RunOptions& o = *run.options;
+  const models::AgentConfig& a = o.agent;
+  std::ostringstream json;
+  json.precision(9);
+  json << "{\n"
+       << "  \"grid\": " << o.grid.size << ",\n"
+       << "  \"shaping\": " << (a.shaping ? "true" : "false") << ",\n"
+       << "  \"target_update\": \"" << target_update_text(a) << "\",\n"
+       << "  \"adaptive_rule\": \"" << models::adaptive_rule_name(a.adaptive_rule) << "\",\n"
+       << "  \"adaptive_threshold\": " << real_text(a.adaptive_threshold) << ",\n"
+       << "  \"eps_start\": " << real_text(a.epsilon_start) << ",\n"
+       << "  \"eps_end\": " << real_text(a.epsilon_end) << ",\n"
+       << "  \"eps_decay_steps\": " << a.epsilon_decay_steps << ",\n"
+       << "  \"epochs\": " << o.epochs << ",\n"
+       << "  \"steps_per_epoch\": " << o.protocol.steps_per_epoch << ",\n"
+       << "  \"test_steps\": " << o.protocol.test_steps << ",\n"
+       << "  \"seed\": " << a.seed << ",\n"
+       << "  \"replay_capacity\": " << a.replay.capacity << ",\n"
+       << "  \"replay_start\": " << a.replay_start << ",\n"
+       << "  \"train_every\": " << a.train_every << ",\n"
+       << "  \"batch\": " << a.batch << ",\n"
+       << "  \"gamma\": " << real_text(a.gamma) << ",\n"
+       << "  \"optimizer\": \""
+       << (a.q_optimizer.kind == models::OptimizerKind::kAdam ? "adam" : "centred-rmsprop")
+       << "\",\n"
+       << "  \"learning_rate\": " << real_text(a.q_optimizer.learning_rate) << ",\n"
+       << "  \"init_q_from_p\": " << (a.init_q_from_p ? "true" : "false") << ",\n"
+       << "  \"demo_episodes\": " << o.demo_episodes << ",\n"
+       << "  \"epochs_completed\": " << run.protocol.epoch << ",\n"
+       << "  \"final_score\": " << run.protocol.score << ",\n"
+       << "  \"first_success_epoch\": ";
+  if (run.protocol.first_success_epoch < 0) {
+    json << "null";
+  } else {
+    json << run.protocol.first_success_epoch;
+  }
+  json << ",\n"
+       << "  \"env_steps\": " << run.counters->env_steps << ",\n"
+       << "  \"grad_steps\": " << run.counters->grad_steps << ",\n"
+       << "  \"target_updates\": " << run.counters->target_updates << ",\n"
+       << "  \"episodes\": " << run.counters->episodes << ",\n";
+  if (run.potential_reported) {
+    json << "  \"p_final_loss\": " << real_text(run.potential.final_loss) << ",\n"
+         << "  \"p_teacher_agreement\": " << real_text(run.potential.teacher_agreement) << ",\n"
+         << "  \"p_samples\": " << run.potential.samples << ",\n";
+  }
+  json << "  \"heap_allocations_after_startup\": " << run.heap_after_startup << ",\n"
+       << "  \"arena_bytes_planned\": " << run.planned << ",\n"
+       << "  \"arena_bytes_high_water\": " << run.high_water << ",\n"
+       << "  \"kernel_path\": \""
+       << json_escape(kernels::kernel_path_name(kernels::active_kernel_path())) << "\",\n"
+       << "  \"threads\": " << o.threads << ",\n"
+       << "  \"wall_seconds\": " << run.wall_seconds << ",\n"
+       << "  \"resumed\": " << (run.resumed ? "true" : "false") << ",\n"
+       << "  \"interrupted\": " << (run.interrupted ? "true" : "false") << "\n"
+       << "}\n";
+  std::ofstream out(path + ".tmp");
+  out << json.str();
+  out.close();
+  return out && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
+}
+
+}  // namespace rls::sim

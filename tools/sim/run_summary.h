@@ -1,0 +1,31 @@
+// A training run's summary.json: the whole configuration, the outcome and the run's resource
+// counts (heap after startup, arena planned and high-water), written atomically.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "models/agent.h"
+#include "models/protocol.h"
+#include "tools/sim/run_options.h"
+
+namespace rls::sim {
+
+struct RunRecord {
+  const RunOptions* options;
+  size_t planned = 0;
+  size_t high_water = 0;
+  uint64_t heap_after_startup = 0;
+  double wall_seconds = 0;
+  models::ProtocolState protocol;
+  const models::AgentCounters* counters = nullptr;
+  models::PotentialReport potential;
+  bool potential_reported = false;
+  bool interrupted = false;
+  bool resumed = false;
+};
+
+bool write_summary(const std::string& path, const RunRecord& run);
+
+}  // namespace rls::sim
