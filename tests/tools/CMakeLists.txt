@@ -190,6 +190,10 @@ add_test(NAME cli.train.sigint_resume
 add_test(NAME cli.experiment.reuse
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_reuse_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/reuse)
+# scripts/reproduce_paper.sh (the issue-13 queue) on a tiny budget, in a temporary folder.
+add_test(NAME scripts.reproduce_paper_tiny
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_paper_test.sh $<TARGET_FILE:rlshape-sim>)
+set_tests_properties(scripts.reproduce_paper_tiny PROPERTIES LABELS tools TIMEOUT 900)
 add_test(NAME cli.train.resume_heap_free
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_heap_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume-heap)

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -94,6 +95,11 @@ bool identity_of(const std::vector<std::string>& argv, std::string* identity) {
   return true;
 }
 
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_experiment_stop_signal(int) {
+  g_stop = 1;
+}
+
 bool finished(const ExperimentRun& run, int64_t epochs) {
   return summarised_epochs(run.dir) >= epochs;
 }
@@ -106,7 +112,25 @@ int run_pending(std::vector<ExperimentRun*> pending, int64_t epochs, int64_t job
   std::set<std::string> waiting_reported;
   const size_t total = pending.size();
   int done = 0, failed = 0;
+  // Ctrl-C or SIGTERM: every running train gets SIGTERM (it finishes its step, writes its
+  // checkpoint and exits), nothing new starts, and the experiment ends when they have.
+  // No SA_RESTART: the signal must wake the blocking waitpid below.
+  struct sigaction action = {};
+  action.sa_handler = on_experiment_stop_signal;
+  sigemptyset(&action.sa_mask);
+  ::sigaction(SIGINT, &action, nullptr);
+  ::sigaction(SIGTERM, &action, nullptr);
+  bool stopping = false;
   while (!pending.empty() || !running.empty()) {
+    if (g_stop && !stopping) {
+      stopping = true;
+      std::printf("stopping: %zu running train(s) write their checkpoints\n", running.size());
+      std::fflush(stdout);
+      for (const auto& [pid, run] : running)
+        ::kill(pid, SIGTERM);
+      pending.clear();
+      if (running.empty()) break;
+    }
     bool waiting = false;
     for (auto it = pending.begin();
          it != pending.end() && static_cast<int64_t>(running.size()) < jobs;) {
@@ -151,15 +175,24 @@ int run_pending(std::vector<ExperimentRun*> pending, int64_t epochs, int64_t job
       ::sleep(1);
       continue;
     }
-    if (pid < 0) break;
+    if (pid < 0) {
+      if (errno == EINTR) continue;  // a stop signal: handled at the top
+      break;
+    }
     auto it = running.find(pid);
     if (it == running.end()) continue;
     ExperimentRun* run = it->second;
     running.erase(it);
     const bool ok = WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0;
     failed += ok ? 0 : 1;
+    const bool stopped = WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 130;
+    if (stopped && stopping) failed -= 1;  // asked to stop: it checkpointed, not a failure
     std::printf("[%d/%zu] %s seed %d %s (log %s.log)\n", ++done, total, run->curve.c_str(),
-                run->seed, ok ? "done" : "FAILED", run->dir.c_str());
+                run->seed,
+                ok                    ? "done"
+                : stopped && stopping ? "stopped"
+                                      : "FAILED",
+                run->dir.c_str());
     std::fflush(stdout);
   }
   return failed;
@@ -335,6 +368,7 @@ int experiment_main(int argc, char** argv) {
   std::fflush(stdout);
   const int failed = run_pending(pending, epochs, jobs);
   const int collected = collect_experiment(dir);
+  if (g_stop) return 130;
   if (failed > 0) {
     std::fprintf(stderr, "%s: %d run(s) failed; see their logs\n", kCommand, failed);
     return 1;

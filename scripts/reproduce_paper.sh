@@ -1,0 +1,135 @@
+#!/usr/bin/env bash
+# Runs the issue-13 queue: the paper's Figs. 3-6 at the paper's protocol, 3 seeds, in priority
+# order, two runs at a time, with every run's checkpoint in WORK_DIR (outside the repository), and
+# copies each run's small files (scores.csv, summary.json, args) into results/paper/ as it goes.
+#
+# Usage: scripts/reproduce_paper.sh WORK_DIR
+#
+# Resumable: run it again (after Ctrl-C, a reboot, the end of a session) and it continues from the
+# checkpoints; finished runs are skipped. Ctrl-C (or SIGTERM to this script) stops cleanly: the
+# running trains write their checkpoints. All experiments share WORK_DIR, so an experiment reuses
+# an identical run of another instead of training it again (fig3's adaptive curve is fig4's plain
+# curve, fig5's plain curve is fig3's K = 500; see each experiment's reused.txt).
+#
+# The protocol is rlshape-sim's defaults, which are the paper's (REFERENCE.md): epochs of 2,500
+# steps, epsilon 1.0 -> 0.1 over 100,000 steps (0.4 -> 0.1 in fig6, which sets it), replay
+# 1,000,000, replay start 500, batch 32, a gradient step every 4 steps, gamma 0.99, centred
+# RMSProp 0.00025, adaptive rule `sum` (0.02), a 100-step greedy test after every epoch.
+#
+# The queue (issue 13), each item finished before the next starts:
+#   1. fig4 15x15 to 200 epochs, fig4 30x30 to 300
+#   2. fig6 30x30 to 300, fig6 15x15 to 200
+#   3. fig3 and fig5 on 15x15 to 200
+#   4. fig3, fig4, fig5, fig6 on 5x5 to 60
+#   5. fig3 and fig5 on 30x30 to 300 (as far as compute reaches: stop it, the epoch reached is in
+#      results/paper/<fig>-30x30/<fig>.csv and in collect's output)
+#
+# Environment (for testing on a tiny budget; the defaults are the paper's protocol):
+#   SIM=path          rlshape-sim to use (default build/release/tools/sim/rlshape-sim, built if
+#                     missing)
+#   JOBS=2 SEEDS=3    runs at a time, seeds per curve
+#   STEPS_PER_EPOCH=2500  EPOCHS_5=60  EPOCHS_15=200  EPOCHS_30=300  EPOCHS_30_REST=300
+#   EXTRA_FLAGS="..." more train flags for every run (changes the configuration: use only to test)
+#   RESULTS=dir       where the small files go (default results/paper)
+#   ONLY="fig4-15 fig6-30"  run only these queue items (default: all, in order)
+#   SYNC_SECONDS=300  how often the small files are copied while an experiment runs
+set -euo pipefail
+cd "$(dirname "$0")/.."
+work=${1:?usage: scripts/reproduce_paper.sh WORK_DIR}
+case "$(realpath -m "$work")/" in
+  "$(pwd -P)"/*) echo "reproduce_paper.sh: WORK_DIR must be outside the repository" >&2; exit 2 ;;
+esac
+mkdir -p "$work"
+work=$(realpath "$work")
+sim=${SIM:-build/release/tools/sim/rlshape-sim}
+if [ ! -x "$sim" ]; then
+  cmake --preset release >/dev/null && cmake --build --preset release --target rlshape-sim
+fi
+sim=$(realpath "$sim")
+results=${RESULTS:-results/paper}
+steps=${STEPS_PER_EPOCH:-2500}
+seeds=${SEEDS:-3}
+jobs=${JOBS:-2}
+sync_seconds=${SYNC_SECONDS:-300}
+read -r -a extra <<<"${EXTRA_FLAGS:-}"
+commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+[ -z "$(git status --porcelain --untracked-files=no 2>/dev/null)" ] || commit="$commit+dirty"
+
+# item: name figure grid epochs
+queue=(
+  "fig4-15 fig4 15 ${EPOCHS_15:-200}"
+  "fig4-30 fig4 30 ${EPOCHS_30:-300}"
+  "fig6-30 fig6 30 ${EPOCHS_30:-300}"
+  "fig6-15 fig6 15 ${EPOCHS_15:-200}"
+  "fig3-15 fig3 15 ${EPOCHS_15:-200}"
+  "fig5-15 fig5 15 ${EPOCHS_15:-200}"
+  "fig3-5 fig3 5 ${EPOCHS_5:-60}"
+  "fig4-5 fig4 5 ${EPOCHS_5:-60}"
+  "fig5-5 fig5 5 ${EPOCHS_5:-60}"
+  "fig6-5 fig6 5 ${EPOCHS_5:-60}"
+  "fig3-30 fig3 30 ${EPOCHS_30_REST:-300}"
+  "fig5-30 fig5 30 ${EPOCHS_30_REST:-300}"
+)
+
+# Copies an experiment's small files (never checkpoints) to results/, then redraws the figure's
+# overview (every grid of it that has an experiment in WORK_DIR) there.
+sync_results() {
+  local fig=$1 grid=$2 dir=$3
+  local dest=$results/$fig-${grid}x$grid
+  "$sim" experiment collect "$dir" > "$dir/collect.txt" || return 0
+  mkdir -p "$dest"
+  for file in experiment.txt reused.txt collect.txt "$fig.csv" "$fig.svg"; do
+    [ -f "$dir/$file" ] && cp "$dir/$file" "$dest/"
+  done
+  for run in "$dir"/*/seed*/; do
+    [ -f "$run/scores.csv" ] || continue
+    local rel=${run#"$dir"/}
+    mkdir -p "$dest/$rel"
+    for file in scores.csv summary.json args; do
+      [ -f "$run/$file" ] && cp "$run/$file" "$dest/$rel"
+    done
+  done
+  local dirs=()
+  for g in 5 15 30; do
+    [ -f "$work/$fig-${g}x$g/experiment.txt" ] && dirs+=("$work/$fig-${g}x$g")
+  done
+  "$sim" experiment overview "${dirs[@]}" --out "$results/$fig-overview.svg" > /dev/null
+}
+
+experiment_pid=
+stop() {
+  trap - INT TERM
+  echo "reproduce_paper.sh: stopping (the running trains write their checkpoints)"
+  [ -n "$experiment_pid" ] && kill -TERM "$experiment_pid" 2>/dev/null && wait "$experiment_pid"
+  exit 130
+}
+trap stop INT TERM
+
+for item in "${queue[@]}"; do
+  read -r name fig grid epochs <<<"$item"
+  if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then continue; fi
+  dir=$work/$fig-${grid}x$grid
+  mkdir -p "$results/$fig-${grid}x$grid"
+  echo "$(date -u +%FT%TZ) $name: $epochs epochs of $steps steps, commit $commit" |
+    tee -a "$results/$fig-${grid}x$grid/sessions.txt"
+  "$sim" experiment "$fig" --grid "$grid" --seeds "$seeds" --epochs "$epochs" \
+    --steps-per-epoch "$steps" --jobs "$jobs" "${extra[@]}" --out "$dir" &
+  experiment_pid=$!
+  waited=0
+  while kill -0 "$experiment_pid" 2>/dev/null; do
+    sleep 1
+    waited=$((waited + 1))
+    if ((waited >= sync_seconds)); then
+      waited=0
+      sync_results "$fig" "$grid" "$dir"
+    fi
+  done
+  set +e
+  wait "$experiment_pid"
+  code=$?
+  set -e
+  experiment_pid=
+  sync_results "$fig" "$grid" "$dir"
+  [ "$code" -eq 0 ] || { echo "reproduce_paper.sh: $name failed (exit $code)" >&2; exit "$code"; }
+done
+echo "reproduce_paper.sh: queue done; small files in $results/"

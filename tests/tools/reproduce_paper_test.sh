@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# scripts/reproduce_paper.sh on a tiny budget (1 seed, epochs of 100 steps): the whole issue-13
+# queue runs in its order; a SIGTERM stops it cleanly (exit 130, the running trains checkpoint and
+# no process is left); run again it resumes and finishes; results/ then holds every run's small
+# files and an overview per figure with its three grids; a third run trains nothing; a work
+# folder inside the repository is refused.
+set -euo pipefail
+sim=$1
+repo=$(cd "$(dirname "$0")/../.." && pwd)
+tmp=$(mktemp -d /tmp/rls-reproduce-paper.XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+export SIM=$sim SEEDS=1 STEPS_PER_EPOCH=100 EPOCHS_5=1 EPOCHS_15=4 EPOCHS_30=1 EPOCHS_30_REST=1
+export EXTRA_FLAGS="--replay-start 50" SYNC_SECONDS=1 RESULTS=$tmp/results
+work=$tmp/work
+script=$repo/scripts/reproduce_paper.sh
+
+set +e
+"$script" "$repo/build/inside" > "$tmp/inside.log" 2>&1
+code=$?
+set -e
+[ "$code" -eq 2 ] && grep -q 'outside the repository' "$tmp/inside.log" || fail "inside: $code"
+
+# Stopped during its first item (fig4 on 15x15), once a run has written an epoch.
+ONLY=fig4-15 "$script" "$work" > "$tmp/pass0.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  compgen -G "$work/fig4-15x15/*/seed1/checkpoint" > /dev/null && break
+  sleep 0.1
+done
+kill -TERM "$pid"
+set +e
+wait "$pid"
+code=$?
+set -e
+[ "$code" -eq 130 ] || fail "expected exit 130 after SIGTERM, got $code: $(cat "$tmp/pass0.log")"
+grep -q 'stopped' "$tmp/pass0.log" || fail "no run was stopped: $(cat "$tmp/pass0.log")"
+if pgrep -f -- "--out $work/" > /dev/null; then fail "a train outlived the stop"; fi
+grep -q '"interrupted": true' "$work"/fig4-15x15/*/seed1/summary.json || fail "no interrupted run"
+
+"$script" "$work" > "$tmp/pass1.log" 2>&1 || fail "pass 1: $(tail -5 "$tmp/pass1.log")"
+order=$(grep -o '^[0-9TZ:-]* fig[3-6]-[0-9]*:' "$tmp/pass1.log" | cut -d' ' -f2 | tr -d : | xargs)
+[ "$order" = "fig4-15 fig4-30 fig6-30 fig6-15 fig3-15 fig5-15 fig3-5 fig4-5 fig5-5 fig6-5 fig3-30 fig5-30" ] ||
+  fail "queue order: $order"
+[ "$(grep -c '^reusing ' "$tmp/pass1.log")" -eq 6 ] || fail "expected 6 reused runs"
+for fig in fig3 fig4 fig5 fig6; do
+  curves=2
+  [ $fig = fig3 ] && curves=5
+  for grid in 5 15 30; do
+    dest=$RESULTS/$fig-${grid}x$grid
+    [ -f "$dest/$fig.csv" ] && [ -f "$dest/experiment.txt" ] || fail "$dest: no table"
+    [ "$(ls -d "$dest"/*/seed1 | wc -l)" -eq "$curves" ] || fail "$dest: runs missing"
+    for run in "$dest"/*/seed1; do
+      for file in scores.csv summary.json args; do [ -f "$run/$file" ] || fail "$run/$file"; done
+    done
+    grep -q "finished" "$dest/collect.txt" || fail "$dest/collect.txt"
+  done
+  python3 - "$RESULTS/$fig-overview.svg" <<'PY' || fail "$fig overview"
+import sys, xml.etree.ElementTree as ET
+ns = '{http://www.w3.org/2000/svg}'
+panels = ET.parse(sys.argv[1]).getroot().findall(ns + 'g')
+titles = [[t.text for t in g.iter(ns + 'text')][0] for g in panels]
+assert titles == ['5x5 grid', '15x15 grid', '30x30 grid'], titles
+PY
+done
+[ "$(tail -n +2 "$RESULTS/fig4-15x15/shaping/seed1/scores.csv" | wc -l)" -eq 4 ] ||
+  fail "the stopped run did not resume to 4 epochs"
+
+"$script" "$work" > "$tmp/pass2.log" 2>&1 || fail "pass 2"
+if grep -q ' done (log' "$tmp/pass2.log"; then fail "pass 2 trained again: $(cat "$tmp/pass2.log")"; fi
+echo "reproduce_paper: ok"
