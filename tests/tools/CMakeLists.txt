@@ -190,6 +190,17 @@ add_test(NAME cli.train.sigint_resume
 add_test(NAME cli.experiment.reuse
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_reuse_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/reuse)
+# Scale-out (issue 16): the emitted commands through the real GNU parallel, and an emitted sbatch
+# array through a single-node Slurm the test starts and stops (skipped, exit 77, only when Slurm
+# or munge is not installed; .ci/run installs both).
+add_test(NAME cli.scaleout.parallel
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scaleout_parallel_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/scaleout-parallel)
+add_test(NAME cli.scaleout.slurm
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scaleout_slurm_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/scaleout-slurm)
+set_tests_properties(cli.scaleout.parallel cli.scaleout.slurm PROPERTIES LABELS tools TIMEOUT 900)
+set_tests_properties(cli.scaleout.slurm PROPERTIES SKIP_RETURN_CODE 77)
 # scripts/reproduce_paper.sh (the issue-13 queue) on a tiny budget, in a temporary folder.
 add_test(NAME scripts.reproduce_paper_tiny
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_paper_test.sh $<TARGET_FILE:rlshape-sim>)
