@@ -199,17 +199,20 @@ add_test(NAME cli.scaleout.parallel
 add_test(NAME cli.scaleout.slurm
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scaleout_slurm_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/scaleout-slurm)
-set_tests_properties(cli.scaleout.parallel cli.scaleout.slurm PROPERTIES LABELS tools TIMEOUT 900)
+# Label slow too: they test the tooling, not memory safety, so the asan preset leaves them out.
+set_tests_properties(cli.scaleout.parallel cli.scaleout.slurm PROPERTIES LABELS "tools;slow"
+                     TIMEOUT 900)
 set_tests_properties(cli.scaleout.slurm PROPERTIES SKIP_RETURN_CODE 77)
 # scripts/reproduce_paper.sh (the issue-13 queue) on a tiny budget, in a temporary folder.
 add_test(NAME scripts.reproduce_paper_tiny
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_paper_test.sh $<TARGET_FILE:rlshape-sim>)
-set_tests_properties(scripts.reproduce_paper_tiny PROPERTIES LABELS tools TIMEOUT 900)
+set_tests_properties(scripts.reproduce_paper_tiny PROPERTIES LABELS "tools;slow" TIMEOUT 900)
 add_test(NAME cli.train.resume_heap_free
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_heap_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume-heap)
 set_tests_properties(cli.experiment.tiny cli.train.sigint_resume cli.train.resume_heap_free
-                     cli.experiment.reuse PROPERTIES LABELS tools TIMEOUT 600)
+                     PROPERTIES LABELS tools TIMEOUT 600)
+set_tests_properties(cli.experiment.reuse PROPERTIES LABELS "tools;slow" TIMEOUT 900)
 # A short training run of rlshape-sim (label models: it is the training loop, and the emulated
 # aarch64 suite, which leaves the tools label out, runs it on NEON).
 set(RLS_EXPECT_KERNEL_PATH "")
