@@ -166,6 +166,14 @@ rls_cli_test(experiment.bad_pass_through EXIT 2 ONE_LINE_ERROR STDERR "--gamma"
              ARGS "experiment fig4 --gamma 7 --out ${RLS_CLI_OUT}/never")
 rls_cli_test(experiment.curve_flag_refused EXIT 2 ONE_LINE_ERROR STDERR "--shaping"
              ARGS "experiment fig4 --shaping on --out ${RLS_CLI_OUT}/never")
+rls_cli_test(experiment.overview_not_an_experiment EXIT 2 ONE_LINE_ERROR STDERR "experiment.txt"
+             ARGS "experiment overview ${RLS_CLI_OUT} --out ${RLS_CLI_OUT}/never.svg")
+rls_cli_test(experiment.overview_needs_out EXIT 2 ONE_LINE_ERROR STDERR "--out is required"
+             ARGS "experiment overview ${RLS_CLI_OUT}")
+rls_cli_test(experiment.overview_svg_only EXIT 2 ONE_LINE_ERROR STDERR "--out must end in .svg"
+             ARGS "experiment overview ${RLS_CLI_OUT} --out ${RLS_CLI_OUT}/x.png")
+rls_cli_test(experiment.emit_both EXIT 2 ONE_LINE_ERROR STDERR "--emit-slurm"
+             ARGS "experiment fig4 --emit-commands --emit-slurm x.sbatch --out ${RLS_CLI_OUT}/never")
 rls_cli_test(experiment.collect_not_an_experiment EXIT 2 ONE_LINE_ERROR STDERR "experiment.txt"
              ARGS "experiment collect ${RLS_CLI_OUT}")
 rls_cli_test(experiment.emit_commands EXIT 0
@@ -179,7 +187,32 @@ add_test(NAME cli.experiment.tiny
 add_test(NAME cli.train.sigint_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume)
-set_tests_properties(cli.experiment.tiny cli.train.sigint_resume PROPERTIES LABELS tools TIMEOUT 600)
+add_test(NAME cli.experiment.reuse
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_reuse_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/reuse)
+# Scale-out (issue 16): the emitted commands through the real GNU parallel, and an emitted sbatch
+# array through a single-node Slurm the test starts and stops (skipped, exit 77, only when Slurm
+# or munge is not installed; .ci/run installs both).
+add_test(NAME cli.scaleout.parallel
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scaleout_parallel_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/scaleout-parallel)
+add_test(NAME cli.scaleout.slurm
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scaleout_slurm_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/scaleout-slurm)
+# Label slow too: they test the tooling, not memory safety, so the asan preset leaves them out.
+set_tests_properties(cli.scaleout.parallel cli.scaleout.slurm PROPERTIES LABELS "tools;slow"
+                     TIMEOUT 900)
+set_tests_properties(cli.scaleout.slurm PROPERTIES SKIP_RETURN_CODE 77)
+# scripts/reproduce_paper.sh (the issue-13 queue) on a tiny budget, in a temporary folder.
+add_test(NAME scripts.reproduce_paper_tiny
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_paper_test.sh $<TARGET_FILE:rlshape-sim>)
+set_tests_properties(scripts.reproduce_paper_tiny PROPERTIES LABELS "tools;slow" TIMEOUT 900)
+add_test(NAME cli.train.resume_heap_free
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_heap_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/resume-heap)
+set_tests_properties(cli.experiment.tiny cli.train.sigint_resume cli.train.resume_heap_free
+                     PROPERTIES LABELS tools TIMEOUT 600)
+set_tests_properties(cli.experiment.reuse PROPERTIES LABELS "tools;slow" TIMEOUT 900)
 # A short training run of rlshape-sim (label models: it is the training loop, and the emulated
 # aarch64 suite, which leaves the tools label out, runs it on NEON).
 set(RLS_EXPECT_KERNEL_PATH "")
