@@ -1,5 +1,6 @@
 # rlshape-bench: the training step, its GEMMs and one-frame inference timed side by side with
-# OpenBLAS (linked here only, when found) and the PyTorch peer (run as a child process).
+# OpenBLAS (linked here only, when found) and the PyTorch peer (run as a child process), and
+# epochs of the real training loop (its options parsed by rlshape-sim's own parser, compiled in).
 add_executable(rlshape-bench
   main.cc
   bench_util.cc
@@ -8,8 +9,14 @@ add_executable(rlshape-bench
   conv_cases.cc
   step_cases.cc
   openblas_sgemm.cc
+  openblas_env.cc
+  epoch_cases.cc
   torch_peer.cc
   report.cc
+  report_json.cc
+  ${PROJECT_SOURCE_DIR}/tools/sim/flags.cc
+  ${PROJECT_SOURCE_DIR}/tools/sim/run_options.cc
+  ${PROJECT_SOURCE_DIR}/tools/sim/kernel_choice.cc
 )
 target_link_libraries(rlshape-bench PRIVATE rls_export rls_models rls_env rls_threads)
 target_include_directories(rlshape-bench PRIVATE ${PROJECT_SOURCE_DIR})
@@ -17,11 +24,12 @@ rls_target_defaults(rlshape-bench)
 # The default --torch-anchor is ../shared/anchors/torch_dqn_step.py next to the source tree.
 target_compile_definitions(rlshape-bench PRIVATE RLS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# The peak loop is the only code here built for a specific ISA; main checks cpuid before calling it.
+# The peak loops are the only code here built for a specific ISA; fma_peak.cc checks cpuid first.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
-  target_sources(rlshape-bench PRIVATE fma_peak_avx2.cc)
+  target_sources(rlshape-bench PRIVATE fma_peak_avx2.cc fma_peak_avx512.cc)
   set_source_files_properties(fma_peak_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
-  target_compile_definitions(rlshape-bench PRIVATE RLS_BENCH_HAVE_AVX2=1)
+  set_source_files_properties(fma_peak_avx512.cc PROPERTIES COMPILE_OPTIONS "-mavx512f")
+  target_compile_definitions(rlshape-bench PRIVATE RLS_BENCH_HAVE_AVX2=1 RLS_BENCH_HAVE_AVX512=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
   target_sources(rlshape-bench PRIVATE fma_peak_neon.cc)
   target_compile_definitions(rlshape-bench PRIVATE RLS_BENCH_HAVE_NEON=1)

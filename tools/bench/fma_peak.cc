@@ -12,14 +12,22 @@ namespace {
 
 using Loop = uint64_t (*)(int64_t, float*);
 
-Loop available_loop() {
+Loop available_loop(FmaWidth width) {
 #if defined(RLS_BENCH_HAVE_AVX2)
+  // libgcc's checks include XGETBV: the OS must save the YMM (and for AVX-512 the ZMM) state.
   __builtin_cpu_init();
+  if (width == FmaWidth::kAvx512) {
+#if defined(RLS_BENCH_HAVE_AVX512)
+    if (__builtin_cpu_supports("avx512f")) return fma_loop_avx512;
+#endif
+    return nullptr;
+  }
   if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return fma_loop_avx2;
   return nullptr;
 #elif defined(RLS_BENCH_HAVE_NEON)
-  return fma_loop_neon;
+  return width == FmaWidth::kVector ? fma_loop_neon : nullptr;
 #else
+  (void)width;
   return nullptr;
 #endif
 }
@@ -27,7 +35,7 @@ Loop available_loop() {
 // One measurement: every thread runs `iterations` at once; flops of all threads / wall time
 // (and / the calling thread's CPU time, meaningful with one thread).
 double measure(Loop loop, int threads, int64_t iterations, double* cpu_gflops) {
-  std::vector<float> sinks(static_cast<size_t>(threads) * 16);
+  std::vector<float> sinks(static_cast<size_t>(threads) * 16);  // a cache line each
   std::atomic<int> ready{0};
   std::atomic<bool> go{false};
   std::vector<std::thread> others;
@@ -56,8 +64,9 @@ double measure(Loop loop, int threads, int64_t iterations, double* cpu_gflops) {
 
 }  // namespace
 
-double fma_peak_gflops(int threads, double milliseconds, int trials, double* cpu_gflops) {
-  const Loop loop = available_loop();
+double fma_peak_gflops(FmaWidth width, int threads, double milliseconds, int trials,
+                       double* cpu_gflops) {
+  const Loop loop = available_loop(width);
   if (cpu_gflops != nullptr) *cpu_gflops = kMissing;
   if (loop == nullptr) return kMissing;
   // Size the loop from a short calibration run on one thread.

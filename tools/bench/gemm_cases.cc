@@ -38,7 +38,54 @@ size_t c_floats(const kernels::GemmShape& s) {
   return static_cast<size_t>(s.m) * s.ldc;
 }
 
+// max |x - y| / max |y| over n floats.
+double relative_difference(const float* x, const float* y, size_t n) {
+  double diff = 0, scale = 0;
+  for (size_t i = 0; i < n; ++i) {
+    diff = std::fmax(diff, std::fabs(static_cast<double>(x[i]) - y[i]));
+    scale = std::fmax(scale, std::fabs(static_cast<double>(y[i])));
+  }
+  return scale > 0 ? diff / scale : diff;
+}
+
+// One thread on the AVX2+FMA path, the active path restored after; false if the GEMM fails.
+bool time_avx2(const TimingOptions& options, const StepGemm& gemm, const float* a, const float* b,
+               const float* c_active, GemmResult* r) {
+  const kernels::GemmShape& s = gemm.shape;
+  const kernels::KernelPath active = kernels::active_kernel_path();
+  if (!kernels::set_kernel_path(kernels::KernelPath::kAvx2Fma).ok()) return true;
+  // Queried under the path: its blocking, and so its scratch, may differ.
+  const size_t scratch_bytes = kernels::f32_gemm_scratch_bytes(s);
+  AlignedBuffer scratch(scratch_bytes);
+  AlignedBuffer c(c_floats(s) * sizeof(float));
+  Status status;
+  bool ok = false;
+  const Timing timing = time_median(
+      options,
+      [&] {
+        status = kernels::f32_gemm(s, a, b, c.floats(), kernels::GemmEpilogue{}, scratch.data(),
+                                   scratch_bytes);
+        return status.ok();
+      },
+      &ok);
+  kernels::set_kernel_path(active);
+  if (!ok) {
+    std::fprintf(stderr, "rlshape-bench: %s on avx2+fma: %s\n", gemm.name, status.message());
+    return false;
+  }
+  r->avx2_gflops = gemm.gflop() / (timing.median_ms * 1e-3);
+  r->avx2_rel_diff = relative_difference(c.floats(), c_active, c_floats(s));
+  return true;
+}
+
 }  // namespace
+
+Avx2Figures avx2_side_by_side() {
+  const kernels::KernelPath active = kernels::active_kernel_path();
+  if (active == kernels::KernelPath::kAvx2Fma) return Avx2Figures::kSame;
+  return kernels::kernel_path_supported(kernels::KernelPath::kAvx2Fma) ? Avx2Figures::kMeasured
+                                                                       : Avx2Figures::kAbsent;
+}
 
 kernels::Conv2dShape dqn_conv_shape(int layer, int batch) {
   kernels::Conv2dShape s;
@@ -187,13 +234,15 @@ bool run_gemm_cases(const TimingOptions& options, ParallelRunner* pool,
     if (blas) {
       // A sanity check that both computed the same product (not a test: the kernels' tests are).
       openblas_sgemm(s, a.floats(), b.floats(), c_blas.floats());
-      double diff = 0, scale = 0;
-      for (size_t i = 0; i < c_floats(s); ++i) {
-        diff =
-            std::fmax(diff, std::fabs(static_cast<double>(c[0].floats()[i]) - c_blas.floats()[i]));
-        scale = std::fmax(scale, std::fabs(static_cast<double>(c_blas.floats()[i])));
-      }
-      r.rel_diff_vs_openblas = scale > 0 ? diff / scale : diff;
+      r.rel_diff_vs_openblas = relative_difference(c[0].floats(), c_blas.floats(), c_floats(s));
+    }
+    const Avx2Figures avx2 = avx2_side_by_side();
+    if (avx2 == Avx2Figures::kSame) {
+      r.avx2_gflops = r.rlshape_gflops[0];
+      r.avx2_rel_diff = 0;
+    } else if (avx2 == Avx2Figures::kMeasured &&
+               !time_avx2(options, gemm, a.floats(), b.floats(), c[0].floats(), &r)) {
+      return false;
     }
     results->push_back(r);
   }

@@ -46,7 +46,17 @@ struct GemmResult {
   double openblas_gflops_cpu = kMissing;
   bool threads_identical = false;          // 2-thread C bit-identical to 1-thread C
   double rel_diff_vs_openblas = kMissing;  // max |C - C_openblas| / max |C_openblas|
+  // The AVX2+FMA path in the same run, one thread (see avx2_side_by_side), and its C against the
+  // active path's.
+  double avx2_gflops = kMissing;
+  double avx2_rel_diff = kMissing;
 };
+
+// How the AVX2+FMA figures are had: kMeasured when the active path is another (AVX-512) and this
+// CPU has AVX2 (timed by switching kernels::set_kernel_path for those figures alone), kSame when
+// AVX2 is the active path (the main figures are the AVX2 ones), kAbsent otherwise (n.a.).
+enum class Avx2Figures { kMeasured, kSame, kAbsent };
+Avx2Figures avx2_side_by_side();
 
 // `pool` has two workers; it is set as the kernels' runner for the 2-thread figures and unset
 // again before returning. Returns false (and prints why) when a GEMM fails.

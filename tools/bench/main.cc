@@ -1,7 +1,8 @@
-// rlshape-bench: times the training step, its GEMMs, the convolution kernels and one-frame
-// inference on one and two threads, next to OpenBLAS sgemm (when linked) and the PyTorch peer
-// (when /usr/bin/python3 imports torch), and checks that two threads give the same results.
-// Prints a table; --json FILE writes every figure (see BENCHMARKS.md).
+// rlshape-bench: times the training step, its GEMMs, the convolution kernels, one-frame inference
+// and whole epochs of the real training loop on one and two threads, the active kernel path beside
+// AVX2, next to OpenBLAS sgemm (when linked) and the PyTorch peer (when /usr/bin/python3 imports
+// torch), and checks that two threads give the same results. Prints a table; --json FILE writes
+// every figure (see BENCHMARKS.md).
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -13,17 +14,20 @@
 #include "runtime/thread_pool.h"
 #include "tools/bench/bench_util.h"
 #include "tools/bench/conv_cases.h"
+#include "tools/bench/epoch_cases.h"
 #include "tools/bench/fma_peak.h"
 #include "tools/bench/gemm_cases.h"
+#include "tools/bench/openblas_env.h"
 #include "tools/bench/openblas_sgemm.h"
 #include "tools/bench/report.h"
 #include "tools/bench/step_cases.h"
 #include "tools/bench/torch_peer.h"
+#include "tools/sim/kernel_choice.h"
 
 namespace rls::bench {
 namespace {
 
-constexpr const char* kAllCases = "fma,gemm,conv,step,inference,torch";
+constexpr const char* kAllCases = "fma,gemm,conv,step,inference,epoch,torch";
 
 void usage(std::FILE* out) {
   std::fprintf(out,
@@ -40,8 +44,16 @@ void usage(std::FILE* out) {
                "                         \"\" skips it)\n"
                "  --torch-python PATH    interpreter for the peer (default /usr/bin/python3)\n"
                "  --torch-steps N        timed steps per peer run (default 50)\n"
-               "  --torch-warmup N       peer warm-up steps (default 10)\n",
-               kAllCases, RLS_SOURCE_DIR "/../shared/anchors/torch_dqn_step.py");
+               "  --torch-warmup N       peer warm-up steps (default 10)\n"
+               "  --epoch-steps S        steps of a timed epoch (default 2500)\n"
+               "  --epoch-warmup N       real epochs before the timed one (default 2: epoch 3)\n"
+               "  --epoch-repeats N      timed runs of that epoch from the same state (default 1)\n"
+               "  --kernels %s  kernel path (default: the best this CPU has, or\n"
+               "                         RLS_KERNELS); AVX2 figures are also taken beside AVX-512\n"
+               "  %s    time OpenBLAS with OPENBLAS_CORETYPE/OPENBLAS_L2_SIZE as\n"
+               "                         set (by default the bench restarts itself without them)\n",
+               kAllCases, RLS_SOURCE_DIR "/../shared/anchors/torch_dqn_step.py",
+               sim::kKernelChoices, kKeepOpenblasEnvFlag);
 }
 
 bool parse_int(const char* flag, const char* text, int low, int high, int* out) {
@@ -97,7 +109,10 @@ struct Options {
   TimingOptions timing;
   StepOptions step;
   TorchOptions torch;
+  EpochOptions epoch;
   double fma_ms = 200;
+  std::string kernels;  // --kernels, "" when not given
+  bool has_kernels = false;
 };
 
 // 0 on success, 2 on bad usage, 3 for --help.
@@ -117,10 +132,12 @@ int parse(int argc, char** argv, Options* o) {
       usage(stdout);
       return 3;
     }
+    if (flag == kKeepOpenblasEnvFlag && !has_value) continue;  // handled before main's work
     const char* const kValued[] = {
         "--json",          "--cases",        "--repeats",       "--warmup",
         "--min-sample-ms", "--fma-ms",       "--replay-frames", "--determinism-steps",
-        "--torch-anchor",  "--torch-python", "--torch-steps",   "--torch-warmup"};
+        "--torch-anchor",  "--torch-python", "--torch-steps",   "--torch-warmup",
+        "--epoch-steps",   "--epoch-warmup", "--epoch-repeats", "--kernels"};
     bool known = false;
     for (const char* name : kValued)
       known = known || flag == name;
@@ -164,6 +181,17 @@ int parse(int argc, char** argv, Options* o) {
       ok = parse_int(f, v, 2, 100000, &o->torch.steps);
     } else if (flag == "--torch-warmup") {
       ok = parse_int(f, v, 0, 100000, &o->torch.warmup);
+    } else if (flag == "--epoch-steps") {
+      int steps = 0;
+      ok = parse_int(f, v, 1, 100000000, &steps);
+      o->epoch.steps = steps;
+    } else if (flag == "--epoch-warmup") {
+      ok = parse_int(f, v, 0, 1000, &o->epoch.warmup_epochs);
+    } else if (flag == "--epoch-repeats") {
+      ok = parse_int(f, v, 1, 1000, &o->epoch.repeats);
+    } else if (flag == "--kernels") {
+      o->kernels = value;
+      o->has_kernels = true;
     }
     if (!ok) return 2;
   }
@@ -175,6 +203,11 @@ int run(int argc, char** argv) {
   const int parsed = parse(argc, argv, &options);
   if (parsed == 3) return 0;
   if (parsed != 0) return 2;
+  // Before anything is planned: kernel scratch sizes depend on the path.
+  if (!sim::apply_kernel_choice("rlshape-bench",
+                                options.has_kernels ? options.kernels.c_str() : nullptr)) {
+    return 2;
+  }
 
   BenchReport report;
   for (int i = 0; i < argc; ++i)
@@ -184,6 +217,8 @@ int run(int argc, char** argv) {
   report.hardware_threads = static_cast<int>(std::thread::hardware_concurrency());
   report.load_start = load_average_1m();
   report.openblas = openblas_available() ? openblas_config() : "";
+  report.openblas_coretype = openblas_available() ? openblas_coretype() : "";
+  report.openblas_env = openblas_env_note();
   report.timing = options.timing;
   report.cases = options.cases;
   const std::vector<StepGemm> gemms = step_gemms(32, 4);
@@ -191,6 +226,10 @@ int run(int argc, char** argv) {
   report.forward_gflop = forward_gflop(gemms);
   std::fprintf(stderr, "rlshape-bench: kernel path %s, cases %s\n", report.kernel_path.c_str(),
                options.cases.c_str());
+  if (openblas_available()) {
+    std::fprintf(stderr, "rlshape-bench: OpenBLAS core type %s (OPENBLAS_CORETYPE/L2_SIZE %s)\n",
+                 report.openblas_coretype.c_str(), report.openblas_env.c_str());
+  }
 
   ThreadPool pool;
   const Status started = pool.start(2);
@@ -203,8 +242,13 @@ int run(int argc, char** argv) {
   bool ok = true;
   if (has_case(options.cases, "fma")) {
     std::fprintf(stderr, "rlshape-bench: FMA peak\n");
-    report.fma_peak_gflops[0] = fma_peak_gflops(1, options.fma_ms, 3, &report.fma_peak_gflops_cpu);
-    report.fma_peak_gflops[1] = fma_peak_gflops(2, options.fma_ms, 3, nullptr);
+    report.fma_peak_gflops[0] =
+        fma_peak_gflops(FmaWidth::kVector, 1, options.fma_ms, 3, &report.fma_peak_gflops_cpu);
+    report.fma_peak_gflops[1] = fma_peak_gflops(FmaWidth::kVector, 2, options.fma_ms, 3, nullptr);
+    report.fma_peak_gflops_avx512[0] = fma_peak_gflops(FmaWidth::kAvx512, 1, options.fma_ms, 3,
+                                                       &report.fma_peak_gflops_avx512_cpu);
+    report.fma_peak_gflops_avx512[1] =
+        fma_peak_gflops(FmaWidth::kAvx512, 2, options.fma_ms, 3, nullptr);
   }
   if (ok && has_case(options.cases, "gemm")) {
     std::fprintf(stderr, "rlshape-bench: GEMMs\n");
@@ -222,6 +266,10 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "rlshape-bench: inference\n");
     ok = run_inference_cases(options.timing, &pool, &report.inference);
   }
+  if (ok && has_case(options.cases, "epoch")) {
+    std::fprintf(stderr, "rlshape-bench: epochs of the training loop\n");
+    ok = run_epoch_cases(options.epoch, &report.epoch);
+  }
   if (ok && has_case(options.cases, "torch")) {
     std::fprintf(stderr, "rlshape-bench: PyTorch peer\n");
     run_torch_peer(options.torch, &report.torch);
@@ -233,7 +281,8 @@ int run(int argc, char** argv) {
 
   print_report(report);
   if (!options.json.empty() && !write_json(report, options.json)) return 1;
-  const bool deterministic = !report.step.checked || report.step.deterministic;
+  const bool deterministic = (!report.step.checked || report.step.deterministic) &&
+                             (!report.epoch.checked || report.epoch.threads_identical);
   return deterministic ? 0 : 1;
 }
 
@@ -241,5 +290,6 @@ int run(int argc, char** argv) {
 }  // namespace rls::bench
 
 int main(int argc, char** argv) {
+  rls::bench::reexec_without_openblas_env(argv);
   return rls::bench::run(argc, argv);
 }

@@ -3,12 +3,13 @@
 #if defined(RLS_BENCH_HAVE_OPENBLAS)
 // Declared here rather than through cblas.h: Debian installs several cblas.h (reference,
 // openblas-pthread, openblas-openmp) and which one the include path finds first varies, while
-// these three symbols and the CBLAS enum values are the same in every OpenBLAS.
+// these symbols and the CBLAS enum values are the same in every OpenBLAS.
 extern "C" {
 void cblas_sgemm(int order, int trans_a, int trans_b, int m, int n, int k, float alpha,
                  const float* a, int lda, const float* b, int ldb, float beta, float* c, int ldc);
 void openblas_set_num_threads(int threads);
 char* openblas_get_config(void);
+char* openblas_get_corename(void);
 }
 namespace {
 constexpr int kCblasRowMajor = 101;
@@ -27,6 +28,10 @@ std::string openblas_config() {
   const char* config = openblas_get_config();
   return config == nullptr ? "OpenBLAS" : config;
 }
+std::string openblas_coretype() {
+  const char* name = openblas_get_corename();
+  return name == nullptr ? "" : name;
+}
 void openblas_set_threads(int threads) {
   openblas_set_num_threads(threads);
 }
@@ -40,6 +45,9 @@ bool openblas_available() {
   return false;
 }
 std::string openblas_config() {
+  return "";
+}
+std::string openblas_coretype() {
   return "";
 }
 void openblas_set_threads(int) {}

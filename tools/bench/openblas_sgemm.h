@@ -9,6 +9,9 @@ namespace rls::bench {
 
 bool openblas_available();
 std::string openblas_config();  // OpenBLAS's own build description, "" when absent
+// The core type whose kernels OpenBLAS chose at initialisation (openblas_get_corename(), e.g.
+// "Cooperlake" or "Haswell"), "" when absent.
+std::string openblas_coretype();
 void openblas_set_threads(int threads);
 // C = alpha op(A) op(B) + beta C, row-major, exactly the GemmShape's meaning (no epilogue).
 void openblas_sgemm(const kernels::GemmShape& shape, const float* a, const float* b, float* c);

@@ -7,6 +7,7 @@
 
 #include "tools/bench/bench_util.h"
 #include "tools/bench/conv_cases.h"
+#include "tools/bench/epoch_cases.h"
 #include "tools/bench/gemm_cases.h"
 #include "tools/bench/step_cases.h"
 #include "tools/bench/torch_peer.h"
@@ -20,16 +21,22 @@ struct BenchReport {
   int hardware_threads = 0;
   double load_start = kMissing;  // 1-minute load average when the run started and ended
   double load_end = kMissing;
-  std::string openblas;  // OpenBLAS's config string, "" when not linked
+  std::string openblas;           // OpenBLAS's config string, "" when not linked
+  std::string openblas_coretype;  // the kernels OpenBLAS chose (openblas_get_corename())
+  std::string openblas_env;       // what became of OPENBLAS_CORETYPE/L2_SIZE (openblas_env.h)
   TimingOptions timing;
   std::string cases;
 
   double fma_peak_gflops[2] = {kMissing, kMissing};
   double fma_peak_gflops_cpu = kMissing;  // one thread, over its CPU time
+  // The same loop on 512-bit vectors (NaN without AVX-512).
+  double fma_peak_gflops_avx512[2] = {kMissing, kMissing};
+  double fma_peak_gflops_avx512_cpu = kMissing;
   std::vector<GemmResult> gemm;
   std::vector<ConvResult> conv;
   StepResults step;
   InferenceResults inference;
+  EpochResults epoch;
   TorchResults torch;
   double step_gflop = 0;     // GEMM work of one training step
   double forward_gflop = 0;  // of one forward pass (what shaping adds twice to the PyTorch step)
@@ -49,6 +56,14 @@ struct Target {
   bool met() const { return at_most ? value <= bound : value >= bound; }
 };
 std::vector<Target> targets(const BenchReport& report);
+
+// Shared by the table and the JSON: NaN when either side is missing.
+double ratio(double a, double b);
+double gflops_of(double gflop, double ms);
+double min_gemm_ratio(const BenchReport& report, bool cpu);  // worst rlshape/OpenBLAS, 1t
+bool gemm_threads_identical(const BenchReport& report);
+// The FMA peak of the active kernel path's vectors (AVX-512 on an AVX-512 path), 1t wall and CPU.
+double active_fma_peak(const BenchReport& report, bool cpu);
 
 void print_report(const BenchReport& report);
 bool write_json(const BenchReport& report, const std::string& path);

@@ -15,6 +15,7 @@
 #include "runtime/environment.h"
 #include "runtime/plan.h"
 #include "runtime/weight_file.h"
+#include "tools/bench/gemm_cases.h"
 #include "tools/export/rlsw_writer.h"
 
 namespace rls::bench {
@@ -178,6 +179,34 @@ bool time_breakdown(const TimingOptions& options, BenchAgent& bench, StepBreakdo
   return ok;
 }
 
+// Shaping off, one thread, on AVX2+FMA; the active path is restored after.
+bool time_avx2_step(const TimingOptions& options, const StepOptions& step_options,
+                    StepResults* results) {
+  const kernels::KernelPath active = kernels::active_kernel_path();
+  if (!report("avx2+fma path", kernels::set_kernel_path(kernels::KernelPath::kAvx2Fma))) {
+    return false;
+  }
+  // Planned under the path: its scratch sizes may differ.
+  BenchAgent bench;
+  bool ok = report("agent", bench.create(false, step_options.replay_frames)) &&
+            report("replay fill", bench.fill(kSeed));
+  if (ok) {
+    Status status;
+    const Timing timing = time_median(
+        options,
+        [&] {
+          status = bench.agent().gradient_step(nullptr);
+          return status.ok();
+        },
+        &ok);
+    if (!ok) report("gradient step on avx2+fma", status);
+    results->step_avx2_ms = timing.median_ms;
+    results->step_avx2_cpu_ms = timing.cpu_median_ms;
+  }
+  kernels::set_kernel_path(active);
+  return ok;
+}
+
 }  // namespace
 
 bool run_step_cases(const TimingOptions& options, const StepOptions& step_options,
@@ -217,6 +246,13 @@ bool run_step_cases(const TimingOptions& options, const StepOptions& step_option
       kernels::set_parallel_runner(nullptr);
       if (!ok) return false;
     }
+  }
+  const Avx2Figures avx2 = avx2_side_by_side();
+  if (avx2 == Avx2Figures::kSame) {
+    results->step_avx2_ms = results->step_ms[0];
+    results->step_avx2_cpu_ms = results->step_cpu_ms;
+  } else if (avx2 == Avx2Figures::kMeasured && !time_avx2_step(options, step_options, results)) {
+    return false;
   }
   if (step_options.determinism_steps > 0) {
     results->checked = true;

@@ -27,6 +27,9 @@ struct StepResults {
   double step_shaping_ms[2] = {kMissing, kMissing};  // shaping on (potentials cached)
   double step_cpu_ms = kMissing;  // one thread, CPU time (see Timing::cpu_median_ms)
   double step_shaping_cpu_ms = kMissing;
+  // Shaping off, one thread, on the AVX2+FMA path beside the active one (see avx2_side_by_side).
+  double step_avx2_ms = kMissing;
+  double step_avx2_cpu_ms = kMissing;
   StepBreakdown breakdown[2];
   int determinism_steps = 0;
   // After determinism_steps steps from the same seed: Q and Q' parameters' CRC32, per thread count.

@@ -1,5 +1,6 @@
 #include "tools/bench/torch_peer.h"
 
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -7,6 +8,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <vector>
+
+extern char** environ;
 
 namespace rls::bench {
 namespace {
@@ -31,19 +35,6 @@ std::string json_string(const std::string& line, const char* key) {
   return end == std::string::npos ? "" : line.substr(begin, end - begin);
 }
 
-// Single quotes for the shell, with any single quote in the path escaped.
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
-
 double children_cpu_ms() {
   rusage usage{};
   if (getrusage(RUSAGE_CHILDREN, &usage) != 0) return kMissing;
@@ -53,36 +44,108 @@ double children_cpu_ms() {
   return ms(usage.ru_utime) + ms(usage.ru_stime);
 }
 
+// The peer's environment: this one without the OpenBLAS pins (the peer is measured at its best,
+// whatever the bench itself was started with) and with OPENBLAS_NUM_THREADS=1 (PyTorch's own
+// intra-op threads are its --threads). Built before fork: the child only calls exec.
+std::vector<std::string> peer_environment() {
+  std::vector<std::string> env;
+  for (char** entry = environ; *entry != nullptr; ++entry) {
+    const std::string text = *entry;
+    if (text.rfind("OPENBLAS_CORETYPE=", 0) == 0 || text.rfind("OPENBLAS_L2_SIZE=", 0) == 0 ||
+        text.rfind("OPENBLAS_NUM_THREADS=", 0) == 0) {
+      continue;
+    }
+    env.push_back(text);
+  }
+  env.push_back("OPENBLAS_NUM_THREADS=1");
+  return env;
+}
+
 // Runs one configuration; returns the JSON line ("" on failure, with *error set) and the CPU
-// time the child used.
-std::string run_once(const TorchOptions& options, int threads, bool shaping, int steps,
+// time the child used. pin_cpu >= 0 pins the child to that CPU (taskset -c, done here with
+// sched_setaffinity between fork and exec).
+std::string run_once(const TorchOptions& options, int threads, bool shaping, int steps, int pin_cpu,
                      std::string* error, double* cpu_ms) {
-  char args[128];
-  std::snprintf(args, sizeof(args), " --threads %d --steps %d --warmup %d%s", threads, steps,
-                options.warmup, shaping ? " --shaping" : "");
+  std::vector<std::string> args = {
+      options.python, options.anchor,        "--threads", std::to_string(threads),
+      "--steps",      std::to_string(steps), "--warmup",  std::to_string(options.warmup)};
+  if (shaping) args.push_back("--shaping");
+  std::vector<char*> argv;
+  for (std::string& arg : args)
+    argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> env = peer_environment();
+  std::vector<char*> envp;
+  for (std::string& entry : env)
+    envp.push_back(entry.data());
+  envp.push_back(nullptr);
+  cpu_set_t one_cpu;
+  CPU_ZERO(&one_cpu);
+  if (pin_cpu >= 0) CPU_SET(pin_cpu, &one_cpu);
+
+  int fds[2];
+  if (::pipe(fds) != 0) {
+    *error = "pipe failed";
+    return "";
+  }
   const double cpu_start = children_cpu_ms();
-  const std::string command = "OPENBLAS_NUM_THREADS=1 " + shell_quote(options.python) + " " +
-                              shell_quote(options.anchor) + args + " 2>&1";
-  std::FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
     *error = "could not start " + options.python;
     return "";
   }
+  if (pid == 0) {
+    // Async-signal-safe calls only: the bench has other threads.
+    ::dup2(fds[1], STDOUT_FILENO);
+    ::dup2(fds[1], STDERR_FILENO);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    if (pin_cpu >= 0 && ::sched_setaffinity(0, sizeof(one_cpu), &one_cpu) != 0) ::_exit(126);
+    ::execve(argv[0], argv.data(), envp.data());
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  std::FILE* pipe = ::fdopen(fds[0], "r");
   std::string json, last;
   char buffer[4096];
-  while (std::fgets(buffer, sizeof(buffer), pipe) != nullptr) {
+  while (pipe != nullptr && std::fgets(buffer, sizeof(buffer), pipe) != nullptr) {
     last = buffer;
     if (std::strstr(buffer, "\"peer\": \"pytorch\"") != nullptr) json = buffer;
   }
-  const int status = pclose(pipe);
+  if (pipe != nullptr) {
+    std::fclose(pipe);
+  } else {
+    ::close(fds[0]);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
   *cpu_ms = children_cpu_ms() - cpu_start;
-  if (json.empty() || status != 0) {
+  const bool exited_ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  if (json.empty() || !exited_ok) {
     while (!last.empty() && (last.back() == '\n' || last.back() == '\r'))
       last.pop_back();
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 126) last = "cannot pin to the CPU";
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 127 && last.empty()) {
+      last = "cannot run " + options.python;
+    }
     *error = last.empty() ? "the peer printed nothing" : last;
     return "";
   }
   return json;
+}
+
+// The CPU a one-thread peer is pinned to: the last one this process may run on (so that on a
+// two-core machine it is not the core the shell and its children started on), -1 if unknown.
+int pin_target() {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (::sched_getaffinity(0, sizeof(allowed), &allowed) != 0) return -1;
+  for (int cpu = CPU_SETSIZE - 1; cpu >= 0; --cpu) {
+    if (CPU_ISSET(cpu, &allowed)) return cpu;
+  }
+  return -1;
 }
 
 }  // namespace
@@ -100,12 +163,14 @@ void run_torch_peer(const TorchOptions& options, TorchResults* results) {
     results->skipped = "python not found: " + options.python;
     return;
   }
+  results->pinned_cpu = pin_target();
   for (int shaping = 0; shaping < 2; ++shaping) {
     for (int t = 0; t < 2; ++t) {
       std::string error;
       double cpu_ms = 0;
+      const int pin = t == 0 ? results->pinned_cpu : -1;
       const std::string line =
-          run_once(options, t + 1, shaping == 1, options.steps, &error, &cpu_ms);
+          run_once(options, t + 1, shaping == 1, options.steps, pin, &error, &cpu_ms);
       if (line.empty()) {
         // Most often "No module named 'torch'": no point trying the other configurations.
         results->skipped = error;
@@ -118,7 +183,7 @@ void run_torch_peer(const TorchOptions& options, TorchResults* results) {
       const int short_steps = options.steps / 10 < 2 ? 2 : options.steps / 10;
       if (t == 0 && options.steps > short_steps) {
         double short_cpu_ms = 0;
-        if (!run_once(options, 1, shaping == 1, short_steps, &error, &short_cpu_ms).empty()) {
+        if (!run_once(options, 1, shaping == 1, short_steps, pin, &error, &short_cpu_ms).empty()) {
           (shaping == 1 ? results->step_shaping_cpu_ms : results->step_cpu_ms) =
               (cpu_ms - short_cpu_ms) / (options.steps - short_steps);
         }

@@ -26,10 +26,12 @@ struct TorchResults {
   // CPU-time figures, blind to other processes holding the core.
   double step_cpu_ms = kMissing;
   double step_shaping_cpu_ms = kMissing;
+  int pinned_cpu = -1;  // the CPU the one-thread runs were pinned to (-1: not pinned)
 };
 
-// Runs the peer for every (shaping, threads) pair with OPENBLAS_NUM_THREADS=1, as the issue asks
-// (PyTorch's own intra-op threads are set by --threads).
+// Runs the peer for every (shaping, threads) pair as its docstring says it is run at its best:
+// OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE removed from its environment, OPENBLAS_NUM_THREADS=1
+// (PyTorch's own intra-op threads are set by --threads), the one-thread runs pinned to one CPU.
 void run_torch_peer(const TorchOptions& options, TorchResults* results);
 
 }  // namespace rls::bench

@@ -18,6 +18,7 @@
 #include "tools/export/rlsw_writer.h"
 #include "tools/export/run_loader.h"
 #include "tools/sim/flags.h"
+#include "tools/sim/kernel_choice.h"
 
 namespace rls::exporter {
 namespace {
@@ -25,7 +26,7 @@ namespace {
 constexpr const char* kUsage =
     "rlshape-export --from RUN_DIR --net q|p [--dtype f32|int8] [--format rlsw|safetensors] "
     "--out FILE [--rounding calibrated|nearest] [--calibration-states N] [--emit-c SRC] "
-    "[--symbol NAME]\n"
+    "[--symbol NAME] [--kernels avx512|avx2|scalar]\n"
     "       rlshape-export inspect FILE\n"
     "       rlshape-export verify FILE\n"
     "       rlshape-export emit-c FILE --out SRC [--symbol NAME]";
@@ -197,6 +198,9 @@ int export_main(int argc, char** argv) {
                        {"out", "FILE", "file to write (atomically)"},
                        {"emit-c", "SRC", "also write a C/C++ (or .S) source of the file"},
                        {"symbol", "NAME", "array name for --emit-c (default rls_weights)"},
+                       {"kernels", sim::kKernelChoices,
+                        "kernel path of the int8 calibration (default: the best this CPU has, or "
+                        "RLS_KERNELS)"},
                    });
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
@@ -204,6 +208,10 @@ int export_main(int argc, char** argv) {
                      "Exports a training run's network as an rlsw weight file (docs/FORMAT.md) or "
                      "safetensors; inspect/verify/emit-c work on rlsw files.");
     return 0;
+  }
+  const std::string kernels = flags.text("kernels", "");
+  if (!sim::apply_kernel_choice(command, flags.has("kernels") ? kernels.c_str() : nullptr)) {
+    return 2;
   }
   if (!flags.has("from")) return fail(command, "--from RUN_DIR is required", 2);
   if (!flags.has("net")) return fail(command, "--net q|p is required", 2);

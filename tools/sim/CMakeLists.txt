@@ -2,6 +2,7 @@ add_executable(rlshape-sim
   main.cc
   flags.cc
   run_options.cc
+  kernel_choice.cc
   image_io.cc
   grid_sheet.cc
   render_command.cc

@@ -9,6 +9,7 @@
 #include "runtime/thread_pool.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/flags.h"
+#include "tools/sim/kernel_choice.h"
 #include "tools/sim/run_options.h"
 
 namespace rls::sim {
@@ -23,6 +24,11 @@ int plan_main(int argc, char** argv) {
   }
   RunOptions options;
   if (!read_run_options(flags, &options)) return 2;
+  // The path before the plan: kernel scratch sizes depend on it.
+  if (!apply_kernel_choice("rlshape-sim plan",
+                           options.kernels.empty() ? nullptr : options.kernels.c_str())) {
+    return 2;
+  }
   Status status = models::Agent::validate(options.agent);
   if (!status.ok()) {
     std::fprintf(stderr, "rlshape-sim plan: %s\n", status.message());

@@ -1,6 +1,7 @@
 #include "tools/sim/run_options.h"
 
 #include "env/demonstrations.h"
+#include "tools/sim/kernel_choice.h"
 
 namespace rls::sim {
 
@@ -19,6 +20,7 @@ std::vector<FlagSpec> run_flag_specs(bool with_output_flags) {
       {"test-steps", "S", "greedy steps of each test session (default 100)"},
       {"seed", "S", "random seed (default 1)"},
       {"threads", "T", "worker threads for the GEMMs (1..64; default 1)"},
+      {"kernels", kKernelChoices, "kernel path (default: the best this CPU has, or RLS_KERNELS)"},
       {"replay-capacity", "N", "replay transitions (default 1000000)"},
       {"replay-start", "N", "transitions before learning starts (default 500)"},
       {"train-every", "N", "environment steps per gradient step (default 4)"},
@@ -105,6 +107,11 @@ bool read_run_options(const Flags& flags, RunOptions* options) {
   a.seed = static_cast<uint64_t>(value);
   if (!flags.integer("threads", 1, 64, 1, &value)) return false;
   o.threads = static_cast<int>(value);
+  if (flags.has("kernels")) {
+    o.kernels = flags.text("kernels", "");
+    std::string why;
+    if (!check_kernel_name(o.kernels, &why)) return flags.error("kernels", why);
+  }
   if (!flags.integer("replay-capacity", 1, int64_t{1} << 31, 1000000, &a.replay.capacity)) {
     return false;
   }

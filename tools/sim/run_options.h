@@ -20,6 +20,9 @@ struct RunOptions {
   models::ProtocolConfig protocol;
   int64_t epochs = 1000;
   int threads = 1;
+  // --kernels as given ("" when not): checked by read_run_options, applied by the command before
+  // it plans (apply_kernel_choice, which also reads RLS_KERNELS).
+  std::string kernels;
   int32_t demo_episodes = 5;
   std::string out;
   bool resume = false;

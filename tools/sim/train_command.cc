@@ -29,6 +29,7 @@
 #include "runtime/thread_pool.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/flags.h"
+#include "tools/sim/kernel_choice.h"
 #include "tools/sim/run_options.h"
 
 namespace rls::sim {
@@ -38,7 +39,7 @@ constexpr const char* kCommand = "rlshape-sim train";
 constexpr const char* kUsage =
     "rlshape-sim train [--grid N] [--shaping on|off] [--target-update adaptive|K] "
     "[--adaptive-rule sum|code|mean] [--eps-start E] [--epochs N] [--steps-per-epoch S] "
-    "[--seed S] [--threads T] --out DIR [--resume]";
+    "[--seed S] [--threads T] [--kernels avx512|avx2|scalar] --out DIR [--resume]";
 
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void on_stop_signal(int) {
@@ -306,6 +307,11 @@ int train_main(int argc, char** argv) {
   }
   RunOptions options;
   if (!read_run_options(flags, &options)) return 2;
+  // Before the plan (kernel scratch sizes depend on the path); a resumed run's saved --kernels
+  // came back with its arguments.
+  if (!apply_kernel_choice(kCommand, options.kernels.empty() ? nullptr : options.kernels.c_str())) {
+    return 2;
+  }
 
   bool exists = false;
   const bool empty = directory_is_empty_or_missing(out_dir, &exists);
