@@ -41,13 +41,14 @@ set(RLS_CLI_OUT ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
 file(MAKE_DIRECTORY ${RLS_CLI_OUT})
 
 # rls_cli_test(<name> EXIT <code> ARGS <"argument string"> [PROGRAM <target>] [STDOUT <regex>]
-#              [STDERR <regex>] [ONE_LINE_ERROR] [FILE <path> [SIZE <bytes>]]
+#              [STDERR <regex>] [ONE_LINE_ERROR] [FILE <path> [SIZE <bytes>]] [ENV <VAR=value>]
 #              [FIXTURES <required...>] [SETUP <fixture>] [TIMEOUT <s>])
 # One command line of a tool program (default rlshape-sim) checked by run_cli.cmake; ctest name
-# cli.<name>, label tools.
+# cli.<name>, label tools. ENV sets one environment variable for the program.
 function(rls_cli_test name)
   cmake_parse_arguments(ARG "ONE_LINE_ERROR"
-                        "PROGRAM;EXIT;ARGS;STDOUT;STDERR;FILE;SIZE;SETUP;TIMEOUT" "FIXTURES" ${ARGN})
+                        "PROGRAM;EXIT;ARGS;STDOUT;STDERR;FILE;SIZE;SETUP;TIMEOUT;ENV" "FIXTURES"
+                        ${ARGN})
   if(NOT ARG_PROGRAM)
     set(ARG_PROGRAM rlshape-sim)
   endif()
@@ -71,8 +72,13 @@ function(rls_cli_test name)
   if(ARG_SIZE)
     list(APPEND defines -DEXPECT_SIZE=${ARG_SIZE})
   endif()
+  set(env_prefix "")
+  if(ARG_ENV)
+    set(env_prefix ${CMAKE_COMMAND} -E env ${ARG_ENV})
+  endif()
   add_test(NAME cli.${name}
-           COMMAND ${CMAKE_COMMAND} ${defines} -P ${PROJECT_SOURCE_DIR}/tests/tools/run_cli.cmake)
+           COMMAND ${env_prefix} ${CMAKE_COMMAND} ${defines}
+                   -P ${PROJECT_SOURCE_DIR}/tests/tools/run_cli.cmake)
   set_tests_properties(cli.${name} PROPERTIES LABELS tools TIMEOUT ${ARG_TIMEOUT})
   if(ARG_FIXTURES)
     set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED "${ARG_FIXTURES}")
@@ -136,7 +142,8 @@ set(rls_bad_train_values
     "adaptive-rule|max" "adaptive-threshold|-1" "eps-start|1.5" "eps-end|-0.1"
     "eps-decay-steps|0" "epochs|0" "steps-per-epoch|0" "test-steps|0" "seed|-1" "threads|0"
     "threads|65" "replay-capacity|0" "replay-start|0" "train-every|0" "batch|0" "batch|257"
-    "gamma|2" "lr|0" "optimizer|sgd" "init-q-from-p|yes" "demo-episodes|0" "p-epochs|0")
+    "gamma|2" "lr|0" "optimizer|sgd" "init-q-from-p|yes" "demo-episodes|0" "p-epochs|0"
+    "kernels|fast")
 foreach(entry ${rls_bad_train_values})
   string(REPLACE "|" ";" parts "${entry}")
   list(GET parts 0 flag)
@@ -146,6 +153,49 @@ foreach(entry ${rls_bad_train_values})
                ARGS "train --${flag} ${value} --out ${RLS_CLI_OUT}/never")
   rls_cli_test(plan.bad.${id} EXIT 2 ONE_LINE_ERROR STDERR "--${flag}" ARGS "plan --${flag} ${value}")
 endforeach()
+# --kernels and RLS_KERNELS (tools/sim/kernel_choice): a bad name is one line naming the flag or
+# the variable, exit 2, in every program that takes them; a path this CPU lacks likewise.
+rls_cli_test(train.kernels_env_bad EXIT 2 ONE_LINE_ERROR ENV RLS_KERNELS=fast
+             STDERR "RLS_KERNELS 'fast' is not one of avx512, avx2, scalar"
+             ARGS "train --grid 5 --out ${RLS_CLI_OUT}/never")
+rls_cli_test(plan.kernels_env_bad EXIT 2 ONE_LINE_ERROR ENV RLS_KERNELS=fast STDERR "RLS_KERNELS"
+             ARGS "plan --grid 5")
+rls_cli_test(experiment.kernels_bad EXIT 2 ONE_LINE_ERROR STDERR "--kernels 'fast'"
+             ARGS "experiment fig4 --kernels fast --out ${RLS_CLI_OUT}/never")
+if(TARGET rlshape-bench)
+  rls_cli_test(bench.kernels_bad EXIT 2 ONE_LINE_ERROR PROGRAM rlshape-bench
+               STDERR "rlshape-bench: --kernels 'fast' is not one of" ARGS "--kernels fast")
+  rls_cli_test(bench.kernels_env_bad EXIT 2 ONE_LINE_ERROR PROGRAM rlshape-bench ENV RLS_KERNELS=x
+               STDERR "rlshape-bench: RLS_KERNELS 'x' is not one of" ARGS "--cases fma")
+  rls_cli_test(bench.kernels_missing_value EXIT 2 ONE_LINE_ERROR PROGRAM rlshape-bench
+               STDERR "--kernels needs a value" ARGS "--kernels")
+endif()
+rls_cli_test(export.kernels_bad EXIT 2 ONE_LINE_ERROR PROGRAM rlshape-export
+             STDERR "rlshape-export: --kernels 'fast' is not one of"
+             ARGS "--from ${RLS_CLI_OUT}/never --net q --out ${RLS_CLI_OUT}/x.rlsw --kernels fast")
+rls_cli_test(export.kernels_env_bad EXIT 2 ONE_LINE_ERROR PROGRAM rlshape-export ENV RLS_KERNELS=x
+             STDERR "rlshape-export: RLS_KERNELS 'x' is not one of"
+             ARGS "--from ${RLS_CLI_OUT}/never --net q --out ${RLS_CLI_OUT}/x.rlsw")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  rls_cli_test(train.kernels_unavailable EXIT 2 ONE_LINE_ERROR
+               STDERR "--kernels neon is not available on this CPU or build"
+               ARGS "train --kernels neon --out ${RLS_CLI_OUT}/never")
+  # A forced path is the run's path, and --resume keeps it (the saved arguments carry it); the
+  # flag wins over RLS_KERNELS.
+  set(kernels_run ${RLS_CLI_OUT}/kernels-run)
+  add_test(NAME cli.train.kernels_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${kernels_run}
+                                                  ${kernels_run}-env)
+  set_tests_properties(cli.train.kernels_clean PROPERTIES LABELS tools FIXTURES_SETUP kernels_clean)
+  set(tiny_run "--grid 3 --shaping off --epochs 1 --steps-per-epoch 5 --test-steps 3")
+  rls_cli_test(train.kernels_forced EXIT 0 ENV RLS_KERNELS=avx2 FIXTURES kernels_clean
+               SETUP kernels_run STDOUT "kernels scalar, 1 thread"
+               ARGS "train ${tiny_run} --kernels scalar --out ${kernels_run}")
+  rls_cli_test(train.kernels_kept_on_resume EXIT 0 ENV RLS_KERNELS=avx2 FIXTURES kernels_run
+               STDOUT "kernels scalar, 1 thread" ARGS "train --resume --epochs 2 --out ${kernels_run}")
+  rls_cli_test(train.kernels_env EXIT 0 ENV RLS_KERNELS=scalar FIXTURES kernels_clean
+               STDOUT "kernels scalar, 1 thread"
+               ARGS "train ${tiny_run} --out ${kernels_run}-env")
+endif()
 rls_cli_test(train.unknown_flag EXIT 2 ONE_LINE_ERROR STDERR "--bogus" ARGS "train --bogus 1")
 rls_cli_test(train.missing_value EXIT 2 ONE_LINE_ERROR STDERR "--grid" ARGS "train --out x --grid")
 rls_cli_test(train.missing_out EXIT 2 ONE_LINE_ERROR STDERR "--out" ARGS "train --grid 5")

@@ -129,6 +129,12 @@ std::vector<std::string> run_flags(const EpochOptions& options, const EpochCase&
   return flags;
 }
 
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
 // Times the run's next epoch `repeats` times, each from the state in `saved`; fills c.
 bool time_epoch(const EpochOptions& options, const std::vector<uint8_t>& saved, EpochRun& run,
                 EpochCase* c) {
@@ -156,10 +162,8 @@ bool time_epoch(const EpochOptions& options, const std::vector<uint8_t>& saved, 
                  static_cast<double>(c->epsilon_end), static_cast<long long>(c->grad_steps),
                  static_cast<long long>(c->target_updates));
   }
-  std::sort(wall.begin(), wall.end());
-  std::sort(cpu.begin(), cpu.end());
-  c->seconds = wall[wall.size() / 2];
-  if (c->threads == 1) c->cpu_seconds = cpu[cpu.size() / 2];
+  c->seconds = median(wall);
+  if (c->threads == 1) c->cpu_seconds = median(cpu);
   return true;
 }
 
