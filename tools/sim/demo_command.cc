@@ -1,6 +1,7 @@
 // rlshape-sim demo: the README's main job. The 5x5 grid, shaping against plain DQN (the fig4
-// curves), one seed, a budget that ends in a few minutes on 2 cores; then the CSV, the SVG plot,
-// the grid sheet and the trained Q into one directory, and the final scores on the terminal.
+// curves), 3 seeds per curve through `experiment` (its seeds, resumption, CSV and min-max band
+// plot), a budget that ends in about 3 minutes on 2 cores; then the CSV, the SVG plot, the grid
+// sheet and the shaped seed-1 Q into one directory, and the per-curve table on the terminal.
 #include <sys/stat.h>
 
 #include <cerrno>
@@ -17,6 +18,7 @@
 #include "tools/export/rlsw_writer.h"
 #include "tools/export/run_loader.h"
 #include "tools/sim/commands.h"
+#include "tools/sim/experiment.h"
 #include "tools/sim/flags.h"
 #include "tools/sim/grid_sheet.h"
 #include "tools/sim/image_io.h"
@@ -39,6 +41,41 @@ std::string json_field(const std::string& path, const std::string& key) {
   return json.substr(start, json.find_first_of(",\n", start) - start);
 }
 
+// "3" or "-" for a run that never succeeded.
+std::string first_success_text(const std::string& summary_path) {
+  const std::string value = json_field(summary_path, "first_success_epoch");
+  return value == "null" ? "-" : value;
+}
+
+// One row per curve: the final score over the seeds (mean, min-max), each seed's first success,
+// and each seed's wall time.
+void print_curve_table(const std::string& runs, int64_t seeds, int64_t epochs) {
+  std::printf("\n%-20s %5s  %-27s %-22s %s\n", "curve", "seeds", "final score: mean (min-max)",
+              "first success, by seed", "seconds, by seed");
+  for (const CurveSpec& curve : figure_curves("fig4")) {
+    const CurveSummary summary = summarise_curve(runs, curve);
+    char score[64] = "n.a.";
+    if (!summary.epochs.empty()) {
+      std::snprintf(score, sizeof(score), "%.1f (%.0f-%.0f) of %d", summary.mean.back(),
+                    summary.min.back(), summary.max.back(), summary.epochs.back());
+    }
+    std::string firsts, seconds;
+    for (int64_t seed = 1; seed <= seeds; ++seed) {
+      const std::string path =
+          runs + "/" + curve.name + "/seed" + std::to_string(seed) + "/summary.json";
+      firsts += (seed == 1 ? "" : ", ") + first_success_text(path);
+      const std::string wall = json_field(path, "wall_seconds");
+      seconds += (seed == 1 ? "" : ", ") + wall.substr(0, wall.find('.'));
+    }
+    std::printf("%-20s %5d  %-27s %-22s %s\n", curve.label.c_str(), summary.runs, score,
+                firsts.c_str(), seconds.c_str());
+  }
+  std::printf(
+      "(score: successful greedy test sessions in %lld epochs; the band in the plot is the\n"
+      " min-max over the seeds)\n",
+      static_cast<long long>(epochs));
+}
+
 bool copy_file(const std::string& from, const std::string& to) {
   std::ifstream in(from, std::ios::binary);
   if (!in) return false;
@@ -53,20 +90,25 @@ bool copy_file(const std::string& from, const std::string& to) {
 int demo_main(int argc, char** argv) {
   Flags flags(kCommand, {
                             {"out", "DIR", "where everything goes (default ./rlshape-demo)"},
-                            {"epochs", "E", "epochs per run (default 10)"},
+                            {"epochs", "E", "epochs per run (default 15)"},
+                            {"seeds", "K", "seeds per curve (default 3; the plot's bands)"},
                             {"steps-per-epoch", "S", "training steps per epoch (default 1000)"},
-                            {"jobs", "J", "runs at a time (default 2: the two runs in parallel)"},
+                            {"jobs", "J", "runs at a time (default 2: one per core)"},
                         });
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
-    flags.print_help(stdout, "rlshape-sim demo [--out DIR] [--epochs E] [--steps-per-epoch S]",
-                     "Trains shaped and plain DQN on the 5x5 grid side by side (the paper's Fig. 4 "
-                     "at a small budget) and writes the scores, the plot, the grid sheet and the "
-                     "trained Q. Finished runs in DIR are reused.");
+    flags.print_help(
+        stdout,
+        "rlshape-sim demo [--out DIR] [--epochs E] [--seeds K] [--steps-per-epoch S] "
+        "[--jobs J]",
+        "Trains shaped and plain DQN on the 5x5 grid, K seeds each (the paper's Fig. 4 "
+        "at a small budget), and writes the scores, the plot with min-max bands, the "
+        "grid sheet and the trained Q. Finished runs in DIR are reused.");
     return 0;
   }
-  int64_t epochs = 0, steps = 0, jobs = 0;
-  if (!flags.integer("epochs", 1, 100000, 10, &epochs) ||
+  int64_t epochs = 0, steps = 0, jobs = 0, seeds = 0;
+  if (!flags.integer("epochs", 1, 100000, 15, &epochs) ||
+      !flags.integer("seeds", 1, 100, 3, &seeds) ||
       !flags.integer("steps-per-epoch", 100, 1000000, 1000, &steps) ||
       !flags.integer("jobs", 1, 64, 2, &jobs)) {
     return 2;
@@ -84,13 +126,13 @@ int demo_main(int argc, char** argv) {
   }
   const std::string runs = dir + "/runs";
   // The budget: epsilon decays over 4 epochs and learning starts after 200 transitions, so that
-  // the 10,000 steps show the difference shaping makes (the paper decays over 100,000 steps).
+  // 15 epochs of 1,000 steps show the difference shaping makes (the paper decays over 100,000).
   std::vector<std::string> args = {"experiment",
                                    "fig4",
                                    "--grid",
                                    "5",
                                    "--seeds",
-                                   "1",
+                                   std::to_string(seeds),
                                    "--epochs",
                                    std::to_string(epochs),
                                    "--steps-per-epoch",
@@ -106,9 +148,11 @@ int demo_main(int argc, char** argv) {
   std::vector<char*> argv_experiment;
   for (std::string& arg : args)
     argv_experiment.push_back(arg.data());
-  std::printf("%s: shaping vs plain DQN on 5x5, %lld epochs of %lld steps, %lld runs at a time\n",
-              kCommand, static_cast<long long>(epochs), static_cast<long long>(steps),
-              static_cast<long long>(jobs));
+  std::printf(
+      "%s: shaping vs plain DQN on 5x5, %lld seeds each, %lld epochs of %lld steps, %lld runs at "
+      "a time\n",
+      kCommand, static_cast<long long>(seeds), static_cast<long long>(epochs),
+      static_cast<long long>(steps), static_cast<long long>(jobs));
   std::fflush(stdout);
   const int code =
       experiment_main(static_cast<int>(argv_experiment.size()), argv_experiment.data());
@@ -151,22 +195,15 @@ int demo_main(int argc, char** argv) {
     return 1;
   }
 
-  std::printf("\nfinal scores after %lld epochs (successful greedy test sessions):\n",
-              static_cast<long long>(epochs));
-  for (const char* curve : {"shaping", "plain"}) {
-    const std::string summary = runs + "/" + curve + "/seed1/summary.json";
-    std::printf("  %-8s score %s, first success at epoch %s, %s target updates, %s s\n", curve,
-                json_field(summary, "final_score").c_str(),
-                json_field(summary, "first_success_epoch").c_str(),
-                json_field(summary, "target_updates").c_str(),
-                json_field(summary, "wall_seconds").c_str());
-  }
-  std::printf("\n  %s/scores.csv    score per epoch and curve\n", dir.c_str());
-  std::printf("  %s/scores.svg    the plot (open it in a browser)\n", dir.c_str());
+  print_curve_table(runs, seeds, epochs);
+  std::printf("\n  %s/scores.csv    score per epoch and curve (mean, min, max over seeds)\n",
+              dir.c_str());
+  std::printf("  %s/scores.svg    the plot with min-max bands (open it in a browser)\n",
+              dir.c_str());
   std::printf("  %s/grid.png      the 5x5 grid as the agent sees it (start green, goal red)\n",
               dir.c_str());
   std::printf(
-      "  %s/q-shaping-f32.rlsw, q-shaping-int8.rlsw  the shaped run's Q for a controller\n"
+      "  %s/q-shaping-f32.rlsw, q-shaping-int8.rlsw  the shaped seed-1 run's Q for a controller\n"
       "      (try: rlshape-sim eval --weights %s/q-shaping-int8.rlsw --grid 5 \\\n"
       "            --reference %s/q-shaping-f32.rlsw)\n",
       dir.c_str(), dir.c_str(), dir.c_str());
@@ -174,7 +211,7 @@ int demo_main(int argc, char** argv) {
       "      int8 calibrated on the grid's %d states: max |Q_int8 - Q_f32| %.5f there "
       "(nearest rounding %.5f)\n",
       states, report.max_q_error_calibrated, report.max_q_error_plain);
-  std::printf("  %s/runs/         both runs: scores.csv, summary.json, checkpoint\n", dir.c_str());
+  std::printf("  %s/runs/         every run: scores.csv, summary.json, checkpoint\n", dir.c_str());
   return 0;
 }
 
