@@ -154,7 +154,9 @@ bool time_epoch(const EpochOptions& options, const std::vector<uint8_t>& saved, 
     c->grad_steps = result.grad_steps - before.grad_steps;
     c->target_updates = result.target_updates - before.target_updates;
     c->test_success = result.test_success;
-    c->weights_crc = run.weights_crc();
+    const uint32_t crc = run.weights_crc();
+    if (r > 0 && crc != c->weights_crc) c->repeats_identical = false;
+    c->weights_crc = crc;
     std::fprintf(stderr,
                  "%s: %s: %.2f s (epsilon %.3f to %.3f, %lld gradient steps, %lld target "
                  "updates)\n",

@@ -31,6 +31,8 @@ struct EpochCase {
   int64_t grad_steps = 0, target_updates = 0;  // in the timed epoch
   bool test_success = false;
   uint32_t weights_crc = 0;  // Q and Q' after the timed epoch
+  bool repeats_identical =
+      true;  // every repeat ended with the same weights (a check of the restore)
 };
 
 struct EpochResults {

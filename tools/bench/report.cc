@@ -209,11 +209,12 @@ void print_report(const BenchReport& r) {
     std::printf("%-24s %8s %8s | %13s %10s %7s %s\n", "case", "wall", "CPU", "epsilon",
                 "grad steps", "Q' upd", "test");
     for (const EpochCase& c : r.epoch.cases) {
-      std::printf("%-24s %s %s | %5.3f - %5.3f %10lld %7lld %s\n", c.key.c_str(),
+      std::printf("%-24s %s %s | %5.3f - %5.3f %10lld %7lld %s%s\n", c.key.c_str(),
                   fixed(c.seconds, 8, 2).c_str(), fixed(c.cpu_seconds, 8, 2).c_str(),
                   static_cast<double>(c.epsilon_start), static_cast<double>(c.epsilon_end),
                   static_cast<long long>(c.grad_steps), static_cast<long long>(c.target_updates),
-                  c.test_success ? "success" : "fail");
+                  c.test_success ? "success" : "fail",
+                  c.repeats_identical ? "" : "  (REPEATS DIFFER)");
     }
   }
   std::printf("\nDeterminism (2 threads vs 1): ");

@@ -139,6 +139,7 @@ bool write_json(const BenchReport& r, const std::string& path) {
     j.key("grad_steps").integer(c.grad_steps);
     j.key("target_updates").integer(c.target_updates);
     j.key("test_success").boolean(c.test_success);
+    j.key("repeats_identical").boolean(c.repeats_identical);
     j.close('}');
   }
   j.close(']');
