@@ -12,6 +12,7 @@ file(REMOVE "${JSON}")
 execute_process(
   COMMAND ${EMULATOR} "${PROGRAM}" --cases all --repeats 1 --warmup 0 --min-sample-ms 0
           --fma-ms 5 --replay-frames 64 --determinism-steps 1 --epoch-steps 40 --epoch-warmup 1
+          --epoch-p-epochs 2
           --torch-anchor= --json "${JSON}"
   RESULT_VARIABLE exit_code OUTPUT_VARIABLE out ERROR_VARIABLE err)
 set(shown "exit: ${exit_code}\nstdout: ${out}\nstderr: ${err}")

@@ -121,10 +121,16 @@ class EpochRun {
 };
 
 std::vector<std::string> run_flags(const EpochOptions& options, const EpochCase& c) {
-  std::vector<std::string> flags = {
-      "--grid",    std::to_string(c.grid),   "--shaping",
-      "on",        "--steps-per-epoch",      std::to_string(options.steps),
-      "--threads", std::to_string(c.threads)};
+  std::vector<std::string> flags = {"--grid",
+                                    std::to_string(c.grid),
+                                    "--shaping",
+                                    "on",
+                                    "--steps-per-epoch",
+                                    std::to_string(options.steps),
+                                    "--threads",
+                                    std::to_string(c.threads),
+                                    "--p-epochs",
+                                    std::to_string(options.p_epochs)};
   if (c.low_epsilon) flags.insert(flags.end(), {"--eps-start", "0.1", "--eps-end", "0.1"});
   return flags;
 }

@@ -48,6 +48,7 @@ void usage(std::FILE* out) {
                "  --epoch-steps S        steps of a timed epoch (default 2500)\n"
                "  --epoch-warmup N       real epochs before the timed one (default 2: epoch 3)\n"
                "  --epoch-repeats N      timed runs of that epoch from the same state (default 1)\n"
+               "  --epoch-p-epochs N     P's training epochs before the warm-up (default 50)\n"
                "  --kernels %s  kernel path (default: the best this CPU has, or\n"
                "                         RLS_KERNELS); AVX2 figures are also taken beside AVX-512\n"
                "  %s    time OpenBLAS with OPENBLAS_CORETYPE/OPENBLAS_L2_SIZE as\n"
@@ -137,7 +138,8 @@ int parse(int argc, char** argv, Options* o) {
         "--json",          "--cases",        "--repeats",       "--warmup",
         "--min-sample-ms", "--fma-ms",       "--replay-frames", "--determinism-steps",
         "--torch-anchor",  "--torch-python", "--torch-steps",   "--torch-warmup",
-        "--epoch-steps",   "--epoch-warmup", "--epoch-repeats", "--kernels"};
+        "--epoch-steps",   "--epoch-warmup", "--epoch-repeats", "--epoch-p-epochs",
+        "--kernels"};
     bool known = false;
     for (const char* name : kValued)
       known = known || flag == name;
@@ -189,6 +191,8 @@ int parse(int argc, char** argv, Options* o) {
       ok = parse_int(f, v, 0, 1000, &o->epoch.warmup_epochs);
     } else if (flag == "--epoch-repeats") {
       ok = parse_int(f, v, 1, 1000, &o->epoch.repeats);
+    } else if (flag == "--epoch-p-epochs") {
+      ok = parse_int(f, v, 1, 100000, &o->epoch.p_epochs);
     } else if (flag == "--kernels") {
       o->kernels = value;
       o->has_kernels = true;
