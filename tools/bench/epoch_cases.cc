@@ -63,6 +63,7 @@ class EpochRun {
     kernels::set_parallel_runner(&pool_);
     plan_ = std::make_unique<Plan>();
     models::Agent::plan(options_.agent, *plan_);
+    GridNav::plan_frame_cache(options_.grid, *plan_);
     RLS_RETURN_IF_ERROR(plan_->status());
     region_ = AlignedBuffer(plan_->total_bytes());
     if (region_.data() == nullptr) {
@@ -72,6 +73,7 @@ class EpochRun {
     arena_ = Arena(region_.data(), plan_->total_bytes());
     agent_ = std::make_unique<models::Agent>();
     RLS_RETURN_IF_ERROR(agent_->bind(options_.agent, arena_));
+    RLS_RETURN_IF_ERROR(grid_.bind_frame_cache(arena_));
     fields_ = sim::checkpoint_task_fields(options_);
     return Status::Ok();
   }
