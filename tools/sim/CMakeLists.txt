@@ -5,6 +5,7 @@ add_executable(rlshape-sim
   run_dir.cc
   run_summary.cc
   experiment_collect.cc
+  kernel_choice.cc
   image_io.cc
   grid_sheet.cc
   render_command.cc
