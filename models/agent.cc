@@ -194,7 +194,8 @@ Status Agent::initialise() {
   potential_trained_ = false;
   current_slot_ = Replay::kNoSlot;
   if (target_stamp_ != nullptr) {
-    std::memset(target_stamp_, 0, static_cast<size_t>(config_.replay.frame_capacity) * sizeof(uint64_t));
+    std::memset(target_stamp_, 0,
+                static_cast<size_t>(config_.replay.frame_capacity) * sizeof(uint64_t));
   }
   return Status::Ok();
 }
@@ -344,8 +345,21 @@ Status Agent::gradient_step(GradientStepStats* stats) {
     }
     output_gradient = distinct_values_;
   }
-  RLS_RETURN_IF_ERROR(q_.backward(output_gradient, scratch_, scratch_bytes_));
-  RLS_RETURN_IF_ERROR(optimizer_.step(q_.parameters(), q_.gradients()));
+  // The optimiser updates each layer as soon as backward is done with it, while the layer's
+  // gradients are still in cache: the same update as one step() after backward, bit for bit.
+  struct Update {
+    Optimizer* optimizer;
+    float* parameters;
+    const float* gradients;
+    static Status apply(void* context, size_t offset, size_t count) {
+      const Update& u = *static_cast<const Update*>(context);
+      return u.optimizer->update(u.parameters, u.gradients, offset, count);
+    }
+  };
+  Update layer_update{&optimizer_, q_.parameters(), q_.gradients()};
+  const Network::GradientsReady ready{Update::apply, &layer_update};
+  RLS_RETURN_IF_ERROR(optimizer_.begin_step());
+  RLS_RETURN_IF_ERROR(q_.backward(output_gradient, scratch_, scratch_bytes_, &ready));
   ++counters_.grad_steps;
   counters_.loss_accumulator += loss_sum;
   ++counters_.loss_count;

@@ -434,7 +434,8 @@ Status Network::forward_one(const uint8_t* frame, float* q_out, void* scratch,
                            false, q_out);
 }
 
-Status Network::backward(const float* grad_q, void* scratch, size_t scratch_bytes) {
+Status Network::backward(const float* grad_q, void* scratch, size_t scratch_bytes,
+                         const GradientsReady* ready) {
   if (!config_.trainable || gradients_ == nullptr) {
     return Status::Error(StatusCode::kFailedPrecondition,
                          "network: backward on a network bound with trainable=false");
@@ -455,6 +456,13 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   const float* p = parameters_;
   float* g = gradients_;
   const kernels::GemmEpilogue none{};
+  // Layer `layer`'s weight and bias (adjacent in the parameter block) are done.
+  auto layer_done = [&](int layer) {
+    if (ready == nullptr) return Status::Ok();
+    const size_t offset = w[2 * layer].offset;
+    return ready->ready(ready->context, offset,
+                        w[2 * layer + 1].offset + w[2 * layer + 1].count - offset);
+  };
 
   // out: dW = dQ^T fc1, db = column sums of dQ, d fc1 = dQ W (then fc1's ReLU mask).
   RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_weight_grad_shape(batch, kFc1Out, actions), grad_q,
@@ -463,6 +471,7 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   float* d_fc1 = grad_a_;
   RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_input_grad_shape(batch, kFc1Out, actions), grad_q,
                                         p + w[8].offset, d_fc1, none, scratch, scratch_bytes));
+  RLS_RETURN_IF_ERROR(layer_done(4));
   RLS_RETURN_IF_ERROR(
       kernels::f32_relu_backward(static_cast<size_t>(batch) * kFc1Out, fc1_out_, d_fc1));
 
@@ -473,6 +482,7 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   float* d_conv3 = grad_b_;
   RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_input_grad_shape(batch, kFc1In, kFc1Out), d_fc1,
                                         p + w[6].offset, d_conv3, none, scratch, scratch_bytes));
+  RLS_RETURN_IF_ERROR(layer_done(3));
   RLS_RETURN_IF_ERROR(
       kernels::f32_relu_backward(static_cast<size_t>(batch) * kConv3Out, conv3_out_, d_conv3));
 
@@ -485,6 +495,7 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
         shape, conv2_out_, d_conv3, g + w[4].offset, g + w[5].offset, scratch, scratch_bytes));
     RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_data(shape, d_conv3, p + w[4].offset, d_conv2,
                                                           scratch, scratch_bytes));
+    RLS_RETURN_IF_ERROR(layer_done(2));
     RLS_RETURN_IF_ERROR(
         kernels::f32_relu_backward(static_cast<size_t>(batch) * kConv2Out, conv2_out_, d_conv2));
   }
@@ -495,6 +506,7 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
         shape, conv1_out_, d_conv2, g + w[2].offset, g + w[3].offset, scratch, scratch_bytes));
     RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_data(shape, d_conv2, p + w[2].offset, d_conv1,
                                                           scratch, scratch_bytes));
+    RLS_RETURN_IF_ERROR(layer_done(1));
     RLS_RETURN_IF_ERROR(
         kernels::f32_relu_backward(static_cast<size_t>(batch) * kConv1Out, conv1_out_, d_conv1));
   }
@@ -502,7 +514,7 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_filter(conv_shape(0, batch), input_, d_conv1,
                                                           g + w[0].offset, g + w[1].offset, scratch,
                                                           scratch_bytes));
-  return Status::Ok();
+  return layer_done(0);
 }
 
 }  // namespace rls::models

@@ -29,10 +29,10 @@ struct NetworkConfig {
 };
 
 struct ParameterTensor {
-  const char* name;   // "conv1.weight", "conv1.bias", ..., "out.bias"
+  const char* name;  // "conv1.weight", "conv1.bias", ..., "out.bias"
   int rank;
-  int64_t shape[4];   // in rlshape's layout (see above)
-  size_t offset;      // in floats, into parameters()
+  int64_t shape[4];  // in rlshape's layout (see above)
+  size_t offset;     // in floats, into parameters()
   size_t count;
 };
 
@@ -65,9 +65,18 @@ class Network {
   // the last bits: use forward() where a result must match a batched one (cached targets).
   // Leaves nothing for backward().
   Status forward_one(const uint8_t* frame, float* q_out, void* scratch, size_t scratch_bytes);
+  // Told during backward() that parameters [offset, offset + count) have their final gradient and
+  // will not be read again by this pass: a layer's weights and bias, output layer first. An
+  // optimiser can update them there while their gradients are still in cache.
+  struct GradientsReady {
+    Status (*ready)(void* context, size_t offset, size_t count);
+    void* context;
+  };
   // Gradients (overwritten) of the loss whose d/dq is grad_q [batch x actions], for the batch of
-  // the last forward() of this network. Trainable networks only.
-  Status backward(const float* grad_q, void* scratch, size_t scratch_bytes);
+  // the last forward() of this network. Trainable networks only. `ready` (optional) is called once
+  // per layer; the ranges cover every parameter once.
+  Status backward(const float* grad_q, void* scratch, size_t scratch_bytes,
+                  const GradientsReady* ready = nullptr);
 
   // Mutable access counts as a change of the parameters (see generation()).
   float* parameters() {

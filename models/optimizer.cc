@@ -196,24 +196,45 @@ void Optimizer::reset() {
 }
 
 Status Optimizer::step(float* parameters, const float* gradients) {
+  RLS_RETURN_IF_ERROR(begin_step());
+  return update(parameters, gradients, 0, count_);
+}
+
+Status Optimizer::begin_step() {
   if (state_ == nullptr) {
     return Status::Error(StatusCode::kFailedPrecondition, "optimizer: step before bind");
   }
-  if (count_ != 0 && (parameters == nullptr || gradients == nullptr)) {
+  ++steps_;
+  return Status::Ok();
+}
+
+Status Optimizer::update(float* parameters, const float* gradients, size_t begin, size_t count) {
+  if (state_ == nullptr) {
+    return Status::Error(StatusCode::kFailedPrecondition, "optimizer: step before bind");
+  }
+  if (begin > count_ || count > count_ - begin) {
+    return Status::Error(StatusCode::kOutOfRange, "optimizer: range %zu + %zu outside %zu", begin,
+                         count, count_);
+  }
+  if (count == 0) return Status::Ok();
+  if (parameters == nullptr || gradients == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument, "optimizer: null parameters or gradients");
   }
-  ++steps_;
+  float* p = parameters + begin;
+  const float* g = gradients + begin;
+  // The first state array (g, velocity or m), and the second (g^2 or v) where the kind has one.
+  float* first = state_ + begin;
   switch (config_.kind) {
     case OptimizerKind::kCentredRmsProp:
-      return kernels::f32_centred_rmsprop_step(count_, config_.learning_rate, config_.rho,
-                                               config_.epsilon, parameters, gradients, state_,
-                                               state_ + count_);
+      return kernels::f32_centred_rmsprop_step(count, config_.learning_rate, config_.rho,
+                                               config_.epsilon, p, g, first,
+                                               state_ + count_ + begin);
     case OptimizerKind::kNesterovSgd:
-      nesterov_step(count_, config_.learning_rate, config_.momentum, parameters, gradients, state_);
+      nesterov_step(count, config_.learning_rate, config_.momentum, p, g, first);
       break;
     case OptimizerKind::kAdam:
-      adam_step(count_, config_.learning_rate, config_.beta1, config_.beta2, config_.adam_epsilon,
-                steps_, parameters, gradients, state_, state_ + count_);
+      adam_step(count, config_.learning_rate, config_.beta1, config_.beta2, config_.adam_epsilon,
+                steps_, p, g, first, state_ + count_ + begin);
       break;
   }
   return Status::Ok();

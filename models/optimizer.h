@@ -17,11 +17,11 @@ enum class OptimizerKind : uint8_t { kCentredRmsProp = 0, kNesterovSgd = 1, kAda
 struct OptimizerConfig {
   OptimizerKind kind = OptimizerKind::kCentredRmsProp;
   float learning_rate = 0.00025f;
-  float rho = 0.95f;        // RMSProp decay
-  float epsilon = 0.01f;    // RMSProp: added inside the sqrt, as DeepMind's centred variant does
-  float momentum = 0.9f;    // Nesterov SGD
-  float beta1 = 0.9f;       // Adam
-  float beta2 = 0.999f;     // Adam
+  float rho = 0.95f;      // RMSProp decay
+  float epsilon = 0.01f;  // RMSProp: added inside the sqrt, as DeepMind's centred variant does
+  float momentum = 0.9f;  // Nesterov SGD
+  float beta1 = 0.9f;     // Adam
+  float beta2 = 0.999f;   // Adam
   float adam_epsilon = 1e-8f;
 };
 
@@ -39,6 +39,11 @@ class Optimizer {
   void reset();
   // One update: parameters -= f(gradients, state).
   Status step(float* parameters, const float* gradients);
+  // The same update in pieces, for a caller that has some gradients before others (the backward
+  // pass, layer by layer): begin_step() once, then update() on disjoint ranges that together cover
+  // every parameter. Every rule is elementwise, so the result is step()'s bit for bit.
+  Status begin_step();
+  Status update(float* parameters, const float* gradients, size_t begin, size_t count);
 
   // The state words a checkpoint saves: state_count() floats at state(), plus step_count().
   float* state() { return state_; }

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -330,16 +331,15 @@ TEST(NetworkTest, ForwardOneMatchesDoubleReference) {
   for (int b = 0; b < kFrames; ++b) {
     const uint8_t* frame = frames.data() + static_cast<size_t>(b) * kFrameBytes;
     float q[kActions], q_inference[kActions], q_batched[kActions];
+    ASSERT_TRUE(
+        training.network.forward_one(frame, q, training.scratch_data(), training.scratch_size())
+            .ok());
+    ASSERT_TRUE(
+        inference.network
+            .forward_one(frame, q_inference, inference.scratch_data(), inference.scratch_size())
+            .ok());
     ASSERT_TRUE(training.network
-                    .forward_one(frame, q, training.scratch_data(), training.scratch_size())
-                    .ok());
-    ASSERT_TRUE(inference.network
-                    .forward_one(frame, q_inference, inference.scratch_data(),
-                                 inference.scratch_size())
-                    .ok());
-    ASSERT_TRUE(training.network
-                    .forward(&frame, 1, q_batched, training.scratch_data(),
-                             training.scratch_size())
+                    .forward(&frame, 1, q_batched, training.scratch_data(), training.scratch_size())
                     .ok());
     for (int a = 0; a < kActions; ++a) {
       const double want = expected[static_cast<size_t>(b) * kActions + a];
@@ -350,6 +350,61 @@ TEST(NetworkTest, ForwardOneMatchesDoubleReference) {
   }
   EXPECT_EQ(training.network.forward_one(nullptr, nullptr, nullptr, 0).code(),
             StatusCode::kInvalidArgument);
+}
+
+// The ready callback of backward(): its ranges cover every parameter exactly once, a layer is
+// reported only when backward has finished reading its weights (the callback overwrites them
+// with NaN, which would reach every gradient computed later), and the gradients are those of a
+// backward without a callback, bit for bit.
+TEST(NetworkTest, BackwardReportsEachLayerOnceAfterItsLastRead) {
+  constexpr int kBatch = 5;
+  const size_t count = Network::parameter_count(kActions);
+  std::vector<float> plain_gradients;
+  for (int with_callback = 0; with_callback < 2; ++with_callback) {
+    Bound bound(NetworkConfig{kBatch, kActions, true});
+    ASSERT_TRUE(bound.bind_status.ok());
+    Rng rng(13, 1);
+    bound.network.initialise(rng);
+    const std::vector<uint8_t> frames = random_frames(kBatch, 5);
+    const std::vector<const uint8_t*> pointers = frame_pointers(frames, kBatch);
+    float q[kBatch * kActions];
+    ASSERT_TRUE(bound.network
+                    .forward(pointers.data(), kBatch, q, bound.scratch_data(), bound.scratch_size())
+                    .ok());
+    float grad_q[kBatch * kActions];
+    for (int i = 0; i < kBatch * kActions; ++i)
+      grad_q[i] = 0.1f * static_cast<float>(i % 7) - 0.3f;
+    struct Seen {
+      float* parameters;
+      std::vector<int> times;  // how often each parameter was reported
+      std::vector<size_t> offsets;
+      static Status note(void* context, size_t offset, size_t n) {
+        Seen& seen = *static_cast<Seen*>(context);
+        seen.offsets.push_back(offset);
+        for (size_t i = offset; i < offset + n; ++i) {
+          ++seen.times[i];
+          seen.parameters[i] = std::numeric_limits<float>::quiet_NaN();
+        }
+        return Status::Ok();
+      }
+    } seen{bound.network.parameters(), std::vector<int>(count, 0), {}};
+    const Network::GradientsReady ready{Seen::note, &seen};
+    ASSERT_TRUE(bound.network
+                    .backward(grad_q, bound.scratch_data(), bound.scratch_size(),
+                              with_callback == 1 ? &ready : nullptr)
+                    .ok());
+    const float* g = bound.network.gradients();
+    if (with_callback == 0) {
+      plain_gradients.assign(g, g + count);
+      continue;
+    }
+    ASSERT_EQ(seen.offsets.size(), static_cast<size_t>(kLayerCount));
+    EXPECT_EQ(seen.offsets.front(), Network::tensor(kActions, 8).offset) << "output layer first";
+    EXPECT_EQ(seen.offsets.back(), 0u) << "conv1 last";
+    for (size_t i = 0; i < count; ++i)
+      ASSERT_EQ(seen.times[i], 1) << "parameter " << i;
+    EXPECT_EQ(std::memcmp(g, plain_gradients.data(), count * sizeof(float)), 0);
+  }
 }
 
 TEST(NetworkTest, BackwardMatchesFiniteDifferences) {

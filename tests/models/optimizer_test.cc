@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <vector>
 
 #include "runtime/arena.h"
@@ -171,6 +172,41 @@ TEST(OptimizerTest, AdamMatchesBiasCorrectedRule) {
   for (int i = 0; i < kCount; ++i) {
     EXPECT_NEAR(bound.optimizer.state()[i], m[i], 1e-7);
     EXPECT_NEAR(bound.optimizer.state()[kCount + i], v[i], 1e-7);
+  }
+}
+
+// begin_step() plus update() on ranges in any order (as the backward pass hands out layers,
+// last first) gives step()'s bits for every rule, over several steps; a range outside the
+// parameters is refused.
+TEST(OptimizerTest, UpdatesInRangesEqualOneStep) {
+  constexpr size_t kMany = 1000;
+  const OptimizerConfig configs[] = {centred_rmsprop_defaults(), nesterov_sgd_defaults(),
+                                     adam_defaults()};
+  for (const OptimizerConfig& config : configs) {
+    SCOPED_TRACE(static_cast<int>(config.kind));
+    BoundOptimizer whole(config, kMany);
+    BoundOptimizer pieces(config, kMany);
+    ASSERT_TRUE(whole.bind_status.ok() && pieces.bind_status.ok());
+    std::vector<float> p_whole(kMany), p_pieces(kMany), grad(kMany);
+    for (size_t i = 0; i < kMany; ++i)
+      p_whole[i] = p_pieces[i] = std::sin(static_cast<float>(i));
+    const size_t cuts[] = {0, 3, 17, 640, 999, kMany};
+    for (int step = 0; step < 4; ++step) {
+      for (size_t i = 0; i < kMany; ++i)
+        grad[i] = std::cos(static_cast<float>(i * (step + 2)));
+      ASSERT_TRUE(whole.optimizer.step(p_whole.data(), grad.data()).ok());
+      ASSERT_TRUE(pieces.optimizer.begin_step().ok());
+      for (int r = 4; r >= 0; --r) {
+        ASSERT_TRUE(
+            pieces.optimizer.update(p_pieces.data(), grad.data(), cuts[r], cuts[r + 1] - cuts[r])
+                .ok());
+      }
+      ASSERT_EQ(std::memcmp(p_whole.data(), p_pieces.data(), kMany * sizeof(float)), 0)
+          << "step " << step;
+    }
+    EXPECT_EQ(pieces.optimizer.step_count(), whole.optimizer.step_count());
+    EXPECT_EQ(pieces.optimizer.update(p_pieces.data(), grad.data(), 990, 11).code(),
+              StatusCode::kOutOfRange);
   }
 }
 
