@@ -161,7 +161,7 @@ rls_cli_test(train.kernels_env_bad EXIT 2 ONE_LINE_ERROR ENV RLS_KERNELS=fast
 rls_cli_test(plan.kernels_env_bad EXIT 2 ONE_LINE_ERROR ENV RLS_KERNELS=fast STDERR "RLS_KERNELS"
              ARGS "plan --grid 5")
 rls_cli_test(experiment.kernels_passed_through EXIT 0
-             ARGS "experiment fig4 --grid 5 --seeds 1 --epochs 1 --kernels scalar --emit-commands --out ${RLS_CLI_OUT}/e"
+             ARGS "experiment fig4 --grid 5 --seeds 1 --epochs 1 --kernels scalar --emit-commands --out ${RLS_CLI_OUT}/kernels_passed_through"
              STDOUT "train --grid 5 --epochs 1 .*--kernels scalar .*shaping/seed1")
 rls_cli_test(experiment.kernels_bad EXIT 2 ONE_LINE_ERROR STDERR "--kernels 'fast'"
              ARGS "experiment fig4 --kernels fast --out ${RLS_CLI_OUT}/never")
