@@ -8,6 +8,7 @@
 
 #include <cstdint>
 
+#include "kernels/gemm_blocked.h"
 #include "kernels/gemm_internal.h"
 
 namespace rls::kernels::internal {
@@ -22,14 +23,6 @@ constexpr int kNcMax = 512;
 // Rows of A per block: the MC x KC block of A is re-read once per micro-panel of B, so it should
 // live in L2 next to the B block.
 constexpr size_t kABlockBytes = 256 * 1024;
-
-// Equal k blocks no deeper than kKcMax (rounded to 8 for the packing's 8x8 transposes). A function
-// of k alone: every element of C is summed over the same blocks whatever the split of C.
-int k_block(int k) {
-  const int blocks = (k + kKcMax - 1) / kKcMax;
-  const int kc = (k + blocks - 1) / blocks;
-  return (kc + 7) & ~7;
-}
 
 alignas(32) const int32_t kLaneMask[16] = {-1, -1, -1, -1, -1, -1, -1, -1, 0, 0, 0, 0, 0, 0, 0, 0};
 
@@ -121,17 +114,6 @@ void f32_pack_bt_16_avx2(const float* b, int ldb, int kc, int nc, float* out) {
     }
   }
 }
-
-struct TileEpilogue {
-  float alpha;
-  float beta;   // 1 after the first k block
-  bool load_c;  // false only on the first k block with beta == 0: C may hold NaN
-  bool last;    // last k block: bias, ReLU and mask now
-  const float* bias;
-  bool relu;
-  const float* mask;
-  ptrdiff_t ldm;
-};
 
 // The register tile: kRows x 16 accumulators (12 ymm at kRows = 6), B from the packed panel,
 // A broadcast from memory. kRowsContiguous: A(r, p) = a[p * a_cs + r] (trans_a);
@@ -282,9 +264,6 @@ void f32_gemm_6x16_avx2_fma(int kc, const float* a, ptrdiff_t a_rs, ptrdiff_t a_
   }
 }
 
-using TileKernel = void (*)(int, const float*, ptrdiff_t, ptrdiff_t, const float*, float*,
-                            ptrdiff_t, int, const TileEpilogue&);
-
 // [transposed output][rows contiguous][rows]
 template <bool kRowsContiguous, bool kTransposedOut>
 constexpr TileKernel kKernelsByRows[kMr + 1] = {
@@ -304,74 +283,6 @@ const TileKernel* tile_kernels(bool rows_contiguous, bool transposed_out) {
   return rows_contiguous ? kKernelsByRows<true, false> : kKernelsByRows<false, false>;
 }
 
-// Rows of the next tile: 6, except that a remainder of 7-9 rows is split into two near-equal
-// tiles (M = 32 runs as 6,6,6,6,4,4) so that no tile is too short to hide the FMA latency.
-int tile_rows(int left) {
-  if (left <= kMr) return left;
-  if (left < 10) return (left + 1) / 2;
-  return kMr;
-}
-
-size_t round_up_64(size_t bytes) {
-  return (bytes + 63) & ~size_t{63};
-}
-
-// The blocked loops on C (transposed_out false) or on C^T = op(B)^T op(A)^T with s, a, b already
-// swapped by the caller (transposed_out true: tile (i, j) of the swapped problem is C(j, i)).
-void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
-                  const GemmEpilogue& epilogue, float* scratch, bool transposed_out) {
-  const int kc_step = k_block(s.k);
-  const ptrdiff_t a_rs = s.trans_a ? 1 : s.lda;
-  const ptrdiff_t a_cs = s.trans_a ? s.lda : 1;
-  const TileKernel* kernels = tile_kernels(s.trans_a, transposed_out);
-  const ptrdiff_t ldc = s.ldc;
-  const ptrdiff_t ldm = epilogue.ldm;
-  int mc_step = static_cast<int>(kABlockBytes / (static_cast<size_t>(kc_step) * sizeof(float)));
-  mc_step = mc_step < kMr ? kMr : mc_step / kMr * kMr;
-
-  for (int jc = 0; jc < s.n; jc += kNcMax) {
-    const int nc = s.n - jc < kNcMax ? s.n - jc : kNcMax;
-    for (int pc = 0; pc < s.k; pc += kc_step) {
-      const int kc = s.k - pc < kc_step ? s.k - pc : kc_step;
-      if (s.trans_b) {
-        f32_pack_bt_16_avx2(b + static_cast<ptrdiff_t>(jc) * s.ldb + pc, s.ldb, kc, nc, scratch);
-      } else {
-        f32_pack_b_16_avx2(b + static_cast<ptrdiff_t>(pc) * s.ldb + jc, s.ldb, kc, nc, scratch);
-      }
-      TileEpilogue e;
-      e.alpha = s.alpha;
-      e.beta = pc == 0 ? s.beta : 1.0f;
-      e.load_c = pc != 0 || s.beta != 0.0f;
-      e.last = pc + kc == s.k;
-      e.relu = epilogue.relu;
-      e.ldm = ldm;
-      for (int ic = 0; ic < s.m; ic += mc_step) {
-        const int mc = s.m - ic < mc_step ? s.m - ic : mc_step;
-        for (int jr = 0; jr < nc; jr += kNr) {
-          const int cols = nc - jr < kNr ? nc - jr : kNr;
-          const int col = jc + jr;
-          const float* bp = scratch + static_cast<ptrdiff_t>(jr) * kc;
-          if (!transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + col : nullptr;
-          for (int ir = 0; ir < mc;) {
-            const int rows = tile_rows(mc - ir);
-            const int row = ic + ir;
-            // (row, col) is a position in the problem being blocked; in C it is (col, row) when
-            // the problem is C^T.
-            const ptrdiff_t c_row = transposed_out ? col : row;
-            const ptrdiff_t c_col = transposed_out ? row : col;
-            if (transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + row : nullptr;
-            e.mask =
-                epilogue.relu_mask != nullptr ? epilogue.relu_mask + c_row * ldm + c_col : nullptr;
-            kernels[rows](kc, a + row * a_rs + pc * a_cs, a_rs, a_cs, bp, c + c_row * ldc + c_col,
-                          ldc, cols, e);
-            ir += rows;
-          }
-        }
-      }
-    }
-  }
-}
-
 // Whether to block C^T instead of C. The packed operand is then op(A) (k x m) rather than op(B)
 // (k x n), and the other is read in place: with a short M (fc1 at batch 32: m = 32, n = 512 or
 // 3,136) packing B costs a sixth of the compute, packing A almost nothing. Both ways give the same
@@ -380,37 +291,37 @@ bool block_transposed(const GemmShape& s) {
   return s.m < 64 && s.n >= 2 * s.m;
 }
 
+// What gemm_blocked.h's loops need of this path.
+struct Avx2 {
+  static constexpr int kMr = ::rls::kernels::internal::kMr;
+  static constexpr int kNr = ::rls::kernels::internal::kNr;
+  static constexpr int kKcMax = ::rls::kernels::internal::kKcMax;
+  static constexpr int kKcAlign = 8;
+  static constexpr int kNcMax = ::rls::kernels::internal::kNcMax;
+  static constexpr size_t kABlockBytes = ::rls::kernels::internal::kABlockBytes;
+  static void pack_b(const float* b, int ldb, int kc, int nc, float* out) {
+    f32_pack_b_16_avx2(b, ldb, kc, nc, out);
+  }
+  static void pack_bt(const float* b, int ldb, int kc, int nc, float* out) {
+    f32_pack_bt_16_avx2(b, ldb, kc, nc, out);
+  }
+  static const TileKernel* tile_kernels(bool rows_contiguous, bool transposed_out) {
+    return ::rls::kernels::internal::tile_kernels(rows_contiguous, transposed_out);
+  }
+  static bool block_transposed(const GemmShape& s) {
+    return ::rls::kernels::internal::block_transposed(s);
+  }
+};
+
 }  // namespace
 
 size_t f32_gemm_avx2_worker_scratch_bytes(const GemmShape& shape) {
-  // op(B) is packed (n columns), or op(A) when a block is run as C^T, which block_transposed()
-  // allows only for fewer than 64 rows; sub-blocks are never larger than the shape.
-  const int short_m = shape.m < 63 ? shape.m : 63;
-  const int packed = shape.n > short_m ? shape.n : short_m;
-  const int nc = packed < kNcMax ? packed : kNcMax;
-  const size_t panels = static_cast<size_t>((nc + kNr - 1) / kNr);
-  // Not k_block(k) itself: balancing the K blocks makes it non-monotonic (k = 1264 takes 320 while
-  // k = 1536 takes 312), and callers size one buffer for a shape and run its smaller sub-shapes
-  // (a convolution's last chunk) in it. This bound holds for every k' <= k.
-  const int kc_bound = ((shape.k < kKcMax ? shape.k : kKcMax) + 7) & ~7;
-  return round_up_64(panels * kNr * static_cast<size_t>(kc_bound) * sizeof(float));
+  return gemm_worker_scratch_bytes<Avx2>(shape);
 }
 
 void f32_gemm_avx2_block(const GemmShape& s, const float* a, const float* b, float* c,
                          const GemmEpilogue& epilogue, float* scratch) {
-  if (!block_transposed(s)) {
-    gemm_blocked(s, a, b, c, epilogue, scratch, false);
-    return;
-  }
-  // C^T = op(B)^T op(A)^T: op(B)^T is B read with the opposite transpose flag, likewise A.
-  GemmShape t = s;
-  t.m = s.n;
-  t.n = s.m;
-  t.trans_a = !s.trans_b;
-  t.trans_b = !s.trans_a;
-  t.lda = s.ldb;
-  t.ldb = s.lda;
-  gemm_blocked(t, b, a, c, epilogue, scratch, true);
+  gemm_block<Avx2>(s, a, b, c, epilogue, scratch);
 }
 
 }  // namespace rls::kernels::internal

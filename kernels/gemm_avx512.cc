@@ -12,6 +12,7 @@
 
 #include <cstdint>
 
+#include "kernels/gemm_blocked.h"
 #include "kernels/gemm_internal.h"
 
 namespace rls::kernels::internal {
@@ -26,15 +27,6 @@ constexpr int kKcMax = 256;
 constexpr int kNcMax = 512;
 // Rows of A per block: re-read once per micro-panel of B, so it should live in L2 beside B.
 constexpr size_t kABlockBytes = 256 * 1024;
-
-// Equal k blocks no deeper than kKcMax (rounded to 16 for the packing's 16x16 transposes). A
-// function of k alone: every element of C is summed over the same blocks whatever the split of C
-// and whichever way (C or C^T) a block is run.
-int k_block(int k) {
-  const int blocks = (k + kKcMax - 1) / kKcMax;
-  const int kc = (k + blocks - 1) / blocks;
-  return (kc + 15) & ~15;
-}
 
 // Lanes [0, count) of a 16-lane mask, count in [0, 16].
 inline __mmask16 lanes(int count) {
@@ -111,17 +103,6 @@ void f32_pack_bt_32_avx512(const float* b, int ldb, int kc, int nc, float* out) 
   }
 }
 
-struct TileEpilogue {
-  float alpha;
-  float beta;   // 1 after the first k block
-  bool load_c;  // false only on the first k block with beta == 0: C may hold NaN
-  bool last;    // last k block: bias, ReLU and mask now
-  const float* bias;
-  bool relu;
-  const float* mask;
-  ptrdiff_t ldm;
-};
-
 // One vector of C through the epilogue, in the reference's order: alpha * acc + beta * C, + bias,
 // ReLU, mask. `m` selects the lanes that exist in C.
 inline void finish_vector(__m512 v, float* cp, const float* bias_p, const float* mask_p,
@@ -134,8 +115,7 @@ inline void finish_vector(__m512 v, float* cp, const float* bias_p, const float*
     // max(v, 0) returns the second operand for NaN, as the reference's v > 0 ? v : 0 does.
     if (e.relu) v = _mm512_max_ps(v, zero);
     if (mask_p != nullptr) {
-      const __mmask16 keep =
-          _mm512_cmp_ps_mask(_mm512_maskz_loadu_ps(m, mask_p), zero, _CMP_GT_OQ);
+      const __mmask16 keep = _mm512_cmp_ps_mask(_mm512_maskz_loadu_ps(m, mask_p), zero, _CMP_GT_OQ);
       v = _mm512_maskz_mov_ps(keep, v);
     }
   }
@@ -161,11 +141,11 @@ void f32_gemm_12x32_avx512(int kc, const float* a, ptrdiff_t a_rs, ptrdiff_t a_c
   __m512 c90 = _mm512_setzero_ps(), c91 = _mm512_setzero_ps();
   __m512 ca0 = _mm512_setzero_ps(), ca1 = _mm512_setzero_ps();
   __m512 cb0 = _mm512_setzero_ps(), cb1 = _mm512_setzero_ps();
-#define RLS_GEMM_ROW(r, ptr)                      \
-  if constexpr (kRows > 0x##r) {                  \
-    const __m512 av = _mm512_set1_ps(*(ptr));     \
-    c##r##0 = _mm512_fmadd_ps(av, b0, c##r##0);   \
-    c##r##1 = _mm512_fmadd_ps(av, b1, c##r##1);   \
+#define RLS_GEMM_ROW(r, ptr)                    \
+  if constexpr (kRows > 0x##r) {                \
+    const __m512 av = _mm512_set1_ps(*(ptr));   \
+    c##r##0 = _mm512_fmadd_ps(av, b0, c##r##0); \
+    c##r##1 = _mm512_fmadd_ps(av, b1, c##r##1); \
   }
   if constexpr (kRowsContiguous) {
     const float* ap = a;
@@ -253,20 +233,18 @@ void f32_gemm_12x32_avx512(int kc, const float* a, ptrdiff_t a_rs, ptrdiff_t a_c
     for (int i = 0; i < 2 * kRows; ++i)
       _mm512_store_ps(tile + 16 * i, acc[i]);
     const __mmask16 rows_mask = lanes(kRows);
-    const __m512i column = _mm512_mullo_epi32(_mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6,
-                                                               5, 4, 3, 2, 1, 0),
-                                              _mm512_set1_epi32(kNr));
+    const __m512i column =
+        _mm512_mullo_epi32(_mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0),
+                           _mm512_set1_epi32(kNr));
     const float* bias_row = e.last ? e.bias : nullptr;
     for (int t = 0; t < cols; ++t) {
-      const __m512 v = _mm512_mask_i32gather_ps(_mm512_setzero_ps(), rows_mask, column, tile + t, 4);
+      const __m512 v =
+          _mm512_mask_i32gather_ps(_mm512_setzero_ps(), rows_mask, column, tile + t, 4);
       finish_vector(v, c + t * ldc, bias_row, e.mask != nullptr ? e.mask + t * e.ldm : nullptr,
                     rows_mask, e);
     }
   }
 }
-
-using TileKernel = void (*)(int, const float*, ptrdiff_t, ptrdiff_t, const float*, float*,
-                            ptrdiff_t, int, const TileEpilogue&);
 
 template <bool kRowsContiguous, bool kTransposedOut>
 constexpr TileKernel kKernelsByRows[kMr + 1] = {
@@ -292,74 +270,6 @@ const TileKernel* tile_kernels(bool rows_contiguous, bool transposed_out) {
   return rows_contiguous ? kKernelsByRows<true, false> : kKernelsByRows<false, false>;
 }
 
-// Rows of the next tile: 12, except that a remainder of 13-17 rows is split into two near-equal
-// tiles so that no tile is too short to keep both FMA pipes busy.
-int tile_rows(int left) {
-  if (left <= kMr) return left;
-  if (left < 18) return (left + 1) / 2;
-  return kMr;
-}
-
-size_t round_up_64(size_t bytes) {
-  return (bytes + 63) & ~size_t{63};
-}
-
-// The blocked loops on C (transposed_out false) or on C^T = op(B)^T op(A)^T with s, a, b already
-// swapped by the caller (transposed_out true: tile (i, j) of the swapped problem is C(j, i)).
-void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
-                  const GemmEpilogue& epilogue, float* scratch, bool transposed_out) {
-  const int kc_step = k_block(s.k);
-  const ptrdiff_t a_rs = s.trans_a ? 1 : s.lda;
-  const ptrdiff_t a_cs = s.trans_a ? s.lda : 1;
-  const TileKernel* kernels = tile_kernels(s.trans_a, transposed_out);
-  const ptrdiff_t ldc = s.ldc;
-  const ptrdiff_t ldm = epilogue.ldm;
-  int mc_step = static_cast<int>(kABlockBytes / (static_cast<size_t>(kc_step) * sizeof(float)));
-  mc_step = mc_step < kMr ? kMr : mc_step / kMr * kMr;
-
-  for (int jc = 0; jc < s.n; jc += kNcMax) {
-    const int nc = s.n - jc < kNcMax ? s.n - jc : kNcMax;
-    for (int pc = 0; pc < s.k; pc += kc_step) {
-      const int kc = s.k - pc < kc_step ? s.k - pc : kc_step;
-      if (s.trans_b) {
-        f32_pack_bt_32_avx512(b + static_cast<ptrdiff_t>(jc) * s.ldb + pc, s.ldb, kc, nc, scratch);
-      } else {
-        f32_pack_b_32_avx512(b + static_cast<ptrdiff_t>(pc) * s.ldb + jc, s.ldb, kc, nc, scratch);
-      }
-      TileEpilogue e;
-      e.alpha = s.alpha;
-      e.beta = pc == 0 ? s.beta : 1.0f;
-      e.load_c = pc != 0 || s.beta != 0.0f;
-      e.last = pc + kc == s.k;
-      e.relu = epilogue.relu;
-      e.ldm = ldm;
-      for (int ic = 0; ic < s.m; ic += mc_step) {
-        const int mc = s.m - ic < mc_step ? s.m - ic : mc_step;
-        for (int jr = 0; jr < nc; jr += kNr) {
-          const int cols = nc - jr < kNr ? nc - jr : kNr;
-          const int col = jc + jr;
-          const float* bp = scratch + static_cast<ptrdiff_t>(jr) * kc;
-          if (!transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + col : nullptr;
-          for (int ir = 0; ir < mc;) {
-            const int rows = tile_rows(mc - ir);
-            const int row = ic + ir;
-            // (row, col) is a position in the problem being blocked; in C it is (col, row) when
-            // the problem is C^T.
-            const ptrdiff_t c_row = transposed_out ? col : row;
-            const ptrdiff_t c_col = transposed_out ? row : col;
-            if (transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + row : nullptr;
-            e.mask =
-                epilogue.relu_mask != nullptr ? epilogue.relu_mask + c_row * ldm + c_col : nullptr;
-            kernels[rows](kc, a + row * a_rs + pc * a_cs, a_rs, a_cs, bp, c + c_row * ldc + c_col,
-                          ldc, cols, e);
-            ir += rows;
-          }
-        }
-      }
-    }
-  }
-}
-
 // Whether to block C^T instead of C. Both ways give the same bits (the same FMA chain and k
 // blocks per element), so this is purely a speed choice:
 // - a short M (fc1 at batch 32: m = 32, n = 512 or 3,136): packing op(B) would cost a sixth of
@@ -374,35 +284,37 @@ bool block_transposed(const GemmShape& s) {
   return (s.m >= 24 && s.n >= 2 * s.m) || (s.n < 16 && s.m >= 2 * s.n);
 }
 
+// What gemm_blocked.h's loops need of this path.
+struct Avx512 {
+  static constexpr int kMr = ::rls::kernels::internal::kMr;
+  static constexpr int kNr = ::rls::kernels::internal::kNr;
+  static constexpr int kKcMax = ::rls::kernels::internal::kKcMax;
+  static constexpr int kKcAlign = 16;
+  static constexpr int kNcMax = ::rls::kernels::internal::kNcMax;
+  static constexpr size_t kABlockBytes = ::rls::kernels::internal::kABlockBytes;
+  static void pack_b(const float* b, int ldb, int kc, int nc, float* out) {
+    f32_pack_b_32_avx512(b, ldb, kc, nc, out);
+  }
+  static void pack_bt(const float* b, int ldb, int kc, int nc, float* out) {
+    f32_pack_bt_32_avx512(b, ldb, kc, nc, out);
+  }
+  static const TileKernel* tile_kernels(bool rows_contiguous, bool transposed_out) {
+    return ::rls::kernels::internal::tile_kernels(rows_contiguous, transposed_out);
+  }
+  static bool block_transposed(const GemmShape& s) {
+    return ::rls::kernels::internal::block_transposed(s);
+  }
+};
+
 }  // namespace
 
 size_t f32_gemm_avx512_worker_scratch_bytes(const GemmShape& shape) {
-  // op(B) is packed (n columns), or op(A) when a block is run as C^T, which block_transposed()
-  // allows only for fewer than 64 rows; sub-blocks are never larger than the shape.
-  const int short_m = shape.m < 63 ? shape.m : 63;
-  const int packed = shape.n > short_m ? shape.n : short_m;
-  const int nc = packed < kNcMax ? packed : kNcMax;
-  const size_t panels = static_cast<size_t>((nc + kNr - 1) / kNr);
-  // A bound on k_block(k') for every k' <= k (k_block itself is not monotonic).
-  const int kc_bound = ((shape.k < kKcMax ? shape.k : kKcMax) + 15) & ~15;
-  return round_up_64(panels * kNr * static_cast<size_t>(kc_bound) * sizeof(float));
+  return gemm_worker_scratch_bytes<Avx512>(shape);
 }
 
 void f32_gemm_avx512_block(const GemmShape& s, const float* a, const float* b, float* c,
                            const GemmEpilogue& epilogue, float* scratch) {
-  if (!block_transposed(s)) {
-    gemm_blocked(s, a, b, c, epilogue, scratch, false);
-    return;
-  }
-  // C^T = op(B)^T op(A)^T: op(B)^T is B read with the opposite transpose flag, likewise A.
-  GemmShape t = s;
-  t.m = s.n;
-  t.n = s.m;
-  t.trans_a = !s.trans_b;
-  t.trans_b = !s.trans_a;
-  t.lda = s.ldb;
-  t.ldb = s.lda;
-  gemm_blocked(t, b, a, c, epilogue, scratch, true);
+  gemm_block<Avx512>(s, a, b, c, epilogue, scratch);
 }
 
 }  // namespace rls::kernels::internal

@@ -1,0 +1,153 @@
+// The Goto/BLIS loops that the x86 GEMM paths share (gemm_avx2.cc, gemm_avx512.cc): C in NC-column
+// by KC-deep blocks, each block of op(B) packed into micro-panels that a register tile walks down
+// the rows of A with, and the choice of blocking C or C^T. Each path supplies its tile, packers,
+// block sizes and that choice as an `Isa` struct from its own anonymous namespace, so every
+// instantiation is private to the file compiled with that ISA's flags (no shared symbol that the
+// linker could resolve to another ISA's code).
+// Only the files of kernels/ include it.
+#pragma once
+
+#include <cstddef>
+
+#include "kernels/gemm.h"
+
+namespace rls::kernels::internal {
+
+// What a register tile needs to finish its block of C.
+struct TileEpilogue {
+  float alpha;
+  float beta;   // 1 after the first k block
+  bool load_c;  // false only on the first k block with beta == 0: C may hold NaN
+  bool last;    // last k block: bias, ReLU and mask now
+  const float* bias;
+  bool relu;
+  const float* mask;
+  ptrdiff_t ldm;
+};
+
+// A tile of `rows` (1..Isa::kMr) x up to Isa::kNr: (kc, a, a_rs, a_cs, packed panel, c, ldc,
+// cols, epilogue). A(r, p) = a[r * a_rs + p * a_cs].
+using TileKernel = void (*)(int, const float*, ptrdiff_t, ptrdiff_t, const float*, float*,
+                            ptrdiff_t, int, const TileEpilogue&);
+
+// Helpers with internal linkage on purpose: this header is compiled with several ISAs' flags.
+namespace {
+
+// Equal k blocks no deeper than kc_max, rounded to `align` (the packers' transposes). A function
+// of k alone: every element of C is summed over the same blocks whatever the split of C and
+// whichever way (C or C^T) a block is run.
+inline int gemm_k_block(int k, int kc_max, int align) {
+  const int blocks = (k + kc_max - 1) / kc_max;
+  const int kc = (k + blocks - 1) / blocks;
+  return (kc + align - 1) / align * align;
+}
+
+// Rows of the next tile: kMr, except that a remainder of kMr + 1 .. 1.5 kMr rows is split into
+// two near-equal tiles so that no tile is too short to hide the FMA latency.
+template <int kMr>
+int gemm_tile_rows(int left) {
+  if (left <= kMr) return left;
+  if (left <= kMr + kMr / 2) return (left + 1) / 2;
+  return kMr;
+}
+
+}  // namespace
+
+// The blocked loops on C (transposed_out false) or on C^T = op(B)^T op(A)^T with s, a, b already
+// swapped by the caller (transposed_out true: tile (i, j) of the swapped problem is C(j, i)).
+template <typename Isa>
+void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
+                  const GemmEpilogue& epilogue, float* scratch, bool transposed_out) {
+  constexpr int kMr = Isa::kMr;
+  constexpr int kNr = Isa::kNr;
+  const int kc_step = gemm_k_block(s.k, Isa::kKcMax, Isa::kKcAlign);
+  const ptrdiff_t a_rs = s.trans_a ? 1 : s.lda;
+  const ptrdiff_t a_cs = s.trans_a ? s.lda : 1;
+  const TileKernel* kernels = Isa::tile_kernels(s.trans_a, transposed_out);
+  const ptrdiff_t ldc = s.ldc;
+  const ptrdiff_t ldm = epilogue.ldm;
+  // Rows of A per block: re-read once per micro-panel of B, so it should live in L2 beside B.
+  int mc_step =
+      static_cast<int>(Isa::kABlockBytes / (static_cast<size_t>(kc_step) * sizeof(float)));
+  mc_step = mc_step < kMr ? kMr : mc_step / kMr * kMr;
+
+  for (int jc = 0; jc < s.n; jc += Isa::kNcMax) {
+    const int nc = s.n - jc < Isa::kNcMax ? s.n - jc : Isa::kNcMax;
+    for (int pc = 0; pc < s.k; pc += kc_step) {
+      const int kc = s.k - pc < kc_step ? s.k - pc : kc_step;
+      if (s.trans_b) {
+        Isa::pack_bt(b + static_cast<ptrdiff_t>(jc) * s.ldb + pc, s.ldb, kc, nc, scratch);
+      } else {
+        Isa::pack_b(b + static_cast<ptrdiff_t>(pc) * s.ldb + jc, s.ldb, kc, nc, scratch);
+      }
+      TileEpilogue e;
+      e.alpha = s.alpha;
+      e.beta = pc == 0 ? s.beta : 1.0f;
+      e.load_c = pc != 0 || s.beta != 0.0f;
+      e.last = pc + kc == s.k;
+      e.relu = epilogue.relu;
+      e.ldm = ldm;
+      for (int ic = 0; ic < s.m; ic += mc_step) {
+        const int mc = s.m - ic < mc_step ? s.m - ic : mc_step;
+        for (int jr = 0; jr < nc; jr += kNr) {
+          const int cols = nc - jr < kNr ? nc - jr : kNr;
+          const int col = jc + jr;
+          const float* bp = scratch + static_cast<ptrdiff_t>(jr) * kc;
+          if (!transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + col : nullptr;
+          for (int ir = 0; ir < mc;) {
+            const int rows = gemm_tile_rows<kMr>(mc - ir);
+            const int row = ic + ir;
+            // (row, col) is a position in the problem being blocked; in C it is (col, row) when
+            // the problem is C^T.
+            const ptrdiff_t c_row = transposed_out ? col : row;
+            const ptrdiff_t c_col = transposed_out ? row : col;
+            if (transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + row : nullptr;
+            e.mask =
+                epilogue.relu_mask != nullptr ? epilogue.relu_mask + c_row * ldm + c_col : nullptr;
+            kernels[rows](kc, a + row * a_rs + pc * a_cs, a_rs, a_cs, bp, c + c_row * ldc + c_col,
+                          ldc, cols, e);
+            ir += rows;
+          }
+        }
+      }
+    }
+  }
+}
+
+// One worker's block: C, or C^T when Isa::block_transposed(s) says so.
+template <typename Isa>
+void gemm_block(const GemmShape& s, const float* a, const float* b, float* c,
+                const GemmEpilogue& epilogue, float* scratch) {
+  if (!Isa::block_transposed(s)) {
+    gemm_blocked<Isa>(s, a, b, c, epilogue, scratch, false);
+    return;
+  }
+  // C^T = op(B)^T op(A)^T: op(B)^T is B read with the opposite transpose flag, likewise A.
+  GemmShape t = s;
+  t.m = s.n;
+  t.n = s.m;
+  t.trans_a = !s.trans_b;
+  t.trans_b = !s.trans_a;
+  t.lda = s.ldb;
+  t.ldb = s.lda;
+  gemm_blocked<Isa>(t, b, a, c, epilogue, scratch, true);
+}
+
+// Scratch of one worker: op(B) packed (n columns), or op(A) when a block is run as C^T, which
+// block_transposed() allows only for fewer than 64 rows; sub-blocks are never larger than the
+// shape. Not the k block itself: balancing the k blocks makes it non-monotonic (k = 1264 takes
+// 320 while k = 1536 takes 312 on AVX2), and callers size one buffer for a shape and run its
+// smaller sub-shapes (a convolution's last chunk) in it. This bound holds for every k' <= k.
+template <typename Isa>
+size_t gemm_worker_scratch_bytes(const GemmShape& shape) {
+  const int short_m = shape.m < 63 ? shape.m : 63;
+  const int packed = shape.n > short_m ? shape.n : short_m;
+  const int nc = packed < Isa::kNcMax ? packed : Isa::kNcMax;
+  const size_t panels = static_cast<size_t>((nc + Isa::kNr - 1) / Isa::kNr);
+  const int kc = shape.k < Isa::kKcMax ? shape.k : Isa::kKcMax;
+  const int kc_bound = (kc + Isa::kKcAlign - 1) / Isa::kKcAlign * Isa::kKcAlign;
+  const size_t bytes = panels * Isa::kNr * static_cast<size_t>(kc_bound) * sizeof(float);
+  return (bytes + 63) & ~size_t{63};
+}
+
+}  // namespace rls::kernels::internal
