@@ -3,11 +3,13 @@
 # its PASS line. Script mode: cmake -DQEMU=... -DELF=... [-DTIMEOUT=s] -P RlsRunFirmware.cmake
 #   -semihosting-config target=native: semihosting I/O and exit go to QEMU's own stdout/exit code.
 #   -monitor none -serial none: nothing else writes to stdout or waits on stdin.
+#   -icount shift=0: the virtual clock advances 1 ns per guest instruction, so the firmware's
+#   SysTick reads count instructions (tools/firmware/instruction_count.h).
 if(NOT TIMEOUT)
   set(TIMEOUT 240)
 endif()
 execute_process(
-  COMMAND ${QEMU} -M mps2-an500 -nographic -monitor none -serial none
+  COMMAND ${QEMU} -M mps2-an500 -nographic -monitor none -serial none -icount shift=0
           -semihosting-config enable=on,target=native -kernel ${ELF}
   RESULT_VARIABLE exit_code OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT ${TIMEOUT})
 message("${out}${err}")

@@ -34,7 +34,8 @@ endif()
 enable_language(ASM)
 set(RLS_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
 
-add_executable(rlshape-firmware main.cc startup_cm7.c semihosting.c tiny_printf.c weights.S)
+add_executable(rlshape-firmware main.cc startup_cm7.c semihosting.c tiny_printf.c
+               instruction_count.c weights.S)
 set_target_properties(rlshape-firmware PROPERTIES SUFFIX .elf LINK_DEPENDS ${RLS_LINKER_SCRIPT})
 target_link_libraries(rlshape-firmware PRIVATE rls_models rls_env rls_kernels rls_runtime)
 target_include_directories(rlshape-firmware PRIVATE ${PROJECT_SOURCE_DIR})

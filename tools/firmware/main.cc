@@ -3,7 +3,8 @@
 // every cell of the grid the firmware renders the observation with env/, runs Q and takes the
 // greedy action, then compares frames and actions with the table the host produced from the same
 // file (weights/q5x5_int8_expected.h, which also sizes the arena). One summary line goes out over
-// semihosting; the exit code is 0 only on a full match.
+// semihosting; the exit code is 0 only on a full match. Before it, the instructions one inference
+// and one frame's rendering take (SysTick under qemu -icount shift=0, instruction_count.h).
 //
 // Nothing here allocates: no heap exists (the build checks that the image references no malloc,
 // new or free), and the only RAM is the arena, one frame buffer and the stack.
@@ -17,6 +18,7 @@
 #include "runtime/crc32.h"
 #include "runtime/environment.h"
 #include "runtime/weight_file.h"
+#include "tools/firmware/instruction_count.h"
 #include "tools/firmware/semihosting.h"
 #include "tools/firmware/text.h"
 #include "tools/firmware/weights/q5x5_int8_expected.h"
@@ -57,6 +59,27 @@ void check(const rls::Status& status, const char* what) {
   if (!status.ok()) fail(what, status.message());
 }
 
+// Instruction counts over the grid's cells: the mean, the least and the most.
+struct Counts {
+  uint64_t total = 0;
+  uint32_t least = UINT32_MAX;
+  uint32_t most = 0;
+  int samples = 0;
+  void add(uint32_t n) {
+    total += n;
+    least = n < least ? n : least;
+    most = n > most ? n : most;
+    ++samples;
+  }
+  void print(const char* what) const {
+    Text line;
+    line.add("instructions per ").add(what).add(": ");
+    line.add_grouped(samples > 0 ? total / static_cast<uint64_t>(samples) : 0);
+    line.add(" (mean of ").add_int(samples).add("; ").add_grouped(least).add(" to ");
+    rls_semihost_write0(line.add_grouped(most).add(")\n").c_str());
+  }
+};
+
 }  // namespace
 
 int main() {
@@ -83,6 +106,13 @@ int main() {
   rls::GridConfig config = rls::GridConfig::paper(expected::kGridSize);
   check(rls::GridNav::create(config, &grid), "grid");
 
+  {
+    // The counter's own check: a loop of exactly 2,000,000 instructions (subs; bne).
+    Text line;
+    line.add("instruction counter check: a 2,000,000-instruction loop counts ");
+    rls_semihost_write0(line.add_grouped(rls_count_check(1000000)).add("\n").c_str());
+  }
+  Counts render_counts, inference_counts;
   int action_matches = 0;
   int frame_matches = 0;
   int first_mismatch = 0;
@@ -92,9 +122,14 @@ int main() {
     for (int y = 0; y < grid.size(); ++y) {
       check(grid.place(x, y), "place");
       const int32_t number = grid.state_id();
+      rls_count_start();
       grid.observe(g_frame);
+      render_counts.add(rls_count_lap());
       const bool frame_ok = rls::crc32(g_frame, sizeof(g_frame)) == expected::kFrameCrc[number - 1];
-      check(q.forward(g_frame, g_q), "forward");
+      rls_count_start();
+      const rls::Status forward = q.forward(g_frame, g_q);
+      inference_counts.add(rls_count_lap());
+      check(forward, "forward");
       const int action = rls::models::InferenceNetwork::greedy(g_q, q.actions());
       const bool action_ok = action == expected::kGreedyAction[number - 1];
       frame_matches += frame_ok ? 1 : 0;
@@ -104,6 +139,8 @@ int main() {
     }
   }
 
+  inference_counts.print("inference");
+  render_counts.print("frame rendered");
   const int cells = grid.cell_count();
   const bool pass = action_matches == cells && frame_matches == cells;
   Text line;
