@@ -8,6 +8,8 @@ add_library(rls_kernels STATIC
   elementwise.cc
   quantize.cc
   direct.cc
+  direct_s16.cc
+  direct_s16_scalar.cc
 )
 target_link_libraries(rls_kernels PUBLIC rls_runtime)
 rls_embedded_library(rls_kernels)
@@ -16,15 +18,25 @@ rls_embedded_library(rls_kernels)
 # library stays baseline so it runs on any CPU, and the dispatcher reaches these files only after
 # cpuid (x86) or the build target (aarch64) said they can run.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
-  target_sources(rls_kernels PRIVATE gemm_avx2.cc gemm_avx512.cc)
-  set_source_files_properties(gemm_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  target_sources(rls_kernels PRIVATE gemm_avx2.cc gemm_avx512.cc direct_s16_avx2.cc
+                 direct_s16_avx512_vnni.cc)
+  set_source_files_properties(gemm_avx2.cc direct_s16_avx2.cc PROPERTIES COMPILE_OPTIONS
+                              "-mavx2;-mfma")
   # GCC 12's _mm512_undefined_ps() initialises a variable with itself, which its own
   # -Wmaybe-uninitialized reports in every intrinsic that uses it (GCC bug 105593, fixed in 13).
   set(RLS_AVX512_FLAGS -mavx512f -mavx512dq -mavx512bw -mavx512vl -mavx2 -mfma
       $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
   set_source_files_properties(gemm_avx512.cc PROPERTIES COMPILE_OPTIONS "${RLS_AVX512_FLAGS}")
+  # Reached only when cpuid also reports AVX512_VNNI (kernel_path.h: cpu_has_avx512_vnni).
+  set_source_files_properties(direct_s16_avx512_vnni.cc PROPERTIES COMPILE_OPTIONS
+                              "${RLS_AVX512_FLAGS};-mavx512vnni")
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_AVX2_KERNELS=1 RLS_HAVE_AVX512_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
-  target_sources(rls_kernels PRIVATE gemm_neon.cc)
+  target_sources(rls_kernels PRIVATE gemm_neon.cc direct_s16_neon.cc)
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_NEON_KERNELS=1)
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^cortex-m(4|7|33|35p|55|85)$")
+  # The DSP extension's SIMD32 instructions (SMLAD, SXTB16): the toolchain's -mcpu already
+  # enables them (__ARM_FEATURE_DSP), so the file needs no flags of its own.
+  target_sources(rls_kernels PRIVATE direct_cortexm_dsp.cc)
+  target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_CORTEXM_DSP_KERNELS=1)
 endif()

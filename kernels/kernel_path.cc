@@ -45,6 +45,12 @@ bool x86_has_avx512() {
   const unsigned int need = bit_AVX512F | bit_AVX512DQ | bit_AVX512BW | bit_AVX512VL;
   return (ebx & need) == need && x86_has_avx2_fma() && (read_xcr0() & 0xE6) == 0xE6;
 }
+
+bool x86_has_avx512_vnni() {
+  unsigned int eax = 0, ebx = 0, ecx = 0, edx = 0;
+  if (!__get_cpuid_count(7, 0, &eax, &ebx, &ecx, &edx)) return false;
+  return (ecx & bit_AVX512VNNI) != 0 && x86_has_avx512();
+}
 #endif
 
 }  // namespace
@@ -71,8 +77,22 @@ bool kernel_path_supported(KernelPath path) {
 #else
       return false;
 #endif
+    case KernelPath::kCortexMDsp:
+#if defined(RLS_HAVE_CORTEXM_DSP_KERNELS) && defined(__ARM_FEATURE_DSP)
+      return true;
+#else
+      return false;
+#endif
   }
   return false;
+}
+
+bool cpu_has_avx512_vnni() {
+#if defined(RLS_HAVE_AVX512_KERNELS) && (defined(__x86_64__) || defined(__i386__))
+  return x86_has_avx512_vnni();
+#else
+  return false;
+#endif
 }
 
 const char* kernel_path_name(KernelPath path) {
@@ -85,6 +105,8 @@ const char* kernel_path_name(KernelPath path) {
       return "neon";
     case KernelPath::kAvx512:
       return "avx512";
+    case KernelPath::kCortexMDsp:
+      return "cortexm-dsp";
   }
   return "unknown";
 }
@@ -97,7 +119,7 @@ Status parse_kernel_path(const char* name, KernelPath* path) {
   static constexpr Choice kChoices[] = {
       {"scalar", KernelPath::kScalar}, {"avx2", KernelPath::kAvx2Fma},
       {"avx2+fma", KernelPath::kAvx2Fma}, {"avx512", KernelPath::kAvx512},
-      {"neon", KernelPath::kNeon},
+      {"neon", KernelPath::kNeon},     {"cortexm-dsp", KernelPath::kCortexMDsp},
   };
   if (name != nullptr) {
     for (const Choice& choice : kChoices) {
@@ -108,7 +130,7 @@ Status parse_kernel_path(const char* name, KernelPath* path) {
     }
   }
   return Status::Error(StatusCode::kInvalidArgument,
-                       "kernel path '%s' is not one of avx512, avx2, scalar, neon",
+                       "kernel path '%s' is not one of avx512, avx2, scalar, neon, cortexm-dsp",
                        name == nullptr ? "(null)" : name);
 }
 
@@ -116,6 +138,7 @@ KernelPath best_kernel_path() {
   if (kernel_path_supported(KernelPath::kAvx512)) return KernelPath::kAvx512;
   if (kernel_path_supported(KernelPath::kAvx2Fma)) return KernelPath::kAvx2Fma;
   if (kernel_path_supported(KernelPath::kNeon)) return KernelPath::kNeon;
+  if (kernel_path_supported(KernelPath::kCortexMDsp)) return KernelPath::kCortexMDsp;
   return KernelPath::kScalar;
 }
 

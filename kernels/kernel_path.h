@@ -8,15 +8,21 @@
 
 namespace rls::kernels {
 
-// The values are stable (logs and tests name them); kAvx512 came last.
-enum class KernelPath : int { kScalar = 0, kAvx2Fma = 1, kNeon = 2, kAvx512 = 3 };
+// The values are stable (logs and tests name them); kCortexMDsp came last. kCortexMDsp is the
+// ARMv7E-M DSP extension (SMLAD and friends, __ARM_FEATURE_DSP), chosen at compile time on
+// Cortex-M4/M7; only the int16-activation inference layers (kernels/direct_s16.h) have a DSP
+// version, everything else runs its scalar code on that path.
+enum class KernelPath : int { kScalar = 0, kAvx2Fma = 1, kNeon = 2, kAvx512 = 3, kCortexMDsp = 4 };
 
-// "scalar", "avx2+fma", "neon", "avx512".
+// "scalar", "avx2+fma", "neon", "avx512", "cortexm-dsp".
 const char* kernel_path_name(KernelPath path);
 // The inverse, also accepting "avx2" for "avx2+fma"; kInvalidArgument names the choices.
 Status parse_kernel_path(const char* name, KernelPath* path);
 // Whether this CPU and build can run a path.
 bool kernel_path_supported(KernelPath path);
+// Whether the CPU has AVX-512 VNNI (vpdpwssd) on top of the kAvx512 path: the int16-activation
+// layers use it when present, else their AVX2 code.
+bool cpu_has_avx512_vnni();
 // The best path this CPU and build support.
 KernelPath best_kernel_path();
 // The path in use (best_kernel_path() unless forced).

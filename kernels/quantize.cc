@@ -34,4 +34,49 @@ Status s8_quantize_rows(int rows, int cols, const float* w, int8_t* q, float* sc
   return Status::Ok();
 }
 
+int s16_activation_max(int k) {
+  if (k < 1) return 32767;
+  const int64_t limit = ((int64_t{1} << 31) - 1) / (int64_t{127} * k);
+  return limit < 32767 ? static_cast<int>(limit) : 32767;
+}
+
+Status s16_quantize_dynamic(int count, const float* y, int q_max, int16_t* q, float* scale) {
+  if (count < 1 || q_max < 1 || q_max > 32767 || y == nullptr || q == nullptr ||
+      scale == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "s16_quantize_dynamic: count %d (>= 1), q_max %d (1..32767), non-null "
+                         "pointers",
+                         count, q_max);
+  }
+  float m = 0;
+  for (int i = 0; i < count; ++i) {
+    const float a = std::fabs(y[i]);
+    if (!(a <= 3.4028235e38f)) {  // infinite or NaN (every comparison with NaN is false)
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "s16_quantize_dynamic: value %d is not finite", i);
+    }
+    m = a > m ? a : m;
+  }
+  if (m == 0) {
+    *scale = 1.0f;
+    for (int i = 0; i < count; ++i)
+      q[i] = 0;
+    return Status::Ok();
+  }
+  const float limit = static_cast<float>(q_max);
+  *scale = m / limit;
+  const float inverse = limit / m;
+  for (int i = 0; i < count; ++i) {
+    const float a = std::fabs(y[i]) * inverse + 0.5f;
+    int32_t v = a < limit ? static_cast<int32_t>(a) : q_max;
+    q[i] = static_cast<int16_t>(y[i] < 0 ? -v : v);
+  }
+  return Status::Ok();
+}
+
+void s16_widen_u8(int count, const uint8_t* bytes, int16_t* q) {
+  for (int i = 0; i < count; ++i)
+    q[i] = static_cast<int16_t>(bytes[i]);
+}
+
 }  // namespace rls::kernels

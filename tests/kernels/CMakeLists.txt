@@ -10,4 +10,5 @@ if(RLS_SANITIZE AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 # The int8 path and the direct convolutions of batch-1 inference.
-rls_add_test(kernels_s8_tests LABEL kernels SOURCES s8_kernels_test.cc LIBS rls_kernels rls_threads)
+rls_add_test(kernels_s8_tests LABEL kernels SOURCES s8_kernels_test.cc s16_kernels_test.cc
+  LIBS rls_kernels rls_threads)

@@ -1,0 +1,163 @@
+// The int16-activation layers (kernels/direct_s16.h): argument checks, scratch queries and the
+// choice of path. The host SIMD paths share one driver: per output pixel, gather the patch's kh
+// contiguous runs into a contiguous int16 row of scratch, then one int16 x int8 GEMV micro-kernel
+// over the output channels (the same micro-kernel runs the dense layers on the input row in
+// place). The Cortex-M DSP path has its own loops (direct_cortexm_dsp.cc).
+#include <cstring>
+
+#include "kernels/direct_s16.h"
+#include "kernels/direct_s16_internal.h"
+#include "kernels/kernel_path.h"
+
+namespace rls::kernels {
+namespace {
+
+using GemvFn = void (*)(int rows, int k, const int16_t* x, const int8_t* w, int32_t* sum);
+
+// Output channels per GEMV call: the int32 sums live on the stack.
+constexpr int kRowsPerCall = 64;
+
+GemvFn host_gemv(KernelPath path) {
+  switch (path) {
+#if defined(RLS_HAVE_AVX2_KERNELS)
+    case KernelPath::kAvx512:
+      return cpu_has_avx512_vnni() ? internal::s16s8_gemv_avx512_vnni : internal::s16s8_gemv_avx2;
+    case KernelPath::kAvx2Fma:
+      return internal::s16s8_gemv_avx2;
+#endif
+#if defined(RLS_HAVE_NEON_KERNELS)
+    case KernelPath::kNeon:
+      return internal::s16s8_gemv_neon;
+#endif
+    default:
+      return nullptr;
+  }
+}
+
+Status check_scratch(const char* what, const void* scratch, size_t have, size_t need) {
+  if (have < need || (need > 0 && scratch == nullptr)) {
+    return Status::Error(StatusCode::kInvalidArgument, "%s: scratch %zu B, need %zu B", what, have,
+                         need);
+  }
+  if (reinterpret_cast<uintptr_t>(scratch) % 8 != 0) {
+    return Status::Error(StatusCode::kInvalidArgument, "%s: scratch not 8-byte aligned", what);
+  }
+  return Status::Ok();
+}
+
+void apply(int rows, const int32_t* sums, float input_scale, const float* w_scales,
+           const float* bias, int first, bool relu, float* out) {
+  for (int r = 0; r < rows; ++r) {
+    const int oc = first + r;
+    out[oc] = internal::s16_epilogue(sums[r], input_scale * w_scales[oc], bias, oc, relu);
+  }
+}
+
+void conv_gathered(GemvFn gemv, const Conv2dShape& s, const int16_t* input, float input_scale,
+                   const int8_t* weights, const float* w_scales, const float* bias, bool relu,
+                   float* output, int16_t* patch) {
+  const int out_h = s.out_h(), out_w = s.out_w();
+  const int run = s.kernel_w * s.in_c;
+  const int k = s.patch();
+  const size_t row_stride = static_cast<size_t>(s.in_w) * s.in_c;
+  int32_t sums[kRowsPerCall];
+  for (int b = 0; b < s.batch; ++b) {
+    const int16_t* image = input + static_cast<size_t>(b) * s.in_h * row_stride;
+    for (int oy = 0; oy < out_h; ++oy)
+      for (int ox = 0; ox < out_w; ++ox) {
+        const int16_t* corner = image + static_cast<size_t>(oy) * s.stride * row_stride +
+                                static_cast<size_t>(ox) * s.stride * s.in_c;
+        for (int ky = 0; ky < s.kernel_h; ++ky)
+          std::memcpy(patch + ky * run, corner + ky * row_stride, sizeof(int16_t) * run);
+        float* out = output + ((static_cast<size_t>(b) * out_h + oy) * out_w + ox) * s.out_c;
+        for (int oc = 0; oc < s.out_c; oc += kRowsPerCall) {
+          const int rows = s.out_c - oc < kRowsPerCall ? s.out_c - oc : kRowsPerCall;
+          gemv(rows, k, patch, weights + static_cast<size_t>(oc) * k, sums);
+          apply(rows, sums, input_scale, w_scales, bias, oc, relu, out);
+        }
+      }
+  }
+}
+
+}  // namespace
+
+size_t s16_conv2d_direct_scratch_bytes(const Conv2dShape& shape) {
+  // Host paths: one gathered patch (2 B a value). DSP: two channels' weights widened to int16.
+  const size_t patch = shape.patch() > 0 ? static_cast<size_t>(shape.patch()) : 0;
+  return 4 * ((patch + 3) / 4 * 4);
+}
+
+size_t s16_dense_direct_scratch_bytes(int in, int) {
+  // DSP: the input row with its int16 values reordered in pairs (rounded up to whole groups of 4).
+  return in > 0 ? 2 * ((static_cast<size_t>(in) + 3) / 4 * 4) : 0;
+}
+
+Status s16_conv2d_direct(const Conv2dShape& s, const int16_t* input, float input_scale,
+                         const int8_t* weights, const float* w_scales, const float* bias, bool relu,
+                         float* output, void* scratch, size_t scratch_bytes) {
+  RLS_RETURN_IF_ERROR(conv2d_validate(s));
+  if (s.pad != 0) {
+    return Status::Error(StatusCode::kUnimplemented,
+                         "s16 direct conv2d: pad %d, only pad 0 is implemented", s.pad);
+  }
+  if (input == nullptr || weights == nullptr || w_scales == nullptr || output == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "s16 direct conv2d: null input/weights/scales/output");
+  }
+  RLS_RETURN_IF_ERROR(check_scratch("s16 direct conv2d", scratch, scratch_bytes,
+                                    s16_conv2d_direct_scratch_bytes(s)));
+  const KernelPath path = active_kernel_path();
+#if defined(RLS_HAVE_CORTEXM_DSP_KERNELS)
+  if (path == KernelPath::kCortexMDsp &&
+      internal::s16_conv2d_cortexm_dsp(s, input, input_scale, weights, w_scales, bias, relu,
+                                       output, scratch, scratch_bytes)) {
+    return Status::Ok();
+  }
+#endif
+  if (const GemvFn gemv = host_gemv(path)) {
+    conv_gathered(gemv, s, input, input_scale, weights, w_scales, bias, relu, output,
+                  static_cast<int16_t*>(scratch));
+  } else {
+    s16_conv2d_direct_reference(s, input, input_scale, weights, w_scales, bias, relu, output);
+  }
+  return Status::Ok();
+}
+
+Status s16_dense_direct(int batch, int in, int out, const int16_t* x, float x_scale,
+                        const int8_t* weights, const float* w_scales, const float* bias, bool relu,
+                        float* y, void* scratch, size_t scratch_bytes) {
+  if (batch < 1 || in < 1 || out < 1 || x == nullptr || weights == nullptr ||
+      w_scales == nullptr || y == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "s16_dense_direct: batch %d, in %d, out %d (>= 1), non-null x, w, "
+                         "scales, y",
+                         batch, in, out);
+  }
+  RLS_RETURN_IF_ERROR(check_scratch("s16_dense_direct", scratch, scratch_bytes,
+                                    s16_dense_direct_scratch_bytes(in, out)));
+  const KernelPath path = active_kernel_path();
+#if defined(RLS_HAVE_CORTEXM_DSP_KERNELS)
+  if (path == KernelPath::kCortexMDsp &&
+      internal::s16_dense_cortexm_dsp(batch, in, out, x, x_scale, weights, w_scales, bias, relu, y,
+                                      scratch, scratch_bytes)) {
+    return Status::Ok();
+  }
+#endif
+  const GemvFn gemv = host_gemv(path);
+  if (gemv == nullptr) {
+    s16_dense_direct_reference(batch, in, out, x, x_scale, weights, w_scales, bias, relu, y);
+    return Status::Ok();
+  }
+  int32_t sums[kRowsPerCall];
+  for (int b = 0; b < batch; ++b) {
+    const int16_t* row = x + static_cast<size_t>(b) * in;
+    for (int o = 0; o < out; o += kRowsPerCall) {
+      const int rows = out - o < kRowsPerCall ? out - o : kRowsPerCall;
+      gemv(rows, in, row, weights + static_cast<size_t>(o) * in, sums);
+      apply(rows, sums, x_scale, w_scales, bias, o, relu, y + static_cast<size_t>(b) * out);
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace rls::kernels
