@@ -36,7 +36,9 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_NEON_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^cortex-m(4|7|33|35p|55|85)$")
   # The DSP extension's SIMD32 instructions (SMLAD, SXTB16): the toolchain's -mcpu already
-  # enables them (__ARM_FEATURE_DSP), so the file needs no flags of its own.
+  # enables them (__ARM_FEATURE_DSP). -O2 whatever the build type: at the firmware's -Os GCC
+  # spills the tile's accumulators to the stack (about 2.5x the instructions).
   target_sources(rls_kernels PRIVATE direct_cortexm_dsp.cc)
+  set_source_files_properties(direct_cortexm_dsp.cc PROPERTIES COMPILE_OPTIONS "-O2")
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_CORTEXM_DSP_KERNELS=1)
 endif()

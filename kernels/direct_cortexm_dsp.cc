@@ -4,10 +4,10 @@
 //
 // Convolutions: int8 weights need widening to int16 before SMLAD (SXTB16 takes bytes 0 and 2,
 // or 1 and 3, so a natural-order pair also needs a PKHBT/PKHTB). Each weight of a convolution is
-// used at every output pixel, so the weights of two output channels are widened once into scratch
-// (2 x patch int16) and then every pixel pair reads them as ready pairs: a 2x2 tile (two channels,
-// two pixels) per group of four k takes two LDRD of weights, two of activations and eight SMLAD,
-// 16 MACs in about 12 instructions.
+// used at every output pixel, so the weights of four output channels are widened once into scratch
+// (4 x patch int16) and then every pixel reads them as ready pairs: a 4x1 tile (four channels, one
+// pixel) per group of four k takes one LDRD of activations, four of weights and eight SMLAD, 16
+// MACs in 13 instructions, with every accumulator in a register.
 // Dense layers: each weight is used once, so the input row is reordered instead (once per call, in
 // scratch) into the pairs SXTB16 produces, (x0, x2) and (x1, x3); a group of four k of two rows is
 // one LDRD of x, two LDR of weights, four SXTB16 and four SMLAD.
@@ -32,10 +32,18 @@ inline uint32_t load_unaligned(const int8_t* p) {
   return v;
 }
 
+// SXTB16 of v rotated right by 8: bytes 1 and 3 (ACLE has no rotating form; GCC does not fold
+// the rotation into the instruction by itself).
+inline uint32_t sxtb16_ror8(uint32_t v) {
+  uint32_t r;
+  __asm__("sxtb16 %0, %1, ror #8" : "=r"(r) : "r"(v));
+  return r;
+}
+
 // Bytes w0 w1 w2 w3 of v as the int16 pairs (w0, w1) and (w2, w3).
 inline void widen4(uint32_t v, uint32_t* lo_pair, uint32_t* hi_pair) {
   const uint32_t even = static_cast<uint32_t>(__sxtb16(v));                     // (w0, w2)
-  const uint32_t odd = static_cast<uint32_t>(__sxtb16((v >> 8) | (v << 24)));  // (w1, w3)
+  const uint32_t odd = sxtb16_ror8(v);                                  // (w1, w3)
   *lo_pair = (even & 0xFFFFu) | (odd << 16);                                    // PKHBT
   *hi_pair = (odd & 0xFFFF0000u) | (even >> 16);                                // PKHTB
 }
@@ -44,47 +52,80 @@ inline int32_t smlad(uint32_t a, uint32_t b, int32_t acc) {
   return __smlad(static_cast<int16x2_t>(a), static_cast<int16x2_t>(b), acc);
 }
 
-// Two channels' weights (rows a and b of patch int8) as int16 in groups of four k:
-// words [4g, 4g+1] = a's pairs, [4g+2, 4g+3] = b's.
-void widen_channel_pair(const int8_t* a, const int8_t* b, int patch, Word* out) {
-  for (int p = 0; p < patch; p += 4, out += 4) {
-    widen4(load_unaligned(a + p), &out[0], &out[1]);
-    widen4(load_unaligned(b + p), &out[2], &out[3]);
-  }
+// Four channels' weights (rows c[0..3] of patch int8) as int16 in groups of four k:
+// words [8g + 2j, 8g + 2j + 1] = channel j's pairs (w0, w1), (w2, w3) of group g.
+void widen_channels(const int8_t* const* c, int patch, Word* out) {
+  for (int p = 0; p < patch; p += 4, out += 8)
+    for (int j = 0; j < 4; ++j)
+      widen4(load_unaligned(c[j] + p), &out[2 * j], &out[2 * j + 1]);
 }
 
-struct Tile {
-  int32_t s[2][2] = {{0, 0}, {0, 0}};  // [channel][pixel]
+struct Sums {
+  int32_t s[4];
 };
 
-// The 2x2 tile over one pixel pair's whole patch (kh runs of `run` int16, run % 4 == 0).
-inline Tile tile_2x2(const int16_t* pa, const int16_t* pb, size_t row_stride, int kh, int run,
-                     const Word* w) {
-  int32_t a0 = 0, a1 = 0, b0 = 0, b1 = 0;  // channel a/b x pixel 0/1
+// The 4x1 tile (four channels, one pixel) over a pixel's whole patch: kh runs of `run` int16,
+// run % 4 == 0. Per group of four k: one LDRD of activations, two LDM of four weight words, eight
+// SMLAD, then the loop's compare and branch: 13 instructions for 16 MACs. Written in assembly
+// because GCC splits the weight loads into eight LDR and, at -Os, spills the accumulators.
+inline Sums tile_4x1(const int16_t* pixel, size_t row_stride, int kh, int run, const Word* w) {
+  int32_t s0 = 0, s1 = 0, s2 = 0, s3 = 0;
   for (int ky = 0; ky < kh; ++ky) {
-    const Word* xa = reinterpret_cast<const Word*>(pa + ky * row_stride);
-    const Word* xb = reinterpret_cast<const Word*>(pb + ky * row_stride);
-    const Word* end = xa + run / 2;
-    for (; xa < end; xa += 2, xb += 2, w += 4) {
-      const uint32_t x0 = xa[0], x1 = xa[1], y0 = xb[0], y1 = xb[1];
-      const uint32_t wa0 = w[0], wa1 = w[1];
-      a0 = smlad(wa0, x0, a0);
-      a0 = smlad(wa1, x1, a0);
-      a1 = smlad(wa0, y0, a1);
-      a1 = smlad(wa1, y1, a1);
-      const uint32_t wb0 = w[2], wb1 = w[3];
-      b0 = smlad(wb0, x0, b0);
-      b0 = smlad(wb1, x1, b0);
-      b1 = smlad(wb0, y0, b1);
-      b1 = smlad(wb1, y1, b1);
-    }
+    const Word* x = reinterpret_cast<const Word*>(pixel + ky * row_stride);
+    const Word* end = x + run / 2;
+    uint32_t x0, x1;
+    __asm__ volatile(
+        "1:\n\t"
+        "ldrd  %[x0], %[x1], [%[x]], #8\n\t"
+        "ldm   %[w]!, {r8, r9, r10, r11}\n\t"
+        "smlad %[s0], r8, %[x0], %[s0]\n\t"
+        "smlad %[s0], r9, %[x1], %[s0]\n\t"
+        "smlad %[s1], r10, %[x0], %[s1]\n\t"
+        "smlad %[s1], r11, %[x1], %[s1]\n\t"
+        "ldm   %[w]!, {r8, r9, r10, r11}\n\t"
+        "smlad %[s2], r8, %[x0], %[s2]\n\t"
+        "smlad %[s2], r9, %[x1], %[s2]\n\t"
+        "smlad %[s3], r10, %[x0], %[s3]\n\t"
+        "smlad %[s3], r11, %[x1], %[s3]\n\t"
+        "cmp   %[x], %[end]\n\t"
+        "bne   1b"
+        : [s0] "+r"(s0), [s1] "+r"(s1), [s2] "+r"(s2), [s3] "+r"(s3), [x] "+r"(x), [w] "+r"(w),
+          [x0] "=&r"(x0), [x1] "=&r"(x1)
+        : [end] "r"(end)
+        : "r8", "r9", "r10", "r11", "cc", "memory");
   }
-  Tile t;
-  t.s[0][0] = a0;
-  t.s[0][1] = a1;
-  t.s[1][0] = b0;
-  t.s[1][1] = b1;
-  return t;
+  return Sums{{s0, s1, s2, s3}};
+}
+
+// Two dense rows over `groups` groups of four k: per group one LDRD of the reordered input, one
+// LDR of each row's four weights, two SXTB16 and two SMLAD per row, compare and branch.
+inline void rows_2(const Word* xp, int groups, const int8_t* w0, const int8_t* w1, int32_t* s0,
+                   int32_t* s1) {
+  if (groups == 0) return;
+  const Word* end = xp + 2 * groups;
+  int32_t a = *s0, b = *s1;
+  uint32_t xe, xo, v, t;
+  __asm__ volatile(
+      "1:\n\t"
+      "ldrd   %[xe], %[xo], [%[xp]], #8\n\t"
+      "ldr    %[v], [%[w0]], #4\n\t"
+      "sxtb16 %[t], %[v]\n\t"
+      "sxtb16 %[v], %[v], ror #8\n\t"
+      "smlad  %[a], %[t], %[xe], %[a]\n\t"
+      "smlad  %[a], %[v], %[xo], %[a]\n\t"
+      "ldr    %[v], [%[w1]], #4\n\t"
+      "sxtb16 %[t], %[v]\n\t"
+      "sxtb16 %[v], %[v], ror #8\n\t"
+      "smlad  %[b], %[t], %[xe], %[b]\n\t"
+      "smlad  %[b], %[v], %[xo], %[b]\n\t"
+      "cmp    %[xp], %[end]\n\t"
+      "bne    1b"
+      : [a] "+r"(a), [b] "+r"(b), [xp] "+r"(xp), [w0] "+r"(w0), [w1] "+r"(w1), [xe] "=&r"(xe),
+        [xo] "=&r"(xo), [v] "=&r"(v), [t] "=&r"(t)
+      : [end] "r"(end)
+      : "cc", "memory");
+  *s0 = a;
+  *s1 = b;
 }
 
 }  // namespace
@@ -99,34 +140,36 @@ bool s16_conv2d_cortexm_dsp(const Conv2dShape& s, const int16_t* input, float in
   const bool aligned = reinterpret_cast<uintptr_t>(input) % 4 == 0 &&
                        (s.stride * s.in_c) % 2 == 0 && row_stride % 2 == 0 &&
                        (static_cast<size_t>(s.in_h) * row_stride) % 2 == 0;
-  if (run % 4 != 0 || !aligned || scratch_bytes < 4 * static_cast<size_t>(patch)) return false;
+  if (run % 4 != 0 || !aligned || scratch_bytes < 8 * static_cast<size_t>(patch)) return false;
   Word* wide = static_cast<Word*>(scratch);
   const int out_h = s.out_h(), out_w = s.out_w();
   const int pixels = out_h * out_w;
-  for (int oc = 0; oc < s.out_c; oc += 2) {
-    // An odd last channel is paired with itself; its second copy's sums are not stored.
-    const int oc_b = oc + 1 < s.out_c ? oc + 1 : oc;
-    widen_channel_pair(weights + static_cast<size_t>(oc) * patch,
-                       weights + static_cast<size_t>(oc_b) * patch, patch, wide);
-    const float scale_a = input_scale * w_scales[oc];
-    const float scale_b = input_scale * w_scales[oc_b];
+  for (int oc = 0; oc < s.out_c; oc += 4) {
+    // A ragged last group repeats its last channel; the copies' sums are not stored.
+    int channel[4];
+    const int8_t* rows[4];
+    float scale[4];
+    for (int j = 0; j < 4; ++j) {
+      channel[j] = oc + j < s.out_c ? oc + j : s.out_c - 1;
+      rows[j] = weights + static_cast<size_t>(channel[j]) * patch;
+      scale[j] = input_scale * w_scales[channel[j]];
+    }
+    const int live = s.out_c - oc < 4 ? s.out_c - oc : 4;
+    widen_channels(rows, patch, wide);
     for (int b = 0; b < s.batch; ++b) {
       const int16_t* image = input + static_cast<size_t>(b) * s.in_h * row_stride;
-      float* out_image = output + static_cast<size_t>(b) * pixels * s.out_c;
-      for (int p = 0; p < pixels; p += 2) {
-        // An odd last pixel is paired with itself likewise.
-        const int q = p + 1 < pixels ? p + 1 : p;
-        const int16_t* pa = image + static_cast<size_t>(p / out_w) * s.stride * row_stride +
-                            static_cast<size_t>(p % out_w) * s.stride * s.in_c;
-        const int16_t* pb = image + static_cast<size_t>(q / out_w) * s.stride * row_stride +
-                            static_cast<size_t>(q % out_w) * s.stride * s.in_c;
-        const Tile t = tile_2x2(pa, pb, row_stride, s.kernel_h, run, wide);
-        float* out_p = out_image + static_cast<size_t>(p) * s.out_c;
-        float* out_q = out_image + static_cast<size_t>(q) * s.out_c;
-        out_p[oc] = s16_epilogue(t.s[0][0], scale_a, bias, oc, relu);
-        out_q[oc] = s16_epilogue(t.s[0][1], scale_a, bias, oc, relu);
-        out_p[oc_b] = s16_epilogue(t.s[1][0], scale_b, bias, oc_b, relu);
-        out_q[oc_b] = s16_epilogue(t.s[1][1], scale_b, bias, oc_b, relu);
+      float* out = output + static_cast<size_t>(b) * pixels * s.out_c;
+      int oy = 0, ox = 0;
+      for (int p = 0; p < pixels; ++p, out += s.out_c) {
+        const int16_t* corner = image + static_cast<size_t>(oy) * s.stride * row_stride +
+                                static_cast<size_t>(ox) * s.stride * s.in_c;
+        const Sums t = tile_4x1(corner, row_stride, s.kernel_h, run, wide);
+        for (int j = 0; j < live; ++j)
+          out[oc + j] = s16_epilogue(t.s[j], scale[j], bias, oc + j, relu);
+        if (++ox == out_w) {
+          ox = 0;
+          ++oy;
+        }
       }
     }
   }
@@ -155,15 +198,7 @@ bool s16_dense_cortexm_dsp(int batch, int in, int out, const int16_t* x, float x
       const int8_t* w0 = weights + static_cast<size_t>(o) * in;
       const int8_t* w1 = weights + static_cast<size_t>(o2) * in;
       int32_t s0 = 0, s1 = 0;
-      const Word* xp = pairs;
-      for (int p = 0; p < full; p += 4, xp += 2) {
-        const uint32_t xe = xp[0], xo = xp[1];
-        const uint32_t v0 = load_unaligned(w0 + p), v1 = load_unaligned(w1 + p);
-        s0 = smlad(static_cast<uint32_t>(__sxtb16(v0)), xe, s0);
-        s0 = smlad(static_cast<uint32_t>(__sxtb16((v0 >> 8) | (v0 << 24))), xo, s0);
-        s1 = smlad(static_cast<uint32_t>(__sxtb16(v1)), xe, s1);
-        s1 = smlad(static_cast<uint32_t>(__sxtb16((v1 >> 8) | (v1 << 24))), xo, s1);
-      }
+      rows_2(pairs, groups, w0, w1, &s0, &s1);
       uint32_t t0 = static_cast<uint32_t>(s0), t1 = static_cast<uint32_t>(s1);
       for (int p = full; p < in; ++p) {
         t0 += static_cast<uint32_t>(int32_t{row[p]} * int32_t{w0[p]});

@@ -82,9 +82,9 @@ void conv_gathered(GemvFn gemv, const Conv2dShape& s, const int16_t* input, floa
 }  // namespace
 
 size_t s16_conv2d_direct_scratch_bytes(const Conv2dShape& shape) {
-  // Host paths: one gathered patch (2 B a value). DSP: two channels' weights widened to int16.
+  // Host paths: one gathered patch (2 B a value). DSP: four channels' weights widened to int16.
   const size_t patch = shape.patch() > 0 ? static_cast<size_t>(shape.patch()) : 0;
-  return 4 * ((patch + 3) / 4 * 4);
+  return 8 * ((patch + 3) / 4 * 4);
 }
 
 size_t s16_dense_direct_scratch_bytes(int in, int) {

@@ -4,6 +4,8 @@
 
 #include "kernels/conv2d.h"
 #include "kernels/direct.h"
+#include "kernels/direct_s16.h"
+#include "kernels/quantize.h"
 #include "models/network.h"
 #include "runtime/environment.h"
 
@@ -23,6 +25,7 @@ constexpr int kFc1In = 3136;
 constexpr int kFc1Out = 512;
 constexpr int kMaxActions = 4096;
 static_assert(kConv1Out >= kConv3Out && kConv2Out >= kFc1Out, "ping-pong buffer sizes");
+static_assert(kConv1Out >= kFrameBytes, "the widened frame fits act_s16");
 
 kernels::Conv2dShape conv_shape(int layer) {
   kernels::Conv2dShape shape;
@@ -41,12 +44,34 @@ struct Blocks {
   size_t bytes;
 };
 
+constexpr int kMaxBlocks = 3;
+
+// The int8 path's scratch: the most any of its layers asks for on any kernel path.
+size_t s8_scratch_bytes() {
+  size_t most = 0;
+  for (int i = 0; i < kConvCount; ++i) {
+    const size_t b = kernels::s16_conv2d_direct_scratch_bytes(conv_shape(i));
+    most = b > most ? b : most;
+  }
+  const size_t fc1 = kernels::s16_dense_direct_scratch_bytes(kFc1In, kFc1Out);
+  const size_t out = kernels::s16_dense_direct_scratch_bytes(kFc1Out, kMaxActions);
+  most = fc1 > most ? fc1 : most;
+  return out > most ? out : most;
+}
+
 // The last layer writes straight into the caller's q_out, so no block depends on the actions.
-// Both dtypes keep f32 activations in two ping-pong buffers.
-int block_list(Blocks* out) {
-  out[0] = {"act_a", sizeof(float) * kConv1Out};
-  out[1] = {"act_b", sizeof(float) * kConv2Out};
-  return 2;
+// f32 files: f32 activations in two ping-pong buffers. int8 files: every layer writes f32 into
+// act_f32, which is quantised into act_s16 for the next layer (the frame, widened, starts there).
+int block_list(WeightDtype dtype, Blocks* out) {
+  if (dtype == WeightDtype::kF32) {
+    out[0] = {"act_a", sizeof(float) * kConv1Out};
+    out[1] = {"act_b", sizeof(float) * kConv2Out};
+    return 2;
+  }
+  out[0] = {"act_f32", sizeof(float) * kConv1Out};
+  out[1] = {"act_s16", sizeof(int16_t) * kConv1Out};
+  out[2] = {"scratch", s8_scratch_bytes()};
+  return 3;
 }
 
 void block_name(const char* prefix, const char* suffix, char (&name)[48]) {
@@ -89,8 +114,8 @@ void InferenceNetwork::plan(const WeightFile& file, const char* prefix, Plan& pl
     plan.add_array(name, SIZE_MAX, 2);
     return;
   }
-  Blocks blocks[2];
-  const int count = block_list(blocks);
+  Blocks blocks[kMaxBlocks];
+  const int count = block_list(file.header().dtype, blocks);
   for (int i = 0; i < count; ++i) {
     char name[48];
     block_name(prefix, blocks[i].suffix, name);
@@ -105,17 +130,24 @@ Status InferenceNetwork::bind(const WeightFile& file, const char* prefix, Arena&
   RLS_RETURN_IF_ERROR(check(file));
   const WeightDtype dtype = file.header().dtype;
   const int actions = static_cast<int>(file.header().actions);
-  Blocks blocks[2];
-  const int count = block_list(blocks);
-  void* carved[2] = {};
+  Blocks blocks[kMaxBlocks];
+  const int count = block_list(dtype, blocks);
+  void* carved[kMaxBlocks] = {};
   for (int i = 0; i < count; ++i) {
     char name[48];
     block_name(prefix, blocks[i].suffix, name);
     RLS_RETURN_IF_ERROR(
         arena.allocate(name, blocks[i].bytes, Arena::kDefaultAlignment, &carved[i]));
   }
-  act_a_ = static_cast<float*>(carved[0]);
-  act_b_ = static_cast<float*>(carved[1]);
+  if (dtype == WeightDtype::kF32) {
+    act_a_ = static_cast<float*>(carved[0]);
+    act_b_ = static_cast<float*>(carved[1]);
+  } else {
+    act_f32_ = static_cast<float*>(carved[0]);
+    act_s16_ = static_cast<int16_t*>(carved[1]);
+    scratch_ = carved[2];
+    scratch_bytes_ = blocks[2].bytes;
+  }
   file_ = &file;
   dtype_ = dtype;
   actions_ = actions;
@@ -157,22 +189,30 @@ Status InferenceNetwork::forward_f32(const uint8_t* frame, float* q_out) {
 
 Status InferenceNetwork::forward_s8(const uint8_t* frame, float* q_out) {
   const WeightFile& f = *file_;
-  // conv1: the frame is already uint8 with scale 1/255, so its integer sums are exact.
-  RLS_RETURN_IF_ERROR(kernels::s8_conv2d_direct(conv_shape(0), frame, 1.0f / 255.0f,
-                                                f.tensor(0).s8(), f.tensor(0).scales,
-                                                f.tensor(1).f32(), true, act_a_));
-  // From conv2 on the activations stay f32: int8 weights, dequantised by their row's scale.
-  RLS_RETURN_IF_ERROR(kernels::s8w_conv2d_direct(conv_shape(1), act_a_, f.tensor(2).s8(),
-                                                 f.tensor(2).scales, f.tensor(3).f32(), true,
-                                                 act_b_));
-  RLS_RETURN_IF_ERROR(kernels::s8w_conv2d_direct(conv_shape(2), act_b_, f.tensor(4).s8(),
-                                                 f.tensor(4).scales, f.tensor(5).f32(), true,
-                                                 act_a_));
-  RLS_RETURN_IF_ERROR(kernels::s8w_dense_direct(1, kFc1In, kFc1Out, act_a_, f.tensor(6).s8(),
-                                                f.tensor(6).scales, f.tensor(7).f32(), true,
-                                                act_b_));
-  return kernels::s8w_dense_direct(1, kFc1Out, actions_, act_b_, f.tensor(8).s8(),
-                                   f.tensor(8).scales, f.tensor(9).f32(), false, q_out);
+  // The frame's bytes are its int16 activations already (scale 1/255): conv1's sums are exact.
+  kernels::s16_widen_u8(static_cast<int>(kFrameBytes), frame, act_s16_);
+  float scale = 1.0f / 255.0f;
+  for (int i = 0; i < kConvCount; ++i) {
+    const kernels::Conv2dShape shape = conv_shape(i);
+    RLS_RETURN_IF_ERROR(kernels::s16_conv2d_direct(
+        shape, act_s16_, scale, f.tensor(2 * i).s8(), f.tensor(2 * i).scales,
+        f.tensor(2 * i + 1).f32(), true, act_f32_, scratch_, scratch_bytes_));
+    // The next layer's input: int16 with this frame's own scale, as fine as its int32 sums allow.
+    const int next_k = i + 1 < kConvCount ? conv_shape(i + 1).patch() : kFc1In;
+    const int count = shape.out_h() * shape.out_w() * shape.out_c;
+    RLS_RETURN_IF_ERROR(kernels::s16_quantize_dynamic(
+        count, act_f32_, kernels::s16_activation_max(next_k), act_s16_, &scale));
+  }
+  // conv3's NHWC output is fc1's input flattened H,W,C, the order fc1.weight's columns use.
+  RLS_RETURN_IF_ERROR(kernels::s16_dense_direct(1, kFc1In, kFc1Out, act_s16_, scale,
+                                                f.tensor(6).s8(), f.tensor(6).scales,
+                                                f.tensor(7).f32(), true, act_f32_, scratch_,
+                                                scratch_bytes_));
+  RLS_RETURN_IF_ERROR(kernels::s16_quantize_dynamic(
+      kFc1Out, act_f32_, kernels::s16_activation_max(kFc1Out), act_s16_, &scale));
+  return kernels::s16_dense_direct(1, kFc1Out, actions_, act_s16_, scale, f.tensor(8).s8(),
+                                   f.tensor(8).scales, f.tensor(9).f32(), false, q_out, scratch_,
+                                   scratch_bytes_);
 }
 
 }  // namespace rls::models

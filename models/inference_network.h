@@ -2,16 +2,21 @@
 // the weights are read where they lie (a mapped file, or flash on a Cortex-M), and only the
 // activations live in the arena. Both file dtypes run:
 //   f32: f32 activations, f32 direct convolutions (kernels/direct.h).
-//   int8: int8 weights with per-output-channel scales on f32 activations ("W8A32"). conv1 reads
-//         the uint8 frame and sums in exact int32; every later layer sums int8 weights times f32
-//         activations and applies its row's scale, the f32 bias and ReLU. f32 activations cost
-//         nothing in flash; with calibrated weights they kept the measured agents' Q within
-//         0.0004 (5x5) to 0.0013 (15x15) of the f32 one, where 8-bit activations alone cost
-//         0.004-0.009 and flipped greedy actions (docs/FORMAT.md).
+//   int8: int8 weights with per-output-channel scales on int16 activations ("W8A16",
+//         kernels/direct_s16.h): every layer sums q_x * q_w exactly in int32, then applies
+//         (x_scale * w_scale[oc]), the f32 bias and ReLU in f32; its output is quantised to int16
+//         for the next layer with one scale per tensor taken from that tensor on this frame
+//         (kernels/quantize.h: max |y| maps to the largest integer the next layer's int32 sums
+//         allow, 5,392 to 32,767), so nothing is ever clipped. conv1's input is the frame's bytes
+//         (scale 1/255). Integer sums make every kernel path (scalar, AVX2, AVX-512 VNNI, NEON,
+//         Cortex-M DSP) give the same bits. Against f32 activations (the previous int8 runtime)
+//         this adds at most about 2^-13 of each tensor's range per layer (docs/FORMAT.md).
 //
-// Arena (batch 1), named blocks of the plan, for both dtypes:
-//   act_a 51,200 B (conv1 out, conv3 out) + act_b 20,736 B (conv2 out, fc1 out) = 71,936 B;
-//   the frame is read as uint8 in place (no input buffer).
+// Arena (batch 1), named blocks of the plan:
+//   f32:  act_a 51,200 B (conv1 out, conv3 out) + act_b 20,736 B (conv2 out, fc1 out) = 71,936 B;
+//   int8: act_f32 51,200 B + act_s16 25,600 B + scratch 6,272 B (the DSP path's reordered fc1
+//         input; the most any path's layer needs) = 83,072 B.
+//   The frame is read as uint8 in place (int8: widened into act_s16).
 //
 // Use: WeightFile::open(flash, size, &file); InferenceNetwork::plan(file, "q", plan); carve an
 // arena of plan.total_bytes(); net.bind(file, "q", arena); net.forward(frame, q).
@@ -57,8 +62,12 @@ class InferenceNetwork {
   const WeightFile* file_ = nullptr;
   WeightDtype dtype_ = WeightDtype::kF32;
   int actions_ = 0;
-  float* act_a_ = nullptr;  // conv1 and conv3 outputs
-  float* act_b_ = nullptr;  // conv2 and fc1 outputs
+  float* act_a_ = nullptr;  // f32: conv1 and conv3 outputs
+  float* act_b_ = nullptr;  // f32: conv2 and fc1 outputs
+  float* act_f32_ = nullptr;      // int8: every layer's f32 output
+  int16_t* act_s16_ = nullptr;    // int8: the frame, then every layer's quantised output
+  void* scratch_ = nullptr;       // int8: the kernels' scratch
+  size_t scratch_bytes_ = 0;
 };
 
 }  // namespace rls::models

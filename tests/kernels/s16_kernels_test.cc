@@ -253,13 +253,13 @@ TEST(S16Layers, BadArgumentsAreStatuses) {
   int8_t w[18] = {};
   float scales[2] = {1, 1}, out[8] = {};
   alignas(8) uint8_t scratch[256];
-  EXPECT_EQ(s16_conv2d_direct_scratch_bytes(s), 48u);  // 2 channels x 12 (9 rounded up) x 2 B
-  EXPECT_TRUE(s16_conv2d_direct(s, in, 1, w, scales, nullptr, false, out, scratch, 48).ok());
-  EXPECT_FALSE(s16_conv2d_direct(s, in, 1, w, scales, nullptr, false, out, scratch, 47).ok());
-  EXPECT_FALSE(s16_conv2d_direct(s, in, 1, w, scales, nullptr, false, out, scratch + 4, 64).ok());
-  EXPECT_FALSE(s16_conv2d_direct(s, in, 1, w, nullptr, nullptr, false, out, scratch, 64).ok());
+  EXPECT_EQ(s16_conv2d_direct_scratch_bytes(s), 96u);  // 4 channels x 12 (9 rounded up) x 2 B
+  EXPECT_TRUE(s16_conv2d_direct(s, in, 1, w, scales, nullptr, false, out, scratch, 96).ok());
+  EXPECT_FALSE(s16_conv2d_direct(s, in, 1, w, scales, nullptr, false, out, scratch, 95).ok());
+  EXPECT_FALSE(s16_conv2d_direct(s, in, 1, w, scales, nullptr, false, out, scratch + 4, 128).ok());
+  EXPECT_FALSE(s16_conv2d_direct(s, in, 1, w, nullptr, nullptr, false, out, scratch, 128).ok());
   s.pad = 1;
-  EXPECT_EQ(s16_conv2d_direct(s, in, 1, w, scales, nullptr, false, out, scratch, 64).code(),
+  EXPECT_EQ(s16_conv2d_direct(s, in, 1, w, scales, nullptr, false, out, scratch, 128).code(),
             StatusCode::kUnimplemented);
   EXPECT_EQ(s16_dense_direct_scratch_bytes(9, 3), 24u);
   EXPECT_FALSE(s16_dense_direct(1, 9, 2, in, 1, w, scales, nullptr, false, out, scratch, 23).ok());

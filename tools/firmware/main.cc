@@ -13,6 +13,9 @@
 
 #include "env/digit_renderer.h"
 #include "env/grid_nav.h"
+#include "kernels/direct_s16.h"
+#include "kernels/kernel_path.h"
+#include "kernels/quantize.h"
 #include "models/inference_network.h"
 #include "runtime/arena.h"
 #include "runtime/crc32.h"
@@ -46,6 +49,7 @@ alignas(64) __attribute__((section(".rls_arena"))) uint8_t g_arena[kArenaBytes];
 
 uint8_t g_frame[rls::kFrameBytes];
 float g_q[expected::kActions];
+float g_q_scalar[expected::kActions];
 
 [[noreturn]] void fail(const char* what, const char* detail) {
   Text line;
@@ -80,6 +84,53 @@ struct Counts {
   }
 };
 
+// Where one inference's instructions go: the int8 forward's steps (InferenceNetwork::forward_s8)
+// timed one by one on the arena's memory, after the network is done with it. Diagnostic only;
+// the figure that counts is the whole forward above.
+void print_layer_breakdown(const rls::WeightFile& f, const uint8_t* frame) {
+  namespace k = rls::kernels;
+  float* y = reinterpret_cast<float*>(g_arena);
+  int16_t* x = reinterpret_cast<int16_t*>(g_arena + 51200);
+  void* scratch = g_arena + 51200 + 25600;
+  const size_t scratch_bytes = kArenaBytes - 51200 - 25600;
+  const k::Conv2dShape conv[3] = {{1, 84, 84, 1, 32, 8, 8, 4, 0},
+                                  {1, 20, 20, 32, 64, 4, 4, 2, 0},
+                                  {1, 9, 9, 64, 64, 3, 3, 1, 0}};
+  const int next_k[3] = {512, 576, 3136};
+  uint32_t counts[10];
+  float scale = 1.0f / 255.0f;
+  rls_count_start();
+  k::s16_widen_u8(rls::kFrameBytes, frame, x);
+  counts[0] = rls_count_lap();
+  for (int i = 0; i < 3; ++i) {
+    check(k::s16_conv2d_direct(conv[i], x, scale, f.tensor(2 * i).s8(), f.tensor(2 * i).scales,
+                               f.tensor(2 * i + 1).f32(), true, y, scratch, scratch_bytes),
+          "conv");
+    counts[1 + 2 * i] = rls_count_lap();
+    const int n = conv[i].out_h() * conv[i].out_w() * conv[i].out_c;
+    check(k::s16_quantize_dynamic(n, y, k::s16_activation_max(next_k[i]), x, &scale), "quantize");
+    counts[2 + 2 * i] = rls_count_lap();
+  }
+  check(k::s16_dense_direct(1, 3136, 512, x, scale, f.tensor(6).s8(), f.tensor(6).scales,
+                            f.tensor(7).f32(), true, y, scratch, scratch_bytes),
+        "fc1");
+  counts[7] = rls_count_lap();
+  check(k::s16_quantize_dynamic(512, y, k::s16_activation_max(512), x, &scale), "quantize");
+  counts[8] = rls_count_lap();
+  check(k::s16_dense_direct(1, 512, expected::kActions, x, scale, f.tensor(8).s8(),
+                            f.tensor(8).scales, f.tensor(9).f32(), false, g_q_scalar, scratch,
+                            scratch_bytes),
+        "out");
+  counts[9] = rls_count_lap();
+  static const char* const kNames[10] = {"frame", "conv1", "q1", "conv2", "q2", "conv3",
+                                         "q3",    "fc1",   "q4", "out"};
+  Text line;
+  line.add("instructions by step:");
+  for (int i = 0; i < 10; ++i)
+    line.add(" ").add(kNames[i]).add(" ").add_grouped(counts[i]);
+  rls_semihost_write0(line.add("\n").c_str());
+}
+
 }  // namespace
 
 int main() {
@@ -112,7 +163,9 @@ int main() {
     line.add("instruction counter check: a 2,000,000-instruction loop counts ");
     rls_semihost_write0(line.add_grouped(rls_count_check(1000000)).add("\n").c_str());
   }
-  Counts render_counts, inference_counts;
+  Counts render_counts, inference_counts, scalar_counts;
+  const rls::kernels::KernelPath path = rls::kernels::active_kernel_path();
+  int path_mismatches = 0;
   int action_matches = 0;
   int frame_matches = 0;
   int first_mismatch = 0;
@@ -130,6 +183,15 @@ int main() {
       const rls::Status forward = q.forward(g_frame, g_q);
       inference_counts.add(rls_count_lap());
       check(forward, "forward");
+      // The same frame on the scalar reference kernels: integer sums, so the same bits.
+      check(rls::kernels::set_kernel_path(rls::kernels::KernelPath::kScalar), "kernel path");
+      rls_count_start();
+      check(q.forward(g_frame, g_q_scalar), "forward (scalar)");
+      scalar_counts.add(rls_count_lap());
+      check(rls::kernels::set_kernel_path(path), "kernel path");
+      for (int a = 0; a < q.actions(); ++a) {
+        if (__builtin_memcmp(&g_q[a], &g_q_scalar[a], sizeof(float)) != 0) ++path_mismatches;
+      }
       const int action = rls::models::InferenceNetwork::greedy(g_q, q.actions());
       const bool action_ok = action == expected::kGreedyAction[number - 1];
       frame_matches += frame_ok ? 1 : 0;
@@ -139,16 +201,24 @@ int main() {
     }
   }
 
+  {
+    Text line;
+    line.add("kernel path ").add(rls::kernels::kernel_path_name(path));
+    rls_semihost_write0(line.add("\n").c_str());
+  }
   inference_counts.print("inference");
+  scalar_counts.print("inference on the scalar path");
+  print_layer_breakdown(file, g_frame);
   render_counts.print("frame rendered");
   const int cells = grid.cell_count();
-  const bool pass = action_matches == cells && frame_matches == cells;
+  const bool pass = action_matches == cells && frame_matches == cells && path_mismatches == 0;
   Text line;
   line.add("rlshape-firmware: ").add(pass ? "PASS" : "FAIL").add(": greedy actions ");
   line.add_int(action_matches).add("/").add_int(cells).add(" match the host, frames ");
   line.add_int(frame_matches).add("/").add_int(cells).add(", actions by cell ");
   line.add(actions.c_str());
   if (!pass) line.add(", first mismatch at cell ").add_int(first_mismatch);
+  line.add(", Q of the scalar path ").add(path_mismatches == 0 ? "identical" : "DIFFERS");
   line.add("; arena ").add_grouped(arena.high_water()).add("/").add_grouped(kArenaBytes);
   line.add(" B high-water, stack ").add_grouped(rls_stack_used_bytes()).add("/");
   line.add_grouped(rls_stack_size_bytes()).add(" B used, weights ");

@@ -12,7 +12,7 @@ constexpr int kActions = 4;
 constexpr uint32_t kWeightsPayloadCrc = 0x3e11d7ad;
 
 // The int8 network's arena at batch 1, as InferenceNetwork::plan gives it.
-constexpr unsigned kArenaBytes = 71936;
+constexpr unsigned kArenaBytes = 83072;
 
 // Indexed by cell number - 1 (number = (y + 1) + x * N, env/grid_nav.h).
 constexpr uint32_t kFrameCrc[25] = {
@@ -23,7 +23,7 @@ constexpr uint32_t kFrameCrc[25] = {
     0xb50576ba,
 };
 constexpr uint8_t kGreedyAction[25] = {
-    1, 1, 1, 1, 1, 2, 2, 1, 1, 3, 2, 1, 2, 1, 3, 2, 2, 2, 2, 3, 2, 2, 2, 0, 0,
+    1, 1, 1, 1, 1, 1, 2, 1, 1, 3, 2, 1, 2, 1, 3, 2, 2, 2, 2, 3, 2, 2, 2, 0, 0,
 };
 
 }  // namespace rls::firmware::expected
