@@ -39,6 +39,7 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^cortex-m(4|7|33|35p|55|85)$")
   # enables them (__ARM_FEATURE_DSP). -O2 whatever the build type: at the firmware's -Os GCC
   # spills the tile's accumulators to the stack (about 2.5x the instructions).
   target_sources(rls_kernels PRIVATE direct_cortexm_dsp.cc)
-  set_source_files_properties(direct_cortexm_dsp.cc PROPERTIES COMPILE_OPTIONS "-O2")
+  # quantize.cc likewise: its per-frame int16 quantisation is 0.6 M instructions at -Os.
+  set_source_files_properties(direct_cortexm_dsp.cc quantize.cc PROPERTIES COMPILE_OPTIONS "-O2")
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_CORTEXM_DSP_KERNELS=1)
 endif()

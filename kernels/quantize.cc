@@ -1,6 +1,7 @@
 #include "kernels/quantize.h"
 
 #include <cmath>
+#include <cstring>
 
 namespace rls::kernels {
 
@@ -48,15 +49,26 @@ Status s16_quantize_dynamic(int count, const float* y, int q_max, int16_t* q, fl
                          "pointers",
                          count, q_max);
   }
-  float m = 0;
+  // max |y| on the bit patterns: for non-negative IEEE floats the integer order is the numeric
+  // order, and every infinity or NaN lies at or above 0x7F800000, so one integer maximum per value
+  // finds both the scale and any non-finite value (no float compare and branch per value).
+  uint32_t m_bits = 0;
   for (int i = 0; i < count; ++i) {
-    const float a = std::fabs(y[i]);
-    if (!(a <= 3.4028235e38f)) {  // infinite or NaN (every comparison with NaN is false)
-      return Status::Error(StatusCode::kInvalidArgument,
-                           "s16_quantize_dynamic: value %d is not finite", i);
-    }
-    m = a > m ? a : m;
+    uint32_t bits;
+    std::memcpy(&bits, &y[i], sizeof(bits));
+    bits &= 0x7FFFFFFFu;
+    m_bits = bits > m_bits ? bits : m_bits;
   }
+  if (m_bits >= 0x7F800000u) {
+    for (int i = 0; i < count; ++i) {
+      if (!std::isfinite(y[i])) {
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "s16_quantize_dynamic: value %d is not finite", i);
+      }
+    }
+  }
+  float m;
+  std::memcpy(&m, &m_bits, sizeof(m));
   if (m == 0) {
     *scale = 1.0f;
     for (int i = 0; i < count; ++i)
@@ -67,8 +79,9 @@ Status s16_quantize_dynamic(int count, const float* y, int q_max, int16_t* q, fl
   *scale = m / limit;
   const float inverse = limit / m;
   for (int i = 0; i < count; ++i) {
-    const float a = std::fabs(y[i]) * inverse + 0.5f;
-    int32_t v = a < limit ? static_cast<int32_t>(a) : q_max;
+    // |y| * inverse <= q_max (to a rounding), so the conversion is in range.
+    int32_t v = static_cast<int32_t>(std::fabs(y[i]) * inverse + 0.5f);
+    v = v < q_max ? v : q_max;
     q[i] = static_cast<int16_t>(y[i] < 0 ? -v : v);
   }
   return Status::Ok();
