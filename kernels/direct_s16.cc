@@ -45,12 +45,34 @@ Status check_scratch(const char* what, const void* scratch, size_t have, size_t 
   return Status::Ok();
 }
 
+// internal::s16_epilogue over a block of rows, written branch-free so that compilers vectorise
+// it: `v > 0 ? v : 0` is the epilogue's `!(v > 0) -> 0` (NaN and -0 give +0 in both).
 void apply(int rows, const int32_t* sums, float input_scale, const float* w_scales,
            const float* bias, int first, bool relu, float* out) {
-  for (int r = 0; r < rows; ++r) {
-    const int oc = first + r;
-    out[oc] = internal::s16_epilogue(sums[r], input_scale * w_scales[oc], bias, oc, relu);
+  float* o = out + first;
+  const float* ws = w_scales + first;
+  if (bias != nullptr) {
+    const float* b = bias + first;
+    for (int r = 0; r < rows; ++r)
+      o[r] = static_cast<float>(sums[r]) * (input_scale * ws[r]) + b[r];
+  } else {
+    for (int r = 0; r < rows; ++r)
+      o[r] = static_cast<float>(sums[r]) * (input_scale * ws[r]) + 0.0f;
   }
+  if (relu) {
+    for (int r = 0; r < rows; ++r)
+      o[r] = o[r] > 0 ? o[r] : 0.0f;
+  }
+}
+
+// Copies n int16 (a patch's kernel row): whole 16-byte blocks by fixed-size copies the compiler
+// inlines, the rest one by one (a library memcpy call costs more than these short rows).
+void copy_run(int16_t* dst, const int16_t* src, int n) {
+  int i = 0;
+  for (; i + 8 <= n; i += 8)
+    std::memcpy(dst + i, src + i, 16);
+  for (; i < n; ++i)
+    dst[i] = src[i];
 }
 
 void conv_gathered(GemvFn gemv, const Conv2dShape& s, const int16_t* input, float input_scale,
@@ -68,7 +90,7 @@ void conv_gathered(GemvFn gemv, const Conv2dShape& s, const int16_t* input, floa
         const int16_t* corner = image + static_cast<size_t>(oy) * s.stride * row_stride +
                                 static_cast<size_t>(ox) * s.stride * s.in_c;
         for (int ky = 0; ky < s.kernel_h; ++ky)
-          std::memcpy(patch + ky * run, corner + ky * row_stride, sizeof(int16_t) * run);
+          copy_run(patch + ky * run, corner + ky * row_stride, run);
         float* out = output + ((static_cast<size_t>(b) * out_h + oy) * out_w + ox) * s.out_c;
         for (int oc = 0; oc < s.out_c; oc += kRowsPerCall) {
           const int rows = s.out_c - oc < kRowsPerCall ? s.out_c - oc : kRowsPerCall;

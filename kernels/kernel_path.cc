@@ -89,7 +89,14 @@ bool kernel_path_supported(KernelPath path) {
 
 bool cpu_has_avx512_vnni() {
 #if defined(RLS_HAVE_AVX512_KERNELS) && (defined(__x86_64__) || defined(__i386__))
-  return x86_has_avx512_vnni();
+  // Asked on every layer call: cpuid is slow (in a VM it traps to the hypervisor), so once.
+  static std::atomic<int> known{-1};
+  int has = known.load(std::memory_order_relaxed);
+  if (has < 0) {
+    has = x86_has_avx512_vnni() ? 1 : 0;
+    known.store(has, std::memory_order_relaxed);
+  }
+  return has == 1;
 #else
   return false;
 #endif
