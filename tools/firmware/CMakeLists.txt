@@ -35,7 +35,7 @@ enable_language(ASM)
 set(RLS_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
 
 add_executable(rlshape-firmware main.cc startup_cm7.c semihosting.c tiny_printf.c
-               instruction_count.c weights.S)
+               instruction_count.c kernel_check.cc weights.S)
 set_target_properties(rlshape-firmware PROPERTIES SUFFIX .elf LINK_DEPENDS ${RLS_LINKER_SCRIPT})
 target_link_libraries(rlshape-firmware PRIVATE rls_models rls_env rls_kernels rls_runtime)
 target_include_directories(rlshape-firmware PRIVATE ${PROJECT_SOURCE_DIR})

@@ -22,6 +22,7 @@
 #include "runtime/environment.h"
 #include "runtime/weight_file.h"
 #include "tools/firmware/instruction_count.h"
+#include "tools/firmware/kernel_check.h"
 #include "tools/firmware/semihosting.h"
 #include "tools/firmware/text.h"
 #include "tools/firmware/weights/q5x5_int8_expected.h"
@@ -209,9 +210,20 @@ int main() {
   inference_counts.print("inference");
   scalar_counts.print("inference on the scalar path");
   print_layer_breakdown(file, g_frame);
+  // The network is done with the arena: lend it to the kernels' own check.
+  const rls::firmware::KernelCheck kernel_check =
+      rls::firmware::check_dsp_kernels(g_arena, sizeof(g_arena));
+  {
+    Text line;
+    line.add("DSP kernels against the scalar references: ").add_int(kernel_check.cases);
+    line.add(" ragged cases, ").add_int(kernel_check.mismatches).add(" differ");
+    if (kernel_check.first_bad >= 0) line.add(" (first: case ").add_int(kernel_check.first_bad).add(")");
+    rls_semihost_write0(line.add("\n").c_str());
+  }
   render_counts.print("frame rendered");
   const int cells = grid.cell_count();
-  const bool pass = action_matches == cells && frame_matches == cells && path_mismatches == 0;
+  const bool pass = action_matches == cells && frame_matches == cells && path_mismatches == 0 &&
+                    kernel_check.mismatches == 0 && kernel_check.cases > 0;
   Text line;
   line.add("rlshape-firmware: ").add(pass ? "PASS" : "FAIL").add(": greedy actions ");
   line.add_int(action_matches).add("/").add_int(cells).add(" match the host, frames ");
