@@ -71,9 +71,9 @@ TEST(S16Quantize, RandomTensorsStayWithinHalfAStep) {
     std::vector<int16_t> q(count);
     float scale = 0;
     ASSERT_TRUE(s16_quantize_dynamic(count, y.data(), q_max, q.data(), &scale).ok());
-    double m = 0;
+    float m = 0;
     for (float v : y)
-      m = std::fmax(m, std::fabs(v));
+      if (std::fabs(v) > m) m = std::fabs(v);
     int largest = 0;
     for (int i = 0; i < count; ++i) {
       ASSERT_LE(std::abs(int{q[i]}), q_max);

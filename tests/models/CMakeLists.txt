@@ -15,4 +15,6 @@ rls_add_test(models_learning_tests WHOLE LABEL models slow TIMEOUT 900
 if(TARGET rls_export)
   rls_add_test(models_inference_tests LABEL models SOURCES inference_network_test.cc
     LIBS rls_export rls_models rls_env)
+  # Its W8A16 reference must round as the libraries do (no FMA contraction, RlsWarnings.cmake).
+  target_compile_options(models_inference_tests PRIVATE -ffp-contract=off)
 endif()
