@@ -42,10 +42,10 @@ inline uint32_t sxtb16_ror8(uint32_t v) {
 
 // Bytes w0 w1 w2 w3 of v as the int16 pairs (w0, w1) and (w2, w3).
 inline void widen4(uint32_t v, uint32_t* lo_pair, uint32_t* hi_pair) {
-  const uint32_t even = static_cast<uint32_t>(__sxtb16(v));                     // (w0, w2)
-  const uint32_t odd = sxtb16_ror8(v);                                  // (w1, w3)
-  *lo_pair = (even & 0xFFFFu) | (odd << 16);                                    // PKHBT
-  *hi_pair = (odd & 0xFFFF0000u) | (even >> 16);                                // PKHTB
+  const uint32_t even = static_cast<uint32_t>(__sxtb16(v));  // (w0, w2)
+  const uint32_t odd = sxtb16_ror8(v);                       // (w1, w3)
+  *lo_pair = (even & 0xFFFFu) | (odd << 16);                 // PKHBT
+  *hi_pair = (odd & 0xFFFF0000u) | (even >> 16);             // PKHTB
 }
 
 inline int32_t smlad(uint32_t a, uint32_t b, int32_t acc) {
@@ -76,19 +76,19 @@ struct Sums {
 // SMLAD; the loop's compare and branch come once per two groups where run % 8 == 0: 12
 // instructions for 16 MACs. Written in assembly because GCC splits the weight loads into eight
 // LDR and, at -Os, spills the accumulators.
-#define RLS_DSP_GROUP                         \
-  "ldrd  %[x0], %[x1], [%[x]], #8\n\t"        \
-  "ldm   %[w]!, {r8, r9, r10, r11}\n\t"       \
-  "smlad %[s0], r8, %[x0], %[s0]\n\t"         \
-  "smlad %[s0], r9, %[x1], %[s0]\n\t"         \
-  "smlad %[s1], r10, %[x0], %[s1]\n\t"        \
-  "smlad %[s1], r11, %[x1], %[s1]\n\t"        \
-  "ldm   %[w]!, {r8, r9, r10, r11}\n\t"       \
-  "smlad %[s2], r8, %[x0], %[s2]\n\t"         \
-  "smlad %[s2], r9, %[x1], %[s2]\n\t"         \
-  "smlad %[s3], r10, %[x0], %[s3]\n\t"        \
+#define RLS_DSP_GROUP                   \
+  "ldrd  %[x0], %[x1], [%[x]], #8\n\t"  \
+  "ldm   %[w]!, {r8, r9, r10, r11}\n\t" \
+  "smlad %[s0], r8, %[x0], %[s0]\n\t"   \
+  "smlad %[s0], r9, %[x1], %[s0]\n\t"   \
+  "smlad %[s1], r10, %[x0], %[s1]\n\t"  \
+  "smlad %[s1], r11, %[x1], %[s1]\n\t"  \
+  "ldm   %[w]!, {r8, r9, r10, r11}\n\t" \
+  "smlad %[s2], r8, %[x0], %[s2]\n\t"   \
+  "smlad %[s2], r9, %[x1], %[s2]\n\t"   \
+  "smlad %[s3], r10, %[x0], %[s3]\n\t"  \
   "smlad %[s3], r11, %[x1], %[s3]\n\t"
-#define RLS_DSP_TILE_OPERANDS                                                                 \
+#define RLS_DSP_TILE_OPERANDS                                                             \
   : [s0] "+r"(s0), [s1] "+r"(s1), [s2] "+r"(s2), [s3] "+r"(s3), [x] "+r"(x), [w] "+r"(w), \
     [x0] "=&r"(x0), [x1] "=&r"(x1)
 
@@ -100,15 +100,14 @@ inline Sums tile_4x1(const int16_t* pixel, size_t row_stride, int kh, int run, c
     const Word* x = reinterpret_cast<const Word*>(pixel);
     const uint32_t step = static_cast<uint32_t>((row_stride - 8) * sizeof(int16_t));
     int rows = kh;
-    __asm__ volatile(
-        "1:\n\t" RLS_DSP_GROUP RLS_DSP_GROUP
-        "ldr   %[x0], %[step]\n\t"
-        "add   %[x], %[x], %[x0]\n\t"
-        "subs  %[rows], %[rows], #1\n\t"
-        "bne   1b"
-        RLS_DSP_TILE_OPERANDS, [rows] "+r"(rows)
-        : [step] "m"(step)
-        : "r8", "r9", "r10", "r11", "cc", "memory");
+    __asm__ volatile("1:\n\t" RLS_DSP_GROUP RLS_DSP_GROUP
+                     "ldr   %[x0], %[step]\n\t"
+                     "add   %[x], %[x], %[x0]\n\t"
+                     "subs  %[rows], %[rows], #1\n\t"
+                     "bne   1b" RLS_DSP_TILE_OPERANDS,
+                     [rows] "+r"(rows)
+                     : [step] "m"(step)
+                     : "r8", "r9", "r10", "r11", "cc", "memory");
     return Sums{{s0, s1, s2, s3}};
   }
   for (int ky = 0; ky < kh; ++ky) {
@@ -117,15 +116,13 @@ inline Sums tile_4x1(const int16_t* pixel, size_t row_stride, int kh, int run, c
     if (run % 8 == 0) {
       __asm__ volatile("1:\n\t" RLS_DSP_GROUP RLS_DSP_GROUP
                        "cmp   %[x], %[end]\n\t"
-                       "bne   1b"
-                       RLS_DSP_TILE_OPERANDS
+                       "bne   1b" RLS_DSP_TILE_OPERANDS
                        : [end] "r"(end)
                        : "r8", "r9", "r10", "r11", "cc", "memory");
     } else {
       __asm__ volatile("1:\n\t" RLS_DSP_GROUP
                        "cmp   %[x], %[end]\n\t"
-                       "bne   1b"
-                       RLS_DSP_TILE_OPERANDS
+                       "bne   1b" RLS_DSP_TILE_OPERANDS
                        : [end] "r"(end)
                        : "r8", "r9", "r10", "r11", "cc", "memory");
     }

@@ -131,8 +131,8 @@ Status s16_conv2d_direct(const Conv2dShape& s, const int16_t* input, float input
   const KernelPath path = active_kernel_path();
 #if defined(RLS_HAVE_CORTEXM_DSP_KERNELS)
   if (path == KernelPath::kCortexMDsp &&
-      internal::s16_conv2d_cortexm_dsp(s, input, input_scale, weights, w_scales, bias, relu,
-                                       output, scratch, scratch_bytes)) {
+      internal::s16_conv2d_cortexm_dsp(s, input, input_scale, weights, w_scales, bias, relu, output,
+                                       scratch, scratch_bytes)) {
     return Status::Ok();
   }
 #endif
@@ -148,8 +148,8 @@ Status s16_conv2d_direct(const Conv2dShape& s, const int16_t* input, float input
 Status s16_dense_direct(int batch, int in, int out, const int16_t* x, float x_scale,
                         const int8_t* weights, const float* w_scales, const float* bias, bool relu,
                         float* y, void* scratch, size_t scratch_bytes) {
-  if (batch < 1 || in < 1 || out < 1 || x == nullptr || weights == nullptr ||
-      w_scales == nullptr || y == nullptr) {
+  if (batch < 1 || in < 1 || out < 1 || x == nullptr || weights == nullptr || w_scales == nullptr ||
+      y == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument,
                          "s16_dense_direct: batch %d, in %d, out %d (>= 1), non-null x, w, "
                          "scales, y",

@@ -46,8 +46,8 @@ void s16s8_gemv_avx512_vnni(int rows, int k, const int16_t* x, const int8_t* w, 
     // Four rows reduced together: 16 lanes each -> one int32 per row (wrapping adds).
     const __m512i s01 = _mm512_add_epi32(_mm512_unpacklo_epi32(a0, a1),
                                          _mm512_unpackhi_epi32(a0, a1));  // r0 r1 r0 r1 ...
-    const __m512i s23 = _mm512_add_epi32(_mm512_unpacklo_epi32(a2, a3),
-                                         _mm512_unpackhi_epi32(a2, a3));
+    const __m512i s23 =
+        _mm512_add_epi32(_mm512_unpacklo_epi32(a2, a3), _mm512_unpackhi_epi32(a2, a3));
     const __m512i s = _mm512_add_epi32(_mm512_unpacklo_epi64(s01, s23),
                                        _mm512_unpackhi_epi64(s01, s23));  // r0 r1 r2 r3 x4
     const __m256i h = _mm256_add_epi32(_mm512_castsi512_si256(s), _mm512_extracti64x4_epi64(s, 1));

@@ -40,8 +40,8 @@ void s16_dense_direct_reference(int batch, int in, int out, const int16_t* x, fl
       for (int i = 0; i < in; ++i)
         sum += static_cast<uint32_t>(int32_t{x[static_cast<size_t>(b) * in + i]} *
                                      int32_t{weights[static_cast<size_t>(o) * in + i]});
-      y[static_cast<size_t>(b) * out + o] = internal::s16_epilogue(
-          static_cast<int32_t>(sum), x_scale * w_scales[o], bias, o, relu);
+      y[static_cast<size_t>(b) * out + o] =
+          internal::s16_epilogue(static_cast<int32_t>(sum), x_scale * w_scales[o], bias, o, relu);
     }
 }
 

@@ -42,8 +42,7 @@ int s16_activation_max(int k) {
 }
 
 Status s16_quantize_dynamic(int count, const float* y, int q_max, int16_t* q, float* scale) {
-  if (count < 1 || q_max < 1 || q_max > 32767 || y == nullptr || q == nullptr ||
-      scale == nullptr) {
+  if (count < 1 || q_max < 1 || q_max > 32767 || y == nullptr || q == nullptr || scale == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument,
                          "s16_quantize_dynamic: count %d (>= 1), q_max %d (1..32767), non-null "
                          "pointers",

@@ -204,10 +204,9 @@ Status InferenceNetwork::forward_s8(const uint8_t* frame, float* q_out) {
         count, act_f32_, kernels::s16_activation_max(next_k), act_s16_, &scale));
   }
   // conv3's NHWC output is fc1's input flattened H,W,C, the order fc1.weight's columns use.
-  RLS_RETURN_IF_ERROR(kernels::s16_dense_direct(1, kFc1In, kFc1Out, act_s16_, scale,
-                                                f.tensor(6).s8(), f.tensor(6).scales,
-                                                f.tensor(7).f32(), true, act_f32_, scratch_,
-                                                scratch_bytes_));
+  RLS_RETURN_IF_ERROR(kernels::s16_dense_direct(
+      1, kFc1In, kFc1Out, act_s16_, scale, f.tensor(6).s8(), f.tensor(6).scales, f.tensor(7).f32(),
+      true, act_f32_, scratch_, scratch_bytes_));
   RLS_RETURN_IF_ERROR(kernels::s16_quantize_dynamic(
       kFc1Out, act_f32_, kernels::s16_activation_max(kFc1Out), act_s16_, &scale));
   return kernels::s16_dense_direct(1, kFc1Out, actions_, act_s16_, scale, f.tensor(8).s8(),

@@ -62,11 +62,11 @@ class InferenceNetwork {
   const WeightFile* file_ = nullptr;
   WeightDtype dtype_ = WeightDtype::kF32;
   int actions_ = 0;
-  float* act_a_ = nullptr;  // f32: conv1 and conv3 outputs
-  float* act_b_ = nullptr;  // f32: conv2 and fc1 outputs
-  float* act_f32_ = nullptr;      // int8: every layer's f32 output
-  int16_t* act_s16_ = nullptr;    // int8: the frame, then every layer's quantised output
-  void* scratch_ = nullptr;       // int8: the kernels' scratch
+  float* act_a_ = nullptr;      // f32: conv1 and conv3 outputs
+  float* act_b_ = nullptr;      // f32: conv2 and fc1 outputs
+  float* act_f32_ = nullptr;    // int8: every layer's f32 output
+  int16_t* act_s16_ = nullptr;  // int8: the frame, then every layer's quantised output
+  void* scratch_ = nullptr;     // int8: the kernels' scratch
   size_t scratch_bytes_ = 0;
 };
 

@@ -141,9 +141,8 @@ std::vector<float> run_conv(const ConvCase& c) {
   return out;
 }
 
-const Conv2dShape kDqnConvs[3] = {{1, 84, 84, 1, 32, 8, 8, 4, 0},
-                                  {1, 20, 20, 32, 64, 4, 4, 2, 0},
-                                  {1, 9, 9, 64, 64, 3, 3, 1, 0}};
+const Conv2dShape kDqnConvs[3] = {
+    {1, 84, 84, 1, 32, 8, 8, 4, 0}, {1, 20, 20, 32, 64, 4, 4, 2, 0}, {1, 9, 9, 64, 64, 3, 3, 1, 0}};
 
 TEST(S16Conv, ReferenceIsTheInt64Definition) {
   TestRng rng(41);
@@ -161,20 +160,19 @@ TEST(S16Conv, ReferenceIsTheInt64Definition) {
             for (int ky = 0; ky < s.kernel_h; ++ky)
               for (int kx = 0; kx < s.kernel_w; ++kx)
                 for (int ic = 0; ic < s.in_c; ++ic)
-                  sum += int64_t{c.in[((static_cast<size_t>(b) * s.in_h + oy * s.stride + ky) *
-                                           s.in_w +
-                                       ox * s.stride + kx) *
-                                          s.in_c +
-                                      ic]} *
-                         c.w[((static_cast<size_t>(oc) * s.kernel_h + ky) * s.kernel_w + kx) *
-                                 s.in_c +
-                             ic];
+                  sum +=
+                      int64_t{
+                          c.in[((static_cast<size_t>(b) * s.in_h + oy * s.stride + ky) * s.in_w +
+                                ox * s.stride + kx) *
+                                   s.in_c +
+                               ic]} *
+                      c.w[((static_cast<size_t>(oc) * s.kernel_h + ky) * s.kernel_w + kx) * s.in_c +
+                          ic];
             ASSERT_LT(std::llabs(sum), int64_t{1} << 31);
             float want = static_cast<float>(sum) * (c.in_scale * c.scales[oc]) + c.bias[oc];
             if (c.relu && !(want > 0)) want = 0;
-            const size_t at = ((static_cast<size_t>(b) * s.out_h() + oy) * s.out_w() + ox) *
-                                  s.out_c +
-                              oc;
+            const size_t at =
+                ((static_cast<size_t>(b) * s.out_h() + oy) * s.out_w() + ox) * s.out_c + oc;
             ASSERT_EQ(got[at], want) << trial;
           }
   }

@@ -125,8 +125,11 @@ TEST(InferenceNetwork, Int8FileStaysCloseToF32) {
 struct W8A16Layer {
   int in_side, in_c, out_c, kernel, stride;  // a dense layer: in_side 1, kernel 1
 };
-constexpr W8A16Layer kW8A16Layers[5] = {{84, 1, 32, 8, 4},   {20, 32, 64, 4, 2}, {9, 64, 64, 3, 1},
-                                        {1, 3136, 512, 1, 1}, {1, 512, 4, 1, 1}};
+constexpr W8A16Layer kW8A16Layers[5] = {{84, 1, 32, 8, 4},
+                                        {20, 32, 64, 4, 2},
+                                        {9, 64, 64, 3, 1},
+                                        {1, 3136, 512, 1, 1},
+                                        {1, 512, 4, 1, 1}};
 
 void w8a16_forward(const WeightFile& file, const uint8_t* frame, float* q_out) {
   std::vector<int32_t> x(frame, frame + kFrameBytes);
@@ -145,9 +148,10 @@ void w8a16_forward(const WeightFile& file, const uint8_t* frame, float* q_out) {
           for (int ky = 0; ky < L.kernel; ++ky)
             for (int kx = 0; kx < L.kernel; ++kx)
               for (int ic = 0; ic < L.in_c; ++ic)
-                sum += int64_t{x[((oy * L.stride + ky) * L.in_side + ox * L.stride + kx) * L.in_c +
-                                 ic]} *
-                       w.s8()[static_cast<size_t>(oc) * patch + (ky * L.kernel + kx) * L.in_c + ic];
+                sum +=
+                    int64_t{
+                        x[((oy * L.stride + ky) * L.in_side + ox * L.stride + kx) * L.in_c + ic]} *
+                    w.s8()[static_cast<size_t>(oc) * patch + (ky * L.kernel + kx) * L.in_c + ic];
           EXPECT_LT(std::llabs(sum), int64_t{1} << 31);
           float v = static_cast<float>(sum) * (x_scale * w.scales[oc]) + bias[oc];
           if (l < 4 && !(v > 0)) v = 0;
@@ -180,8 +184,8 @@ TEST(InferenceNetwork, Int8FileIsTheDocumentedW8A16Function) {
   Reference ref(8);
   auto s8 = bind_file(ref.net.parameters(), WeightDtype::kS8);
   using kernels::KernelPath;
-  for (KernelPath path : {KernelPath::kScalar, KernelPath::kAvx2Fma, KernelPath::kAvx512,
-                          KernelPath::kNeon}) {
+  for (KernelPath path :
+       {KernelPath::kScalar, KernelPath::kAvx2Fma, KernelPath::kAvx512, KernelPath::kNeon}) {
     if (!kernels::kernel_path_supported(path)) continue;
     ASSERT_TRUE(kernels::set_kernel_path(path).ok());
     for (const auto& frame : grid_frames(5)) {

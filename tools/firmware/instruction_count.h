@@ -23,7 +23,8 @@ void rls_count_start(void);
 /* Instructions since rls_count_start(), in units of 40; UINT32_MAX if the 24-bit counter wrapped
  * (an interval over 671 million instructions). Restarts the count. */
 uint32_t rls_count_lap(void);
-/* Times a loop of exactly `iterations` x 2 instructions (subs; bne): returns what the counter saw. */
+/* Times a loop of exactly `iterations` x 2 instructions (subs; bne): returns what the counter saw.
+ */
 uint32_t rls_count_check(uint32_t iterations);
 
 #ifdef __cplusplus

@@ -53,11 +53,10 @@ KernelCheck check_dsp_kernels(uint8_t* memory, size_t bytes) {
     const bool dense = c % 5 == 4;
     const size_t in_count = static_cast<size_t>(s.in_h) * s.in_w * s.in_c + 1;
     const int in = rng.range(1, 300), out = rng.range(1, 13);
-    const size_t w_count = dense ? static_cast<size_t>(in) * out
-                                 : static_cast<size_t>(s.out_c) * s.patch();
+    const size_t w_count =
+        dense ? static_cast<size_t>(in) * out : static_cast<size_t>(s.out_c) * s.patch();
     const size_t out_count =
-        dense ? static_cast<size_t>(out)
-              : static_cast<size_t>(s.out_h()) * s.out_w() * s.out_c;
+        dense ? static_cast<size_t>(out) : static_cast<size_t>(s.out_h()) * s.out_w() * s.out_c;
     if (in_count > kInput || w_count > kWeights || out_count > kOutput) continue;
     const int q_max = kernels::s16_activation_max(dense ? in : s.patch());
     for (size_t i = 0; i < kInput; ++i)

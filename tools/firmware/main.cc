@@ -123,8 +123,8 @@ void print_layer_breakdown(const rls::WeightFile& f, const uint8_t* frame) {
                             scratch_bytes),
         "out");
   counts[9] = rls_count_lap();
-  static const char* const kNames[10] = {"frame", "conv1", "q1", "conv2", "q2", "conv3",
-                                         "q3",    "fc1",   "q4", "out"};
+  static const char* const kNames[10] = {"frame", "conv1", "q1",  "conv2", "q2",
+                                         "conv3", "q3",    "fc1", "q4",    "out"};
   Text line;
   line.add("instructions by step:");
   for (int i = 0; i < 10; ++i)
@@ -217,7 +217,8 @@ int main() {
     Text line;
     line.add("DSP kernels against the scalar references: ").add_int(kernel_check.cases);
     line.add(" ragged cases, ").add_int(kernel_check.mismatches).add(" differ");
-    if (kernel_check.first_bad >= 0) line.add(" (first: case ").add_int(kernel_check.first_bad).add(")");
+    if (kernel_check.first_bad >= 0)
+      line.add(" (first: case ").add_int(kernel_check.first_bad).add(")");
     rls_semihost_write0(line.add("\n").c_str());
   }
   render_counts.print("frame rendered");
