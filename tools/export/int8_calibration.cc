@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "kernels/direct.h"
+#include "kernels/direct_s16.h"
 #include "kernels/quantize.h"
 #include "models/network.h"
 #include "runtime/environment.h"
@@ -76,6 +77,37 @@ Status forward_s8(int layer, const LayerSpec& spec, const uint8_t* frame, const 
   }
   return kernels::s8w_dense_direct(1, spec.in, spec.out, input, l.values.data(), l.scales.data(),
                                    l.bias.data(), false, out);
+}
+
+// Q of one frame exactly as the int8 runtime computes it (models/inference_network.cc: int16
+// activations quantised per tensor, exact int32 sums), for the report.
+Status runtime_q(const CalibratedLayer* layers, int actions, const uint8_t* frame, float* q) {
+  std::vector<int16_t> x(static_cast<size_t>(kFrameBytes) > 12800 ? kFrameBytes : 12800);
+  std::vector<float> y(12800);
+  std::vector<uint64_t> scratch(1024);  // 8 KB: more than any layer's scratch query
+  kernels::s16_widen_u8(kFrameBytes, frame, x.data());
+  float scale = 1.0f / 255.0f;
+  for (int layer = 0; layer < models::kLayerCount; ++layer) {
+    const LayerSpec spec = layer_spec(layer, actions);
+    const CalibratedLayer& l = layers[layer];
+    const bool last = layer == models::kLayerCount - 1;
+    float* out = last ? q : y.data();
+    if (spec.conv) {
+      RLS_RETURN_IF_ERROR(kernels::s16_conv2d_direct(
+          spec.shape(), x.data(), scale, l.values.data(), l.scales.data(), l.bias.data(), true, out,
+          scratch.data(), scratch.size() * sizeof(uint64_t)));
+    } else {
+      RLS_RETURN_IF_ERROR(kernels::s16_dense_direct(
+          1, spec.in, spec.out, x.data(), scale, l.values.data(), l.scales.data(), l.bias.data(),
+          !last, out, scratch.data(), scratch.size() * sizeof(uint64_t)));
+    }
+    if (last) break;
+    const int next_k = layer_spec(layer + 1, actions).cols();
+    RLS_RETURN_IF_ERROR(kernels::s16_quantize_dynamic(static_cast<int>(spec.out_count()), y.data(),
+                                                      kernels::s16_activation_max(next_k), x.data(),
+                                                      &scale));
+  }
+  return Status::Ok();
 }
 
 // The layer input under output position (oy, ox) as a weight row orders it: [kh][kw][in_c] for a
@@ -284,6 +316,8 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
     s8_in[f] = f32_in[f];
   }
   std::vector<float> f32_out, s8_out, plain_out;
+  std::vector<float> f32_q(count * static_cast<size_t>(actions));  // the f32 pipeline's Q
+  CalibratedLayer plains[models::kLayerCount];
   double max_plain = 0, max_calibrated = 0;
   for (int layer = 0; layer < models::kLayerCount; ++layer) {
     const LayerSpec spec = layer_spec(layer, actions);
@@ -302,6 +336,7 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
     plain.bias.assign(b, b + rows);
     RLS_RETURN_IF_ERROR(
         kernels::s8_quantize_rows(rows, cols, w, plain.values.data(), plain.scales.data()));
+    plains[layer] = plain;
 
     CalibratedLayer& l = out->layers[layer];
     l.values.resize(static_cast<size_t>(rows) * cols);
@@ -345,10 +380,7 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
       RLS_RETURN_IF_ERROR(
           forward_s8(layer, spec, frame, plain_in[f].data(), plain, plain_out.data()));
       if (last) {
-        for (size_t i = 0; i < outs; ++i) {
-          max_calibrated = std::max(max_calibrated, std::fabs(double{s8_out[i]} - f32_out[i]));
-          max_plain = std::max(max_plain, std::fabs(double{plain_out[i]} - f32_out[i]));
-        }
+        std::copy(f32_out.begin(), f32_out.end(), f32_q.begin() + f * outs);
         continue;
       }
       for (size_t i = 0; i < outs; ++i) {
@@ -360,6 +392,18 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
       s8_in[f] = s8_out;
       plain_in[f] = plain_out;
     }
+  }
+  // The report: the runtime's own Q with both roundings against the f32 pipeline's.
+  std::vector<float> q(static_cast<size_t>(actions));
+  for (size_t f = 0; f < count; ++f) {
+    const uint8_t* frame = frames + f * kFrameBytes;
+    const float* want = f32_q.data() + f * static_cast<size_t>(actions);
+    RLS_RETURN_IF_ERROR(runtime_q(out->layers, actions, frame, q.data()));
+    for (int a = 0; a < actions; ++a)
+      max_calibrated = std::max(max_calibrated, std::fabs(double{q[a]} - want[a]));
+    RLS_RETURN_IF_ERROR(runtime_q(plains, actions, frame, q.data()));
+    for (int a = 0; a < actions; ++a)
+      max_plain = std::max(max_plain, std::fabs(double{q[a]} - want[a]));
   }
   out->report.frames = frame_count;
   out->report.max_q_error_plain = max_plain;

@@ -121,7 +121,7 @@ rls_export_cli_test(no_run PROGRAM rlshape-export EXIT 1 ONE_LINE_ERROR
 # rlshape-sim eval runs both files.
 rls_export_cli_test(eval_int8_vs_f32 PROGRAM rlshape-sim EXIT 0 FIXTURES "export_q8;export_q32"
   ARGS "eval --weights ${EXPORT_OUT}/q8.rlsw --grid 2 --reference ${EXPORT_OUT}/q.rlsw"
-  STDOUT "int8, 4 actions\\) on 2x2: test session .*arena 71,936 B.*greedy action agrees on [0-9]+ of 4 states")
+  STDOUT "int8, 4 actions\\) on 2x2: test session .*arena 83,072 B.*greedy action agrees on [0-9]+ of 4 states")
 rls_export_cli_test(eval_dump_q PROGRAM rlshape-sim EXIT 0 FIXTURES export_q32
   ARGS "eval --weights ${EXPORT_OUT}/q.rlsw --grid 2 --dump-q"
   STDOUT "^cell,q0,q1,q2,q3\n1,[-0-9.e]+,[-0-9.e]+,[-0-9.e]+,[-0-9.e]+\n2,.*\n4,[^\n]*\n$")
