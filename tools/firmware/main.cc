@@ -89,6 +89,8 @@ struct Counts {
 // timed one by one on the arena's memory, after the network is done with it. Diagnostic only;
 // the figure that counts is the whole forward above.
 void print_layer_breakdown(const rls::WeightFile& f, const uint8_t* frame) {
+  // The plan's blocks in order (models/inference_network.h): act_f32, act_s16, scratch.
+  static_assert(kArenaBytes == 51200 + 25600 + 6272, "the int8 arena's layout changed");
   namespace k = rls::kernels;
   float* y = reinterpret_cast<float*>(g_arena);
   int16_t* x = reinterpret_cast<int16_t*>(g_arena + 51200);
