@@ -52,6 +52,7 @@ Status s16_quantize_dynamic(int count, const float* y, int q_max, int16_t* q, fl
   // order, and every infinity or NaN lies at or above 0x7F800000, so one integer maximum per value
   // finds both the scale and any non-finite value (no float compare and branch per value).
   uint32_t m_bits = 0;
+#pragma GCC unroll 4
   for (int i = 0; i < count; ++i) {
     uint32_t bits;
     std::memcpy(&bits, &y[i], sizeof(bits));
@@ -77,6 +78,7 @@ Status s16_quantize_dynamic(int count, const float* y, int q_max, int16_t* q, fl
   const float limit = static_cast<float>(q_max);
   *scale = m / limit;
   const float inverse = limit / m;
+#pragma GCC unroll 4
   for (int i = 0; i < count; ++i) {
     // |y| * inverse <= q_max (to a rounding), so the conversion is in range.
     int32_t v = static_cast<int32_t>(std::fabs(y[i]) * inverse + 0.5f);
