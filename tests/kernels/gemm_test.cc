@@ -3,7 +3,7 @@
 // (including beta = 0 over a C full of NaN), the epilogue, and 1, 2 and 3 workers.
 //
 // Tolerance. Every path forms each C element from k products accumulated in float (with or
-// without FMA, in k blocks of at most 320 whose partial results alpha * acc are added to C), then
+// without FMA, in k blocks of at most 320 (256 on AVX-512) whose partial results alpha * acc are added to C), then
 // beta * C, the bias and ReLU. By the standard bound on recursive summation (Higham, Thm 3.1) the
 // computed value differs from the exact one by at most gamma_n * S with S = |alpha| sum |a||b| +
 // |beta||c| + |bias|, n = k + 2 * (number of k blocks) + 4 roundings, gamma_n = n u / (1 - n u),
@@ -215,9 +215,10 @@ GemmShape make_shape(int m, int n, int k, bool trans_a, bool trans_b, int pad = 
   return s;
 }
 
-// Sizes around every blocking boundary of the paths: MR = 6 (AVX2) / 8 (NEON), NR = 16 / 12,
-// KC <= 320 with k split into equal blocks, NC = 512, MC = 256 KB / (4 KC) rows (204 at KC = 320,
-// 1,024 at KC = 64), plus 1 and primes.
+// Sizes around every blocking boundary of the paths: MR = 6 (AVX2) / 12 (AVX-512) / 8 (NEON),
+// NR = 16 / 32 / 12, KC <= 320 (AVX2) or 256 (AVX-512) with k split into equal blocks, NC = 512,
+// MC = 256 KB / (4 KC) rows (204 at KC = 320, 1,024 at KC = 64), the C^T choice at m = 24 and 64
+// and n = 16, plus 1 and primes.
 const int kRowSizes[] = {1,  2,  3,  4,  5,  6,  7,  8,  9,  11, 12,  13,  17,  23,  24,
                          25, 31, 32, 33, 37, 47, 48, 49, 61, 97, 127, 203, 204, 205, 211};
 const int kColSizes[] = {1,  2,  3,  4,  5,  7,  8,  9,  11, 12, 13, 15,  16,  17,  23,
