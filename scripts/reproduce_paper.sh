@@ -27,6 +27,8 @@
 # Environment (for testing on a tiny budget; the defaults are the paper's protocol):
 #   SIM=path          rlshape-sim to use (default build/release/tools/sim/rlshape-sim, built if
 #                     missing)
+#   SIM_COMMIT=rev    the commit SIM was built from, recorded in sessions.txt (default: a file
+#                     COMMIT beside SIM, else this checkout's HEAD when SIM is the default build)
 #   JOBS=2 SEEDS=3    runs at a time, seeds per curve
 #   STEPS_PER_EPOCH=2500  EPOCHS_5=60  EPOCHS_15=200  EPOCHS_30=300  EPOCHS_30_REST=300
 #   EXTRA_FLAGS="..." more train flags for every run (changes the configuration: use only to test)
@@ -52,8 +54,15 @@ seeds=${SEEDS:-3}
 jobs=${JOBS:-2}
 sync_seconds=${SYNC_SECONDS:-300}
 read -r -a extra <<<"${EXTRA_FLAGS:-}"
-commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
-[ -z "$(git status --porcelain --untracked-files=no 2>/dev/null)" ] || commit="$commit+dirty"
+# The commit that built the binary, not this checkout's: a frozen SIM keeps running older code.
+if [ -n "${SIM_COMMIT:-}" ]; then
+  commit=$SIM_COMMIT
+elif [ -n "${SIM:-}" ]; then
+  commit=$(cat "$(dirname "$sim")/COMMIT" 2>/dev/null || echo "unknown (SIM=$sim)")
+else
+  commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+  [ -z "$(git status --porcelain --untracked-files=no 2>/dev/null)" ] || commit="$commit+dirty"
+fi
 
 # item: name figure grid epochs
 queue=(
