@@ -1,7 +1,8 @@
 // Memory-bound loops written so the compiler vectorises them. Those that show in a training
-// step's profile (the frame conversion, the ReLU mask, the optimiser's update) also have an
-// AVX-512 version that computes the same bits (elementwise_avx512.cc); the optimiser's update is
-// split over the worker pool, each element owned by one worker.
+// step's profile (the frame conversion, the ReLU mask, the bias gradients' column sums, the
+// optimiser's update) also have an AVX-512 version that computes the same bits
+// (elementwise_avx512.cc); the optimiser's update is split over the worker pool, each element
+// owned by one worker.
 #include "kernels/elementwise.h"
 
 #include <cmath>
@@ -147,6 +148,12 @@ Status f32_column_sum(int rows, int cols, const float* grad, float* grad_bias) {
   if (rows <= 0 || cols <= 0) return bad_matrix("f32_column_sum", rows, cols);
   if (grad == nullptr) return null_pointer("f32_column_sum", "grad");
   if (grad_bias == nullptr) return null_pointer("f32_column_sum", "grad_bias");
+#if defined(RLS_HAVE_AVX512_KERNELS)
+  if (use_avx512()) {
+    internal::f32_column_sum_avx512(rows, cols, grad, grad_bias);
+    return Status::Ok();
+  }
+#endif
   // Row order, one running sum per column: the inner loop vectorises across columns.
   for (int c = 0; c < cols; ++c)
     grad_bias[c] = grad[c];

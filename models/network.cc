@@ -464,16 +464,24 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
                         w[2 * layer + 1].offset + w[2 * layer + 1].count - offset);
   };
 
-  // out: dW = dQ^T fc1, db = column sums of dQ, d fc1 = dQ W (then fc1's ReLU mask).
+  // The ReLU backward of a fully connected layer's input, fused into the GEMM that produces the
+  // input gradient (the same test, output > 0, as f32_relu_backward: no extra pass).
+  auto masked_by = [](const float* relu_output, int width) {
+    kernels::GemmEpilogue e;
+    e.relu_mask = relu_output;
+    e.ldm = width;
+    return e;
+  };
+
+  // out: dW = dQ^T fc1, db = column sums of dQ, d fc1 = dQ W masked by fc1's ReLU.
   RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_weight_grad_shape(batch, kFc1Out, actions), grad_q,
                                         fc1_out_, g + w[8].offset, none, scratch, scratch_bytes));
   RLS_RETURN_IF_ERROR(kernels::f32_column_sum(batch, actions, grad_q, g + w[9].offset));
   float* d_fc1 = grad_a_;
   RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_input_grad_shape(batch, kFc1Out, actions), grad_q,
-                                        p + w[8].offset, d_fc1, none, scratch, scratch_bytes));
+                                        p + w[8].offset, d_fc1, masked_by(fc1_out_, kFc1Out),
+                                        scratch, scratch_bytes));
   RLS_RETURN_IF_ERROR(layer_done(4));
-  RLS_RETURN_IF_ERROR(
-      kernels::f32_relu_backward(static_cast<size_t>(batch) * kFc1Out, fc1_out_, d_fc1));
 
   // fc1: the same three products; d conv3 is flattened H,W,C exactly as the forward read it.
   RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_weight_grad_shape(batch, kFc1In, kFc1Out), d_fc1,
@@ -481,10 +489,9 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   RLS_RETURN_IF_ERROR(kernels::f32_column_sum(batch, kFc1Out, d_fc1, g + w[7].offset));
   float* d_conv3 = grad_b_;
   RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_input_grad_shape(batch, kFc1In, kFc1Out), d_fc1,
-                                        p + w[6].offset, d_conv3, none, scratch, scratch_bytes));
+                                        p + w[6].offset, d_conv3, masked_by(conv3_out_, kFc1In),
+                                        scratch, scratch_bytes));
   RLS_RETURN_IF_ERROR(layer_done(3));
-  RLS_RETURN_IF_ERROR(
-      kernels::f32_relu_backward(static_cast<size_t>(batch) * kConv3Out, conv3_out_, d_conv3));
 
   // conv3 and conv2: filter gradient from the layer's input, then the input gradient, masked by
   // the ReLU that produced that input.

@@ -236,5 +236,37 @@ TEST(Elementwise, FromU8AndReluBackwardGiveTheSameBitsOnEveryPath) {
   }
 }
 
+// The bias gradients' column sums: every path adds each column's rows in row order, as the
+// plain loop below does, so the bits match; the shapes are the DQN's (conv1's 12,800 x 32 ...
+// out's 32 x 4) and ragged widths around the 16-lane vectors and the 128-column blocks.
+TEST(ColumnSum, EveryPathGivesThePlainLoopsBits) {
+  const int shapes[][2] = {{12800, 32}, {2592, 64}, {1568, 64}, {32, 512}, {32, 4},
+                           {1, 1},      {1, 17},    {3, 15},    {5, 16},   {7, 127},
+                           {2, 128},    {9, 129},   {4, 300}};
+  for (const auto& shape : shapes) {
+    const int rows = shape[0], cols = shape[1];
+    SCOPED_TRACE(::testing::Message() << rows << "x" << cols);
+    TestRng rng(static_cast<uint64_t>(rows) * 1000 + cols);
+    std::vector<float> grad(static_cast<size_t>(rows) * cols);
+    testing::fill_uniform(rng, grad);
+    std::vector<float> want(cols);
+    for (int c = 0; c < cols; ++c) {
+      float sum = grad[c];
+      for (int r = 1; r < rows; ++r)
+        sum += grad[static_cast<size_t>(r) * cols + c];
+      want[c] = sum;
+    }
+    for (KernelPath path : testing::paths_under_test()) {
+      SCOPED_TRACE(kernel_path_name(path));
+      PathScope scope(path, 1);
+      std::vector<float> sums(cols + 1, 7.0f);  // one past the end must survive
+      ASSERT_TRUE(f32_column_sum(rows, cols, grad.data(), sums.data()).ok());
+      EXPECT_EQ(sums[cols], 7.0f);
+      sums.pop_back();
+      EXPECT_TRUE(testing::same_bits(sums, want));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rls::kernels
