@@ -1,139 +1,72 @@
+// The baseline im2col/col2im (any CPU), and the dispatch to the AVX-512 build of the same loops.
 #include "kernels/im2col.h"
 
 #include <cstring>
 
+#include "kernels/im2col_internal.h"
+#include "kernels/im2col_loops.h"
+#include "kernels/kernel_path.h"
+
 namespace rls::kernels::internal {
 namespace {
 
-// Runs are short (a kernel row of a 1-channel input is 8 floats): a plain loop makes the
-// compiler add an overlap check and a scalar tail to every call, which cost more than the copy
-// (im2col of conv1 ran at 0.45 floats per cycle). Fixed-size memcpy compiles to plain moves.
-inline void copy_floats(float* dst, const float* src, int count) {
-  if (count == 8) {  // the DQN's conv1 (8x8 kernel, one channel): its whole row in two moves
-    std::memcpy(dst, src, 8 * sizeof(float));
-    return;
+struct BaselineRuns {
+  // Runs are short (a kernel row of a 1-channel input is 8 floats): a plain loop makes the
+  // compiler add an overlap check and a scalar tail to every call, which cost more than the
+  // copy (im2col of conv1 ran at 0.45 floats per cycle). Fixed-size memcpy compiles to plain
+  // moves.
+  static void copy(float* dst, const float* src, int count) {
+    if (count == 8) {  // the DQN's conv1 (8x8 kernel, one channel): its whole row in two moves
+      std::memcpy(dst, src, 8 * sizeof(float));
+      return;
+    }
+    int i = 0;
+    for (; i + 8 <= count; i += 8)
+      std::memcpy(dst + i, src + i, 8 * sizeof(float));
+    for (; i + 4 <= count; i += 4)
+      std::memcpy(dst + i, src + i, 4 * sizeof(float));
+    for (; i < count; ++i)
+      dst[i] = src[i];
   }
-  int i = 0;
-  for (; i + 8 <= count; i += 8)
-    std::memcpy(dst + i, src + i, 8 * sizeof(float));
-  for (; i + 4 <= count; i += 4)
-    std::memcpy(dst + i, src + i, 4 * sizeof(float));
-  for (; i < count; ++i)
-    dst[i] = src[i];
-}
+  static void zero(float* dst, int count) {
+    if (count > 0) std::memset(dst, 0, static_cast<size_t>(count) * sizeof(float));
+  }
+  static void add(float* dst, const float* src, int count) {
+    for (int i = 0; i < count; ++i)
+      dst[i] += src[i];
+  }
+};
 
-inline void zero_floats(float* dst, int count) {
-  if (count > 0) std::memset(dst, 0, static_cast<size_t>(count) * sizeof(float));
+bool use_avx512() {
+#if defined(RLS_HAVE_AVX512_KERNELS)
+  return active_kernel_path() == KernelPath::kAvx512;
+#else
+  return false;
+#endif
 }
 
 }  // namespace
 
 void f32_im2col(const Conv2dShape& s, const float* input, int row_begin, int row_end, int col_begin,
                 int col_end, float* out, ptrdiff_t ldo) {
-  const int oh = s.out_h();
-  const int ow = s.out_w();
-  const int run = s.kernel_w * s.in_c;  // one kernel row: contiguous in the patch and the input
-  const bool all_columns = col_begin == 0 && col_end == s.patch();
-  // Columns that are whole kernel rows [ky_begin, ky_end) (a worker's share of the backward
-  // filter pass) take the same fast path as all columns.
-  const bool whole_rows = col_begin % run == 0 && col_end % run == 0;
-  const int ky_begin = col_begin / run;
-  const int ky_end = col_end / run;
-  // One division for the first row, then the output position is stepped: the divisions cost as
-  // much as the copies when a patch is 64 floats (conv1).
-  int b = row_begin / (oh * ow);
-  int oy = row_begin / ow % oh;
-  int ox = row_begin % ow;
-  for (int row = row_begin; row < row_end; ++row) {
-    float* dst = out + static_cast<ptrdiff_t>(row - row_begin) * ldo;
-    const int ix0 = ox * s.stride - s.pad;
-    // Kernel columns that fall inside the image; the rest read the zero padding.
-    const int kx_lo = ix0 < 0 ? -ix0 : 0;
-    const int kx_hi = ix0 + s.kernel_w > s.in_w ? s.in_w - ix0 : s.kernel_w;
-    const float* image = input + static_cast<ptrdiff_t>(b) * s.in_h * s.in_w * s.in_c;
-    const int iy0 = oy * s.stride - s.pad;
-    if (whole_rows && kx_lo == 0 && kx_hi == s.kernel_w && iy0 >= 0 &&
-        iy0 + s.kernel_h <= s.in_h) {
-      // The whole patch inside the image (every row of an unpadded convolution), and the columns
-      // whole kernel rows: one copy per kernel row.
-      const float* src = image + (static_cast<ptrdiff_t>(iy0) * s.in_w + ix0) * s.in_c;
-      const ptrdiff_t image_row = static_cast<ptrdiff_t>(s.in_w) * s.in_c;
-      for (int ky = ky_begin; ky < ky_end; ++ky)
-        copy_floats(dst + (ky - ky_begin) * run, src + ky * image_row, run);
-    } else {
-      for (int ky = 0; ky < s.kernel_h; ++ky) {
-        const int base = ky * run;
-        const int iy = oy * s.stride - s.pad + ky;
-        const bool empty = iy < 0 || iy >= s.in_h || kx_lo >= kx_hi;
-        const float* src =
-            empty ? nullptr : image + (static_cast<ptrdiff_t>(iy) * s.in_w + ix0 + kx_lo) * s.in_c;
-        if (all_columns) {
-          float* d = dst + base;
-          if (empty) {
-            zero_floats(d, run);
-            continue;
-          }
-          zero_floats(d, kx_lo * s.in_c);
-          copy_floats(d + kx_lo * s.in_c, src, (kx_hi - kx_lo) * s.in_c);
-          zero_floats(d + kx_hi * s.in_c, (s.kernel_w - kx_hi) * s.in_c);
-          continue;
-        }
-        if (base >= col_end || base + run <= col_begin) continue;
-        // Patch offsets [off, off + len) clipped to the requested columns; from null is zeros.
-        auto put = [&](int off, int len, const float* from) {
-          const int lo = off > col_begin ? off : col_begin;
-          const int hi = off + len < col_end ? off + len : col_end;
-          if (lo >= hi) return;
-          if (from == nullptr) {
-            zero_floats(dst + (lo - col_begin), hi - lo);
-          } else {
-            copy_floats(dst + (lo - col_begin), from + (lo - off), hi - lo);
-          }
-        };
-        if (empty) {
-          put(base, run, nullptr);
-          continue;
-        }
-        put(base, kx_lo * s.in_c, nullptr);
-        put(base + kx_lo * s.in_c, (kx_hi - kx_lo) * s.in_c, src);
-        put(base + kx_hi * s.in_c, (s.kernel_w - kx_hi) * s.in_c, nullptr);
-      }
-    }
-    if (++ox == ow) {
-      ox = 0;
-      if (++oy == oh) {
-        oy = 0;
-        ++b;
-      }
-    }
+#if defined(RLS_HAVE_AVX512_KERNELS)
+  if (use_avx512()) {
+    f32_im2col_avx512(s, input, row_begin, row_end, col_begin, col_end, out, ldo);
+    return;
   }
+#endif
+  im2col_loops<BaselineRuns>(s, input, row_begin, row_end, col_begin, col_end, out, ldo);
 }
 
 void f32_col2im_add(const Conv2dShape& s, const float* cols, int row_begin, int row_end,
                     float* grad_input) {
-  const int oh = s.out_h();
-  const int ow = s.out_w();
-  const int patch = s.patch();
-  for (int row = row_begin; row < row_end; ++row) {
-    const int b = row / (oh * ow);
-    const int oy = row / ow % oh;
-    const int ox = row % ow;
-    const float* col = cols + static_cast<ptrdiff_t>(row - row_begin) * patch;
-    const int ix0 = ox * s.stride - s.pad;
-    const int kx_lo = ix0 < 0 ? -ix0 : 0;
-    const int kx_hi = ix0 + s.kernel_w > s.in_w ? s.in_w - ix0 : s.kernel_w;
-    if (kx_lo >= kx_hi) continue;
-    const int count = (kx_hi - kx_lo) * s.in_c;
-    for (int ky = 0; ky < s.kernel_h; ++ky) {
-      const int iy = oy * s.stride - s.pad + ky;
-      if (iy < 0 || iy >= s.in_h) continue;
-      float* dst =
-          grad_input + ((static_cast<ptrdiff_t>(b) * s.in_h + iy) * s.in_w + ix0 + kx_lo) * s.in_c;
-      const float* src = col + (static_cast<ptrdiff_t>(ky) * s.kernel_w + kx_lo) * s.in_c;
-      for (int i = 0; i < count; ++i)
-        dst[i] += src[i];
-    }
+#if defined(RLS_HAVE_AVX512_KERNELS)
+  if (use_avx512()) {
+    f32_col2im_add_avx512(s, cols, row_begin, row_end, grad_input);
+    return;
   }
+#endif
+  col2im_add_loops<BaselineRuns>(s, cols, row_begin, row_end, grad_input);
 }
 
 }  // namespace rls::kernels::internal

@@ -1,0 +1,114 @@
+// im2col and col2im on every kernel path against naive loops written from the definition (a patch
+// row per output pixel, ordered [ky][kx][ic], zeros over the padding): both only move and add
+// floats, so the check is exact equality, for whole rows and for the column ranges the backward
+// filter pass asks for, on padded, strided and the DQN's own shapes.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "kernel_test_util.h"
+#include "kernels/im2col.h"
+
+namespace rls::kernels {
+namespace {
+
+using testing::PathScope;
+using testing::TestRng;
+
+// The patch value at (row, column) from the definition.
+float patch_value(const Conv2dShape& s, const std::vector<float>& input, int row, int col) {
+  const int ox = row % s.out_w(), oy = row / s.out_w() % s.out_h();
+  const int b = row / (s.out_w() * s.out_h());
+  const int ic = col % s.in_c, kx = col / s.in_c % s.kernel_w, ky = col / (s.in_c * s.kernel_w);
+  const int iy = oy * s.stride - s.pad + ky, ix = ox * s.stride - s.pad + kx;
+  if (iy < 0 || iy >= s.in_h || ix < 0 || ix >= s.in_w) return 0.0f;
+  return input[((static_cast<size_t>(b) * s.in_h + iy) * s.in_w + ix) * s.in_c + ic];
+}
+
+const Conv2dShape kShapes[] = {
+    {2, 84, 84, 1, 32, 8, 8, 4, 0},   // conv1 (8-float kernel rows)
+    {2, 20, 20, 32, 64, 4, 4, 2, 0},  // conv2 (128-float kernel rows)
+    {2, 9, 9, 64, 64, 3, 3, 1, 0},    // conv3 (192)
+    {3, 7, 6, 3, 4, 3, 3, 1, 1},      // padding, 9-float rows (a masked tail)
+    {1, 11, 13, 5, 2, 5, 3, 2, 2},    // padding wider than one pixel, odd sizes
+    {2, 6, 6, 17, 3, 2, 2, 2, 1},     // 34-float rows: two vectors and a tail
+};
+
+TEST(Im2col, EveryPathGivesTheDefinitionExactly) {
+  for (const Conv2dShape& s : kShapes) {
+    SCOPED_TRACE(::testing::Message()
+                 << s.in_h << "x" << s.in_w << "x" << s.in_c << " k" << s.kernel_h << "x"
+                 << s.kernel_w << " s" << s.stride << " p" << s.pad);
+    TestRng rng(static_cast<uint64_t>(s.in_c * 100 + s.kernel_w));
+    std::vector<float> input(static_cast<size_t>(s.batch) * s.in_h * s.in_w * s.in_c);
+    testing::fill_uniform(rng, input);
+    const int rows = s.batch * s.out_h() * s.out_w();
+    const int patch = s.patch();
+    // All columns; one kernel row's worth (a backward filter worker's share); a ragged range.
+    const int ranges[][2] = {
+        {0, patch},
+        {s.kernel_w * s.in_c, 2 * s.kernel_w * s.in_c < patch ? 2 * s.kernel_w * s.in_c : patch},
+        {1, patch - 1 > 1 ? patch - 1 : patch}};
+    for (KernelPath path : testing::paths_under_test()) {
+      SCOPED_TRACE(kernel_path_name(path));
+      PathScope scope(path, 1);
+      for (const auto& range : ranges) {
+        const int c0 = range[0], c1 = range[1];
+        const int width = c1 - c0, ldo = width + 3;
+        // Rows from an odd start, so the stepped position is checked from mid-image.
+        const int r0 = rows > 7 ? 7 : 0;
+        std::vector<float> out(static_cast<size_t>(rows - r0) * ldo, 99.0f);
+        internal::f32_im2col(s, input.data(), r0, rows, c0, c1, out.data(), ldo);
+        int wrong = 0;
+        for (int r = r0; r < rows; ++r) {
+          for (int c = 0; c < ldo; ++c) {
+            const float want = c < width ? patch_value(s, input, r, c0 + c) : 99.0f;
+            if (out[static_cast<size_t>(r - r0) * ldo + c] != want) ++wrong;
+          }
+        }
+        EXPECT_EQ(wrong, 0) << "columns [" << c0 << ", " << c1 << ")";
+      }
+    }
+  }
+}
+
+TEST(Col2im, EveryPathAddsEachPatchInRowOrder) {
+  for (const Conv2dShape& s : kShapes) {
+    SCOPED_TRACE(::testing::Message() << s.in_h << "x" << s.in_w << "x" << s.in_c << " k"
+                                      << s.kernel_h << "x" << s.kernel_w);
+    TestRng rng(static_cast<uint64_t>(s.in_c * 7 + s.kernel_h));
+    const int rows = s.batch * s.out_h() * s.out_w();
+    const int patch = s.patch();
+    std::vector<float> cols(static_cast<size_t>(rows) * patch),
+        start(static_cast<size_t>(s.batch) * s.in_h * s.in_w * s.in_c);
+    testing::fill_uniform(rng, cols);
+    testing::fill_uniform(rng, start);
+    // The definition: every in-image patch element added to its input element, rows in order.
+    std::vector<float> want = start;
+    for (int r = 0; r < rows; ++r) {
+      const int ox = r % s.out_w(), oy = r / s.out_w() % s.out_h();
+      const int b = r / (s.out_w() * s.out_h());
+      for (int c = 0; c < patch; ++c) {
+        const int ic = c % s.in_c, kx = c / s.in_c % s.kernel_w, ky = c / (s.in_c * s.kernel_w);
+        const int iy = oy * s.stride - s.pad + ky, ix = ox * s.stride - s.pad + kx;
+        if (iy < 0 || iy >= s.in_h || ix < 0 || ix >= s.in_w) continue;
+        want[((static_cast<size_t>(b) * s.in_h + iy) * s.in_w + ix) * s.in_c + ic] +=
+            cols[static_cast<size_t>(r) * patch + c];
+      }
+    }
+    for (KernelPath path : testing::paths_under_test()) {
+      SCOPED_TRACE(kernel_path_name(path));
+      PathScope scope(path, 1);
+      std::vector<float> grad = start;
+      // In two chunks, as the backward data pass adds them.
+      const int split = rows / 3;
+      internal::f32_col2im_add(s, cols.data(), 0, split, grad.data());
+      internal::f32_col2im_add(s, cols.data() + static_cast<size_t>(split) * patch, split, rows,
+                               grad.data());
+      EXPECT_TRUE(testing::same_bits(grad, want));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace rls::kernels
