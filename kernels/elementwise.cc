@@ -58,12 +58,17 @@ struct RmsPropJob {
 };
 
 // Worker w of n takes a contiguous range, cut at multiples of 16 elements (one cache line).
+void line_range(size_t count, int worker, int workers, size_t* begin, size_t* end) {
+  const size_t lines = (count + 15) / 16;
+  *begin = lines * static_cast<size_t>(worker) / static_cast<size_t>(workers) * 16;
+  *end = lines * static_cast<size_t>(worker + 1) / static_cast<size_t>(workers) * 16;
+  if (*end > count) *end = count;
+}
+
 void rmsprop_task(void* context, int worker, int workers) {
   const RmsPropJob& j = *static_cast<const RmsPropJob*>(context);
-  const size_t lines = (j.count + 15) / 16;
-  const size_t begin = lines * static_cast<size_t>(worker) / static_cast<size_t>(workers) * 16;
-  size_t end = lines * static_cast<size_t>(worker + 1) / static_cast<size_t>(workers) * 16;
-  if (end > j.count) end = j.count;
+  size_t begin, end;
+  line_range(j.count, worker, workers, &begin, &end);
   if (begin >= end) return;
   const size_t n = end - begin;
 #if defined(RLS_HAVE_AVX512_KERNELS)
@@ -77,8 +82,31 @@ void rmsprop_task(void* context, int worker, int workers) {
                          j.g2 + begin);
 }
 
-// Below this many parameters a second worker's wake-up costs more than its half of the loop.
+// Below this many elements a second worker's wake-up costs more than its half of the loop.
 constexpr size_t kMinParallelParameters = size_t{1} << 16;
+
+struct ReluBackwardJob {
+  size_t count;
+  const float* output;
+  float* grad;
+  bool avx512;
+};
+
+// Each element is masked by one worker, by the same test on every path.
+void relu_backward_task(void* context, int worker, int workers) {
+  const ReluBackwardJob& j = *static_cast<const ReluBackwardJob*>(context);
+  size_t begin, end;
+  line_range(j.count, worker, workers, &begin, &end);
+  if (begin >= end) return;
+#if defined(RLS_HAVE_AVX512_KERNELS)
+  if (j.avx512) {
+    internal::f32_relu_backward_avx512(end - begin, j.output + begin, j.grad + begin);
+    return;
+  }
+#endif
+  for (size_t i = begin; i < end; ++i)
+    j.grad[i] = j.output[i] > 0.0f ? j.grad[i] : 0.0f;
+}
 
 }  // namespace
 
@@ -133,14 +161,13 @@ Status f32_relu_backward(size_t count, const float* output, float* grad) {
   if (count == 0) return Status::Ok();
   if (output == nullptr) return null_pointer("f32_relu_backward", "output");
   if (grad == nullptr) return null_pointer("f32_relu_backward", "grad");
-#if defined(RLS_HAVE_AVX512_KERNELS)
-  if (use_avx512()) {
-    internal::f32_relu_backward_avx512(count, output, grad);
-    return Status::Ok();
+  ReluBackwardJob job{count, output, grad, use_avx512()};
+  // conv1's mask is 409,600 elements a step: worth both workers, as the optimiser's update is.
+  if (count < kMinParallelParameters) {
+    relu_backward_task(&job, 0, 1);
+  } else {
+    parallel_run(parallel_runner(), relu_backward_task, &job);
   }
-#endif
-  for (size_t i = 0; i < count; ++i)
-    grad[i] = output[i] > 0.0f ? grad[i] : 0.0f;
   return Status::Ok();
 }
 

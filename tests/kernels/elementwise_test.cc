@@ -196,10 +196,12 @@ TEST(CentredRmsProp, EveryPathAndWorkerCountGivesTheDefinitionsBits) {
             StatusCode::kInvalidArgument);
 }
 
-// The frame conversion and the ReLU mask: every path gives the scalar loop's bits, tails
-// included, and the mask keeps NaN gradients only where the output is positive.
+// The frame conversion and the ReLU mask: every path and worker count (the mask splits over the
+// pool from 65,536 elements) gives the scalar loop's bits, tails included, and the mask keeps NaN
+// gradients only where the output is positive.
 TEST(Elementwise, FromU8AndReluBackwardGiveTheSameBitsOnEveryPath) {
-  for (size_t count : {size_t{1}, size_t{15}, size_t{16}, size_t{17}, size_t{7056}, size_t{7057}}) {
+  for (size_t count : {size_t{1}, size_t{15}, size_t{16}, size_t{17}, size_t{7056}, size_t{7057},
+                       size_t{409600}, size_t{65536 + 17}}) {
     SCOPED_TRACE(count);
     TestRng rng(count + 1);
     std::vector<uint8_t> bytes(count);
@@ -219,19 +221,22 @@ TEST(Elementwise, FromU8AndReluBackwardGiveTheSameBitsOnEveryPath) {
       want_grad[i] = output[i] > 0.0f ? grad0[i] : 0.0f;
     }
     for (KernelPath path : testing::paths_under_test()) {
-      SCOPED_TRACE(kernel_path_name(path));
-      PathScope scope(path, 1);
-      std::vector<float> frame(count + 1, 7.0f);  // one past the end must survive
-      ASSERT_TRUE(f32_from_u8(count, bytes.data(), 1.0f / 255.0f, frame.data()).ok());
-      EXPECT_EQ(frame[count], 7.0f);
-      frame.pop_back();
-      EXPECT_TRUE(testing::same_bits(frame, want_frame));
-      std::vector<float> grad = grad0;
-      grad.push_back(7.0f);
-      ASSERT_TRUE(f32_relu_backward(count, output.data(), grad.data()).ok());
-      EXPECT_EQ(grad[count], 7.0f);
-      grad.pop_back();
-      EXPECT_TRUE(testing::same_bits(grad, want_grad));
+      for (int workers : {1, 2, 3}) {
+        SCOPED_TRACE(kernel_path_name(path));
+        SCOPED_TRACE(workers);
+        PathScope scope(path, workers);
+        std::vector<float> frame(count + 1, 7.0f);  // one past the end must survive
+        ASSERT_TRUE(f32_from_u8(count, bytes.data(), 1.0f / 255.0f, frame.data()).ok());
+        EXPECT_EQ(frame[count], 7.0f);
+        frame.pop_back();
+        EXPECT_TRUE(testing::same_bits(frame, want_frame));
+        std::vector<float> grad = grad0;
+        grad.push_back(7.0f);
+        ASSERT_TRUE(f32_relu_backward(count, output.data(), grad.data()).ok());
+        EXPECT_EQ(grad[count], 7.0f);
+        grad.pop_back();
+        EXPECT_TRUE(testing::same_bits(grad, want_grad));
+      }
     }
   }
 }
