@@ -85,6 +85,37 @@ void rmsprop_task(void* context, int worker, int workers) {
 // Below this many elements a second worker's wake-up costs more than its half of the loop.
 constexpr size_t kMinParallelParameters = size_t{1} << 16;
 
+struct FramesJob {
+  int frames;
+  size_t count;
+  const uint8_t* const* in;
+  float scale;
+  float* out;
+  bool avx512;
+};
+
+void from_u8(size_t count, const uint8_t* in, float scale, float* out, bool avx512) {
+#if defined(RLS_HAVE_AVX512_KERNELS)
+  if (avx512) {
+    internal::f32_from_u8_avx512(count, in, scale, out);
+    return;
+  }
+#else
+  (void)avx512;
+#endif
+  for (size_t i = 0; i < count; ++i)
+    out[i] = static_cast<float>(in[i]) * scale;
+}
+
+// Whole frames per worker.
+void frames_task(void* context, int worker, int workers) {
+  const FramesJob& j = *static_cast<const FramesJob*>(context);
+  const int begin = static_cast<int>(int64_t{j.frames} * worker / workers);
+  const int end = static_cast<int>(int64_t{j.frames} * (worker + 1) / workers);
+  for (int f = begin; f < end; ++f)
+    from_u8(j.count, j.in[f], j.scale, j.out + static_cast<size_t>(f) * j.count, j.avx512);
+}
+
 struct ReluBackwardJob {
   size_t count;
   const float* output;
@@ -129,14 +160,29 @@ Status f32_from_u8(size_t count, const uint8_t* in, float scale, float* out) {
   if (count == 0) return Status::Ok();
   if (in == nullptr) return null_pointer("f32_from_u8", "in");
   if (out == nullptr) return null_pointer("f32_from_u8", "out");
-#if defined(RLS_HAVE_AVX512_KERNELS)
-  if (use_avx512()) {
-    internal::f32_from_u8_avx512(count, in, scale, out);
-    return Status::Ok();
+  from_u8(count, in, scale, out, use_avx512());
+  return Status::Ok();
+}
+
+Status f32_from_u8_frames(int frames, size_t count, const uint8_t* const* in, float scale,
+                          float* out) {
+  if (frames < 0) {
+    return Status::Error(StatusCode::kInvalidArgument, "f32_from_u8_frames: frames=%d", frames);
   }
-#endif
-  for (size_t i = 0; i < count; ++i)
-    out[i] = static_cast<float>(in[i]) * scale;
+  if (frames == 0 || count == 0) return Status::Ok();
+  if (in == nullptr) return null_pointer("f32_from_u8_frames", "in");
+  if (out == nullptr) return null_pointer("f32_from_u8_frames", "out");
+  for (int f = 0; f < frames; ++f) {
+    if (in[f] == nullptr) {
+      return Status::Error(StatusCode::kInvalidArgument, "f32_from_u8_frames: frame %d is null", f);
+    }
+  }
+  FramesJob job{frames, count, in, scale, out, use_avx512()};
+  if (static_cast<size_t>(frames) * count < kMinParallelParameters) {
+    frames_task(&job, 0, 1);
+  } else {
+    parallel_run(parallel_runner(), frames_task, &job);
+  }
   return Status::Ok();
 }
 

@@ -11,6 +11,10 @@ namespace rls::kernels {
 
 // out[i] = in[i] * scale (u8 frames to floats; scale = 1/255).
 Status f32_from_u8(size_t count, const uint8_t* in, float scale, float* out);
+// The same for `frames` frames of `count` bytes each: frame f to out + f * count. Frames are
+// split over the worker pool (a batch of 32 frames is 225,792 values).
+Status f32_from_u8_frames(int frames, size_t count, const uint8_t* const* in, float scale,
+                          float* out);
 
 // data[r][c] = relu?(data[r][c] + bias[c]) in place; bias may be null.
 Status f32_bias_relu(int rows, int cols, const float* bias, bool relu, float* data);

@@ -381,9 +381,8 @@ Status Network::forward(const uint8_t* const* frames, int batch, float* q_out, v
     if (frames[b] == nullptr) {
       return Status::Error(StatusCode::kInvalidArgument, "network: frame %d is null", b);
     }
-    RLS_RETURN_IF_ERROR(kernels::f32_from_u8(kInput, frames[b], 1.0f / 255.0f,
-                                             input_ + static_cast<size_t>(b) * kInput));
   }
+  RLS_RETURN_IF_ERROR(kernels::f32_from_u8_frames(batch, kInput, frames, 1.0f / 255.0f, input_));
   const float* p = parameters_;
   const ParameterTensor w[kTensorCount] = {
       tensor(actions, 0), tensor(actions, 1), tensor(actions, 2), tensor(actions, 3),

@@ -273,5 +273,45 @@ TEST(ColumnSum, EveryPathGivesThePlainLoopsBits) {
   }
 }
 
+// A batch of frames, split over the pool: each frame lands at its own offset with the
+// one-frame conversion's bits, for every path and worker count; a null frame is named.
+TEST(Elementwise, FramesConvertLikeOneFrameAtATime) {
+  constexpr size_t kCount = 84 * 84;
+  for (int frames : {1, 2, 3, 32}) {
+    SCOPED_TRACE(frames);
+    TestRng rng(static_cast<uint64_t>(frames));
+    std::vector<std::vector<uint8_t>> bytes(frames, std::vector<uint8_t>(kCount));
+    std::vector<const uint8_t*> in(frames);
+    for (int f = 0; f < frames; ++f) {
+      for (uint8_t& b : bytes[f])
+        b = static_cast<uint8_t>(rng.uniform_int(0, 255));
+      in[f] = bytes[f].data();
+    }
+    std::vector<float> want(kCount * frames);
+    for (int f = 0; f < frames; ++f) {
+      for (size_t i = 0; i < kCount; ++i)
+        want[f * kCount + i] = static_cast<float>(bytes[f][i]) * (1.0f / 255.0f);
+    }
+    for (KernelPath path : testing::paths_under_test()) {
+      for (int workers : {1, 2, 3}) {
+        SCOPED_TRACE(kernel_path_name(path));
+        SCOPED_TRACE(workers);
+        PathScope scope(path, workers);
+        std::vector<float> out(kCount * frames + 1, 7.0f);
+        ASSERT_TRUE(f32_from_u8_frames(frames, kCount, in.data(), 1.0f / 255.0f, out.data()).ok());
+        EXPECT_EQ(out.back(), 7.0f);
+        out.pop_back();
+        EXPECT_TRUE(testing::same_bits(out, want));
+      }
+    }
+  }
+  std::vector<uint8_t> one(kCount);
+  const uint8_t* with_null[2] = {one.data(), nullptr};
+  std::vector<float> out(2 * kCount);
+  EXPECT_NE(std::strstr(f32_from_u8_frames(2, kCount, with_null, 1.0f, out.data()).message(),
+                        "frame 1 is null"),
+            nullptr);
+}
+
 }  // namespace
 }  // namespace rls::kernels
