@@ -19,7 +19,7 @@ rls_embedded_library(rls_kernels)
 # library stays baseline so it runs on any CPU, and the dispatcher reaches these files only after
 # cpuid (x86) or the build target (aarch64) said they can run.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
-  target_sources(rls_kernels PRIVATE gemm_avx2.cc gemm_avx512.cc gemv_avx512.cc
+  target_sources(rls_kernels PRIVATE gemm_avx2.cc gemm_avx512.cc gemm_small_avx512.cc gemv_avx512.cc
                  elementwise_avx512.cc direct_s16_avx2.cc direct_s16_avx512_vnni.cc)
   set_source_files_properties(gemm_avx2.cc direct_s16_avx2.cc PROPERTIES COMPILE_OPTIONS
                               "-mavx2;-mfma")
@@ -29,6 +29,9 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
       $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
   set_source_files_properties(gemm_avx512.cc gemv_avx512.cc elementwise_avx512.cc
                               PROPERTIES COMPILE_OPTIONS "${RLS_AVX512_FLAGS}")
+  # The same GCC 12 bug reaches -Wuninitialized proper in sum16's add tree (gemm_small_avx512.cc).
+  set_source_files_properties(gemm_small_avx512.cc PROPERTIES COMPILE_OPTIONS
+      "${RLS_AVX512_FLAGS};$<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-uninitialized>")
   # Reached only when cpuid also reports AVX512_VNNI (kernel_path.h: cpu_has_avx512_vnni).
   set_source_files_properties(direct_s16_avx512_vnni.cc PROPERTIES COMPILE_OPTIONS
                               "${RLS_AVX512_FLAGS};-mavx512vnni")

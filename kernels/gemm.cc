@@ -38,6 +38,10 @@ struct PathInfo {
   int nr;  // column granularity
   size_t (*worker_scratch)(const GemmShape&);
   void (*block)(const GemmShape&, const float*, const float*, float*, const GemmEpilogue&, float*);
+  // A direct path for small products, tried on the whole shape before any split (null for none).
+  // Deciding on the caller's shape rather than a worker's sub-block keeps every element on one
+  // kernel whatever the worker count.
+  bool (*small)(const GemmShape&, const float*, const float*, float*, const GemmEpilogue&);
 };
 
 size_t no_scratch(const GemmShape&) {
@@ -53,18 +57,20 @@ PathInfo path_info(KernelPath path) {
 #if defined(RLS_HAVE_AVX512_KERNELS)
     case KernelPath::kAvx512:
       return {12, 32, internal::f32_gemm_avx512_worker_scratch_bytes,
-              internal::f32_gemm_avx512_block};
+              internal::f32_gemm_avx512_block, internal::f32_gemm_avx512_small};
 #endif
 #if defined(RLS_HAVE_AVX2_KERNELS)
     case KernelPath::kAvx2Fma:
-      return {6, 16, internal::f32_gemm_avx2_worker_scratch_bytes, internal::f32_gemm_avx2_block};
+      return {6, 16, internal::f32_gemm_avx2_worker_scratch_bytes, internal::f32_gemm_avx2_block,
+              nullptr};
 #endif
 #if defined(RLS_HAVE_NEON_KERNELS)
     case KernelPath::kNeon:
-      return {8, 12, internal::f32_gemm_neon_worker_scratch_bytes, internal::f32_gemm_neon_block};
+      return {8, 12, internal::f32_gemm_neon_worker_scratch_bytes, internal::f32_gemm_neon_block,
+              nullptr};
 #endif
     default:
-      return {1, 1, no_scratch, scalar_block};
+      return {1, 1, no_scratch, scalar_block, nullptr};
   }
 }
 
@@ -190,6 +196,8 @@ Status f32_gemm_serial(const GemmShape& shape, const float* a, const float* b, f
     }
     aligned_scratch = reinterpret_cast<float*>(aligned);
   }
+  // Never the small path: conv2d calls this per chunk, and chunk shapes may change with the
+  // worker count, which must not change the kernel (and so the bits) of any element.
   info.block(shape, a, b, c, epilogue, aligned_scratch);
   return Status::Ok();
 }
@@ -276,6 +284,9 @@ Status f32_gemm(const GemmShape& shape, const float* a, const float* b, float* c
     if (fit < static_cast<size_t>(job.split.workers)) job.split.workers = static_cast<int>(fit);
     job.scratch = reinterpret_cast<unsigned char*>(aligned);
   }
+  // After the scratch checks: the small path needs none, but the query and its errors stay those
+  // of the blocked path, so a caller's plan does not depend on which kernel runs.
+  if (job.info.small != nullptr && job.info.small(shape, a, b, c, epilogue)) return Status::Ok();
   if (job.split.workers <= 1) {
     run_gemm_worker(&job, 0, 1);
   } else {

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 
+#include "kernels/gemm_avx512_finish.h"
 #include "kernels/gemm_blocked.h"
 #include "kernels/gemm_internal.h"
 
@@ -27,11 +28,6 @@ constexpr int kKcMax = 256;
 constexpr int kNcMax = 512;
 // Rows of A per block: re-read once per micro-panel of B, so it should live in L2 beside B.
 constexpr size_t kABlockBytes = 256 * 1024;
-
-// Lanes [0, count) of a 16-lane mask, count in [0, 16].
-inline __mmask16 lanes(int count) {
-  return static_cast<__mmask16>((1u << count) - 1u);
-}
 
 // Transposes 16 rows of 16 floats in place: r[i][j] becomes r[j][i].
 inline void transpose16x16(__m512 r[16]) {
@@ -101,25 +97,6 @@ void f32_pack_bt_32_avx512(const float* b, int ldb, int kc, int nc, float* out) 
         dst[p * kNr + j] = j < cols ? b[static_cast<ptrdiff_t>(j0 + j) * ldb + p] : 0.0f;
     }
   }
-}
-
-// One vector of C through the epilogue, in the reference's order: alpha * acc + beta * C, + bias,
-// ReLU, mask. `m` selects the lanes that exist in C.
-inline void finish_vector(__m512 v, float* cp, const float* bias_p, const float* mask_p,
-                          __mmask16 m, const TileEpilogue& e) {
-  const __m512 zero = _mm512_setzero_ps();
-  v = _mm512_mul_ps(_mm512_set1_ps(e.alpha), v);
-  if (e.load_c) v = _mm512_fmadd_ps(_mm512_set1_ps(e.beta), _mm512_maskz_loadu_ps(m, cp), v);
-  if (e.last) {
-    if (bias_p != nullptr) v = _mm512_add_ps(v, _mm512_maskz_loadu_ps(m, bias_p));
-    // max(v, 0) returns the second operand for NaN, as the reference's v > 0 ? v : 0 does.
-    if (e.relu) v = _mm512_max_ps(v, zero);
-    if (mask_p != nullptr) {
-      const __mmask16 keep = _mm512_cmp_ps_mask(_mm512_maskz_loadu_ps(m, mask_p), zero, _CMP_GT_OQ);
-      v = _mm512_maskz_mov_ps(keep, v);
-    }
-  }
-  _mm512_mask_storeu_ps(cp, m, v);
 }
 
 // The register tile: kRows x 32 accumulators, B from the packed panel, A broadcast from memory.

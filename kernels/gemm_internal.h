@@ -35,6 +35,10 @@ void f32_gemm_avx2_block(const GemmShape& shape, const float* a, const float* b,
                          const GemmEpilogue& epilogue, float* scratch);
 void f32_gemm_neon_block(const GemmShape& shape, const float* a, const float* b, float* c,
                          const GemmEpilogue& epilogue, float* scratch);
+// The AVX-512 direct path for small products (gemm_small_avx512.cc), run by f32_gemm on the whole
+// shape on the calling thread: true when it took the shape, false to use the blocked path.
+bool f32_gemm_avx512_small(const GemmShape& shape, const float* a, const float* b, float* c,
+                           const GemmEpilogue& epilogue);
 // The reference on a validated block (no argument checks).
 void f32_gemm_scalar_block(const GemmShape& shape, const float* a, const float* b, float* c,
                            const GemmEpilogue& epilogue);
