@@ -150,11 +150,10 @@ void f32_gemm_stream_avx512(int k, const float* a, ptrdiff_t a_rs, ptrdiff_t a_c
   for (int v = 0; v < kVecs; ++v) {
     const int left = cols - 16 * v;
     m[v] = lanes(left < 16 ? left : 16);
-#pragma GCC unroll 32
-    for (int r = 0; r < kRows; ++r)
-      acc[r][v] = _mm512_setzero_ps();
   }
-  for (int p = 0; p < k; ++p) {
+  // p = 0 multiplies rather than adding to zeroed accumulators: at k = 4 the zeroing would be a
+  // fifth of the tile's vector ops. (Only a -0 product's sign can differ from 0 + a b.)
+  auto step = [&](int p, bool first) {
     __m512 bv[kVecs];
 #pragma GCC unroll 32
     for (int v = 0; v < kVecs; ++v)
@@ -164,17 +163,62 @@ void f32_gemm_stream_avx512(int k, const float* a, ptrdiff_t a_rs, ptrdiff_t a_c
       const __m512 av = _mm512_set1_ps(a[r * a_rs + p * a_cs]);
 #pragma GCC unroll 32
       for (int v = 0; v < kVecs; ++v)
-        acc[r][v] = _mm512_fmadd_ps(av, bv[v], acc[r][v]);
+        acc[r][v] = first ? _mm512_mul_ps(av, bv[v]) : _mm512_fmadd_ps(av, bv[v], acc[r][v]);
     }
-  }
+  };
+  step(0, true);
+  for (int p = 1; p < k; ++p)
+    step(p, false);
+  // finish_vector's steps, each over the whole tile: one test per step and tile rather than per
+  // vector, which at k = 4 would cost more than the FMAs. Same operations per element.
+  const __m512 zero = _mm512_setzero_ps();
+  if (e.alpha != 1.0f) {
+    const __m512 alpha = _mm512_set1_ps(e.alpha);
 #pragma GCC unroll 32
-  for (int r = 0; r < kRows; ++r) {
+    for (int r = 0; r < kRows; ++r)
+#pragma GCC unroll 32
+      for (int v = 0; v < kVecs; ++v)
+        acc[r][v] = _mm512_mul_ps(alpha, acc[r][v]);
+  }
+  if (e.load_c) {
+    const __m512 beta = _mm512_set1_ps(e.beta);
+#pragma GCC unroll 32
+    for (int r = 0; r < kRows; ++r)
+#pragma GCC unroll 32
+      for (int v = 0; v < kVecs; ++v)
+        acc[r][v] = _mm512_fmadd_ps(beta, _mm512_maskz_loadu_ps(m[v], c + r * ldc + 16 * v),
+                                    acc[r][v]);
+  }
+  if (bias != nullptr) {
 #pragma GCC unroll 32
     for (int v = 0; v < kVecs; ++v) {
-      finish_vector(acc[r][v], c + r * ldc + 16 * v, bias != nullptr ? bias + 16 * v : nullptr,
-                    mask != nullptr ? mask + r * e.ldm + 16 * v : nullptr, m[v], e);
+      const __m512 bv = _mm512_maskz_loadu_ps(m[v], bias + 16 * v);
+#pragma GCC unroll 32
+      for (int r = 0; r < kRows; ++r)
+        acc[r][v] = _mm512_add_ps(acc[r][v], bv);
     }
   }
+  if (e.relu) {
+#pragma GCC unroll 32
+    for (int r = 0; r < kRows; ++r)
+#pragma GCC unroll 32
+      for (int v = 0; v < kVecs; ++v)
+        acc[r][v] = _mm512_max_ps(acc[r][v], zero);
+  }
+  if (mask != nullptr) {
+#pragma GCC unroll 32
+    for (int r = 0; r < kRows; ++r)
+#pragma GCC unroll 32
+      for (int v = 0; v < kVecs; ++v) {
+        const __m512 mv = _mm512_maskz_loadu_ps(m[v], mask + r * e.ldm + 16 * v);
+        acc[r][v] = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(mv, zero, _CMP_GT_OQ), acc[r][v]);
+      }
+  }
+#pragma GCC unroll 32
+  for (int r = 0; r < kRows; ++r)
+#pragma GCC unroll 32
+    for (int v = 0; v < kVecs; ++v)
+      _mm512_mask_storeu_ps(c + r * ldc + 16 * v, m[v], acc[r][v]);
 }
 
 using StreamTile = void (*)(int, const float*, ptrdiff_t, ptrdiff_t, const float*, ptrdiff_t, int,
@@ -209,12 +253,15 @@ void gemm_stream(const GemmShape& s, const float* a, const float* b, float* c,
   const StreamTile* tiles = wide ? kWideTiles.data() : kTallTiles.data();
   const ptrdiff_t a_rs = s.trans_a ? 1 : s.lda;
   const ptrdiff_t a_cs = s.trans_a ? s.lda : 1;
-  // Column chunks outside: a chunk of B (k x 16 max_vecs) stays in L1 while the row tiles reuse it.
-  for (int j = 0; j < s.n; j += 16 * max_vecs) {
-    const int cols = s.n - j < 16 * max_vecs ? s.n - j : 16 * max_vecs;
-    const int vecs = (cols + 15) / 16;
-    for (int i = 0; i < s.m; i += max_rows) {
-      const int rows = s.m - i < max_rows ? s.m - i : max_rows;
+  // Row tiles outside, so each row of C is written front to back: at n = 512 C (64 KB) does not
+  // fit L1 and its lines come from L2 for writing, which the prefetchers hide only for sequential
+  // streams (column strips outside took 1.8x as long at 32x512x4). B is re-read per row tile,
+  // from L1 or L2: k is small, or there is one row tile.
+  for (int i = 0; i < s.m; i += max_rows) {
+    const int rows = s.m - i < max_rows ? s.m - i : max_rows;
+    for (int j = 0; j < s.n; j += 16 * max_vecs) {
+      const int cols = s.n - j < 16 * max_vecs ? s.n - j : 16 * max_vecs;
+      const int vecs = (cols + 15) / 16;
       tiles[(rows - 1) * max_vecs + vecs - 1](
           s.k, a + i * a_rs, a_rs, a_cs, b + j, s.ldb, cols,
           c + static_cast<ptrdiff_t>(i) * s.ldc + j, s.ldc,
