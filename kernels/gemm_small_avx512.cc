@@ -186,8 +186,8 @@ void f32_gemm_stream_avx512(int k, const float* a, ptrdiff_t a_rs, ptrdiff_t a_c
     for (int r = 0; r < kRows; ++r)
 #pragma GCC unroll 32
       for (int v = 0; v < kVecs; ++v)
-        acc[r][v] = _mm512_fmadd_ps(beta, _mm512_maskz_loadu_ps(m[v], c + r * ldc + 16 * v),
-                                    acc[r][v]);
+        acc[r][v] =
+            _mm512_fmadd_ps(beta, _mm512_maskz_loadu_ps(m[v], c + r * ldc + 16 * v), acc[r][v]);
   }
   if (bias != nullptr) {
 #pragma GCC unroll 32
