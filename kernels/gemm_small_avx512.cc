@@ -5,7 +5,8 @@
 // place and C is written once, in two shapes of register tile:
 // - dot: C = A B^T with A and B both row-major in k (NT). A 4x4 tile of C holds one accumulator
 //   per element, each summing 16 k lanes; a transposing add tree turns the 16 accumulators into
-//   one vector of the 16 sums. Used when m or n is at most 8, where it wastes no lane.
+//   one vector of the 16 sums. Used when m or n is at most 8 and k >= 16: all 16 lanes work on k,
+//   where any tile along m or n would be mostly padding.
 // - stream: op(B) = B, rows of B contiguous in n (NN, TN). Each k step loads a row slice of B,
 //   broadcasts one element of A per row of the tile and accumulates, as the blocked tile does but
 //   from B itself. Used when k is small (B stays in L1) or m is (B is read once).
@@ -152,7 +153,7 @@ void f32_gemm_stream_avx512(int k, const float* a, ptrdiff_t a_rs, ptrdiff_t a_c
     m[v] = lanes(left < 16 ? left : 16);
   }
   // p = 0 multiplies rather than adding to zeroed accumulators: at k = 4 the zeroing would be a
-  // fifth of the tile's vector ops. (Only a -0 product's sign can differ from 0 + a b.)
+  // sixth of the tile's vector ops. (Only a -0 product's sign can differ from 0 + a b.)
   auto step = [&](int p, bool first) {
     __m512 bv[kVecs];
 #pragma GCC unroll 32
