@@ -5,6 +5,8 @@ add_library(rls_kernels STATIC
   gemv.cc
   im2col.cc
   conv2d.cc
+  conv2d_cols.cc
+  conv2d_plan.cc
   conv2d_scalar.cc
   elementwise.cc
   quantize.cc

@@ -11,14 +11,17 @@ namespace {
 enum Stream : int { kInitStream = 0, kExploreStream = 1, kSampleStream = 2, kPotentialStream = 3 };
 
 NetworkConfig online_config(const AgentConfig& config) {
-  return NetworkConfig{config.batch, config.actions, true};
+  return NetworkConfig{config.batch, config.actions, true, config.keep_im2col};
 }
 NetworkConfig target_config(const AgentConfig& config) {
   return NetworkConfig{config.batch, config.actions, false};
 }
 NetworkConfig potential_config(const AgentConfig& config) {
   const int batch = config.batch > config.potential.batch ? config.batch : config.potential.batch;
-  return NetworkConfig{batch, config.actions, true};
+  // P trains once, at startup (15x15: 135 frames, 50 epochs, 250 steps, of which keeping im2col
+  // would save about 0.6 ms each), then stays frozen for the run, where 12 MB of kept im2col
+  // would sit unused.
+  return NetworkConfig{batch, config.actions, true, false};
 }
 
 size_t shared_scratch_bytes(const AgentConfig& config) {

@@ -67,6 +67,10 @@ struct AgentConfig {
   // per-item computation only by float reassociation. A batch without repeats gives the same
   // bits either way.
   bool merge_repeated_frames = true;
+  // Q keeps each convolution's im2col from its forward pass for the filter gradients of its
+  // backward pass instead of building it twice: the same bits, 12.2 MB more arena at batch 32,
+  // about 0.6 ms less per gradient step (NetworkConfig::keep_cols).
+  bool keep_im2col = true;
   uint64_t seed = 1;
 };
 

@@ -130,9 +130,14 @@ struct BlockTargets {
   float* fc1 = nullptr;
   float* grad_a = nullptr;
   float* grad_b = nullptr;
+  float* cols[kConvCount] = {};
 };
 
-constexpr int kMaxBlocks = 9;
+constexpr int kMaxBlocks = 12;
+
+bool keeps_cols(const NetworkConfig& config) {
+  return config.trainable && config.keep_cols;
+}
 
 int block_list(const NetworkConfig& config, BlockTargets* targets, BlockSpec* blocks) {
   const size_t batch = static_cast<size_t>(config.max_batch);
@@ -149,6 +154,14 @@ int block_list(const NetworkConfig& config, BlockTargets* targets, BlockSpec* bl
     blocks[count++] = {"fc1_out", batch * kFc1Out, &targets->fc1};
     blocks[count++] = {"grad_a", batch * kGradAFloats, &targets->grad_a};
     blocks[count++] = {"grad_b", batch * kGradBFloats, &targets->grad_b};
+    if (keeps_cols(config)) {
+      const char* const names[kConvCount] = {"conv1_cols", "conv2_cols", "conv3_cols"};
+      for (int layer = 0; layer < kConvCount; ++layer) {
+        blocks[count++] = {names[layer],
+                           kernels::f32_conv2d_cols_floats(conv_shape(layer, config.max_batch)),
+                           &targets->cols[layer]};
+      }
+    }
   } else {
     // Inference keeps only what the next layer reads: two buffers, about 1 MB less at batch 32.
     blocks[count++] = {"act_a", batch * kPingFloats, &targets->input};
@@ -258,9 +271,18 @@ size_t Network::scratch_bytes(const NetworkConfig& config) {
   size_t bytes = 0;
   for (int layer = 0; layer < kConvCount; ++layer) {
     const kernels::Conv2dShape shape = conv_shape(layer, batch);
-    bytes = max_size(bytes, kernels::f32_conv2d_forward_scratch_bytes(shape));
+    if (keeps_cols(config)) {
+      bytes = max_size(bytes, kernels::f32_conv2d_forward_keep_cols_scratch_bytes(shape));
+      bytes = max_size(bytes, kernels::f32_conv2d_backward_filter_from_cols_scratch_bytes(shape));
+      // forward_one() keeps nothing: it runs the plain forward pass at batch 1.
+      bytes = max_size(bytes, kernels::f32_conv2d_forward_scratch_bytes(conv_shape(layer, 1)));
+    } else {
+      bytes = max_size(bytes, kernels::f32_conv2d_forward_scratch_bytes(shape));
+    }
     if (config.trainable) {
-      bytes = max_size(bytes, kernels::f32_conv2d_backward_filter_scratch_bytes(shape));
+      if (!keeps_cols(config)) {
+        bytes = max_size(bytes, kernels::f32_conv2d_backward_filter_scratch_bytes(shape));
+      }
       // conv1's input gradient is never computed.
       if (layer > 0) {
         bytes = max_size(bytes, kernels::f32_conv2d_backward_data_scratch_bytes(shape));
@@ -308,6 +330,8 @@ Status Network::bind(const NetworkConfig& config, const char* prefix, Arena& are
     fc1_out_ = targets.fc1;
     grad_a_ = targets.grad_a;
     grad_b_ = targets.grad_b;
+    for (int layer = 0; layer < kConvCount; ++layer)
+      cols_[layer] = targets.cols[layer];
   } else {
     input_ = targets.input;
     conv1_out_ = targets.conv1;
@@ -393,9 +417,18 @@ Status Network::forward(const uint8_t* const* frames, int batch, float* q_out, v
   const float* conv_in[kConvCount] = {input_, conv1_out_, conv2_out_};
   float* conv_out[kConvCount] = {conv1_out_, conv2_out_, conv3_out_};
   for (int layer = 0; layer < kConvCount; ++layer) {
-    RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward(
-        conv_shape(layer, batch), conv_in[layer], p + w[2 * layer].offset,
-        p + w[2 * layer + 1].offset, true, conv_out[layer], scratch, scratch_bytes));
+    const kernels::Conv2dShape shape = conv_shape(layer, batch);
+    const float* weights = p + w[2 * layer].offset;
+    const float* bias = p + w[2 * layer + 1].offset;
+    if (cols_[layer] != nullptr) {
+      // Left for backward()'s filter gradient.
+      RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward_keep_cols(
+          shape, conv_in[layer], weights, bias, true, conv_out[layer], cols_[layer], scratch,
+          scratch_bytes));
+    } else {
+      RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward(shape, conv_in[layer], weights, bias, true,
+                                                      conv_out[layer], scratch, scratch_bytes));
+    }
   }
   RLS_RETURN_IF_ERROR(kernels::f32_gemm(
       fc_forward_shape(batch, kFc1In, kFc1Out), conv3_out_, p + w[6].offset, fc1_out_,
@@ -456,6 +489,18 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   const float* p = parameters_;
   float* g = gradients_;
   const kernels::GemmEpilogue none{};
+  // d weights and d bias of convolution `layer` from its input (or the im2col forward() kept).
+  auto conv_filter_gradient = [&](int layer, const float* input, const float* grad_output) {
+    const kernels::Conv2dShape shape = conv_shape(layer, batch);
+    float* grad_weights = g + w[2 * layer].offset;
+    float* grad_bias = g + w[2 * layer + 1].offset;
+    if (cols_[layer] != nullptr) {
+      return kernels::f32_conv2d_backward_filter_from_cols(
+          shape, cols_[layer], grad_output, grad_weights, grad_bias, scratch, scratch_bytes);
+    }
+    return kernels::f32_conv2d_backward_filter(shape, input, grad_output, grad_weights, grad_bias,
+                                               scratch, scratch_bytes);
+  };
   // Layer `layer`'s weight and bias (adjacent in the parameter block) are done.
   auto layer_done = [&](int layer) {
     if (ready == nullptr) return Status::Ok();
@@ -491,8 +536,7 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   float* d_conv2 = grad_a_;  // d fc1 is dead by now
   {
     const kernels::Conv2dShape shape = conv_shape(2, batch);
-    RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_filter(
-        shape, conv2_out_, d_conv3, g + w[4].offset, g + w[5].offset, scratch, scratch_bytes));
+    RLS_RETURN_IF_ERROR(conv_filter_gradient(2, conv2_out_, d_conv3));
     RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_data(shape, d_conv3, p + w[4].offset, d_conv2,
                                                           scratch, scratch_bytes));
     RLS_RETURN_IF_ERROR(layer_done(2));
@@ -502,8 +546,7 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   float* d_conv1 = grad_b_;  // d conv3 is dead by now
   {
     const kernels::Conv2dShape shape = conv_shape(1, batch);
-    RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_filter(
-        shape, conv1_out_, d_conv2, g + w[2].offset, g + w[3].offset, scratch, scratch_bytes));
+    RLS_RETURN_IF_ERROR(conv_filter_gradient(1, conv1_out_, d_conv2));
     RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_data(shape, d_conv2, p + w[2].offset, d_conv1,
                                                           scratch, scratch_bytes));
     RLS_RETURN_IF_ERROR(layer_done(1));
@@ -511,9 +554,7 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
         kernels::f32_relu_backward(static_cast<size_t>(batch) * kConv1Out, conv1_out_, d_conv1));
   }
   // conv1: the input is the frame, which has no gradient to propagate.
-  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_filter(conv_shape(0, batch), input_, d_conv1,
-                                                          g + w[0].offset, g + w[1].offset, scratch,
-                                                          scratch_bytes));
+  RLS_RETURN_IF_ERROR(conv_filter_gradient(0, input_, d_conv1));
   return layer_done(0);
 }
 

@@ -26,6 +26,10 @@ struct NetworkConfig {
   int actions = 4;
   // Training networks keep what backward needs and hold gradients; inference networks do not.
   bool trainable = true;
+  // A training network also keeps each convolution's im2col from forward() for backward()'s
+  // filter gradients, which then need not build it again (about 0.6 ms of a batch-32 step for
+  // 12.2 MB at batch 32). Ignored unless trainable.
+  bool keep_cols = true;
 };
 
 struct ParameterTensor {
@@ -107,6 +111,8 @@ class Network {
   // Gradient buffers of the backward pass (trainable only).
   float* grad_a_ = nullptr;
   float* grad_b_ = nullptr;
+  // Each convolution's im2col of the last forward (trainable with keep_cols only, else null).
+  float* cols_[3] = {nullptr, nullptr, nullptr};
   int last_batch_ = 0;
   uint64_t generation_ = 1;
 };

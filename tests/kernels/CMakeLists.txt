@@ -1,6 +1,6 @@
 # One executable for the kernels label: path dispatch, GEMM, conv2d and the elementwise kernels.
 rls_add_test(kernels_tests LABEL kernels
-  SOURCES kernel_path_test.cc gemm_test.cc conv2d_test.cc elementwise_test.cc
+  SOURCES kernel_path_test.cc gemm_test.cc conv2d_test.cc conv2d_cols_test.cc elementwise_test.cc
           scratch_query_test.cc gemv_test.cc
   LIBS rls_kernels rls_threads)
 if(RLS_SANITIZE AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -1,0 +1,111 @@
+// What the conv2d files share: how each pass divides its rows and its scratch over workers
+// (conv2d_plan.cc) and the job its worker tasks run on (conv2d.cc). conv2d_cols.cc reuses both for
+// the entry points that keep the forward's im2col, so that they chunk, split and multiply exactly
+// as the others do. Internal to kernels/.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+
+#include "kernels/conv2d.h"
+#include "kernels/gemm.h"
+#include "kernels/gemm_internal.h"
+#include "runtime/parallel.h"
+#include "runtime/status.h"
+
+namespace rls::kernels::internal {
+
+// A chunk of im2col (or its gradient) of about this size stays in a 1 MB L2 next to the packed
+// weights and the output rows it produces.
+constexpr size_t kConvChunkBytes = 384 * 1024;
+// Row chunks are multiples of every path's tile height (6 for AVX2, 8 for NEON).
+constexpr int kConvRowUnit = 24;
+// The backward filter pass splits dW^T's rows (patch positions) over workers in these units.
+constexpr int kConvPatchUnit = 8;
+
+// Output rows of the forward pass: the rows of im2col.
+inline int conv2d_rows(const Conv2dShape& s) {
+  return s.batch * s.out_h() * s.out_w();
+}
+
+// A 1x1 stride-1 unpadded convolution reads its input as the im2col matrix itself.
+inline bool conv2d_input_is_cols(const Conv2dShape& s) {
+  return s.kernel_h == 1 && s.kernel_w == 1 && s.stride == 1 && s.pad == 0;
+}
+
+int conv2d_runner_workers();
+
+// The GEMMs of the passes. `rows` is a chunk's row count; the backward filter's `cols` is a
+// worker's share of the patch positions and `lda` the row length of the im2col it reads (the share
+// itself for a chunk built by the worker, patch() for a full im2col kept by the forward pass: the
+// blocking depends on m, n and k only, so both give the same bits).
+GemmShape conv2d_forward_gemm(const Conv2dShape& s, int rows);
+GemmShape conv2d_backward_data_gemm(const Conv2dShape& s, int rows);
+GemmShape conv2d_backward_filter_gemm(const Conv2dShape& s, int rows, int cols, int lda);
+// The 1x1 case reads the input in place as B: dW = dY^T * input.
+GemmShape conv2d_pointwise_backward_filter(const Conv2dShape& s);
+
+// How one pass divides its work and its scratch.
+struct ConvPlan {
+  int workers = 1;
+  int chunk = 0;                 // rows per chunk
+  int cols_per_worker = 0;       // backward filter only
+  size_t chunk_bytes = 0;        // the aligned chunk buffer (backward filter: and dW^T rows)
+  size_t transposed_offset = 0;  // backward filter: where the dW^T rows start
+  size_t gemm_bytes = 0;         // the chunk GEMM's scratch
+  size_t worker_bytes() const { return chunk_bytes + gemm_bytes; }
+  size_t total_bytes() const { return worker_bytes() * static_cast<size_t>(workers) + 64; }
+};
+using ConvPlanMaker = ConvPlan (*)(const Conv2dShape&, int workers);
+
+ConvPlan conv2d_forward_plan(const Conv2dShape& s, int workers);
+ConvPlan conv2d_backward_data_plan(const Conv2dShape& s, int workers);
+ConvPlan conv2d_backward_filter_plan(const Conv2dShape& s, int workers);
+// The same splits and chunks when im2col is a caller's full buffer: no chunk buffer to hold.
+ConvPlan conv2d_forward_keep_cols_plan(const Conv2dShape& s, int workers);
+ConvPlan conv2d_backward_filter_from_cols_plan(const Conv2dShape& s, int workers);
+
+// The largest worker count (up to the runner's) whose scratch fits the caller's buffer; *base is
+// the scratch aligned to 64 bytes.
+Status conv2d_fit_plan(const char* what, const Conv2dShape& s, ConvPlanMaker make, void* scratch,
+                       size_t scratch_bytes, ConvPlan* plan, unsigned char** base);
+
+Status conv2d_check_pointers(const char* what, const void* x, const char* x_name, const void* y,
+                             const char* y_name, const void* z, const char* z_name);
+
+struct ConvJob {
+  const Conv2dShape* shape = nullptr;
+  ConvPlan plan;
+  unsigned char* scratch = nullptr;
+  const float* input = nullptr;        // forward, backward filter
+  const float* weights = nullptr;      // forward, backward data
+  const float* bias = nullptr;         // forward
+  bool relu = false;                   // forward
+  const float* grad_output = nullptr;  // backward
+  float* out = nullptr;                // output, grad_input or grad_weights
+  // The full im2col, [rows][patch]: written by the forward pass in place of its chunk buffer
+  // (keep_cols), read by the backward filter pass in place of building chunks (from_cols). Null:
+  // chunks as usual.
+  float* keep_cols = nullptr;
+  const float* from_cols = nullptr;
+  std::atomic<bool> failed{false};
+  Status failure;  // the first failed chunk's Status, written by the worker that set `failed`
+
+  float* chunk_buffer(int worker) const {
+    return reinterpret_cast<float*>(scratch + plan.worker_bytes() * worker);
+  }
+  void* gemm_scratch(int worker) const {
+    return plan.gemm_bytes == 0 ? nullptr
+                                : scratch + plan.worker_bytes() * worker + plan.chunk_bytes;
+  }
+  void run_gemm(int worker, const GemmShape& g, const float* a, const float* b, float* c,
+                const GemmEpilogue& e);
+};
+
+void conv2d_forward_task(void* context, int worker, int);
+void conv2d_backward_data_task(void* context, int worker, int);
+void conv2d_backward_filter_task(void* context, int worker, int);
+// Runs a task on the plan's workers; the first failed chunk's Status, if any.
+Status conv2d_run(ConvJob& job, ParallelTask task);
+
+}  // namespace rls::kernels::internal
