@@ -208,26 +208,31 @@ TEST(Agent, AdaptiveRulesFollowTheirThresholds) {
 }
 
 TEST(Agent, ShortRunMakesNoHeapAllocationsAfterStartup) {
-  // The runner comes first: scratch sizes (and so the plan) count its workers.
-  ThreadPool pool;
-  ASSERT_TRUE(pool.start(2).ok());
-  kernels::set_parallel_runner(&pool);
-  AgentHarness h(5, small_agent_config(5));
-  ASSERT_TRUE(h.status.ok());
-  // The workers must have started before counting: a starting thread may allocate (under ASan).
-  parallel_run(
-      &pool, [](void*, int, int) {}, nullptr);
-  const uint64_t before = heap_guard::allocation_count();
-  ASSERT_TRUE(h.train_potential().ok());
-  ProtocolState state;
-  EpochResult result;
-  for (int epoch = 0; epoch < 2; ++epoch) {
-    ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(200), state, nullptr, &result).ok());
+  for (const bool keep_im2col : {false, true}) {
+    SCOPED_TRACE(keep_im2col ? "Q keeps im2col" : "Q rebuilds im2col");
+    // The runner comes first: scratch sizes (and so the plan) count its workers.
+    ThreadPool pool;
+    ASSERT_TRUE(pool.start(2).ok());
+    kernels::set_parallel_runner(&pool);
+    AgentConfig config = small_agent_config(5);
+    config.keep_im2col = keep_im2col;
+    AgentHarness h(5, config);
+    ASSERT_TRUE(h.status.ok());
+    // The workers must have started before counting: a starting thread may allocate (under ASan).
+    parallel_run(
+        &pool, [](void*, int, int) {}, nullptr);
+    const uint64_t before = heap_guard::allocation_count();
+    ASSERT_TRUE(h.train_potential().ok());
+    ProtocolState state;
+    EpochResult result;
+    for (int epoch = 0; epoch < 2; ++epoch) {
+      ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(200), state, nullptr, &result).ok());
+    }
+    EXPECT_EQ(heap_guard::allocation_count(), before);
+    kernels::set_parallel_runner(nullptr);
+    EXPECT_EQ(h.arena.high_water(), h.plan.total_bytes());
+    EXPECT_GT(result.grad_steps, 0);
   }
-  EXPECT_EQ(heap_guard::allocation_count(), before);
-  kernels::set_parallel_runner(nullptr);
-  EXPECT_EQ(h.arena.high_water(), h.plan.total_bytes());
-  EXPECT_GT(result.grad_steps, 0);
 }
 
 // Same seed, same build, same thread count: the same weights and scores, bit for bit; and

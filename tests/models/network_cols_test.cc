@@ -1,8 +1,9 @@
 // A training network that keeps each convolution's im2col from forward() for backward()'s filter
 // gradients (NetworkConfig::keep_cols) against one that builds it again: the same outputs,
 // gradients and, after a few SGD steps, parameters bit for bit, on 1 and 2 workers and at a batch
-// below max_batch; the plan holds one block per convolution, sized by the kernel's query, and
-// only for a training network; forward_one() between forward() and backward() is refused as before.
+// below max_batch, without heap allocations; the plan holds one block per convolution, sized by the
+// kernel's query, and only for a training network; forward_one() between forward() and backward()
+// is refused as before.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -15,6 +16,7 @@
 #include "models/network.h"
 #include "runtime/arena.h"
 #include "runtime/environment.h"
+#include "runtime/heap_guard.h"
 #include "runtime/plan.h"
 #include "runtime/rng.h"
 #include "runtime/thread_pool.h"
@@ -128,13 +130,17 @@ TEST(NetworkCols, KeptIm2colGivesTheBitsOfRebuildingIt) {
       for (int b = 0; b < batch; ++b)
         frames[b] = pixels.data() + static_cast<size_t>(b) * kFrameBytes;
       std::vector<float> q_keep(batch * kActions), q_rebuild(batch * kActions);
+      const uint64_t before = heap_guard::allocation_count();
       ASSERT_TRUE(keep.forward(frames, q_keep.data()).ok());
+      EXPECT_EQ(heap_guard::allocation_count(), before) << "forward allocated";
       ASSERT_TRUE(rebuild.forward(frames, q_rebuild.data()).ok());
       EXPECT_EQ(std::memcmp(q_keep.data(), q_rebuild.data(), q_keep.size() * sizeof(float)), 0);
       std::vector<float> grad_q(batch * kActions);
       for (float& g : grad_q)
         g = rng.uniform_float(-1.0f, 1.0f);
+      const uint64_t before_backward = heap_guard::allocation_count();
       ASSERT_TRUE(keep.backward(grad_q.data()).ok());
+      EXPECT_EQ(heap_guard::allocation_count(), before_backward) << "backward allocated";
       ASSERT_TRUE(rebuild.backward(grad_q.data()).ok());
       ASSERT_EQ(
           std::memcmp(keep.network.gradients(), rebuild.network.gradients(), count * sizeof(float)),
