@@ -26,10 +26,12 @@ struct NetworkConfig {
   int actions = 4;
   // Training networks keep what backward needs and hold gradients; inference networks do not.
   bool trainable = true;
-  // A training network also keeps each convolution's im2col from forward() for backward()'s
-  // filter gradients, which then need not build it again (about 0.6 ms of a batch-32 step for
-  // 12.2 MB at batch 32). Ignored unless trainable.
-  bool keep_cols = true;
+  // A training network may also keep each convolution's im2col from forward() for backward()'s
+  // filter gradients, which then need not build it again: the same bits, 12.2 MB more at batch
+  // 32. Off by default: on the Zen 5 VM the filter passes got 0.24 ms faster but the forward
+  // passes about as much slower, writing 12 MB to memory instead of reusing an L2-sized chunk
+  // (BENCHMARKS.md, "What each change bought"). Ignored unless trainable.
+  bool keep_cols = false;
 };
 
 struct ParameterTensor {
