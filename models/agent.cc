@@ -18,9 +18,9 @@ NetworkConfig target_config(const AgentConfig& config) {
 }
 NetworkConfig potential_config(const AgentConfig& config) {
   const int batch = config.batch > config.potential.batch ? config.batch : config.potential.batch;
-  // P trains once, at startup (15x15: 135 frames, 50 epochs, 250 steps, of which keeping im2col
-  // would save about 0.6 ms each), then stays frozen for the run, where 12 MB of kept im2col
-  // would sit unused.
+  // Never keeps im2col, whatever keep_im2col says: P trains once, at startup (15x15: 135 frames,
+  // 50 epochs, 250 steps), then stays frozen for the run, where 12 MB of kept im2col would sit
+  // unused.
   return NetworkConfig{batch, config.actions, true, false};
 }
 
