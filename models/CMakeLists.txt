@@ -1,5 +1,6 @@
 add_library(rls_models STATIC
   network.cc
+  network_passes.cc
   optimizer.cc
   potential_trainer.cc
   replay.cc
