@@ -6,11 +6,16 @@
 //  backward filter: dW^T = sum over row chunks of cols_chunk^T * dY_chunk (trans_a), then one
 //                   transpose into dW. This way round the big operand (im2col) is read in place
 //                   and only dY is packed; the other way, packing im2col cost a quarter of the
-//                   compute at out_c = 32. The patch positions (rows of dW^T) are split over
-//                   workers, each building only its columns of im2col. d bias = column sums of dY.
+//                   compute at out_c = 32. The chunks are summed in kConvFilterGroups fixed
+//                   groups, a worker per group, and the groups' partial sums added in order while
+//                   transposing. (Splitting the patch positions over workers instead made each
+//                   worker pack all of dY and left conv1 at 1.2x on 2 workers.) d bias = column
+//                   sums of dY.
 // Every element is computed by the same operations whatever the worker count: rows are
-// independent in the first two passes, and the row chunks of the third depend on the shape only.
-// Scratch: per worker [chunk buffer, 64-byte aligned][that chunk's GEMM scratch].
+// independent in the first two passes, and the chunks and groups of the third depend on the
+// shape only.
+// Scratch: per worker [chunk buffer, 64-byte aligned][that chunk's GEMM scratch]; then, for the
+// backward filter pass, the groups' partial sums.
 // The forward and backward filter tasks also serve conv2d_cols.cc, where im2col is a caller's
 // full buffer (ConvJob::keep_cols, from_cols) instead of the chunk buffer: the same chunks, splits
 // and GEMMs.
@@ -92,42 +97,69 @@ void conv2d_backward_data_task(void* context, int worker, int) {
   }
 }
 
-void conv2d_backward_filter_task(void* context, int worker, int) {
-  ConvJob& job = *static_cast<ConvJob*>(context);
+namespace {
+
+// Group g's partial dW^T: its chunks of rows in order, the first overwriting.
+void backward_filter_group(ConvJob& job, int worker, int group) {
   const Conv2dShape& s = *job.shape;
-  if (worker >= job.plan.workers) return;
-  const int c0 = job.plan.cols_per_worker * worker;
-  if (c0 >= s.patch()) return;
-  const int c1 =
-      c0 + job.plan.cols_per_worker < s.patch() ? c0 + job.plan.cols_per_worker : s.patch();
   const int rows = conv2d_rows(s);
-  unsigned char* own = reinterpret_cast<unsigned char*>(job.chunk_buffer(worker));
-  float* transposed = reinterpret_cast<float*>(own + job.plan.transposed_offset);
-  for (int r0 = 0; r0 < rows; r0 += job.plan.chunk) {
+  const int chunks = (rows + job.plan.chunk - 1) / job.plan.chunk;
+  int c0, c1;
+  share(chunks, group, job.plan.groups, &c0, &c1);
+  float* partial = job.partial(group);
+  for (int c = c0; c < c1; ++c) {
+    const int r0 = c * job.plan.chunk;
     const int r1 = r0 + job.plan.chunk < rows ? r0 + job.plan.chunk : rows;
     const float* cols;
-    int lda;
     if (job.from_cols != nullptr) {
-      // The forward's im2col, read in place: the worker's columns of rows [r0, r1).
-      cols = job.from_cols + static_cast<ptrdiff_t>(r0) * s.patch() + c0;
-      lda = s.patch();
+      cols = job.from_cols + static_cast<ptrdiff_t>(r0) * s.patch();  // the forward's im2col
     } else {
-      float* chunk = reinterpret_cast<float*>(own);
-      f32_im2col(s, job.input, r0, r1, c0, c1, chunk, c1 - c0);
+      float* chunk = job.chunk_buffer(worker);
+      f32_im2col(s, job.input, r0, r1, 0, s.patch(), chunk, s.patch());
       cols = chunk;
-      lda = c1 - c0;
     }
-    GemmShape g = conv2d_backward_filter_gemm(s, r1 - r0, c1 - c0, lda);
-    g.beta = r0 == 0 ? 0.0f : 1.0f;  // the first chunk overwrites, the others accumulate
-    job.run_gemm(worker, g, cols, job.grad_output + static_cast<ptrdiff_t>(r0) * s.out_c,
-                 transposed, GemmEpilogue{});
+    GemmShape g = conv2d_backward_filter_gemm(s, r1 - r0);
+    g.beta = c == c0 ? 0.0f : 1.0f;
+    job.run_gemm(worker, g, cols, job.grad_output + static_cast<ptrdiff_t>(r0) * s.out_c, partial,
+                 GemmEpilogue{});
   }
-  for (int oc = 0; oc < s.out_c; ++oc) {
+}
+
+void backward_filter_task(void* context, int worker, int) {
+  ConvJob& job = *static_cast<ConvJob*>(context);
+  for (int group = worker; group < job.plan.groups; group += job.plan.workers)
+    backward_filter_group(job, worker, group);
+}
+
+// dW[oc][j] = the groups' dW^T[j][oc] summed in group order; output channels split over workers.
+void combine_task(void* context, int worker, int workers) {
+  const ConvJob& job = *static_cast<const ConvJob*>(context);
+  const Conv2dShape& s = *job.shape;
+  int oc0, oc1;
+  share(s.out_c, worker, workers, &oc0, &oc1);
+  for (int oc = oc0; oc < oc1; ++oc) {
     float* dst = job.out + static_cast<ptrdiff_t>(oc) * s.patch();
-    for (int j = c0; j < c1; ++j) {
-      dst[j] = transposed[static_cast<ptrdiff_t>(j - c0) * s.out_c + oc];
+    const float* first = job.partial(0) + oc;
+    for (int j = 0; j < s.patch(); ++j)
+      dst[j] = first[static_cast<ptrdiff_t>(j) * s.out_c];
+    for (int group = 1; group < job.plan.groups; ++group) {
+      const float* part = job.partial(group) + oc;
+      for (int j = 0; j < s.patch(); ++j)
+        dst[j] += part[static_cast<ptrdiff_t>(j) * s.out_c];
     }
   }
+}
+
+}  // namespace
+
+Status conv2d_run_backward_filter(ConvJob& job) {
+  RLS_RETURN_IF_ERROR(conv2d_run(job, backward_filter_task));
+  if (job.plan.workers <= 1) {
+    combine_task(&job, 0, 1);
+  } else {
+    parallel_run(parallel_runner(), combine_task, &job);
+  }
+  return Status::Ok();
 }
 
 Status conv2d_run(ConvJob& job, ParallelTask task) {
@@ -211,7 +243,7 @@ Status f32_conv2d_backward_filter(const Conv2dShape& s, const float* input,
     job.input = input;
     job.grad_output = grad_output;
     job.out = grad_weights;
-    RLS_RETURN_IF_ERROR(internal::conv2d_run(job, internal::conv2d_backward_filter_task));
+    RLS_RETURN_IF_ERROR(internal::conv2d_run_backward_filter(job));
   }
   if (grad_bias != nullptr) {
     RLS_RETURN_IF_ERROR(f32_column_sum(internal::conv2d_rows(s), s.out_c, grad_output, grad_bias));

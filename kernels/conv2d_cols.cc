@@ -61,7 +61,7 @@ Status f32_conv2d_backward_filter_from_cols(const Conv2dShape& s, const float* c
   job.grad_output = grad_output;
   job.out = grad_weights;
   job.from_cols = cols;
-  RLS_RETURN_IF_ERROR(internal::conv2d_run(job, internal::conv2d_backward_filter_task));
+  RLS_RETURN_IF_ERROR(internal::conv2d_run_backward_filter(job));
   if (grad_bias != nullptr) {
     RLS_RETURN_IF_ERROR(f32_column_sum(internal::conv2d_rows(s), s.out_c, grad_output, grad_bias));
   }

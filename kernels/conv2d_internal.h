@@ -20,8 +20,11 @@ namespace rls::kernels::internal {
 constexpr size_t kConvChunkBytes = 384 * 1024;
 // Row chunks are multiples of every path's tile height (6 for AVX2, 8 for NEON).
 constexpr int kConvRowUnit = 24;
-// The backward filter pass splits dW^T's rows (patch positions) over workers in these units.
-constexpr int kConvPatchUnit = 8;
+// The backward filter pass sums dW^T over row chunks in this many fixed groups of consecutive
+// chunks, one partial sum each, added in group order at the end: the groups are the work split
+// (each worker builds and multiplies whole rows, and packs only its own rows of dY), and because
+// they depend on the shape only, so do the bits.
+constexpr int kConvFilterGroups = 2;
 
 // Output rows of the forward pass: the rows of im2col.
 inline int conv2d_rows(const Conv2dShape& s) {
@@ -35,26 +38,29 @@ inline bool conv2d_input_is_cols(const Conv2dShape& s) {
 
 int conv2d_runner_workers();
 
-// The GEMMs of the passes. `rows` is a chunk's row count; the backward filter's `cols` is a
-// worker's share of the patch positions and `lda` the row length of the im2col it reads (the share
-// itself for a chunk built by the worker, patch() for a full im2col kept by the forward pass: the
-// blocking depends on m, n and k only, so both give the same bits).
+// The GEMMs of the passes. `rows` is a chunk's row count. The backward filter's dW^T rows are all
+// patch positions; im2col is read with row length patch() whether a worker built the chunk or the
+// forward pass kept the whole matrix.
 GemmShape conv2d_forward_gemm(const Conv2dShape& s, int rows);
 GemmShape conv2d_backward_data_gemm(const Conv2dShape& s, int rows);
-GemmShape conv2d_backward_filter_gemm(const Conv2dShape& s, int rows, int cols, int lda);
+GemmShape conv2d_backward_filter_gemm(const Conv2dShape& s, int rows);
 // The 1x1 case reads the input in place as B: dW = dY^T * input.
 GemmShape conv2d_pointwise_backward_filter(const Conv2dShape& s);
 
 // How one pass divides its work and its scratch.
 struct ConvPlan {
   int workers = 1;
-  int chunk = 0;                 // rows per chunk
-  int cols_per_worker = 0;       // backward filter only
-  size_t chunk_bytes = 0;        // the aligned chunk buffer (backward filter: and dW^T rows)
-  size_t transposed_offset = 0;  // backward filter: where the dW^T rows start
-  size_t gemm_bytes = 0;         // the chunk GEMM's scratch
+  int chunk = 0;             // rows per chunk
+  size_t chunk_bytes = 0;    // the aligned chunk buffer
+  size_t gemm_bytes = 0;     // the chunk GEMM's scratch
+  int groups = 0;            // backward filter: row-chunk groups (kConvFilterGroups or fewer)
+  size_t partial_bytes = 0;  // backward filter: one group's dW^T partial sum, aligned
   size_t worker_bytes() const { return chunk_bytes + gemm_bytes; }
-  size_t total_bytes() const { return worker_bytes() * static_cast<size_t>(workers) + 64; }
+  // The workers' areas, then the groups' partial sums.
+  size_t total_bytes() const {
+    return worker_bytes() * static_cast<size_t>(workers) +
+           partial_bytes * static_cast<size_t>(groups) + 64;
+  }
 };
 using ConvPlanMaker = ConvPlan (*)(const Conv2dShape&, int workers);
 
@@ -98,14 +104,19 @@ struct ConvJob {
     return plan.gemm_bytes == 0 ? nullptr
                                 : scratch + plan.worker_bytes() * worker + plan.chunk_bytes;
   }
+  float* partial(int group) const {
+    return reinterpret_cast<float*>(scratch + plan.worker_bytes() * plan.workers +
+                                    plan.partial_bytes * group);
+  }
   void run_gemm(int worker, const GemmShape& g, const float* a, const float* b, float* c,
                 const GemmEpilogue& e);
 };
 
 void conv2d_forward_task(void* context, int worker, int);
 void conv2d_backward_data_task(void* context, int worker, int);
-void conv2d_backward_filter_task(void* context, int worker, int);
 // Runs a task on the plan's workers; the first failed chunk's Status, if any.
 Status conv2d_run(ConvJob& job, ParallelTask task);
+// The backward filter pass: the groups' partial sums on the plan's workers, then dW from them.
+Status conv2d_run_backward_filter(ConvJob& job);
 
 }  // namespace rls::kernels::internal

@@ -41,21 +41,16 @@ ConvPlan forward_plan(const Conv2dShape& s, int workers, bool chunk_buffer) {
 
 ConvPlan backward_filter_plan(const Conv2dShape& s, int workers, bool chunk_buffer) {
   ConvPlan p;
-  // Patch positions in groups of 8: equal shares for the DQN's patches (64, 512, 576) on 2
-  // workers, and whole kernel rows of conv1 (8 floats), which im2col copies without clipping.
-  const int units = (s.patch() + kConvPatchUnit - 1) / kConvPatchUnit;
-  p.workers = cap_workers(workers, units);
-  const int cols = (units + p.workers - 1) / p.workers * kConvPatchUnit;
-  p.cols_per_worker = cols < s.patch() ? cols : s.patch();
-  p.chunk = chunk_rows(s.patch(), conv2d_rows(s));
-  if (chunk_buffer) {
-    p.transposed_offset = align64(static_cast<size_t>(p.chunk) * p.cols_per_worker * sizeof(float));
-  }
-  p.chunk_bytes = p.transposed_offset +
-                  align64(static_cast<size_t>(p.cols_per_worker) * s.out_c * sizeof(float));
-  // The GEMM scratch does not depend on lda.
-  p.gemm_bytes = f32_gemm_serial_scratch_bytes(
-      conv2d_backward_filter_gemm(s, p.chunk, p.cols_per_worker, p.cols_per_worker));
+  const int rows = conv2d_rows(s);
+  // The chunk and the groups depend on the shape only (they decide the summation order of dW).
+  p.chunk = chunk_rows(s.patch(), rows);
+  const int chunks = (rows + p.chunk - 1) / p.chunk;
+  p.groups = chunks < kConvFilterGroups ? chunks : kConvFilterGroups;
+  p.workers = cap_workers(workers, p.groups);
+  if (chunk_buffer)
+    p.chunk_bytes = align64(static_cast<size_t>(p.chunk) * s.patch() * sizeof(float));
+  p.partial_bytes = align64(static_cast<size_t>(s.patch()) * s.out_c * sizeof(float));
+  p.gemm_bytes = f32_gemm_serial_scratch_bytes(conv2d_backward_filter_gemm(s, p.chunk));
   return p;
 }
 
@@ -90,13 +85,13 @@ GemmShape conv2d_backward_data_gemm(const Conv2dShape& s, int rows) {
 }
 
 // Rows [c0, c0 + cols) of dW^T over `rows` rows of im2col and dY.
-GemmShape conv2d_backward_filter_gemm(const Conv2dShape& s, int rows, int cols, int lda) {
+GemmShape conv2d_backward_filter_gemm(const Conv2dShape& s, int rows) {
   GemmShape g;
-  g.m = cols;
+  g.m = s.patch();
   g.n = s.out_c;
   g.k = rows;
   g.trans_a = true;
-  g.lda = lda;
+  g.lda = s.patch();
   g.ldb = s.out_c;
   g.ldc = s.out_c;
   return g;
