@@ -90,8 +90,8 @@ void print_report(const BenchReport& r) {
                                             : ("n.a. (" + r.torch.skipped + ")").c_str());
   if (r.torch.ran) {
     std::printf(
-        "          OPENBLAS_CORETYPE/L2_SIZE unset, OPENBLAS_NUM_THREADS=1; 1t pinned to "
-        "CPU %d\n",
+        "          OPENBLAS_CORETYPE/L2_SIZE unset, OPENBLAS_NUM_THREADS=1, malloc never trims; "
+        "1t pinned to CPU %d\n",
         r.torch.pinned_cpu);
   }
   std::printf("\n");

@@ -45,19 +45,27 @@ double children_cpu_ms() {
 }
 
 // The peer's environment: this one without the OpenBLAS pins (the peer is measured at its best,
-// whatever the bench itself was started with) and with OPENBLAS_NUM_THREADS=1 (PyTorch's own
-// intra-op threads are its --threads). Built before fork: the child only calls exec.
+// whatever the bench itself was started with), with OPENBLAS_NUM_THREADS=1 (PyTorch's own
+// intra-op threads are its --threads), and with glibc's malloc told never to hand memory back to
+// the system: by default it unmaps the step's large freed tensors and faults them in again, which
+// made the peer's steps bimodal here (p10 18 ms, p90 55 ms, the median either) where with these
+// two settings every step takes 18-20 ms. Built before fork: the child only calls exec.
 std::vector<std::string> peer_environment() {
+  const char* const kDropped[] = {
+      "OPENBLAS_CORETYPE=", "OPENBLAS_L2_SIZE=", "OPENBLAS_NUM_THREADS=", "MALLOC_MMAP_THRESHOLD_=",
+      "MALLOC_TRIM_THRESHOLD_="};
   std::vector<std::string> env;
   for (char** entry = environ; *entry != nullptr; ++entry) {
     const std::string text = *entry;
-    if (text.rfind("OPENBLAS_CORETYPE=", 0) == 0 || text.rfind("OPENBLAS_L2_SIZE=", 0) == 0 ||
-        text.rfind("OPENBLAS_NUM_THREADS=", 0) == 0) {
-      continue;
-    }
-    env.push_back(text);
+    bool dropped = false;
+    for (const char* prefix : kDropped)
+      dropped = dropped || text.rfind(prefix, 0) == 0;
+    if (!dropped) env.push_back(text);
   }
   env.push_back("OPENBLAS_NUM_THREADS=1");
+  // 4 GiB: above any allocation the peer makes, so nothing is unmapped or trimmed.
+  env.push_back("MALLOC_MMAP_THRESHOLD_=4294967296");
+  env.push_back("MALLOC_TRIM_THRESHOLD_=4294967296");
   return env;
 }
 
