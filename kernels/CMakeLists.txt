@@ -27,14 +27,14 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
   set_source_files_properties(gemm_avx2.cc direct_s16_avx2.cc PROPERTIES COMPILE_OPTIONS
                               "-mavx2;-mfma")
   # GCC 12's _mm512_undefined_ps() initialises a variable with itself, which its own
-  # -Wmaybe-uninitialized reports in every intrinsic that uses it (GCC bug 105593, fixed in 13).
+  # -Wmaybe-uninitialized and -Wuninitialized report in every intrinsic that uses it once the
+  # intrinsic is inlined into a shuffle or reduction (GCC bug 105593, fixed in 13).
   set(RLS_AVX512_FLAGS -mavx512f -mavx512dq -mavx512bw -mavx512vl -mavx2 -mfma
-      $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
-  set_source_files_properties(gemm_avx512.cc gemv_avx512.cc elementwise_avx512.cc
-                              im2col_avx512.cc PROPERTIES COMPILE_OPTIONS "${RLS_AVX512_FLAGS}")
-  # The same GCC 12 bug reaches -Wuninitialized proper in sum16's add tree (gemm_small_avx512.cc).
-  set_source_files_properties(gemm_small_avx512.cc PROPERTIES COMPILE_OPTIONS
-      "${RLS_AVX512_FLAGS};$<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-uninitialized>")
+      $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>
+      $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-uninitialized>)
+  set_source_files_properties(gemm_avx512.cc gemm_small_avx512.cc gemv_avx512.cc
+                              elementwise_avx512.cc im2col_avx512.cc PROPERTIES COMPILE_OPTIONS
+                              "${RLS_AVX512_FLAGS}")
   # Reached only when cpuid also reports AVX512_VNNI (kernel_path.h: cpu_has_avx512_vnni).
   set_source_files_properties(direct_s16_avx512_vnni.cc PROPERTIES COMPILE_OPTIONS
                               "${RLS_AVX512_FLAGS};-mavx512vnni")

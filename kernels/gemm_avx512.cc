@@ -201,24 +201,29 @@ void f32_gemm_12x32_avx512(int kc, const float* a, ptrdiff_t a_rs, ptrdiff_t a_c
     if constexpr (kRows > 10) finish(10, ca0, ca1);
     if constexpr (kRows > 11) finish(11, cb0, cb1);
   } else {
-    // The tile is of C^T: tile row r is column r of C, tile column t is row t of C. The
-    // accumulators go through a small buffer; column t of it, gathered, is row t of C with
-    // kRows valid lanes, which takes the same epilogue (bias per lane, mask per C row).
-    alignas(64) float tile[kMr * kNr];
-    const __m512 acc[2 * kMr] = {c00, c01, c10, c11, c20, c21, c30, c31, c40, c41, c50, c51,
-                                 c60, c61, c70, c71, c80, c81, c90, c91, ca0, ca1, cb0, cb1};
-    for (int i = 0; i < 2 * kRows; ++i)
-      _mm512_store_ps(tile + 16 * i, acc[i]);
+    // The tile is of C^T: tile row r is column r of C, tile column t is row t of C. Each half of
+    // the tile (16 columns), padded to 16 rows, is transposed in registers; vector t of the
+    // result is row t of C with kRows valid lanes, which takes the same epilogue (bias per lane,
+    // mask per C row). Gathering the columns from a stored tile cost 32 gathers per k block.
+    const __m512 zero = _mm512_setzero_ps();
     const __mmask16 rows_mask = lanes(kRows);
-    const __m512i column =
-        _mm512_mullo_epi32(_mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0),
-                           _mm512_set1_epi32(kNr));
     const float* bias_row = e.last ? e.bias : nullptr;
-    for (int t = 0; t < cols; ++t) {
-      const __m512 v =
-          _mm512_mask_i32gather_ps(_mm512_setzero_ps(), rows_mask, column, tile + t, 4);
-      finish_vector(v, c + t * ldc, bias_row, e.mask != nullptr ? e.mask + t * e.ldm : nullptr,
-                    rows_mask, e);
+    auto finish_half = [&](int t0, __m512(&r)[16]) {
+      transpose16x16(r);
+      const int end = cols - t0 < 16 ? cols - t0 : 16;
+      for (int t = 0; t < end; ++t) {
+        const int row = t0 + t;
+        finish_vector(r[t], c + row * ldc, bias_row,
+                      e.mask != nullptr ? e.mask + row * e.ldm : nullptr, rows_mask, e);
+      }
+    };
+    __m512 half0[16] = {c00, c10, c20, c30, c40,  c50,  c60,  c70,
+                        c80, c90, ca0, cb0, zero, zero, zero, zero};
+    finish_half(0, half0);
+    if (cols > 16) {
+      __m512 half1[16] = {c01, c11, c21, c31, c41,  c51,  c61,  c71,
+                          c81, c91, ca1, cb1, zero, zero, zero, zero};
+      finish_half(16, half1);
     }
   }
 }
