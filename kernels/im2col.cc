@@ -37,13 +37,11 @@ struct BaselineRuns {
   }
 };
 
-bool use_avx512() {
 #if defined(RLS_HAVE_AVX512_KERNELS)
+bool use_avx512() {
   return active_kernel_path() == KernelPath::kAvx512;
-#else
-  return false;
-#endif
 }
+#endif
 
 }  // namespace
 
