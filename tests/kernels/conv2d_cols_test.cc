@@ -9,6 +9,7 @@
 #include <cstring>
 #include <vector>
 
+#include "conv2d_test_util.h"
 #include "kernel_test_util.h"
 #include "kernels/conv2d.h"
 #include "kernels/kernel_path.h"
@@ -18,7 +19,8 @@
 namespace rls::kernels {
 namespace {
 
-using testing::kUnitRoundoff;
+using testing::absolute;
+using testing::expect_within;
 using testing::PathScope;
 using testing::same_bits;
 using testing::TestRng;
@@ -130,32 +132,6 @@ Results run_shared(const Conv2dShape& s, const Data& d) {
   return r;
 }
 
-double gamma_for(int terms) {
-  const double n = terms + 2.0 * ((terms + 255) / 256 + 1) + 6.0;
-  return n * kUnitRoundoff / (1.0 - n * kUnitRoundoff);
-}
-
-std::vector<float> absolute(const std::vector<float>& v) {
-  std::vector<float> out(v.size());
-  for (size_t i = 0; i < v.size(); ++i)
-    out[i] = std::fabs(v[i]);
-  return out;
-}
-
-void expect_within(const std::vector<float>& got, const std::vector<float>& want,
-                   const std::vector<float>& magnitude, double gamma, const char* what) {
-  ASSERT_EQ(got.size(), want.size());
-  int reported = 0;
-  for (size_t i = 0; i < got.size(); ++i) {
-    const double bound = 2.0 * gamma * magnitude[i] * 1.01 + 1e-37;
-    const double err = std::fabs(static_cast<double>(got[i]) - want[i]);
-    if (!(err <= bound) && reported++ < 3) {
-      ADD_FAILURE() << what << "[" << i << "] = " << got[i] << ", reference " << want[i]
-                    << ", error " << err << " > " << bound;
-    }
-  }
-}
-
 void check_shape(const Conv2dShape& s, uint64_t seed) {
   SCOPED_TRACE(::testing::Message()
                << "batch=" << s.batch << " in=" << s.in_h << "x" << s.in_w << "x" << s.in_c
@@ -185,8 +161,10 @@ void check_shape(const Conv2dShape& s, uint64_t seed) {
       EXPECT_TRUE(same_bits(shared.cols, want_cols)) << "kept im2col";
       EXPECT_TRUE(same_bits(shared.grad_weights, plain.grad_weights)) << "grad_weights";
       EXPECT_TRUE(same_bits(shared.grad_bias, plain.grad_bias)) << "grad_bias";
-      expect_within(shared.grad_weights, want_dw, mag_dw, gamma_for(rows_of(s)), "grad_weights");
-      expect_within(shared.grad_bias, want_db, mag_db, gamma_for(rows_of(s)), "grad_bias");
+      expect_within(shared.grad_weights, want_dw, mag_dw, testing::conv_gamma_for(rows_of(s)),
+                    "grad_weights");
+      expect_within(shared.grad_bias, want_db, mag_db, testing::conv_gamma_for(rows_of(s)),
+                    "grad_bias");
       // Independent of the worker count, as the plain pass is.
       if (workers == 1) first_dw = shared.grad_weights;
       EXPECT_TRUE(same_bits(shared.grad_weights, first_dw)) << "grad_weights vs 1 worker";

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <vector>
 
+#include "conv2d_test_util.h"
 #include "kernel_test_util.h"
 #include "kernels/conv2d.h"
 #include "kernels/kernel_path.h"
@@ -23,7 +24,8 @@
 namespace rls::kernels {
 namespace {
 
-using testing::kUnitRoundoff;
+using testing::absolute;
+using testing::expect_within;
 using testing::PathScope;
 using testing::TestRng;
 
@@ -35,32 +37,6 @@ size_t output_size(const Conv2dShape& s) {
 }
 size_t weight_size(const Conv2dShape& s) {
   return static_cast<size_t>(s.out_c) * s.patch();
-}
-
-double gamma_for(int terms) {
-  const double n = terms + 2.0 * ((terms + 255) / 256 + 1) + 6.0;
-  return n * kUnitRoundoff / (1.0 - n * kUnitRoundoff);
-}
-
-std::vector<float> absolute(const std::vector<float>& v) {
-  std::vector<float> out(v.size());
-  for (size_t i = 0; i < v.size(); ++i)
-    out[i] = std::fabs(v[i]);
-  return out;
-}
-
-void expect_within(const std::vector<float>& got, const std::vector<float>& want,
-                   const std::vector<float>& magnitude, double gamma, const char* what) {
-  ASSERT_EQ(got.size(), want.size());
-  int reported = 0;
-  for (size_t i = 0; i < got.size(); ++i) {
-    const double bound = 2.0 * gamma * magnitude[i] * 1.01 + 1e-37;
-    const double err = std::fabs(static_cast<double>(got[i]) - want[i]);
-    if (!(err <= bound) && reported++ < 3) {
-      ADD_FAILURE() << what << "[" << i << "] = " << got[i] << ", reference " << want[i]
-                    << ", error " << err << " > " << bound;
-    }
-  }
 }
 
 struct ConvData {
@@ -149,13 +125,15 @@ void check_against_reference(const Conv2dShape& s, uint64_t seed, bool relu) {
   for (KernelPath path : testing::paths_under_test()) {
     SCOPED_TRACE(kernel_path_name(path));
     const ConvResults one = run_dispatched(s, d, relu, path, 1);
-    expect_within(one.output, want.output, mag.output, gamma_for(s.patch()), "output");
+    expect_within(one.output, want.output, mag.output, testing::conv_gamma_for(s.patch()),
+                  "output");
     expect_within(one.grad_input, want.grad_input, mag.grad_input,
-                  gamma_for(s.kernel_h * s.kernel_w * s.out_c), "grad_input");
+                  testing::conv_gamma_for(s.kernel_h * s.kernel_w * s.out_c), "grad_input");
     const int rows = s.batch * s.out_h() * s.out_w();
-    expect_within(one.grad_weights, want.grad_weights, mag.grad_weights, gamma_for(rows),
-                  "grad_weights");
-    expect_within(one.grad_bias, want.grad_bias, mag.grad_bias, gamma_for(rows), "grad_bias");
+    expect_within(one.grad_weights, want.grad_weights, mag.grad_weights,
+                  testing::conv_gamma_for(rows), "grad_weights");
+    expect_within(one.grad_bias, want.grad_bias, mag.grad_bias, testing::conv_gamma_for(rows),
+                  "grad_bias");
     const ConvResults two = run_dispatched(s, d, relu, path, 2);
     EXPECT_TRUE(testing::same_bits(one.output, two.output));
     EXPECT_TRUE(testing::same_bits(one.grad_input, two.grad_input));
@@ -332,11 +310,12 @@ void check_finite_differences(const Conv2dShape& s, uint64_t seed) {
     SCOPED_TRACE(kernel_path_name(path));
     const ConvResults r = run_dispatched(s, d, false, path, 1);
     expect_matches_finite_differences(s, d, 0, r.grad_input, mag.grad_input,
-                                      gamma_for(s.kernel_h * s.kernel_w * s.out_c), rng, 40);
-    expect_matches_finite_differences(s, d, 1, r.grad_weights, mag.grad_weights, gamma_for(rows),
+                                      testing::conv_gamma_for(s.kernel_h * s.kernel_w * s.out_c),
                                       rng, 40);
-    expect_matches_finite_differences(s, d, 2, r.grad_bias, mag.grad_bias, gamma_for(rows), rng,
-                                      40);
+    expect_matches_finite_differences(s, d, 1, r.grad_weights, mag.grad_weights,
+                                      testing::conv_gamma_for(rows), rng, 40);
+    expect_matches_finite_differences(s, d, 2, r.grad_bias, mag.grad_bias,
+                                      testing::conv_gamma_for(rows), rng, 40);
   }
 }
 
