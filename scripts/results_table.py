@@ -2,8 +2,10 @@
 """Markdown tables for REPRODUCTION.md from results/<fig>-<N>x<N>/<curve>/seed<k>/scores.csv.
 
 Per curve: runs, epochs, final score (mean, min-max over seeds), the first epoch from which every
-test session succeeded (per seed; '-' when the run never got there), first success (per seed),
-and the target updates at the end (mean). Usage: scripts/results_table.py results/fig4-5x5 ...
+test session succeeded (per seed; '-' when the run never got there), the first epoch that ends a
+window of 10 tests with at least 9 successes (per seed: learning that has become reliable, less
+sensitive than the first to one late failure), first success (per seed), the successes among the
+last 20 tests (mean), and the target updates at the end (mean). Usage: scripts/results_table.py results/fig4-5x5 ...
 """
 import csv
 import os
@@ -31,12 +33,22 @@ def steady_from(rows):
     return start
 
 
+def reliable_from(rows, window=10, successes=9):
+    """Last epoch of the first `window` consecutive tests with at least `successes` successes."""
+    hits = [row["test_success"] == "1" for row in rows]
+    for end in range(window, len(hits) + 1):
+        if sum(hits[end - window:end]) >= successes:
+            return int(rows[end - 1]["epoch"])
+    return None
+
+
 def table(directory):
     curves = [c for c in os.listdir(directory) if os.path.isdir(os.path.join(directory, c))]
     curves.sort(key=lambda c: CURVE_ORDER.index(c) if c in CURVE_ORDER else 99)
     lines = ["| curve | runs | epochs | final score mean (min-max) | steady from epoch (per seed) "
-             "| first success (per seed) | target updates (mean) |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+             "| 9 of 10 tests by epoch (per seed) | first success (per seed) | last 20 tests (mean) "
+             "| target updates (mean) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for curve in curves:
         seeds = sorted(s for s in os.listdir(os.path.join(directory, curve)) if s.startswith("seed"))
         runs = []
@@ -51,18 +63,21 @@ def table(directory):
         epochs = min(len(r) for r in runs)
         finals = [int(r[epochs - 1]["score"]) for r in runs]
         steady = [steady_from(r[:epochs]) for r in runs]
+        reliable = [reliable_from(r[:epochs]) for r in runs]
+        last = [sum(x["test_success"] == "1" for x in r[max(0, epochs - 20):epochs]) for r in runs]
         first = [next((int(x["epoch"]) for x in r[:epochs] if x["test_success"] == "1"), None)
                  for r in runs]
         updates = [int(r[epochs - 1]["target_updates"]) for r in runs]
         fmt = lambda v: "-" if v is None else str(v)
         lines.append(f"| {curve} | {len(runs)} | {epochs} | {sum(finals) / len(finals):.1f} "
                      f"({min(finals)}-{max(finals)}) | {', '.join(map(fmt, steady))} | "
-                     f"{', '.join(map(fmt, first))} | {sum(updates) / len(updates):.0f} |")
+                     f"{', '.join(map(fmt, reliable))} | {', '.join(map(fmt, first))} | "
+                     f"{sum(last) / len(last):.1f} | {sum(updates) / len(updates):.0f} |")
     return "\n".join(lines)
 
 
 if __name__ == "__main__":
     for d in sys.argv[1:]:
-        print(f"### {os.path.basename(d.rstrip('/'))}\n")
+        print(f"### {os.path.relpath(d.rstrip('/'), 'results')}\n")
         print(table(d))
         print()
