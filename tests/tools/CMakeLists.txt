@@ -291,3 +291,8 @@ set_tests_properties(cli.train.non_empty_out_untouched PROPERTIES LABELS tools
                      DEPENDS cli.train.refuses_non_empty_out)
 rls_cli_test(demo.uncreatable_out EXIT 1 ONE_LINE_ERROR STDERR "--out .*cannot create"
              ARGS "demo --out ${RLS_CLI_OUT}/no-such-parent/demo")
+# scripts/results_table.py (REPRODUCTION.md's tables) against hand-worked runs.
+add_test(NAME scripts.results_table
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/results_table_test.sh
+                 ${PROJECT_SOURCE_DIR}/scripts/results_table.py)
+set_tests_properties(scripts.results_table PROPERTIES LABELS "tools")

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# scripts/results_table.py on hand-made runs whose every column was worked out by hand (a run's
+# target updates are its epoch times a per-run rate, so the count read shows which epoch was read):
+#   shaping/seed1, 12 epochs, tests 0 1 0 1 1 1 1 1 1 1 1 1, 2 updates an epoch: final score 10,
+#     steady from 4 (every test from epoch 4 on succeeded), 9 of 10 by 11 (epochs 1-10 hold 8
+#     successes, 2-11 hold 9), first success 2, 10 successes in its last 20 tests (all 12), 24;
+#   shaping/seed2, 12 epochs, no success, 3 an epoch: 0, -, -, -, 0, 36;
+#   plain/seed1, 11 epochs, read to 10 because its other seed has 10, every test a success, 5 an
+#     epoch: 10, 1, 10, 1, 10 (of the 10 read), 50 (epoch 10's count, not epoch 11's 55);
+#   plain/seed2, 10 epochs, tests 1 0 1 0 1 0 1 0 1 1, 2 an epoch: 6, 9, -, 1, 6, 20.
+set -euo pipefail
+script=$1
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+run() {  # run CURVE/SEED UPDATES_AN_EPOCH SUCCESS...
+  local path=$dir/fig4-5x5/$1 rate=$2 epoch=0 score=0
+  shift 2
+  mkdir -p "$path"
+  echo "epoch,test_success,score,env_steps,grad_steps,target_updates,mean_loss,epsilon,seconds" \
+    > "$path/scores.csv"
+  for hit in "$@"; do
+    epoch=$((epoch + 1))
+    score=$((score + hit))
+    echo "$epoch,$hit,$score,0,0,$((epoch * rate)),0.1,0.1,1.0" >> "$path/scores.csv"
+  done
+}
+run shaping/seed1 2 0 1 0 1 1 1 1 1 1 1 1 1
+run shaping/seed2 3 0 0 0 0 0 0 0 0 0 0 0 0
+run plain/seed1 5 1 1 1 1 1 1 1 1 1 1 1
+run plain/seed2 2 1 0 1 0 1 0 1 0 1 1
+
+got=$(python3 "$script" "$dir/fig4-5x5" | grep -E '^\| (shaping|plain) ')
+want='| shaping | 2 | 12 | 5.0 (0-10) | 4, - | 11, - | 2, - | 5.0 | 30 |
+| plain | 2 | 10 | 8.0 (6-10) | 1, 9 | 10, - | 1, 1 | 8.0 | 35 |'
+if [ "$got" != "$want" ]; then
+  printf 'results_table: got\n%s\nwant\n%s\n' "$got" "$want"
+  exit 1
+fi
+echo "results_table: ok"
