@@ -5,7 +5,10 @@ Per curve: runs, epochs, final score (mean, min-max over seeds), the first epoch
 test session succeeded (per seed; '-' when the run never got there), the first epoch that ends a
 window of 10 tests with at least 9 successes (per seed: learning that has become reliable, less
 sensitive than the first to one late failure), first success (per seed), the successes among the
-last 20 tests (mean), and the target updates at the end (mean). Usage: scripts/results_table.py results/fig4-5x5 ...
+last 20 tests (mean), and the target updates at the end (mean). With --every N, also the score
+at every N-th epoch (mean, min-max over seeds).
+
+Usage: scripts/results_table.py [--every N] results/fig4-5x5 ...
 """
 import csv
 import os
@@ -42,13 +45,11 @@ def reliable_from(rows, window=10, successes=9):
     return None
 
 
-def table(directory):
+def read_curves(directory):
+    """[(curve, [rows of each seed's scores.csv])], the curves in the figures' order."""
     curves = [c for c in os.listdir(directory) if os.path.isdir(os.path.join(directory, c))]
     curves.sort(key=lambda c: CURVE_ORDER.index(c) if c in CURVE_ORDER else 99)
-    lines = ["| curve | runs | epochs | final score mean (min-max) | steady from epoch (per seed) "
-             "| 9 of 10 tests by epoch (per seed) | first success (per seed) | last 20 tests (mean) "
-             "| target updates (mean) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    result = []
     for curve in curves:
         seeds = sorted(s for s in os.listdir(os.path.join(directory, curve)) if s.startswith("seed"))
         runs = []
@@ -58,8 +59,17 @@ def table(directory):
                 rows = read_run(path)
                 if rows:
                     runs.append(rows)
-        if not runs:
-            continue
+        if runs:
+            result.append((curve, runs))
+    return result
+
+
+def table(directory):
+    lines = ["| curve | runs | epochs | final score mean (min-max) | steady from epoch (per seed) "
+             "| 9 of 10 tests by epoch (per seed) | first success (per seed) | last 20 tests (mean) "
+             "| target updates (mean) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for curve, runs in read_curves(directory):
         epochs = min(len(r) for r in runs)
         finals = [int(r[epochs - 1]["score"]) for r in runs]
         steady = [steady_from(r[:epochs]) for r in runs]
@@ -76,8 +86,37 @@ def table(directory):
     return "\n".join(lines)
 
 
+def scores_at(directory, every):
+    """Score (successful tests so far) at every `every`-th epoch, mean (min-max) over the seeds that
+    reached that epoch, up to the longest run."""
+    curves = read_curves(directory)
+    if not curves:
+        return ""
+    longest = max(len(r) for _, runs in curves for r in runs)
+    lines = ["| epoch | " + " | ".join(c for c, _ in curves) + " |",
+             "| ---: |" + " --- |" * len(curves)]
+    for epoch in range(every, longest + 1, every):
+        cells = []
+        for _, runs in curves:
+            v = [int(r[epoch - 1]["score"]) for r in runs if len(r) >= epoch]
+            n = f", {len(v)} of {len(runs)} seeds" if v and len(v) < len(runs) else ""
+            cells.append(f"{sum(v) / len(v):.1f} ({min(v)}-{max(v)}{n})" if v else "-")
+        lines.append(f"| {epoch} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 if __name__ == "__main__":
-    for d in sys.argv[1:]:
+    args = sys.argv[1:]
+    every = 0
+    if args[:1] == ["--every"]:
+        if len(args) < 2 or not args[1].isdigit() or int(args[1]) < 1:
+            sys.exit("results_table.py: --every needs a whole number of epochs >= 1")
+        every, args = int(args[1]), args[2:]
+    for d in args:
         print(f"### {os.path.relpath(d.rstrip('/'), 'results')}\n")
         print(table(d))
         print()
+        at = scores_at(d, every) if every else ""
+        if at:
+            print(at)
+            print()

@@ -36,4 +36,17 @@ if [ "$got" != "$want" ]; then
   printf 'results_table: got\n%s\nwant\n%s\n' "$got" "$want"
   exit 1
 fi
+# --every: the score at epochs 5 and 10 (seed by seed: 3 and 0, 5 and 3; 8 and 0, 10 and 6), and
+# at 11 with a seed short of it (shaping 9 and 0; plain seed 1's 11 only).
+got=$(python3 "$script" --every 5 "$dir/fig4-5x5" | grep -E '^\| [0-9]+ \|')
+want='| 5 | 1.5 (0-3) | 4.0 (3-5) |
+| 10 | 4.0 (0-8) | 8.0 (6-10) |'
+[ "$got" = "$want" ] || { printf 'every 5: got\n%s\nwant\n%s\n' "$got" "$want"; exit 1; }
+got=$(python3 "$script" --every 11 "$dir/fig4-5x5" | grep -E '^\| [0-9]+ \|')
+want='| 11 | 4.5 (0-9) | 11.0 (11-11, 1 of 2 seeds) |'
+[ "$got" = "$want" ] || { printf 'every 11: got\n%s\nwant\n%s\n' "$got" "$want"; exit 1; }
+if python3 "$script" --every 0 "$dir/fig4-5x5" > /dev/null 2>&1; then
+  echo "--every 0 was accepted"
+  exit 1
+fi
 echo "results_table: ok"
