@@ -112,7 +112,11 @@ if __name__ == "__main__":
         if len(args) < 2 or not args[1].isdigit() or int(args[1]) < 1:
             sys.exit("results_table.py: --every needs a whole number of epochs >= 1")
         every, args = int(args[1]), args[2:]
+    if not args:
+        sys.exit("usage: scripts/results_table.py [--every N] RESULTS_DIR ...")
     for d in args:
+        if not os.path.isdir(d):
+            sys.exit(f"results_table.py: {d}: not a directory")
         print(f"### {os.path.relpath(d.rstrip('/'), 'results')}\n")
         print(table(d))
         print()

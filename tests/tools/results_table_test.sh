@@ -49,4 +49,6 @@ if python3 "$script" --every 0 "$dir/fig4-5x5" > /dev/null 2>&1; then
   echo "--every 0 was accepted"
   exit 1
 fi
+err=$(python3 "$script" "$dir/no-such-figure" 2>&1 > /dev/null) && { echo "a missing folder was accepted"; exit 1; }
+[ "$err" = "results_table.py: $dir/no-such-figure: not a directory" ] || { echo "missing folder: $err"; exit 1; }
 echo "results_table: ok"
