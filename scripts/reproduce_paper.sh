@@ -7,9 +7,10 @@
 #
 # Resumable: run it again (after Ctrl-C, a reboot, the end of a session) and it continues from the
 # checkpoints; finished runs are skipped. Ctrl-C (or SIGTERM to this script) stops cleanly: the
-# running trains write their checkpoints. All experiments share WORK_DIR, so an experiment reuses
-# an identical run of another instead of training it again (fig3's adaptive curve is fig4's plain
-# curve, fig5's plain curve is fig3's K = 500; see each experiment's reused.txt).
+# running trains write their checkpoints, then their small files are copied to results/ once more.
+# All experiments share WORK_DIR, so an experiment reuses an identical run of another instead of
+# training it again (fig3's adaptive curve is fig4's plain curve, fig5's plain curve is fig3's
+# K = 500; see each experiment's reused.txt).
 #
 # The protocol is rlshape-sim's defaults, which are the paper's (REFERENCE.md): epochs of 2,500
 # steps, epsilon 1.0 -> 0.1 over 100,000 steps (0.4 -> 0.1 in fig6, which sets it), replay
@@ -109,7 +110,11 @@ experiment_pid=
 stop() {
   trap - INT TERM
   echo "reproduce_paper.sh: stopping (the running trains write their checkpoints)"
-  [ -n "$experiment_pid" ] && kill -TERM "$experiment_pid" 2>/dev/null && wait "$experiment_pid"
+  if [ -n "$experiment_pid" ]; then
+    kill -TERM "$experiment_pid" 2>/dev/null && { wait "$experiment_pid" || true; }
+    # The last periodic copy can be up to SYNC_SECONDS old; copy the epochs the trains just wrote.
+    sync_results "$fig" "$grid" "$dir"
+  fi
   exit 130
 }
 trap stop INT TERM

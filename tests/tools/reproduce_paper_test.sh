@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # scripts/reproduce_paper.sh on a tiny budget (1 seed, epochs of 100 steps): the whole issue-13
-# queue runs in its order; a SIGTERM stops it cleanly (exit 130, the running trains checkpoint and
-# no process is left); run again it resumes and finishes; results/ then holds every run's small
-# files and an overview per figure with its three grids; a third run trains nothing; a work
-# folder inside the repository is refused.
+# queue runs in its order; a SIGTERM stops it cleanly (exit 130, the running trains checkpoint, no
+# process is left, and results/ holds the epochs they wrote though no periodic copy ran); run again
+# it resumes and finishes; results/ then holds every run's small files and an overview per figure
+# with its three grids; a third run trains nothing; a work folder inside the repository is refused.
 set -euo pipefail
 sim=$1
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -21,8 +21,9 @@ code=$?
 set -e
 [ "$code" -eq 2 ] && grep -q 'outside the repository' "$tmp/inside.log" || fail "inside: $code"
 
-# Stopped during its first item (fig4 on 15x15), once a run has written an epoch.
-ONLY=fig4-15 "$script" "$work" > "$tmp/pass0.log" 2>&1 &
+# Stopped during its first item (fig4 on 15x15), once a run has written an epoch; no periodic copy
+# runs, so only the stop's copy can bring the epochs to results/.
+SYNC_SECONDS=3600 ONLY=fig4-15 "$script" "$work" > "$tmp/pass0.log" 2>&1 &
 pid=$!
 for _ in $(seq 1 600); do
   compgen -G "$work/fig4-15x15/*/seed1/checkpoint" > /dev/null && break
@@ -37,6 +38,15 @@ set -e
 grep -q 'stopped' "$tmp/pass0.log" || fail "no run was stopped: $(cat "$tmp/pass0.log")"
 if pgrep -f -- "--out $work/" > /dev/null; then fail "a train outlived the stop"; fi
 grep -q '"interrupted": true' "$work"/fig4-15x15/*/seed1/summary.json || fail "no interrupted run"
+copied=0
+for run in "$work"/fig4-15x15/*/seed1; do
+  [ -f "$run/scores.csv" ] || continue
+  copied=$((copied + 1))
+  copy=$RESULTS/fig4-15x15/${run#"$work"/fig4-15x15/}
+  cmp -s "$run/scores.csv" "$copy/scores.csv" || fail "the stop did not copy $run/scores.csv"
+  cmp -s "$run/summary.json" "$copy/summary.json" || fail "the stop did not copy $run/summary.json"
+done
+[ "$copied" -ge 1 ] || fail "no stopped run had written an epoch"
 
 "$script" "$work" > "$tmp/pass1.log" 2>&1 || fail "pass 1: $(tail -5 "$tmp/pass1.log")"
 order=$(grep -o '^[0-9TZ:-]* fig[3-6]-[0-9]*:' "$tmp/pass1.log" | cut -d' ' -f2 | tr -d : | xargs)
