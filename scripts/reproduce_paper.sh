@@ -17,13 +17,17 @@
 # 1,000,000, replay start 500, batch 32, a gradient step every 4 steps, gamma 0.99, centred
 # RMSProp 0.00025, adaptive rule `sum` (0.02), a 100-step greedy test after every epoch.
 #
-# The queue (issue 13), each item finished before the next starts:
+# The queue (issue 13), in this order:
 #   1. fig4 15x15 to 200 epochs, fig4 30x30 to 300
 #   2. fig6 30x30 to 300, fig6 15x15 to 200
 #   3. fig3 and fig5 on 15x15 to 200
 #   4. fig3, fig4, fig5, fig6 on 5x5 to 60
 #   5. fig3 and fig5 on 30x30 to 300 (as far as compute reaches: stop it, the epoch reached is in
 #      results/paper/<fig>-30x30/<fig>.csv and in collect's output)
+# Each item's runs come from `experiment --emit-commands` (which links the reused runs) and go to
+# one pool of JOBS trains shared by the whole queue: an item's runs start once every run of the
+# items before it has started, so a core freed at the end of an item (an odd number of runs, or
+# runs of unequal length) takes the next item's first run instead of idling.
 #
 # Environment (for testing on a tiny budget; the defaults are the paper's protocol):
 #   SIM=path          rlshape-sim to use (default build/release/tools/sim/rlshape-sim, built if
@@ -35,7 +39,7 @@
 #   EXTRA_FLAGS="..." more train flags for every run (changes the configuration: use only to test)
 #   RESULTS=dir       where the small files go (default results/paper)
 #   ONLY="fig4-15 fig6-30"  run only these queue items (default: all, in order)
-#   SYNC_SECONDS=300  how often the small files are copied while an experiment runs
+#   SYNC_SECONDS=300  how often the small files are copied while runs train
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work=${1:?usage: scripts/reproduce_paper.sh WORK_DIR}
@@ -81,11 +85,13 @@ queue=(
   "fig5-30 fig5 30 ${EPOCHS_30_REST:-300}"
 )
 
+stamp() { date -u +%FT%TZ; }
+
 # Copies an experiment's small files (never checkpoints) to results/, then redraws the figure's
 # overview (every grid of it that has an experiment in WORK_DIR) there.
 sync_results() {
   local fig=$1 grid=$2 dir=$3
-  local dest=$results/$fig-${grid}x$grid
+  local dest=$results/$fig-${grid}x$grid file run rel g
   "$sim" experiment collect "$dir" > "$dir/collect.txt" || return 0
   mkdir -p "$dest"
   for file in experiment.txt reused.txt collect.txt "$fig.csv" "$fig.svg"; do
@@ -93,7 +99,7 @@ sync_results() {
   done
   for run in "$dir"/*/seed*/; do
     [ -f "$run/scores.csv" ] || continue
-    local rel=${run#"$dir"/}
+    rel=${run#"$dir"/}
     mkdir -p "$dest/$rel"
     for file in scores.csv summary.json args; do
       [ -f "$run/$file" ] && cp "$run/$file" "$dest/$rel"
@@ -106,44 +112,100 @@ sync_results() {
   "$sim" experiment overview "${dirs[@]}" --out "$results/$fig-overview.svg" > /dev/null
 }
 
-experiment_pid=
+declare -A run_of=()  # pid of a running train -> its run folder
+started_items=()      # "fig grid dir" of every item whose runs were handed to the pool
+failed=0
+last_sync=$SECONDS
+
+sync_started() {
+  local item fig grid dir
+  for item in "${started_items[@]}"; do
+    read -r fig grid dir <<<"$item"
+    sync_results "$fig" "$grid" "$dir"
+  done
+  last_sync=$SECONDS
+}
+
+# Reports every train that has ended (bash reaps its children and keeps their exit codes).
+reap() {
+  local pid code run
+  for pid in "${!run_of[@]}"; do
+    kill -0 "$pid" 2>/dev/null && continue
+    run=${run_of[$pid]}
+    unset "run_of[$pid]"
+    code=0
+    wait "$pid" || code=$?
+    case $code in
+      0) echo "$(stamp) ${run#"$work"/} done (log $run.log)" ;;
+      130) echo "$(stamp) ${run#"$work"/} stopped (log $run.log)" ;;
+      *)
+        echo "$(stamp) ${run#"$work"/} FAILED, exit $code (log $run.log)" >&2
+        failed=$((failed + 1))
+        ;;
+    esac
+  done
+}
+
+tick() {
+  sleep 1
+  reap
+  if ((SECONDS - last_sync >= sync_seconds)); then sync_started; fi
+}
+
 stop() {
   trap - INT TERM
-  echo "reproduce_paper.sh: stopping (the running trains write their checkpoints)"
-  if [ -n "$experiment_pid" ]; then
-    kill -TERM "$experiment_pid" 2>/dev/null && { wait "$experiment_pid" || true; }
-    # The last periodic copy can be up to SYNC_SECONDS old; copy the epochs the trains just wrote.
-    sync_results "$fig" "$grid" "$dir"
-  fi
+  echo "reproduce_paper.sh: stopping (${#run_of[@]} running trains write their checkpoints)"
+  local pid
+  for pid in "${!run_of[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+  while ((${#run_of[@]} > 0)); do
+    sleep 1
+    reap
+  done
+  # The last periodic copy can be up to SYNC_SECONDS old; copy the epochs the trains just wrote.
+  sync_started
   exit 130
 }
 trap stop INT TERM
+
+epochs_done() {  # the epochs a run's summary.json records, 0 if none
+  local n
+  n=$(grep -o '"epochs_completed": [0-9]*' "$1/summary.json" 2>/dev/null | grep -o '[0-9]*$') ||
+    true
+  echo "${n:-0}"
+}
 
 for item in "${queue[@]}"; do
   read -r name fig grid epochs <<<"$item"
   if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then continue; fi
   dir=$work/$fig-${grid}x$grid
   mkdir -p "$results/$fig-${grid}x$grid"
-  echo "$(date -u +%FT%TZ) $name: $epochs epochs of $steps steps, commit $commit" |
+  echo "$(stamp) $name: $epochs epochs of $steps steps, commit $commit" |
     tee -a "$results/$fig-${grid}x$grid/sessions.txt"
-  "$sim" experiment "$fig" --grid "$grid" --seeds "$seeds" --epochs "$epochs" \
-    --steps-per-epoch "$steps" --jobs "$jobs" "${extra[@]}" --out "$dir" &
-  experiment_pid=$!
-  waited=0
-  while kill -0 "$experiment_pid" 2>/dev/null; do
-    sleep 1
-    waited=$((waited + 1))
-    if ((waited >= sync_seconds)); then
-      waited=0
-      sync_results "$fig" "$grid" "$dir"
-    fi
-  done
-  set +e
-  wait "$experiment_pid"
-  code=$?
-  set -e
-  experiment_pid=
-  sync_results "$fig" "$grid" "$dir"
-  [ "$code" -eq 0 ] || { echo "reproduce_paper.sh: $name failed (exit $code)" >&2; exit "$code"; }
+  # Reused runs are linked now and left to the item that owns them (started before this one,
+  # so their args exist); the lines are this item's own runs.
+  if ! lines=$("$sim" experiment "$fig" --grid "$grid" --seeds "$seeds" --epochs "$epochs" \
+    --steps-per-epoch "$steps" "${extra[@]}" --emit-commands --out "$dir"); then
+    echo "reproduce_paper.sh: $name: experiment --emit-commands failed" >&2
+    failed=$((failed + 1))
+    break
+  fi
+  started_items+=("$fig $grid $dir")
+  while IFS= read -r line; do
+    [ -n "$line" ] || continue
+    run=${line##* }  # the line ends with --out RUN
+    (($(epochs_done "$run") >= epochs)) && continue
+    while ((${#run_of[@]} >= jobs)); do tick; done
+    bash -c "exec $line" > "$run.log" 2>&1 &
+    run_of[$!]=$run
+    echo "$(stamp) ${run#"$work"/} started"
+    # The next item's reuse looks for this run's args: wait until train has written them.
+    while [ ! -f "$run/args" ] && kill -0 "$!" 2>/dev/null; do sleep 0.1; done
+  done <<<"$lines"
 done
+while ((${#run_of[@]} > 0)); do tick; done
+sync_started
+if ((failed > 0)); then
+  echo "reproduce_paper.sh: $failed run(s) failed; see their logs" >&2
+  exit 1
+fi
 echo "reproduce_paper.sh: queue done; small files in $results/"

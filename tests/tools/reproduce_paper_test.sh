@@ -2,8 +2,9 @@
 # scripts/reproduce_paper.sh on a tiny budget (1 seed, epochs of 100 steps): the whole issue-13
 # queue runs in its order; a SIGTERM stops it cleanly (exit 130, the running trains checkpoint, no
 # process is left, and results/ holds the epochs they wrote though no periodic copy ran); run again
-# it resumes and finishes; results/ then holds every run's small files and an overview per figure
-# with its three grids; a third run trains nothing; a work folder inside the repository is refused.
+# it resumes and finishes, two trains at a time across items; results/ then holds every run's small
+# files and an overview per figure with its three grids; a third run trains nothing; a work folder
+# inside the repository is refused.
 set -euo pipefail
 sim=$1
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -53,6 +54,25 @@ order=$(grep -o '^[0-9TZ:-]* fig[3-6]-[0-9]*:' "$tmp/pass1.log" | cut -d' ' -f2 
 [ "$order" = "fig4-15 fig4-30 fig6-30 fig6-15 fig3-15 fig5-15 fig3-5 fig4-5 fig5-5 fig6-5 fig3-30 fig5-30" ] ||
   fail "queue order: $order"
 [ "$(grep -c '^reusing ' "$tmp/pass1.log")" -eq 6 ] || fail "expected 6 reused runs"
+# One pool of JOBS (2) trains for the whole queue: never more than 2 at once, and an item's run
+# starts while the item before it still trains (fig5-15's one own run, shaped, outlasts the
+# unshaped last runs of fig3-15, so fig3-5 starts beside it).
+python3 - "$tmp/pass1.log" <<'PY' || fail "pool: $(grep -E ' (started|done)' "$tmp/pass1.log")"
+import re, sys
+running, most, overlaps = {}, 0, 0
+for line in open(sys.argv[1]):
+    m = re.match(r'\S+ ((fig\d-\d+x\d+)/\S+) (started|done)', line)
+    if not m:
+        continue
+    run, item, what = m.groups()
+    if what == 'done':
+        del running[run]
+        continue
+    overlaps += any(other != item for other in running.values())
+    running[run] = item
+    most = max(most, len(running))
+assert most == 2 and overlaps >= 1 and not running, (most, overlaps, running)
+PY
 for fig in fig3 fig4 fig5 fig6; do
   curves=2
   [ $fig = fig3 ] && curves=5
