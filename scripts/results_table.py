@@ -6,7 +6,9 @@ test session succeeded (per seed; '-' when the run never got there), the first e
 window of 10 tests with at least 9 successes (per seed: learning that has become reliable, less
 sensitive than the first to one late failure), first success (per seed), the successes among the
 last 20 tests (mean), and the target updates at the end (mean). With --every N, also the score
-at every N-th epoch (mean, min-max over seeds).
+at every N-th epoch (mean, min-max over seeds). Under each table, the compute its runs took: the
+seconds column of every epoch summed (one-thread runs, so core-hours), the runs another figure
+owns (listed in the folder's reused.txt) counted apart.
 
 Usage: scripts/results_table.py [--every N] results/fig4-5x5 ...
 """
@@ -86,6 +88,33 @@ def table(directory):
     return "\n".join(lines)
 
 
+def compute_line(directory):
+    """The core-hours of the folder's runs, every epoch each has: its own runs', then the reused."""
+    reused = set()
+    path = os.path.join(directory, "reused.txt")
+    if os.path.exists(path):
+        with open(path) as f:
+            reused = {line.split(" -> ")[0].strip() for line in f if " -> " in line}
+    own = [0.0, 0]
+    other = [0.0, 0]
+    for curve, runs_dir in ((c, os.path.join(directory, c)) for c in os.listdir(directory)):
+        if not os.path.isdir(runs_dir):
+            continue
+        for seed in os.listdir(runs_dir):
+            scores = os.path.join(runs_dir, seed, "scores.csv")
+            if not seed.startswith("seed") or not os.path.exists(scores):
+                continue
+            total = own if f"{curve}/{seed}" not in reused else other
+            total[0] += sum(float(row["seconds"]) for row in read_run(scores))
+            total[1] += 1
+    runs = lambda n: f"{n} run" + ("" if n == 1 else "s")
+    line = f"compute: {own[0] / 3600:.1f} core-hours in {runs(own[1])}"
+    if other[1]:
+        line += (f", and {other[0] / 3600:.1f} in {runs(other[1])} reused from another figure "
+                 "(counted there)")
+    return line
+
+
 def scores_at(directory, every):
     """Score (successful tests so far) at every `every`-th epoch, mean (min-max) over the seeds that
     reached that epoch, up to the longest run."""
@@ -119,6 +148,8 @@ if __name__ == "__main__":
             sys.exit(f"results_table.py: {d}: not a directory")
         print(f"### {os.path.relpath(d.rstrip('/'), 'results')}\n")
         print(table(d))
+        print()
+        print(compute_line(d))
         print()
         at = scores_at(d, every) if every else ""
         if at:

@@ -8,6 +8,8 @@
 #   plain/seed1, 11 epochs, read to 10 because its other seed has 10, every test a success, 5 an
 #     epoch: 10, 1, 10, 1, 10 (of the 10 read), 50 (epoch 10's count, not epoch 11's 55);
 #   plain/seed2, 10 epochs, tests 1 0 1 0 1 0 1 0 1 1, 2 an epoch: 6, 9, -, 1, 6, 20.
+# Every epoch took 360 s; plain/seed2 is listed in reused.txt: own runs 12 + 12 + 11 epochs =
+# 12,600 s = 3.5 core-hours, the reused one 10 epochs = 1.0.
 set -euo pipefail
 script=$1
 dir=$(mktemp -d)
@@ -21,13 +23,14 @@ run() {  # run CURVE/SEED UPDATES_AN_EPOCH SUCCESS...
   for hit in "$@"; do
     epoch=$((epoch + 1))
     score=$((score + hit))
-    echo "$epoch,$hit,$score,0,0,$((epoch * rate)),0.1,0.1,1.0" >> "$path/scores.csv"
+    echo "$epoch,$hit,$score,0,0,$((epoch * rate)),0.1,0.1,360.0" >> "$path/scores.csv"
   done
 }
 run shaping/seed1 2 0 1 0 1 1 1 1 1 1 1 1 1
 run shaping/seed2 3 0 0 0 0 0 0 0 0 0 0 0 0
 run plain/seed1 5 1 1 1 1 1 1 1 1 1 1 1
 run plain/seed2 2 1 0 1 0 1 0 1 0 1 1
+echo "plain/seed2 -> /elsewhere/fig3-5x5/static-500/seed2" > "$dir/fig4-5x5/reused.txt"
 
 got=$(python3 "$script" "$dir/fig4-5x5" | grep -E '^\| (shaping|plain) ')
 want='| shaping | 2 | 12 | 5.0 (0-10) | 4, - | 11, - | 2, - | 5.0 | 30 |
@@ -36,6 +39,9 @@ if [ "$got" != "$want" ]; then
   printf 'results_table: got\n%s\nwant\n%s\n' "$got" "$want"
   exit 1
 fi
+got=$(python3 "$script" "$dir/fig4-5x5" | grep '^compute:')
+want='compute: 3.5 core-hours in 3 runs, and 1.0 in 1 run reused from another figure (counted there)'
+[ "$got" = "$want" ] || { printf 'compute: got\n%s\nwant\n%s\n' "$got" "$want"; exit 1; }
 # --every: the score at epochs 5 and 10 (seed by seed: 3 and 0, 5 and 3; 8 and 0, 10 and 6), and
 # at 11 with a seed short of it (shaping 9 and 0; plain seed 1's 11 only).
 got=$(python3 "$script" --every 5 "$dir/fig4-5x5" | grep -E '^\| [0-9]+ \|')
