@@ -12,14 +12,17 @@ Then the ratios the verdicts quote: B's first success over A's (means), the epoc
 every pair, and A's score over B's at that epoch.
 
 Usage: scripts/compare_curves.py [--at EPOCH] CURVE_A CURVE_B RESULTS_DIR ...
+       scripts/compare_curves.py [--at EPOCH] --curves CURVE_DIR_A CURVE_DIR_B
   --at EPOCH reads every run at that epoch instead (to compare grids at the same epoch)
+  --curves compares two curves of different figures, each a folder of seed<k> runs
   e.g. scripts/compare_curves.py shaping plain results/paper/fig4-15x15 results/paper/fig4-30x30
+       scripts/compare_curves.py --curves results/paper/fig6-30x30/plain results/paper/fig4-30x30/plain
 """
 import itertools
 import os
 import sys
 
-from results_table import read_curves, reliable_from
+from results_table import read_curves, read_seeds, reliable_from
 
 
 def first_success(rows):
@@ -66,21 +69,38 @@ def fmt(value):
     return "-" if value is None else str(value)
 
 
-def compare(directory, name_a, name_b, at):
+def compare_in(directory, name_a, name_b, at):
+    """Two curves of one results folder."""
     curves = dict(read_curves(directory))
     for name in (name_a, name_b):
         if name not in curves:
             sys.exit(f"compare_curves.py: {directory}: no curve '{name}' (has: "
                      f"{', '.join(curves) or 'none'})")
-    runs_a, runs_b = curves[name_a], curves[name_b]
+    return compare(os.path.relpath(directory.rstrip('/'), 'results') + ": ", directory, name_a,
+                   curves[name_a], name_b, curves[name_b], at)
+
+
+def compare_dirs(dir_a, dir_b, at):
+    """Two curve folders, of any figures."""
+    runs = []
+    for d in (dir_a, dir_b):
+        runs.append(read_seeds(d))
+        if not runs[-1]:
+            sys.exit(f"compare_curves.py: {d}: no seed<k>/scores.csv with an epoch")
+    # <figure>-<grid>/<curve>: the folder's last two parts
+    name_a, name_b = ("/".join(os.path.normpath(d).split(os.sep)[-2:]) for d in (dir_a, dir_b))
+    return compare("", dir_a, name_a, runs[0], name_b, runs[1], at)
+
+
+def compare(title, where, name_a, runs_a, name_b, runs_b, at):
     epochs = min(len(r) for r in runs_a + runs_b)
     if at:
         if at > epochs:
-            sys.exit(f"compare_curves.py: {directory}: --at {at} is past epoch {epochs}, the "
+            sys.exit(f"compare_curves.py: {where}: --at {at} is past epoch {epochs}, the "
                      "last one every run reached")
         epochs = at
-    lines = [f"### {os.path.relpath(directory.rstrip('/'), 'results')}: {name_a} against "
-             f"{name_b}, at epoch {epochs} ({len(runs_a)} and {len(runs_b)} seeds)", "",
+    lines = [f"### {title}{name_a} against {name_b}, at epoch {epochs} ({len(runs_a)} and "
+             f"{len(runs_b)} seeds)", "",
              f"| measure | {name_a} (per seed) | {name_b} (per seed) | pairs {name_a} better "
              f"| one-sided p |", "| --- | --- | --- | --- | --- |"]
     values = {}
@@ -118,10 +138,18 @@ if __name__ == "__main__":
         if len(args) < 2 or not args[1].isdigit() or int(args[1]) < 1:
             sys.exit("compare_curves.py: --at needs an epoch, a whole number >= 1")
         at, args = int(args[1]), args[2:]
-    if len(args) < 3:
-        sys.exit("usage: scripts/compare_curves.py [--at EPOCH] CURVE_A CURVE_B RESULTS_DIR ...")
-    name_a, name_b, dirs = args[0], args[1], args[2:]
+    usage = ("usage: scripts/compare_curves.py [--at EPOCH] CURVE_A CURVE_B RESULTS_DIR ...\n"
+             "       scripts/compare_curves.py [--at EPOCH] --curves CURVE_DIR_A CURVE_DIR_B")
+    by_dirs = args[:1] == ["--curves"]
+    if by_dirs:
+        args = args[1:]
+    if (by_dirs and len(args) != 2) or (not by_dirs and len(args) < 3):
+        sys.exit(usage)
+    dirs = args if by_dirs else args[2:]
     for d in dirs:
         if not os.path.isdir(d):
             sys.exit(f"compare_curves.py: {d}: not a directory")
-    print("\n\n".join(compare(d, name_a, name_b, at) for d in dirs))
+    if by_dirs:
+        print(compare_dirs(args[0], args[1], at))
+    else:
+        print("\n\n".join(compare_in(d, args[0], args[1], at) for d in dirs))

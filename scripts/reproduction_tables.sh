@@ -2,7 +2,8 @@
 # Prints the result tables of REPRODUCTION.md from results/ (the committed small files): the
 # short runs in results/fig*/, then the paper's protocol (issue 13) in results/paper/fig*/ with
 # the score every 50 epochs (every 10 on 5x5), then the measures behind the verdicts for every
-# pair of curves a claim compares (scripts/compare_curves.py) that both have runs.
+# pair of curves a claim compares (scripts/compare_curves.py) that both have runs: within each
+# figure, and Fig. 6's curves against Fig. 4's on the same grid.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 for dir in results/fig*/; do
@@ -30,4 +31,15 @@ for dir in results/paper/fig*/; do
     python3 scripts/compare_curves.py "$a" "$b" "$dir"
     echo
   done
+  # Fig. 6's claim is against Fig. 4: epsilon from 0.4 instead of 1.0, same grid, curve by curve.
+  case "$dir" in
+    */fig6-*)
+      fig4=${dir/fig6-/fig4-}
+      for curve in shaping plain; do
+        [ -d "$dir/$curve" ] && [ -d "$fig4/$curve" ] || continue
+        python3 scripts/compare_curves.py --curves "$dir/$curve" "$fig4/$curve"
+        echo
+      done
+      ;;
+  esac
 done

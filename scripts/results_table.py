@@ -47,20 +47,25 @@ def reliable_from(rows, window=10, successes=9):
     return None
 
 
+def read_seeds(curve_dir):
+    """[rows of each seed's scores.csv] of one curve's folder, seeds in order, empty runs left out."""
+    runs = []
+    for seed in sorted(s for s in os.listdir(curve_dir) if s.startswith("seed")):
+        path = os.path.join(curve_dir, seed, "scores.csv")
+        if os.path.exists(path):
+            rows = read_run(path)
+            if rows:
+                runs.append(rows)
+    return runs
+
+
 def read_curves(directory):
     """[(curve, [rows of each seed's scores.csv])], the curves in the figures' order."""
     curves = [c for c in os.listdir(directory) if os.path.isdir(os.path.join(directory, c))]
     curves.sort(key=lambda c: CURVE_ORDER.index(c) if c in CURVE_ORDER else 99)
     result = []
     for curve in curves:
-        seeds = sorted(s for s in os.listdir(os.path.join(directory, curve)) if s.startswith("seed"))
-        runs = []
-        for seed in seeds:
-            path = os.path.join(directory, curve, seed, "scores.csv")
-            if os.path.exists(path):
-                rows = read_run(path)
-                if rows:
-                    runs.append(rows)
+        runs = read_seeds(os.path.join(directory, curve))
         if runs:
             result.append((curve, runs))
     return result

@@ -13,7 +13,7 @@
 #     split that gives shaping the 10 scores 6, the others 3: p 10/20;
 #   first-success means 6.67 over 3.33 = 2.0x, sooner by 4-5 = -1 to 10-2 = 8 epochs;
 #   score means 7.33 over 1.67 = 4.4x, +5.7.
-# With --at 6: scores 5, 3, 2 against 2, 1, 0: 5 and 3 beat all, 2 ties 2 and beats 1 and 0: 8.5;
+# --curves with the two curves' folders gives the same. With --at 6: scores 5, 3, 2 against 2, 1, 0: 5 and 3 beat all, 2 ties 2 and beats 1 and 0: 8.5;
 #   only the two splits {5,3,2} (either 2) reach it: p 2/20.
 set -euo pipefail
 script=$1
@@ -49,6 +49,15 @@ want='| score at epoch 10 | 9, 7, 6 | 2, 2, 1 | 9 of 9 | 0.050 |
 rows=$(grep -E '^(\| (score|first|9 of|successes)|- )' <<<"$got")
 [ "$rows" = "$want" ] || fail "got"$'\n'"$got"$'\n'"want"$'\n'"$want"
 grep -q 'shaping against plain, at epoch 10 (3 and 3 seeds)' <<<"$got" || fail "header: $got"
+
+# --curves: the same two curves named by their folders give the same rows.
+got=$(python3 "$script" --curves "$dir/fig4-5x5/shaping/" "$dir//fig4-5x5/plain")
+[ "$(grep -E '^(\| (score|first|9 of|successes)|- )' <<<"$got" | sed 's|fig4-5x5/||g')" = "$want" ] ||
+  fail "--curves: $got"
+grep -q '^### fig4-5x5/shaping against fig4-5x5/plain, at epoch 10 (3 and 3 seeds)$' <<<"$got" ||
+  fail "--curves header: $got"
+err=$(python3 "$script" --curves "$dir/fig4-5x5/shaping" "$dir" 2>&1 >/dev/null) && fail "--curves ran"
+[ "$err" = "compare_curves.py: $dir: no seed<k>/scores.csv with an epoch" ] || fail "--curves: $err"
 
 got=$(python3 "$script" --at 6 shaping plain "$dir/fig4-5x5" | grep '^| score')
 [ "$got" = '| score at epoch 6 | 5, 3, 2 | 2, 1, 0 | 8.5 of 9 | 0.100 |' ] || fail "--at 6: $got"
