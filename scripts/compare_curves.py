@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""The measures behind REPRODUCTION.md's verdicts: curve A against curve B in each results folder.
+"""The measures behind REPRODUCTION.md's verdicts: curve A against curve B, of one results folder
+or of two figures.
 
 For every seed of both curves, read at the last epoch all of them reached: the score, the first
 success, the first window of 10 tests with 9 successes, and the successes among the last 20
@@ -15,8 +16,9 @@ Usage: scripts/compare_curves.py [--at EPOCH] CURVE_A CURVE_B RESULTS_DIR ...
        scripts/compare_curves.py [--at EPOCH] --curves CURVE_DIR_A CURVE_DIR_B
   --at EPOCH reads every run at that epoch instead (to compare grids at the same epoch)
   --curves compares two curves of different figures, each a folder of seed<k> runs
-  e.g. scripts/compare_curves.py shaping plain results/paper/fig4-15x15 results/paper/fig4-30x30
-       scripts/compare_curves.py --curves results/paper/fig6-30x30/plain results/paper/fig4-30x30/plain
+e.g.
+  scripts/compare_curves.py shaping plain results/paper/fig4-15x15 results/paper/fig4-30x30
+  scripts/compare_curves.py --curves results/paper/fig6-30x30/plain results/paper/fig4-30x30/plain
 """
 import itertools
 import os
