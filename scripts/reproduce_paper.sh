@@ -46,6 +46,15 @@ work=${1:?usage: scripts/reproduce_paper.sh WORK_DIR}
 case "$(realpath -m "$work")/" in
   "$(pwd -P)"/*) echo "reproduce_paper.sh: WORK_DIR must be outside the repository" >&2; exit 2 ;;
 esac
+# The pool's size and the copy period are this script's own (experiment checks the rest).
+jobs=${JOBS:-2}
+sync_seconds=${SYNC_SECONDS:-300}
+for pair in "JOBS=$jobs" "SYNC_SECONDS=$sync_seconds"; do
+  [[ ${pair#*=} =~ ^[1-9][0-9]*$ ]] || {
+    echo "reproduce_paper.sh: ${pair%%=*} must be a whole number >= 1, not '${pair#*=}'" >&2
+    exit 2
+  }
+done
 mkdir -p "$work"
 work=$(realpath "$work")
 sim=${SIM:-build/release/tools/sim/rlshape-sim}
@@ -56,8 +65,6 @@ sim=$(realpath "$sim")
 results=${RESULTS:-results/paper}
 steps=${STEPS_PER_EPOCH:-2500}
 seeds=${SEEDS:-3}
-jobs=${JOBS:-2}
-sync_seconds=${SYNC_SECONDS:-300}
 read -r -a extra <<<"${EXTRA_FLAGS:-}"
 # The commit that built the binary, not this checkout's: a frozen SIM keeps running older code.
 if [ -n "${SIM_COMMIT:-}" ]; then
