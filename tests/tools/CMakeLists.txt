@@ -296,7 +296,7 @@ add_test(NAME scripts.results_table
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/results_table_test.sh
                  ${PROJECT_SOURCE_DIR}/scripts/results_table.py)
 set_tests_properties(scripts.results_table PROPERTIES LABELS "tools")
-# scripts/compare_curves.py (the measures behind REPRODUCTION.md's verdicts) against hand-worked runs.
+# scripts/compare_curves.py (the measures behind the verdicts) against hand-worked runs.
 add_test(NAME scripts.compare_curves
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_curves_test.sh
                  ${PROJECT_SOURCE_DIR}/scripts/compare_curves.py)

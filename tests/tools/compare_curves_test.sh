@@ -13,8 +13,9 @@
 #     split that gives shaping the 10 scores 6, the others 3: p 10/20;
 #   first-success means 6.67 over 3.33 = 2.0x, sooner by 4-5 = -1 to 10-2 = 8 epochs;
 #   score means 7.33 over 1.67 = 4.4x, +5.7.
-# --curves with the two curves' folders gives the same. With --at 6: scores 5, 3, 2 against 2, 1, 0: 5 and 3 beat all, 2 ties 2 and beats 1 and 0: 8.5;
-#   only the two splits {5,3,2} (either 2) reach it: p 2/20.
+# --curves with the two curves' folders gives the same. With --at 6: scores 5, 3, 2 against
+#   2, 1, 0: 5 and 3 beat all, 2 ties 2 and beats 1 and 0: 8.5; only the two splits {5,3,2}
+#   (either 2) reach it: p 2/20.
 set -euo pipefail
 script=$1
 dir=$(mktemp -d)
