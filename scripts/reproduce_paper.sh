@@ -55,6 +55,13 @@ for pair in "JOBS=$jobs" "SYNC_SECONDS=$sync_seconds"; do
     exit 2
   }
 done
+# The runs' command lines end with --out RUN, read back as their last word: a path experiment
+# would quote (a space, a quote) is refused.
+[[ $(realpath -m "$work") =~ ^[A-Za-z0-9_./=:,+-]+$ ]] || {
+  echo "reproduce_paper.sh: WORK_DIR '$work' holds a character other than letters, digits" \
+    "and _./=:,+-" >&2
+  exit 2
+}
 mkdir -p "$work"
 work=$(realpath "$work")
 sim=${SIM:-build/release/tools/sim/rlshape-sim}

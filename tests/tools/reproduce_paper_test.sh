@@ -4,7 +4,7 @@
 # process is left, and results/ holds the epochs they wrote though no periodic copy ran); run again
 # it resumes and finishes, two trains at a time across items; results/ then holds every run's small
 # files and an overview per figure with its three grids; a third run trains nothing; a work folder
-# inside the repository and a pool of no trains are refused.
+# inside the repository or with a space in its path, and a pool of no trains, are refused.
 set -euo pipefail
 sim=$1
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -29,6 +29,12 @@ set -e
 [ "$code" -eq 2 ] && [ "$err" = "reproduce_paper.sh: JOBS must be a whole number >= 1, not '0'" ] ||
   fail "JOBS=0: $code $err"
 [ ! -e "$tmp/nothing" ] || fail "JOBS=0 made the work folder"
+set +e
+err=$("$script" "$tmp/a space" 2>&1)
+code=$?
+set -e
+[ "$code" -eq 2 ] && [[ $err == *"holds a character other than"* ]] || fail "a space: $code $err"
+[ ! -e "$tmp/a space" ] || fail "a refused WORK_DIR was made"
 
 # Stopped during its first item (fig4 on 15x15), once a run has written an epoch; no periodic copy
 # runs, so only the stop's copy can bring the epochs to results/.
