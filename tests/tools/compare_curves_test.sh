@@ -20,18 +20,9 @@ set -euo pipefail
 script=$1
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-run() {  # run CURVE/SEED SUCCESS...
-  local path=$dir/fig4-5x5/$1 epoch=0 score=0
-  shift
-  mkdir -p "$path"
-  echo "epoch,test_success,score,env_steps,grad_steps,target_updates,mean_loss,epsilon,seconds" \
-    > "$path/scores.csv"
-  for hit in "$@"; do
-    epoch=$((epoch + 1))
-    score=$((score + hit))
-    echo "$epoch,$hit,$score,0,0,$epoch,0.1,0.1,1.0" >> "$path/scores.csv"
-  done
-}
+# shellcheck source=hand_made_run.sh
+source "$(dirname "$0")/hand_made_run.sh"
+run() { hand_made_run "$dir/fig4-5x5/$1" 1 1.0 "${@:2}"; }  # run CURVE/SEED SUCCESS...
 run shaping/seed1 0 1 1 1 1 1 1 1 1 1 1 1
 run shaping/seed2 0 0 1 0 1 1 1 1 1 1 0 0
 run shaping/seed3 0 0 0 0 1 1 1 1 1 1 1 1

@@ -14,18 +14,9 @@ set -euo pipefail
 script=$1
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-run() {  # run CURVE/SEED UPDATES_AN_EPOCH SUCCESS...
-  local path=$dir/fig4-5x5/$1 rate=$2 epoch=0 score=0
-  shift 2
-  mkdir -p "$path"
-  echo "epoch,test_success,score,env_steps,grad_steps,target_updates,mean_loss,epsilon,seconds" \
-    > "$path/scores.csv"
-  for hit in "$@"; do
-    epoch=$((epoch + 1))
-    score=$((score + hit))
-    echo "$epoch,$hit,$score,0,0,$((epoch * rate)),0.1,0.1,360.0" >> "$path/scores.csv"
-  done
-}
+# shellcheck source=hand_made_run.sh
+source "$(dirname "$0")/hand_made_run.sh"
+run() { hand_made_run "$dir/fig4-5x5/$1" "$2" 360.0 "${@:3}"; }  # run CURVE/SEED RATE SUCCESS...
 run shaping/seed1 2 0 1 0 1 1 1 1 1 1 1 1 1
 run shaping/seed2 3 0 0 0 0 0 0 0 0 0 0 0 0
 run plain/seed1 5 1 1 1 1 1 1 1 1 1 1 1
