@@ -21,7 +21,10 @@ for dir in results/paper/fig*/; do
   [ -d "$dir" ] || continue
   case "$dir" in
     */fig3-*)
+      # C1: adaptive against every static K, then the static values in the paper's order
+      # (K = 100 second on 5x5 and 15x15, larger K slower; K = 500 best static on 30x30).
       pairs="adaptive:static-10000 adaptive:static-2500 adaptive:static-500 adaptive:static-100"
+      pairs+=" static-100:static-500 static-500:static-2500 static-2500:static-10000"
       ;;
     *) pairs="shaping:plain" ;;
   esac
