@@ -23,7 +23,10 @@
 #   3. fig3 and fig5 on 15x15 to 200
 #   4. fig3, fig4, fig5, fig6 on 5x5 to 60
 #   5. fig3 and fig5 on 30x30 to 300 (as far as compute reaches: stop it, the epoch reached is in
-#      results/paper/<fig>-30x30/<fig>.csv and in collect's output)
+#      results/paper/<fig>-30x30/<fig>.csv and in collect's output). The most telling runs first:
+#      fig3's K = 500 and K = 100 (the paper's best static K on 30x30, and the one it has failing),
+#      then fig5 (whose plain curve is fig3's K = 500), then fig3's K = 2500 and K = 10000 (which
+#      barely learn in 200 epochs even on 15x15).
 # Each item's runs come from `experiment --emit-commands` (which links the reused runs) and go to
 # one pool of JOBS trains shared by the whole queue: an item's runs start once every run of the
 # items before it has started, so a core freed at the end of an item (an odd number of runs, or
@@ -83,7 +86,7 @@ else
   [ -z "$(git status --porcelain --untracked-files=no 2>/dev/null)" ] || commit="$commit+dirty"
 fi
 
-# item: name figure grid epochs
+# item: name figure grid epochs [curves: only these curves' runs, in this order; default all]
 queue=(
   "fig4-15 fig4 15 ${EPOCHS_15:-200}"
   "fig4-30 fig4 30 ${EPOCHS_30:-300}"
@@ -95,8 +98,9 @@ queue=(
   "fig4-5 fig4 5 ${EPOCHS_5:-60}"
   "fig5-5 fig5 5 ${EPOCHS_5:-60}"
   "fig6-5 fig6 5 ${EPOCHS_5:-60}"
-  "fig3-30 fig3 30 ${EPOCHS_30_REST:-300}"
+  "fig3-30 fig3 30 ${EPOCHS_30_REST:-300} static-500 static-100"
   "fig5-30 fig5 30 ${EPOCHS_30_REST:-300}"
+  "fig3-30 fig3 30 ${EPOCHS_30_REST:-300} static-2500 static-10000"
 )
 
 stamp() { date -u +%FT%TZ; }
@@ -189,11 +193,11 @@ epochs_done() {  # the epochs a run's summary.json records, 0 if none
 }
 
 for item in "${queue[@]}"; do
-  read -r name fig grid epochs <<<"$item"
+  read -r name fig grid epochs curves <<<"$item"
   if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then continue; fi
   dir=$work/$fig-${grid}x$grid
   mkdir -p "$results/$fig-${grid}x$grid"
-  echo "$(stamp) $name: $epochs epochs of $steps steps, commit $commit" |
+  echo "$(stamp) $name: $epochs epochs of $steps steps, commit $commit${curves:+, curves $curves}" |
     tee -a "$results/$fig-${grid}x$grid/sessions.txt"
   # Reused runs are linked now and left to the item that owns them (started before this one,
   # so their args exist); the lines are this item's own runs.
@@ -203,7 +207,12 @@ for item in "${queue[@]}"; do
     failed=$((failed + 1))
     break
   fi
-  started_items+=("$fig $grid $dir")
+  [[ " ${started_items[*]} " == *" $fig $grid $dir "* ]] || started_items+=("$fig $grid $dir")
+  if [ -n "$curves" ]; then  # only these curves' runs, in this order
+    chosen=
+    for curve in $curves; do chosen+=$(grep "/$curve/seed[0-9]*\$" <<<"$lines" || true)$'\n'; done
+    lines=$chosen
+  fi
   while IFS= read -r line; do
     [ -n "$line" ] || continue
     run=${line##* }  # the line ends with --out RUN

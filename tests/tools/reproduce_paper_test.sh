@@ -2,9 +2,10 @@
 # scripts/reproduce_paper.sh on a tiny budget (1 seed, epochs of 100 steps): the whole issue-13
 # queue runs in its order; a SIGTERM stops it cleanly (exit 130, the running trains checkpoint, no
 # process is left, and results/ holds the epochs they wrote though no periodic copy ran); run again
-# it resumes and finishes, two trains at a time across items; results/ then holds every run's small
-# files and an overview per figure with its three grids; a third run trains nothing; a work folder
-# inside the repository or with a space in its path, and a pool of no trains, are refused.
+# it resumes and finishes, two trains at a time across items, 30x30's telling curves first;
+# results/ then holds every run's small files and an overview per figure with its three grids; a
+# third run trains nothing; a work folder inside the repository or with a space in its path, and a
+# pool of no trains, are refused.
 set -euo pipefail
 sim=$1
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -65,9 +66,17 @@ done
 
 "$script" "$work" > "$tmp/pass1.log" 2>&1 || fail "pass 1: $(tail -5 "$tmp/pass1.log")"
 order=$(grep -o '^[0-9TZ:-]* fig[3-6]-[0-9]*:' "$tmp/pass1.log" | cut -d' ' -f2 | tr -d : | xargs)
-[ "$order" = "fig4-15 fig4-30 fig6-30 fig6-15 fig3-15 fig5-15 fig3-5 fig4-5 fig5-5 fig6-5 fig3-30 fig5-30" ] ||
-  fail "queue order: $order"
-[ "$(grep -c '^reusing ' "$tmp/pass1.log")" -eq 6 ] || fail "expected 6 reused runs"
+want="fig4-15 fig4-30 fig6-30 fig6-15 fig3-15 fig5-15 fig3-5 fig4-5 fig5-5 fig6-5"
+want+=" fig3-30 fig5-30 fig3-30"
+[ "$order" = "$want" ] || fail "queue order: $order"
+# 6 reused runs (fig3's adaptive and fig5's plain on each grid), fig3-30's adaptive reported by
+# both of its items.
+[ "$(grep -c '^reusing ' "$tmp/pass1.log")" -eq 7 ] || fail "expected 7 reuse reports"
+# On 30x30 the telling curves first: fig3's K = 500 and 100, then fig5, then fig3's other K.
+started=$(grep -oE 'fig[35]-30x30/[a-z0-9-]+/seed1 started' "$tmp/pass1.log" | cut -d/ -f2 |
+  xargs)
+[ "$started" = "static-500 static-100 shaping static-2500 static-10000" ] ||
+  fail "30x30 order: $started"
 # One pool of JOBS (2) trains for the whole queue: never more than 2 at once, and an item's run
 # starts while the item before it still trains (fig5-15's one own run, shaped, outlasts the
 # unshaped last runs of fig3-15, so fig3-5 starts beside it).
