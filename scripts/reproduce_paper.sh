@@ -58,6 +58,32 @@ for pair in "JOBS=$jobs" "SYNC_SECONDS=$sync_seconds"; do
     exit 2
   }
 done
+# item: name figure grid epochs [curves: only these curves' runs, in this order; default all]
+queue=(
+  "fig4-15 fig4 15 ${EPOCHS_15:-200}"
+  "fig4-30 fig4 30 ${EPOCHS_30:-300}"
+  "fig6-30 fig6 30 ${EPOCHS_30:-300}"
+  "fig6-15 fig6 15 ${EPOCHS_15:-200}"
+  "fig3-15 fig3 15 ${EPOCHS_15:-200}"
+  "fig5-15 fig5 15 ${EPOCHS_15:-200}"
+  "fig3-5 fig3 5 ${EPOCHS_5:-60}"
+  "fig4-5 fig4 5 ${EPOCHS_5:-60}"
+  "fig5-5 fig5 5 ${EPOCHS_5:-60}"
+  "fig6-5 fig6 5 ${EPOCHS_5:-60}"
+  "fig3-30 fig3 30 ${EPOCHS_30_REST:-300} static-500 static-100"
+  "fig5-30 fig5 30 ${EPOCHS_30_REST:-300}"
+  "fig3-30 fig3 30 ${EPOCHS_30_REST:-300} static-2500 static-10000"
+)
+# A misspelt ONLY would otherwise run nothing and report the queue done.
+names=" "
+for item in "${queue[@]}"; do [[ $names == *" ${item%% *} "* ]] || names+="${item%% *} "; done
+read -r -a only_items <<<"${ONLY:-}"
+for only in "${only_items[@]}"; do
+  [[ $names == *" $only "* ]] || {
+    echo "reproduce_paper.sh: ONLY names '$only', not a queue item (one of:${names% })" >&2
+    exit 2
+  }
+done
 # The runs' command lines end with --out RUN, read back as their last word: a path experiment
 # would quote (a space, a quote) is refused.
 [[ $(realpath -m "$work") =~ ^[A-Za-z0-9_./=:,+-]+$ ]] || {
@@ -85,23 +111,6 @@ else
   commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
   [ -z "$(git status --porcelain --untracked-files=no 2>/dev/null)" ] || commit="$commit+dirty"
 fi
-
-# item: name figure grid epochs [curves: only these curves' runs, in this order; default all]
-queue=(
-  "fig4-15 fig4 15 ${EPOCHS_15:-200}"
-  "fig4-30 fig4 30 ${EPOCHS_30:-300}"
-  "fig6-30 fig6 30 ${EPOCHS_30:-300}"
-  "fig6-15 fig6 15 ${EPOCHS_15:-200}"
-  "fig3-15 fig3 15 ${EPOCHS_15:-200}"
-  "fig5-15 fig5 15 ${EPOCHS_15:-200}"
-  "fig3-5 fig3 5 ${EPOCHS_5:-60}"
-  "fig4-5 fig4 5 ${EPOCHS_5:-60}"
-  "fig5-5 fig5 5 ${EPOCHS_5:-60}"
-  "fig6-5 fig6 5 ${EPOCHS_5:-60}"
-  "fig3-30 fig3 30 ${EPOCHS_30_REST:-300} static-500 static-100"
-  "fig5-30 fig5 30 ${EPOCHS_30_REST:-300}"
-  "fig3-30 fig3 30 ${EPOCHS_30_REST:-300} static-2500 static-10000"
-)
 
 stamp() { date -u +%FT%TZ; }
 

@@ -3,7 +3,8 @@
 # short runs in results/fig*/, then the paper's protocol (issue 13) in results/paper/fig*/ with
 # the score every 50 epochs (every 10 on 5x5), then the measures behind the verdicts for every
 # pair of curves a claim compares (scripts/compare_curves.py) that both have runs: within each
-# figure, and Fig. 6's curves against Fig. 4's on the same grid.
+# figure, Fig. 6's curves against Fig. 4's on the same grid, and Fig. 4's shaped curve against
+# Fig. 5's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 for dir in results/fig*/; do
@@ -35,6 +36,7 @@ for dir in results/paper/fig*/; do
     echo
   done
   # Fig. 6's claim is against Fig. 4: epsilon from 0.4 instead of 1.0, same grid, curve by curve.
+  # Fig. 5's shaped curve against Fig. 4's is C1 with shaping on: adaptive against K = 500.
   case "$dir" in
     */fig6-*)
       fig4=${dir/fig6-/fig4-}
@@ -43,6 +45,13 @@ for dir in results/paper/fig*/; do
         python3 scripts/compare_curves.py --curves "$dir/$curve" "$fig4/$curve"
         echo
       done
+      ;;
+    */fig5-*)
+      fig4=${dir/fig5-/fig4-}
+      if [ -d "$dir/shaping" ] && [ -d "$fig4/shaping" ]; then
+        python3 scripts/compare_curves.py --curves "$fig4/shaping" "$dir/shaping"
+        echo
+      fi
       ;;
   esac
 done

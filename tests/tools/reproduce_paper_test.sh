@@ -4,8 +4,8 @@
 # process is left, and results/ holds the epochs they wrote though no periodic copy ran); run again
 # it resumes and finishes, two trains at a time across items, 30x30's telling curves first;
 # results/ then holds every run's small files and an overview per figure with its three grids; a
-# third run trains nothing; a work folder inside the repository or with a space in its path, and a
-# pool of no trains, are refused.
+# third run trains nothing; a work folder inside the repository or with a space in its path, a
+# pool of no trains and an ONLY naming no queue item are refused.
 set -euo pipefail
 sim=$1
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -30,6 +30,15 @@ set -e
 [ "$code" -eq 2 ] && [ "$err" = "reproduce_paper.sh: JOBS must be a whole number >= 1, not '0'" ] ||
   fail "JOBS=0: $code $err"
 [ ! -e "$tmp/nothing" ] || fail "JOBS=0 made the work folder"
+# So is an ONLY that names no queue item (it would run nothing and report the queue done).
+set +e
+err=$(ONLY="fig4-15 fig3-3O" "$script" "$tmp/nothing" 2>&1)
+code=$?
+set -e
+want="reproduce_paper.sh: ONLY names 'fig3-3O', not a queue item (one of: fig4-15 fig4-30 "
+want+="fig6-30 fig6-15 fig3-15 fig5-15 fig3-5 fig4-5 fig5-5 fig6-5 fig3-30 fig5-30)"
+[ "$code" -eq 2 ] && [ "$err" = "$want" ] || fail "ONLY=fig3-3O: $code $err"
+[ ! -e "$tmp/nothing" ] || fail "a misspelt ONLY made the work folder"
 set +e
 err=$("$script" "$tmp/a space" 2>&1)
 code=$?
