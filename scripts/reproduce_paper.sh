@@ -206,8 +206,6 @@ for item in "${queue[@]}"; do
   if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then continue; fi
   dir=$work/$fig-${grid}x$grid
   mkdir -p "$results/$fig-${grid}x$grid"
-  echo "$(stamp) $name: $epochs epochs of $steps steps, commit $commit${curves:+, curves $curves}" |
-    tee -a "$results/$fig-${grid}x$grid/sessions.txt"
   # Reused runs are linked now and left to the item that owns them (started before this one,
   # so their args exist); the lines are this item's own runs.
   if ! lines=$("$sim" experiment "$fig" --grid "$grid" --seeds "$seeds" --epochs "$epochs" \
@@ -222,17 +220,27 @@ for item in "${queue[@]}"; do
     for curve in $curves; do chosen+=$(grep "/$curve/seed[0-9]*\$" <<<"$lines" || true)$'\n'; done
     lines=$chosen
   fi
+  todo=  # the runs short of their epochs (the line ends with --out RUN)
+  while IFS= read -r line; do
+    if [ -n "$line" ] && (($(epochs_done "${line##* }") < epochs)); then todo+=$line$'\n'; fi
+  done <<<"$lines"
+  # sessions.txt records the binary of every start that trains, not every pass over the queue.
+  if [ -z "$todo" ]; then
+    echo "$(stamp) $name: every run has its $epochs epochs${curves:+ (curves $curves)}"
+    continue
+  fi
+  echo "$(stamp) $name: $epochs epochs of $steps steps, commit $commit${curves:+, curves $curves}" |
+    tee -a "$results/$fig-${grid}x$grid/sessions.txt"
   while IFS= read -r line; do
     [ -n "$line" ] || continue
-    run=${line##* }  # the line ends with --out RUN
-    (($(epochs_done "$run") >= epochs)) && continue
+    run=${line##* }
     while ((${#run_of[@]} >= jobs)); do tick; done
     bash -c "exec $line" > "$run.log" 2>&1 &
     run_of[$!]=$run
     echo "$(stamp) ${run#"$work"/} started"
     # The next item's reuse looks for this run's args: wait until train has written them.
     while [ ! -f "$run/args" ] && kill -0 "$!" 2>/dev/null; do sleep 0.1; done
-  done <<<"$lines"
+  done <<<"$todo"
 done
 while ((${#run_of[@]} > 0)); do tick; done
 sync_started

@@ -2,10 +2,10 @@
 # scripts/reproduce_paper.sh on a tiny budget (1 seed, epochs of 100 steps): the whole issue-13
 # queue runs in its order; a SIGTERM stops it cleanly (exit 130, the running trains checkpoint, no
 # process is left, and results/ holds the epochs they wrote though no periodic copy ran); run again
-# it resumes and finishes, two trains at a time across items, 30x30's telling curves first;
-# results/ then holds every run's small files and an overview per figure with its three grids; a
-# third run trains nothing; a work folder inside the repository or with a space in its path, a
-# pool of no trains and an ONLY naming no queue item are refused.
+# it resumes and finishes, two trains at a time across items, 30x30's telling curves first; results/
+# then holds every run's small files and an overview per figure with its three grids; a third run
+# trains nothing and records no session; a work folder inside the repository or with a space in its
+# path, a pool of no trains and an ONLY naming no queue item are refused.
 set -euo pipefail
 sim=$1
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -128,6 +128,10 @@ done
 [ "$(tail -n +2 "$RESULTS/fig4-15x15/shaping/seed1/scores.csv" | wc -l)" -eq 4 ] ||
   fail "the stopped run did not resume to 4 epochs"
 
+sessions=$(cat "$RESULTS"/*/sessions.txt)
 "$script" "$work" > "$tmp/pass2.log" 2>&1 || fail "pass 2"
 if grep -q ' done (log' "$tmp/pass2.log"; then fail "pass 2 trained again: $(cat "$tmp/pass2.log")"; fi
+# A pass that trains nothing records no session: sessions.txt lists the starts that trained.
+[ "$(cat "$RESULTS"/*/sessions.txt)" = "$sessions" ] || fail "pass 2 wrote sessions.txt"
+[ "$(grep -c ': every run has its' "$tmp/pass2.log")" -eq 13 ] || fail "pass 2: $(cat "$tmp/pass2.log")"
 echo "reproduce_paper: ok"
