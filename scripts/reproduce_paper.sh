@@ -84,6 +84,7 @@ for only in "${only_items[@]}"; do
     exit 2
   }
 done
+only=" ${only_items[*]} "  # the items checked above, one space apart, for the filter below
 # The runs' command lines end with --out RUN, read back as their last word: a path experiment
 # would quote (a space, a quote) is refused.
 [[ $(realpath -m "$work") =~ ^[A-Za-z0-9_./=:,+-]+$ ]] || {
@@ -203,7 +204,7 @@ epochs_done() {  # the epochs a run's summary.json records, 0 if none
 
 for item in "${queue[@]}"; do
   read -r name fig grid epochs curves <<<"$item"
-  if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then continue; fi
+  if ((${#only_items[@]} > 0)) && [[ $only != *" $name "* ]]; then continue; fi
   dir=$work/$fig-${grid}x$grid
   mkdir -p "$results/$fig-${grid}x$grid"
   # Reused runs are linked now and left to the item that owns them (started before this one,

@@ -133,5 +133,6 @@ sessions=$(cat "$RESULTS"/*/sessions.txt)
 if grep -q ' done (log' "$tmp/pass2.log"; then fail "pass 2 trained again: $(cat "$tmp/pass2.log")"; fi
 # A pass that trains nothing records no session: sessions.txt lists the starts that trained.
 [ "$(cat "$RESULTS"/*/sessions.txt)" = "$sessions" ] || fail "pass 2 wrote sessions.txt"
-[ "$(grep -c ': every run has its' "$tmp/pass2.log")" -eq 13 ] || fail "pass 2: $(cat "$tmp/pass2.log")"
+[ "$(grep -c ': every run has its' "$tmp/pass2.log")" -eq 13 ] ||
+  fail "pass 2 did not pass over all 13 queue items: $(cat "$tmp/pass2.log")"
 echo "reproduce_paper: ok"
