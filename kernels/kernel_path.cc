@@ -1,6 +1,7 @@
 #include "kernels/kernel_path.h"
 
 #include <atomic>
+#include <cstdlib>
 #include <cstring>
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -51,6 +52,25 @@ bool x86_has_avx512_vnni() {
   if (!__get_cpuid_count(7, 0, &eax, &ebx, &ecx, &edx)) return false;
   return (ecx & bit_AVX512VNNI) != 0 && x86_has_avx512();
 }
+
+constexpr int kCpuAvx2Fma = 1;
+constexpr int kCpuAvx512 = 2;
+constexpr int kCpuAvx512Vnni = 4;
+
+// What the CPU offers, read once: cpuid traps to the hypervisor in a VM, and every path query
+// and table lookup asks.
+int cpu_features() {
+  static std::atomic<int> known{-1};
+  int bits = known.load(std::memory_order_relaxed);
+  if (bits < 0) {
+    bits = 0;
+    if (x86_has_avx2_fma()) bits |= kCpuAvx2Fma;
+    if (x86_has_avx512()) bits |= kCpuAvx512;
+    if (x86_has_avx512_vnni()) bits |= kCpuAvx512Vnni;
+    known.store(bits, std::memory_order_relaxed);
+  }
+  return bits;
+}
 #endif
 
 }  // namespace
@@ -61,13 +81,13 @@ bool kernel_path_supported(KernelPath path) {
       return true;
     case KernelPath::kAvx2Fma:
 #if defined(RLS_HAVE_AVX2_KERNELS) && (defined(__x86_64__) || defined(__i386__))
-      return x86_has_avx2_fma();
+      return (cpu_features() & kCpuAvx2Fma) != 0;
 #else
       return false;
 #endif
     case KernelPath::kAvx512:
 #if defined(RLS_HAVE_AVX512_KERNELS) && (defined(__x86_64__) || defined(__i386__))
-      return x86_has_avx512();
+      return (cpu_features() & kCpuAvx512) != 0;
 #else
       return false;
 #endif
@@ -89,14 +109,7 @@ bool kernel_path_supported(KernelPath path) {
 
 bool cpu_has_avx512_vnni() {
 #if defined(RLS_HAVE_AVX512_KERNELS) && (defined(__x86_64__) || defined(__i386__))
-  // Asked on every layer call: cpuid is slow (in a VM it traps to the hypervisor), so once.
-  static std::atomic<int> known{-1};
-  int has = known.load(std::memory_order_relaxed);
-  if (has < 0) {
-    has = x86_has_avx512_vnni() ? 1 : 0;
-    known.store(has, std::memory_order_relaxed);
-  }
-  return has == 1;
+  return (cpu_features() & kCpuAvx512Vnni) != 0;
 #else
   return false;
 #endif
@@ -149,11 +162,31 @@ KernelPath best_kernel_path() {
   return KernelPath::kScalar;
 }
 
+KernelPath default_kernel_path() {
+  // Racing first calls all compute the same answer, so a plain store is enough.
+  static std::atomic<int> known{-1};
+  int path = known.load(std::memory_order_relaxed);
+  if (path < 0) {
+    KernelPath chosen = best_kernel_path();
+#if defined(__unix__) || defined(__APPLE__)
+    // Firmware has no environment; on a host RLS_KERNELS lets any program, tests included, run
+    // another path for comparison.
+    KernelPath named = KernelPath::kScalar;
+    const char* name = std::getenv("RLS_KERNELS");
+    if (name != nullptr && parse_kernel_path(name, &named).ok() && kernel_path_supported(named)) {
+      chosen = named;
+    }
+#endif
+    path = static_cast<int>(chosen);
+    known.store(path, std::memory_order_relaxed);
+  }
+  return static_cast<KernelPath>(path);
+}
+
 KernelPath active_kernel_path() {
   int path = g_active_path.load(std::memory_order_relaxed);
   if (path < 0) {
-    // Racing first calls all compute the same answer, so a plain store is enough.
-    path = static_cast<int>(best_kernel_path());
+    path = static_cast<int>(default_kernel_path());
     g_active_path.store(path, std::memory_order_relaxed);
   }
   return static_cast<KernelPath>(path);

@@ -25,7 +25,11 @@ bool kernel_path_supported(KernelPath path);
 bool cpu_has_avx512_vnni();
 // The best path this CPU and build support.
 KernelPath best_kernel_path();
-// The path in use (best_kernel_path() unless forced).
+// The path a program starts on: the one RLS_KERNELS names when it is set, valid and available
+// on this CPU (hosted builds only; programs report a bad value themselves, see
+// tools/sim/kernel_choice.h), else best_kernel_path(). Read once.
+KernelPath default_kernel_path();
+// The path in use (default_kernel_path() unless forced).
 KernelPath active_kernel_path();
 // Forces a path; kUnimplemented when the CPU or build lacks it.
 Status set_kernel_path(KernelPath path);

@@ -5,13 +5,19 @@ else()
 endif()
 include(GoogleTest)
 
+# The main every test binary runs (RLS_KERNELS chooses the kernel path, as for the programs).
+add_library(rls_test_main STATIC test_main.cc)
+target_link_libraries(rls_test_main PUBLIC GTest::gtest rls_kernels)
+target_include_directories(rls_test_main PRIVATE ${PROJECT_SOURCE_DIR})
+rls_target_defaults(rls_test_main)
+
 # rls_add_test(<name> LABEL <labels...> SOURCES <files...> LIBS <targets...> [TIMEOUT s] [WHOLE])
 # One GoogleTest executable, its tests registered with ctest under the given label. Every test
 # binary links the heap guard so that any test can assert on allocations.
 function(rls_add_test name)
   cmake_parse_arguments(ARG "WHOLE" "TIMEOUT" "LABEL;SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:rls_heap_guard>)
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} rls_runtime GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} rls_runtime GTest::gtest rls_test_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   rls_target_defaults(${name})
   if(NOT ARG_TIMEOUT)

@@ -218,12 +218,12 @@ TEST(Conv2dCols, OneWorkerScratchUnderAPoolAndNoAllocation) {
   Results one;
   size_t forward_bytes = 0, filter_bytes = 0;
   {
-    PathScope scope(best_kernel_path(), 1);
+    PathScope scope(default_kernel_path(), 1);
     one = run_shared(s, d);
     forward_bytes = f32_conv2d_forward_keep_cols_scratch_bytes(s);
     filter_bytes = f32_conv2d_backward_filter_from_cols_scratch_bytes(s);
   }
-  PathScope scope(best_kernel_path(), 2);
+  PathScope scope(default_kernel_path(), 2);
   Results two = one;
   for (std::vector<float>* v : {&two.output, &two.cols, &two.grad_weights, &two.grad_bias})
     std::fill(v->begin(), v->end(), testing::quiet_nan());

@@ -205,13 +205,13 @@ TEST(Conv2d, OneWorkerScratchUnderAPoolAndNoAllocation) {
   const Conv2dShape s = dqn_conv2(4);
   TestRng rng(31);
   const ConvData d(s, rng);
-  const ConvResults one = run_dispatched(s, d, true, best_kernel_path(), 1);
+  const ConvResults one = run_dispatched(s, d, true, default_kernel_path(), 1);
   size_t bytes = 0;
   {
-    PathScope scope(best_kernel_path(), 1);
+    PathScope scope(default_kernel_path(), 1);
     bytes = scratch_for_all(s);
   }
-  PathScope scope(best_kernel_path(), 2);
+  PathScope scope(default_kernel_path(), 2);
   std::vector<unsigned char> scratch(bytes);
   ConvResults two = one;
   // Wait until the new pool's workers have run once: a starting thread may allocate (ASan's

@@ -162,13 +162,13 @@ TEST(Gemm, ScratchForFewerWorkersStillGivesTheSameResult) {
   gc.shape = make_shape(300, 200, 100, false, true);
   TestRng rng(9);
   const GemmData d(gc, rng);
-  const std::vector<float> one = run_gemm(gc, d, best_kernel_path(), 1);
+  const std::vector<float> one = run_gemm(gc, d, default_kernel_path(), 1);
   size_t one_worker_bytes = 0;
   {
-    PathScope scope(best_kernel_path(), 1);
+    PathScope scope(default_kernel_path(), 1);
     one_worker_bytes = f32_gemm_scratch_bytes(gc.shape);
   }
-  PathScope scope(best_kernel_path(), 2);
+  PathScope scope(default_kernel_path(), 2);
   std::vector<float> c = d.c;
   std::vector<unsigned char> scratch(one_worker_bytes + 1);
   ASSERT_TRUE(f32_gemm(gc.shape, d.a.data(), d.b.data(), c.data(), GemmEpilogue{},
@@ -182,7 +182,7 @@ TEST(Gemm, DoesNotAllocate) {
   gc.shape = make_shape(64, 96, 128, true, false);
   TestRng rng(3);
   GemmData d(gc, rng);
-  PathScope scope(best_kernel_path(), 2);
+  PathScope scope(default_kernel_path(), 2);
   std::vector<unsigned char> scratch(f32_gemm_scratch_bytes(gc.shape) + 1);
   const uint64_t before = heap_guard::allocation_count();
   for (int i = 0; i < 3; ++i) {
@@ -265,8 +265,8 @@ TEST_F(BadArgs, OverlappingOperands) {
 }
 
 TEST(GemmScratch, MissingOrTooSmall) {
-  if (best_kernel_path() == KernelPath::kScalar) GTEST_SKIP() << "scalar path needs no scratch";
-  PathScope scope(best_kernel_path(), 1);
+  if (default_kernel_path() == KernelPath::kScalar) GTEST_SKIP() << "scalar path needs no scratch";
+  PathScope scope(default_kernel_path(), 1);
   const GemmShape s = make_shape(40, 40, 40, false, false);
   std::vector<float> a(1600, 1.0f), b(1600, 1.0f), c(1600);
   const size_t need = f32_gemm_scratch_bytes(s);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <cstring>
 
 namespace rls::kernels {
@@ -16,13 +17,21 @@ TEST(KernelPath, NamesEveryPath) {
   EXPECT_STREQ(kernel_path_name(static_cast<KernelPath>(42)), "unknown");
 }
 
-TEST(KernelPath, ActiveDefaultsToBestAndCanBeForced) {
-  const KernelPath best = best_kernel_path();
-  EXPECT_EQ(active_kernel_path(), best);
+// The binary starts on RLS_KERNELS's path when it names one (the test main refuses a bad name),
+// else on the best.
+TEST(KernelPath, ActiveStartsOnTheDefaultPathAndCanBeForced) {
+  const char* named = std::getenv("RLS_KERNELS");
+  KernelPath want = best_kernel_path();
+  if (named != nullptr && *named != '\0') {
+    ASSERT_TRUE(parse_kernel_path(named, &want).ok());
+  }
+  EXPECT_EQ(default_kernel_path(), want);
+  EXPECT_EQ(active_kernel_path(), want);
   ASSERT_TRUE(set_kernel_path(KernelPath::kScalar).ok());
   EXPECT_EQ(active_kernel_path(), KernelPath::kScalar);
-  ASSERT_TRUE(set_kernel_path(best).ok());
-  EXPECT_EQ(active_kernel_path(), best);
+  EXPECT_EQ(default_kernel_path(), want) << "forcing a path leaves the default alone";
+  ASSERT_TRUE(set_kernel_path(want).ok());
+  EXPECT_EQ(active_kernel_path(), want);
 }
 
 TEST(KernelPath, UnavailablePathIsUnimplemented) {
@@ -67,7 +76,7 @@ TEST(KernelPath, SelectForcesAKnownPathOnly) {
   EXPECT_EQ(active_kernel_path(), KernelPath::kScalar);
   EXPECT_EQ(select_kernel_path("mmx").code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(active_kernel_path(), KernelPath::kScalar);
-  ASSERT_TRUE(set_kernel_path(best_kernel_path()).ok());
+  ASSERT_TRUE(set_kernel_path(default_kernel_path()).ok());
 }
 
 #if defined(__x86_64__)

@@ -52,7 +52,8 @@ inline void fill_uniform(TestRng& rng, std::vector<float>& v, float lo = -1.0f, 
     x = rng.uniform(lo, hi);
 }
 
-// Sets the kernel path and the worker pool for one scope; restores the best path and no pool.
+// Sets the kernel path and the worker pool for one scope; restores the default path (the best,
+// or RLS_KERNELS's) and no pool.
 class PathScope {
  public:
   PathScope(KernelPath path, int workers) {
@@ -66,7 +67,7 @@ class PathScope {
   }
   ~PathScope() {
     set_parallel_runner(nullptr);
-    EXPECT_TRUE(set_kernel_path(best_kernel_path()).ok());
+    EXPECT_TRUE(set_kernel_path(default_kernel_path()).ok());
   }
   PathScope(const PathScope&) = delete;
   PathScope& operator=(const PathScope&) = delete;

@@ -338,9 +338,12 @@ TEST(Agent, KeptIm2colLeavesEveryWeightAsWithout) {
 }
 
 // Merging repeated frames of a minibatch (Q(s) once per distinct frame, the items' output
-// gradients summed) against the per-item step, on the same replay and the same sampled batch.
-// The 5x5 grid has 25 frames, so a batch of 32 always repeats some. Loss and Q(s) are computed
-// by the same operations per frame, hence bit-identical. Each weight gradient is the same sum of
+// gradients summed) against the per-item step, on the same replay, the same weights and the same
+// sampled batch: the epoch only fills the replay (replay_start is past its steps), so both agents
+// take their first gradient step from the initial weights. (Letting the epoch train would let
+// the two weight sets drift apart by rounding from the first step on, and then no loss need
+// match.) The 5x5 grid has 25 frames, so a batch of 32 always repeats some. Loss and Q(s) are
+// computed by the same operations per frame, hence bit-identical on every kernel path. Each weight gradient is the same sum of
 // products, reassociated: with n the longest such sum (conv1's filter gradient: 32 images x 400
 // positions) the two differ by at most 2 gamma_n sum|products|; sum|products| is not available
 // here, so the check uses |g| summed over the tensor as a stand-in scale (a conv gradient is a
@@ -349,6 +352,7 @@ TEST(Agent, KeptIm2colLeavesEveryWeightAsWithout) {
 TEST(Agent, MergedRepeatedFramesGiveTheSameLossAndGradientsWithinRounding) {
   AgentConfig base = small_agent_config(5);
   base.shaping = false;
+  base.replay_start = 1000;
   std::vector<float> gradients[2];
   float losses[2];
   for (int merged = 0; merged < 2; ++merged) {
@@ -359,6 +363,7 @@ TEST(Agent, MergedRepeatedFramesGiveTheSameLossAndGradientsWithinRounding) {
     ProtocolState state;
     EpochResult result;
     ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(200), state, nullptr, &result).ok());
+    ASSERT_EQ(result.grad_steps, 0) << "the epoch must only fill the replay";
     GradientStepStats stats;
     ASSERT_TRUE(h.agent->gradient_step(&stats).ok());
     const float* g = h.agent->q().gradients();

@@ -196,7 +196,7 @@ TEST(InferenceNetwork, Int8FileIsTheDocumentedW8A16Function) {
         ASSERT_EQ(got[a], want[a]) << kernels::kernel_path_name(path);
     }
   }
-  ASSERT_TRUE(kernels::set_kernel_path(kernels::best_kernel_path()).ok());
+  ASSERT_TRUE(kernels::set_kernel_path(kernels::default_kernel_path()).ok());
 }
 
 // And that function is the f32 network of the dequantised weights (scale * q), up to the int16

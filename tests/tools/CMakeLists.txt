@@ -31,7 +31,7 @@ add_executable(sim_image_tests
   ${PROJECT_SOURCE_DIR}/tools/sim/grid_sheet.cc
   $<TARGET_OBJECTS:rls_heap_guard>)
 target_link_libraries(sim_image_tests PRIVATE rls_env rls_host rls_runtime GTest::gtest
-                      GTest::gtest_main)
+                      rls_test_main)
 target_include_directories(sim_image_tests PRIVATE ${PROJECT_SOURCE_DIR})
 rls_target_defaults(sim_image_tests)
 add_test(NAME sim_image_tests COMMAND sim_image_tests)
