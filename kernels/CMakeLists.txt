@@ -1,5 +1,6 @@
 add_library(rls_kernels STATIC
   kernel_path.cc
+  kernel_table.cc
   gemm.cc
   gemm_scalar.cc
   gemv.cc

@@ -7,7 +7,7 @@
 
 #include "kernels/direct_s16.h"
 #include "kernels/direct_s16_internal.h"
-#include "kernels/kernel_path.h"
+#include "kernels/kernel_table.h"
 
 namespace rls::kernels {
 namespace {
@@ -16,23 +16,6 @@ using GemvFn = void (*)(int rows, int k, const int16_t* x, const int8_t* w, int3
 
 // Output channels per GEMV call: the int32 sums live on the stack.
 constexpr int kRowsPerCall = 64;
-
-GemvFn host_gemv(KernelPath path) {
-  switch (path) {
-#if defined(RLS_HAVE_AVX2_KERNELS)
-    case KernelPath::kAvx512:
-      return cpu_has_avx512_vnni() ? internal::s16s8_gemv_avx512_vnni : internal::s16s8_gemv_avx2;
-    case KernelPath::kAvx2Fma:
-      return internal::s16s8_gemv_avx2;
-#endif
-#if defined(RLS_HAVE_NEON_KERNELS)
-    case KernelPath::kNeon:
-      return internal::s16s8_gemv_neon;
-#endif
-    default:
-      return nullptr;
-  }
-}
 
 Status check_scratch(const char* what, const void* scratch, size_t have, size_t need) {
   if (have < need || (need > 0 && scratch == nullptr)) {
@@ -128,15 +111,13 @@ Status s16_conv2d_direct(const Conv2dShape& s, const int16_t* input, float input
   }
   RLS_RETURN_IF_ERROR(check_scratch("s16 direct conv2d", scratch, scratch_bytes,
                                     s16_conv2d_direct_scratch_bytes(s)));
-  const KernelPath path = active_kernel_path();
-#if defined(RLS_HAVE_CORTEXM_DSP_KERNELS)
-  if (path == KernelPath::kCortexMDsp &&
-      internal::s16_conv2d_cortexm_dsp(s, input, input_scale, weights, w_scales, bias, relu, output,
-                                       scratch, scratch_bytes)) {
+  const KernelTable& table = kernel_table();
+  if (table.s16_conv2d_layer.fn != nullptr &&
+      table.s16_conv2d_layer.fn(s, input, input_scale, weights, w_scales, bias, relu, output,
+                                scratch, scratch_bytes)) {
     return Status::Ok();
   }
-#endif
-  if (const GemvFn gemv = host_gemv(path)) {
+  if (const GemvFn gemv = table.s16s8_gemv.fn) {
     conv_gathered(gemv, s, input, input_scale, weights, w_scales, bias, relu, output,
                   static_cast<int16_t*>(scratch));
   } else {
@@ -157,15 +138,13 @@ Status s16_dense_direct(int batch, int in, int out, const int16_t* x, float x_sc
   }
   RLS_RETURN_IF_ERROR(check_scratch("s16_dense_direct", scratch, scratch_bytes,
                                     s16_dense_direct_scratch_bytes(in, out)));
-  const KernelPath path = active_kernel_path();
-#if defined(RLS_HAVE_CORTEXM_DSP_KERNELS)
-  if (path == KernelPath::kCortexMDsp &&
-      internal::s16_dense_cortexm_dsp(batch, in, out, x, x_scale, weights, w_scales, bias, relu, y,
-                                      scratch, scratch_bytes)) {
+  const KernelTable& table = kernel_table();
+  if (table.s16_dense_layer.fn != nullptr &&
+      table.s16_dense_layer.fn(batch, in, out, x, x_scale, weights, w_scales, bias, relu, y,
+                               scratch, scratch_bytes)) {
     return Status::Ok();
   }
-#endif
-  const GemvFn gemv = host_gemv(path);
+  const GemvFn gemv = table.s16s8_gemv.fn;
   if (gemv == nullptr) {
     s16_dense_direct_reference(batch, in, out, x, x_scale, weights, w_scales, bias, relu, y);
     return Status::Ok();

@@ -7,6 +7,7 @@
 
 #include "kernels/gemm_internal.h"
 #include "kernels/kernel_path.h"
+#include "kernels/kernel_table.h"
 #include "runtime/parallel.h"
 
 namespace rls::kernels {
@@ -33,47 +34,6 @@ bool overlaps(const Extent& x, const Extent& y) {
   return x.begin < y.end && y.begin < x.end;
 }
 
-struct PathInfo {
-  int mr;  // row granularity of the split (the micro-kernel's rows)
-  int nr;  // column granularity
-  size_t (*worker_scratch)(const GemmShape&);
-  void (*block)(const GemmShape&, const float*, const float*, float*, const GemmEpilogue&, float*);
-  // A direct path for small products, tried on the whole shape before any split (null for none).
-  // Deciding on the caller's shape rather than a worker's sub-block keeps every element on one
-  // kernel whatever the worker count.
-  bool (*small)(const GemmShape&, const float*, const float*, float*, const GemmEpilogue&);
-};
-
-size_t no_scratch(const GemmShape&) {
-  return 0;
-}
-void scalar_block(const GemmShape& s, const float* a, const float* b, float* c,
-                  const GemmEpilogue& e, float*) {
-  internal::f32_gemm_scalar_block(s, a, b, c, e);
-}
-
-PathInfo path_info(KernelPath path) {
-  switch (path) {
-#if defined(RLS_HAVE_AVX512_KERNELS)
-    case KernelPath::kAvx512:
-      return {12, 32, internal::f32_gemm_avx512_worker_scratch_bytes,
-              internal::f32_gemm_avx512_block, internal::f32_gemm_avx512_small};
-#endif
-#if defined(RLS_HAVE_AVX2_KERNELS)
-    case KernelPath::kAvx2Fma:
-      return {6, 16, internal::f32_gemm_avx2_worker_scratch_bytes, internal::f32_gemm_avx2_block,
-              nullptr};
-#endif
-#if defined(RLS_HAVE_NEON_KERNELS)
-    case KernelPath::kNeon:
-      return {8, 12, internal::f32_gemm_neon_worker_scratch_bytes, internal::f32_gemm_neon_block,
-              nullptr};
-#endif
-    default:
-      return {1, 1, no_scratch, scalar_block, nullptr};
-  }
-}
-
 // Split along the larger dimension (in micro-tiles): with A read in place, a column split costs
 // nothing extra, while a row split makes every worker pack all of B, so rows win only when M is
 // the long side.
@@ -84,13 +44,13 @@ struct Split {
   int unit;
 };
 
-Split plan_split(const GemmShape& s, const PathInfo& info, int available_workers) {
+Split plan_split(const GemmShape& s, const KernelTable& table, int available_workers) {
   Split split;
-  const int row_units = (s.m + info.mr - 1) / info.mr;
-  const int col_units = (s.n + info.nr - 1) / info.nr;
+  const int row_units = (s.m + table.gemm_mr - 1) / table.gemm_mr;
+  const int col_units = (s.n + table.gemm_nr - 1) / table.gemm_nr;
   split.by_rows = s.m >= s.n;
   split.units = split.by_rows ? row_units : col_units;
-  split.unit = split.by_rows ? info.mr : info.nr;
+  split.unit = split.by_rows ? table.gemm_mr : table.gemm_nr;
   const int64_t flops = int64_t{2} * s.m * s.n * s.k;
   int64_t workers = available_workers < 1 ? 1 : available_workers;
   if (workers > flops / kMinFlopsPerWorker) workers = flops / kMinFlopsPerWorker;
@@ -110,7 +70,7 @@ struct GemmJob {
   const float* b;
   float* c;
   GemmEpilogue epilogue;
-  PathInfo info;
+  const KernelTable* table;
   Split split;
   unsigned char* scratch;  // 64-byte aligned
   size_t worker_bytes;
@@ -148,7 +108,7 @@ void run_gemm_worker(void* context, int worker, int worker_count) {
   float* scratch = job.worker_bytes == 0
                        ? nullptr
                        : reinterpret_cast<float*>(job.scratch + job.worker_bytes * worker);
-  job.info.block(sub, a, b, c, epi, scratch);
+  job.table->gemm.fn(sub, a, b, c, epi, scratch);
 }
 
 }  // namespace
@@ -174,7 +134,7 @@ Status f32_gemm_validate_epilogue(const GemmShape& s, const float* c, const Gemm
 
 size_t f32_gemm_serial_scratch_bytes(const GemmShape& shape) {
   if (shape.m <= 0 || shape.n <= 0 || shape.k <= 0) return 0;
-  const size_t worker_bytes = path_info(active_kernel_path()).worker_scratch(shape);
+  const size_t worker_bytes = kernel_table().gemm_worker_scratch(shape);
   return worker_bytes == 0 ? 0 : worker_bytes + 64;
 }
 
@@ -182,8 +142,8 @@ Status f32_gemm_serial(const GemmShape& shape, const float* a, const float* b, f
                        const GemmEpilogue& epilogue, void* scratch, size_t scratch_bytes) {
   RLS_RETURN_IF_ERROR(f32_gemm_validate(shape, a, b, c));
   RLS_RETURN_IF_ERROR(f32_gemm_validate_epilogue(shape, c, epilogue));
-  const PathInfo info = path_info(active_kernel_path());
-  const size_t need = info.worker_scratch(shape);
+  const KernelTable& table = kernel_table();
+  const size_t need = table.gemm_worker_scratch(shape);
   float* aligned_scratch = nullptr;
   if (need != 0) {
     const uintptr_t raw = reinterpret_cast<uintptr_t>(scratch);
@@ -198,7 +158,7 @@ Status f32_gemm_serial(const GemmShape& shape, const float* a, const float* b, f
   }
   // Never the small path: conv2d calls this per chunk, and chunk shapes may change with the
   // worker count, which must not change the kernel (and so the bits) of any element.
-  info.block(shape, a, b, c, epilogue, aligned_scratch);
+  table.gemm.fn(shape, a, b, c, epilogue, aligned_scratch);
   return Status::Ok();
 }
 
@@ -240,10 +200,10 @@ Status f32_gemm_validate(const GemmShape& s, const float* a, const float* b, con
 
 size_t f32_gemm_scratch_bytes(const GemmShape& shape) {
   if (shape.m <= 0 || shape.n <= 0 || shape.k <= 0) return 0;
-  const PathInfo info = path_info(active_kernel_path());
-  const size_t worker_bytes = info.worker_scratch(shape);
+  const KernelTable& table = kernel_table();
+  const size_t worker_bytes = table.gemm_worker_scratch(shape);
   if (worker_bytes == 0) return 0;
-  const Split split = plan_split(shape, info, runner_workers());
+  const Split split = plan_split(shape, table, runner_workers());
   // + 64: the caller's pointer need not be aligned; the kernels align it themselves.
   return worker_bytes * static_cast<size_t>(split.workers) + 64;
 }
@@ -258,10 +218,10 @@ Status f32_gemm(const GemmShape& shape, const float* a, const float* b, float* c
   job.b = b;
   job.c = c;
   job.epilogue = epilogue;
-  job.info = path_info(active_kernel_path());
+  job.table = &kernel_table();
   ParallelRunner* runner = parallel_runner();
-  job.split = plan_split(shape, job.info, runner == nullptr ? 1 : runner->worker_count());
-  job.worker_bytes = job.info.worker_scratch(shape);
+  job.split = plan_split(shape, *job.table, runner == nullptr ? 1 : runner->worker_count());
+  job.worker_bytes = job.table->gemm_worker_scratch(shape);
   job.scratch = nullptr;
   if (job.worker_bytes != 0) {
     if (scratch == nullptr) {
@@ -286,7 +246,10 @@ Status f32_gemm(const GemmShape& shape, const float* a, const float* b, float* c
   }
   // After the scratch checks: the small path needs none, but the query and its errors stay those
   // of the blocked path, so a caller's plan does not depend on which kernel runs.
-  if (job.info.small != nullptr && job.info.small(shape, a, b, c, epilogue)) return Status::Ok();
+  // Deciding on the caller's shape rather than a worker's sub-block keeps every element on one
+  // kernel whatever the worker count.
+  const auto small = job.table->gemm_small.fn;
+  if (small != nullptr && small(shape, a, b, c, epilogue)) return Status::Ok();
   if (job.split.workers <= 1) {
     run_gemm_worker(&job, 0, 1);
   } else {

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "kernels/kernel_path.h"
+#include "kernels/kernel_table.h"
 #include "runtime/thread_pool.h"
 #include "tools/bench/bench_util.h"
 #include "tools/bench/conv_cases.h"
@@ -217,6 +218,9 @@ int run(int argc, char** argv) {
   for (int i = 0; i < argc; ++i)
     report.command += (i == 0 ? "" : " ") + std::string(argv[i]);
   report.kernel_path = kernels::kernel_path_name(kernels::active_kernel_path());
+  char table_line[1024];
+  kernels::kernel_table_describe(kernels::kernel_table(), table_line, sizeof table_line);
+  report.kernel_table = table_line;
   report.cpu = cpu_model();
   report.hardware_threads = static_cast<int>(std::thread::hardware_concurrency());
   report.load_start = load_average_1m();
@@ -228,8 +232,8 @@ int run(int argc, char** argv) {
   const std::vector<StepGemm> gemms = step_gemms(32, 4);
   report.step_gflop = step_gflop(gemms);
   report.forward_gflop = forward_gflop(gemms);
-  std::fprintf(stderr, "rlshape-bench: kernel path %s, cases %s\n", report.kernel_path.c_str(),
-               options.cases.c_str());
+  std::fprintf(stderr, "rlshape-bench: kernel path %s, cases %s\nrlshape-bench: kernel table %s\n",
+               report.kernel_path.c_str(), options.cases.c_str(), report.kernel_table.c_str());
   if (openblas_available()) {
     std::fprintf(stderr, "rlshape-bench: OpenBLAS core type %s (OPENBLAS_CORETYPE/L2_SIZE %s)\n",
                  report.openblas_coretype.c_str(), report.openblas_env.c_str());

@@ -75,8 +75,8 @@ std::vector<Target> targets(const BenchReport& r) {
 }
 
 void print_report(const BenchReport& r) {
-  std::printf("rlshape-bench: kernel path %s, %s, %d hardware threads\n", r.kernel_path.c_str(),
-              r.cpu.c_str(), r.hardware_threads);
+  std::printf("rlshape-bench: kernel path %s, %s, %d hardware threads\nkernel table %s\n",
+              r.kernel_path.c_str(), r.cpu.c_str(), r.hardware_threads, r.kernel_table.c_str());
   std::printf(
       "load average (1 min) %s at start, %s at end; medians of %d samples after %d warm-up\n",
       fixed(r.load_start, 0, 2).c_str(), fixed(r.load_end, 0, 2).c_str(), r.timing.repeats,

@@ -17,6 +17,7 @@ namespace rls::bench {
 struct BenchReport {
   std::string command;
   std::string kernel_path;
+  std::string kernel_table;  // kernels::kernel_table_describe's line for the run's path
   std::string cpu;
   int hardware_threads = 0;
   double load_start = kMissing;  // 1-minute load average when the run started and ended

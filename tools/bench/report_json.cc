@@ -1,6 +1,7 @@
 // The report as JSON: every figure of the run, the targets with their bounds (see BENCHMARKS.md).
 #include <cstdio>
 
+#include "kernels/kernel_table.h"
 #include "tools/bench/json_writer.h"
 #include "tools/bench/report.h"
 
@@ -18,6 +19,14 @@ bool write_json(const BenchReport& r, const std::string& path) {
   j.key("command").string(r.command);
   j.key("cases").string(r.cases);
   j.key("kernel_path").string(r.kernel_path);
+  // Which code serves each kernel entry on this run, e.g. "gemv": "avx2+fma".
+  j.key("kernel_table");
+  j.open('{');
+  kernels::KernelEntryInfo entries[kernels::kKernelEntryCount];
+  kernels::kernel_table_entries(kernels::kernel_table(), entries);
+  for (const kernels::KernelEntryInfo& e : entries)
+    j.key(e.name).string(e.isa);
+  j.close('}');
   j.key("cpu").string(r.cpu);
   j.key("hardware_threads").integer(r.hardware_threads);
   j.key("threads");

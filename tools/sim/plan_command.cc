@@ -4,6 +4,7 @@
 
 #include "env/grid_nav.h"
 #include "kernels/kernel_path.h"
+#include "kernels/kernel_table.h"
 #include "models/agent.h"
 #include "runtime/plan.h"
 #include "runtime/thread_pool.h"
@@ -55,6 +56,9 @@ int plan_main(int argc, char** argv) {
               grouped(static_cast<uint64_t>(options.agent.replay.capacity)).text,
               options.agent.batch, options.threads, options.threads == 1 ? "" : "s");
   plan.print(stdout);
+  char table_line[1024];
+  kernels::kernel_table_describe(kernels::kernel_table(), table_line, sizeof table_line);
+  std::printf("kernel table %s\n", table_line);
   return 0;
 }
 

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "kernels/kernel_path.h"
+#include "kernels/kernel_table.h"
 
 namespace rls::sim {
 namespace {
@@ -86,6 +87,13 @@ bool write_summary(const std::string& path, const RunRecord& run) {
        << "  \"arena_bytes_high_water\": " << run.high_water << ",\n"
        << "  \"kernel_path\": \""
        << json_escape(kernels::kernel_path_name(kernels::active_kernel_path())) << "\",\n"
+       << "  \"kernel_table\": {";
+  kernels::KernelEntryInfo entries[kernels::kKernelEntryCount];
+  kernels::kernel_table_entries(kernels::kernel_table(), entries);
+  for (int i = 0; i < kernels::kKernelEntryCount; ++i) {
+    json << (i == 0 ? "" : ", ") << "\"" << entries[i].name << "\": \"" << entries[i].isa << "\"";
+  }
+  json << "},\n"
        << "  \"threads\": " << o.threads << ",\n"
        << "  \"wall_seconds\": " << run.wall_seconds << ",\n"
        << "  \"resumed\": " << (run.resumed ? "true" : "false") << ",\n"

@@ -19,6 +19,7 @@
 #include "env/demonstrations.h"
 #include "env/grid_nav.h"
 #include "kernels/kernel_path.h"
+#include "kernels/kernel_table.h"
 #include "models/agent.h"
 #include "models/checkpoint.h"
 #include "models/protocol.h"
@@ -363,6 +364,9 @@ int train_main(int argc, char** argv) {
                 grouped(plan.total_bytes()).text, plan.block_count(),
                 kernels::kernel_path_name(kernels::active_kernel_path()), options.threads,
                 options.threads == 1 ? "" : "s");
+    char table_line[1024];
+    kernels::kernel_table_describe(kernels::kernel_table(), table_line, sizeof table_line);
+    std::printf("kernel table %s\n", table_line);
     std::fflush(stdout);
   }
   std::signal(SIGINT, on_stop_signal);
