@@ -343,12 +343,13 @@ TEST(Agent, KeptIm2colLeavesEveryWeightAsWithout) {
 // take their first gradient step from the initial weights. (Letting the epoch train would let
 // the two weight sets drift apart by rounding from the first step on, and then no loss need
 // match.) The 5x5 grid has 25 frames, so a batch of 32 always repeats some. Loss and Q(s) are
-// computed by the same operations per frame, hence bit-identical on every kernel path. Each weight gradient is the same sum of
-// products, reassociated: with n the longest such sum (conv1's filter gradient: 32 images x 400
-// positions) the two differ by at most 2 gamma_n sum|products|; sum|products| is not available
-// here, so the check uses |g| summed over the tensor as a stand-in scale (a conv gradient is a
-// sum of same-signed and opposite-signed products alike, which makes this the looser side) and
-// additionally asks for 5 significant digits on the largest entry of each tensor.
+// computed by the same operations per frame, hence bit-identical on every kernel path. Each weight
+// gradient is the same sum of products, reassociated: with n the longest such sum (conv1's filter
+// gradient: 32 images x 400 positions) the two differ by at most 2 gamma_n sum|products|;
+// sum|products| is not available here, so the check uses |g| summed over the tensor as a stand-in
+// scale (a conv gradient is a sum of same-signed and opposite-signed products alike, which makes
+// this the looser side) and additionally asks for 5 significant digits on the largest entry of each
+// tensor.
 TEST(Agent, MergedRepeatedFramesGiveTheSameLossAndGradientsWithinRounding) {
   AgentConfig base = small_agent_config(5);
   base.shaping = false;
@@ -387,6 +388,61 @@ TEST(Agent, MergedRepeatedFramesGiveTheSameLossAndGradientsWithinRounding) {
     const double gamma = n * 0x1p-24 / (1.0 - n * 0x1p-24);
     EXPECT_LE(worst, 2.0 * gamma * scale) << tensor.name;
     EXPECT_LE(worst, 1e-5 * largest) << tensor.name;
+  }
+}
+
+// A few real gradient steps on this machine's path (AVX-512 or AVX2 on x86, NEON on aarch64,
+// emulated there) against the scalar reference path, from the same initial weights, replay and
+// sampled batches. The first step's gradients differ only by the order of float sums: every
+// kernel forms the same products and sums them in another order, so each gradient entry, a sum
+// of products of activations each itself such a sum, is off by a few gamma_n times the sum of
+// the magnitudes along its chain. The check asks for 1e-4 of each tensor's largest entry (70
+// times the largest gap measured on AVX2, 1.4e-6 on conv1's weights; a wrong tile, mask or tail
+// changes entries by their own size). The losses of the later steps (after
+// updates from slightly different gradients) agree to 1e-4 relative.
+TEST(Agent, GradientStepsOnThisPathMatchTheScalarPathWithinRounding) {
+  const kernels::KernelPath simd = kernels::default_kernel_path();
+  if (simd == kernels::KernelPath::kScalar) GTEST_SKIP() << "this machine runs the scalar path";
+  AgentConfig config = small_agent_config(5);
+  config.shaping = false;
+  config.replay_start = 1000;  // the epoch only fills the replay
+  config.batch = 8;            // cheap under emulation
+  constexpr int kSteps = 3;
+  std::vector<float> gradients[2];
+  float losses[2][kSteps];
+  for (int scalar = 0; scalar < 2; ++scalar) {
+    ASSERT_TRUE(kernels::set_kernel_path(scalar == 1 ? kernels::KernelPath::kScalar : simd).ok());
+    AgentHarness h(5, config);
+    ASSERT_TRUE(h.status.ok()) << h.status.message();
+    ProtocolState state;
+    EpochResult result;
+    ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(100), state, nullptr, &result).ok());
+    ASSERT_EQ(result.grad_steps, 0);
+    for (int step = 0; step < kSteps; ++step) {
+      GradientStepStats stats;
+      ASSERT_TRUE(h.agent->gradient_step(&stats).ok());
+      losses[scalar][step] = stats.loss_sum;
+      if (step == 0) {
+        const float* g = h.agent->q().gradients();
+        gradients[scalar].assign(g, g + h.agent->q().parameter_count());
+      }
+    }
+  }
+  ASSERT_TRUE(kernels::set_kernel_path(simd).ok());
+  for (int t = 0; t < kTensorCount; ++t) {
+    const ParameterTensor tensor = Network::tensor(4, t);
+    double largest = 0;
+    double worst = 0;
+    for (size_t i = tensor.offset; i < tensor.offset + tensor.count; ++i) {
+      largest = std::max(largest, static_cast<double>(std::fabs(gradients[1][i])));
+      worst = std::max(worst, static_cast<double>(std::fabs(gradients[0][i] - gradients[1][i])));
+    }
+    EXPECT_GT(largest, 0.0) << tensor.name;
+    EXPECT_LE(worst, 1e-4 * largest) << tensor.name << " on " << kernels::kernel_path_name(simd);
+  }
+  for (int step = 0; step < kSteps; ++step) {
+    EXPECT_NEAR(losses[0][step], losses[1][step], 1e-4 * std::fabs(losses[1][step]))
+        << "step " << step;
   }
 }
 
