@@ -278,6 +278,28 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "rlshape-bench: epochs of the training loop\n");
     ok = run_epoch_cases(options.epoch, &report.epoch);
   }
+  // Inference and the epoch again on AVX2 beside AVX-512 (the step and GEMM cases take their
+  // AVX2 figures themselves), so one run shows both paths.
+  const kernels::KernelPath active = kernels::active_kernel_path();
+  if (ok && active == kernels::KernelPath::kAvx512 &&
+      kernels::kernel_path_supported(kernels::KernelPath::kAvx2Fma) &&
+      (has_case(options.cases, "inference") || has_case(options.cases, "epoch"))) {
+    ok = kernels::set_kernel_path(kernels::KernelPath::kAvx2Fma).ok();
+    report.avx2_beside = ok;
+    if (ok && has_case(options.cases, "inference")) {
+      std::fprintf(stderr, "rlshape-bench: inference on avx2+fma\n");
+      ok = run_inference_cases(options.timing, &pool, &report.inference_avx2);
+    }
+    if (ok && has_case(options.cases, "epoch")) {
+      std::fprintf(stderr, "rlshape-bench: epochs on avx2+fma\n");
+      ok = run_epoch_cases(options.epoch, &report.epoch_avx2);
+    }
+    const Status restored = kernels::set_kernel_path(active);
+    if (!restored.ok()) {
+      std::fprintf(stderr, "rlshape-bench: %s\n", restored.message());
+      ok = false;
+    }
+  }
   if (ok && has_case(options.cases, "torch")) {
     std::fprintf(stderr, "rlshape-bench: PyTorch peer\n");
     run_torch_peer(options.torch, &report.torch);
@@ -290,7 +312,8 @@ int run(int argc, char** argv) {
   print_report(report);
   if (!options.json.empty() && !write_json(report, options.json)) return 1;
   const bool deterministic = (!report.step.checked || report.step.deterministic) &&
-                             (!report.epoch.checked || report.epoch.threads_identical);
+                             (!report.epoch.checked || report.epoch.threads_identical) &&
+                             (!report.epoch_avx2.checked || report.epoch_avx2.threads_identical);
   return deterministic ? 0 : 1;
 }
 

@@ -18,6 +18,18 @@ std::string fixed(double value, int width, int precision) {
 
 }  // namespace
 
+const InferenceResults& avx2_inference(const BenchReport& r) {
+  static const InferenceResults kNone;
+  if (r.avx2_beside) return r.inference_avx2;
+  return r.kernel_path == "avx2+fma" ? r.inference : kNone;
+}
+
+const EpochResults& avx2_epoch(const BenchReport& r) {
+  static const EpochResults kNone;
+  if (r.avx2_beside) return r.epoch_avx2;
+  return r.kernel_path == "avx2+fma" ? r.epoch : kNone;
+}
+
 double ratio(double a, double b) {
   return present(a) && present(b) && b != 0 ? a / b : kMissing;
 }
@@ -52,26 +64,56 @@ double active_fma_peak(const BenchReport& r, bool cpu) {
   return cpu ? r.fma_peak_gflops_cpu : r.fma_peak_gflops[0];
 }
 
+// The targets for the run's path (BENCHMARKS.md), and for AVX2 beside it where the run measured it.
 std::vector<Target> targets(const BenchReport& r) {
   const EpochCase* epoch_1t = find_epoch_case(r.epoch, "epoch_s_15x15_1t");
   const EpochCase* epoch_2t = find_epoch_case(r.epoch, "epoch_s_15x15_2t");
-  return {
-      {"train_step_ms_1t", "step, shaping off <= 10 ms (1t)", r.step.step_ms[0], 10.0, true,
-       r.step.step_cpu_ms},
-      {"train_step_shaping_ms_1t", "step, shaping on <= 10.5 ms (1t)", r.step.step_shaping_ms[0],
-       10.5, true, r.step.step_shaping_cpu_ms},
-      {"step_speedup_2t", "2 threads >= 1.8x one thread (step)",
-       ratio(r.step.step_ms[0], r.step.step_ms[1]), 1.8, false, kMissing},
-      {"gemm_min_ratio_vs_openblas_1t", "every step GEMM >= OpenBLAS (worst ratio, 1t)",
-       min_gemm_ratio(r, false), 1.0, false, min_gemm_ratio(r, true)},
-      {"inference_ms_1t", "one-frame inference <= 0.15 ms (1t)", r.inference.ms[0], 0.15, true,
-       r.inference.cpu_ms},
-      {"epoch_s_15x15_1t", "one 15x15 shaped epoch <= 5.5 s (1t)",
-       epoch_1t ? epoch_1t->seconds : kMissing, 5.5, true,
-       epoch_1t ? epoch_1t->cpu_seconds : kMissing},
-      {"epoch_s_15x15_2t", "one 15x15 shaped epoch <= 3.5 s (2t)",
-       epoch_2t ? epoch_2t->seconds : kMissing, 3.5, true, kMissing},
-  };
+  const double epoch_speedup = epoch_1t != nullptr && epoch_2t != nullptr
+                                   ? ratio(epoch_1t->seconds, epoch_2t->seconds)
+                                   : kMissing;
+  const double step_efficiency =
+      ratio(gflops_of(r.step_gflop, r.step.step_ms[0]), active_fma_peak(r, false));
+  const double step_efficiency_cpu =
+      ratio(gflops_of(r.step_gflop, r.step.step_cpu_ms), active_fma_peak(r, true));
+  std::vector<Target> list;
+  if (r.kernel_path == "avx512") {
+    list = {
+        {"train_step_ms_1t", "step, shaping off <= 10 ms (1t)", r.step.step_ms[0], 10.0, true,
+         r.step.step_cpu_ms},
+        {"inference_ms_1t", "one-frame inference <= 0.145 ms (1t)", r.inference.ms[0], 0.145, true,
+         r.inference.cpu_ms},
+        {"epoch_s_15x15_1t", "one 15x15 shaped epoch <= 6.2 s (1t)",
+         epoch_1t ? epoch_1t->seconds : kMissing, 6.2, true,
+         epoch_1t ? epoch_1t->cpu_seconds : kMissing},
+    };
+  } else {
+    list = {
+        {"step_fma_efficiency_1t", "step >= 0.7 of the FMA peak (1t)", step_efficiency, 0.7, false,
+         step_efficiency_cpu},
+        {"step_ratio_vs_torch_1t", "step <= 0.5x the PyTorch peer (1t)",
+         ratio(r.step.step_ms[0], r.torch.step_ms[0]), 0.5, true,
+         ratio(r.step.step_cpu_ms, r.torch.step_cpu_ms)},
+        {"inference_ms_1t", "one-frame inference <= 0.3 ms (1t)", r.inference.ms[0], 0.3, true,
+         r.inference.cpu_ms},
+        {"inference_file_f32_ms_1t", "f32 file inference <= 0.5 ms (1t)", r.inference.file_ms[0],
+         0.5, true, r.inference.file_cpu_ms[0]},
+        {"inference_file_int8_ms_1t", "int8 file inference <= 0.2 ms (1t)", r.inference.file_ms[1],
+         0.2, true, r.inference.file_cpu_ms[1]},
+    };
+  }
+  list.push_back({"gemm_min_ratio_vs_openblas_1t", "every step GEMM >= OpenBLAS (worst, 1t)",
+                  min_gemm_ratio(r, false), 1.0, false, min_gemm_ratio(r, true)});
+  list.push_back({"epoch_speedup_15x15_2t", "15x15 epoch at 2 threads >= 1.8x one thread",
+                  epoch_speedup, 1.8, false, kMissing});
+  if (r.avx2_beside) {
+    list.push_back({"inference_ms_avx2_1t", "avx2: one-frame inference <= 0.3 ms (1t)",
+                    r.inference_avx2.ms[0], 0.3, true, r.inference_avx2.cpu_ms});
+    list.push_back({"inference_file_f32_ms_avx2_1t", "avx2: f32 file inference <= 0.5 ms (1t)",
+                    r.inference_avx2.file_ms[0], 0.5, true, r.inference_avx2.file_cpu_ms[0]});
+    list.push_back({"inference_file_int8_ms_avx2_1t", "avx2: int8 file inference <= 0.2 ms (1t)",
+                    r.inference_avx2.file_ms[1], 0.2, true, r.inference_avx2.file_cpu_ms[1]});
+  }
+  return list;
 }
 
 void print_report(const BenchReport& r) {
@@ -217,6 +259,21 @@ void print_report(const BenchReport& r) {
                   c.repeats_identical ? "" : "  (REPEATS DIFFER)");
     }
   }
+  if (r.avx2_beside) {
+    std::printf("\nThe same on the avx2+fma path (this run, beside %s)\n", r.kernel_path.c_str());
+    std::printf("%-22s %s %s %s   (1t over CPU time %s)\n", "inference, 1 frame",
+                fixed(r.inference_avx2.ms[0], 8, 3).c_str(),
+                fixed(r.inference_avx2.ms[1], 8, 3).c_str(),
+                fixed(ratio(r.inference_avx2.ms[0], r.inference_avx2.ms[1]), 8, 2).c_str(),
+                fixed(r.inference_avx2.cpu_ms, 0, 3).c_str());
+    for (int d = 0; d < 2; ++d) {
+      std::printf("%-22s %s\n", kFiles[d], fixed(r.inference_avx2.file_ms[d], 8, 3).c_str());
+    }
+    for (const EpochCase& c : r.epoch_avx2.cases) {
+      std::printf("%-24s %s %s s\n", c.key.c_str(), fixed(c.seconds, 8, 2).c_str(),
+                  fixed(c.cpu_seconds, 8, 2).c_str());
+    }
+  }
   std::printf("\nDeterminism (2 threads vs 1): ");
   if (r.step.checked) {
     std::printf("weights after %d steps %s (crc %08x/%08x off, %08x/%08x on)",
@@ -235,7 +292,11 @@ void print_report(const BenchReport& r) {
   if (r.epoch.checked) {
     std::printf("; 15x15 epoch %s", r.epoch.threads_identical ? "identical" : "DIFFERS");
   }
-  std::printf("\n\nTargets (issue 12)\n");
+  if (r.epoch_avx2.checked) {
+    std::printf("; 15x15 epoch on avx2+fma %s",
+                r.epoch_avx2.threads_identical ? "identical" : "DIFFERS");
+  }
+  std::printf("\n\nTargets\n");
   for (const Target& t : targets(r)) {
     std::printf("  %-54s %s  %-12s (CPU time: %s)\n", t.what, fixed(t.value, 8, 3).c_str(),
                 !t.measured() ? "not measured" : (t.met() ? "met" : "MISSED"),

@@ -38,6 +38,11 @@ struct BenchReport {
   StepResults step;
   InferenceResults inference;
   EpochResults epoch;
+  // The same cases on the AVX2+FMA path when the run's path is another one (AVX-512): the two
+  // side by side from one run. Empty when the run's path is AVX2 itself or the CPU lacks it.
+  bool avx2_beside = false;
+  InferenceResults inference_avx2;
+  EpochResults epoch_avx2;
   TorchResults torch;
   double step_gflop = 0;     // GEMM work of one training step
   double forward_gflop = 0;  // of one forward pass (what shaping adds twice to the PyTorch step)
@@ -65,6 +70,10 @@ double min_gemm_ratio(const BenchReport& report, bool cpu);  // worst rlshape/Op
 bool gemm_threads_identical(const BenchReport& report);
 // The FMA peak of the active kernel path's vectors (AVX-512 on an AVX-512 path), 1t wall and CPU.
 double active_fma_peak(const BenchReport& report, bool cpu);
+
+// The AVX2+FMA path's figures: the run's own when it ran on AVX2, else those taken beside.
+const InferenceResults& avx2_inference(const BenchReport& report);
+const EpochResults& avx2_epoch(const BenchReport& report);
 
 void print_report(const BenchReport& report);
 bool write_json(const BenchReport& report, const std::string& path);

@@ -125,6 +125,25 @@ bool write_json(const BenchReport& r, const std::string& path) {
     const EpochCase* c = find_epoch_case(r.epoch, key);
     j.key(key).number(c != nullptr ? c->seconds : kMissing);
   }
+  {
+    const EpochCase* one = find_epoch_case(r.epoch, "epoch_s_15x15_1t");
+    const EpochCase* two = find_epoch_case(r.epoch, "epoch_s_15x15_2t");
+    j.key("epoch_speedup_15x15_2t")
+        .number(one != nullptr && two != nullptr ? ratio(one->seconds, two->seconds) : kMissing);
+  }
+  // The AVX2+FMA path's figures under their own keys on every x86 machine: the run's own on an
+  // AVX2-only CPU, those taken beside AVX-512 on another.
+  {
+    const InferenceResults& inference = avx2_inference(r);
+    const EpochResults& epoch = avx2_epoch(r);
+    j.key("inference_ms_avx2_1t").number(inference.ms[0]);
+    j.key("inference_file_f32_ms_avx2_1t").number(inference.file_ms[0]);
+    j.key("inference_file_int8_ms_avx2_1t").number(inference.file_ms[1]);
+    const EpochCase* one = find_epoch_case(epoch, "epoch_s_15x15_1t");
+    const EpochCase* two = find_epoch_case(epoch, "epoch_s_15x15_2t");
+    j.key("epoch_s_15x15_avx2_1t").number(one != nullptr ? one->seconds : kMissing);
+    j.key("epoch_s_15x15_avx2_2t").number(two != nullptr ? two->seconds : kMissing);
+  }
   j.key("epoch_steps").integer(r.epoch.options.steps);
   j.key("epoch_warmup_epochs").integer(r.epoch.options.warmup_epochs);
   j.key("epoch_repeats").integer(r.epoch.options.repeats);
