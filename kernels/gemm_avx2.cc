@@ -18,11 +18,10 @@ constexpr int kMr = 6;
 constexpr int kNr = 16;
 // 320 x 16 floats of B = 20 KB: the micro-panel plus a 6 x 320 sliver of A fit in a 32-48 KB L1.
 constexpr int kKcMax = 320;
-// A 320 x 512 packed B block is 640 KB: resident in L2 while the row blocks reuse it.
-constexpr int kNcMax = 512;
-// Rows of A per block: the MC x KC block of A is re-read once per micro-panel of B, so it should
-// live in L2 next to the B block.
-constexpr size_t kABlockBytes = 256 * 1024;
+// The packed B block is 5/8 of L2 (320 x 512, 640 KB, on a 1 MB L2) so it stays resident while
+// the row blocks reuse it; the rows of A per block, re-read once per micro-panel of B, take a
+// quarter of L2 beside it (gemm_blocked.h: gemm_nc_from_l2).
+constexpr int kBBlockEighthsOfL2 = 5;
 
 alignas(32) const int32_t kLaneMask[16] = {-1, -1, -1, -1, -1, -1, -1, -1, 0, 0, 0, 0, 0, 0, 0, 0};
 
@@ -297,8 +296,8 @@ struct Avx2 {
   static constexpr int kNr = ::rls::kernels::internal::kNr;
   static constexpr int kKcMax = ::rls::kernels::internal::kKcMax;
   static constexpr int kKcAlign = 8;
-  static constexpr int kNcMax = ::rls::kernels::internal::kNcMax;
-  static constexpr size_t kABlockBytes = ::rls::kernels::internal::kABlockBytes;
+  static int nc_max() { return gemm_nc_from_l2(kKcMax, kNr, kBBlockEighthsOfL2); }
+  static size_t a_block_bytes() { return gemm_l2_bytes() / 4; }
   static void pack_b(const float* b, int ldb, int kc, int nc, float* out) {
     f32_pack_b_16_avx2(b, ldb, kc, nc, out);
   }

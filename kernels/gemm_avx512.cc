@@ -24,10 +24,10 @@ constexpr int kNr = 32;
 // 256 x 32 floats of B = 32 KB: the micro-panel stays in Zen 5's 48 KB L1 next to a 12-row
 // sliver of A.
 constexpr int kKcMax = 256;
-// A 256 x 512 packed B block is 512 KB: resident in the 1 MB L2 while the row blocks reuse it.
-constexpr int kNcMax = 512;
-// Rows of A per block: re-read once per micro-panel of B, so it should live in L2 beside B.
-constexpr size_t kABlockBytes = 256 * 1024;
+// The packed B block is half of L2 (256 x 512, 512 KB, on Zen 5's 1 MB L2) so it stays resident
+// while the row blocks reuse it; the rows of A per block, re-read once per micro-panel of B, take a
+// quarter of L2 beside it (gemm_blocked.h: gemm_nc_from_l2).
+constexpr int kBBlockEighthsOfL2 = 4;
 
 // Transposes 16 rows of 16 floats in place: r[i][j] becomes r[j][i].
 inline void transpose16x16(__m512 r[16]) {
@@ -272,8 +272,8 @@ struct Avx512 {
   static constexpr int kNr = ::rls::kernels::internal::kNr;
   static constexpr int kKcMax = ::rls::kernels::internal::kKcMax;
   static constexpr int kKcAlign = 16;
-  static constexpr int kNcMax = ::rls::kernels::internal::kNcMax;
-  static constexpr size_t kABlockBytes = ::rls::kernels::internal::kABlockBytes;
+  static int nc_max() { return gemm_nc_from_l2(kKcMax, kNr, kBBlockEighthsOfL2); }
+  static size_t a_block_bytes() { return gemm_l2_bytes() / 4; }
   static void pack_b(const float* b, int ldb, int kc, int nc, float* out) {
     f32_pack_b_32_avx512(b, ldb, kc, nc, out);
   }

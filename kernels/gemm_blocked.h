@@ -10,6 +10,7 @@
 #include <cstddef>
 
 #include "kernels/gemm.h"
+#include "kernels/kernel_path.h"
 
 namespace rls::kernels::internal {
 
@@ -42,6 +43,24 @@ inline int gemm_k_block(int k, int kc_max, int align) {
   return (kc + align - 1) / align * align;
 }
 
+// The blocks that share L2 (the packed op(B) block, kc x nc, and the rows of A re-read beside
+// it) as fractions of the CPU's L2, so that a 512 KB L2 (Zen 3) gets blocks that fit it and a
+// 1 MB one (Zen 5, where the fractions were tuned) the measured ones. Neither changes a result:
+// each element of C is still summed over the same k blocks in the same order (kc, which does
+// decide the order, stays a constant of the path). Unknown L2: 1 MB.
+inline size_t gemm_l2_bytes() {
+  const size_t l2 = cpu_l2_cache_bytes();
+  return l2 >= 128 * 1024 ? l2 : 1024 * 1024;
+}
+
+// Columns of a packed op(B) block of `fraction_eighths`/8 of L2 at depth kc, a multiple of nr
+// and at least one panel.
+inline int gemm_nc_from_l2(int kc, int nr, int fraction_eighths) {
+  const size_t bytes = gemm_l2_bytes() / 8 * static_cast<size_t>(fraction_eighths);
+  int nc = static_cast<int>(bytes / (static_cast<size_t>(kc) * sizeof(float))) / nr * nr;
+  return nc < nr ? nr : nc;
+}
+
 // Rows of the next tile: kMr, except that a remainder of kMr + 1 .. 1.5 kMr rows is split into
 // two near-equal tiles so that no tile is too short to hide the FMA latency.
 template <int kMr>
@@ -68,11 +87,12 @@ void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
   const ptrdiff_t ldm = epilogue.ldm;
   // Rows of A per block: re-read once per micro-panel of B, so it should live in L2 beside B.
   int mc_step =
-      static_cast<int>(Isa::kABlockBytes / (static_cast<size_t>(kc_step) * sizeof(float)));
+      static_cast<int>(Isa::a_block_bytes() / (static_cast<size_t>(kc_step) * sizeof(float)));
   mc_step = mc_step < kMr ? kMr : mc_step / kMr * kMr;
 
-  for (int jc = 0; jc < s.n; jc += Isa::kNcMax) {
-    const int nc = s.n - jc < Isa::kNcMax ? s.n - jc : Isa::kNcMax;
+  const int nc_max = Isa::nc_max();
+  for (int jc = 0; jc < s.n; jc += nc_max) {
+    const int nc = s.n - jc < nc_max ? s.n - jc : nc_max;
     for (int pc = 0; pc < s.k; pc += kc_step) {
       const int kc = s.k - pc < kc_step ? s.k - pc : kc_step;
       if (s.trans_b) {
@@ -142,7 +162,7 @@ template <typename Isa>
 size_t gemm_worker_scratch_bytes(const GemmShape& shape) {
   const int short_m = shape.m < 63 ? shape.m : 63;
   const int packed = shape.n > short_m ? shape.n : short_m;
-  const int nc = packed < Isa::kNcMax ? packed : Isa::kNcMax;
+  const int nc = packed < Isa::nc_max() ? packed : Isa::nc_max();
   const size_t panels = static_cast<size_t>((nc + Isa::kNr - 1) / Isa::kNr);
   const int kc = shape.k < Isa::kKcMax ? shape.k : Isa::kKcMax;
   const int kc_bound = (kc + Isa::kKcAlign - 1) / Isa::kKcAlign * Isa::kKcAlign;

@@ -53,6 +53,14 @@ bool x86_has_avx512_vnni() {
   return (ecx & bit_AVX512VNNI) != 0 && x86_has_avx512();
 }
 
+// L2 size in KB (ECX[31:16] of leaf 0x80000006), 0 when the leaf is absent.
+unsigned int x86_l2_kilobytes() {
+  unsigned int eax = 0, ebx = 0, ecx = 0, edx = 0;
+  if (__get_cpuid_max(0x80000000u, nullptr) < 0x80000006u) return 0;
+  if (!__get_cpuid(0x80000006u, &eax, &ebx, &ecx, &edx)) return 0;
+  return ecx >> 16;
+}
+
 constexpr int kCpuAvx2Fma = 1;
 constexpr int kCpuAvx512 = 2;
 constexpr int kCpuAvx512Vnni = 4;
@@ -107,6 +115,20 @@ bool kernel_path_supported(KernelPath path) {
   return false;
 }
 
+size_t cpu_l2_cache_bytes() {
+#if defined(__x86_64__) || defined(__i386__)
+  static std::atomic<long> known{-1};
+  long bytes = known.load(std::memory_order_relaxed);
+  if (bytes < 0) {
+    bytes = static_cast<long>(x86_l2_kilobytes()) * 1024;
+    known.store(bytes, std::memory_order_relaxed);
+  }
+  return static_cast<size_t>(bytes);
+#else
+  return 0;
+#endif
+}
+
 bool cpu_has_avx512_vnni() {
 #if defined(RLS_HAVE_AVX512_KERNELS) && (defined(__x86_64__) || defined(__i386__))
   return (cpu_features() & kCpuAvx512Vnni) != 0;
@@ -137,9 +159,9 @@ Status parse_kernel_path(const char* name, KernelPath* path) {
     KernelPath path;
   };
   static constexpr Choice kChoices[] = {
-      {"scalar", KernelPath::kScalar}, {"avx2", KernelPath::kAvx2Fma},
+      {"scalar", KernelPath::kScalar},    {"avx2", KernelPath::kAvx2Fma},
       {"avx2+fma", KernelPath::kAvx2Fma}, {"avx512", KernelPath::kAvx512},
-      {"neon", KernelPath::kNeon},     {"cortexm-dsp", KernelPath::kCortexMDsp},
+      {"neon", KernelPath::kNeon},        {"cortexm-dsp", KernelPath::kCortexMDsp},
   };
   if (name != nullptr) {
     for (const Choice& choice : kChoices) {

@@ -3,6 +3,8 @@
 // tests, may force a path to compare it with another.
 #pragma once
 
+#include <cstddef>
+
 #include "runtime/parallel.h"
 #include "runtime/status.h"
 
@@ -23,6 +25,9 @@ bool kernel_path_supported(KernelPath path);
 // Whether the CPU has AVX-512 VNNI (vpdpwssd) on top of the kAvx512 path: the int16-activation
 // layers use it when present, else their AVX2 code.
 bool cpu_has_avx512_vnni();
+// The per-core L2 cache in bytes as cpuid reports it (leaf 0x80000006, on AMD and Intel alike),
+// read once; 0 where it is not known (not x86). The GEMMs size the blocks that share L2 from it.
+size_t cpu_l2_cache_bytes();
 // The best path this CPU and build support.
 KernelPath best_kernel_path();
 // The path a program starts on: the one RLS_KERNELS names when it is set, valid and available

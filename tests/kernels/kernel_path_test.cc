@@ -5,6 +5,10 @@
 #include <cstdlib>
 #include <cstring>
 
+#if defined(__x86_64__)
+#include <unistd.h>
+#endif
+
 namespace rls::kernels {
 namespace {
 
@@ -52,9 +56,9 @@ TEST(KernelPath, ParsesEveryNameAndRefusesOthers) {
   const struct {
     const char* name;
     KernelPath path;
-  } names[] = {{"scalar", KernelPath::kScalar}, {"avx2", KernelPath::kAvx2Fma},
+  } names[] = {{"scalar", KernelPath::kScalar},    {"avx2", KernelPath::kAvx2Fma},
                {"avx2+fma", KernelPath::kAvx2Fma}, {"avx512", KernelPath::kAvx512},
-               {"neon", KernelPath::kNeon}, {"cortexm-dsp", KernelPath::kCortexMDsp}};
+               {"neon", KernelPath::kNeon},        {"cortexm-dsp", KernelPath::kCortexMDsp}};
   for (const auto& n : names) {
     KernelPath path = KernelPath::kScalar;
     ASSERT_TRUE(parse_kernel_path(n.name, &path).ok()) << n.name;
@@ -95,6 +99,14 @@ TEST(KernelPath, X86ChoosesTheWidestPathTheCpuHas) {
   EXPECT_FALSE(kernel_path_supported(KernelPath::kNeon));
   EXPECT_FALSE(kernel_path_supported(KernelPath::kCortexMDsp));
   EXPECT_EQ(cpu_has_avx512_vnni(), avx512 && __builtin_cpu_supports("avx512vnni"));
+}
+
+// The L2 size the GEMM blocks are cut from, against the C library's own reading where it has
+// one (glibc decodes the cache descriptors itself).
+TEST(KernelPath, X86L2SizeIsTheCpusOwn) {
+  const long libc = sysconf(_SC_LEVEL2_CACHE_SIZE);
+  if (libc <= 0) GTEST_SKIP() << "the C library does not report the L2 size here";
+  EXPECT_EQ(cpu_l2_cache_bytes(), static_cast<size_t>(libc));
 }
 #endif
 
