@@ -46,8 +46,9 @@ diff <(cols "$root/reference-500/scores.csv") <(cols "$root/a/fig5/plain/seed1/s
 # 3: fig4 trains (plain seed 1 locked) while fig3 starts in the same folder.
 "$sim" experiment fig4 "${tiny[@]}" --epochs 4 --jobs 1 --out "$root/b/fig4" > "$root/b4.out" &
 pid=$!
-for _ in $(seq 1 300); do
-  [ -f "$root/b/fig4/plain/seed1/args" ] && break
+# Until plain seed 1 has started (however slow a loaded machine makes fig4's first runs), or
+# fig4 has ended without it.
+while [ ! -f "$root/b/fig4/plain/seed1/args" ] && kill -0 "$pid" 2> /dev/null; do
   sleep 0.1
 done
 out=$("$sim" experiment fig3 "${tiny[@]}" --epochs 4 --jobs 1 --out "$root/b/fig3")
