@@ -1,8 +1,9 @@
-// Memory-bound loops written so the compiler vectorises them. Those that show in a training
-// step's profile (the frame conversion, the ReLU mask, the bias gradients' column sums, the
-// optimiser's update) also have an AVX-512 version that computes the same bits
-// (elementwise_avx512.cc); the optimiser's update is split over the worker pool, each element
-// owned by one worker.
+// The elementwise kernels' argument checks, their split over the worker pool and the choice of
+// path. The loops that show in a training step's profile (the frame conversion, the ReLU mask,
+// the bias gradients' column sums, the optimiser's update) and the bias/ReLU of a layer's output
+// have vector versions on every path that compute the scalar loops' bits (elementwise_loops.h);
+// the optimiser's update and the ReLU mask are split over the worker pool, each element owned
+// by one worker.
 #include "kernels/elementwise.h"
 
 #include <cmath>
@@ -25,25 +26,54 @@ Status null_pointer(const char* what, const char* name) {
   return Status::Error(StatusCode::kInvalidArgument, "%s: %s is null", what, name);
 }
 
-bool use_avx512() {
-#if defined(RLS_HAVE_AVX512_KERNELS)
-  return active_kernel_path() == KernelPath::kAvx512;
-#else
-  return false;
-#endif
-}
+// The vector functions of one path (elementwise_internal.h). The scalar ones run where a path
+// has none: kScalar, kCortexMDsp, and a build without the path's files.
+struct Kernels {
+  decltype(&internal::f32_from_u8_scalar) from_u8;
+  decltype(&internal::f32_relu_backward_scalar) relu_backward;
+  decltype(&internal::f32_column_sum_scalar) column_sum;
+  decltype(&internal::f32_centred_rmsprop_scalar) centred_rmsprop;
+  decltype(&internal::f32_bias_relu_scalar) bias_relu;
+};
 
-void centred_rmsprop_scalar(size_t count, float lr, float rho, float epsilon, float* __restrict p,
-                            const float* __restrict grad, float* __restrict g,
-                            float* __restrict g2) {
-  const float one_minus_rho = 1.0f - rho;
-  for (size_t i = 0; i < count; ++i) {
-    const float d = grad[i];
-    const float gi = rho * g[i] + one_minus_rho * d;
-    const float g2i = rho * g2[i] + one_minus_rho * d * d;
-    g[i] = gi;
-    g2[i] = g2i;
-    p[i] -= lr * d / std::sqrt(g2i - gi * gi + epsilon);
+constexpr Kernels kScalarKernels{internal::f32_from_u8_scalar, internal::f32_relu_backward_scalar,
+                                 internal::f32_column_sum_scalar,
+                                 internal::f32_centred_rmsprop_scalar,
+                                 internal::f32_bias_relu_scalar};
+#if defined(RLS_HAVE_AVX2_KERNELS)
+constexpr Kernels kAvx2Kernels{internal::f32_from_u8_avx2, internal::f32_relu_backward_avx2,
+                               internal::f32_column_sum_avx2, internal::f32_centred_rmsprop_avx2,
+                               internal::f32_bias_relu_avx2};
+#endif
+#if defined(RLS_HAVE_AVX512_KERNELS)
+constexpr Kernels kAvx512Kernels{internal::f32_from_u8_avx512, internal::f32_relu_backward_avx512,
+                                 internal::f32_column_sum_avx512,
+                                 internal::f32_centred_rmsprop_avx512,
+                                 internal::f32_bias_relu_avx512};
+#endif
+#if defined(RLS_HAVE_NEON_KERNELS)
+constexpr Kernels kNeonKernels{internal::f32_from_u8_neon, internal::f32_relu_backward_neon,
+                               internal::f32_column_sum_neon, internal::f32_centred_rmsprop_neon,
+                               internal::f32_bias_relu_neon};
+#endif
+
+// Read once per call, on the calling thread: the workers of one call all run the same path.
+const Kernels& active_kernels() {
+  switch (active_kernel_path()) {
+#if defined(RLS_HAVE_AVX512_KERNELS)
+    case KernelPath::kAvx512:
+      return kAvx512Kernels;
+#endif
+#if defined(RLS_HAVE_AVX2_KERNELS)
+    case KernelPath::kAvx2Fma:
+      return kAvx2Kernels;
+#endif
+#if defined(RLS_HAVE_NEON_KERNELS)
+    case KernelPath::kNeon:
+      return kNeonKernels;
+#endif
+    default:
+      return kScalarKernels;
   }
 }
 
@@ -54,7 +84,7 @@ struct RmsPropJob {
   const float* grad;
   float* g;
   float* g2;
-  bool avx512;
+  const Kernels* kernels;
 };
 
 // Worker w of n takes a contiguous range, cut at multiples of 16 elements (one cache line).
@@ -70,16 +100,8 @@ void rmsprop_task(void* context, int worker, int workers) {
   size_t begin, end;
   line_range(j.count, worker, workers, &begin, &end);
   if (begin >= end) return;
-  const size_t n = end - begin;
-#if defined(RLS_HAVE_AVX512_KERNELS)
-  if (j.avx512) {
-    internal::f32_centred_rmsprop_avx512(n, j.lr, j.rho, j.epsilon, j.p + begin, j.grad + begin,
-                                         j.g + begin, j.g2 + begin);
-    return;
-  }
-#endif
-  centred_rmsprop_scalar(n, j.lr, j.rho, j.epsilon, j.p + begin, j.grad + begin, j.g + begin,
-                         j.g2 + begin);
+  j.kernels->centred_rmsprop(end - begin, j.lr, j.rho, j.epsilon, j.p + begin, j.grad + begin,
+                             j.g + begin, j.g2 + begin);
 }
 
 // Below this many elements a second worker's wake-up costs more than its half of the loop.
@@ -91,21 +113,8 @@ struct FramesJob {
   const uint8_t* const* in;
   float scale;
   float* out;
-  bool avx512;
+  const Kernels* kernels;
 };
-
-void from_u8(size_t count, const uint8_t* in, float scale, float* out, bool avx512) {
-#if defined(RLS_HAVE_AVX512_KERNELS)
-  if (avx512) {
-    internal::f32_from_u8_avx512(count, in, scale, out);
-    return;
-  }
-#else
-  (void)avx512;
-#endif
-  for (size_t i = 0; i < count; ++i)
-    out[i] = static_cast<float>(in[i]) * scale;
-}
 
 // Whole frames per worker.
 void frames_task(void* context, int worker, int workers) {
@@ -113,14 +122,14 @@ void frames_task(void* context, int worker, int workers) {
   const int begin = static_cast<int>(int64_t{j.frames} * worker / workers);
   const int end = static_cast<int>(int64_t{j.frames} * (worker + 1) / workers);
   for (int f = begin; f < end; ++f)
-    from_u8(j.count, j.in[f], j.scale, j.out + static_cast<size_t>(f) * j.count, j.avx512);
+    j.kernels->from_u8(j.count, j.in[f], j.scale, j.out + static_cast<size_t>(f) * j.count);
 }
 
 struct ReluBackwardJob {
   size_t count;
   const float* output;
   float* grad;
-  bool avx512;
+  const Kernels* kernels;
 };
 
 // Each element is masked by one worker, by the same test on every path.
@@ -129,14 +138,7 @@ void relu_backward_task(void* context, int worker, int workers) {
   size_t begin, end;
   line_range(j.count, worker, workers, &begin, &end);
   if (begin >= end) return;
-#if defined(RLS_HAVE_AVX512_KERNELS)
-  if (j.avx512) {
-    internal::f32_relu_backward_avx512(end - begin, j.output + begin, j.grad + begin);
-    return;
-  }
-#endif
-  for (size_t i = begin; i < end; ++i)
-    j.grad[i] = j.output[i] > 0.0f ? j.grad[i] : 0.0f;
+  j.kernels->relu_backward(end - begin, j.output + begin, j.grad + begin);
 }
 
 }  // namespace
@@ -147,7 +149,7 @@ Status f32_centred_rmsprop_step(size_t count, float lr, float rho, float epsilon
   if (p == nullptr || grad == nullptr || g == nullptr || g2 == nullptr) {
     return null_pointer("f32_centred_rmsprop_step", "a parameter, gradient or state array");
   }
-  RmsPropJob job{count, lr, rho, epsilon, p, grad, g, g2, use_avx512()};
+  RmsPropJob job{count, lr, rho, epsilon, p, grad, g, g2, &active_kernels()};
   if (count < kMinParallelParameters) {
     rmsprop_task(&job, 0, 1);
   } else {
@@ -160,7 +162,7 @@ Status f32_from_u8(size_t count, const uint8_t* in, float scale, float* out) {
   if (count == 0) return Status::Ok();
   if (in == nullptr) return null_pointer("f32_from_u8", "in");
   if (out == nullptr) return null_pointer("f32_from_u8", "out");
-  from_u8(count, in, scale, out, use_avx512());
+  active_kernels().from_u8(count, in, scale, out);
   return Status::Ok();
 }
 
@@ -177,7 +179,7 @@ Status f32_from_u8_frames(int frames, size_t count, const uint8_t* const* in, fl
       return Status::Error(StatusCode::kInvalidArgument, "f32_from_u8_frames: frame %d is null", f);
     }
   }
-  FramesJob job{frames, count, in, scale, out, use_avx512()};
+  FramesJob job{frames, count, in, scale, out, &active_kernels()};
   if (static_cast<size_t>(frames) * count < kMinParallelParameters) {
     frames_task(&job, 0, 1);
   } else {
@@ -189,17 +191,7 @@ Status f32_from_u8_frames(int frames, size_t count, const uint8_t* const* in, fl
 Status f32_bias_relu(int rows, int cols, const float* bias, bool relu, float* data) {
   if (rows <= 0 || cols <= 0) return bad_matrix("f32_bias_relu", rows, cols);
   if (data == nullptr) return null_pointer("f32_bias_relu", "data");
-  for (int r = 0; r < rows; ++r) {
-    float* row = data + static_cast<ptrdiff_t>(r) * cols;
-    if (bias != nullptr) {
-      for (int c = 0; c < cols; ++c)
-        row[c] += bias[c];
-    }
-    if (relu) {
-      for (int c = 0; c < cols; ++c)
-        row[c] = row[c] > 0.0f ? row[c] : 0.0f;
-    }
-  }
+  active_kernels().bias_relu(rows, cols, bias, relu, data);
   return Status::Ok();
 }
 
@@ -207,7 +199,7 @@ Status f32_relu_backward(size_t count, const float* output, float* grad) {
   if (count == 0) return Status::Ok();
   if (output == nullptr) return null_pointer("f32_relu_backward", "output");
   if (grad == nullptr) return null_pointer("f32_relu_backward", "grad");
-  ReluBackwardJob job{count, output, grad, use_avx512()};
+  ReluBackwardJob job{count, output, grad, &active_kernels()};
   // conv1's mask is 409,600 elements a step: worth both workers, as the optimiser's update is.
   if (count < kMinParallelParameters) {
     relu_backward_task(&job, 0, 1);
@@ -221,20 +213,7 @@ Status f32_column_sum(int rows, int cols, const float* grad, float* grad_bias) {
   if (rows <= 0 || cols <= 0) return bad_matrix("f32_column_sum", rows, cols);
   if (grad == nullptr) return null_pointer("f32_column_sum", "grad");
   if (grad_bias == nullptr) return null_pointer("f32_column_sum", "grad_bias");
-#if defined(RLS_HAVE_AVX512_KERNELS)
-  if (use_avx512()) {
-    internal::f32_column_sum_avx512(rows, cols, grad, grad_bias);
-    return Status::Ok();
-  }
-#endif
-  // Row order, one running sum per column: the inner loop vectorises across columns.
-  for (int c = 0; c < cols; ++c)
-    grad_bias[c] = grad[c];
-  for (int r = 1; r < rows; ++r) {
-    const float* row = grad + static_cast<ptrdiff_t>(r) * cols;
-    for (int c = 0; c < cols; ++c)
-      grad_bias[c] += row[c];
-  }
+  active_kernels().column_sum(rows, cols, grad, grad_bias);
   return Status::Ok();
 }
 

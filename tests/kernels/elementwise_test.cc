@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kernel_test_util.h"
+#include "kernels/elementwise_internal.h"
 
 namespace rls::kernels {
 namespace {
@@ -311,6 +312,158 @@ TEST(Elementwise, FramesConvertLikeOneFrameAtATime) {
   EXPECT_NE(std::strstr(f32_from_u8_frames(2, kCount, with_null, 1.0f, out.data()).message(),
                         "frame 1 is null"),
             nullptr);
+}
+
+// Every count 1..70 (each tail of the 4-, 8- and 16-lane vectors, and several whole vectors
+// before it), primes, a frame (84 x 84) and its neighbours.
+std::vector<size_t> ragged_counts() {
+  std::vector<size_t> counts;
+  for (size_t c = 1; c <= 70; ++c)
+    counts.push_back(c);
+  for (size_t c : {97, 101, 127, 131, 257, 1021, 4093, 7055, 7056, 7057})
+    counts.push_back(c);
+  return counts;
+}
+
+// Values the kernels' compares and selects must treat as the scalar loops do: signed zeros,
+// NaN, infinities, tiny and ordinary numbers of both signs.
+float special_value(TestRng& rng) {
+  const float specials[] = {0.0f,   -0.0f,  testing::quiet_nan(), INFINITY, -INFINITY,
+                            1e-40f, -1e-40f};
+  return rng.uniform_int(0, 3) == 0 ? rng.pick(specials) : rng.uniform(-2.0f, 2.0f);
+}
+
+// The buffers start one float past an aligned one, so no vector load or store is aligned, and
+// one float past the end is a sentinel that must survive.
+constexpr float kSentinel = 7.0f;
+
+// Elements [1, size - 1): a buffer without its misaligning first float and its sentinel.
+std::vector<float> inner(const std::vector<float>& v) {
+  return std::vector<float>(v.begin() + 1, v.end() - 1);
+}
+
+// The public entries on every path against the scalar functions (elementwise_internal.h), bit
+// for bit, on ragged counts and misaligned buffers; NaN and signed zeros in the ReLU masks.
+TEST(Elementwise, EveryPathGivesTheScalarFunctionsBitsOnRaggedCounts) {
+  const float lr = 0.00025f, rho = 0.95f, eps = 0.01f;
+  for (size_t count : ragged_counts()) {
+    SCOPED_TRACE(count);
+    TestRng rng(count + 1000);
+    std::vector<uint8_t> bytes(count + 1);
+    for (uint8_t& b : bytes)
+      b = static_cast<uint8_t>(rng.uniform_int(0, 255));
+    std::vector<float> output(count + 1), grad0(count + 1), d(count + 1), g0(count + 1),
+        g20(count + 1), p0(count + 1);
+    for (size_t i = 0; i <= count; ++i) {
+      output[i] = special_value(rng);
+      grad0[i] = special_value(rng);
+      d[i] = rng.uniform(-1.0f, 1.0f);
+      g0[i] = rng.uniform(-0.1f, 0.1f);
+      g20[i] = g0[i] * g0[i] + rng.uniform(0.0f, 0.2f);
+      p0[i] = rng.uniform(-1.0f, 1.0f);
+    }
+    // The references, from element 1 on (the misaligned start).
+    std::vector<float> want_frame(count), want_grad(grad0.begin() + 1, grad0.end());
+    std::vector<float> want_p(p0.begin() + 1, p0.end()), want_g(g0.begin() + 1, g0.end()),
+        want_g2(g20.begin() + 1, g20.end());
+    internal::f32_from_u8_scalar(count, bytes.data() + 1, 1.0f / 255.0f, want_frame.data());
+    internal::f32_relu_backward_scalar(count, output.data() + 1, want_grad.data());
+    internal::f32_centred_rmsprop_scalar(count, lr, rho, eps, want_p.data(), d.data() + 1,
+                                         want_g.data(), want_g2.data());
+    for (KernelPath path : testing::paths_under_test()) {
+      SCOPED_TRACE(kernel_path_name(path));
+      PathScope scope(path, 1);
+      std::vector<float> frame(count + 2, kSentinel);
+      ASSERT_TRUE(f32_from_u8(count, bytes.data() + 1, 1.0f / 255.0f, frame.data() + 1).ok());
+      EXPECT_EQ(frame[count + 1], kSentinel);
+      EXPECT_TRUE(testing::same_bits(inner(frame), want_frame));
+
+      std::vector<float> grad = grad0;
+      grad.push_back(kSentinel);
+      ASSERT_TRUE(f32_relu_backward(count, output.data() + 1, grad.data() + 1).ok());
+      EXPECT_EQ(grad[count + 1], kSentinel);
+      EXPECT_TRUE(testing::same_bits(inner(grad), want_grad));
+
+      std::vector<float> p = p0, g = g0, g2 = g20;
+      for (std::vector<float>* v : {&p, &g, &g2})
+        v->push_back(kSentinel);
+      ASSERT_TRUE(f32_centred_rmsprop_step(count, lr, rho, eps, p.data() + 1, d.data() + 1,
+                                           g.data() + 1, g2.data() + 1)
+                      .ok());
+      for (const std::vector<float>* v : {&p, &g, &g2})
+        EXPECT_EQ(v->back(), kSentinel);
+      EXPECT_TRUE(testing::same_bits(inner(p), want_p));
+      EXPECT_TRUE(testing::same_bits(inner(g), want_g));
+      EXPECT_TRUE(testing::same_bits(inner(g2), want_g2));
+    }
+  }
+}
+
+// Bias and ReLU in every combination, every width 1..70, primes and a frame's width, with NaN,
+// infinities and signed zeros in the data and the bias: the scalar function's bits on every path.
+TEST(BiasRelu, EveryPathGivesTheScalarFunctionsBits) {
+  for (size_t width : ragged_counts()) {
+    const int cols = static_cast<int>(width);
+    for (int rows : {1, 3}) {
+      SCOPED_TRACE(::testing::Message() << rows << "x" << cols);
+      TestRng rng(width * 10 + static_cast<size_t>(rows));
+      const size_t size = static_cast<size_t>(rows) * cols;
+      std::vector<float> data0(size), bias(cols);
+      for (float& v : data0)
+        v = special_value(rng);
+      for (float& v : bias)
+        v = special_value(rng);
+      for (int variant = 0; variant < 4; ++variant) {
+        const float* b = variant & 1 ? bias.data() : nullptr;
+        const bool relu = (variant & 2) != 0;
+        SCOPED_TRACE(::testing::Message() << (b ? "bias" : "no bias") << (relu ? ", relu" : ""));
+        std::vector<float> want = data0;
+        internal::f32_bias_relu_scalar(rows, cols, b, relu, want.data());
+        for (KernelPath path : testing::paths_under_test()) {
+          SCOPED_TRACE(kernel_path_name(path));
+          PathScope scope(path, 1);
+          std::vector<float> data = data0;
+          data.push_back(kSentinel);
+          ASSERT_TRUE(f32_bias_relu(rows, cols, b, relu, data.data()).ok());
+          EXPECT_EQ(data.back(), kSentinel);
+          data.pop_back();
+          EXPECT_TRUE(testing::same_bits(data, want));
+        }
+      }
+    }
+  }
+}
+
+// Column sums of every width 1..70 and primes past the 8-vector register block, NaN and
+// infinity included: the scalar function's bits on every path.
+TEST(ColumnSum, RaggedWidthsGiveTheScalarFunctionsBits) {
+  std::vector<size_t> widths = ragged_counts();
+  for (size_t w : {139, 149, 263, 521})
+    widths.push_back(w);
+  for (size_t width : widths) {
+    const int cols = static_cast<int>(width);
+    for (int rows : {1, 2, 5, 33}) {
+      SCOPED_TRACE(::testing::Message() << rows << "x" << cols);
+      TestRng rng(width * 100 + static_cast<size_t>(rows));
+      std::vector<float> grad(static_cast<size_t>(rows) * cols);
+      // One NaN payload and one sign of infinity: two different NaNs meeting in a sum may give
+      // either's payload, whichever operand order the compiler picked for the scalar loop.
+      const float specials[] = {testing::quiet_nan(), INFINITY, -0.0f, 1e-40f};
+      for (float& v : grad)
+        v = rng.uniform_int(0, 50) == 0 ? rng.pick(specials) : rng.uniform(-1.0f, 1.0f);
+      std::vector<float> want(cols);
+      internal::f32_column_sum_scalar(rows, cols, grad.data(), want.data());
+      for (KernelPath path : testing::paths_under_test()) {
+        SCOPED_TRACE(kernel_path_name(path));
+        PathScope scope(path, 1);
+        std::vector<float> sums(cols + 1, kSentinel);
+        ASSERT_TRUE(f32_column_sum(rows, cols, grad.data(), sums.data()).ok());
+        EXPECT_EQ(sums[cols], kSentinel);
+        sums.pop_back();
+        EXPECT_TRUE(testing::same_bits(sums, want));
+      }
+    }
+  }
 }
 
 }  // namespace
