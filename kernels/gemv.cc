@@ -27,15 +27,25 @@ Status validate(const GemvShape& s, const float* w, const float* x, const float*
   return Status::Ok();
 }
 
-void rows_scalar(int row_begin, int row_end, int k, int ldw, const float* w, const float* x,
-                 const float* bias, bool relu, float* y) {
-  for (int j = row_begin; j < row_end; ++j) {
-    const float* row = w + static_cast<ptrdiff_t>(j) * ldw;
-    float sum = 0.0f;
-    for (int p = 0; p < k; ++p)
-      sum += row[p] * x[p];
-    if (bias != nullptr) sum += bias[j];
-    y[j] = relu && !(sum > 0.0f) ? 0.0f : sum;
+using RowsFn = decltype(&internal::f32_gemv_rows_scalar);
+
+// The active path's rows; the scalar k-order loop where a path has none.
+RowsFn active_rows() {
+  switch (active_kernel_path()) {
+#if defined(RLS_HAVE_AVX512_KERNELS)
+    case KernelPath::kAvx512:
+      return internal::f32_gemv_rows_avx512;
+#endif
+#if defined(RLS_HAVE_AVX2_KERNELS)
+    case KernelPath::kAvx2Fma:
+      return internal::f32_gemv_rows_avx2;
+#endif
+#if defined(RLS_HAVE_NEON_KERNELS)
+    case KernelPath::kNeon:
+      return internal::f32_gemv_rows_neon;
+#endif
+    default:
+      return internal::f32_gemv_rows_scalar;
   }
 }
 
@@ -46,25 +56,18 @@ struct GemvJob {
   const float* bias;
   bool relu;
   float* y;
-  bool avx512;
+  RowsFn rows;
 };
 
 void gemv_task(void* context, int worker, int workers) {
   const GemvJob& j = *static_cast<const GemvJob*>(context);
-  // Bands of 4 rows, the AVX-512 kernel's block (a band's rows come out the same in any band).
+  // Bands of 4 rows (every path forms each row the same way in any band).
   const int bands = (j.shape.n + 3) / 4;
   const int begin = static_cast<int>(int64_t{bands} * worker / workers) * 4;
   int end = static_cast<int>(int64_t{bands} * (worker + 1) / workers) * 4;
   if (end > j.shape.n) end = j.shape.n;
   if (begin >= end) return;
-#if defined(RLS_HAVE_AVX512_KERNELS)
-  if (j.avx512) {
-    internal::f32_gemv_rows_avx512(begin, end, j.shape.k, j.shape.ldw, j.w, j.x, j.bias, j.relu,
-                                   j.y);
-    return;
-  }
-#endif
-  rows_scalar(begin, end, j.shape.k, j.shape.ldw, j.w, j.x, j.bias, j.relu, j.y);
+  j.rows(begin, end, j.shape.k, j.shape.ldw, j.w, j.x, j.bias, j.relu, j.y);
 }
 
 }  // namespace
@@ -72,14 +75,14 @@ void gemv_task(void* context, int worker, int workers) {
 Status f32_gemv_scalar(const GemvShape& s, const float* w, const float* x, const float* bias,
                        bool relu, float* y) {
   RLS_RETURN_IF_ERROR(validate(s, w, x, y));
-  rows_scalar(0, s.n, s.k, s.ldw, w, x, bias, relu, y);
+  internal::f32_gemv_rows_scalar(0, s.n, s.k, s.ldw, w, x, bias, relu, y);
   return Status::Ok();
 }
 
 Status f32_gemv(const GemvShape& s, const float* w, const float* x, const float* bias, bool relu,
                 float* y) {
   RLS_RETURN_IF_ERROR(validate(s, w, x, y));
-  GemvJob job{s, w, x, bias, relu, y, active_kernel_path() == KernelPath::kAvx512};
+  GemvJob job{s, w, x, bias, relu, y, active_rows()};
   if (int64_t{s.n} * s.k < kMinParallelMacs) {
     gemv_task(&job, 0, 1);
   } else {
