@@ -5,6 +5,7 @@ add_library(rls_kernels STATIC
   gemv.cc
   gemv_scalar.cc
   im2col.cc
+  im2col_scalar.cc
   conv2d.cc
   conv2d_cols.cc
   conv2d_plan.cc
@@ -26,10 +27,10 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
   target_sources(rls_kernels PRIVATE gemm_avx2.cc gemm_avx512.cc gemm_small_avx512.cc
                  gemv_avx512.cc elementwise_avx512.cc im2col_avx512.cc direct_s16_avx2.cc
                  direct_s16_avx512_vnni.cc)
-  target_sources(rls_kernels PRIVATE elementwise_avx2.cc gemv_avx2.cc)
+  target_sources(rls_kernels PRIVATE elementwise_avx2.cc gemv_avx2.cc im2col_avx2.cc)
   set_source_files_properties(gemm_avx2.cc direct_s16_avx2.cc PROPERTIES COMPILE_OPTIONS
                               "-mavx2;-mfma")
-  set_source_files_properties(elementwise_avx2.cc gemv_avx2.cc PROPERTIES
+  set_source_files_properties(elementwise_avx2.cc gemv_avx2.cc im2col_avx2.cc PROPERTIES
                               COMPILE_OPTIONS "-mavx2;-mfma")
   # GCC 12's _mm512_undefined_ps() initialises a variable with itself, which its own
   # -Wmaybe-uninitialized and -Wuninitialized report in every intrinsic that uses it once the
@@ -46,7 +47,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_AVX2_KERNELS=1 RLS_HAVE_AVX512_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
   target_sources(rls_kernels PRIVATE gemm_neon.cc direct_s16_neon.cc)
-  target_sources(rls_kernels PRIVATE elementwise_neon.cc gemv_neon.cc)
+  target_sources(rls_kernels PRIVATE elementwise_neon.cc gemv_neon.cc im2col_neon.cc)
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_NEON_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^cortex-m(4|7|33|35p|55|85)$")
   # The DSP extension's SIMD32 instructions (SMLAD, SXTB16): the toolchain's -mcpu already

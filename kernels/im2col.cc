@@ -1,70 +1,49 @@
-// The baseline im2col/col2im (any CPU), and the dispatch to the AVX-512 build of the same loops.
+// im2col/col2im's choice of path; the loops are im2col_loops.h's, built once per path.
 #include "kernels/im2col.h"
 
-#include <cstring>
-
 #include "kernels/im2col_internal.h"
-#include "kernels/im2col_loops.h"
 #include "kernels/kernel_path.h"
 
 namespace rls::kernels::internal {
-namespace {
-
-struct BaselineRuns {
-  // Runs are short (a kernel row of a 1-channel input is 8 floats): a plain loop makes the
-  // compiler add an overlap check and a scalar tail to every call, which cost more than the
-  // copy (im2col of conv1 ran at 0.45 floats per cycle). Fixed-size memcpy compiles to plain
-  // moves.
-  static void copy(float* dst, const float* src, int count) {
-    if (count == 8) {  // the DQN's conv1 (8x8 kernel, one channel): its whole row in two moves
-      std::memcpy(dst, src, 8 * sizeof(float));
-      return;
-    }
-    int i = 0;
-    for (; i + 8 <= count; i += 8)
-      std::memcpy(dst + i, src + i, 8 * sizeof(float));
-    for (; i + 4 <= count; i += 4)
-      std::memcpy(dst + i, src + i, 4 * sizeof(float));
-    for (; i < count; ++i)
-      dst[i] = src[i];
-  }
-  static void zero(float* dst, int count) {
-    if (count > 0) std::memset(dst, 0, static_cast<size_t>(count) * sizeof(float));
-  }
-  static void add(float* dst, const float* src, int count) {
-    for (int i = 0; i < count; ++i)
-      dst[i] += src[i];
-  }
-};
-
-#if defined(RLS_HAVE_AVX512_KERNELS)
-bool use_avx512() {
-  return active_kernel_path() == KernelPath::kAvx512;
-}
-#endif
-
-}  // namespace
 
 void f32_im2col(const Conv2dShape& s, const float* input, int row_begin, int row_end, int col_begin,
                 int col_end, float* out, ptrdiff_t ldo) {
+  switch (active_kernel_path()) {
 #if defined(RLS_HAVE_AVX512_KERNELS)
-  if (use_avx512()) {
-    f32_im2col_avx512(s, input, row_begin, row_end, col_begin, col_end, out, ldo);
-    return;
-  }
+    case KernelPath::kAvx512:
+      return f32_im2col_avx512(s, input, row_begin, row_end, col_begin, col_end, out, ldo);
 #endif
-  im2col_loops<BaselineRuns>(s, input, row_begin, row_end, col_begin, col_end, out, ldo);
+#if defined(RLS_HAVE_AVX2_KERNELS)
+    case KernelPath::kAvx2Fma:
+      return f32_im2col_avx2(s, input, row_begin, row_end, col_begin, col_end, out, ldo);
+#endif
+#if defined(RLS_HAVE_NEON_KERNELS)
+    case KernelPath::kNeon:
+      return f32_im2col_neon(s, input, row_begin, row_end, col_begin, col_end, out, ldo);
+#endif
+    default:
+      return f32_im2col_scalar(s, input, row_begin, row_end, col_begin, col_end, out, ldo);
+  }
 }
 
 void f32_col2im_add(const Conv2dShape& s, const float* cols, int row_begin, int row_end,
                     float* grad_input) {
+  switch (active_kernel_path()) {
 #if defined(RLS_HAVE_AVX512_KERNELS)
-  if (use_avx512()) {
-    f32_col2im_add_avx512(s, cols, row_begin, row_end, grad_input);
-    return;
-  }
+    case KernelPath::kAvx512:
+      return f32_col2im_add_avx512(s, cols, row_begin, row_end, grad_input);
 #endif
-  col2im_add_loops<BaselineRuns>(s, cols, row_begin, row_end, grad_input);
+#if defined(RLS_HAVE_AVX2_KERNELS)
+    case KernelPath::kAvx2Fma:
+      return f32_col2im_add_avx2(s, cols, row_begin, row_end, grad_input);
+#endif
+#if defined(RLS_HAVE_NEON_KERNELS)
+    case KernelPath::kNeon:
+      return f32_col2im_add_neon(s, cols, row_begin, row_end, grad_input);
+#endif
+    default:
+      return f32_col2im_add_scalar(s, cols, row_begin, row_end, grad_input);
+  }
 }
 
 }  // namespace rls::kernels::internal

@@ -1,8 +1,9 @@
-// The im2col and col2im loops, shared by the baseline build (im2col.cc) and the AVX-512 one
-// (im2col_avx512.cc). A path supplies its copy, zero and add of short float runs as a `Runs`
-// struct from its own anonymous namespace, so every instantiation is private to the file compiled
-// with that ISA's flags (as in gemm_blocked.h). Every element is moved or added by the same
-// operation in the same order on every path, so the results are the same bits.
+// The im2col and col2im loops, shared by the baseline build (im2col_scalar.cc) and the vector
+// ones (im2col_avx2.cc, im2col_avx512.cc, im2col_neon.cc). A path supplies its copy, zero and add
+// of short float runs as a `Runs` struct (VecRuns<V> below for the vector paths); everything here
+// has internal linkage, so every instantiation is private to the file compiled with that ISA's
+// flags (as in gemm_blocked.h). Every element is moved or added by the same operation in the same
+// order on every path, so the results are the same bits.
 // Only the files of kernels/ include it.
 #pragma once
 
@@ -12,6 +13,36 @@
 
 namespace rls::kernels::internal {
 namespace {
+
+// Runs of a per-ISA vector type V (simd_avx2.h, simd_avx512.h, simd_neon.h): whole vectors, then
+// one partial vector for the tail. A run is one kernel row, kernel_w * in_c floats: 8 for conv1,
+// 128 for conv2, 192 for conv3, all whole AVX2 and NEON vectors. Moves are exact and the add is
+// one addition per element, as the baseline's dst[i] += src[i].
+template <typename V>
+struct VecRuns {
+  static void copy(float* dst, const float* src, int count) {
+    int i = 0;
+    for (; i + V::kLanes <= count; i += V::kLanes)
+      V::store(dst + i, V::load(src + i));
+    if (i < count) V::store_partial(dst + i, V::load_partial(src + i, count - i), count - i);
+  }
+  static void zero(float* dst, int count) {
+    int i = 0;
+    for (; i + V::kLanes <= count; i += V::kLanes)
+      V::store(dst + i, V::zero());
+    if (i < count) V::store_partial(dst + i, V::zero(), count - i);
+  }
+  static void add(float* dst, const float* src, int count) {
+    int i = 0;
+    for (; i + V::kLanes <= count; i += V::kLanes)
+      V::store(dst + i, V::add(V::load(dst + i), V::load(src + i)));
+    if (i < count) {
+      const int n = count - i;
+      V::store_partial(dst + i, V::add(V::load_partial(dst + i, n), V::load_partial(src + i, n)),
+                       n);
+    }
+  }
+};
 
 template <typename Runs>
 void im2col_loops(const Conv2dShape& s, const float* input, int row_begin, int row_end,

@@ -1,13 +1,15 @@
 // im2col and col2im on every kernel path against naive loops written from the definition (a patch
 // row per output pixel, ordered [ky][kx][ic], zeros over the padding): both only move and add
 // floats, so the check is exact equality, for whole rows and for the column ranges the backward
-// filter pass asks for, on padded, strided and the DQN's own shapes.
+// filter pass asks for, on padded, strided and the DQN's own shapes. Then every path against the
+// scalar functions (im2col_internal.h), bit for bit, on runs of every length 1..70 and more.
 #include <gtest/gtest.h>
 
 #include <vector>
 
 #include "kernel_test_util.h"
 #include "kernels/im2col.h"
+#include "kernels/im2col_internal.h"
 
 namespace rls::kernels {
 namespace {
@@ -105,6 +107,92 @@ TEST(Col2im, EveryPathAddsEachPatchInRowOrder) {
       internal::f32_col2im_add(s, cols.data(), 0, split, grad.data());
       internal::f32_col2im_add(s, cols.data() + static_cast<size_t>(split) * patch, split, rows,
                                grad.data());
+      EXPECT_TRUE(testing::same_bits(grad, want));
+    }
+  }
+}
+
+// Shapes whose runs (kernel rows, kernel_w * in_c floats, and the parts of them inside the image
+// kx * in_c) take every length 1..70 and a few longer ones: every tail of the 4-, 8- and 16-lane
+// vectors, after none, one or several whole vectors.
+std::vector<Conv2dShape> ragged_run_shapes() {
+  std::vector<Conv2dShape> shapes;
+  for (int in_c = 1; in_c <= 70; ++in_c) {
+    // One kernel column, unpadded: runs of in_c. Three, padded, stride 2: runs of 3 in_c and,
+    // at the edges, 2 in_c.
+    shapes.push_back(Conv2dShape{2, 5, 4, in_c, 1, 2, 1, 1, 0});
+    shapes.push_back(Conv2dShape{1, 5, 6, in_c, 1, 3, 3, 2, 1});
+  }
+  shapes.push_back(Conv2dShape{1, 6, 7, 97, 1, 2, 2, 1, 1});
+  return shapes;
+}
+
+TEST(Im2col, EveryPathGivesTheScalarFunctionsBitsOnRaggedRuns) {
+  for (const Conv2dShape& s : ragged_run_shapes()) {
+    SCOPED_TRACE(::testing::Message() << s.in_h << "x" << s.in_w << "x" << s.in_c << " k"
+                                      << s.kernel_h << "x" << s.kernel_w << " p" << s.pad);
+    TestRng rng(static_cast<uint64_t>(s.in_c * 10 + s.kernel_w));
+    std::vector<float> input(static_cast<size_t>(s.batch) * s.in_h * s.in_w * s.in_c);
+    testing::fill_uniform(rng, input);
+    input[input.size() / 2] = testing::quiet_nan();  // moved, not computed with: kept as it is
+    input[input.size() / 3] = -0.0f;
+    const int rows = s.batch * s.out_h() * s.out_w();
+    const int patch = s.patch();
+    const int run = s.kernel_w * s.in_c;
+    // All columns; whole kernel rows; ragged ranges starting and ending inside runs.
+    const int ranges[][2] = {{0, patch},
+                             {run, patch},
+                             {1, patch},
+                             {s.in_c / 2, patch - (s.in_c + 1) / 3},
+                             {patch / 2, patch / 2 + 1}};
+    for (const auto& range : ranges) {
+      const int c0 = range[0], c1 = range[1];
+      if (c0 >= c1) continue;
+      SCOPED_TRACE(::testing::Message() << "columns [" << c0 << ", " << c1 << ")");
+      const int width = c1 - c0, ldo = width + 3;
+      const int r0 = rows > 3 ? 3 : 0;
+      std::vector<float> want(static_cast<size_t>(rows - r0) * ldo, 99.0f);
+      internal::f32_im2col_scalar(s, input.data(), r0, rows, c0, c1, want.data(), ldo);
+      for (KernelPath path : testing::paths_under_test()) {
+        SCOPED_TRACE(kernel_path_name(path));
+        PathScope scope(path, 1);
+        std::vector<float> out(want.size(), 99.0f);  // the gaps between rows must survive
+        internal::f32_im2col(s, input.data(), r0, rows, c0, c1, out.data(), ldo);
+        EXPECT_TRUE(testing::same_bits(out, want));
+      }
+    }
+  }
+}
+
+TEST(Col2im, EveryPathGivesTheScalarFunctionsBitsOnRaggedRuns) {
+  for (const Conv2dShape& s : ragged_run_shapes()) {
+    SCOPED_TRACE(::testing::Message() << s.in_h << "x" << s.in_w << "x" << s.in_c << " k"
+                                      << s.kernel_h << "x" << s.kernel_w << " p" << s.pad);
+    TestRng rng(static_cast<uint64_t>(s.in_c * 3 + s.kernel_h));
+    const int rows = s.batch * s.out_h() * s.out_w();
+    const int patch = s.patch();
+    std::vector<float> cols(static_cast<size_t>(rows) * patch),
+        start(static_cast<size_t>(s.batch) * s.in_h * s.in_w * s.in_c);
+    testing::fill_uniform(rng, cols);
+    testing::fill_uniform(rng, start);
+    start[0] = -0.0f;
+    cols[cols.size() / 2] = testing::quiet_nan();
+    // Three chunks of rows, in order, as the backward data pass adds them.
+    const int cuts[] = {0, rows / 3, rows - 1, rows};
+    auto add_all = [&](void (*add)(const Conv2dShape&, const float*, int, int, float*),
+                       std::vector<float>* grad) {
+      for (int c = 0; c < 3; ++c) {
+        add(s, cols.data() + static_cast<size_t>(cuts[c]) * patch, cuts[c], cuts[c + 1],
+            grad->data());
+      }
+    };
+    std::vector<float> want = start;
+    add_all(internal::f32_col2im_add_scalar, &want);
+    for (KernelPath path : testing::paths_under_test()) {
+      SCOPED_TRACE(kernel_path_name(path));
+      PathScope scope(path, 1);
+      std::vector<float> grad = start;
+      add_all(internal::f32_col2im_add, &grad);
       EXPECT_TRUE(testing::same_bits(grad, want));
     }
   }
