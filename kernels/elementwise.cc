@@ -11,7 +11,7 @@
 #include <cstdint>
 
 #include "kernels/elementwise_internal.h"
-#include "kernels/kernel_path.h"
+#include "kernels/kernel_table.h"
 #include "runtime/parallel.h"
 
 namespace rls::kernels {
@@ -26,57 +26,6 @@ Status null_pointer(const char* what, const char* name) {
   return Status::Error(StatusCode::kInvalidArgument, "%s: %s is null", what, name);
 }
 
-// The vector functions of one path (elementwise_internal.h). The scalar ones run where a path
-// has none: kScalar, kCortexMDsp, and a build without the path's files.
-struct Kernels {
-  decltype(&internal::f32_from_u8_scalar) from_u8;
-  decltype(&internal::f32_relu_backward_scalar) relu_backward;
-  decltype(&internal::f32_column_sum_scalar) column_sum;
-  decltype(&internal::f32_centred_rmsprop_scalar) centred_rmsprop;
-  decltype(&internal::f32_bias_relu_scalar) bias_relu;
-};
-
-constexpr Kernels kScalarKernels{internal::f32_from_u8_scalar, internal::f32_relu_backward_scalar,
-                                 internal::f32_column_sum_scalar,
-                                 internal::f32_centred_rmsprop_scalar,
-                                 internal::f32_bias_relu_scalar};
-#if defined(RLS_HAVE_AVX2_KERNELS)
-constexpr Kernels kAvx2Kernels{internal::f32_from_u8_avx2, internal::f32_relu_backward_avx2,
-                               internal::f32_column_sum_avx2, internal::f32_centred_rmsprop_avx2,
-                               internal::f32_bias_relu_avx2};
-#endif
-#if defined(RLS_HAVE_AVX512_KERNELS)
-constexpr Kernels kAvx512Kernels{internal::f32_from_u8_avx512, internal::f32_relu_backward_avx512,
-                                 internal::f32_column_sum_avx512,
-                                 internal::f32_centred_rmsprop_avx512,
-                                 internal::f32_bias_relu_avx512};
-#endif
-#if defined(RLS_HAVE_NEON_KERNELS)
-constexpr Kernels kNeonKernels{internal::f32_from_u8_neon, internal::f32_relu_backward_neon,
-                               internal::f32_column_sum_neon, internal::f32_centred_rmsprop_neon,
-                               internal::f32_bias_relu_neon};
-#endif
-
-// Read once per call, on the calling thread: the workers of one call all run the same path.
-const Kernels& active_kernels() {
-  switch (active_kernel_path()) {
-#if defined(RLS_HAVE_AVX512_KERNELS)
-    case KernelPath::kAvx512:
-      return kAvx512Kernels;
-#endif
-#if defined(RLS_HAVE_AVX2_KERNELS)
-    case KernelPath::kAvx2Fma:
-      return kAvx2Kernels;
-#endif
-#if defined(RLS_HAVE_NEON_KERNELS)
-    case KernelPath::kNeon:
-      return kNeonKernels;
-#endif
-    default:
-      return kScalarKernels;
-  }
-}
-
 struct RmsPropJob {
   size_t count;
   float lr, rho, epsilon;
@@ -84,7 +33,7 @@ struct RmsPropJob {
   const float* grad;
   float* g;
   float* g2;
-  const Kernels* kernels;
+  const KernelTable* kernels;  // read on the calling thread: every worker runs the same path
 };
 
 // Worker w of n takes a contiguous range, cut at multiples of 16 elements (one cache line).
@@ -100,8 +49,8 @@ void rmsprop_task(void* context, int worker, int workers) {
   size_t begin, end;
   line_range(j.count, worker, workers, &begin, &end);
   if (begin >= end) return;
-  j.kernels->centred_rmsprop(end - begin, j.lr, j.rho, j.epsilon, j.p + begin, j.grad + begin,
-                             j.g + begin, j.g2 + begin);
+  j.kernels->centred_rmsprop.fn(end - begin, j.lr, j.rho, j.epsilon, j.p + begin, j.grad + begin,
+                                j.g + begin, j.g2 + begin);
 }
 
 // Below this many elements a second worker's wake-up costs more than its half of the loop.
@@ -113,7 +62,7 @@ struct FramesJob {
   const uint8_t* const* in;
   float scale;
   float* out;
-  const Kernels* kernels;
+  const KernelTable* kernels;  // read on the calling thread: every worker runs the same path
 };
 
 // Whole frames per worker.
@@ -122,14 +71,14 @@ void frames_task(void* context, int worker, int workers) {
   const int begin = static_cast<int>(int64_t{j.frames} * worker / workers);
   const int end = static_cast<int>(int64_t{j.frames} * (worker + 1) / workers);
   for (int f = begin; f < end; ++f)
-    j.kernels->from_u8(j.count, j.in[f], j.scale, j.out + static_cast<size_t>(f) * j.count);
+    j.kernels->from_u8.fn(j.count, j.in[f], j.scale, j.out + static_cast<size_t>(f) * j.count);
 }
 
 struct ReluBackwardJob {
   size_t count;
   const float* output;
   float* grad;
-  const Kernels* kernels;
+  const KernelTable* kernels;  // read on the calling thread: every worker runs the same path
 };
 
 // Each element is masked by one worker, by the same test on every path.
@@ -138,7 +87,7 @@ void relu_backward_task(void* context, int worker, int workers) {
   size_t begin, end;
   line_range(j.count, worker, workers, &begin, &end);
   if (begin >= end) return;
-  j.kernels->relu_backward(end - begin, j.output + begin, j.grad + begin);
+  j.kernels->relu_backward.fn(end - begin, j.output + begin, j.grad + begin);
 }
 
 }  // namespace
@@ -149,7 +98,7 @@ Status f32_centred_rmsprop_step(size_t count, float lr, float rho, float epsilon
   if (p == nullptr || grad == nullptr || g == nullptr || g2 == nullptr) {
     return null_pointer("f32_centred_rmsprop_step", "a parameter, gradient or state array");
   }
-  RmsPropJob job{count, lr, rho, epsilon, p, grad, g, g2, &active_kernels()};
+  RmsPropJob job{count, lr, rho, epsilon, p, grad, g, g2, &kernel_table()};
   if (count < kMinParallelParameters) {
     rmsprop_task(&job, 0, 1);
   } else {
@@ -162,7 +111,7 @@ Status f32_from_u8(size_t count, const uint8_t* in, float scale, float* out) {
   if (count == 0) return Status::Ok();
   if (in == nullptr) return null_pointer("f32_from_u8", "in");
   if (out == nullptr) return null_pointer("f32_from_u8", "out");
-  active_kernels().from_u8(count, in, scale, out);
+  kernel_table().from_u8.fn(count, in, scale, out);
   return Status::Ok();
 }
 
@@ -179,7 +128,7 @@ Status f32_from_u8_frames(int frames, size_t count, const uint8_t* const* in, fl
       return Status::Error(StatusCode::kInvalidArgument, "f32_from_u8_frames: frame %d is null", f);
     }
   }
-  FramesJob job{frames, count, in, scale, out, &active_kernels()};
+  FramesJob job{frames, count, in, scale, out, &kernel_table()};
   if (static_cast<size_t>(frames) * count < kMinParallelParameters) {
     frames_task(&job, 0, 1);
   } else {
@@ -191,7 +140,7 @@ Status f32_from_u8_frames(int frames, size_t count, const uint8_t* const* in, fl
 Status f32_bias_relu(int rows, int cols, const float* bias, bool relu, float* data) {
   if (rows <= 0 || cols <= 0) return bad_matrix("f32_bias_relu", rows, cols);
   if (data == nullptr) return null_pointer("f32_bias_relu", "data");
-  active_kernels().bias_relu(rows, cols, bias, relu, data);
+  kernel_table().bias_relu.fn(rows, cols, bias, relu, data);
   return Status::Ok();
 }
 
@@ -199,7 +148,7 @@ Status f32_relu_backward(size_t count, const float* output, float* grad) {
   if (count == 0) return Status::Ok();
   if (output == nullptr) return null_pointer("f32_relu_backward", "output");
   if (grad == nullptr) return null_pointer("f32_relu_backward", "grad");
-  ReluBackwardJob job{count, output, grad, &active_kernels()};
+  ReluBackwardJob job{count, output, grad, &kernel_table()};
   // conv1's mask is 409,600 elements a step: worth both workers, as the optimiser's update is.
   if (count < kMinParallelParameters) {
     relu_backward_task(&job, 0, 1);
@@ -213,7 +162,7 @@ Status f32_column_sum(int rows, int cols, const float* grad, float* grad_bias) {
   if (rows <= 0 || cols <= 0) return bad_matrix("f32_column_sum", rows, cols);
   if (grad == nullptr) return null_pointer("f32_column_sum", "grad");
   if (grad_bias == nullptr) return null_pointer("f32_column_sum", "grad_bias");
-  active_kernels().column_sum(rows, cols, grad, grad_bias);
+  kernel_table().column_sum.fn(rows, cols, grad, grad_bias);
   return Status::Ok();
 }
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 
 #include "kernels/gemv_internal.h"
-#include "kernels/kernel_path.h"
+#include "kernels/kernel_table.h"
 #include "runtime/parallel.h"
 
 namespace rls::kernels {
@@ -28,26 +28,6 @@ Status validate(const GemvShape& s, const float* w, const float* x, const float*
 }
 
 using RowsFn = decltype(&internal::f32_gemv_rows_scalar);
-
-// The active path's rows; the scalar k-order loop where a path has none.
-RowsFn active_rows() {
-  switch (active_kernel_path()) {
-#if defined(RLS_HAVE_AVX512_KERNELS)
-    case KernelPath::kAvx512:
-      return internal::f32_gemv_rows_avx512;
-#endif
-#if defined(RLS_HAVE_AVX2_KERNELS)
-    case KernelPath::kAvx2Fma:
-      return internal::f32_gemv_rows_avx2;
-#endif
-#if defined(RLS_HAVE_NEON_KERNELS)
-    case KernelPath::kNeon:
-      return internal::f32_gemv_rows_neon;
-#endif
-    default:
-      return internal::f32_gemv_rows_scalar;
-  }
-}
 
 struct GemvJob {
   GemvShape shape;
@@ -82,7 +62,7 @@ Status f32_gemv_scalar(const GemvShape& s, const float* w, const float* x, const
 Status f32_gemv(const GemvShape& s, const float* w, const float* x, const float* bias, bool relu,
                 float* y) {
   RLS_RETURN_IF_ERROR(validate(s, w, x, y));
-  GemvJob job{s, w, x, bias, relu, y, active_rows()};
+  GemvJob job{s, w, x, bias, relu, y, kernel_table().gemv_rows.fn};
   if (int64_t{s.n} * s.k < kMinParallelMacs) {
     gemv_task(&job, 0, 1);
   } else {
