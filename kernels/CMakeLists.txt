@@ -11,6 +11,7 @@ add_library(rls_kernels STATIC
   elementwise.cc
   quantize.cc
   direct.cc
+  direct_f32_scalar.cc
   direct_s16.cc
   direct_s16_scalar.cc
 )
@@ -23,9 +24,9 @@ rls_embedded_library(rls_kernels)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
   target_sources(rls_kernels PRIVATE gemm_avx2.cc gemm_avx512.cc gemm_small_avx512.cc
                  gemv_avx512.cc elementwise_avx512.cc im2col_avx512.cc direct_s16_avx2.cc
-                 direct_s16_avx512_vnni.cc)
-  set_source_files_properties(gemm_avx2.cc direct_s16_avx2.cc PROPERTIES COMPILE_OPTIONS
-                              "-mavx2;-mfma")
+                 direct_s16_avx512_vnni.cc direct_f32_avx2.cc direct_f32_avx512.cc)
+  set_source_files_properties(gemm_avx2.cc direct_s16_avx2.cc direct_f32_avx2.cc PROPERTIES
+                              COMPILE_OPTIONS "-mavx2;-mfma")
   # GCC 12's _mm512_undefined_ps() initialises a variable with itself, which its own
   # -Wmaybe-uninitialized and -Wuninitialized report in every intrinsic that uses it once the
   # intrinsic is inlined into a shuffle or reduction (GCC bug 105593, fixed in 13).
@@ -33,14 +34,14 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
       $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>
       $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-uninitialized>)
   set_source_files_properties(gemm_avx512.cc gemm_small_avx512.cc gemv_avx512.cc
-                              elementwise_avx512.cc im2col_avx512.cc PROPERTIES COMPILE_OPTIONS
-                              "${RLS_AVX512_FLAGS}")
+                              elementwise_avx512.cc im2col_avx512.cc direct_f32_avx512.cc
+                              PROPERTIES COMPILE_OPTIONS "${RLS_AVX512_FLAGS}")
   # Reached only when cpuid also reports AVX512_VNNI (kernel_path.h: cpu_has_avx512_vnni).
   set_source_files_properties(direct_s16_avx512_vnni.cc PROPERTIES COMPILE_OPTIONS
                               "${RLS_AVX512_FLAGS};-mavx512vnni")
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_AVX2_KERNELS=1 RLS_HAVE_AVX512_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
-  target_sources(rls_kernels PRIVATE gemm_neon.cc direct_s16_neon.cc)
+  target_sources(rls_kernels PRIVATE gemm_neon.cc direct_s16_neon.cc direct_f32_neon.cc)
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_NEON_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^cortex-m(4|7|33|35p|55|85)$")
   # The DSP extension's SIMD32 instructions (SMLAD, SXTB16): the toolchain's -mcpu already

@@ -1,5 +1,8 @@
 #include "kernels/direct.h"
 
+#include "kernels/direct_f32_internal.h"
+#include "kernels/kernel_path.h"
+
 namespace rls::kernels {
 namespace {
 
@@ -16,36 +19,33 @@ Status validate_direct(const Conv2dShape& shape, const void* input, const void* 
   return Status::Ok();
 }
 
-// One template for the f32 paths: In is float (an activation) or uint8_t (the frame, scaled).
-template <typename In>
-void conv_f32(const Conv2dShape& s, const In* input, float input_scale, const float* weights,
-              const float* bias, bool relu, float* output) {
-  const int out_h = s.out_h();
-  const int out_w = s.out_w();
-  const int run = s.kernel_w * s.in_c;  // contiguous in input and weights for one kernel row
-  const size_t row_stride = static_cast<size_t>(s.in_w) * s.in_c;
-  for (int b = 0; b < s.batch; ++b) {
-    const In* image = input + static_cast<size_t>(b) * s.in_h * row_stride;
-    for (int oy = 0; oy < out_h; ++oy) {
-      for (int ox = 0; ox < out_w; ++ox) {
-        const In* corner = image + static_cast<size_t>(oy) * s.stride * row_stride +
-                           static_cast<size_t>(ox) * s.stride * s.in_c;
-        float* out = output + ((static_cast<size_t>(b) * out_h + oy) * out_w + ox) * s.out_c;
-        for (int oc = 0; oc < s.out_c; ++oc) {
-          const float* w = weights + static_cast<size_t>(oc) * s.kernel_h * run;
-          float sum = 0;
-          for (int ky = 0; ky < s.kernel_h; ++ky) {
-            const In* x = corner + ky * row_stride;
-            const float* wr = w + ky * run;
-            for (int p = 0; p < run; ++p)
-              sum += wr[p] * static_cast<float>(x[p]);
-          }
-          float v = sum * input_scale + (bias != nullptr ? bias[oc] : 0.0f);
-          if (relu && !(v > 0)) v = 0;
-          out[oc] = v;
-        }
-      }
-    }
+// The f32 layers of one kernel path (direct_f32_internal.h); scalar where no SIMD file is built.
+struct F32Direct {
+  decltype(&internal::f32_conv2d_direct_scalar) conv;
+  decltype(&internal::f32_conv2d_direct_u8_scalar) conv_u8;
+  decltype(&internal::f32_dense_direct_scalar) dense;
+};
+
+F32Direct f32_direct(KernelPath path) {
+  switch (path) {
+#if defined(RLS_HAVE_AVX512_KERNELS)
+    case KernelPath::kAvx512:
+      return {internal::f32_conv2d_direct_avx512, internal::f32_conv2d_direct_u8_avx512,
+              internal::f32_dense_direct_avx512};
+#endif
+#if defined(RLS_HAVE_AVX2_KERNELS)
+    case KernelPath::kAvx2Fma:
+      return {internal::f32_conv2d_direct_avx2, internal::f32_conv2d_direct_u8_avx2,
+              internal::f32_dense_direct_avx2};
+#endif
+#if defined(RLS_HAVE_NEON_KERNELS)
+    case KernelPath::kNeon:
+      return {internal::f32_conv2d_direct_neon, internal::f32_conv2d_direct_u8_neon,
+              internal::f32_dense_direct_neon};
+#endif
+    default:
+      return {internal::f32_conv2d_direct_scalar, internal::f32_conv2d_direct_u8_scalar,
+              internal::f32_dense_direct_scalar};
   }
 }
 
@@ -92,14 +92,14 @@ size_t direct_conv2d_scratch_bytes(const Conv2dShape&) {
 Status f32_conv2d_direct(const Conv2dShape& shape, const float* input, const float* weights,
                          const float* bias, bool relu, float* output) {
   RLS_RETURN_IF_ERROR(validate_direct(shape, input, weights, output));
-  conv_f32(shape, input, 1.0f, weights, bias, relu, output);
+  f32_direct(active_kernel_path()).conv(shape, input, weights, bias, relu, output);
   return Status::Ok();
 }
 
 Status f32_conv2d_direct_u8(const Conv2dShape& shape, const uint8_t* input, float input_scale,
                             const float* weights, const float* bias, bool relu, float* output) {
   RLS_RETURN_IF_ERROR(validate_direct(shape, input, weights, output));
-  conv_f32(shape, input, input_scale, weights, bias, relu, output);
+  f32_direct(active_kernel_path()).conv_u8(shape, input, input_scale, weights, bias, relu, output);
   return Status::Ok();
 }
 
@@ -185,26 +185,7 @@ Status f32_dense_direct(int batch, int in, int out, const float* x, const float*
                          "f32_dense_direct: batch %d, in %d, out %d (>= 1), non-null x, w, y",
                          batch, in, out);
   }
-  for (int b = 0; b < batch; ++b) {
-    const float* row = x + static_cast<size_t>(b) * in;
-    for (int o = 0; o < out; ++o) {
-      const float* w = weights + static_cast<size_t>(o) * in;
-      // Four partial sums, as in the int8 dot: the compiler may vectorise without -ffast-math.
-      float s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-      int i = 0;
-      for (; i + 4 <= in; i += 4) {
-        s0 += w[i] * row[i];
-        s1 += w[i + 1] * row[i + 1];
-        s2 += w[i + 2] * row[i + 2];
-        s3 += w[i + 3] * row[i + 3];
-      }
-      for (; i < in; ++i)
-        s0 += w[i] * row[i];
-      float v = (s0 + s1) + (s2 + s3) + (bias != nullptr ? bias[o] : 0.0f);
-      if (relu && !(v > 0)) v = 0;
-      y[static_cast<size_t>(b) * out + o] = v;
-    }
-  }
+  f32_direct(active_kernel_path()).dense(batch, in, out, x, weights, bias, relu, y);
   return Status::Ok();
 }
 
