@@ -11,6 +11,7 @@ endif()
 
 # The int8 path and the direct convolutions of batch-1 inference.
 rls_add_test(kernels_s8_tests LABEL kernels SOURCES s8_kernels_test.cc s16_kernels_test.cc
+  direct_f32_test.cc
   LIBS rls_kernels rls_threads)
 # The tests' own int8 epilogues (float(sum) * scale + bias) must round as the libraries do, which
 # are built without FMA contraction (cmake/RlsWarnings.cmake); aarch64 would fuse them otherwise.
