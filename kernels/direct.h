@@ -18,6 +18,9 @@ namespace rls::kernels {
 
 size_t direct_conv2d_scratch_bytes(const Conv2dShape& shape);  // 0
 
+// The f32 layers (f32_conv2d_direct, f32_conv2d_direct_u8, f32_dense_direct) run SIMD loops on the
+// AVX2, AVX-512 and NEON paths and the scalar loops elsewhere; the order of their sums differs by
+// path, within the bound stated in direct_f32_internal.h.
 // f32: output[b][oy][ox][oc] = relu?(bias[oc] + sum w * input); input f32 NHWC.
 Status f32_conv2d_direct(const Conv2dShape& shape, const float* input, const float* weights,
                          const float* bias, bool relu, float* output);
