@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "kernels/direct_f32_internal.h"
 #include "kernels/direct_s16_internal.h"
 #include "kernels/elementwise_internal.h"
 #include "kernels/gemm_internal.h"
@@ -39,6 +40,9 @@ constexpr KernelTable kScalarTable = {
     {internal::f32_relu_backward_scalar, kScalarIsa},
     {internal::f32_column_sum_scalar, kScalarIsa},
     {internal::f32_centred_rmsprop_scalar, kScalarIsa},
+    {internal::f32_conv2d_direct_scalar, kScalarIsa},
+    {internal::f32_conv2d_direct_u8_scalar, kScalarIsa},
+    {internal::f32_dense_direct_scalar, kScalarIsa},
     {nullptr, kScalarIsa},
     {nullptr, kScalarIsa},
     {nullptr, kScalarIsa},
@@ -61,6 +65,9 @@ constexpr KernelTable kAvx2Table = {
     {internal::f32_relu_backward_avx2, kAvx2Isa},
     {internal::f32_column_sum_avx2, kAvx2Isa},
     {internal::f32_centred_rmsprop_avx2, kAvx2Isa},
+    {internal::f32_conv2d_direct_avx2, kAvx2Isa},
+    {internal::f32_conv2d_direct_u8_avx2, kAvx2Isa},
+    {internal::f32_dense_direct_avx2, kAvx2Isa},
     {internal::s16s8_gemv_avx2, kAvx2Isa},
     {nullptr, kScalarIsa},
     {nullptr, kScalarIsa},
@@ -86,6 +93,9 @@ constexpr KernelTable avx512_table(bool vnni) {
       {internal::f32_relu_backward_avx512, kAvx512Isa},
       {internal::f32_column_sum_avx512, kAvx512Isa},
       {internal::f32_centred_rmsprop_avx512, kAvx512Isa},
+      {internal::f32_conv2d_direct_avx512, kAvx512Isa},
+      {internal::f32_conv2d_direct_u8_avx512, kAvx512Isa},
+      {internal::f32_dense_direct_avx512, kAvx512Isa},
       vnni ? KernelEntry<void (*)(int, int, const int16_t*, const int8_t*,
                                   int32_t*)>{internal::s16s8_gemv_avx512_vnni, "avx512-vnni"}
            : KernelEntry<void (*)(int, int, const int16_t*, const int8_t*,
@@ -115,6 +125,9 @@ constexpr KernelTable kNeonTable = {
     {internal::f32_relu_backward_neon, kNeonIsa},
     {internal::f32_column_sum_neon, kNeonIsa},
     {internal::f32_centred_rmsprop_neon, kNeonIsa},
+    {internal::f32_conv2d_direct_neon, kNeonIsa},
+    {internal::f32_conv2d_direct_u8_neon, kNeonIsa},
+    {internal::f32_dense_direct_neon, kNeonIsa},
     {internal::s16s8_gemv_neon, kNeonIsa},
     {nullptr, kScalarIsa},
     {nullptr, kScalarIsa},
@@ -139,6 +152,9 @@ constexpr KernelTable kCortexMDspTable = {
     {internal::f32_relu_backward_scalar, kScalarIsa},
     {internal::f32_column_sum_scalar, kScalarIsa},
     {internal::f32_centred_rmsprop_scalar, kScalarIsa},
+    {internal::f32_conv2d_direct_scalar, kScalarIsa},
+    {internal::f32_conv2d_direct_u8_scalar, kScalarIsa},
+    {internal::f32_dense_direct_scalar, kScalarIsa},
     {nullptr, kScalarIsa},
     {internal::s16_conv2d_cortexm_dsp, kDspIsa},
     {internal::s16_dense_cortexm_dsp, kDspIsa},
@@ -186,10 +202,12 @@ void kernel_table_entries(const KernelTable& t, KernelEntryInfo (&out)[kKernelEn
       {"relu_backward", t.relu_backward.isa},
       {"column_sum", t.column_sum.isa},
       {"centred_rmsprop", t.centred_rmsprop.isa},
+      {"f32_conv2d_direct", t.f32_conv2d_direct.isa},
+      {"f32_conv2d_direct_u8", t.f32_conv2d_direct_u8.isa},
+      {"f32_dense_direct", t.f32_dense_direct.isa},
       {"s16s8_gemv", t.s16s8_gemv.isa},
       {"s16_conv2d", t.s16_conv2d_layer.fn != nullptr ? t.s16_conv2d_layer.isa : t.s16s8_gemv.isa},
       {"s16_dense", t.s16_dense_layer.fn != nullptr ? t.s16_dense_layer.isa : t.s16s8_gemv.isa},
-      {"f32_direct", kScalarIsa},
   };
   for (int i = 0; i < kKernelEntryCount; ++i)
     out[i] = entries[i];

@@ -57,6 +57,16 @@ struct KernelTable {
   KernelEntry<void (*)(size_t, float, float, float, float*, const float*, float*, float*)>
       centred_rmsprop;
 
+  // Batch-1 f32 layers read in place from a weight file (kernels/direct.h): a convolution of an
+  // f32 or a u8 (scaled) input, and a dense layer.
+  KernelEntry<void (*)(const Conv2dShape&, const float*, const float*, const float*, bool, float*)>
+      f32_conv2d_direct;
+  KernelEntry<void (*)(const Conv2dShape&, const uint8_t*, float, const float*, const float*, bool,
+                       float*)>
+      f32_conv2d_direct_u8;
+  KernelEntry<void (*)(int, int, int, const float*, const float*, const float*, bool, float*)>
+      f32_dense_direct;
+
   // Batch-1 int16-activation layers (kernels/direct_s16.h). Host paths: the int16 x int8 GEMV
   // micro-kernel under one gathering driver; the DSP path: whole layers (false: shape or
   // alignment outside its fast loop). Null fn: the reference layer.
@@ -80,7 +90,7 @@ struct KernelEntryInfo {
   const char* name;
   const char* isa;
 };
-constexpr int kKernelEntryCount = 14;
+constexpr int kKernelEntryCount = 16;
 void kernel_table_entries(const KernelTable& table, KernelEntryInfo (&out)[kKernelEntryCount]);
 // One line: "avx2+fma: gemm 6x16 avx2+fma, gemm_small avx2+fma, ..., scalar entries: none" (or
 // the names of those still served by the reference). Returns the length snprintf would give.
