@@ -1,6 +1,5 @@
 #include "kernels/direct.h"
 
-#include "kernels/direct_f32_internal.h"
 #include "kernels/kernel_table.h"
 
 namespace rls::kernels {
