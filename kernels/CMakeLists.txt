@@ -21,11 +21,11 @@ rls_embedded_library(rls_kernels)
 # library stays baseline so it runs on any CPU, and the dispatcher reaches these files only after
 # cpuid (x86) or the build target (aarch64) said they can run.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
-  target_sources(rls_kernels PRIVATE gemm_avx2.cc gemm_avx512.cc gemm_small_avx512.cc
-                 gemv_avx512.cc elementwise_avx512.cc im2col_avx512.cc direct_s16_avx2.cc
-                 direct_s16_avx512_vnni.cc)
-  set_source_files_properties(gemm_avx2.cc direct_s16_avx2.cc PROPERTIES COMPILE_OPTIONS
-                              "-mavx2;-mfma")
+  target_sources(rls_kernels PRIVATE gemm_avx2.cc gemm_avx512.cc gemm_small_avx2.cc
+                 gemm_small_avx512.cc gemv_avx512.cc elementwise_avx512.cc im2col_avx512.cc
+                 direct_s16_avx2.cc direct_s16_avx512_vnni.cc)
+  set_source_files_properties(gemm_avx2.cc gemm_small_avx2.cc direct_s16_avx2.cc PROPERTIES
+                              COMPILE_OPTIONS "-mavx2;-mfma")
   # GCC 12's _mm512_undefined_ps() initialises a variable with itself, which its own
   # -Wmaybe-uninitialized and -Wuninitialized report in every intrinsic that uses it once the
   # intrinsic is inlined into a shuffle or reduction (GCC bug 105593, fixed in 13).
@@ -40,7 +40,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
                               "${RLS_AVX512_FLAGS};-mavx512vnni")
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_AVX2_KERNELS=1 RLS_HAVE_AVX512_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
-  target_sources(rls_kernels PRIVATE gemm_neon.cc direct_s16_neon.cc)
+  target_sources(rls_kernels PRIVATE gemm_neon.cc gemm_small_neon.cc direct_s16_neon.cc)
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_NEON_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^cortex-m(4|7|33|35p|55|85)$")
   # The DSP extension's SIMD32 instructions (SMLAD, SXTB16): the toolchain's -mcpu already

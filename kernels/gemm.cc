@@ -62,12 +62,12 @@ PathInfo path_info(KernelPath path) {
 #if defined(RLS_HAVE_AVX2_KERNELS)
     case KernelPath::kAvx2Fma:
       return {6, 16, internal::f32_gemm_avx2_worker_scratch_bytes, internal::f32_gemm_avx2_block,
-              nullptr};
+              internal::f32_gemm_avx2_small};
 #endif
 #if defined(RLS_HAVE_NEON_KERNELS)
     case KernelPath::kNeon:
       return {8, 12, internal::f32_gemm_neon_worker_scratch_bytes, internal::f32_gemm_neon_block,
-              nullptr};
+              internal::f32_gemm_neon_small};
 #endif
     default:
       return {1, 1, no_scratch, scalar_block, nullptr};

@@ -39,6 +39,12 @@ void f32_gemm_neon_block(const GemmShape& shape, const float* a, const float* b,
 // shape on the calling thread: true when it took the shape, false to use the blocked path.
 bool f32_gemm_avx512_small(const GemmShape& shape, const float* a, const float* b, float* c,
                            const GemmEpilogue& epilogue);
+// The same for AVX2+FMA (gemm_small_avx2.cc) and NEON (gemm_small_neon.cc), both
+// gemm_small_loops.h with their own register tiles.
+bool f32_gemm_avx2_small(const GemmShape& shape, const float* a, const float* b, float* c,
+                         const GemmEpilogue& epilogue);
+bool f32_gemm_neon_small(const GemmShape& shape, const float* a, const float* b, float* c,
+                         const GemmEpilogue& epilogue);
 // The reference on a validated block (no argument checks).
 void f32_gemm_scalar_block(const GemmShape& shape, const float* a, const float* b, float* c,
                            const GemmEpilogue& epilogue);

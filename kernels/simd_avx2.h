@@ -70,6 +70,23 @@ struct VecAvx2 {
                                                   0,  0,  0,  0,  0,  0,  0,  0};
     return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(kBits + 8 - n));
   }
+
+  // Members gemm_small_loops.h added.
+ public:
+  // Lane i = the sum of the lanes of v[i], for v[0 .. kLanes): the dot tile's accumulators
+  // reduced together by a transposing add tree, 9 instructions instead of kLanes reductions.
+  static Reg reduce_add_each(const Reg* v) {
+    // [x0+x1, x2+x3, y0+y1, y2+y3 | the same of lanes 4-7], x = v[2i], y = v[2i + 1].
+    const __m256 t0 = _mm256_hadd_ps(v[0], v[1]);
+    const __m256 t1 = _mm256_hadd_ps(v[2], v[3]);
+    const __m256 t2 = _mm256_hadd_ps(v[4], v[5]);
+    const __m256 t3 = _mm256_hadd_ps(v[6], v[7]);
+    // [sums of lanes 0-3 of v[0..3] | of lanes 4-7], likewise v[4..7].
+    const __m256 u0 = _mm256_hadd_ps(t0, t1);
+    const __m256 u1 = _mm256_hadd_ps(t2, t3);
+    return _mm256_add_ps(_mm256_permute2f128_ps(u0, u1, 0x20),
+                         _mm256_permute2f128_ps(u0, u1, 0x31));
+  }
 };
 
 }  // namespace

@@ -49,6 +49,31 @@ struct VecAvx512 {
 
  private:
   static __mmask16 mask(int n) { return static_cast<__mmask16>((1u << n) - 1u); }
+
+  // Members gemm_small_loops.h added.
+ public:
+  // Lane i = the sum of the lanes of v[i], for v[0 .. kLanes): pairs interleaved and added four
+  // times (within 64-bit pairs, 128-bit lanes, then across lanes twice), 45 ops instead of 16
+  // reductions.
+  static Reg reduce_add_each(const Reg* v) {
+    __m512 t[8];
+    for (int i = 0; i < 8; ++i) {
+      t[i] = _mm512_add_ps(_mm512_unpacklo_ps(v[2 * i], v[2 * i + 1]),
+                           _mm512_unpackhi_ps(v[2 * i], v[2 * i + 1]));
+    }
+    __m512 u[4];
+    for (int i = 0; i < 4; ++i) {
+      u[i] = _mm512_add_ps(_mm512_shuffle_ps(t[2 * i], t[2 * i + 1], 0x44),
+                           _mm512_shuffle_ps(t[2 * i], t[2 * i + 1], 0xEE));
+    }
+    __m512 w[2];
+    for (int i = 0; i < 2; ++i) {
+      w[i] = _mm512_add_ps(_mm512_shuffle_f32x4(u[2 * i], u[2 * i + 1], 0x44),
+                           _mm512_shuffle_f32x4(u[2 * i], u[2 * i + 1], 0xEE));
+    }
+    return _mm512_add_ps(_mm512_shuffle_f32x4(w[0], w[1], 0x88),
+                         _mm512_shuffle_f32x4(w[0], w[1], 0xDD));
+  }
 };
 
 }  // namespace

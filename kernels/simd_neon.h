@@ -64,6 +64,12 @@ struct VecNeon {
     const float32x2_t s = vadd_f32(vget_low_f32(v), vget_high_f32(v));
     return vget_lane_f32(s, 0) + vget_lane_f32(s, 1);
   }
+
+  // Members gemm_small_loops.h added.
+  // Lane i = the sum of the lanes of v[i], for v[0 .. kLanes): two rounds of pairwise adds.
+  static Reg reduce_add_each(const Reg* v) {
+    return vpaddq_f32(vpaddq_f32(v[0], v[1]), vpaddq_f32(v[2], v[3]));
+  }
 };
 
 }  // namespace
