@@ -284,11 +284,19 @@ const TileKernel* tile_kernels(bool rows_contiguous, bool transposed_out) {
 }
 
 // Whether to block C^T instead of C. The packed operand is then op(A) (k x m) rather than op(B)
-// (k x n), and the other is read in place: with a short M (fc1 at batch 32: m = 32, n = 512 or
-// 3,136) packing B costs a sixth of the compute, packing A almost nothing. Both ways give the same
-// bits (the same FMA chain per element), so this is purely a speed choice.
+// (k x n), and the other is read in place. Both ways give the same bits (the same FMA chain and k
+// blocks per element), so this is purely a speed choice:
+// - a short M (fc1 at batch 32: m = 32, n = 512 or 3,136): packing B costs a sixth of the
+//   compute, packing A almost nothing;
+// - a narrow N (an output layer the small path leaves: n = 4 actions): a 16-column panel would
+//   be 3/4 padding, while C^T's rows fill it. Measured on Zen 3, C^T took 0.55-0.75 of the time
+//   at n = 4-5 (NT, TN, TT; NN gained less), but 1.1-1.3 times it at n = 6-15, where the panel
+//   is half full or more and C^T's transposing epilogue and 4-row tiles cost more than the
+//   padding; so n <= 5 only, as on AVX-512 not for a tiny K.
+// Both cases have m < 64, which bounds the packed width (worker scratch).
 bool block_transposed(const GemmShape& s) {
-  return s.m < 64 && s.n >= 2 * s.m;
+  if (s.m >= 64) return false;
+  return s.n >= 2 * s.m || (s.n <= 5 && s.m >= 2 * s.n && s.k >= 16);
 }
 
 // What gemm_blocked.h's loops need of this path.
