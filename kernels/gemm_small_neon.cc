@@ -11,10 +11,11 @@ struct NeonSmallTiles {
   // 16 accumulators + 4 vectors of B + 1 of A; each tile row's 4 sums are one reduction.
   static constexpr int kDotRows = 4;
   static constexpr int kDotCols = 4;
-  // 24 accumulators + a row slice of B (6 or 3) + the broadcast of A, within 32 registers.
+  // Accumulators + a row slice of B + one register per row for A (NEON has no broadcast memory
+  // operand): 20 + 5 + 4 and 18 + 3 + 6 of the 32. AVX-512's 4x6 and 8x3 spilled in the k loop.
   static constexpr int kWideRows = 4;
-  static constexpr int kWideVecs = 6;
-  static constexpr int kTallRows = 8;
+  static constexpr int kWideVecs = 5;
+  static constexpr int kTallRows = 6;
   static constexpr int kTallVecs = 3;
 };
 
