@@ -26,8 +26,8 @@ rls_embedded_library(rls_kernels)
 # library stays baseline so it runs on any CPU, and the dispatcher reaches these files only after
 # cpuid (x86) or the build target (aarch64) said they can run.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
-  set(RLS_AVX2_SOURCES gemm_avx2.cc gemv_avx2.cc im2col_avx2.cc elementwise_avx2.cc
-      direct_f32_avx2.cc direct_s16_avx2.cc)
+  set(RLS_AVX2_SOURCES gemm_avx2.cc gemm_small_avx2.cc gemv_avx2.cc im2col_avx2.cc
+      elementwise_avx2.cc direct_f32_avx2.cc direct_s16_avx2.cc)
   set(RLS_AVX512_SOURCES gemm_avx512.cc gemm_small_avx512.cc gemv_avx512.cc im2col_avx512.cc
       elementwise_avx512.cc direct_f32_avx512.cc)
   target_sources(rls_kernels PRIVATE ${RLS_AVX2_SOURCES} ${RLS_AVX512_SOURCES}
@@ -46,7 +46,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
                               "${RLS_AVX512_FLAGS};-mavx512vnni")
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_AVX2_KERNELS=1 RLS_HAVE_AVX512_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
-  target_sources(rls_kernels PRIVATE gemm_neon.cc gemv_neon.cc im2col_neon.cc elementwise_neon.cc
+  target_sources(rls_kernels PRIVATE gemm_neon.cc gemm_small_neon.cc gemv_neon.cc im2col_neon.cc elementwise_neon.cc
                  direct_f32_neon.cc direct_s16_neon.cc)
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_NEON_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^cortex-m(4|7|33|35p|55|85)$")
