@@ -21,6 +21,7 @@
 #include "kernels/gemm_avx512_finish.h"
 #include "kernels/gemm_blocked.h"
 #include "kernels/gemm_internal.h"
+#include "kernels/simd_avx512.h"
 
 namespace rls::kernels::internal {
 namespace {
@@ -41,31 +42,6 @@ TileEpilogue whole_k_epilogue(const GemmShape& s, const GemmEpilogue& epilogue) 
   e.mask = epilogue.relu_mask;
   e.ldm = epilogue.ldm;
   return e;
-}
-
-// r[i] = sum of the lanes of v[i], for 16 vectors: pairs are interleaved and added four times
-// (within 64-bit pairs, 128-bit lanes, then across lanes twice), 45 ops instead of 16 reductions.
-inline __m512 sum16(const __m512 v[16]) {
-  __m512 t[8];
-  for (int i = 0; i < 8; ++i) {
-    // Lane quad q: [a0+a2, b0+b2, a1+a3, b1+b3] of the quad.
-    t[i] = _mm512_add_ps(_mm512_unpacklo_ps(v[2 * i], v[2 * i + 1]),
-                         _mm512_unpackhi_ps(v[2 * i], v[2 * i + 1]));
-  }
-  __m512 u[4];
-  for (int i = 0; i < 4; ++i) {
-    // Quad q: [a, b, c, d] summed over quad q.
-    u[i] = _mm512_add_ps(_mm512_shuffle_ps(t[2 * i], t[2 * i + 1], 0x44),
-                         _mm512_shuffle_ps(t[2 * i], t[2 * i + 1], 0xEE));
-  }
-  __m512 w[2];
-  for (int i = 0; i < 2; ++i) {
-    // [x over quads 0+2, x over 1+3, y over 0+2, y over 1+3], x and y the two inputs.
-    w[i] = _mm512_add_ps(_mm512_shuffle_f32x4(u[2 * i], u[2 * i + 1], 0x44),
-                         _mm512_shuffle_f32x4(u[2 * i], u[2 * i + 1], 0xEE));
-  }
-  return _mm512_add_ps(_mm512_shuffle_f32x4(w[0], w[1], 0x88),
-                       _mm512_shuffle_f32x4(w[0], w[1], 0xDD));
 }
 
 constexpr int kDotTile = 4;
@@ -114,7 +90,7 @@ void f32_gemm_dot_4x4_avx512(int k, const float* a, ptrdiff_t lda, int rows, con
     for (int j = 0; j < kDotTile; ++j)
       v[r * kDotTile + j] = acc[r][j];
   alignas(64) float sums[16];
-  _mm512_store_ps(sums, sum16(v));
+  _mm512_store_ps(sums, VecAvx512::reduce_add_each(v));
   const __mmask16 m = lanes(cols);
   for (int r = 0; r < rows; ++r) {
     finish_vector(_mm512_maskz_loadu_ps(m, sums + r * kDotTile), c + r * ldc, bias,

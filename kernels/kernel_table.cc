@@ -137,28 +137,14 @@ constexpr KernelTable kNeonTable = {
 #if defined(RLS_HAVE_CORTEXM_DSP_KERNELS)
 // The DSP extension has no float SIMD: only the int16 layers have their own code.
 constexpr const char* kDspIsa = "cortexm-dsp";
-constexpr KernelTable kCortexMDspTable = {
-    KernelPath::kCortexMDsp,
-    1,
-    1,
-    no_gemm_scratch,
-    {scalar_gemm_block, kScalarIsa},
-    {nullptr, kScalarIsa},
-    {internal::f32_gemv_rows_scalar, kScalarIsa},
-    {internal::f32_im2col_scalar, kScalarIsa},
-    {internal::f32_col2im_add_scalar, kScalarIsa},
-    {internal::f32_from_u8_scalar, kScalarIsa},
-    {internal::f32_bias_relu_scalar, kScalarIsa},
-    {internal::f32_relu_backward_scalar, kScalarIsa},
-    {internal::f32_column_sum_scalar, kScalarIsa},
-    {internal::f32_centred_rmsprop_scalar, kScalarIsa},
-    {internal::f32_conv2d_direct_scalar, kScalarIsa},
-    {internal::f32_conv2d_direct_u8_scalar, kScalarIsa},
-    {internal::f32_dense_direct_scalar, kScalarIsa},
-    {nullptr, kScalarIsa},
-    {internal::s16_conv2d_cortexm_dsp, kDspIsa},
-    {internal::s16_dense_cortexm_dsp, kDspIsa},
-};
+constexpr KernelTable cortexm_dsp_table() {
+  KernelTable t = kScalarTable;
+  t.path = KernelPath::kCortexMDsp;
+  t.s16_conv2d_layer = {internal::s16_conv2d_cortexm_dsp, kDspIsa};
+  t.s16_dense_layer = {internal::s16_dense_cortexm_dsp, kDspIsa};
+  return t;
+}
+constexpr KernelTable kCortexMDspTable = cortexm_dsp_table();
 #endif
 
 }  // namespace
