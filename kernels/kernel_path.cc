@@ -56,7 +56,8 @@ bool x86_has_avx512_vnni() {
 // L2 size in KB (ECX[31:16] of leaf 0x80000006), 0 when the leaf is absent.
 unsigned int x86_l2_kilobytes() {
   unsigned int eax = 0, ebx = 0, ecx = 0, edx = 0;
-  if (__get_cpuid_max(0x80000000u, nullptr) < 0x80000006u) return 0;
+  // The cast: GCC declares the result unsigned, Clang int.
+  if (static_cast<unsigned int>(__get_cpuid_max(0x80000000u, nullptr)) < 0x80000006u) return 0;
   if (!__get_cpuid(0x80000006u, &eax, &ebx, &ecx, &edx)) return 0;
   return ecx >> 16;
 }
