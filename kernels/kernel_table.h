@@ -6,7 +6,9 @@
 // and the bench print the table (kernel_table_describe), so a scalar entry on a SIMD path is
 // visible rather than silently slow.
 // Entries point at the per-ISA functions of the *_internal.h headers; only the dispatchers
-// (kernels/*.cc) call them.
+// (kernels/*.cc) call them. Not entries: the TD Huber loss and max/argmax over the actions, loops
+// over one batch (32 x 4 values, under a microsecond a step) whose double-precision sums are
+// defined by their order; they are the same portable code on every path.
 #pragma once
 
 #include <cstddef>
