@@ -1,11 +1,19 @@
 #include "runtime/thread_pool.h"
 
+#include <chrono>
+
 namespace rls {
 namespace {
 
-// About 50-100 us of PAUSE: longer than the gaps between the GEMMs of a step, far shorter than
-// the environment steps between gradient steps.
-constexpr int kSpinIterations = 2000;
+// How long a waiting thread spins before it blocks. Waking a blocked thread costs a few
+// microseconds on a quiet host, but in a VM whose host has descheduled the idle vCPU it can take
+// far longer (200 wakes after 2 ms sleeps on a Zen 5 VM: median 7 us, 90th percentile 474 us,
+// worst 4.7 ms), and a gradient step's ~30 runs would wait on it again and again. 1 ms covers the
+// gaps inside a step and between the gradient steps of the training loop (four environment steps),
+// so workers stay awake while training and sleep only when it pauses. A time budget, not a count of
+// PAUSEs: one PAUSE takes from a few to ~140 cycles depending on the CPU (2000 of them were 36 us
+// on a Zen 5).
+constexpr std::chrono::microseconds kSpinBudget{1000};
 
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -18,11 +26,15 @@ inline void cpu_relax() {
 // Spins until done() or the budget runs out; true when done.
 template <typename Done>
 bool spin_until(Done done) {
-  for (int i = 0; i < kSpinIterations; ++i) {
-    if (done()) return true;
-    cpu_relax();
+  const auto deadline = std::chrono::steady_clock::now() + kSpinBudget;
+  for (;;) {
+    // The clock is read every 64 polls: a vDSO call, cheap but not free.
+    for (int i = 0; i < 64; ++i) {
+      if (done()) return true;
+      cpu_relax();
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return done();
   }
-  return done();
 }
 
 }  // namespace
