@@ -5,14 +5,14 @@
 #
 # Usage: scripts/reproduce_paper.sh WORK_DIR
 #
-# Resumable: run it again (after Ctrl-C, a reboot, the end of a session) and it continues from the
+# Resumable: run it again (after Ctrl-C, a reboot, a lost login) and it continues from the
 # checkpoints; finished runs are skipped. Ctrl-C (or SIGTERM to this script) stops cleanly: the
 # running trains write their checkpoints, then their small files are copied to results/ once more.
 # All experiments share WORK_DIR, so an experiment reuses an identical run of another instead of
 # training it again (fig3's adaptive curve is fig4's plain curve, fig5's plain curve is fig3's
 # K = 500; see each experiment's reused.txt).
 #
-# The protocol is rlshape-sim's defaults, which are the paper's (REFERENCE.md): epochs of 2,500
+# The protocol is rlshape-sim's defaults, which are the paper's (docs/DESIGN.md): epochs of 2,500
 # steps, epsilon 1.0 -> 0.1 over 100,000 steps (0.4 -> 0.1 in fig6, which sets it), replay
 # 1,000,000, replay start 500, batch 32, a gradient step every 4 steps, gamma 0.99, centred
 # RMSProp 0.00025, adaptive rule `sum` (0.02), a 100-step greedy test after every epoch.
@@ -35,7 +35,7 @@
 # Environment (for testing on a tiny budget; the defaults are the paper's protocol):
 #   SIM=path          rlshape-sim to use (default build/release/tools/sim/rlshape-sim, built if
 #                     missing)
-#   SIM_COMMIT=rev    the commit SIM was built from, recorded in sessions.txt (default: a file
+#   SIM_COMMIT=rev    the commit SIM was built from, recorded in starts.txt (default: a file
 #                     COMMIT beside SIM, else this checkout's HEAD when SIM is the default build)
 #   JOBS=2 SEEDS=3    runs at a time, seeds per curve
 #   STEPS_PER_EPOCH=2500  EPOCHS_5=60  EPOCHS_15=200  EPOCHS_30=300  EPOCHS_30_REST=300
@@ -225,13 +225,13 @@ for item in "${queue[@]}"; do
   while IFS= read -r line; do
     if [ -n "$line" ] && (($(epochs_done "${line##* }") < epochs)); then todo+=$line$'\n'; fi
   done <<<"$lines"
-  # sessions.txt records the binary of every start that trains, not every pass over the queue.
+  # starts.txt records the binary of every start that trains, not every pass over the queue.
   if [ -z "$todo" ]; then
     echo "$(stamp) $name: every run has its $epochs epochs${curves:+ (curves $curves)}"
     continue
   fi
   echo "$(stamp) $name: $epochs epochs of $steps steps, commit $commit${curves:+, curves $curves}" |
-    tee -a "$results/$fig-${grid}x$grid/sessions.txt"
+    tee -a "$results/$fig-${grid}x$grid/starts.txt"
   while IFS= read -r line; do
     [ -n "$line" ] || continue
     run=${line##* }

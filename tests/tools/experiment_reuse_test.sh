@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # No duplicate compute: experiments sharing a work folder reuse each other's identical runs.
 # 1. fig3's adaptive curve is fig4's plain curve: after fig4, fig3 links adaptive/seed1 to
-#    fig4/plain/seed1 (a relative symlink, listed in reused.txt and said on stdout), trains only
-#    its four static curves, and its adaptive rows equal fig4's plain rows. The reference is a
-#    run trained on its own with the same flags outside any experiment: identical scores.
+#    fig4/plain/seed1 (a relative symlink, listed in reused.txt by its path from fig3 and said on
+#    stdout; collect names its files inside fig3, no absolute path), trains only its four static
+#    curves, and its adaptive rows equal fig4's plain rows. The reference is a run trained on its
+#    own with the same flags outside any experiment: identical scores.
 # 2. fig5's plain curve is fig3's K = 500; asked for one more epoch, fig5 resumes the shared run.
 # 3. A run being trained by another process is waited for, not trained twice.
 # 4. train refuses a run directory another process holds (its lock), with one line, exit 1.
@@ -24,7 +25,12 @@ grep -q 'reusing adaptive seed 1: the identical run .*/a/fig4/plain/seed1' <<< "
 grep -q '5 runs (1 already finished, 1 reused from other experiments)' <<< "$out" || fail "$out"
 [ "$(grep -c ' done ' <<< "$out")" -eq 4 ] || fail "expected 4 runs trained: $out"
 [ "$(readlink "$root/a/fig3/adaptive/seed1")" = ../../fig4/plain/seed1 ] || fail "no relative link"
-grep -qx 'adaptive/seed1 -> .*/a/fig4/plain/seed1' "$root/a/fig3/reused.txt" || fail "reused.txt"
+# reused.txt names the target from the experiment folder, never by the machine's absolute path.
+[ "$(cat "$root/a/fig3/reused.txt")" = 'adaptive/seed1 -> ../fig4/plain/seed1' ] ||
+  fail "reused.txt: $(cat "$root/a/fig3/reused.txt")"
+out=$("$sim" experiment collect "$root/a/fig3")
+[ "$out" = 'fig3: 5 of 5 runs finished, 5 of 5 curves have data; wrote fig3.csv and fig3.svg' ] ||
+  fail "collect: $out"
 [ "$(stat -c %Y "$root/a/fig4/plain/seed1/scores.csv")" = "$before" ] || fail "fig4's run was rewritten"
 diff <(grep ',plain,' "$root/a/fig4/fig4.csv" | cut -d, -f1,3-) \
      <(grep ',adaptive,' "$root/a/fig3/fig3.csv" | cut -d, -f1,3-) || fail "curves differ"
@@ -35,6 +41,8 @@ diff <(cols "$root/reference/scores.csv") <(cols "$root/a/fig3/adaptive/seed1/sc
 
 out=$("$sim" experiment fig5 "${tiny[@]}" --epochs 3 --jobs 2 --out "$root/a/fig5")
 grep -q 'reusing plain seed 1: the identical run .*/a/fig3/static-500/seed1' <<< "$out" || fail "$out"
+[ "$(cat "$root/a/fig5/reused.txt")" = 'plain/seed1 -> ../fig3/static-500/seed1' ] ||
+  fail "fig5's reused.txt: $(cat "$root/a/fig5/reused.txt")"
 [ "$(wc -l < "$root/a/fig3/static-500/seed1/scores.csv")" -eq 4 ] || fail "not resumed to 3 epochs"
 [ "$(grep -c ',plain,' "$root/a/fig5/fig5.csv")" -eq 3 ] || fail "fig5 plain lacks epoch 3"
 [ "$(grep -c ',static-500,' "$root/a/fig3/fig3.csv")" -eq 2 ] || fail "fig3 must stay at 2 epochs"

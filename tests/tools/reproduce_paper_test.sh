@@ -4,12 +4,13 @@
 # process is left, and results/ holds the epochs they wrote though no periodic copy ran); run again
 # it resumes and finishes, two trains at a time across items, 30x30's telling curves first; results/
 # then holds every run's small files and an overview per figure with its three grids; a third run
-# trains nothing and records no session; a work folder inside the repository or with a space in its
+# trains nothing and records no start; no file in results/ names the work folder (collect.txt and
+# reused.txt name files from the experiment's folder); a work folder inside the repository or with a space in its
 # path, a pool of no trains and an ONLY naming no queue item are refused.
 set -euo pipefail
 sim=$1
 repo=$(cd "$(dirname "$0")/../.." && pwd)
-tmp=$(mktemp -d /tmp/rls-reproduce-paper.XXXXXX)
+tmp=$(mktemp -d -t rls-reproduce-paper.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 export SIM=$sim SEEDS=1 STEPS_PER_EPOCH=100 EPOCHS_5=1 EPOCHS_15=4 EPOCHS_30=1 EPOCHS_30_REST=1
@@ -115,7 +116,8 @@ for fig in fig3 fig4 fig5 fig6; do
     for run in "$dest"/*/seed1; do
       for file in scores.csv summary.json args; do [ -f "$run/$file" ] || fail "$run/$file"; done
     done
-    grep -q "finished" "$dest/collect.txt" || fail "$dest/collect.txt"
+    grep -qx "$fig: .* runs finished, .*; wrote $fig.csv and $fig.svg" "$dest/collect.txt" ||
+      fail "$dest/collect.txt: $(cat "$dest/collect.txt")"
   done
   python3 - "$RESULTS/$fig-overview.svg" <<'PY' || fail "$fig overview"
 import sys, xml.etree.ElementTree as ET
@@ -125,14 +127,17 @@ titles = [[t.text for t in g.iter(ns + 'text')][0] for g in panels]
 assert titles == ['5x5 grid', '15x15 grid', '30x30 grid'], titles
 PY
 done
+! grep -rlF "$work" "$RESULTS" || fail "results/ names the work folder $work"
+grep -qx 'adaptive/seed1 -> ../fig4-15x15/plain/seed1' "$RESULTS/fig3-15x15/reused.txt" ||
+  fail "fig3-15x15/reused.txt: $(cat "$RESULTS/fig3-15x15/reused.txt")"
 [ "$(tail -n +2 "$RESULTS/fig4-15x15/shaping/seed1/scores.csv" | wc -l)" -eq 4 ] ||
   fail "the stopped run did not resume to 4 epochs"
 
-sessions=$(cat "$RESULTS"/*/sessions.txt)
+starts=$(cat "$RESULTS"/*/starts.txt)
 "$script" "$work" > "$tmp/pass2.log" 2>&1 || fail "pass 2"
 if grep -q ' done (log' "$tmp/pass2.log"; then fail "pass 2 trained again: $(cat "$tmp/pass2.log")"; fi
-# A pass that trains nothing records no session: sessions.txt lists the starts that trained.
-[ "$(cat "$RESULTS"/*/sessions.txt)" = "$sessions" ] || fail "pass 2 wrote sessions.txt"
+# A pass that trains nothing records no start: starts.txt lists the starts that trained.
+[ "$(cat "$RESULTS"/*/starts.txt)" = "$starts" ] || fail "pass 2 wrote starts.txt"
 [ "$(grep -c ': every run has its' "$tmp/pass2.log")" -eq 13 ] ||
   fail "pass 2 did not pass over all 13 queue items: $(cat "$tmp/pass2.log")"
 echo "reproduce_paper: ok"

@@ -21,7 +21,7 @@ run shaping/seed1 2 0 1 0 1 1 1 1 1 1 1 1 1
 run shaping/seed2 3 0 0 0 0 0 0 0 0 0 0 0 0
 run plain/seed1 5 1 1 1 1 1 1 1 1 1 1 1
 run plain/seed2 2 1 0 1 0 1 0 1 0 1 1
-echo "plain/seed2 -> /elsewhere/fig3-5x5/static-500/seed2" > "$dir/fig4-5x5/reused.txt"
+echo "plain/seed2 -> ../fig3-5x5/static-500/seed2" > "$dir/fig4-5x5/reused.txt"
 
 got=$(python3 "$script" "$dir/fig4-5x5" | grep -E '^\| (shaping|plain) ')
 want='| shaping | 2 | 12 | 5.0 (0-10) | 4, - | 11, - | 2, - | 5.0 | 30 |

@@ -23,7 +23,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 rm -rf "$root"
 mkdir -p "$root"
 # The daemons' files: a short path (the munge socket's name must fit a sockaddr_un).
-daemons=$(mktemp -d /tmp/rls-slurm.XXXXXX)
+daemons=$(mktemp -d -t rls-slurm.XXXXXX)
 pids=()
 stop_daemons() {
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done

@@ -103,9 +103,11 @@ int collect_experiment(const std::string& dir) {
       }
     }
   }
-  std::printf("%s: %d of %d runs finished, %d of %zu curves have data; wrote %s and %s\n",
+  // The files are named inside DIR, which the caller gave: the line (kept as collect.txt beside
+  // the results) then holds no path of the machine it ran on.
+  std::printf("%s: %d of %d runs finished, %d of %zu curves have data; wrote %s.csv and %s.svg\n",
               m.figure.c_str(), finished, total, curves_with_data, figure_curves(m.figure).size(),
-              csv_path.c_str(), svg_path.c_str());
+              m.figure.c_str(), m.figure.c_str());
   for (const auto& [what, names] :
        {std::make_pair("missing", &missing), std::make_pair("unfinished", &unfinished)}) {
     if (names->empty()) continue;

@@ -21,6 +21,16 @@ std::string parent_of(const std::string& path) {
   return slash == 0 ? "/" : path.substr(0, slash);
 }
 
+// A reused run as reused.txt names it: from the experiment folder
+// (../<experiment>/<curve>/seed<k>), so the list stays true when the work folder is moved and says
+// nothing of the machine's paths.
+std::string from_experiment(const std::string& dir, const std::string& target) {
+  const std::string root = parent_of(absolute_path(dir));
+  const std::string prefix = root == "/" ? root : root + "/";
+  if (target.compare(0, prefix.size(), prefix) == 0) return "../" + target.substr(prefix.size());
+  return target;  // a link made by hand to somewhere else: only its absolute path says where
+}
+
 bool write_file(const std::string& path, const std::string& body) {
   std::ofstream out(path + ".tmp");
   out << body;
@@ -86,7 +96,8 @@ bool write_reuse_list(const std::string& dir, const std::vector<ExperimentRun>& 
   std::string list;
   for (const ExperimentRun& run : runs) {
     if (!run.reused_from.empty()) {
-      list += run.curve + "/seed" + std::to_string(run.seed) + " -> " + run.reused_from + "\n";
+      list += run.curve + "/seed" + std::to_string(run.seed) + " -> " +
+              from_experiment(dir, run.reused_from) + "\n";
     }
   }
   const std::string path = dir + "/reused.txt";

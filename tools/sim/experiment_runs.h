@@ -26,7 +26,8 @@ std::string command_line(const ExperimentRun& run);
 // Links run.dir to an identical run of another experiment in DIR's parent folder (if `reuse` and
 // run.dir does not exist yet), or records the link already there. Prints what it reused.
 void resolve_reuse(const std::string& dir, bool reuse, std::FILE* report, ExperimentRun* run);
-// DIR/reused.txt: one line per reused run ("curve/seedK -> target"), removed when there is none.
+// DIR/reused.txt: one line per reused run ("curve/seedK -> ../experiment/curve/seedK", the target
+// named from DIR), removed when there is none.
 bool write_reuse_list(const std::string& dir, const std::vector<ExperimentRun>& runs);
 
 // --emit-commands / --emit-slurm: the lines (absolute paths, --resume-or-start) to stdout and
