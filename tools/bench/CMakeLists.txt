@@ -21,7 +21,7 @@ add_executable(rlshape-bench
 target_link_libraries(rlshape-bench PRIVATE rls_export rls_models rls_env rls_threads)
 target_include_directories(rlshape-bench PRIVATE ${PROJECT_SOURCE_DIR})
 rls_target_defaults(rlshape-bench)
-# The default --torch-anchor is ../shared/anchors/torch_dqn_step.py next to the source tree.
+# The default --torch-anchor is the peer script in this folder, tools/bench/torch_dqn_step.py.
 target_compile_definitions(rlshape-bench PRIVATE RLS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The peak loops are the only code here built for a specific ISA; fma_peak.cc checks cpuid first.

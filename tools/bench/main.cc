@@ -54,8 +54,8 @@ void usage(std::FILE* out) {
                "                         RLS_KERNELS); AVX2 figures are also taken beside AVX-512\n"
                "  %s    time OpenBLAS with OPENBLAS_CORETYPE/OPENBLAS_L2_SIZE as\n"
                "                         set (by default the bench restarts itself without them)\n",
-               kAllCases, RLS_SOURCE_DIR "/../shared/anchors/torch_dqn_step.py",
-               sim::kKernelChoices, kKeepOpenblasEnvFlag);
+               kAllCases, RLS_SOURCE_DIR "/tools/bench/torch_dqn_step.py", sim::kKernelChoices,
+               kKeepOpenblasEnvFlag);
 }
 
 bool parse_int(const char* flag, const char* text, int low, int high, int* out) {
@@ -119,7 +119,7 @@ struct Options {
 
 // 0 on success, 2 on bad usage, 3 for --help.
 int parse(int argc, char** argv, Options* o) {
-  o->torch.anchor = RLS_SOURCE_DIR "/../shared/anchors/torch_dqn_step.py";
+  o->torch.anchor = RLS_SOURCE_DIR "/tools/bench/torch_dqn_step.py";
   for (int i = 1; i < argc; ++i) {
     std::string flag = argv[i];
     std::string value;

@@ -1,4 +1,4 @@
-// The PyTorch peer (../shared/anchors/torch_dqn_step.py) run as a child process; its one JSON line
+// The PyTorch peer (tools/bench/torch_dqn_step.py) run as a child process; its one JSON line
 // is parsed for the median step time.
 #pragma once
 
