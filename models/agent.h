@@ -22,7 +22,7 @@
 namespace rls::models {
 
 enum class TargetUpdate : uint8_t { kStatic = 0, kAdaptive = 1 };
-// How the adaptive rule reduces the minibatch (REFERENCE.md): summed Huber <= threshold (the
+// How the adaptive rule reduces the minibatch (docs/DESIGN.md): summed Huber <= threshold (the
 // paper's Eq. 2 as the code reduces it), sqrt(summed Huber) < threshold (what the code tests),
 // or mean of (Q - y)^2 / 2 <= threshold.
 enum class AdaptiveRule : uint8_t { kSum = 0, kCode = 1, kMean = 2 };

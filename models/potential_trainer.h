@@ -1,5 +1,5 @@
 // Supervised training of the potential network P on a teacher's demonstrations (paper Sec. III,
-// REFERENCE.md): targets are one-hot teacher actions, the output stays linear, the loss is the
+// docs/DESIGN.md): targets are one-hot teacher actions, the output stays linear, the loss is the
 // mean squared error (Lasagne's squared_error then mean: over the batch AND the actions), and the
 // optimiser is Nesterov momentum SGD, batch 32, 50 epochs over the demonstrations reshuffled each
 // epoch. P is frozen afterwards; its max over actions is the shaping potential.

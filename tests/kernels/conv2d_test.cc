@@ -156,7 +156,7 @@ Conv2dShape make(int batch, int h, int w, int c, int out_c, int kh, int kw, int 
   return s;
 }
 
-// The Nature-DQN layers (REFERENCE.md, Table I).
+// The Nature-DQN layers (docs/DESIGN.md; the paper's Table I).
 Conv2dShape dqn_conv1(int batch) {
   return make(batch, 84, 84, 1, 32, 8, 8, 4, 0);
 }
