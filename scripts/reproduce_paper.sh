@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs the issue-13 queue: the paper's Figs. 3-6 at the paper's protocol, 3 seeds, in priority
+# Runs the paper's Figs. 3-6 at the paper's protocol, 3 seeds, as one queue in priority
 # order, two runs at a time, with every run's checkpoint in WORK_DIR (outside the repository), and
 # copies each run's small files (scores.csv, summary.json, args) into results/paper/ as it goes.
 #
@@ -17,7 +17,7 @@
 # 1,000,000, replay start 500, batch 32, a gradient step every 4 steps, gamma 0.99, centred
 # RMSProp 0.00025, adaptive rule `sum` (0.02), a 100-step greedy test after every epoch.
 #
-# The queue (issue 13), in this order:
+# The queue, in this order:
 #   1. fig4 15x15 to 200 epochs, fig4 30x30 to 300
 #   2. fig6 30x30 to 300, fig6 15x15 to 200
 #   3. fig3 and fig5 on 15x15 to 200

@@ -256,7 +256,7 @@ add_test(NAME cli.scaleout.slurm
 set_tests_properties(cli.scaleout.parallel cli.scaleout.slurm PROPERTIES LABELS "tools;slow"
                      TIMEOUT 900)
 set_tests_properties(cli.scaleout.slurm PROPERTIES SKIP_RETURN_CODE 77)
-# scripts/reproduce_paper.sh (the issue-13 queue) on a tiny budget, in a temporary folder.
+# scripts/reproduce_paper.sh (the paper's Figs. 3-6 as one queue) on a tiny budget, in a temporary folder.
 add_test(NAME scripts.reproduce_paper_tiny
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_paper_test.sh $<TARGET_FILE:rlshape-sim>)
 set_tests_properties(scripts.reproduce_paper_tiny PROPERTIES LABELS "tools;slow" TIMEOUT 900)

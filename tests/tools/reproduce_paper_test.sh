@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# scripts/reproduce_paper.sh on a tiny budget (1 seed, epochs of 100 steps): the whole issue-13
-# queue runs in its order; a SIGTERM stops it cleanly (exit 130, the running trains checkpoint, no
+# scripts/reproduce_paper.sh on a tiny budget (1 seed, epochs of 100 steps): the whole queue
+# runs in its order; a SIGTERM stops it cleanly (exit 130, the running trains checkpoint, no
 # process is left, and results/ holds the epochs they wrote though no periodic copy ran); run again
 # it resumes and finishes, two trains at a time across items, 30x30's telling curves first; results/
 # then holds every run's small files and an overview per figure with its three grids; a third run
