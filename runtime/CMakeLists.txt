@@ -1,6 +1,7 @@
 add_library(rls_runtime STATIC
   arena.cc
   crc32.cc
+  npy_file.cc
   plan.cc
   status.cc
   weight_file.cc

@@ -7,3 +7,6 @@ rls_add_test(runtime_tests LABEL runtime
 if(TARGET rls_export)
   rls_add_test(weight_file_tests LABEL runtime SOURCES weight_file_test.cc LIBS rls_export)
 endif()
+
+# The .npy reader and writer, on files the test writes into a temporary folder.
+rls_add_test(npy_file_tests LABEL runtime SOURCES npy_file_test.cc LIBS rls_host)

@@ -37,6 +37,18 @@ rls_target_defaults(sim_image_tests)
 add_test(NAME sim_image_tests COMMAND sim_image_tests)
 set_tests_properties(sim_image_tests PROPERTIES LABELS "tools;env" TIMEOUT 120)
 
+# The demonstration folder of `train --demos` and `record`, compiled straight from tools/sim.
+add_executable(sim_demo_folder_tests
+  demo_folder_test.cc
+  ${PROJECT_SOURCE_DIR}/tools/sim/demo_folder.cc
+  $<TARGET_OBJECTS:rls_heap_guard>)
+target_link_libraries(sim_demo_folder_tests PRIVATE rls_host rls_runtime GTest::gtest
+                      rls_test_main)
+target_include_directories(sim_demo_folder_tests PRIVATE ${PROJECT_SOURCE_DIR})
+rls_target_defaults(sim_demo_folder_tests)
+gtest_discover_tests(sim_demo_folder_tests PROPERTIES LABELS tools TIMEOUT 120
+                     DISCOVERY_TIMEOUT 60)
+
 set(RLS_CLI_OUT ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
 file(MAKE_DIRECTORY ${RLS_CLI_OUT})
 
@@ -232,6 +244,29 @@ rls_cli_test(experiment.collect_not_an_experiment EXIT 2 ONE_LINE_ERROR STDERR "
 rls_cli_test(experiment.emit_commands EXIT 0
              ARGS "experiment fig3 --grid 5 --seeds 2 --epochs 3 --emit-commands --out ${RLS_CLI_OUT}/e"
              STDOUT "train --grid 5 --epochs 3 .*static-100/seed2")
+
+# Recorded demonstrations (issue 26): record's bad flags, then whole runs: bad folders refused
+# before the run folder exists, the recording trains exactly as the teacher does, and NumPy
+# reads record's files and writes files train reads (fails without a python3 that has numpy).
+rls_cli_test(record.help EXIT 0 ARGS "record --help" STDOUT "--episodes E")
+rls_cli_test(record.bad_episodes EXIT 2 ONE_LINE_ERROR STDERR "--episodes .*1\\.\\.1000"
+             ARGS "record --episodes 0 --out ${RLS_CLI_OUT}/never")
+rls_cli_test(record.bad_grid EXIT 2 ONE_LINE_ERROR STDERR "--grid .*2\\.\\.1000"
+             ARGS "record --grid 1 --out ${RLS_CLI_OUT}/never")
+rls_cli_test(record.missing_out EXIT 2 ONE_LINE_ERROR STDERR "--out DIR is required"
+             ARGS "record --grid 5")
+rls_cli_test(train.help_demos EXIT 0 ARGS "train --help" STDOUT "--demos DIR")
+add_test(NAME cli.demos.refused
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demos_refused_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/demos-refused)
+add_test(NAME cli.demos.teacher_equivalence
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demos_teacher_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/demos-teacher)
+add_test(NAME cli.demos.numpy
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demos_numpy_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/demos_numpy.py ${RLS_CLI_OUT}/demos-numpy)
+set_tests_properties(cli.demos.refused cli.demos.teacher_equivalence cli.demos.numpy
+                     PROPERTIES LABELS tools TIMEOUT 600)
 
 # Whole runs: a tiny experiment's CSV and SVG, and a run stopped by SIGINT then resumed.
 add_test(NAME cli.experiment.tiny

@@ -16,6 +16,7 @@ add_executable(rlshape-bench
   report_json.cc
   ${PROJECT_SOURCE_DIR}/tools/sim/flags.cc
   ${PROJECT_SOURCE_DIR}/tools/sim/run_options.cc
+  ${PROJECT_SOURCE_DIR}/tools/sim/demo_folder.cc
   ${PROJECT_SOURCE_DIR}/tools/sim/kernel_choice.cc
 )
 target_link_libraries(rlshape-bench PRIVATE rls_export rls_models rls_env rls_threads)

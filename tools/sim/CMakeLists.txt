@@ -17,6 +17,9 @@ add_executable(rlshape-sim
   svg_plot.cc
   eval_command.cc
   demo_command.cc
+  record_command.cc
+  demo_folder.cc
+  demo_run.cc
   ${PROJECT_SOURCE_DIR}/tools/export/run_loader.cc
   $<TARGET_OBJECTS:rls_heap_guard>
 )

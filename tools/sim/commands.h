@@ -10,5 +10,6 @@ int plan_main(int argc, char** argv);
 int experiment_main(int argc, char** argv);
 int eval_main(int argc, char** argv);
 int demo_main(int argc, char** argv);
+int record_main(int argc, char** argv);
 
 }  // namespace rls::sim

@@ -14,6 +14,8 @@ struct Command {
 const Command kCommands[] = {
     {"demo", rls::sim::demo_main, "the 5x5 demo: shaping vs plain DQN, plot, sheet and weights"},
     {"train", rls::sim::train_main, "train a DQN agent (with or without shaping) on the grid"},
+    {"record", rls::sim::record_main,
+     "write the teacher's demonstrations as NumPy files (frames.npy, actions.npy)"},
     {"plan", rls::sim::plan_main, "print the memory plan of a training run without running it"},
     {"experiment", rls::sim::experiment_main,
      "run every curve of a paper figure over seeds, then the CSV and the SVG plot"},

@@ -156,8 +156,14 @@ std::string run_identity(const RunOptions& o) {
      << " gamma=" << real_text(a.gamma)
      << " optimizer=" << (a.q_optimizer.kind == models::OptimizerKind::kAdam ? "adam" : "rmsprop")
      << " lr=" << real_text(a.q_optimizer.learning_rate)
-     << " init_q_from_p=" << (a.init_q_from_p ? "on" : "off") << " demos=" << o.demo_episodes
-     << " p_epochs=" << a.potential.epochs;
+     << " init_q_from_p=" << (a.init_q_from_p ? "on" : "off") << " demos=";
+  // Recorded demonstrations by content (pairs and CRCs), not by where the folder is.
+  if (o.demos.empty()) {
+    id << o.demo_episodes;
+  } else {
+    id << "npy:" << o.demo_pairs << ':' << o.demo_frames_crc32 << ',' << o.demo_actions_crc32;
+  }
+  id << " p_epochs=" << a.potential.epochs;
   return id.str();
 }
 

@@ -1,6 +1,10 @@
 #include "tools/sim/run_options.h"
 
+#include <cctype>
+#include <string>
+
 #include "env/demonstrations.h"
+#include "tools/sim/demo_folder.h"
 #include "tools/sim/kernel_choice.h"
 
 namespace rls::sim {
@@ -38,19 +42,33 @@ std::vector<FlagSpec> run_flag_specs(bool with_output_flags) {
     specs.push_back({"resume-or-start", nullptr,
                      "resume from the checkpoint in --out if there is one, else start the run"});
     specs.push_back({"quiet", nullptr, "print nothing but errors"});
+    specs.push_back({"demos", "DIR",
+                     "P learns from DIR/frames.npy and DIR/actions.npy instead of the teacher"});
+    specs.push_back({"demos-pairs", "N",
+                     "the pairs --demos must hold (the run's args record it; --resume checks it)"});
+    specs.push_back({"demos-crc32", "F,A",
+                     "CRC32 of frames.npy and actions.npy that --demos must have (recorded "
+                     "likewise)"});
   }
   return specs;
 }
 
 std::vector<models::CheckpointField> checkpoint_task_fields(const RunOptions& options) {
   // Not the thread count: results do not depend on it, so a run may resume with another.
-  return {
+  std::vector<models::CheckpointField> fields = {
       {"grid_size", static_cast<double>(options.grid.size)},
       {"steps_per_epoch", static_cast<double>(options.protocol.steps_per_epoch)},
       {"test_steps", static_cast<double>(options.protocol.test_steps)},
       {"demo_episodes", static_cast<double>(options.demo_episodes)},
       {"p_epochs", static_cast<double>(options.agent.potential.epochs)},
   };
+  // Only runs from --demos carry these, so the teacher's runs keep their checkpoints' fields.
+  if (!options.demos.empty()) {
+    fields.push_back({"demo_pairs", static_cast<double>(options.demo_pairs)});
+    fields.push_back({"demo_frames_crc32", static_cast<double>(options.demo_frames_crc32)});
+    fields.push_back({"demo_actions_crc32", static_cast<double>(options.demo_actions_crc32)});
+  }
+  return fields;
 }
 
 std::string target_update_text(const models::AgentConfig& agent) {
@@ -59,6 +77,57 @@ std::string target_update_text(const models::AgentConfig& agent) {
   }
   return std::string("adaptive(") + models::adaptive_rule_name(agent.adaptive_rule) + ")";
 }
+
+namespace {
+
+// "1a2b3c4d,5e6f7a8b": eight hex digits for each file.
+bool parse_crc_pair(const std::string& text, uint32_t* frames, uint32_t* actions) {
+  if (text.size() != 17 || text[8] != ',') return false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (i != 8 && !std::isxdigit(static_cast<unsigned char>(text[i]))) return false;
+  }
+  *frames = static_cast<uint32_t>(std::stoul(text.substr(0, 8), nullptr, 16));
+  *actions = static_cast<uint32_t>(std::stoul(text.substr(9), nullptr, 16));
+  return true;
+}
+
+// --demos and its recorded companions: the folder, its pair count (from the run's record, else
+// from the two headers) and the CRCs when recorded. Files are read whole later, by train.
+bool read_demo_options(const Flags& flags, RunOptions& o) {
+  for (const char* companion : {"demos-pairs", "demos-crc32"}) {
+    if (flags.has(companion) && !flags.has("demos")) {
+      return flags.error(companion, "needs --demos DIR");
+    }
+  }
+  if (!flags.has("demos")) return true;
+  if (flags.has("demo-episodes")) {
+    return flags.error("demos", "and --demo-episodes both choose P's demonstrations: give one");
+  }
+  if (!models::uses_potential(o.agent)) {
+    return flags.error("demos", "needs --shaping on: without shaping P is not trained");
+  }
+  const std::string given = flags.text("demos", "");
+  if (given.empty()) return flags.error("demos", "needs a folder");
+  o.demos = given;
+  o.demo_episodes = 0;
+  if (flags.has("demos-pairs")) {
+    if (!flags.integer("demos-pairs", 1, kMaxDemoPairs, 1, &o.demo_pairs)) return false;
+  } else {
+    const Status status = read_demo_pairs(o.demos, &o.demo_pairs);
+    if (!status.ok()) return flags.error("demos", given + ": " + status.message());
+  }
+  if (flags.has("demos-crc32")) {
+    if (!parse_crc_pair(flags.text("demos-crc32", ""), &o.demo_frames_crc32,
+                        &o.demo_actions_crc32)) {
+      return flags.error("demos-crc32", "'" + flags.text("demos-crc32", "") +
+                                            "' is not two CRC32s in hex (1a2b3c4d,5e6f7a8b)");
+    }
+    o.demo_crc32_known = true;
+  }
+  return true;
+}
+
+}  // namespace
 
 bool read_run_options(const Flags& flags, RunOptions* options) {
   RunOptions& o = *options;
@@ -138,7 +207,10 @@ bool read_run_options(const Flags& flags, RunOptions* options) {
   a.replay.frame_capacity = o.grid.size * o.grid.size;
   a.actions = kGridActionCount;
   a.max_demonstrations = 0;
-  if (models::uses_potential(a)) {
+  if (!read_demo_options(flags, o)) return false;
+  if (!o.demos.empty()) {
+    a.max_demonstrations = static_cast<int32_t>(o.demo_pairs);
+  } else if (models::uses_potential(a)) {
     GridNav grid;
     if (!GridNav::create(o.grid, &grid).ok()) return flags.error("grid", "is not a valid grid");
     const int64_t pairs = demonstration_pair_count(grid, o.demo_episodes);

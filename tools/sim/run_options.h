@@ -23,7 +23,15 @@ struct RunOptions {
   // --kernels as given ("" when not): checked by read_run_options, applied by the command before
   // it plans (apply_kernel_choice, which also reads RLS_KERNELS).
   std::string kernels;
-  int32_t demo_episodes = 5;
+  int32_t demo_episodes = 5;  // 0 when P learns from --demos
+  // --demos DIR (empty: the teacher's episodes; train makes it absolute), the pairs it holds and
+  // the CRC32 of its two files: read from the files, or taken from the run's args
+  // (--demos-pairs, --demos-crc32), which train checks against the files.
+  std::string demos;
+  int64_t demo_pairs = 0;
+  bool demo_crc32_known = false;
+  uint32_t demo_frames_crc32 = 0;
+  uint32_t demo_actions_crc32 = 0;
   std::string out;
   bool resume = false;
   bool quiet = false;

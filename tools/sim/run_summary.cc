@@ -8,6 +8,7 @@
 
 #include "kernels/kernel_path.h"
 #include "kernels/kernel_table.h"
+#include "tools/sim/demo_folder.h"
 
 namespace rls::sim {
 namespace {
@@ -63,8 +64,18 @@ bool write_summary(const std::string& path, const RunRecord& run) {
        << "\",\n"
        << "  \"learning_rate\": " << real_text(a.q_optimizer.learning_rate) << ",\n"
        << "  \"init_q_from_p\": " << (a.init_q_from_p ? "true" : "false") << ",\n"
-       << "  \"demo_episodes\": " << o.demo_episodes << ",\n"
-       << "  \"epochs_completed\": " << run.protocol.epoch << ",\n"
+       << "  \"demo_episodes\": ";
+  // A run from recorded demonstrations names the set: its folder, pairs and the two files' CRCs.
+  if (o.demos.empty()) {
+    json << o.demo_episodes << ",\n";
+  } else {
+    json << "null,\n"
+         << "  \"demos\": \"" << json_escape(o.demos) << "\",\n"
+         << "  \"demo_pairs\": " << o.demo_pairs << ",\n"
+         << "  \"demo_frames_crc32\": \"" << crc32_text(o.demo_frames_crc32) << "\",\n"
+         << "  \"demo_actions_crc32\": \"" << crc32_text(o.demo_actions_crc32) << "\",\n";
+  }
+  json << "  \"epochs_completed\": " << run.protocol.epoch << ",\n"
        << "  \"final_score\": " << run.protocol.score << ",\n"
        << "  \"first_success_epoch\": ";
   if (run.protocol.first_success_epoch < 0) {

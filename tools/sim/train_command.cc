@@ -29,6 +29,8 @@
 #include "runtime/posix_file.h"
 #include "runtime/thread_pool.h"
 #include "tools/sim/commands.h"
+#include "tools/sim/demo_folder.h"
+#include "tools/sim/demo_run.h"
 #include "tools/sim/flags.h"
 #include "tools/sim/kernel_choice.h"
 #include "tools/sim/run_dir.h"
@@ -42,7 +44,7 @@ constexpr const char* kCommand = "rlshape-sim train";
 constexpr const char* kUsage =
     "rlshape-sim train [--grid N] [--shaping on|off] [--target-update adaptive|K] "
     "[--adaptive-rule sum|code|mean] [--eps-start E] [--epochs N] [--steps-per-epoch S] "
-    "[--seed S] [--threads T] [--kernels avx512|avx2|scalar] --out DIR "
+    "[--seed S] [--threads T] [--kernels avx512|avx2|scalar] [--demos DIR] --out DIR "
     "[--resume|--resume-or-start]";
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -80,15 +82,24 @@ bool file_exists(const std::string& path) {
   return ::stat(path.c_str(), &info) == 0 && S_ISREG(info.st_mode);
 }
 
-// The run's flags, one "name=value" a line, so --resume can take them back.
-bool save_arguments(const Flags& flags, const std::string& path) {
+// The run's flags, one "name=value" a line, so --resume can take them back; `recorded` replaces
+// or adds flags whose values the run settled (the demonstrations' folder, pairs and CRCs).
+bool save_arguments(const Flags& flags,
+                    const std::vector<std::pair<std::string, std::string>>& recorded,
+                    const std::string& path) {
   std::ofstream out(path + ".tmp");
   for (const auto& [name, value] : flags.given()) {
-    if (name == "resume" || name == "resume-or-start" || name == "quiet" || name == "out") {
+    bool replaced = false;
+    for (const auto& entry : recorded)
+      replaced |= entry.first == name;
+    if (replaced || name == "resume" || name == "resume-or-start" || name == "quiet" ||
+        name == "out") {
       continue;
     }
     out << name << '=' << value << '\n';
   }
+  for (const auto& [name, value] : recorded)
+    out << name << '=' << value << '\n';
   out.close();
   return out && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
 }
@@ -232,6 +243,15 @@ int train_main(int argc, char** argv) {
     return 2;
   }
 
+  // Recorded demonstrations are read whole before the run folder is touched: a bad file, or a set
+  // that differs from the one a resumed run was started with, stops here with exit 2.
+  DemoFolder demos;
+  std::vector<std::pair<std::string, std::string>> recorded;
+  if (!options.demos.empty()) {
+    if (!check_run_demos(kCommand, flags, options, &demos)) return 2;
+    recorded = demo_arguments(demos);
+  }
+
   bool exists = false;
   const bool free = directory_is_free(out_dir, flags.has("resume-or-start"), &exists);
   if (!options.resume && !free) {
@@ -260,7 +280,7 @@ int train_main(int argc, char** argv) {
     }
     return 0;
   }
-  if (!options.resume && !save_arguments(flags, args_path)) {
+  if (!options.resume && !save_arguments(flags, recorded, args_path)) {
     std::fprintf(stderr, "%s: cannot write %s\n", kCommand, args_path.c_str());
     return 1;
   }
@@ -376,9 +396,19 @@ int train_main(int argc, char** argv) {
 
   if (!options.resume && models::uses_potential(options.agent)) {
     int32_t count = 0;
-    status = collect_demonstrations(grid, options.demo_episodes, agent->demonstration_frames(),
-                                    agent->demonstration_actions(),
-                                    options.agent.max_demonstrations, &count);
+    if (options.demos.empty()) {
+      status = collect_demonstrations(grid, options.demo_episodes, agent->demonstration_frames(),
+                                      agent->demonstration_actions(),
+                                      options.agent.max_demonstrations, &count);
+    } else {
+      status = load_demo_folder(demos, options.agent.actions, agent->demonstration_frames(),
+                                agent->demonstration_actions(), options.agent.max_demonstrations);
+      count = static_cast<int32_t>(demos.pairs);
+      if (!status.ok()) {
+        std::fprintf(stderr, "%s: --demos %s: %s\n", kCommand, demos.dir.c_str(), status.message());
+        return 1;
+      }
+    }
     if (status.ok()) status = agent->train_potential(count, &run.potential);
     if (!status.ok()) {
       std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
@@ -386,8 +416,10 @@ int train_main(int argc, char** argv) {
     }
     run.potential_reported = true;
     if (!options.quiet) {
-      std::printf("P trained on %d demonstration pairs: loss %.6f, teacher agreement %.1f%%\n",
-                  run.potential.samples, static_cast<double>(run.potential.final_loss),
+      std::printf("P trained on %d %s pairs: loss %.6f, %s agreement %.1f%%\n",
+                  run.potential.samples, options.demos.empty() ? "demonstration" : "recorded",
+                  static_cast<double>(run.potential.final_loss),
+                  options.demos.empty() ? "teacher" : "recorded-action",
                   100.0 * static_cast<double>(run.potential.teacher_agreement));
       std::fflush(stdout);
     }

@@ -1,0 +1,215 @@
+#include "tools/sim/demo_folder.h"
+
+#include <sys/stat.h>
+
+#include <climits>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "runtime/crc32.h"
+#include "runtime/environment.h"
+#include "runtime/npy_file.h"
+#include "runtime/posix_file.h"
+
+namespace rls::sim {
+namespace {
+
+// Checksums a file as it is read, so the CRC costs no second pass.
+class CrcSource final : public ByteSource {
+ public:
+  explicit CrcSource(ByteSource& inner) : inner_(inner) {}
+  Status read(void* data, size_t bytes) override {
+    RLS_RETURN_IF_ERROR(inner_.read(data, bytes));
+    crc_ = crc32(data, bytes, crc_);
+    return Status::Ok();
+  }
+  uint32_t crc() const { return crc_; }
+
+ private:
+  ByteSource& inner_;
+  uint32_t crc_ = 0;
+};
+
+Status in_file(const char* name, const Status& status) {
+  if (status.ok()) return status;
+  return Status::Error(status.code(), "%s: %s", name, status.message());
+}
+
+void dtype_text(const NpyHeader& h, char* out, size_t size) {
+  std::snprintf(out, size, "%c%c%u", h.byte_order, h.kind, h.item_bytes);
+}
+
+// One of the folder's two files, open and read up to its data.
+struct DemoFile {
+  const char* name = nullptr;
+  FileReader reader;
+  CrcSource source{reader};
+  NpyHeader header;
+
+  Status open(const char* path, const char* file_name) {
+    name = file_name;
+    RLS_RETURN_IF_ERROR(in_file(name, reader.open(path)));
+    return in_file(name, read_npy_header(source, &header));
+  }
+};
+
+// The two headers: each array's dtype and shape, then the pair count they agree on, then the
+// sizes (after the meaning, so that a wrong dtype is named as such, not as a wrong size).
+Status check_headers(DemoFile& frames, DemoFile& actions, int64_t* pairs) {
+  const NpyHeader& f = frames.header;
+  const NpyHeader& a = actions.header;
+  char dtype[16];
+  char shape[160];
+  if (f.kind != 'u' || f.item_bytes != 1) {
+    dtype_text(f, dtype, sizeof(dtype));
+    return Status::Error(StatusCode::kDataLoss,
+                         "%s: dtype '%s', expected '|u1' (uint8 pixels, 0 = black)", frames.name,
+                         dtype);
+  }
+  if (f.rank != 3 || f.shape[1] != kFrameSide || f.shape[2] != kFrameSide) {
+    format_npy_shape(f.shape, f.rank, shape, sizeof(shape));
+    return Status::Error(StatusCode::kDataLoss, "%s: shape %s, expected (n, %d, %d)", frames.name,
+                         shape, kFrameSide, kFrameSide);
+  }
+  if (a.rank != 1) {
+    format_npy_shape(a.shape, a.rank, shape, sizeof(shape));
+    return Status::Error(StatusCode::kDataLoss, "%s: shape %s, expected (n,)", actions.name, shape);
+  }
+  if (f.shape[0] != a.shape[0]) {
+    return Status::Error(StatusCode::kDataLoss, "%s holds %s frames but %s holds %s actions",
+                         frames.name, grouped(f.shape[0]).text, actions.name,
+                         grouped(a.shape[0]).text);
+  }
+  if (f.shape[0] == 0) {
+    return Status::Error(StatusCode::kDataLoss, "%s and %s hold 0 pairs; P needs at least 1",
+                         frames.name, actions.name);
+  }
+  if (f.shape[0] > static_cast<uint64_t>(kMaxDemoPairs)) {
+    return Status::Error(StatusCode::kOutOfRange, "%s holds %s pairs, more than the %s a run holds",
+                         frames.name, grouped(f.shape[0]).text, grouped(kMaxDemoPairs).text);
+  }
+  RLS_RETURN_IF_ERROR(in_file(frames.name, check_npy_file_size(f, frames.reader.size())));
+  RLS_RETURN_IF_ERROR(in_file(actions.name, check_npy_file_size(a, actions.reader.size())));
+  *pairs = static_cast<int64_t>(f.shape[0]);
+  return Status::Ok();
+}
+
+std::string file_in(const std::string& dir, const char* name) {
+  return dir.empty() || dir.back() == '/' ? dir + name : dir + "/" + name;
+}
+
+Status open_both(const std::string& frames_path, const std::string& actions_path, DemoFile& frames,
+                 DemoFile& actions, int64_t* pairs) {
+  RLS_RETURN_IF_ERROR(frames.open(frames_path.c_str(), kDemoFramesFile));
+  RLS_RETURN_IF_ERROR(actions.open(actions_path.c_str(), kDemoActionsFile));
+  return check_headers(frames, actions, pairs);
+}
+
+// Actions, checked element by element, into out[0..pairs).
+Status read_actions(DemoFile& actions, int64_t pairs, int action_count, int32_t* out) {
+  return in_file(actions.name,
+                 npy_read_integers(actions.source, actions.header, static_cast<uint64_t>(pairs), 0,
+                                   action_count - 1, out));
+}
+
+// A file read again after startup must be the one checked before it.
+Status same_crc(const DemoFile& file, uint32_t checked) {
+  if (file.source.crc() == checked) return Status::Ok();
+  return Status::Error(StatusCode::kDataLoss,
+                       "%s changed after it was checked: CRC32 %08x, checked as %08x", file.name,
+                       file.source.crc(), checked);
+}
+
+}  // namespace
+
+std::string crc32_text(uint32_t crc) {
+  char text[16];
+  std::snprintf(text, sizeof(text), "%08x", crc);
+  return text;
+}
+
+Status read_demo_pairs(const std::string& dir, int64_t* pairs) {
+  DemoFile frames, actions;
+  return open_both(file_in(dir, kDemoFramesFile), file_in(dir, kDemoActionsFile), frames, actions,
+                   pairs);
+}
+
+Status check_demo_folder(const std::string& dir, int action_count, DemoFolder* folder) {
+  DemoFolder result;
+  // Recorded with symlinks resolved, so a resumed run finds the same files from anywhere.
+  char resolved[PATH_MAX];
+  result.dir = ::realpath(dir.c_str(), resolved) != nullptr ? std::string(resolved) : dir;
+  result.frames_path = file_in(result.dir, kDemoFramesFile);
+  result.actions_path = file_in(result.dir, kDemoActionsFile);
+  DemoFile frames, actions;
+  RLS_RETURN_IF_ERROR(
+      open_both(result.frames_path, result.actions_path, frames, actions, &result.pairs));
+  // Pixels need no check (every byte is a grey level); they are read for the CRC.
+  std::vector<uint8_t> chunk(size_t{1} << 16);
+  for (uint64_t left = frames.header.data_bytes; left > 0;) {
+    const size_t bytes = left < chunk.size() ? static_cast<size_t>(left) : chunk.size();
+    RLS_RETURN_IF_ERROR(in_file(frames.name, frames.source.read(chunk.data(), bytes)));
+    left -= bytes;
+  }
+  std::vector<int32_t> values(static_cast<size_t>(result.pairs));
+  RLS_RETURN_IF_ERROR(read_actions(actions, result.pairs, action_count, values.data()));
+  result.frames_crc32 = frames.source.crc();
+  result.actions_crc32 = actions.source.crc();
+  *folder = result;
+  return Status::Ok();
+}
+
+Status load_demo_folder(const DemoFolder& folder, int action_count, uint8_t* frames_out,
+                        int32_t* actions_out, int64_t capacity) {
+  DemoFile frames, actions;
+  int64_t pairs = 0;
+  RLS_RETURN_IF_ERROR(open_both(folder.frames_path, folder.actions_path, frames, actions, &pairs));
+  if (pairs != folder.pairs || pairs > capacity) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "%s holds %s pairs now, %s when it was checked (room for %s)", frames.name,
+                         grouped(static_cast<uint64_t>(pairs)).text,
+                         grouped(static_cast<uint64_t>(folder.pairs)).text,
+                         grouped(static_cast<uint64_t>(capacity)).text);
+  }
+  RLS_RETURN_IF_ERROR(in_file(
+      frames.name, frames.source.read(frames_out, static_cast<size_t>(frames.header.data_bytes))));
+  RLS_RETURN_IF_ERROR(read_actions(actions, pairs, action_count, actions_out));
+  RLS_RETURN_IF_ERROR(same_crc(frames, folder.frames_crc32));
+  return same_crc(actions, folder.actions_crc32);
+}
+
+Status write_demo_folder(const std::string& dir, const uint8_t* frames, const int32_t* actions,
+                         int64_t count) {
+  if (count < 1) {
+    return Status::Error(StatusCode::kInvalidArgument, "no demonstration pairs to write");
+  }
+  const std::string paths[2] = {file_in(dir, kDemoFramesFile), file_in(dir, kDemoActionsFile)};
+  for (const std::string& path : paths) {
+    struct stat info;
+    if (::stat(path.c_str(), &info) == 0) {
+      return Status::Error(StatusCode::kFailedPrecondition, "%s exists; not replacing it",
+                           path.c_str());
+    }
+  }
+  const uint64_t frame_shape[3] = {static_cast<uint64_t>(count), kFrameSide, kFrameSide};
+  const uint64_t action_shape[1] = {static_cast<uint64_t>(count)};
+  AtomicFileWriter frames_file, actions_file;
+  RLS_RETURN_IF_ERROR(frames_file.open(paths[0].c_str()));
+  RLS_RETURN_IF_ERROR(write_npy_header(frames_file, "|u1", frame_shape, 3, nullptr));
+  RLS_RETURN_IF_ERROR(frames_file.write(frames, static_cast<size_t>(count) * kFrameBytes));
+  RLS_RETURN_IF_ERROR(actions_file.open(paths[1].c_str()));
+  RLS_RETURN_IF_ERROR(write_npy_header(actions_file, "<i4", action_shape, 1, nullptr));
+  // Little-endian whatever the host: the header says '<'.
+  std::vector<uint8_t> bytes(static_cast<size_t>(count) * 4);
+  for (size_t i = 0; i < static_cast<size_t>(count); ++i) {
+    const uint32_t v = static_cast<uint32_t>(actions[i]);
+    for (size_t b = 0; b < 4; ++b)
+      bytes[4 * i + b] = static_cast<uint8_t>(v >> (8 * b));
+  }
+  RLS_RETURN_IF_ERROR(actions_file.write(bytes.data(), bytes.size()));
+  RLS_RETURN_IF_ERROR(frames_file.commit());
+  return actions_file.commit();
+}
+
+}  // namespace rls::sim
