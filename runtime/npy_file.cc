@@ -50,10 +50,6 @@ struct Cursor {
   size_t offset() const { return static_cast<size_t>(at - start); }
 };
 
-Status header_error(const char* format, const char* detail) {
-  return Status::Error(StatusCode::kDataLoss, format, detail);
-}
-
 // A quoted Python string without escapes (NumPy's keys and type strings have none).
 Status parse_string(Cursor& c, char* out, size_t size) {
   const char quote = c.peek();
@@ -81,30 +77,39 @@ Status parse_string(Cursor& c, char* out, size_t size) {
 
 // A type string such as '<i2': byte order, kind, size in bytes.
 Status parse_descr(const char* descr, NpyHeader* h) {
-  if (std::strlen(descr) < 3) return header_error("dtype '%s' is not a NumPy type string", descr);
+  if (std::strlen(descr) < 3)
+    return Status::Error(StatusCode::kDataLoss, "dtype '%s' is not a NumPy type string", descr);
   const char order = descr[0];
   if (order != '<' && order != '>' && order != '|' && order != '=') {
-    return header_error("dtype '%s' has no byte order ('<', '>' or '|')", descr);
+    return Status::Error(StatusCode::kDataLoss, "dtype '%s' has no byte order ('<', '>' or '|')",
+                         descr);
   }
   if (order == '=') {
-    return header_error("dtype '%s': '=' is the writing machine's own byte order, unknown here",
-                        descr);
+    return Status::Error(StatusCode::kDataLoss,
+                         "dtype '%s': '=' is the writing machine's own byte order, unknown here",
+                         descr);
   }
   const char kind = descr[1];
-  if (kind == 'b') return header_error("dtype '%s' is bool; an integer dtype is expected", descr);
+  if (kind == 'b')
+    return Status::Error(StatusCode::kDataLoss, "dtype '%s' is bool; an integer dtype is expected",
+                         descr);
   if (kind != 'u' && kind != 'i') {
-    return header_error("dtype '%s' is not an integer dtype (u1..u8, i1..i8)", descr);
+    return Status::Error(StatusCode::kDataLoss,
+                         "dtype '%s' is not an integer dtype (u1..u8, i1..i8)", descr);
   }
   const char* digits = descr + 2;
   if (digits[0] < '1' || digits[0] > '8' || digits[1] != '\0') {
-    return header_error("dtype '%s' is not an integer of 1, 2, 4 or 8 bytes", descr);
+    return Status::Error(StatusCode::kDataLoss,
+                         "dtype '%s' is not an integer of 1, 2, 4 or 8 bytes", descr);
   }
   const uint32_t bytes = static_cast<uint32_t>(digits[0] - '0');
   if (bytes != 1 && bytes != 2 && bytes != 4 && bytes != 8) {
-    return header_error("dtype '%s' is not an integer of 1, 2, 4 or 8 bytes", descr);
+    return Status::Error(StatusCode::kDataLoss,
+                         "dtype '%s' is not an integer of 1, 2, 4 or 8 bytes", descr);
   }
   if (order == '|' && bytes > 1) {
-    return header_error("dtype '%s': byte order '|' (none) on a multi-byte integer", descr);
+    return Status::Error(StatusCode::kDataLoss,
+                         "dtype '%s': byte order '|' (none) on a multi-byte integer", descr);
   }
   h->byte_order = bytes == 1 ? '|' : order;
   h->kind = kind;
@@ -169,12 +174,14 @@ Status parse_entry(Cursor& c, unsigned* seen, NpyHeader* h) {
   if (std::strcmp(key, "fortran_order") == 0) bit = 2;
   if (std::strcmp(key, "shape") == 0) bit = 4;
   if (bit == 0) {
-    return header_error("header: unexpected key '%s' (expected 'descr', 'fortran_order', 'shape')",
-                        key);
+    return Status::Error(StatusCode::kDataLoss,
+                         "header: unexpected key '%s' (expected 'descr', 'fortran_order', 'shape')",
+                         key);
   }
-  if (*seen & bit) return header_error("header: key '%s' given twice", key);
+  if (*seen & bit) return Status::Error(StatusCode::kDataLoss, "header: key '%s' given twice", key);
   *seen |= bit;
-  if (!c.take(':')) return header_error("header: ':' expected after '%s'", key);
+  if (!c.take(':'))
+    return Status::Error(StatusCode::kDataLoss, "header: ':' expected after '%s'", key);
   if (bit == 1) {
     if (c.peek() == '[') {
       return Status::Error(StatusCode::kDataLoss,
@@ -230,7 +237,8 @@ Status parse_npy_header_text(const char* text, size_t length, NpyHeader* header)
   }
   const char* const keys[] = {"descr", "fortran_order", "shape"};
   for (unsigned i = 0; i < 3; ++i) {
-    if ((seen & (1u << i)) == 0) return header_error("header: no '%s' key", keys[i]);
+    if ((seen & (1u << i)) == 0)
+      return Status::Error(StatusCode::kDataLoss, "header: no '%s' key", keys[i]);
   }
   uint64_t count = 1;
   for (int i = 0; i < h.rank; ++i) {

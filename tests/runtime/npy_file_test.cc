@@ -359,7 +359,7 @@ TEST_F(NpyFileTest, WriterLaysOutTheHeaderAsNumPy) {
     ASSERT_EQ(buffer[i], ' ') << i;
 
   // Round trip through the reader, data and all.
-  Bytes file(buffer, buffer + 0);
+  Bytes file;
   BufferSink third(buffer, sizeof(buffer));
   const uint64_t actions[1] = {3};
   ASSERT_TRUE(write_npy_header(third, "<i4", actions, 1, &bytes).ok());
