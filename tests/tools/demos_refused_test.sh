@@ -2,6 +2,7 @@
 # train --demos refuses a bad folder before anything exists: exit 2, one stderr line naming the
 # file and the number, and no run folder. `record` refuses to replace files. A resumed run refuses
 # a changed set (exit 2, its folder as it was) and continues from the unchanged one.
+# Each refused case runs its train command with --out DIR/run-<case> appended.
 set -euo pipefail
 sim=$1
 dir=$2
@@ -96,4 +97,7 @@ cp "$dir/good/actions.npy" "$dir/resumed/actions.npy"
 grep -q '"epochs_completed": 2,' "$dir/run/summary.json" || { echo "did not resume to 2 epochs"; exit 1; }
 grep -q '"heap_allocations_after_startup": 0,' "$dir/run/summary.json" || { echo "resume allocated"; exit 1; }
 grep -q '"demo_pairs": 6,' "$dir/run/summary.json" || { echo "resumed summary lost demo_pairs"; exit 1; }
+# Shaping off is refused above, but not when P starts Q: then P learns from the recording.
+"$sim" train "${tiny[@]}" --shaping off --init-q-from-p on --demos "$dir/good" --out "$dir/run-init-q"
+grep -q '"p_samples": 6,' "$dir/run-init-q/summary.json" || { echo "init-q-from-p: P did not learn from --demos"; exit 1; }
 echo "demos refused: ok"
