@@ -15,6 +15,7 @@ option(RLS_BUILD_TOOLS "Build the host tools (sim, export, bench)" ON)
 option(RLS_FIRMWARE "Bare-metal build: libraries and firmware only" OFF)
 option(RLS_SANITIZE "Build with ASan + UBSan" OFF)
 
+include(GNUInstallDirs)
 include(cmake/RlsWarnings.cmake)
 
 # Libraries that go into firmware: no exceptions, no RTTI.
@@ -24,6 +25,8 @@ add_subdirectory(runtime)
 add_subdirectory(kernels)
 add_subdirectory(env)
 add_subdirectory(models)
+# Installing the libraries as a CMake package (cmake --install).
+include(cmake/RlsInstall.cmake)
 
 if(NOT RLS_FIRMWARE AND RLS_BUILD_TESTS)
   enable_testing()

@@ -5,7 +5,12 @@ add_library(rls_runtime STATIC
   status.cc
   weight_file.cc
 )
-target_include_directories(rls_runtime PUBLIC ${PROJECT_SOURCE_DIR})
+# Users include "runtime/status.h", "models/agent.h"...: from the source tree here, and from
+# <prefix>/include/rlshape once installed (cmake/RlsInstall.cmake).
+target_include_directories(rls_runtime PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rlshape>)
+# The headers use C++17; a project linking rlshape compiles them as at least that.
+target_compile_features(rls_runtime PUBLIC cxx_std_17)
 rls_embedded_library(rls_runtime)
 
 if(NOT RLS_FIRMWARE)
@@ -18,6 +23,7 @@ if(NOT RLS_FIRMWARE)
 
   # An OBJECT library so the replacement allocator is always linked in, never dropped by the linker.
   add_library(rls_heap_guard OBJECT heap_guard.cc)
-  target_include_directories(rls_heap_guard PUBLIC ${PROJECT_SOURCE_DIR})
+  target_include_directories(rls_heap_guard PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rlshape>)
   rls_target_defaults(rls_heap_guard)
 endif()
