@@ -40,3 +40,18 @@ add_subdirectory(env)
 add_subdirectory(models)
 add_subdirectory(tools)
 add_subdirectory(fuzz)
+
+# rlshape as a package: install this build into a scratch prefix, then configure, build and run
+# tests/consumer (an application that is not part of this build) against it with the same
+# generator and compiler. Host builds only: a cross build's consumer could not run here.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME package.consumer
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                   -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+                   "-DGENERATOR=${CMAKE_GENERATOR}" -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+                   -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
+                   -DBUILD_TYPE=$<CONFIG>
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+  set_tests_properties(package.consumer PROPERTIES LABELS package TIMEOUT 600)
+endif()
