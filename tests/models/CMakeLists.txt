@@ -12,6 +12,11 @@ rls_add_test(models_agent_tests LABEL models TIMEOUT 900
 rls_add_test(models_learning_tests WHOLE LABEL models slow TIMEOUT 900
   SOURCES learning_test.cc
   LIBS rls_models rls_env)
+# The second task: shaped DQN on the example maze (env/maze.h) within 10 epochs of 1,000 steps
+# (under a minute on one core in the release build; labelled as the grid's learning run).
+rls_add_test(models_maze_learning_tests WHOLE LABEL models slow TIMEOUT 900
+  SOURCES maze_learning_test.cc
+  LIBS rls_models rls_env)
 # Inference from rlsw weight files (f32 and int8), the path firmware runs.
 if(TARGET rls_export)
   rls_add_test(models_inference_tests LABEL models SOURCES inference_network_test.cc
