@@ -16,8 +16,8 @@
 // 3. Memory, once, at startup: Agent::plan(config, plan) (add your own blocks to the same Plan),
 //    check plan.status(), take one 64-byte aligned region of plan.total_bytes() (a static array
 //    on a controller), Arena arena(region, bytes), then agent.bind(config, arena), which carves
-//    every block and initialises the networks from config.seed. Agent is large (tens of KB of
-//    inline tables): give it static storage or allocate it at startup, not on a small stack.
+//    every block and initialises the networks from config.seed. Agent holds about 7 KB of
+//    inline tables: give it static storage or allocate it at startup, not on a small stack.
 // 4. Shaping from demonstrations: run your teacher from the start, writing each state's frame
 //    (env.observe) and the teacher's action into agent.demonstration_frames() (kFrameBytes each)
 //    and agent.demonstration_actions(), then agent.train_potential(count, &report). P is frozen
