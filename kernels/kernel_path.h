@@ -32,7 +32,7 @@ size_t cpu_l2_cache_bytes();
 KernelPath best_kernel_path();
 // The path a program starts on: the one RLS_KERNELS names when it is set, valid and available
 // on this CPU (hosted builds only; programs report a bad value themselves, see
-// tools/sim/kernel_choice.h), else best_kernel_path(). Read once.
+// tools/common/kernel_choice.h), else best_kernel_path(). Read once.
 KernelPath default_kernel_path();
 // The path in use (default_kernel_path() unless forced).
 KernelPath active_kernel_path();

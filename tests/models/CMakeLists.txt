@@ -13,9 +13,9 @@ rls_add_test(models_learning_tests WHOLE LABEL models slow TIMEOUT 900
   SOURCES learning_test.cc
   LIBS rls_models rls_env)
 # Inference from rlsw weight files (f32 and int8), the path firmware runs.
-if(TARGET rls_export)
+if(TARGET rls_tools_common)
   rls_add_test(models_inference_tests LABEL models SOURCES inference_network_test.cc
-    LIBS rls_export rls_models rls_env)
+    LIBS rls_tools_common rls_models rls_env)
   # Its W8A16 reference must round as the libraries do (no FMA contraction, RlsWarnings.cmake).
   target_compile_options(models_inference_tests PRIVATE -ffp-contract=off)
 endif()

@@ -16,7 +16,7 @@
 #include "models/network.h"
 #include "runtime/heap_guard.h"
 #include "runtime/rng.h"
-#include "tools/export/rlsw_writer.h"
+#include "tools/common/rlsw_writer.h"
 
 namespace rls::models {
 namespace {

@@ -4,6 +4,6 @@ rls_add_test(runtime_tests LABEL runtime
   LIBS rls_threads)
 
 # The weight file reader, fed by the exporter's writer (a host tool library).
-if(TARGET rls_export)
-  rls_add_test(weight_file_tests LABEL runtime SOURCES weight_file_test.cc LIBS rls_export)
+if(TARGET rls_tools_common)
+  rls_add_test(weight_file_tests LABEL runtime SOURCES weight_file_test.cc LIBS rls_tools_common)
 endif()

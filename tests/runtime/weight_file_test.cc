@@ -13,7 +13,7 @@
 #include "runtime/crc32.h"
 #include "runtime/rng.h"
 #include "runtime/weight_file.h"
-#include "tools/export/rlsw_writer.h"
+#include "tools/common/rlsw_writer.h"
 
 namespace rls {
 namespace {

@@ -12,9 +12,9 @@ if(TARGET rlshape-bench)
 endif()
 
 # Calibrated int8 export: GPTQ rounding and the whole calibration checked through the runtime.
-if(TARGET rls_export)
+if(TARGET rls_tools_common)
   rls_add_test(tools_calibration_tests LABEL tools TIMEOUT 900 SOURCES int8_calibration_test.cc
-    LIBS rls_export rls_models rls_env)
+    LIBS rls_tools_common rls_models rls_env)
 endif()
 
 if(NOT TARGET rlshape-sim)
@@ -153,7 +153,7 @@ foreach(entry ${rls_bad_train_values})
                ARGS "train --${flag} ${value} --out ${RLS_CLI_OUT}/never")
   rls_cli_test(plan.bad.${id} EXIT 2 ONE_LINE_ERROR STDERR "--${flag}" ARGS "plan --${flag} ${value}")
 endforeach()
-# --kernels and RLS_KERNELS (tools/sim/kernel_choice): a bad name is one line naming the flag or
+# --kernels and RLS_KERNELS (tools/common/kernel_choice): a bad name is one line naming the flag or
 # the variable, exit 2, in every program that takes them; a path this CPU lacks likewise.
 rls_cli_test(train.kernels_env_bad EXIT 2 ONE_LINE_ERROR ENV RLS_KERNELS=fast
              STDERR "RLS_KERNELS 'fast' is not one of avx512, avx2, scalar"

@@ -1,4 +1,4 @@
-// Calibrated int8 export (tools/export/int8_calibration.h): GPTQ rounding against plain rounding
+// Calibrated int8 export (tools/common/int8_calibration.h): GPTQ rounding against plain rounding
 // on hand-checkable cases, and the whole calibration on a network, checked with the runtime's
 // InferenceNetwork (the numbers the exporter reports are the ones a controller will compute).
 #include <cmath>
@@ -12,8 +12,8 @@
 #include "models/inference_network.h"
 #include "models/network.h"
 #include "runtime/rng.h"
-#include "tools/export/int8_calibration.h"
-#include "tools/export/rlsw_writer.h"
+#include "tools/common/int8_calibration.h"
+#include "tools/common/rlsw_writer.h"
 
 namespace rls::exporter {
 namespace {

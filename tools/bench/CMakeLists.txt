@@ -1,6 +1,6 @@
 # rlshape-bench: the training step, its GEMMs and one-frame inference timed side by side with
 # OpenBLAS (linked here only, when found) and the PyTorch peer (run as a child process), and
-# epochs of the real training loop (its options parsed by rlshape-sim's own parser, compiled in).
+# epochs of the real training loop (its options parsed by rlshape-sim's own parser, tools/common).
 add_executable(rlshape-bench
   main.cc
   bench_util.cc
@@ -14,11 +14,8 @@ add_executable(rlshape-bench
   torch_peer.cc
   report.cc
   report_json.cc
-  ${PROJECT_SOURCE_DIR}/tools/sim/flags.cc
-  ${PROJECT_SOURCE_DIR}/tools/sim/run_options.cc
-  ${PROJECT_SOURCE_DIR}/tools/sim/kernel_choice.cc
 )
-target_link_libraries(rlshape-bench PRIVATE rls_export rls_models rls_env rls_threads)
+target_link_libraries(rlshape-bench PRIVATE rls_tools_common rls_models rls_env rls_threads)
 target_include_directories(rlshape-bench PRIVATE ${PROJECT_SOURCE_DIR})
 rls_target_defaults(rlshape-bench)
 # The default --torch-anchor is ../shared/anchors/torch_dqn_step.py next to the source tree.

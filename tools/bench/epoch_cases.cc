@@ -15,8 +15,8 @@
 #include "runtime/crc32.h"
 #include "runtime/plan.h"
 #include "runtime/thread_pool.h"
-#include "tools/sim/flags.h"
-#include "tools/sim/run_options.h"
+#include "tools/common/flags.h"
+#include "tools/common/run_options.h"
 
 namespace rls::bench {
 namespace {

@@ -23,7 +23,7 @@
 #include "tools/bench/report.h"
 #include "tools/bench/step_cases.h"
 #include "tools/bench/torch_peer.h"
-#include "tools/sim/kernel_choice.h"
+#include "tools/common/kernel_choice.h"
 
 namespace rls::bench {
 namespace {

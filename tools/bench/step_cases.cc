@@ -16,7 +16,7 @@
 #include "runtime/plan.h"
 #include "runtime/weight_file.h"
 #include "tools/bench/gemm_cases.h"
-#include "tools/export/rlsw_writer.h"
+#include "tools/common/rlsw_writer.h"
 
 namespace rls::bench {
 namespace {

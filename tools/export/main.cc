@@ -14,11 +14,11 @@
 #include "models/network.h"
 #include "runtime/posix_file.h"
 #include "runtime/weight_file.h"
-#include "tools/export/grid_calibration.h"
-#include "tools/export/rlsw_writer.h"
-#include "tools/export/run_loader.h"
-#include "tools/sim/flags.h"
-#include "tools/sim/kernel_choice.h"
+#include "tools/common/flags.h"
+#include "tools/common/grid_calibration.h"
+#include "tools/common/kernel_choice.h"
+#include "tools/common/rlsw_writer.h"
+#include "tools/common/run_loader.h"
 
 namespace rls::exporter {
 namespace {

@@ -1,11 +1,7 @@
 add_executable(rlshape-sim
   main.cc
-  flags.cc
-  run_options.cc
-  run_dir.cc
   run_summary.cc
   experiment_collect.cc
-  kernel_choice.cc
   image_io.cc
   grid_sheet.cc
   render_command.cc
@@ -17,9 +13,8 @@ add_executable(rlshape-sim
   svg_plot.cc
   eval_command.cc
   demo_command.cc
-  ${PROJECT_SOURCE_DIR}/tools/export/run_loader.cc
   $<TARGET_OBJECTS:rls_heap_guard>
 )
-target_link_libraries(rlshape-sim PRIVATE rls_export rls_models rls_env rls_threads)
+target_link_libraries(rlshape-sim PRIVATE rls_tools_common rls_models rls_env rls_threads)
 target_include_directories(rlshape-sim PRIVATE ${PROJECT_SOURCE_DIR})
 rls_target_defaults(rlshape-sim)

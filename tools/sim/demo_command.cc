@@ -14,12 +14,12 @@
 
 #include "env/grid_nav.h"
 #include "runtime/weight_file.h"
-#include "tools/export/grid_calibration.h"
-#include "tools/export/rlsw_writer.h"
-#include "tools/export/run_loader.h"
+#include "tools/common/flags.h"
+#include "tools/common/grid_calibration.h"
+#include "tools/common/rlsw_writer.h"
+#include "tools/common/run_loader.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/experiment.h"
-#include "tools/sim/flags.h"
 #include "tools/sim/grid_sheet.h"
 #include "tools/sim/image_io.h"
 

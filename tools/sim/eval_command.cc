@@ -16,8 +16,8 @@
 #include "runtime/arena.h"
 #include "runtime/plan.h"
 #include "runtime/weight_file.h"
+#include "tools/common/flags.h"
 #include "tools/sim/commands.h"
-#include "tools/sim/flags.h"
 
 namespace rls::sim {
 namespace {

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "tools/common/run_dir.h"
 #include "tools/sim/experiment.h"
-#include "tools/sim/run_dir.h"
 #include "tools/sim/svg_plot.h"
 
 namespace rls::sim {

@@ -21,12 +21,12 @@
 #include <thread>
 #include <vector>
 
+#include "tools/common/flags.h"
+#include "tools/common/run_dir.h"
+#include "tools/common/run_options.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/experiment.h"
 #include "tools/sim/experiment_runs.h"
-#include "tools/sim/flags.h"
-#include "tools/sim/run_dir.h"
-#include "tools/sim/run_options.h"
 
 extern char** environ;
 

@@ -8,8 +8,8 @@
 #include <cstring>
 #include <fstream>
 
+#include "tools/common/run_dir.h"
 #include "tools/sim/experiment.h"
-#include "tools/sim/run_dir.h"
 
 namespace rls::sim {
 namespace {

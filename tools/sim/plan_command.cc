@@ -8,10 +8,10 @@
 #include "models/agent.h"
 #include "runtime/plan.h"
 #include "runtime/thread_pool.h"
+#include "tools/common/flags.h"
+#include "tools/common/kernel_choice.h"
+#include "tools/common/run_options.h"
 #include "tools/sim/commands.h"
-#include "tools/sim/flags.h"
-#include "tools/sim/kernel_choice.h"
-#include "tools/sim/run_options.h"
 
 namespace rls::sim {
 

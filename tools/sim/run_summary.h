@@ -8,7 +8,7 @@
 
 #include "models/agent.h"
 #include "models/protocol.h"
-#include "tools/sim/run_options.h"
+#include "tools/common/run_options.h"
 
 namespace rls::sim {
 

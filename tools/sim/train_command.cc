@@ -28,11 +28,11 @@
 #include "runtime/plan.h"
 #include "runtime/posix_file.h"
 #include "runtime/thread_pool.h"
+#include "tools/common/flags.h"
+#include "tools/common/kernel_choice.h"
+#include "tools/common/run_dir.h"
+#include "tools/common/run_options.h"
 #include "tools/sim/commands.h"
-#include "tools/sim/flags.h"
-#include "tools/sim/kernel_choice.h"
-#include "tools/sim/run_dir.h"
-#include "tools/sim/run_options.h"
 #include "tools/sim/run_summary.h"
 
 namespace rls::sim {

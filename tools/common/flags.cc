@@ -1,4 +1,4 @@
-#include "tools/sim/flags.h"
+#include "tools/common/flags.h"
 
 #include <cerrno>
 #include <cmath>

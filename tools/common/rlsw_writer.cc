@@ -1,4 +1,4 @@
-#include "tools/export/rlsw_writer.h"
+#include "tools/common/rlsw_writer.h"
 
 #include <cmath>
 #include <cstdio>

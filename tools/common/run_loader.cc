@@ -1,4 +1,4 @@
-#include "tools/export/run_loader.h"
+#include "tools/common/run_loader.h"
 
 #include <cstdlib>
 #include <fstream>
@@ -7,8 +7,8 @@
 #include "runtime/arena.h"
 #include "runtime/plan.h"
 #include "runtime/posix_file.h"
-#include "tools/sim/flags.h"
-#include "tools/sim/run_options.h"
+#include "tools/common/flags.h"
+#include "tools/common/run_options.h"
 
 namespace rls::exporter {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/sim/run_options.h"
+#include "tools/common/run_options.h"
 
 namespace rls::sim {
 

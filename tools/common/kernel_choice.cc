@@ -1,4 +1,4 @@
-#include "tools/sim/kernel_choice.h"
+#include "tools/common/kernel_choice.h"
 
 #include <cstdio>
 #include <cstdlib>

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "runtime/status.h"
-#include "tools/export/int8_calibration.h"
+#include "tools/common/int8_calibration.h"
 
 namespace rls::exporter {
 

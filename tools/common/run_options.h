@@ -1,5 +1,6 @@
-// The options of a training run, shared by `train` (which runs it) and `plan` (which prints its
-// memory plan): flag specs, parsing with range checks, and the configs they produce.
+// The options of a training run, shared by `train` (which runs it), `plan` (which prints its
+// memory plan) and everything that reads a run back (the run loader, the bench's epochs): flag
+// specs, parsing with range checks, and the configs they produce.
 #pragma once
 
 #include <cstdint>
@@ -10,7 +11,7 @@
 #include "models/agent.h"
 #include "models/checkpoint.h"
 #include "models/protocol.h"
-#include "tools/sim/flags.h"
+#include "tools/common/flags.h"
 
 namespace rls::sim {
 

@@ -9,7 +9,7 @@
 
 #include "runtime/status.h"
 #include "runtime/weight_file.h"
-#include "tools/export/int8_calibration.h"
+#include "tools/common/int8_calibration.h"
 
 namespace rls::exporter {
 
@@ -34,7 +34,7 @@ Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions,
 Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
                   std::vector<uint8_t>* out);
 
-// int8 rlsw from calibrated integers, scales and biases (tools/export/int8_calibration.h).
+// int8 rlsw from calibrated integers, scales and biases (tools/common/int8_calibration.h).
 Status build_rlsw_calibrated(const float* parameters, int actions, const CalibratedInt8& calibrated,
                              std::vector<uint8_t>* out);
 

@@ -1,7 +1,7 @@
-#include "tools/sim/run_options.h"
+#include "tools/common/run_options.h"
 
 #include "env/demonstrations.h"
-#include "tools/sim/kernel_choice.h"
+#include "tools/common/kernel_choice.h"
 
 namespace rls::sim {
 

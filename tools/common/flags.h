@@ -1,6 +1,6 @@
-// A small command-line parser for rlshape-sim's subcommands: --name value or --name=value, and
-// bare --name for switches. Every error is one line naming the flag and what is allowed; the
-// caller exits 2 on it.
+// A small command-line parser for the tools' commands (rlshape-sim's subcommands, rlshape-export,
+// rlshape-bench): --name value or --name=value, and bare --name for switches. Every error is one
+// line naming the flag and what is allowed; the caller exits 2 on it.
 #pragma once
 
 #include <cstdint>

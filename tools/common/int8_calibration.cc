@@ -1,4 +1,4 @@
-#include "tools/export/int8_calibration.h"
+#include "tools/common/int8_calibration.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "tools/sim/run_dir.h"
+#include "tools/common/run_dir.h"
 
 #include <dirent.h>
 #include <fcntl.h>

@@ -1,10 +1,10 @@
-#include "tools/export/grid_calibration.h"
+#include "tools/common/grid_calibration.h"
 
 #include <algorithm>
 
 #include "env/grid_nav.h"
 #include "runtime/environment.h"
-#include "tools/export/rlsw_writer.h"
+#include "tools/common/rlsw_writer.h"
 
 namespace rls::exporter {
 

@@ -1,0 +1,16 @@
+# What rlshape-sim, rlshape-export and rlshape-bench share: the flag parser, a training run's
+# options and kernel choice, the run directory and its files, loading a trained run, and the
+# weight-file writers (rlsw, int8 calibration). The tools link it; none compiles another's sources.
+add_library(rls_tools_common STATIC
+  flags.cc
+  run_options.cc
+  kernel_choice.cc
+  run_dir.cc
+  run_loader.cc
+  rlsw_writer.cc
+  int8_calibration.cc
+  grid_calibration.cc
+)
+target_link_libraries(rls_tools_common PUBLIC rls_models rls_env rls_kernels rls_runtime rls_host)
+target_include_directories(rls_tools_common PUBLIC ${PROJECT_SOURCE_DIR})
+rls_target_defaults(rls_tools_common)
