@@ -15,6 +15,8 @@ endif()
 if(TARGET rls_tools_common)
   rls_add_test(tools_calibration_tests LABEL tools TIMEOUT 900 SOURCES int8_calibration_test.cc
     LIBS rls_tools_common rls_models rls_env)
+  # tools/common's file helpers and the run directory's names and lock.
+  rls_add_test(tools_common_tests LABEL tools SOURCES tools_common_test.cc LIBS rls_tools_common)
 endif()
 
 if(NOT TARGET rlshape-sim)

@@ -2,11 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
-#include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -92,26 +87,6 @@ TEST(ImageFiles, PngExtensionIsCaseInsensitive) {
   EXPECT_FALSE(has_png_extension("a.pgm"));
   EXPECT_FALSE(has_png_extension("png"));
   EXPECT_FALSE(has_png_extension("a.png.bak"));
-}
-
-TEST(ImageFiles, WritesAtomicallyAndOverwrites) {
-  const std::string path =
-      testing::TempDir() + "rls_image_io_test_" + std::to_string(::getpid()) + ".bin";
-  ASSERT_TRUE(write_file_atomically(path, {1, 2, 3}).ok());
-  ASSERT_TRUE(write_file_atomically(path, {4, 5}).ok());
-  std::ifstream in(path, std::ios::binary);
-  const std::vector<uint8_t> back((std::istreambuf_iterator<char>(in)),
-                                  std::istreambuf_iterator<char>());
-  EXPECT_EQ(back, (std::vector<uint8_t>{4, 5}));
-  EXPECT_NE(::access((path + ".tmp").c_str(), F_OK), 0) << "temporary left behind";
-  std::remove(path.c_str());
-}
-
-TEST(ImageFiles, UnwritablePathIsAnIoErrorNamingIt) {
-  const Status status = write_file_atomically("/nonexistent-rls-dir/x.png", {1});
-  EXPECT_EQ(status.code(), StatusCode::kIoError);
-  EXPECT_NE(std::string(status.message()).find("/nonexistent-rls-dir/x.png"), std::string::npos)
-      << status.message();
 }
 
 }  // namespace

@@ -8,12 +8,15 @@
 #include "runtime/plan.h"
 #include "runtime/posix_file.h"
 #include "tools/common/flags.h"
+#include "tools/common/run_dir.h"
 #include "tools/common/run_options.h"
 
 namespace rls::exporter {
 
-Status load_run(const std::string& run_dir, LoadedRun* out) {
-  const std::string args_path = run_dir + "/args";
+Status read_saved_options(const std::string& run_dir, const std::string& command, std::FILE* errors,
+                          sim::RunOptions* options,
+                          std::vector<std::pair<std::string, std::string>>* args) {
+  const std::string args_path = sim::RunDir(run_dir).args_file();
   std::ifstream in(args_path);
   if (!in) {
     return Status::Error(StatusCode::kIoError, "%s: cannot read the run's flags (not a run dir?)",
@@ -24,20 +27,27 @@ Status load_run(const std::string& run_dir, LoadedRun* out) {
   while (std::getline(in, line)) {
     const size_t equals = line.find('=');
     if (equals == std::string::npos) continue;
-    out->args.emplace_back(line.substr(0, equals), line.substr(equals + 1));
+    if (args != nullptr) args->emplace_back(line.substr(0, equals), line.substr(equals + 1));
     arguments.push_back("--" + line);
   }
   std::vector<char*> argv;
   for (std::string& a : arguments)
     argv.push_back(a.data());
-  // Parsed exactly as `train --resume` parses them, so the agent matches the checkpoint.
-  sim::Flags flags("rlshape-export: " + args_path, sim::run_flag_specs(true));
-  sim::RunOptions options;
+  sim::Flags flags(command, sim::run_flag_specs(true));
+  flags.set_error_stream(errors);
   if (!flags.parse(static_cast<int>(argv.size()), argv.data()) ||
-      !sim::read_run_options(flags, &options)) {
+      !sim::read_run_options(flags, options)) {
     return Status::Error(StatusCode::kDataLoss, "%s: the run's flags do not parse",
                          args_path.c_str());
   }
+  return Status::Ok();
+}
+
+Status load_run(const std::string& run_dir, LoadedRun* out) {
+  const sim::RunDir run(run_dir);
+  sim::RunOptions options;
+  RLS_RETURN_IF_ERROR(read_saved_options(run_dir, "rlshape-export: " + run.args_file(), stderr,
+                                         &options, &out->args));
   const std::vector<models::CheckpointField> task_fields = sim::checkpoint_task_fields(options);
   Plan plan;
   models::Agent::plan(options.agent, plan);
@@ -52,7 +62,7 @@ Status load_run(const std::string& run_dir, LoadedRun* out) {
   Arena arena(region.get(), plan.total_bytes());
   auto agent = std::make_unique<models::Agent>();
   RLS_RETURN_IF_ERROR(agent->bind(options.agent, arena));
-  const std::string checkpoint_path = run_dir + "/checkpoint";
+  const std::string checkpoint_path = run.checkpoint_file();
   FileReader reader;
   RLS_RETURN_IF_ERROR(reader.open(checkpoint_path.c_str()));
   models::ProtocolState protocol;

@@ -1,16 +1,26 @@
-// Reads the networks of a training run (rlshape-sim train --out RUN_DIR): the run's flags from
-// RUN_DIR/args give the configuration, an Agent is bound with it, and RUN_DIR/checkpoint is loaded
-// into it with the same checks a resumed run makes. Host only.
+// Reads a training run back (rlshape-sim train --out RUN_DIR): the run's saved flags give its
+// options; for its networks an Agent is bound with them and the run's checkpoint is loaded into it
+// with the same checks a resumed run makes. Host only.
 #pragma once
 
+#include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "models/agent.h"
 #include "runtime/status.h"
+#include "tools/common/run_options.h"
 
 namespace rls::exporter {
+
+// The options of the run in `run_dir`, its args file parsed exactly as `train --resume` parses it
+// (so an agent built from them matches the checkpoint); `args`, unless null, gets the flags as
+// saved. A bad flag is also reported on `errors` (null: nowhere) as "<command>: --flag ...".
+Status read_saved_options(const std::string& run_dir, const std::string& command, std::FILE* errors,
+                          sim::RunOptions* options,
+                          std::vector<std::pair<std::string, std::string>>* args);
 
 struct LoadedRun {
   int grid = 0;

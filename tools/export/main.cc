@@ -5,15 +5,13 @@
 // usage.
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
 #include "models/inference_network.h"
 #include "models/network.h"
-#include "runtime/posix_file.h"
 #include "runtime/weight_file.h"
+#include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/grid_calibration.h"
 #include "tools/common/kernel_choice.h"
@@ -34,27 +32,6 @@ constexpr const char* kUsage =
 int fail(const char* command, const std::string& message, int code) {
   std::fprintf(stderr, "%s: %s\n", command, message.c_str());
   return code;
-}
-
-bool read_file(const std::string& path, std::vector<uint8_t>* bytes, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *error = path + ": cannot open";
-    return false;
-  }
-  bytes->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  if (in.bad()) {
-    *error = path + ": read error";
-    return false;
-  }
-  return true;
-}
-
-Status write_file(const std::string& path, const void* data, size_t size) {
-  AtomicFileWriter writer;
-  RLS_RETURN_IF_ERROR(writer.open(path.c_str()));
-  RLS_RETURN_IF_ERROR(writer.write(data, size));
-  return writer.commit();
 }
 
 // The C identifier rule, so a bad --symbol is a usage error here, not a compile error later.
@@ -84,7 +61,7 @@ Status emit_source(const std::vector<uint8_t>& bytes, const std::string& weights
   } else {
     text = emit_c_source(bytes, symbol);
   }
-  return write_file(source_path, text.data(), text.size());
+  return sim::write_text_atomically(source_path, text);
 }
 
 // Opens and fully validates a file held in `bytes` (format and network).
@@ -102,7 +79,7 @@ int inspect_main(int argc, char** argv, bool verify_only) {
   if (argc != 2) return fail(command, "expected one FILE argument", 2);
   std::vector<uint8_t> bytes;
   std::string error;
-  if (!read_file(argv[1], &bytes, &error)) return fail(command, error, 1);
+  if (!sim::read_whole_file(argv[1], &bytes, &error)) return fail(command, error, 1);
   WeightFile file;
   Status status = WeightFile::open(bytes.data(), bytes.size(), &file);
   if (status.ok()) status = models::InferenceNetwork::check(file);
@@ -170,7 +147,7 @@ int emit_c_main(int argc, char** argv) {
     return fail(command, "--symbol '" + symbol + "' is not a C identifier", 2);
   std::vector<uint8_t> bytes;
   std::string error;
-  if (!read_file(input, &bytes, &error)) return fail(command, error, 1);
+  if (!sim::read_whole_file(input, &bytes, &error)) return fail(command, error, 1);
   WeightFile file;
   Status status = open_and_check(bytes, &file);
   if (!status.ok()) return fail(command, input + ": " + status.message(), 1);
@@ -280,7 +257,7 @@ int export_main(int argc, char** argv) {
                                 {"producer", "rlshape-export"}},
                                &bytes);
   }
-  if (status.ok()) status = write_file(out, bytes.data(), bytes.size());
+  if (status.ok()) status = sim::write_file_atomically(out, bytes);
   if (status.ok() && flags.has("emit-c")) {
     status = emit_source(bytes, out, flags.text("emit-c", ""), symbol);
   }

@@ -1,5 +1,6 @@
 add_executable(rlshape-sim
   main.cc
+  run_identity.cc
   run_summary.cc
   experiment_collect.cc
   image_io.cc

@@ -14,9 +14,11 @@
 
 #include "env/grid_nav.h"
 #include "runtime/weight_file.h"
+#include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/grid_calibration.h"
 #include "tools/common/rlsw_writer.h"
+#include "tools/common/run_dir.h"
 #include "tools/common/run_loader.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/experiment.h"
@@ -61,8 +63,7 @@ void print_curve_table(const std::string& runs, int64_t seeds, int64_t epochs) {
     }
     std::string firsts, seconds;
     for (int64_t seed = 1; seed <= seeds; ++seed) {
-      const std::string path =
-          runs + "/" + curve.name + "/seed" + std::to_string(seed) + "/summary.json";
+      const std::string path = RunDir(curve_run_dir(runs, curve.name, seed)).summary_file();
       firsts += (seed == 1 ? "" : ", ") + first_success_text(path);
       const std::string wall = json_field(path, "wall_seconds");
       seconds += (seed == 1 ? "" : ", ") + wall.substr(0, wall.find('.'));
@@ -77,12 +78,9 @@ void print_curve_table(const std::string& runs, int64_t seeds, int64_t epochs) {
 }
 
 bool copy_file(const std::string& from, const std::string& to) {
-  std::ifstream in(from, std::ios::binary);
-  if (!in) return false;
-  std::stringstream bytes;
-  bytes << in.rdbuf();
-  const std::string body = bytes.str();
-  return write_file_atomically(to, std::vector<uint8_t>(body.begin(), body.end())).ok();
+  std::vector<uint8_t> bytes;
+  std::string error;
+  return read_whole_file(from, &bytes, &error) && write_file_atomically(to, bytes).ok();
 }
 
 }  // namespace
@@ -177,7 +175,7 @@ int demo_main(int argc, char** argv) {
   // The shaped run's Q as flat binaries a robot controller reads in place: f32, and int8 with
   // calibrated rounding on the grid's states, as rlshape-export makes it by default.
   exporter::LoadedRun trained;
-  status = exporter::load_run(runs + "/shaping/seed1", &trained);
+  status = exporter::load_run(curve_run_dir(runs, "shaping", 1), &trained);
   std::vector<uint8_t> f32_bytes, int8_bytes;
   exporter::CalibrationReport report;
   int states = 0;

@@ -5,8 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,6 +14,7 @@
 #include "runtime/arena.h"
 #include "runtime/plan.h"
 #include "runtime/weight_file.h"
+#include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/sim/commands.h"
 
@@ -37,12 +36,11 @@ struct LoadedNet {
 };
 
 bool load(const std::string& path, LoadedNet* out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::fprintf(stderr, "%s: %s: cannot open\n", kCommand, path.c_str());
+  std::string error;
+  if (!read_whole_file(path, &out->bytes, &error)) {
+    std::fprintf(stderr, "%s: %s\n", kCommand, error.c_str());
     return false;
   }
-  out->bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   Status status = WeightFile::open(out->bytes.data(), out->bytes.size(), &out->file);
   if (status.ok()) status = models::InferenceNetwork::check(out->file);
   if (status.ok()) {

@@ -6,6 +6,8 @@
 #include <map>
 #include <sstream>
 
+#include "tools/common/run_dir.h"
+
 namespace rls::sim {
 
 std::vector<CurveSpec> figure_curves(const std::string& figure) {
@@ -61,6 +63,14 @@ std::vector<int> read_scores(const std::string& path) {
 
 }  // namespace
 
+std::string curve_run_dir(const std::string& dir, const std::string& curve, int64_t seed) {
+  return dir + "/" + curve + "/seed" + std::to_string(seed);
+}
+
+std::string manifest_file(const std::string& dir) {
+  return dir + "/experiment.txt";
+}
+
 CurveSummary summarise_curve(const std::string& dir, const CurveSpec& curve, int64_t seeds,
                              int64_t max_epochs) {
   CurveSummary summary;
@@ -69,7 +79,7 @@ CurveSummary summarise_curve(const std::string& dir, const CurveSpec& curve, int
   std::vector<std::vector<int>> runs;
   for (int64_t seed = 1; seed <= seeds; ++seed) {
     std::vector<int> scores =
-        read_scores(dir + "/" + curve.name + "/seed" + std::to_string(seed) + "/scores.csv");
+        read_scores(RunDir(curve_run_dir(dir, curve.name, seed)).scores_file());
     if (max_epochs > 0 && static_cast<int64_t>(scores.size()) > max_epochs) {
       scores.resize(static_cast<size_t>(max_epochs));
     }
@@ -105,7 +115,7 @@ std::string manifest_text(const ExperimentManifest& m) {
 }
 
 bool read_manifest(const std::string& dir, ExperimentManifest* manifest, std::string* error) {
-  const std::string path = dir + "/experiment.txt";
+  const std::string path = manifest_file(dir);
   std::ifstream in(path);
   if (!in) {
     *error = path + " is missing (not an experiment directory)";

@@ -26,12 +26,17 @@ struct CurveSummary {
   std::vector<double> mean, min, max;
 };
 
-// Reads DIR/<curve>/seed1..seeds/scores.csv (runs without one are left out); epochs are kept
+// An experiment's folder: DIR/<curve>/seed<k> is one of its train runs (a RunDir), DIR's manifest
+// says what it was asked for.
+std::string curve_run_dir(const std::string& dir, const std::string& curve, int64_t seed);
+std::string manifest_file(const std::string& dir);
+
+// Reads the scores of DIR/<curve>/seed1..seeds (runs without one are left out); epochs are kept
 // while every run that has data has them, and at most `max_epochs` (0: no limit).
 CurveSummary summarise_curve(const std::string& dir, const CurveSpec& curve, int64_t seeds,
                              int64_t max_epochs);
 
-// DIR/experiment.txt: what `experiment` was asked for, written before any run starts.
+// DIR's manifest (experiment.txt): what `experiment` was asked for, written before any run starts.
 struct ExperimentManifest {
   std::string figure;
   int64_t grid = 0;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "tools/common/files.h"
 #include "tools/common/run_dir.h"
 #include "tools/sim/experiment.h"
 #include "tools/sim/svg_plot.h"
@@ -92,7 +93,7 @@ int collect_experiment(const std::string& dir) {
       const std::string name = curve.name + "/seed" + std::to_string(seed);
       const std::string run_dir = dir + "/" + name;
       const int64_t epochs = recorded_epochs(run_dir);
-      if (!path_exists(run_dir + "/scores.csv")) {
+      if (!path_exists(RunDir(run_dir).scores_file())) {
         missing.push_back(name);
       } else if (epochs < m.epochs) {
         unfinished.push_back(name + " (" + std::to_string(epochs) + " of " +

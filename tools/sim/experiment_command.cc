@@ -13,7 +13,6 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <iterator>
 #include <map>
 #include <set>
@@ -21,12 +20,14 @@
 #include <thread>
 #include <vector>
 
+#include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/run_dir.h"
 #include "tools/common/run_options.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/experiment.h"
 #include "tools/sim/experiment_runs.h"
+#include "tools/sim/run_identity.h"
 
 extern char** environ;
 
@@ -288,7 +289,7 @@ int experiment_main(int argc, char** argv) {
       ExperimentRun run;
       run.curve = curve.name;
       run.seed = seed;
-      run.dir = dir + "/" + curve.name + "/seed" + std::to_string(seed);
+      run.dir = curve_run_dir(dir, curve.name, seed);
       run.argv = {exe,
                   "train",
                   "--grid",
@@ -311,7 +312,7 @@ int experiment_main(int argc, char** argv) {
   ExperimentManifest manifest{figure, grid, seeds, epochs, steps};
   ExperimentManifest old;
   std::string error;
-  if (path_exists(dir + "/experiment.txt") && read_manifest(dir, &old, &error) &&
+  if (path_exists(manifest_file(dir)) && read_manifest(dir, &old, &error) &&
       (old.figure != figure || old.grid != grid || old.steps_per_epoch != steps)) {
     std::fprintf(stderr,
                  "%s: --out %s holds %s on a %lldx%lld grid with %lld steps per epoch; use "
@@ -327,15 +328,10 @@ int experiment_main(int argc, char** argv) {
       return 1;
     }
   }
-  {
-    std::ofstream out(dir + "/experiment.txt.tmp");
-    out << manifest_text(manifest);
-    out.close();
-    if (!out || std::rename((dir + "/experiment.txt.tmp").c_str(),
-                            (dir + "/experiment.txt").c_str()) != 0) {
-      std::fprintf(stderr, "%s: cannot write %s/experiment.txt\n", kCommand, dir.c_str());
-      return 1;
-    }
+  const Status written = write_text_atomically(manifest_file(dir), manifest_text(manifest));
+  if (!written.ok()) {
+    std::fprintf(stderr, "%s: %s\n", kCommand, written.message());
+    return 1;
   }
   for (ExperimentRun& run : runs)
     resolve_reuse(dir, !flags.has("no-reuse"), emit ? stderr : stdout, &run);

@@ -6,10 +6,11 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 
+#include "tools/common/files.h"
 #include "tools/common/run_dir.h"
 #include "tools/sim/experiment.h"
+#include "tools/sim/run_identity.h"
 
 namespace rls::sim {
 namespace {
@@ -19,13 +20,6 @@ constexpr const char* kCommand = "rlshape-sim experiment";
 std::string parent_of(const std::string& path) {
   const size_t slash = path.find_last_of('/');
   return slash == 0 ? "/" : path.substr(0, slash);
-}
-
-bool write_file(const std::string& path, const std::string& body) {
-  std::ofstream out(path + ".tmp");
-  out << body;
-  out.close();
-  return out && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
 }
 
 }  // namespace
@@ -91,7 +85,7 @@ bool write_reuse_list(const std::string& dir, const std::vector<ExperimentRun>& 
   }
   const std::string path = dir + "/reused.txt";
   if (list.empty()) return ::unlink(path.c_str()) == 0 || errno == ENOENT;
-  return write_file(path, list);
+  return write_text_atomically(path, list).ok();
 }
 
 int emit_commands(const std::string& dir, const std::string& job_name,
@@ -109,7 +103,7 @@ int emit_commands(const std::string& dir, const std::string& job_name,
     ++count;
   }
   const std::string commands_path = dir + "/commands.txt";
-  if (!write_file(commands_path, lines)) {
+  if (!write_text_atomically(commands_path, lines).ok()) {
     std::fprintf(stderr, "%s: cannot write %s\n", kCommand, commands_path.c_str());
     return 1;
   }
@@ -139,7 +133,7 @@ int emit_commands(const std::string& dir, const std::string& job_name,
   script += "[ -n \"$line\" ] || { echo \"no line ${SLURM_ARRAY_TASK_ID} in " + commands_path +
             "\" >&2; exit 1; }\n";
   script += "eval \"exec $line\"\n";
-  if (!write_file(slurm_path, script) || ::chmod(slurm_path.c_str(), 0755) != 0) {
+  if (!write_text_atomically(slurm_path, script).ok() || ::chmod(slurm_path.c_str(), 0755) != 0) {
     std::fprintf(stderr, "%s: cannot write %s\n", kCommand, slurm_path.c_str());
     return 1;
   }

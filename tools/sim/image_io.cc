@@ -4,7 +4,6 @@
 #include <cstdio>
 
 #include "runtime/crc32.h"
-#include "runtime/posix_file.h"
 
 namespace rls::sim {
 namespace {
@@ -125,14 +124,6 @@ Status encode_pgm(const ImageView& image, std::vector<uint8_t>* out) {
   out->assign(header, header + length);
   out->insert(out->end(), image.pixels, image.pixels + size_t(image.width) * image.height);
   return Status::Ok();
-}
-
-Status write_file_atomically(const std::string& path, const std::vector<uint8_t>& bytes) {
-  // The runtime's writer: a temporary next to the file, fsync, then rename over it.
-  AtomicFileWriter writer;
-  RLS_RETURN_IF_ERROR(writer.open(path.c_str()));
-  RLS_RETURN_IF_ERROR(writer.write(bytes.data(), bytes.size()));
-  return writer.commit();
 }
 
 bool has_png_extension(const std::string& path) {

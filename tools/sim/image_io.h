@@ -24,11 +24,6 @@ Status encode_png(const ImageView& image, std::vector<uint8_t>* out);
 // P5 with maxval 255; grey images only.
 Status encode_pgm(const ImageView& image, std::vector<uint8_t>* out);
 
-// Writes `bytes` to path + ".tmp", then renames it over path, so a reader never sees a half
-// written file (an old file stays intact if the write fails). kIoError names the path and the
-// system's reason.
-Status write_file_atomically(const std::string& path, const std::vector<uint8_t>& bytes);
-
 // PNG when the path ends in ".png" (any case), else PGM.
 bool has_png_extension(const std::string& path);
 

@@ -11,6 +11,7 @@
 #include "env/digit_renderer.h"
 #include "env/grid_nav.h"
 #include "runtime/environment.h"
+#include "tools/common/files.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/grid_sheet.h"
 #include "tools/sim/image_io.h"

@@ -3,11 +3,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 
 #include "kernels/kernel_path.h"
 #include "kernels/kernel_table.h"
+#include "tools/common/files.h"
 
 namespace rls::sim {
 namespace {
@@ -99,10 +99,7 @@ bool write_summary(const std::string& path, const RunRecord& run) {
        << "  \"resumed\": " << (run.resumed ? "true" : "false") << ",\n"
        << "  \"interrupted\": " << (run.interrupted ? "true" : "false") << "\n"
        << "}\n";
-  std::ofstream out(path + ".tmp");
-  out << json.str();
-  out.close();
-  return out && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
+  return write_text_atomically(path, json.str()).ok();
 }
 
 }  // namespace rls::sim

@@ -28,6 +28,7 @@
 #include "runtime/plan.h"
 #include "runtime/posix_file.h"
 #include "runtime/thread_pool.h"
+#include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/kernel_choice.h"
 #include "tools/common/run_dir.h"
@@ -63,10 +64,7 @@ bool directory_is_free(const std::string& path, bool allow_stale, bool* exists) 
   while (dirent* entry = ::readdir(dir)) {
     const char* name = entry->d_name;
     if (std::strcmp(name, ".") == 0 || std::strcmp(name, "..") == 0) continue;
-    bool stale = false;
-    for (const char* own : {"args", "scores.csv", "summary.json", "lock"})
-      stale |= std::strcmp(name, own) == 0;
-    if (!allow_stale || !stale) {
+    if (!allow_stale || !RunDir::is_pre_checkpoint_file(name)) {
       free = false;
       break;
     }
@@ -75,22 +73,16 @@ bool directory_is_free(const std::string& path, bool allow_stale, bool* exists) 
   return free;
 }
 
-bool file_exists(const std::string& path) {
-  struct stat info;
-  return ::stat(path.c_str(), &info) == 0 && S_ISREG(info.st_mode);
-}
-
 // The run's flags, one "name=value" a line, so --resume can take them back.
 bool save_arguments(const Flags& flags, const std::string& path) {
-  std::ofstream out(path + ".tmp");
+  std::string text;
   for (const auto& [name, value] : flags.given()) {
     if (name == "resume" || name == "resume-or-start" || name == "quiet" || name == "out") {
       continue;
     }
-    out << name << '=' << value << '\n';
+    text += name + '=' + value + '\n';
   }
-  out.close();
-  return out && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
+  return write_text_atomically(path, text).ok();
 }
 
 // Rebuilds argv from the saved arguments plus those given now (which win: e.g. more --epochs).
@@ -178,10 +170,7 @@ bool truncate_scores(const std::string& path, int64_t epochs) {
     ++rows;
   }
   in.close();
-  std::ofstream out(path + ".tmp");
-  out << kept;
-  out.close();
-  return out && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
+  return write_text_atomically(path, kept).ok();
 }
 
 }  // namespace
@@ -201,10 +190,11 @@ int train_main(int argc, char** argv) {
     return 2;
   }
   const std::string out_dir = flags.text("out", "");
-  const std::string args_path = out_dir + "/args";
-  const std::string checkpoint_path = out_dir + "/checkpoint";
-  const std::string scores_path = out_dir + "/scores.csv";
-  const std::string summary_path = out_dir + "/summary.json";
+  const RunDir run_dir(out_dir);
+  const std::string args_path = run_dir.args_file();
+  const std::string checkpoint_path = run_dir.checkpoint_file();
+  const std::string scores_path = run_dir.scores_file();
+  const std::string summary_path = run_dir.summary_file();
 
   // A resumed run takes its saved flags back; flags given now override them. --resume-or-start
   // resumes when there is a checkpoint and starts the run otherwise (a requeued cluster task).
