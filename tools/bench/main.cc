@@ -284,7 +284,9 @@ int run(int argc, char** argv) {
   if (ok && active == kernels::KernelPath::kAvx512 &&
       kernels::kernel_path_supported(kernels::KernelPath::kAvx2Fma) &&
       (has_case(options.cases, "inference") || has_case(options.cases, "epoch"))) {
-    ok = kernels::set_kernel_path(kernels::KernelPath::kAvx2Fma).ok();
+    const Status set = kernels::set_kernel_path(kernels::KernelPath::kAvx2Fma);
+    if (!set.ok()) std::fprintf(stderr, "rlshape-bench: avx2+fma path: %s\n", set.message());
+    ok = set.ok();
     report.avx2_beside = ok;
     if (ok && has_case(options.cases, "inference")) {
       std::fprintf(stderr, "rlshape-bench: inference on avx2+fma\n");

@@ -203,7 +203,8 @@ bool time_avx2_step(const TimingOptions& options, const StepOptions& step_option
     results->step_avx2_ms = timing.median_ms;
     results->step_avx2_cpu_ms = timing.cpu_median_ms;
   }
-  kernels::set_kernel_path(active);
+  // Every later case would run on the wrong path: this ends the bench.
+  if (!report("restoring the kernel path", kernels::set_kernel_path(active))) return false;
   return ok;
 }
 
