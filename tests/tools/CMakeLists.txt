@@ -158,7 +158,7 @@ endforeach()
 # --kernels and RLS_KERNELS (tools/common/kernel_choice): a bad name is one line naming the flag or
 # the variable, exit 2, in every program that takes them; a path this CPU lacks likewise.
 rls_cli_test(train.kernels_env_bad EXIT 2 ONE_LINE_ERROR ENV RLS_KERNELS=fast
-             STDERR "RLS_KERNELS 'fast' is not one of avx512, avx2, scalar"
+             STDERR "RLS_KERNELS 'fast' is not one of avx512, avx2, scalar, neon\n"
              ARGS "train --grid 5 --out ${RLS_CLI_OUT}/never")
 rls_cli_test(plan.kernels_env_bad EXIT 2 ONE_LINE_ERROR ENV RLS_KERNELS=fast STDERR "RLS_KERNELS"
              ARGS "plan --grid 5")

@@ -6,11 +6,22 @@
 #include "kernels/kernel_path.h"
 
 namespace rls::sim {
+namespace {
+
+// kKernelChoices for a sentence: "avx512, avx2, scalar, neon".
+std::string choice_list() {
+  std::string list;
+  for (const char* c = kKernelChoices; *c != '\0'; ++c)
+    list += *c == '|' ? std::string(", ") : std::string(1, *c);
+  return list;
+}
+
+}  // namespace
 
 bool check_kernel_name(const std::string& name, std::string* why) {
   kernels::KernelPath path = kernels::KernelPath::kScalar;
   if (!kernels::parse_kernel_path(name.c_str(), &path).ok()) {
-    *why = "'" + name + "' is not one of avx512, avx2, scalar, neon";
+    *why = "'" + name + "' is not one of " + choice_list();
     return false;
   }
   if (!kernels::kernel_path_supported(path)) {

@@ -7,8 +7,10 @@
 
 namespace rls::sim {
 
-// The values --kernels takes, for help texts.
-constexpr const char* kKernelChoices = "avx512|avx2|scalar";
+// The values --kernels takes, for help texts and errors: the host paths of kernels/kernel_path.h
+// (parse_kernel_path also takes "avx2+fma", the name logs print, for avx2; cortexm-dsp is a
+// firmware path no host has).
+constexpr const char* kKernelChoices = "avx512|avx2|scalar|neon";
 
 // Whether `name` is a kernel path this CPU and build can run; if not, false with the reason in
 // *why ("'fast' is not one of avx512, avx2, scalar, neon", "avx512 is not available ...").

@@ -24,7 +24,7 @@ namespace {
 constexpr const char* kUsage =
     "rlshape-export --from RUN_DIR --net q|p [--dtype f32|int8] [--format rlsw|safetensors] "
     "--out FILE [--rounding calibrated|nearest] [--calibration-states N] [--emit-c SRC] "
-    "[--symbol NAME] [--kernels avx512|avx2|scalar]\n"
+    "[--symbol NAME] [--kernels avx512|avx2|scalar|neon]\n"
     "       rlshape-export inspect FILE\n"
     "       rlshape-export verify FILE\n"
     "       rlshape-export emit-c FILE --out SRC [--symbol NAME]";
