@@ -18,15 +18,7 @@ if(NOT RLS_FIRMWARE)
                      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/expected_check.h
                      -P ${PROJECT_SOURCE_DIR}/cmake/RlsCompareTable.cmake)
     set_tests_properties(firmware.expected_table_is_current PROPERTIES LABELS firmware TIMEOUT 300)
-    # The firmware's own vsnprintf, built on the host under other names and compared with libc.
-    add_executable(tiny_printf_test tiny_printf_test.cc tiny_printf.c)
-    target_compile_definitions(tiny_printf_test PRIVATE RLS_TINY_PRINTF_HOST_TEST=1)
-    target_include_directories(tiny_printf_test PRIVATE ${PROJECT_SOURCE_DIR})
-    rls_target_defaults(tiny_printf_test)
-    # It truncates on purpose, to compare the return value and the cut-off text with libc's.
-    target_compile_options(tiny_printf_test PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-format-truncation>)
-    add_test(NAME firmware.tiny_printf_matches_libc COMMAND tiny_printf_test)
-    set_tests_properties(firmware.tiny_printf_matches_libc PROPERTIES LABELS firmware TIMEOUT 60)
+    # The firmware's formatter is checked against libc by tests/firmware.
   endif()
   return()
 endif()

@@ -11,8 +11,8 @@
 #include <stdint.h>
 #include <stdio.h>
 
-/* The host test (tiny_printf_test.cc) builds this file under other names, to compare it with the
- * C library's printf without replacing it. */
+/* The host test (tests/firmware/tiny_printf_test.cc) builds this file under other names, to
+ * compare it with the C library's printf without replacing it. */
 #if defined(RLS_TINY_PRINTF_HOST_TEST)
 #define vsnprintf rls_tiny_vsnprintf
 #define snprintf rls_tiny_snprintf
