@@ -4,6 +4,7 @@
 // Exit codes: 0 success, 1 a file is bad or unreadable (one line on stderr saying why), 2 bad
 // usage.
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
