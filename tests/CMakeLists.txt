@@ -39,6 +39,7 @@ add_subdirectory(kernels)
 add_subdirectory(env)
 add_subdirectory(models)
 add_subdirectory(tools)
+add_subdirectory(firmware)
 add_subdirectory(fuzz)
 
 # rlshape as a package: install this build into a scratch prefix, then configure, build and run

@@ -12,9 +12,11 @@ if(TARGET rlshape-bench)
 endif()
 
 # Calibrated int8 export: GPTQ rounding and the whole calibration checked through the runtime.
-if(TARGET rls_export)
+if(TARGET rls_tools_common)
   rls_add_test(tools_calibration_tests LABEL tools TIMEOUT 900 SOURCES int8_calibration_test.cc
-    LIBS rls_export rls_models rls_env)
+    LIBS rls_tools_common rls_models rls_env)
+  # tools/common's file helpers and the run directory's names and lock.
+  rls_add_test(tools_common_tests LABEL tools SOURCES tools_common_test.cc LIBS rls_tools_common)
 endif()
 
 if(NOT TARGET rlshape-sim)
@@ -37,13 +39,12 @@ rls_target_defaults(sim_image_tests)
 add_test(NAME sim_image_tests COMMAND sim_image_tests)
 set_tests_properties(sim_image_tests PROPERTIES LABELS "tools;env" TIMEOUT 120)
 
-# The demonstration folder of `train --demos` and `record`, compiled straight from tools/sim.
+# The demonstration folder of `train --demos` and `record` (tools/common).
 add_executable(sim_demo_folder_tests
   demo_folder_test.cc
-  ${PROJECT_SOURCE_DIR}/tools/sim/demo_folder.cc
   $<TARGET_OBJECTS:rls_heap_guard>)
-target_link_libraries(sim_demo_folder_tests PRIVATE rls_host rls_runtime GTest::gtest
-                      rls_test_main)
+target_link_libraries(sim_demo_folder_tests PRIVATE rls_tools_common rls_host rls_runtime
+                      GTest::gtest rls_test_main)
 target_include_directories(sim_demo_folder_tests PRIVATE ${PROJECT_SOURCE_DIR})
 rls_target_defaults(sim_demo_folder_tests)
 gtest_discover_tests(sim_demo_folder_tests PROPERTIES LABELS tools TIMEOUT 120
@@ -165,10 +166,10 @@ foreach(entry ${rls_bad_train_values})
                ARGS "train --${flag} ${value} --out ${RLS_CLI_OUT}/never")
   rls_cli_test(plan.bad.${id} EXIT 2 ONE_LINE_ERROR STDERR "--${flag}" ARGS "plan --${flag} ${value}")
 endforeach()
-# --kernels and RLS_KERNELS (tools/sim/kernel_choice): a bad name is one line naming the flag or
+# --kernels and RLS_KERNELS (tools/common/kernel_choice): a bad name is one line naming the flag or
 # the variable, exit 2, in every program that takes them; a path this CPU lacks likewise.
 rls_cli_test(train.kernels_env_bad EXIT 2 ONE_LINE_ERROR ENV RLS_KERNELS=fast
-             STDERR "RLS_KERNELS 'fast' is not one of avx512, avx2, scalar"
+             STDERR "RLS_KERNELS 'fast' is not one of avx512, avx2, scalar, neon\n"
              ARGS "train --grid 5 --out ${RLS_CLI_OUT}/never")
 rls_cli_test(plan.kernels_env_bad EXIT 2 ONE_LINE_ERROR ENV RLS_KERNELS=fast STDERR "RLS_KERNELS"
              ARGS "plan --grid 5")

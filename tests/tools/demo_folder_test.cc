@@ -1,4 +1,4 @@
-// A demonstration folder (tools/sim/demo_folder) on files the test writes: the checks that tie the
+// A demonstration folder (tools/common/demo_folder) on files the test writes: the checks that tie the
 // two files together (pair counts, the frame shape, the action range, n = 0 and the run's bound),
 // the CRC32s against the bytes on disk, loading into caller storage without allocating, refusing
 // a file changed since it was checked, and `record`'s writer refusing to replace a file.
@@ -19,7 +19,7 @@
 #include "runtime/crc32.h"
 #include "runtime/environment.h"
 #include "runtime/heap_guard.h"
-#include "tools/sim/demo_folder.h"
+#include "tools/common/demo_folder.h"
 
 namespace rls::sim {
 namespace {

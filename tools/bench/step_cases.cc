@@ -16,7 +16,7 @@
 #include "runtime/plan.h"
 #include "runtime/weight_file.h"
 #include "tools/bench/gemm_cases.h"
-#include "tools/export/rlsw_writer.h"
+#include "tools/common/rlsw_writer.h"
 
 namespace rls::bench {
 namespace {
@@ -203,7 +203,8 @@ bool time_avx2_step(const TimingOptions& options, const StepOptions& step_option
     results->step_avx2_ms = timing.median_ms;
     results->step_avx2_cpu_ms = timing.cpu_median_ms;
   }
-  kernels::set_kernel_path(active);
+  // Every later case would run on the wrong path: this ends the bench.
+  if (!report("restoring the kernel path", kernels::set_kernel_path(active))) return false;
   return ok;
 }
 

@@ -7,9 +7,9 @@
 #include <utility>
 #include <vector>
 
-#include "tools/sim/demo_folder.h"
-#include "tools/sim/flags.h"
-#include "tools/sim/run_options.h"
+#include "tools/common/demo_folder.h"
+#include "tools/common/flags.h"
+#include "tools/common/run_options.h"
 
 namespace rls::sim {
 

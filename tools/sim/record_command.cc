@@ -9,9 +9,10 @@
 #include "env/grid_nav.h"
 #include "runtime/environment.h"
 #include "tools/sim/commands.h"
-#include "tools/sim/demo_folder.h"
-#include "tools/sim/flags.h"
-#include "tools/sim/run_dir.h"
+#include "tools/common/demo_folder.h"
+#include "tools/common/flags.h"
+#include "tools/common/files.h"
+#include "tools/common/run_dir.h"
 
 namespace rls::sim {
 

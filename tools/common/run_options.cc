@@ -1,11 +1,11 @@
-#include "tools/sim/run_options.h"
+#include "tools/common/run_options.h"
 
 #include <cctype>
 #include <string>
 
 #include "env/demonstrations.h"
-#include "tools/sim/demo_folder.h"
-#include "tools/sim/kernel_choice.h"
+#include "tools/common/demo_folder.h"
+#include "tools/common/kernel_choice.h"
 
 namespace rls::sim {
 

@@ -1,4 +1,4 @@
-#include "tools/sim/demo_folder.h"
+#include "tools/common/demo_folder.h"
 
 #include <sys/stat.h>
 
