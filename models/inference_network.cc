@@ -6,38 +6,24 @@
 #include "kernels/direct.h"
 #include "kernels/direct_s16.h"
 #include "kernels/quantize.h"
+#include "models/layer_table.h"
 #include "models/network.h"
 #include "runtime/environment.h"
 
 namespace rls::models {
 namespace {
 
-// Table I, as models/network.h lays it out; the shapes are checked against Network::tensor().
-constexpr int kConvCount = 3;
-struct ConvSpec {
-  int in_side, in_c, out_c, kernel, stride;
-};
-constexpr ConvSpec kConv[kConvCount] = {{84, 1, 32, 8, 4}, {20, 32, 64, 4, 2}, {9, 64, 64, 3, 1}};
-constexpr size_t kConv1Out = 20 * 20 * 32;
-constexpr size_t kConv2Out = 9 * 9 * 64;
-constexpr size_t kConv3Out = 7 * 7 * 64;
-constexpr int kFc1In = 3136;
-constexpr int kFc1Out = 512;
+using layers::conv_shape;
+using layers::kConv1Out;
+using layers::kConv2Out;
+using layers::kConv3Out;
+using layers::kConvCount;
+using layers::kFc1In;
+using layers::kFc1Out;
+
 constexpr int kMaxActions = 4096;
 static_assert(kConv1Out >= kConv3Out && kConv2Out >= kFc1Out, "ping-pong buffer sizes");
 static_assert(kConv1Out >= kFrameBytes, "the widened frame fits act_s16");
-
-kernels::Conv2dShape conv_shape(int layer) {
-  kernels::Conv2dShape shape;
-  shape.batch = 1;
-  shape.in_h = shape.in_w = kConv[layer].in_side;
-  shape.in_c = kConv[layer].in_c;
-  shape.out_c = kConv[layer].out_c;
-  shape.kernel_h = shape.kernel_w = kConv[layer].kernel;
-  shape.stride = kConv[layer].stride;
-  shape.pad = 0;
-  return shape;
-}
 
 struct Blocks {
   const char* suffix;
@@ -50,7 +36,7 @@ constexpr int kMaxBlocks = 3;
 size_t s8_scratch_bytes() {
   size_t most = 0;
   for (int i = 0; i < kConvCount; ++i) {
-    const size_t b = kernels::s16_conv2d_direct_scratch_bytes(conv_shape(i));
+    const size_t b = kernels::s16_conv2d_direct_scratch_bytes(conv_shape(i, 1));
     most = b > most ? b : most;
   }
   const size_t fc1 = kernels::s16_dense_direct_scratch_bytes(kFc1In, kFc1Out);
@@ -175,10 +161,10 @@ Status InferenceNetwork::forward_f32(const uint8_t* frame, float* q_out) {
   const WeightFile& f = *file_;
   // conv1 reads the frame bytes directly (scale 1/255): no 28 KB float copy of the input.
   RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct_u8(
-      conv_shape(0), frame, 1.0f / 255.0f, f.tensor(0).f32(), f.tensor(1).f32(), true, act_a_));
-  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct(conv_shape(1), act_a_, f.tensor(2).f32(),
+      conv_shape(0, 1), frame, 1.0f / 255.0f, f.tensor(0).f32(), f.tensor(1).f32(), true, act_a_));
+  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct(conv_shape(1, 1), act_a_, f.tensor(2).f32(),
                                                  f.tensor(3).f32(), true, act_b_));
-  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct(conv_shape(2), act_b_, f.tensor(4).f32(),
+  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct(conv_shape(2, 1), act_b_, f.tensor(4).f32(),
                                                  f.tensor(5).f32(), true, act_a_));
   // conv3's NHWC output is fc1's input flattened H,W,C, the order fc1.weight's columns use.
   RLS_RETURN_IF_ERROR(kernels::f32_dense_direct(1, kFc1In, kFc1Out, act_a_, f.tensor(6).f32(),
@@ -193,12 +179,12 @@ Status InferenceNetwork::forward_s8(const uint8_t* frame, float* q_out) {
   kernels::s16_widen_u8(static_cast<int>(kFrameBytes), frame, act_s16_);
   float scale = 1.0f / 255.0f;
   for (int i = 0; i < kConvCount; ++i) {
-    const kernels::Conv2dShape shape = conv_shape(i);
+    const kernels::Conv2dShape shape = conv_shape(i, 1);
     RLS_RETURN_IF_ERROR(kernels::s16_conv2d_direct(
         shape, act_s16_, scale, f.tensor(2 * i).s8(), f.tensor(2 * i).scales,
         f.tensor(2 * i + 1).f32(), true, act_f32_, scratch_, scratch_bytes_));
     // The next layer's input: int16 with this frame's own scale, as fine as its int32 sums allow.
-    const int next_k = i + 1 < kConvCount ? conv_shape(i + 1).patch() : kFc1In;
+    const int next_k = i + 1 < kConvCount ? conv_shape(i + 1, 1).patch() : kFc1In;
     const int count = shape.out_h() * shape.out_w() * shape.out_c;
     RLS_RETURN_IF_ERROR(kernels::s16_quantize_dynamic(
         count, act_f32_, kernels::s16_activation_max(next_k), act_s16_, &scale));

@@ -9,6 +9,7 @@
 #include "kernels/gemm.h"
 #include "kernels/gemm_internal.h"
 #include "kernels/kernel_path.h"
+#include "models/layer_table.h"  // header only: Table I's shapes
 #include "runtime/rng.h"
 
 namespace rls::kernels {
@@ -36,19 +37,9 @@ TEST(ScratchQuery, GemmScratchIsMonotonicInEveryDimension) {
 
 // Every batch size of the three DQN layers runs in exactly the scratch its query asks for.
 TEST(ScratchQuery, ConvolutionsRunInTheirQueriedScratchForEveryBatch) {
-  struct Layer {
-    int in_h, in_c, out_c, kernel, stride;
-  };
-  const Layer layers[] = {{84, 1, 32, 8, 4}, {20, 32, 64, 4, 2}, {9, 64, 64, 3, 1}};
-  for (const Layer& layer : layers) {
+  for (int layer = 0; layer < models::layers::kConvCount; ++layer) {
     for (int batch = 1; batch <= 33; ++batch) {
-      Conv2dShape s;
-      s.batch = batch;
-      s.in_h = s.in_w = layer.in_h;
-      s.in_c = layer.in_c;
-      s.out_c = layer.out_c;
-      s.kernel_h = s.kernel_w = layer.kernel;
-      s.stride = layer.stride;
+      const Conv2dShape s = models::layers::conv_shape(layer, batch);
       const size_t in = static_cast<size_t>(batch) * s.in_h * s.in_w * s.in_c;
       const size_t out = static_cast<size_t>(batch) * s.out_h() * s.out_w() * s.out_c;
       const size_t weights = static_cast<size_t>(s.out_c) * s.patch();

@@ -10,11 +10,6 @@
 namespace rls::bench {
 namespace {
 
-struct ConvSpec {
-  int in_side, in_c, out_c, kernel, stride;
-};
-constexpr ConvSpec kConv[3] = {{84, 1, 32, 8, 4}, {20, 32, 64, 4, 2}, {9, 64, 64, 3, 1}};
-
 kernels::GemmShape make_shape(int m, int n, int k, bool trans_a, bool trans_b) {
   kernels::GemmShape s;
   s.m = m;
@@ -88,15 +83,7 @@ Avx2Figures avx2_side_by_side() {
 }
 
 kernels::Conv2dShape dqn_conv_shape(int layer, int batch) {
-  kernels::Conv2dShape s;
-  s.batch = batch;
-  s.in_h = s.in_w = kConv[layer].in_side;
-  s.in_c = kConv[layer].in_c;
-  s.out_c = kConv[layer].out_c;
-  s.kernel_h = s.kernel_w = kConv[layer].kernel;
-  s.stride = kConv[layer].stride;
-  s.pad = 0;
-  return s;
+  return models::layers::conv_shape(layer, batch);
 }
 
 const char* gemm_role_name(GemmRole role) {

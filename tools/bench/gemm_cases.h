@@ -7,15 +7,16 @@
 
 #include "kernels/conv2d.h"
 #include "kernels/gemm.h"
+#include "models/layer_table.h"
 #include "runtime/parallel.h"
 #include "tools/bench/bench_util.h"
 
 namespace rls::bench {
 
-// Table I of the paper, as models/network.cc builds it (pad 0).
+// Table I of the paper (models/layer_table.h).
 kernels::Conv2dShape dqn_conv_shape(int layer, int batch);  // layer 0..2
-constexpr int kFc1In = 7 * 7 * 64;
-constexpr int kFc1Out = 512;
+using models::layers::kFc1In;
+using models::layers::kFc1Out;
 
 enum class GemmRole { kForward, kWeightGrad, kInputGrad };
 const char* gemm_role_name(GemmRole role);

@@ -7,6 +7,7 @@
 #include "kernels/direct.h"
 #include "kernels/direct_s16.h"
 #include "kernels/quantize.h"
+#include "models/layer_table.h"
 #include "models/network.h"
 #include "runtime/environment.h"
 
@@ -42,18 +43,13 @@ struct LayerSpec {
 };
 
 LayerSpec layer_spec(int layer, int actions) {
-  switch (layer) {
-    case 0:
-      return {true, 84, 1, 32, 8, 4, 0, 0};
-    case 1:
-      return {true, 20, 32, 64, 4, 2, 0, 0};
-    case 2:
-      return {true, 9, 64, 64, 3, 1, 0, 0};
-    case 3:
-      return {false, 0, 0, 0, 0, 0, 3136, 512};
-    default:
-      return {false, 0, 0, 0, 0, 0, 512, actions};
+  namespace table = models::layers;
+  if (layer < table::kConvCount) {
+    const table::ConvSpec& c = table::kConv[layer];
+    return {true, c.in_side, c.in_c, c.out_c, c.kernel, c.stride, 0, 0};
   }
+  if (layer == table::kConvCount) return {false, 0, 0, 0, 0, 0, table::kFc1In, table::kFc1Out};
+  return {false, 0, 0, 0, 0, 0, table::kFc1Out, actions};
 }
 
 // Pre-activation outputs (no ReLU) of one layer, f32 weights on an f32 input.
@@ -82,8 +78,9 @@ Status forward_s8(int layer, const LayerSpec& spec, const uint8_t* frame, const 
 // Q of one frame exactly as the int8 runtime computes it (models/inference_network.cc: int16
 // activations quantised per tensor, exact int32 sums), for the report.
 Status runtime_q(const CalibratedLayer* layers, int actions, const uint8_t* frame, float* q) {
-  std::vector<int16_t> x(static_cast<size_t>(kFrameBytes) > 12800 ? kFrameBytes : 12800);
-  std::vector<float> y(12800);
+  constexpr int kWidest = models::layers::kWidestActivation;
+  std::vector<int16_t> x(static_cast<size_t>(kFrameBytes > kWidest ? kFrameBytes : kWidest));
+  std::vector<float> y(static_cast<size_t>(kWidest));
   std::vector<uint64_t> scratch(1024);  // 8 KB: more than any layer's scratch query
   kernels::s16_widen_u8(kFrameBytes, frame, x.data());
   float scale = 1.0f / 255.0f;

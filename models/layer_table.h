@@ -1,0 +1,65 @@
+// The Nature-DQN's layers, the paper's Table I, written down once: the trainable network, batch-1
+// inference from weight files, the int8 export, the benchmarks and the tests all take their shapes
+// from here. One 84x84 frame in; conv1 32 filters 8x8 stride 4, conv2 64 4x4/2, conv3 64 3x3/1,
+// each with ReLU; fc1 512 with ReLU; out one value per action, linear. Activations are NHWC, so a
+// layer's output count is out_side^2 * out_c per image (models/network.h has the weight layout).
+#pragma once
+
+#include "kernels/conv2d.h"
+#include "runtime/environment.h"
+
+namespace rls::models::layers {
+
+// One unpadded square convolution of Table I.
+struct ConvSpec {
+  int in_side;
+  int in_c;
+  int out_c;
+  int kernel;
+  int stride;
+  constexpr int out_side() const { return (in_side - kernel) / stride + 1; }
+  constexpr int patch() const { return kernel * kernel * in_c; }  // fan-in of one output
+  constexpr int out_count() const { return out_side() * out_side() * out_c; }
+};
+
+constexpr int kConvCount = 3;
+// Each layer's input is the one before it's output: only the filters are Table I's own numbers.
+constexpr ConvSpec kConv1Spec{kFrameSide, 1, 32, 8, 4};
+constexpr ConvSpec kConv2Spec{kConv1Spec.out_side(), kConv1Spec.out_c, 64, 4, 2};
+constexpr ConvSpec kConv3Spec{kConv2Spec.out_side(), kConv2Spec.out_c, 64, 3, 1};
+constexpr ConvSpec kConv[kConvCount] = {kConv1Spec, kConv2Spec, kConv3Spec};
+
+// Floats per image.
+constexpr int kInput = kFrameBytes;
+constexpr int kConv1Out = kConv1Spec.out_count();
+constexpr int kConv2Out = kConv2Spec.out_count();
+constexpr int kConv3Out = kConv3Spec.out_count();
+constexpr int kFc1In = kConv3Out;  // conv3's output flattened H,W,C
+constexpr int kFc1Out = 512;
+// The widest activation of one image (conv1's output), for buffers any layer's output must fit.
+constexpr int kWidestActivation = kConv1Out;
+
+static_assert(kConv1Spec.out_side() == 20 && kConv2Spec.out_side() == 9 &&
+                  kConv3Spec.out_side() == 7 && kFc1In == 3136,
+              "Table I: 84 -> 20 -> 9 -> 7, fc1 3136 -> 512");
+static_assert(kWidestActivation >= kConv2Out && kWidestActivation >= kConv3Out &&
+                  kWidestActivation >= kFc1Out,
+              "conv1's output is the widest");
+
+// Layer `layer` (0..2) of Table I as the conv2d kernels take it, for `batch` images.
+inline kernels::Conv2dShape conv_shape(int layer, int batch) {
+  const ConvSpec& spec = kConv[layer];
+  kernels::Conv2dShape shape;
+  shape.batch = batch;
+  shape.in_h = spec.in_side;
+  shape.in_w = spec.in_side;
+  shape.in_c = spec.in_c;
+  shape.out_c = spec.out_c;
+  shape.kernel_h = spec.kernel;
+  shape.kernel_w = spec.kernel;
+  shape.stride = spec.stride;
+  shape.pad = 0;
+  return shape;
+}
+
+}  // namespace rls::models::layers
