@@ -8,7 +8,6 @@ add_library(rls_kernels STATIC
   im2col.cc
   im2col_scalar.cc
   conv2d.cc
-  conv2d_cols.cc
   conv2d_plan.cc
   conv2d_scalar.cc
   elementwise.cc

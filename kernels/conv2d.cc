@@ -16,9 +16,6 @@
 // shape only.
 // Scratch: per worker [chunk buffer, 64-byte aligned][that chunk's GEMM scratch]; then, for the
 // backward filter pass, the groups' partial sums.
-// The forward and backward filter tasks also serve conv2d_cols.cc, where im2col is a caller's
-// full buffer (ConvJob::keep_cols, from_cols) instead of the chunk buffer: the same chunks, splits
-// and GEMMs.
 #include "kernels/conv2d.h"
 
 #include <cstdint>
@@ -64,10 +61,7 @@ void conv2d_forward_task(void* context, int worker, int) {
   e.relu = job.relu;
   for (int r0 = begin; r0 < end; r0 += job.plan.chunk) {
     const int r1 = r0 + job.plan.chunk < end ? r0 + job.plan.chunk : end;
-    // The chunk's rows laid out as in the chunk buffer (patch() floats each), so the GEMM reads
-    // the same matrix either way.
-    float* cols = job.keep_cols != nullptr ? job.keep_cols + static_cast<ptrdiff_t>(r0) * s.patch()
-                                           : job.chunk_buffer(worker);
+    float* cols = job.chunk_buffer(worker);
     f32_im2col(s, job.input, r0, r1, 0, s.patch(), cols, s.patch());
     job.run_gemm(worker, conv2d_forward_gemm(s, r1 - r0), cols, job.weights,
                  job.out + static_cast<ptrdiff_t>(r0) * s.out_c, e);
@@ -110,14 +104,8 @@ void backward_filter_group(ConvJob& job, int worker, int group) {
   for (int c = c0; c < c1; ++c) {
     const int r0 = c * job.plan.chunk;
     const int r1 = r0 + job.plan.chunk < rows ? r0 + job.plan.chunk : rows;
-    const float* cols;
-    if (job.from_cols != nullptr) {
-      cols = job.from_cols + static_cast<ptrdiff_t>(r0) * s.patch();  // the forward's im2col
-    } else {
-      float* chunk = job.chunk_buffer(worker);
-      f32_im2col(s, job.input, r0, r1, 0, s.patch(), chunk, s.patch());
-      cols = chunk;
-    }
+    float* cols = job.chunk_buffer(worker);
+    f32_im2col(s, job.input, r0, r1, 0, s.patch(), cols, s.patch());
     GemmShape g = conv2d_backward_filter_gemm(s, r1 - r0);
     g.beta = c == c0 ? 0.0f : 1.0f;
     job.run_gemm(worker, g, cols, job.grad_output + static_cast<ptrdiff_t>(r0) * s.out_c, partial,

@@ -45,24 +45,6 @@ Status f32_conv2d_backward_filter(const Conv2dShape& shape, const float* input,
                                   const float* grad_output, float* grad_weights, float* grad_bias,
                                   void* scratch, size_t scratch_bytes);
 
-// The training pair: a forward pass that leaves its im2col, rows x patch() floats with rows =
-// batch*out_h*out_w (f32_conv2d_cols_floats), in `cols`, and a backward filter pass that reads
-// it there instead of building it again, for a training step whose backward runs on the batch of
-// its forward. Each gives the bits of the entry point above it (output, grad_weights, grad_bias)
-// and needs less scratch (no im2col chunk buffer). A 1x1 stride-1 unpadded convolution is its own
-// im2col: cols_floats is 0, the forward keeps nothing (cols may be null) and the backward filter
-// pass takes the input as `cols`.
-size_t f32_conv2d_cols_floats(const Conv2dShape& shape);
-size_t f32_conv2d_forward_keep_cols_scratch_bytes(const Conv2dShape& shape);
-Status f32_conv2d_forward_keep_cols(const Conv2dShape& shape, const float* input,
-                                    const float* weights, const float* bias, bool relu,
-                                    float* output, float* cols, void* scratch,
-                                    size_t scratch_bytes);
-size_t f32_conv2d_backward_filter_from_cols_scratch_bytes(const Conv2dShape& shape);
-Status f32_conv2d_backward_filter_from_cols(const Conv2dShape& shape, const float* cols,
-                                            const float* grad_output, float* grad_weights,
-                                            float* grad_bias, void* scratch, size_t scratch_bytes);
-
 // Naive direct loops: the references for the three above.
 Status f32_conv2d_forward_scalar(const Conv2dShape& shape, const float* input, const float* weights,
                                  const float* bias, bool relu, float* output);

@@ -1,7 +1,5 @@
 // What the conv2d files share: how each pass divides its rows and its scratch over workers
-// (conv2d_plan.cc) and the job its worker tasks run on (conv2d.cc). conv2d_cols.cc reuses both for
-// the entry points that keep the forward's im2col, so that they chunk, split and multiply exactly
-// as the others do. Internal to kernels/.
+// (conv2d_plan.cc) and the job its worker tasks run on (conv2d.cc). Internal to kernels/.
 #pragma once
 
 #include <atomic>
@@ -39,8 +37,7 @@ inline bool conv2d_input_is_cols(const Conv2dShape& s) {
 int conv2d_runner_workers();
 
 // The GEMMs of the passes. `rows` is a chunk's row count. The backward filter's dW^T rows are all
-// patch positions; im2col is read with row length patch() whether a worker built the chunk or the
-// forward pass kept the whole matrix.
+// patch positions; a chunk of im2col is read with row length patch().
 GemmShape conv2d_forward_gemm(const Conv2dShape& s, int rows);
 GemmShape conv2d_backward_data_gemm(const Conv2dShape& s, int rows);
 GemmShape conv2d_backward_filter_gemm(const Conv2dShape& s, int rows);
@@ -67,9 +64,6 @@ using ConvPlanMaker = ConvPlan (*)(const Conv2dShape&, int workers);
 ConvPlan conv2d_forward_plan(const Conv2dShape& s, int workers);
 ConvPlan conv2d_backward_data_plan(const Conv2dShape& s, int workers);
 ConvPlan conv2d_backward_filter_plan(const Conv2dShape& s, int workers);
-// The same splits and chunks when im2col is a caller's full buffer: no chunk buffer to hold.
-ConvPlan conv2d_forward_keep_cols_plan(const Conv2dShape& s, int workers);
-ConvPlan conv2d_backward_filter_from_cols_plan(const Conv2dShape& s, int workers);
 
 // The largest worker count (up to the runner's) whose scratch fits the caller's buffer; *base is
 // the scratch aligned to 64 bytes.
@@ -89,11 +83,6 @@ struct ConvJob {
   bool relu = false;                   // forward
   const float* grad_output = nullptr;  // backward
   float* out = nullptr;                // output, grad_input or grad_weights
-  // The full im2col, [rows][patch]: written by the forward pass in place of its chunk buffer
-  // (keep_cols), read by the backward filter pass in place of building chunks (from_cols). Null:
-  // chunks as usual.
-  float* keep_cols = nullptr;
-  const float* from_cols = nullptr;
   std::atomic<bool> failed{false};
   Status failure;  // the first failed chunk's Status, written by the worker that set `failed`
 

@@ -1,7 +1,7 @@
 // How each conv2d pass divides its work and its scratch: the GEMM shapes, the row chunks, the
 // split over workers, the scratch queries, and the argument checks every entry point starts with.
 // The chunk sizes depend on the shape only (they decide the summation order of dW), never on the
-// worker count or on where im2col lives.
+// worker count.
 #include <cstdint>
 
 #include "kernels/conv2d.h"
@@ -28,18 +28,19 @@ int cap_workers(int workers, int units) {
   return workers < 1 ? 1 : workers;
 }
 
-ConvPlan forward_plan(const Conv2dShape& s, int workers, bool chunk_buffer) {
+}  // namespace
+
+ConvPlan conv2d_forward_plan(const Conv2dShape& s, int workers) {
   ConvPlan p;
   const int rows = conv2d_rows(s);
   p.workers = cap_workers(workers, (rows + kConvRowUnit - 1) / kConvRowUnit);
   p.chunk = chunk_rows(s.patch(), rows);
-  if (chunk_buffer)
-    p.chunk_bytes = align64(static_cast<size_t>(p.chunk) * s.patch() * sizeof(float));
+  p.chunk_bytes = align64(static_cast<size_t>(p.chunk) * s.patch() * sizeof(float));
   p.gemm_bytes = f32_gemm_serial_scratch_bytes(conv2d_forward_gemm(s, p.chunk));
   return p;
 }
 
-ConvPlan backward_filter_plan(const Conv2dShape& s, int workers, bool chunk_buffer) {
+ConvPlan conv2d_backward_filter_plan(const Conv2dShape& s, int workers) {
   ConvPlan p;
   const int rows = conv2d_rows(s);
   // The chunk and the groups depend on the shape only (they decide the summation order of dW).
@@ -47,14 +48,11 @@ ConvPlan backward_filter_plan(const Conv2dShape& s, int workers, bool chunk_buff
   const int chunks = (rows + p.chunk - 1) / p.chunk;
   p.groups = chunks < kConvFilterGroups ? chunks : kConvFilterGroups;
   p.workers = cap_workers(workers, p.groups);
-  if (chunk_buffer)
-    p.chunk_bytes = align64(static_cast<size_t>(p.chunk) * s.patch() * sizeof(float));
+  p.chunk_bytes = align64(static_cast<size_t>(p.chunk) * s.patch() * sizeof(float));
   p.partial_bytes = align64(static_cast<size_t>(s.patch()) * s.out_c * sizeof(float));
   p.gemm_bytes = f32_gemm_serial_scratch_bytes(conv2d_backward_filter_gemm(s, p.chunk));
   return p;
 }
-
-}  // namespace
 
 int conv2d_runner_workers() {
   ParallelRunner* runner = parallel_runner();
@@ -109,14 +107,6 @@ GemmShape conv2d_pointwise_backward_filter(const Conv2dShape& s) {
   return g;
 }
 
-ConvPlan conv2d_forward_plan(const Conv2dShape& s, int workers) {
-  return forward_plan(s, workers, true);
-}
-
-ConvPlan conv2d_forward_keep_cols_plan(const Conv2dShape& s, int workers) {
-  return forward_plan(s, workers, false);
-}
-
 ConvPlan conv2d_backward_data_plan(const Conv2dShape& s, int workers) {
   ConvPlan p;
   p.workers = cap_workers(workers, s.batch);
@@ -124,14 +114,6 @@ ConvPlan conv2d_backward_data_plan(const Conv2dShape& s, int workers) {
   p.chunk_bytes = align64(static_cast<size_t>(p.chunk) * s.patch() * sizeof(float));
   p.gemm_bytes = f32_gemm_serial_scratch_bytes(conv2d_backward_data_gemm(s, p.chunk));
   return p;
-}
-
-ConvPlan conv2d_backward_filter_plan(const Conv2dShape& s, int workers) {
-  return backward_filter_plan(s, workers, true);
-}
-
-ConvPlan conv2d_backward_filter_from_cols_plan(const Conv2dShape& s, int workers) {
-  return backward_filter_plan(s, workers, false);
 }
 
 Status conv2d_fit_plan(const char* what, const Conv2dShape& s, ConvPlanMaker make, void* scratch,
@@ -229,25 +211,6 @@ size_t f32_conv2d_backward_filter_scratch_bytes(const Conv2dShape& s) {
     return f32_gemm_scratch_bytes(internal::conv2d_pointwise_backward_filter(s));
   }
   return internal::conv2d_backward_filter_plan(s, internal::conv2d_runner_workers()).total_bytes();
-}
-
-size_t f32_conv2d_cols_floats(const Conv2dShape& s) {
-  if (!conv2d_validate(s).ok() || internal::conv2d_input_is_cols(s)) return 0;
-  return static_cast<size_t>(internal::conv2d_rows(s)) * static_cast<size_t>(s.patch());
-}
-
-size_t f32_conv2d_forward_keep_cols_scratch_bytes(const Conv2dShape& s) {
-  if (!conv2d_validate(s).ok()) return 0;
-  if (internal::conv2d_input_is_cols(s)) return f32_conv2d_forward_scratch_bytes(s);
-  return internal::conv2d_forward_keep_cols_plan(s, internal::conv2d_runner_workers())
-      .total_bytes();
-}
-
-size_t f32_conv2d_backward_filter_from_cols_scratch_bytes(const Conv2dShape& s) {
-  if (!conv2d_validate(s).ok()) return 0;
-  if (internal::conv2d_input_is_cols(s)) return f32_conv2d_backward_filter_scratch_bytes(s);
-  return internal::conv2d_backward_filter_from_cols_plan(s, internal::conv2d_runner_workers())
-      .total_bytes();
 }
 
 }  // namespace rls::kernels

@@ -11,17 +11,14 @@ namespace {
 enum Stream : int { kInitStream = 0, kExploreStream = 1, kSampleStream = 2, kPotentialStream = 3 };
 
 NetworkConfig online_config(const AgentConfig& config) {
-  return NetworkConfig{config.batch, config.actions, true, config.keep_im2col};
+  return NetworkConfig{config.batch, config.actions, true};
 }
 NetworkConfig target_config(const AgentConfig& config) {
   return NetworkConfig{config.batch, config.actions, false};
 }
 NetworkConfig potential_config(const AgentConfig& config) {
   const int batch = config.batch > config.potential.batch ? config.batch : config.potential.batch;
-  // Never keeps im2col, whatever keep_im2col says: P trains once, at startup (15x15: 135 frames,
-  // 50 epochs, 250 steps), then stays frozen for the run, where 12 MB of kept im2col would sit
-  // unused.
-  return NetworkConfig{batch, config.actions, true, false};
+  return NetworkConfig{batch, config.actions, true};
 }
 
 size_t shared_scratch_bytes(const AgentConfig& config) {

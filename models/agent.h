@@ -67,10 +67,6 @@ struct AgentConfig {
   // per-item computation only by float reassociation. A batch without repeats gives the same
   // bits either way.
   bool merge_repeated_frames = true;
-  // Q keeps each convolution's im2col from its forward pass for the filter gradients of its
-  // backward pass instead of building it twice (NetworkConfig::keep_cols): the same bits, 12.2 MB
-  // more arena at batch 32, and as measured no faster a step, hence off.
-  bool keep_im2col = false;
   uint64_t seed = 1;
 };
 

@@ -54,14 +54,9 @@ struct BlockTargets {
   float* fc1 = nullptr;
   float* grad_a = nullptr;
   float* grad_b = nullptr;
-  float* cols[kConvCount] = {};
 };
 
 constexpr int kMaxBlocks = 12;
-
-bool keeps_cols(const NetworkConfig& config) {
-  return config.trainable && config.keep_cols;
-}
 
 int block_list(const NetworkConfig& config, BlockTargets* targets, BlockSpec* blocks) {
   const size_t batch = static_cast<size_t>(config.max_batch);
@@ -78,14 +73,6 @@ int block_list(const NetworkConfig& config, BlockTargets* targets, BlockSpec* bl
     blocks[count++] = {"fc1_out", batch * kFc1Out, &targets->fc1};
     blocks[count++] = {"grad_a", batch * kGradAFloats, &targets->grad_a};
     blocks[count++] = {"grad_b", batch * kGradBFloats, &targets->grad_b};
-    if (keeps_cols(config)) {
-      const char* const names[kConvCount] = {"conv1_cols", "conv2_cols", "conv3_cols"};
-      for (int layer = 0; layer < kConvCount; ++layer) {
-        blocks[count++] = {names[layer],
-                           kernels::f32_conv2d_cols_floats(conv_shape(layer, config.max_batch)),
-                           &targets->cols[layer]};
-      }
-    }
   } else {
     // Inference keeps only what the next layer reads: two buffers, about 1 MB less at batch 32.
     blocks[count++] = {"act_a", batch * kPingFloats, &targets->input};
@@ -195,18 +182,9 @@ size_t Network::scratch_bytes(const NetworkConfig& config) {
   size_t bytes = 0;
   for (int layer = 0; layer < kConvCount; ++layer) {
     const kernels::Conv2dShape shape = conv_shape(layer, batch);
-    if (keeps_cols(config)) {
-      bytes = max_size(bytes, kernels::f32_conv2d_forward_keep_cols_scratch_bytes(shape));
-      bytes = max_size(bytes, kernels::f32_conv2d_backward_filter_from_cols_scratch_bytes(shape));
-      // forward_one() keeps nothing: it runs the plain forward pass at batch 1.
-      bytes = max_size(bytes, kernels::f32_conv2d_forward_scratch_bytes(conv_shape(layer, 1)));
-    } else {
-      bytes = max_size(bytes, kernels::f32_conv2d_forward_scratch_bytes(shape));
-    }
+    bytes = max_size(bytes, kernels::f32_conv2d_forward_scratch_bytes(shape));
     if (config.trainable) {
-      if (!keeps_cols(config)) {
-        bytes = max_size(bytes, kernels::f32_conv2d_backward_filter_scratch_bytes(shape));
-      }
+      bytes = max_size(bytes, kernels::f32_conv2d_backward_filter_scratch_bytes(shape));
       // conv1's input gradient is never computed.
       if (layer > 0) {
         bytes = max_size(bytes, kernels::f32_conv2d_backward_data_scratch_bytes(shape));
@@ -254,8 +232,6 @@ Status Network::bind(const NetworkConfig& config, const char* prefix, Arena& are
     fc1_out_ = targets.fc1;
     grad_a_ = targets.grad_a;
     grad_b_ = targets.grad_b;
-    for (int layer = 0; layer < kConvCount; ++layer)
-      cols_[layer] = targets.cols[layer];
   } else {
     input_ = targets.input;
     conv1_out_ = targets.conv1;

@@ -26,12 +26,6 @@ struct NetworkConfig {
   int actions = 4;
   // Training networks keep what backward needs and hold gradients; inference networks do not.
   bool trainable = true;
-  // A training network may also keep each convolution's im2col from forward() for backward()'s
-  // filter gradients, which then need not build it again: the same bits, 12.2 MB more at batch
-  // 32. Off by default: on the Zen 5 VM the filter passes got 0.24 ms faster but the forward
-  // passes about as much slower, writing 12 MB to memory instead of reusing an L2-sized chunk
-  // (BENCHMARKS.md, "What each change bought"). Ignored unless trainable.
-  bool keep_cols = false;
 };
 
 struct ParameterTensor {
@@ -113,8 +107,6 @@ class Network {
   // Gradient buffers of the backward pass (trainable only).
   float* grad_a_ = nullptr;
   float* grad_b_ = nullptr;
-  // Each convolution's im2col of the last forward (trainable with keep_cols only, else null).
-  float* cols_[3] = {nullptr, nullptr, nullptr};
   int last_batch_ = 0;
   uint64_t generation_ = 1;
 };

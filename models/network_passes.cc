@@ -43,15 +43,8 @@ Status Network::forward(const uint8_t* const* frames, int batch, float* q_out, v
     const kernels::Conv2dShape shape = conv_shape(layer, batch);
     const float* weights = p + w[2 * layer].offset;
     const float* bias = p + w[2 * layer + 1].offset;
-    if (cols_[layer] != nullptr) {
-      // Left for backward()'s filter gradient.
-      RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward_keep_cols(
-          shape, conv_in[layer], weights, bias, true, conv_out[layer], cols_[layer], scratch,
-          scratch_bytes));
-    } else {
-      RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward(shape, conv_in[layer], weights, bias, true,
-                                                      conv_out[layer], scratch, scratch_bytes));
-    }
+    RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward(shape, conv_in[layer], weights, bias, true,
+                                                    conv_out[layer], scratch, scratch_bytes));
   }
   RLS_RETURN_IF_ERROR(kernels::f32_gemm(
       fc_forward_shape(batch, kFc1In, kFc1Out), conv3_out_, p + w[6].offset, fc1_out_,
@@ -112,16 +105,10 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   const float* p = parameters_;
   float* g = gradients_;
   const kernels::GemmEpilogue none{};
-  // d weights and d bias of convolution `layer` from its input (or the im2col forward() kept).
+  // d weights and d bias of convolution `layer` from its input.
   auto conv_filter_gradient = [&](int layer, const float* input, const float* grad_output) {
-    const kernels::Conv2dShape shape = conv_shape(layer, batch);
-    float* grad_weights = g + w[2 * layer].offset;
-    float* grad_bias = g + w[2 * layer + 1].offset;
-    if (cols_[layer] != nullptr) {
-      return kernels::f32_conv2d_backward_filter_from_cols(
-          shape, cols_[layer], grad_output, grad_weights, grad_bias, scratch, scratch_bytes);
-    }
-    return kernels::f32_conv2d_backward_filter(shape, input, grad_output, grad_weights, grad_bias,
+    return kernels::f32_conv2d_backward_filter(conv_shape(layer, batch), input, grad_output,
+                                               g + w[2 * layer].offset, g + w[2 * layer + 1].offset,
                                                scratch, scratch_bytes);
   };
   // Layer `layer`'s weight and bias (adjacent in the parameter block) are done.

@@ -57,16 +57,6 @@ TEST(ScratchQuery, ConvolutionsRunInTheirQueriedScratchForEveryBatch) {
       status = f32_conv2d_backward_filter(s, x.data(), y.data(), dw.data(), db.data(),
                                           scratch.data(), scratch.size());
       ASSERT_TRUE(status.ok()) << "backward filter batch " << batch << ": " << status.message();
-      std::vector<float> cols(f32_conv2d_cols_floats(s));
-      scratch.assign(f32_conv2d_forward_keep_cols_scratch_bytes(s), 0);
-      status = f32_conv2d_forward_keep_cols(s, x.data(), w.data(), b.data(), true, y.data(),
-                                            cols.data(), scratch.data(), scratch.size());
-      ASSERT_TRUE(status.ok()) << "forward keep cols batch " << batch << ": " << status.message();
-      scratch.assign(f32_conv2d_backward_filter_from_cols_scratch_bytes(s), 0);
-      status = f32_conv2d_backward_filter_from_cols(s, cols.data(), y.data(), dw.data(), db.data(),
-                                                    scratch.data(), scratch.size());
-      ASSERT_TRUE(status.ok()) << "backward filter from cols batch " << batch << ": "
-                               << status.message();
     }
   }
 }

@@ -1,7 +1,6 @@
-# Network, optimisers and P (network_test.cc, network_cols_test.cc, optimizer_test.cc,
-# potential_trainer_test.cc).
+# Network, optimisers and P (network_test.cc, optimizer_test.cc, potential_trainer_test.cc).
 rls_add_test(models_network_tests LABEL models
-  SOURCES network_test.cc network_cols_test.cc optimizer_test.cc potential_trainer_test.cc
+  SOURCES network_test.cc optimizer_test.cc potential_trainer_test.cc
   LIBS rls_models rls_env rls_threads)
 # Replay, agent, checkpoints and the training loop.
 rls_add_test(models_agent_tests LABEL models TIMEOUT 900

@@ -208,31 +208,26 @@ TEST(Agent, AdaptiveRulesFollowTheirThresholds) {
 }
 
 TEST(Agent, ShortRunMakesNoHeapAllocationsAfterStartup) {
-  for (const bool keep_im2col : {false, true}) {
-    SCOPED_TRACE(keep_im2col ? "Q keeps im2col" : "Q rebuilds im2col");
-    // The runner comes first: scratch sizes (and so the plan) count its workers.
-    ThreadPool pool;
-    ASSERT_TRUE(pool.start(2).ok());
-    kernels::set_parallel_runner(&pool);
-    AgentConfig config = small_agent_config(5);
-    config.keep_im2col = keep_im2col;
-    AgentHarness h(5, config);
-    ASSERT_TRUE(h.status.ok());
-    // The workers must have started before counting: a starting thread may allocate (under ASan).
-    parallel_run(
-        &pool, [](void*, int, int) {}, nullptr);
-    const uint64_t before = heap_guard::allocation_count();
-    ASSERT_TRUE(h.train_potential().ok());
-    ProtocolState state;
-    EpochResult result;
-    for (int epoch = 0; epoch < 2; ++epoch) {
-      ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(200), state, nullptr, &result).ok());
-    }
-    EXPECT_EQ(heap_guard::allocation_count(), before);
-    kernels::set_parallel_runner(nullptr);
-    EXPECT_EQ(h.arena.high_water(), h.plan.total_bytes());
-    EXPECT_GT(result.grad_steps, 0);
+  // The runner comes first: scratch sizes (and so the plan) count its workers.
+  ThreadPool pool;
+  ASSERT_TRUE(pool.start(2).ok());
+  kernels::set_parallel_runner(&pool);
+  AgentHarness h(5, small_agent_config(5));
+  ASSERT_TRUE(h.status.ok());
+  // The workers must have started before counting: a starting thread may allocate (under ASan).
+  parallel_run(
+      &pool, [](void*, int, int) {}, nullptr);
+  const uint64_t before = heap_guard::allocation_count();
+  ASSERT_TRUE(h.train_potential().ok());
+  ProtocolState state;
+  EpochResult result;
+  for (int epoch = 0; epoch < 2; ++epoch) {
+    ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(200), state, nullptr, &result).ok());
   }
+  EXPECT_EQ(heap_guard::allocation_count(), before);
+  kernels::set_parallel_runner(nullptr);
+  EXPECT_EQ(h.arena.high_water(), h.plan.total_bytes());
+  EXPECT_GT(result.grad_steps, 0);
 }
 
 // Same seed, same build, same thread count: the same weights and scores, bit for bit; and
@@ -296,44 +291,6 @@ TEST(Agent, TargetCacheLeavesEveryWeightAsWithout) {
     }
     EXPECT_EQ(crcs[0], crcs[1]) << "shaping " << setting.shaping;
     EXPECT_EQ(updates[0], updates[1]) << "shaping " << setting.shaping;
-  }
-}
-
-// Q's kept im2col (forward's columns read again by the backward filter pass) against building
-// them twice: the same weights bit for bit after a shaped epoch, on 1 and 2 threads; the plan
-// grows by Q's three im2col blocks and nothing else (P and Q' keep none).
-TEST(Agent, KeptIm2colLeavesEveryWeightAsWithout) {
-  for (int threads = 1; threads <= 2; ++threads) {
-    ThreadPool pool;
-    ASSERT_TRUE(pool.start(threads).ok());
-    kernels::set_parallel_runner(&pool);
-    uint32_t crcs[2];
-    size_t planned[2];
-    for (int keep = 0; keep < 2; ++keep) {
-      AgentConfig config = small_agent_config(5);
-      config.keep_im2col = keep == 1;
-      AgentHarness h(5, config);
-      ASSERT_TRUE(h.status.ok()) << h.status.message();
-      EXPECT_EQ(h.arena.high_water(), h.plan.total_bytes());
-      ASSERT_TRUE(h.train_potential().ok());
-      ProtocolState state;
-      EpochResult result;
-      ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(400), state, nullptr, &result).ok());
-      EXPECT_GT(result.grad_steps, 50);
-      crcs[keep] = h.weights_crc();
-      planned[keep] = h.plan.total_bytes();
-      int cols_blocks = 0;
-      for (int i = 0; i < h.plan.block_count(); ++i) {
-        if (std::strstr(h.plan.block(i).name, "_cols") == nullptr) continue;
-        EXPECT_EQ(std::strncmp(h.plan.block(i).name, "q.conv", 6), 0) << h.plan.block(i).name;
-        ++cols_blocks;
-      }
-      EXPECT_EQ(cols_blocks, keep == 1 ? 3 : 0);
-    }
-    kernels::set_parallel_runner(nullptr);
-    EXPECT_EQ(crcs[0], crcs[1]) << threads << " threads";
-    // 12,800 x 64 + 2,592 x 512 + 1,568 x 576 floats at batch 32, each block 64-byte aligned.
-    EXPECT_EQ(planned[1] - planned[0], (12800u * 64 + 2592u * 512 + 1568u * 576) * sizeof(float));
   }
 }
 

@@ -10,18 +10,13 @@
 namespace rls::bench {
 namespace {
 
-// The plain passes, then the training pair a trainable network runs instead of the plain forward
-// and backward filter passes: the forward that keeps its im2col and the filter pass that reads it.
-enum class Pass { kForward, kBackwardData, kBackwardFilter, kForwardKeepCols, kFilterFromCols };
+enum class Pass { kForward, kBackwardData, kBackwardFilter };
 
 const char* case_name(int layer, Pass pass) {
-  static const char* const kNames[3][5] = {
-      {"conv1.forward", "conv1.backward_data", "conv1.backward_filter", "conv1.forward_keep",
-       "conv1.filter_from_cols"},
-      {"conv2.forward", "conv2.backward_data", "conv2.backward_filter", "conv2.forward_keep",
-       "conv2.filter_from_cols"},
-      {"conv3.forward", "conv3.backward_data", "conv3.backward_filter", "conv3.forward_keep",
-       "conv3.filter_from_cols"}};
+  static const char* const kNames[3][3] = {
+      {"conv1.forward", "conv1.backward_data", "conv1.backward_filter"},
+      {"conv2.forward", "conv2.backward_data", "conv2.backward_filter"},
+      {"conv3.forward", "conv3.backward_data", "conv3.backward_filter"}};
   return kNames[layer][static_cast<int>(pass)];
 }
 
@@ -33,10 +28,6 @@ size_t scratch_for(const kernels::Conv2dShape& s, Pass pass) {
       return kernels::f32_conv2d_backward_data_scratch_bytes(s);
     case Pass::kBackwardFilter:
       return kernels::f32_conv2d_backward_filter_scratch_bytes(s);
-    case Pass::kForwardKeepCols:
-      return kernels::f32_conv2d_forward_keep_cols_scratch_bytes(s);
-    case Pass::kFilterFromCols:
-      return kernels::f32_conv2d_backward_filter_from_cols_scratch_bytes(s);
   }
   return 0;
 }
@@ -57,10 +48,7 @@ bool run_conv_cases(const TimingOptions& options, ParallelRunner* pool,
     fill_uniform(grad_output.floats(), out, rng);
     fill_uniform(w.floats(), weights, rng);
     fill_uniform(bias.floats(), s.out_c, rng);
-    // The im2col the filter-from-cols case reads: written by the forward_keep case, run before it.
-    AlignedBuffer cols(kernels::f32_conv2d_cols_floats(s) * sizeof(float));
-    const Pass passes[5] = {Pass::kForward, Pass::kBackwardData, Pass::kBackwardFilter,
-                            Pass::kForwardKeepCols, Pass::kFilterFromCols};
+    const Pass passes[3] = {Pass::kForward, Pass::kBackwardData, Pass::kBackwardFilter};
     for (Pass pass : passes) {
       // The network never asks for conv1's input gradient (the input is the frame).
       if (layer == 0 && pass == Pass::kBackwardData) continue;
@@ -68,7 +56,7 @@ bool run_conv_cases(const TimingOptions& options, ParallelRunner* pool,
       r.name = case_name(layer, pass);
       r.gflop =
           2.0 * s.batch * s.out_h() * s.out_w() * static_cast<double>(s.patch()) * s.out_c * 1e-9;
-      const bool forward = pass == Pass::kForward || pass == Pass::kForwardKeepCols;
+      const bool forward = pass == Pass::kForward;
       const size_t result_floats =
           forward ? out : (pass == Pass::kBackwardData ? in : weights + s.out_c);
       AlignedBuffer result[2] = {AlignedBuffer(result_floats * sizeof(float)),
@@ -95,16 +83,6 @@ bool run_conv_cases(const TimingOptions& options, ParallelRunner* pool,
                 case Pass::kBackwardFilter:
                   status = kernels::f32_conv2d_backward_filter(
                       s, input.floats(), grad_output.floats(), dst, dst + weights, scratch.data(),
-                      scratch_bytes);
-                  break;
-                case Pass::kForwardKeepCols:
-                  status = kernels::f32_conv2d_forward_keep_cols(
-                      s, input.floats(), w.floats(), bias.floats(), true, dst, cols.floats(),
-                      scratch.data(), scratch_bytes);
-                  break;
-                case Pass::kFilterFromCols:
-                  status = kernels::f32_conv2d_backward_filter_from_cols(
-                      s, cols.floats(), grad_output.floats(), dst, dst + weights, scratch.data(),
                       scratch_bytes);
                   break;
               }

@@ -1,7 +1,6 @@
 // The three convolution kernels as the network calls them (im2col or col2im included, bias/ReLU
-// fused, row chunks sized for L2), one and two threads; and the training pair that shares one
-// im2col between the forward and the backward filter pass (forward_keep, filter_from_cols). Against
-// the bare GEMM of the same shape (gemm_cases.h) this shows what the layout change costs.
+// fused, row chunks sized for L2), one and two threads. Against the bare GEMM of the same shape
+// (gemm_cases.h) this shows what the layout change costs.
 #pragma once
 
 #include <vector>
