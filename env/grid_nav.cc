@@ -95,24 +95,34 @@ void GridNav::observe(uint8_t* frame) const {
   std::memcpy(frame, cached, kFrameBytes);
 }
 
+void GridNav::list_frame_cache(int32_t size, BlockList& blocks) {
+  const size_t cells = static_cast<size_t>(size) * static_cast<size_t>(size);
+  blocks.add("frame_cache", cells, &frame_cache_, kFrameBytes);
+  blocks.add("frame_rendered", cells, &frame_rendered_);
+}
+
 void GridNav::plan_frame_cache(const GridConfig& config, Plan& plan) {
-  const size_t cells = static_cast<size_t>(config.size) * static_cast<size_t>(config.size);
-  plan.add_array("grid.frame_cache", cells, kFrameBytes);
-  plan.add_array("grid.frame_rendered", cells, 1);
+  // Only the sizes are read: the targets of a sizing object are never written.
+  GridNav sizing;
+  BlockList blocks("grid");
+  sizing.list_frame_cache(config.size, blocks);
+  blocks.plan(plan);
 }
 
 Status GridNav::bind_frame_cache(Arena& arena) {
   if (frame_cache_ != nullptr) {
     return Status::Error(StatusCode::kFailedPrecondition, "grid: frame cache bound twice");
   }
-  const size_t cells = static_cast<size_t>(cell_count());
-  uint8_t* frames = nullptr;
-  uint8_t* rendered = nullptr;
-  RLS_RETURN_IF_ERROR(arena.allocate_array("grid.frame_cache", cells * kFrameBytes, &frames));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("grid.frame_rendered", cells, &rendered));
-  std::memset(rendered, 0, cells);
-  frame_cache_ = frames;
-  frame_rendered_ = rendered;
+  BlockList blocks("grid");
+  list_frame_cache(config_.size, blocks);
+  const Status status = blocks.bind(arena);
+  if (!status.ok()) {
+    // Without both blocks the grid renders every frame, as one without a cache does.
+    frame_cache_ = nullptr;
+    frame_rendered_ = nullptr;
+    return status;
+  }
+  std::memset(frame_rendered_, 0, static_cast<size_t>(cell_count()));
   return Status::Ok();
 }
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "runtime/arena.h"
+#include "runtime/block_list.h"
 #include "runtime/environment.h"
 #include "runtime/plan.h"
 #include "runtime/status.h"
@@ -84,6 +85,9 @@ class GridNav final : public Environment {
 
  private:
   explicit GridNav(const GridConfig& config);
+  // The frame cache's blocks for a size x size grid, walked by both plan_frame_cache() and
+  // bind_frame_cache(), carved into the two members below.
+  void list_frame_cache(int32_t size, BlockList& blocks);
   bool inside(int32_t x, int32_t y) const {
     return x >= 0 && y >= 0 && x < config_.size && y < config_.size;
   }

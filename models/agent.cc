@@ -102,7 +102,39 @@ Status Agent::validate(const AgentConfig& config) {
   return Replay::validate(config.replay);
 }
 
+void Agent::list_blocks(const AgentConfig& config, BlockList& demonstrations, BlockList& own) {
+  if (uses_potential(config)) {
+    const size_t pairs = static_cast<size_t>(config.max_demonstrations);
+    demonstrations.add("frames", pairs, &demo_frames_, kFrameBytes);
+    demonstrations.add("actions", pairs, &demo_actions_);
+  }
+  const size_t batch = static_cast<size_t>(config.batch);
+  const size_t values = batch * static_cast<size_t>(config.actions);
+  const size_t slots = static_cast<size_t>(config.replay.frame_capacity);
+  own.add("observation", 1, &observation_, kFrameBytes);
+  own.add("q_values", values, &q_values_);
+  own.add("next_q_values", values, &next_q_values_);
+  own.add("grad_q", values, &grad_q_);
+  own.add("targets", batch, &targets_);
+  own.add("row_max", batch, &row_max_);
+  own.add("batch", 1, &batch_);
+  if (config.merge_repeated_frames) {
+    own.add("slot_to_distinct", slots, &slot_to_distinct_);
+    own.add("distinct_values", values, &distinct_values_);
+  }
+  if (config.cache_target_values) {
+    own.add("target_max", slots, &target_max_);
+    own.add("target_stamp", slots, &target_stamp_);
+  }
+  own.add_bytes("scratch", shared_scratch_bytes(config), &scratch_);
+}
+
 void Agent::plan(const AgentConfig& config, Plan& plan) {
+  // Only the sizes are read: the targets of a sizing object are never written.
+  Agent sizing;
+  BlockList demonstrations("demonstrations");
+  BlockList own("agent");
+  sizing.list_blocks(config, demonstrations, own);
   Network::plan(online_config(config), "q", plan);
   Network::plan(target_config(config), "q_target", plan);
   Optimizer::plan(config.q_optimizer, Network::parameter_count(config.actions), "q.optimizer",
@@ -110,36 +142,18 @@ void Agent::plan(const AgentConfig& config, Plan& plan) {
   if (uses_potential(config)) {
     Network::plan(potential_config(config), "p", plan);
     PotentialTrainer::plan(config.potential, config.max_demonstrations, config.actions, plan);
-    plan.add_array("demonstrations.frames", static_cast<size_t>(config.max_demonstrations),
-                   kFrameBytes);
-    plan.add_array("demonstrations.actions", static_cast<size_t>(config.max_demonstrations),
-                   sizeof(int32_t));
   }
+  demonstrations.plan(plan);
   Replay::plan(config.replay, plan);
-  const size_t values = static_cast<size_t>(config.batch) * config.actions;
-  plan.add_array("agent.observation", 1, kFrameBytes);
-  plan.add_array("agent.q_values", values, sizeof(float));
-  plan.add_array("agent.next_q_values", values, sizeof(float));
-  plan.add_array("agent.grad_q", values, sizeof(float));
-  plan.add_array("agent.targets", static_cast<size_t>(config.batch), sizeof(float));
-  plan.add_array("agent.row_max", static_cast<size_t>(config.batch), sizeof(float));
-  plan.add_array("agent.batch", 1, sizeof(TransitionBatch));
-  if (config.merge_repeated_frames) {
-    plan.add_array("agent.slot_to_distinct", static_cast<size_t>(config.replay.frame_capacity),
-                   sizeof(int32_t));
-    plan.add_array("agent.distinct_values", values, sizeof(float));
-  }
-  if (config.cache_target_values) {
-    const size_t slots = static_cast<size_t>(config.replay.frame_capacity);
-    plan.add_array("agent.target_max", slots, sizeof(float));
-    plan.add_array("agent.target_stamp", slots, sizeof(uint64_t));
-  }
-  plan.add("agent.scratch", shared_scratch_bytes(config));
+  own.plan(plan);
 }
 
 Status Agent::bind(const AgentConfig& config, Arena& arena) {
   RLS_RETURN_IF_ERROR(validate(config));
   config_ = config;
+  BlockList demonstrations("demonstrations");
+  BlockList own("agent");
+  list_blocks(config, demonstrations, own);
   RLS_RETURN_IF_ERROR(q_.bind(online_config(config), "q", arena));
   RLS_RETURN_IF_ERROR(q_target_.bind(target_config(config), "q_target", arena));
   RLS_RETURN_IF_ERROR(optimizer_.bind(config.q_optimizer, Network::parameter_count(config.actions),
@@ -148,37 +162,15 @@ Status Agent::bind(const AgentConfig& config, Arena& arena) {
     RLS_RETURN_IF_ERROR(p_.bind(potential_config(config), "p", arena));
     RLS_RETURN_IF_ERROR(potential_trainer_.bind(config.potential, config.max_demonstrations,
                                                 config.actions, arena));
-    RLS_RETURN_IF_ERROR(arena.allocate_array(
-        "demonstrations.frames", static_cast<size_t>(config.max_demonstrations) * kFrameBytes,
-        &demo_frames_));
-    RLS_RETURN_IF_ERROR(arena.allocate_array(
-        "demonstrations.actions", static_cast<size_t>(config.max_demonstrations), &demo_actions_));
   }
+  RLS_RETURN_IF_ERROR(demonstrations.bind(arena));
   RLS_RETURN_IF_ERROR(replay_.bind(config.replay, arena));
-  const size_t values = static_cast<size_t>(config.batch) * config.actions;
-  RLS_RETURN_IF_ERROR(arena.allocate_array("agent.observation", kFrameBytes, &observation_));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("agent.q_values", values, &q_values_));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("agent.next_q_values", values, &next_q_values_));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("agent.grad_q", values, &grad_q_));
-  RLS_RETURN_IF_ERROR(
-      arena.allocate_array("agent.targets", static_cast<size_t>(config.batch), &targets_));
-  RLS_RETURN_IF_ERROR(
-      arena.allocate_array("agent.row_max", static_cast<size_t>(config.batch), &row_max_));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("agent.batch", 1, &batch_));
+  RLS_RETURN_IF_ERROR(own.bind(arena));
   if (config.merge_repeated_frames) {
-    const size_t slots = static_cast<size_t>(config.replay.frame_capacity);
-    RLS_RETURN_IF_ERROR(arena.allocate_array("agent.slot_to_distinct", slots, &slot_to_distinct_));
-    for (size_t i = 0; i < slots; ++i)
-      slot_to_distinct_[i] = -1;
-    RLS_RETURN_IF_ERROR(arena.allocate_array("agent.distinct_values", values, &distinct_values_));
-  }
-  if (config.cache_target_values) {
-    const size_t slots = static_cast<size_t>(config.replay.frame_capacity);
-    RLS_RETURN_IF_ERROR(arena.allocate_array("agent.target_max", slots, &target_max_));
-    RLS_RETURN_IF_ERROR(arena.allocate_array("agent.target_stamp", slots, &target_stamp_));
+    for (int32_t i = 0; i < config.replay.frame_capacity; ++i)
+      slot_to_distinct_[i] = -1;  // no frame of a batch yet
   }
   scratch_bytes_ = shared_scratch_bytes(config);
-  RLS_RETURN_IF_ERROR(arena.allocate("agent.scratch", scratch_bytes_, 64, &scratch_));
   return initialise();
 }
 

@@ -14,6 +14,7 @@
 #include "models/potential_trainer.h"
 #include "models/replay.h"
 #include "runtime/arena.h"
+#include "runtime/block_list.h"
 #include "runtime/environment.h"
 #include "runtime/plan.h"
 #include "runtime/rng.h"
@@ -146,6 +147,10 @@ class Agent {
   void set_current_slot(uint32_t slot) { current_slot_ = slot; }
 
  private:
+  // Its own blocks, walked by both plan() and bind() (the networks, optimiser, trainer and replay
+  // plan theirs themselves), each carved into the member it names: the demonstrations (planned
+  // after P's trainer) and the agent's working buffers (after the replay).
+  void list_blocks(const AgentConfig& config, BlockList& demonstrations, BlockList& own);
   Status max_potential(const uint8_t* frame, float* value);
   // row_max_[b] = max_a Q'(s'_b, a) for every non-terminal transition of batch_ (0 at terminals,
   // where the target does not use it).

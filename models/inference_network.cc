@@ -25,13 +25,6 @@ constexpr int kMaxActions = 4096;
 static_assert(kConv1Out >= kConv3Out && kConv2Out >= kFc1Out, "ping-pong buffer sizes");
 static_assert(kConv1Out >= kFrameBytes, "the widened frame fits act_s16");
 
-struct Blocks {
-  const char* suffix;
-  size_t bytes;
-};
-
-constexpr int kMaxBlocks = 3;
-
 // The int8 path's scratch: the most any of its layers asks for on any kernel path.
 size_t s8_scratch_bytes() {
   size_t most = 0;
@@ -45,26 +38,25 @@ size_t s8_scratch_bytes() {
   return out > most ? out : most;
 }
 
-// The last layer writes straight into the caller's q_out, so no block depends on the actions.
-// f32 files: f32 activations in two ping-pong buffers. int8 files: every layer writes f32 into
-// act_f32, which is quantised into act_s16 for the next layer (the frame, widened, starts there).
-int block_list(WeightDtype dtype, Blocks* out) {
-  if (dtype == WeightDtype::kF32) {
-    out[0] = {"act_a", sizeof(float) * kConv1Out};
-    out[1] = {"act_b", sizeof(float) * kConv2Out};
-    return 2;
-  }
-  out[0] = {"act_f32", sizeof(float) * kConv1Out};
-  out[1] = {"act_s16", sizeof(int16_t) * kConv1Out};
-  out[2] = {"scratch", s8_scratch_bytes()};
-  return 3;
-}
-
 void block_name(const char* prefix, const char* suffix, char (&name)[48]) {
   std::snprintf(name, sizeof(name), "%s.%s", prefix, suffix);
 }
 
 }  // namespace
+
+// The last layer writes straight into the caller's q_out, so no block depends on the actions.
+// f32 files: f32 activations in two ping-pong buffers. int8 files: every layer writes f32 into
+// act_f32, which is quantised into act_s16 for the next layer (the frame, widened, starts there).
+void InferenceNetwork::list_blocks(WeightDtype dtype, BlockList& blocks) {
+  if (dtype == WeightDtype::kF32) {
+    blocks.add("act_a", kConv1Out, &act_a_);
+    blocks.add("act_b", kConv2Out, &act_b_);
+    return;
+  }
+  blocks.add("act_f32", kConv1Out, &act_f32_);
+  blocks.add("act_s16", kConv1Out, &act_s16_);
+  blocks.add_bytes("scratch", s8_scratch_bytes(), &scratch_);
+}
 
 void InferenceNetwork::expected_tensors(int actions, ExpectedTensor* out) {
   for (int i = 0; i < kTensorCount; ++i) {
@@ -100,13 +92,11 @@ void InferenceNetwork::plan(const WeightFile& file, const char* prefix, Plan& pl
     plan.add_array(name, SIZE_MAX, 2);
     return;
   }
-  Blocks blocks[kMaxBlocks];
-  const int count = block_list(file.header().dtype, blocks);
-  for (int i = 0; i < count; ++i) {
-    char name[48];
-    block_name(prefix, blocks[i].suffix, name);
-    plan.add(name, blocks[i].bytes, Arena::kDefaultAlignment);
-  }
+  // Only the sizes are read: the targets of a sizing object are never written.
+  InferenceNetwork sizing;
+  BlockList blocks(prefix);
+  sizing.list_blocks(file.header().dtype, blocks);
+  blocks.plan(plan);
 }
 
 Status InferenceNetwork::bind(const WeightFile& file, const char* prefix, Arena& arena) {
@@ -116,24 +106,11 @@ Status InferenceNetwork::bind(const WeightFile& file, const char* prefix, Arena&
   RLS_RETURN_IF_ERROR(check(file));
   const WeightDtype dtype = file.header().dtype;
   const int actions = static_cast<int>(file.header().actions);
-  Blocks blocks[kMaxBlocks];
-  const int count = block_list(dtype, blocks);
-  void* carved[kMaxBlocks] = {};
-  for (int i = 0; i < count; ++i) {
-    char name[48];
-    block_name(prefix, blocks[i].suffix, name);
-    RLS_RETURN_IF_ERROR(
-        arena.allocate(name, blocks[i].bytes, Arena::kDefaultAlignment, &carved[i]));
-  }
-  if (dtype == WeightDtype::kF32) {
-    act_a_ = static_cast<float*>(carved[0]);
-    act_b_ = static_cast<float*>(carved[1]);
-  } else {
-    act_f32_ = static_cast<float*>(carved[0]);
-    act_s16_ = static_cast<int16_t*>(carved[1]);
-    scratch_ = carved[2];
-    scratch_bytes_ = blocks[2].bytes;
-  }
+  BlockList blocks(prefix);
+  list_blocks(dtype, blocks);
+  // Until file_ is set the network counts as unbound, whatever a failed bind carved.
+  RLS_RETURN_IF_ERROR(blocks.bind(arena));
+  scratch_bytes_ = dtype == WeightDtype::kF32 ? 0 : s8_scratch_bytes();
   file_ = &file;
   dtype_ = dtype;
   actions_ = actions;

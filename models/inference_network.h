@@ -26,6 +26,7 @@
 #include <cstdint>
 
 #include "runtime/arena.h"
+#include "runtime/block_list.h"
 #include "runtime/plan.h"
 #include "runtime/status.h"
 #include "runtime/weight_file.h"
@@ -56,6 +57,9 @@ class InferenceNetwork {
   bool bound() const { return file_ != nullptr; }
 
  private:
+  // The activation blocks of a file of `dtype`, walked by both plan() and bind(), each carved into
+  // the member it names.
+  void list_blocks(WeightDtype dtype, BlockList& blocks);
   Status forward_f32(const uint8_t* frame, float* q_out);
   Status forward_s8(const uint8_t* frame, float* q_out);
 

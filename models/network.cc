@@ -37,13 +37,7 @@ constexpr size_t kPongFloats = kConv1Out > kConv3Out ? kConv1Out : kConv3Out;
 constexpr size_t kGradAFloats = kFc1Out > kConv2Out ? kFc1Out : kConv2Out;
 constexpr size_t kGradBFloats = kConv3Out > kConv1Out ? kConv3Out : kConv1Out;
 
-// One block of the network's plan; plan() and bind() walk the same list so they cannot disagree.
-struct BlockSpec {
-  const char* suffix;
-  size_t floats;
-  float** target;  // filled in by bind()
-};
-
+// Where bind() carves the blocks first, so that a failed bind leaves the network unbound.
 struct BlockTargets {
   float* parameters = nullptr;
   float* gradients = nullptr;
@@ -56,29 +50,26 @@ struct BlockTargets {
   float* grad_b = nullptr;
 };
 
-constexpr int kMaxBlocks = 12;
-
-int block_list(const NetworkConfig& config, BlockTargets* targets, BlockSpec* blocks) {
+// The network's blocks, in plan order; plan() and bind() walk this one list.
+void block_list(const NetworkConfig& config, BlockTargets* targets, BlockList& blocks) {
   const size_t batch = static_cast<size_t>(config.max_batch);
   const size_t parameters = Network::parameter_count(config.actions);
-  int count = 0;
-  blocks[count++] = {"parameters", parameters, &targets->parameters};
+  blocks.add("parameters", parameters, &targets->parameters);
   if (config.trainable) {
     // Backward needs every activation of the last forward pass.
-    blocks[count++] = {"gradients", parameters, &targets->gradients};
-    blocks[count++] = {"input", batch * kInput, &targets->input};
-    blocks[count++] = {"conv1_out", batch * kConv1Out, &targets->conv1};
-    blocks[count++] = {"conv2_out", batch * kConv2Out, &targets->conv2};
-    blocks[count++] = {"conv3_out", batch * kConv3Out, &targets->conv3};
-    blocks[count++] = {"fc1_out", batch * kFc1Out, &targets->fc1};
-    blocks[count++] = {"grad_a", batch * kGradAFloats, &targets->grad_a};
-    blocks[count++] = {"grad_b", batch * kGradBFloats, &targets->grad_b};
+    blocks.add("gradients", parameters, &targets->gradients);
+    blocks.add("input", batch * kInput, &targets->input);
+    blocks.add("conv1_out", batch * kConv1Out, &targets->conv1);
+    blocks.add("conv2_out", batch * kConv2Out, &targets->conv2);
+    blocks.add("conv3_out", batch * kConv3Out, &targets->conv3);
+    blocks.add("fc1_out", batch * kFc1Out, &targets->fc1);
+    blocks.add("grad_a", batch * kGradAFloats, &targets->grad_a);
+    blocks.add("grad_b", batch * kGradBFloats, &targets->grad_b);
   } else {
     // Inference keeps only what the next layer reads: two buffers, about 1 MB less at batch 32.
-    blocks[count++] = {"act_a", batch * kPingFloats, &targets->input};
-    blocks[count++] = {"act_b", batch * kPongFloats, &targets->conv1};
+    blocks.add("act_a", batch * kPingFloats, &targets->input);
+    blocks.add("act_b", batch * kPongFloats, &targets->conv1);
   }
-  return count;
 }
 
 void block_name(const char* prefix, const char* suffix, char (&name)[48]) {
@@ -167,13 +158,9 @@ void Network::plan(const NetworkConfig& config, const char* prefix, Plan& plan) 
     return;
   }
   BlockTargets targets;
-  BlockSpec blocks[kMaxBlocks];
-  const int count = block_list(config, &targets, blocks);
-  for (int i = 0; i < count; ++i) {
-    char name[48];
-    block_name(prefix, blocks[i].suffix, name);
-    plan.add_array(name, blocks[i].floats, sizeof(float), Arena::kDefaultAlignment);
-  }
+  BlockList blocks(prefix);
+  block_list(config, &targets, blocks);
+  blocks.plan(plan);
 }
 
 size_t Network::scratch_bytes(const NetworkConfig& config) {
@@ -211,16 +198,10 @@ Status Network::bind(const NetworkConfig& config, const char* prefix, Arena& are
   if (parameters_ != nullptr) {
     return Status::Error(StatusCode::kFailedPrecondition, "network %s: bound twice", prefix);
   }
-  // Carve into locals first so that a failed bind leaves the network unbound.
   BlockTargets targets;
-  BlockSpec blocks[kMaxBlocks];
-  const int count = block_list(config, &targets, blocks);
-  for (int i = 0; i < count; ++i) {
-    char name[48];
-    block_name(prefix, blocks[i].suffix, name);
-    RLS_RETURN_IF_ERROR(
-        arena.allocate_array(name, blocks[i].floats, blocks[i].target, Arena::kDefaultAlignment));
-  }
+  BlockList blocks(prefix);
+  block_list(config, &targets, blocks);
+  RLS_RETURN_IF_ERROR(blocks.bind(arena));
   config_ = config;
   parameters_ = targets.parameters;
   gradients_ = targets.gradients;

@@ -12,6 +12,7 @@
 #include <cstdint>
 
 #include "runtime/arena.h"
+#include "runtime/block_list.h"
 #include "runtime/plan.h"
 #include "runtime/rng.h"
 #include "runtime/status.h"

@@ -155,17 +155,25 @@ OptimizerConfig adam_defaults() {
   return config;
 }
 
+void Optimizer::list_blocks(const OptimizerConfig& config, size_t parameter_count,
+                            BlockList& blocks) {
+  blocks.add("state", state_words(config.kind, parameter_count), &state_);
+}
+
 void Optimizer::plan(const OptimizerConfig& config, size_t parameter_count, const char* prefix,
                      Plan& plan) {
-  char name[48];
-  state_name(prefix, name);
   if (!validate(config, parameter_count).ok()) {
     // A failing block (size overflow) so the plan reports the problem instead of hiding it.
+    char name[48];
+    state_name(prefix, name);
     plan.add_array(name, SIZE_MAX, 2);
     return;
   }
-  plan.add_array(name, state_words(config.kind, parameter_count), sizeof(float),
-                 Arena::kDefaultAlignment);
+  // Only the sizes are read: the targets of a sizing object are never written.
+  Optimizer sizing;
+  BlockList blocks(prefix);
+  sizing.list_blocks(config, parameter_count, blocks);
+  blocks.plan(plan);
 }
 
 Status Optimizer::bind(const OptimizerConfig& config, size_t parameter_count, const char* prefix,
@@ -174,14 +182,11 @@ Status Optimizer::bind(const OptimizerConfig& config, size_t parameter_count, co
   if (state_ != nullptr) {
     return Status::Error(StatusCode::kFailedPrecondition, "optimizer %s: bound twice", prefix);
   }
-  char name[48];
-  state_name(prefix, name);
-  float* state = nullptr;
-  RLS_RETURN_IF_ERROR(arena.allocate_array(name, state_words(config.kind, parameter_count), &state,
-                                           Arena::kDefaultAlignment));
+  BlockList blocks(prefix);
+  list_blocks(config, parameter_count, blocks);
+  RLS_RETURN_IF_ERROR(blocks.bind(arena));  // a failure leaves state_ null: unbound
   config_ = config;
   count_ = parameter_count;
-  state_ = state;
   reset();
   return Status::Ok();
 }

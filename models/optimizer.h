@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "runtime/arena.h"
+#include "runtime/block_list.h"
 #include "runtime/plan.h"
 #include "runtime/status.h"
 
@@ -54,6 +55,9 @@ class Optimizer {
   const OptimizerConfig& config() const { return config_; }
 
  private:
+  // The blocks plan() and bind() both walk, each carved into the member it names.
+  void list_blocks(const OptimizerConfig& config, size_t parameter_count, BlockList& blocks);
+
   OptimizerConfig config_;
   size_t count_ = 0;
   float* state_ = nullptr;  // kind-dependent: [g, g^2] averages, velocity, or [m, v]

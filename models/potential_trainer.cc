@@ -59,19 +59,27 @@ Status PotentialTrainer::validate(const PotentialTrainingConfig& config, int max
   return Network::validate(network);
 }
 
+void PotentialTrainer::list_blocks(const PotentialTrainingConfig& config, int max_samples,
+                                   int actions, BlockList& blocks) {
+  const size_t batch = static_cast<size_t>(config.batch);
+  blocks.add("order", static_cast<size_t>(max_samples), &order_);
+  blocks.add("batch_frames", batch, &batch_frames_);
+  blocks.add("q", batch * static_cast<size_t>(actions), &q_);
+  blocks.add("grad_q", batch * static_cast<size_t>(actions), &grad_q_);
+}
+
 void PotentialTrainer::plan(const PotentialTrainingConfig& config, int max_samples, int actions,
                             Plan& plan) {
   if (!validate(config, max_samples, actions).ok()) {
     plan.add_array("p_train.invalid_config", SIZE_MAX, 2);  // fails the plan with this name
     return;
   }
-  const size_t batch = static_cast<size_t>(config.batch);
   Optimizer::plan(config.optimizer, Network::parameter_count(actions), "p_train.optimizer", plan);
-  plan.add_array("p_train.order", static_cast<size_t>(max_samples), sizeof(int32_t),
-                 Arena::kDefaultAlignment);
-  plan.add_array("p_train.batch_frames", batch, sizeof(const uint8_t*), Arena::kDefaultAlignment);
-  plan.add_array("p_train.q", batch * actions, sizeof(float), Arena::kDefaultAlignment);
-  plan.add_array("p_train.grad_q", batch * actions, sizeof(float), Arena::kDefaultAlignment);
+  // Only the sizes are read: the targets of a sizing object are never written.
+  PotentialTrainer sizing;
+  BlockList blocks("p_train");
+  sizing.list_blocks(config, max_samples, actions, blocks);
+  blocks.plan(plan);
 }
 
 Status PotentialTrainer::bind(const PotentialTrainingConfig& config, int max_samples, int actions,
@@ -80,17 +88,11 @@ Status PotentialTrainer::bind(const PotentialTrainingConfig& config, int max_sam
   if (bound_) {
     return Status::Error(StatusCode::kFailedPrecondition, "potential trainer: bound twice");
   }
-  const size_t batch = static_cast<size_t>(config.batch);
   RLS_RETURN_IF_ERROR(optimizer_.bind(config.optimizer, Network::parameter_count(actions),
                                       "p_train.optimizer", arena));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("p_train.order", static_cast<size_t>(max_samples),
-                                           &order_, Arena::kDefaultAlignment));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("p_train.batch_frames", batch, &batch_frames_,
-                                           Arena::kDefaultAlignment));
-  RLS_RETURN_IF_ERROR(
-      arena.allocate_array("p_train.q", batch * actions, &q_, Arena::kDefaultAlignment));
-  RLS_RETURN_IF_ERROR(
-      arena.allocate_array("p_train.grad_q", batch * actions, &grad_q_, Arena::kDefaultAlignment));
+  BlockList blocks("p_train");
+  list_blocks(config, max_samples, actions, blocks);
+  RLS_RETURN_IF_ERROR(blocks.bind(arena));
   config_ = config;
   max_samples_ = max_samples;
   actions_ = actions;

@@ -14,6 +14,7 @@
 #include "models/network.h"
 #include "models/optimizer.h"
 #include "runtime/arena.h"
+#include "runtime/block_list.h"
 #include "runtime/plan.h"
 #include "runtime/rng.h"
 #include "runtime/status.h"
@@ -64,6 +65,11 @@ class PotentialTrainer {
   const PotentialTrainingConfig& config() const { return config_; }
 
  private:
+  // Its own blocks (the optimiser plans its state itself), walked by both plan() and bind(), each
+  // carved into the member it names.
+  void list_blocks(const PotentialTrainingConfig& config, int max_samples, int actions,
+                   BlockList& blocks);
+
   PotentialTrainingConfig config_;
   Optimizer optimizer_;
   int max_samples_ = 0;

@@ -15,6 +15,22 @@ size_t index_buckets(int32_t frame_capacity) {
 
 }  // namespace
 
+void Replay::list_blocks(const ReplayConfig& config, BlockList& blocks) {
+  const size_t transitions = static_cast<size_t>(config.capacity);
+  const size_t frames = static_cast<size_t>(config.frame_capacity);
+  blocks.add("frame_index", transitions, &frame_index_);
+  blocks.add("next_frame_index", transitions, &next_frame_index_);
+  blocks.add("actions", transitions, &actions_);
+  blocks.add("rewards", transitions, &rewards_);
+  blocks.add("terminals", transitions, &terminals_);
+  blocks.add("frames", frames, &frames_, kFrameBytes);
+  blocks.add("frame_ref_counts", frames, &ref_counts_);
+  blocks.add("frame_hashes", frames, &hashes_);
+  blocks.add("frame_potentials", frames, &potentials_);
+  blocks.add("free_slots", frames, &free_slots_);
+  blocks.add("frame_index_table", index_buckets(config.frame_capacity), &index_);
+}
+
 Status Replay::validate(const ReplayConfig& config) {
   if (config.capacity < 1 || config.capacity > (int64_t{1} << 31)) {
     return Status::Error(StatusCode::kOutOfRange, "replay: capacity %lld outside 1..2147483648",
@@ -28,41 +44,20 @@ Status Replay::validate(const ReplayConfig& config) {
 }
 
 void Replay::plan(const ReplayConfig& config, Plan& plan) {
-  const size_t transitions = static_cast<size_t>(config.capacity);
-  const size_t frames = static_cast<size_t>(config.frame_capacity);
-  plan.add_array("replay.frame_index", transitions, sizeof(uint32_t));
-  plan.add_array("replay.next_frame_index", transitions, sizeof(uint32_t));
-  plan.add_array("replay.actions", transitions, sizeof(uint8_t));
-  plan.add_array("replay.rewards", transitions, sizeof(float));
-  plan.add_array("replay.terminals", transitions, sizeof(uint8_t));
-  plan.add_array("replay.frames", frames, kFrameBytes);
-  plan.add_array("replay.frame_ref_counts", frames, sizeof(uint32_t));
-  plan.add_array("replay.frame_hashes", frames, sizeof(uint64_t));
-  plan.add_array("replay.frame_potentials", frames, sizeof(float));
-  plan.add_array("replay.free_slots", frames, sizeof(uint32_t));
-  plan.add_array("replay.frame_index_table", index_buckets(config.frame_capacity),
-                 sizeof(uint32_t));
+  // Only the sizes are read: the targets of a scratch object are never written.
+  Replay sizing;
+  BlockList blocks("replay");
+  sizing.list_blocks(config, blocks);
+  blocks.plan(plan);
 }
 
 Status Replay::bind(const ReplayConfig& config, Arena& arena) {
   RLS_RETURN_IF_ERROR(validate(config));
   config_ = config;
-  const size_t transitions = static_cast<size_t>(config.capacity);
-  const size_t frames = static_cast<size_t>(config.frame_capacity);
-  RLS_RETURN_IF_ERROR(arena.allocate_array("replay.frame_index", transitions, &frame_index_));
-  RLS_RETURN_IF_ERROR(
-      arena.allocate_array("replay.next_frame_index", transitions, &next_frame_index_));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("replay.actions", transitions, &actions_));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("replay.rewards", transitions, &rewards_));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("replay.terminals", transitions, &terminals_));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("replay.frames", frames * kFrameBytes, &frames_));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("replay.frame_ref_counts", frames, &ref_counts_));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("replay.frame_hashes", frames, &hashes_));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("replay.frame_potentials", frames, &potentials_));
-  RLS_RETURN_IF_ERROR(arena.allocate_array("replay.free_slots", frames, &free_slots_));
-  const size_t buckets = index_buckets(config.frame_capacity);
-  RLS_RETURN_IF_ERROR(arena.allocate_array("replay.frame_index_table", buckets, &index_));
-  index_mask_ = buckets - 1;
+  BlockList blocks("replay");
+  list_blocks(config, blocks);
+  RLS_RETURN_IF_ERROR(blocks.bind(arena));
+  index_mask_ = index_buckets(config.frame_capacity) - 1;
   clear();
   return Status::Ok();
 }

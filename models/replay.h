@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "runtime/arena.h"
+#include "runtime/block_list.h"
 #include "runtime/environment.h"
 #include "runtime/plan.h"
 #include "runtime/rng.h"
@@ -83,6 +84,8 @@ class Replay {
   Status restore(int64_t size, int64_t head);
 
  private:
+  // The blocks plan() and bind() both walk, each carved into the member it names.
+  void list_blocks(const ReplayConfig& config, BlockList& blocks);
   uint64_t hash_frame(const uint8_t* frame) const;
   uint32_t find(const uint8_t* frame, uint64_t hash, size_t* bucket) const;
   void erase_from_index(uint32_t slot);

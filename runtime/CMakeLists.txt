@@ -1,5 +1,6 @@
 add_library(rls_runtime STATIC
   arena.cc
+  block_list.cc
   crc32.cc
   plan.cc
   status.cc

@@ -1,5 +1,7 @@
 #include "runtime/arena.h"
 
+#include <cstring>
+
 namespace rls {
 
 Arena::Arena(void* base, size_t capacity_bytes)
@@ -25,6 +27,17 @@ Status Arena::allocate(const char* name, size_t bytes, size_t alignment, void** 
   }
   used_ += padding;
   *out = base_ + used_;
+  if (record_ != nullptr) {
+    if (record_->count < record_->capacity) {
+      PlanBlock& block = record_->blocks[record_->count];
+      std::strncpy(block.name, name, sizeof(block.name) - 1);
+      block.name[sizeof(block.name) - 1] = '\0';
+      block.bytes = bytes;
+      block.alignment = alignment;
+      block.offset = used_;
+    }
+    ++record_->count;
+  }
   used_ += bytes;
   if (used_ > high_water_) high_water_ = used_;
   return Status::Ok();

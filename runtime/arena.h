@@ -6,9 +6,18 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "runtime/plan.h"
 #include "runtime/status.h"
 
 namespace rls {
+
+// Where an arena writes down what it carves (Arena::record): each allocation as a PlanBlock, its
+// offset counted from the arena's base, so that a test can hold a bind against its plan.
+struct AllocationRecord {
+  PlanBlock* blocks = nullptr;
+  int capacity = 0;
+  int count = 0;  // every allocation since recording began, also those past capacity
+};
 
 class Arena {
  public:
@@ -45,11 +54,16 @@ class Arena {
   size_t high_water() const { return high_water_; }
   uint8_t* base() const { return base_; }
 
+  // From now on, writes every successful allocation into `record` (null: stop). The record must
+  // outlive the recording.
+  void record(AllocationRecord* record) { record_ = record; }
+
  private:
   uint8_t* base_ = nullptr;
   size_t capacity_ = 0;
   size_t used_ = 0;
   size_t high_water_ = 0;
+  AllocationRecord* record_ = nullptr;
 };
 
 // Releases an arena back to a mark when the scope ends.

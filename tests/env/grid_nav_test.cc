@@ -11,6 +11,7 @@
 #include "env/digit_renderer.h"
 #include "runtime/arena.h"
 #include "runtime/plan.h"
+#include "tests/bind_matches_plan.h"
 
 namespace rls {
 namespace {
@@ -319,6 +320,21 @@ TEST(GridNav, FrameCacheGivesTheRenderedFramesAndStaysInItsPlan) {
     }
   }
   EXPECT_EQ(grid.bind_frame_cache(arena).code(), StatusCode::kFailedPrecondition);
+}
+
+// The frame cache carves what its plan lists (names, sizes, alignments, offsets, total), for a
+// grid that is not the default 5x5 one: the plan reads the config, the bind the grid's own size.
+TEST(GridNav, FrameCacheBindCarvesItsPlan) {
+  for (const int32_t n : {2, 7, 15}) {
+    SCOPED_TRACE(n);
+    GridNav grid;
+    ASSERT_TRUE(GridNav::create(GridConfig::paper(n), &grid).ok());
+    Plan plan;
+    GridNav::plan_frame_cache(grid.config(), plan);
+    EXPECT_EQ(plan.block_count(), 2);
+    test_util::expect_bind_carves_plan(plan,
+                                       [&](Arena& arena) { return grid.bind_frame_cache(arena); });
+  }
 }
 
 }  // namespace
