@@ -6,10 +6,10 @@ rls_add_test(models_network_tests LABEL models
 rls_add_test(models_agent_tests LABEL models TIMEOUT 900
   SOURCES replay_test.cc agent_test.cc checkpoint_test.cc bind_matches_plan_test.cc
   LIBS rls_models rls_env rls_threads)
-# The bounded learning run (about a minute in the release build; label slow so emulated and
-# sanitizer runs may leave it out).
+# The long runs: the bounded learning run (about a minute in the release build) and P trained on
+# 30x30; label slow so emulated and sanitizer runs may leave them out.
 rls_add_test(models_learning_tests WHOLE LABEL models slow TIMEOUT 900
-  SOURCES learning_test.cc
+  SOURCES learning_test.cc potential_trainer_30x30_test.cc
   LIBS rls_models rls_env)
 # Inference from rlsw weight files (f32 and int8), the path firmware runs.
 if(TARGET rls_export)
