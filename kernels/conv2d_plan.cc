@@ -7,6 +7,7 @@
 #include "kernels/conv2d.h"
 #include "kernels/conv2d_internal.h"
 #include "kernels/kernel_path.h"
+#include "kernels/scratch_check.h"
 
 namespace rls::kernels {
 namespace internal {
@@ -120,16 +121,13 @@ Status conv2d_fit_plan(const char* what, const Conv2dShape& s, ConvPlanMaker mak
                        size_t scratch_bytes, ConvPlan* plan, unsigned char** base) {
   *plan = make(s, conv2d_runner_workers());
   const size_t one_worker = make(s, 1).total_bytes();
-  if (scratch == nullptr) {
-    return Status::Error(StatusCode::kInvalidArgument, "%s: scratch is null, need %s B", what,
-                         grouped(one_worker).text);
-  }
+  // kernels/scratch_check.h's rule; a scratch too small for every worker runs on fewer.
+  if (scratch == nullptr) return scratch_null_error(what, one_worker);
   while (plan->workers > 1 && plan->total_bytes() > scratch_bytes) {
     *plan = make(s, plan->workers - 1);
   }
   if (plan->total_bytes() > scratch_bytes) {
-    return Status::Error(StatusCode::kOutOfMemory, "%s: scratch has %s B, need %s B", what,
-                         grouped(scratch_bytes).text, grouped(one_worker).text);
+    return scratch_short_error(what, scratch_bytes, one_worker);
   }
   const uintptr_t raw = reinterpret_cast<uintptr_t>(scratch);
   *base = static_cast<unsigned char*>(scratch) + (((raw + 63) & ~uintptr_t{63}) - raw);

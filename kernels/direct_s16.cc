@@ -8,6 +8,7 @@
 #include "kernels/direct_s16.h"
 #include "kernels/direct_s16_internal.h"
 #include "kernels/kernel_table.h"
+#include "kernels/scratch_check.h"
 
 namespace rls::kernels {
 namespace {
@@ -17,11 +18,9 @@ using GemvFn = void (*)(int rows, int k, const int16_t* x, const int8_t* w, int3
 // Output channels per GEMV call: the int32 sums live on the stack.
 constexpr int kRowsPerCall = 64;
 
+// kernels/scratch_check.h's rule, and the 8-byte alignment the int16 rows are read with.
 Status check_scratch(const char* what, const void* scratch, size_t have, size_t need) {
-  if (have < need || (need > 0 && scratch == nullptr)) {
-    return Status::Error(StatusCode::kInvalidArgument, "%s: scratch %zu B, need %zu B", what, have,
-                         need);
-  }
+  RLS_RETURN_IF_ERROR(internal::check_scratch(what, scratch, have, need));
   if (reinterpret_cast<uintptr_t>(scratch) % 8 != 0) {
     return Status::Error(StatusCode::kInvalidArgument, "%s: scratch not 8-byte aligned", what);
   }

@@ -148,11 +148,17 @@ Status f32_gemm_serial(const GemmShape& shape, const float* a, const float* b, f
   if (need != 0) {
     const uintptr_t raw = reinterpret_cast<uintptr_t>(scratch);
     const uintptr_t aligned = (raw + 63) & ~uintptr_t{63};
-    if (scratch == nullptr || scratch_bytes < need + (aligned - raw)) {
+    // kernels/scratch_check.h's rule, with the shape in the message.
+    if (scratch == nullptr) {
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "gemm: scratch is null, need %s B (m=%d n=%d k=%d)",
+                           grouped(need + 64).text, shape.m, shape.n, shape.k);
+    }
+    if (scratch_bytes < need + (aligned - raw)) {
       return Status::Error(StatusCode::kOutOfMemory,
                            "gemm: scratch has %s B, need %s B (m=%d n=%d k=%d)",
-                           grouped(scratch == nullptr ? 0 : scratch_bytes).text,
-                           grouped(need + 64).text, shape.m, shape.n, shape.k);
+                           grouped(scratch_bytes).text, grouped(need + 64).text, shape.m, shape.n,
+                           shape.k);
     }
     aligned_scratch = reinterpret_cast<float*>(aligned);
   }
@@ -224,6 +230,7 @@ Status f32_gemm(const GemmShape& shape, const float* a, const float* b, float* c
   job.worker_bytes = job.table->gemm_worker_scratch(shape);
   job.scratch = nullptr;
   if (job.worker_bytes != 0) {
+    // kernels/scratch_check.h's rule, with the shape in the message.
     if (scratch == nullptr) {
       return Status::Error(StatusCode::kInvalidArgument,
                            "gemm: scratch is null, need %s B (m=%d n=%d k=%d)",

@@ -131,7 +131,7 @@ Status InferenceNetwork::forward(const uint8_t* frame, float* q_out) {
   if (frame == nullptr || q_out == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument, "inference: null frame or q_out");
   }
-  return dtype_ == WeightDtype::kF32 ? forward_f32(frame, q_out) : forward_s8(frame, q_out);
+  return dtype_ == WeightDtype::kF32 ? forward_f32(frame, q_out) : forward_w8a16(frame, q_out);
 }
 
 Status InferenceNetwork::forward_f32(const uint8_t* frame, float* q_out) {
@@ -150,7 +150,7 @@ Status InferenceNetwork::forward_f32(const uint8_t* frame, float* q_out) {
                                    f.tensor(9).f32(), false, q_out);
 }
 
-Status InferenceNetwork::forward_s8(const uint8_t* frame, float* q_out) {
+Status InferenceNetwork::forward_w8a16(const uint8_t* frame, float* q_out) {
   const WeightFile& f = *file_;
   // The frame's bytes are its int16 activations already (scale 1/255): conv1's sums are exact.
   kernels::s16_widen_u8(static_cast<int>(kFrameBytes), frame, act_s16_);

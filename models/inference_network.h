@@ -61,7 +61,8 @@ class InferenceNetwork {
   // the member it names.
   void list_blocks(WeightDtype dtype, BlockList& blocks);
   Status forward_f32(const uint8_t* frame, float* q_out);
-  Status forward_s8(const uint8_t* frame, float* q_out);
+  // int8 weights on int16 activations ("W8A16", kernels/direct_s16.h).
+  Status forward_w8a16(const uint8_t* frame, float* q_out);
 
   const WeightFile* file_ = nullptr;
   WeightDtype dtype_ = WeightDtype::kF32;

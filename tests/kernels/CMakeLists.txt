@@ -1,8 +1,11 @@
 # One executable for the kernels label: path dispatch, GEMM, conv2d and the elementwise kernels.
 rls_add_test(kernels_tests LABEL kernels
   SOURCES kernel_path_test.cc kernel_table_test.cc gemm_test.cc gemm_small_test.cc conv2d_test.cc
-          elementwise_test.cc scratch_query_test.cc gemv_test.cc im2col_test.cc
+          elementwise_test.cc scratch_query_test.cc scratch_errors_test.cc gemv_test.cc
+          im2col_test.cc
   LIBS rls_kernels rls_threads)
+# scratch_query_test.cc reads Table I from models/layer_table.h, which is header only (constants
+# and an inline shape): the kernels tests link no models library.
 if(RLS_SANITIZE AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   # UBSan's vptr check needs the typeinfo of every polymorphic class the tests touch, but
   # rls_threads (ThreadPool) is built with -fno-rtti; the check itself is of no use here.

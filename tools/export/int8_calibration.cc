@@ -59,9 +59,12 @@ Status forward_f32(const LayerSpec& spec, const float* input, const float* w, co
   return kernels::f32_dense_direct(1, spec.in, spec.out, input, w, b, false, out);
 }
 
-// The same as the int8 runtime computes it (models/inference_network.cc): conv1 on the frame's
-// bytes, every later layer on f32 activations.
-Status forward_s8(int layer, const LayerSpec& spec, const uint8_t* frame, const float* input,
+// Pre-activation outputs (no ReLU) of one layer with int8 weights on f32 activations ("W8A32",
+// kernels/direct.h): conv1 on the frame's bytes, every later layer on f32 inputs. Not the runtime's
+// numerics, which quantise each activation tensor to int16 (models/inference_network.cc,
+// runtime_q below): calibration models the activations as f32 on purpose, since modelling the
+// int16 rounding measured no better (docs/FORMAT.md).
+Status forward_w8a32(int layer, const LayerSpec& spec, const uint8_t* frame, const float* input,
                   const CalibratedLayer& l, float* out) {
   if (layer == 0) {
     return kernels::s8_conv2d_direct(spec.shape(), frame, 1.0f / 255.0f, l.values.data(),
@@ -360,7 +363,7 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
     for (size_t f = 0; f < count; ++f) {
       const uint8_t* frame = frames + f * kFrameBytes;
       RLS_RETURN_IF_ERROR(forward_f32(spec, f32_in[f].data(), w, b, f32_out.data()));
-      RLS_RETURN_IF_ERROR(forward_s8(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
+      RLS_RETURN_IF_ERROR(forward_w8a32(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
       for (size_t i = 0; i < outs; ++i)
         error_sum[i % static_cast<size_t>(rows)] += static_cast<double>(f32_out[i]) - s8_out[i];
     }
@@ -373,9 +376,9 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
     for (size_t f = 0; f < count; ++f) {
       const uint8_t* frame = frames + f * kFrameBytes;
       RLS_RETURN_IF_ERROR(forward_f32(spec, f32_in[f].data(), w, b, f32_out.data()));
-      RLS_RETURN_IF_ERROR(forward_s8(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
+      RLS_RETURN_IF_ERROR(forward_w8a32(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
       RLS_RETURN_IF_ERROR(
-          forward_s8(layer, spec, frame, plain_in[f].data(), plain, plain_out.data()));
+          forward_w8a32(layer, spec, frame, plain_in[f].data(), plain, plain_out.data()));
       if (last) {
         std::copy(f32_out.begin(), f32_out.end(), f32_q.begin() + f * outs);
         continue;

@@ -1,10 +1,11 @@
 // Calibrated int8 export of the DQN: the same file format and runtime numerics as plain rounding
-// (docs/FORMAT.md: per-row int8 weights, f32 biases, f32 activations), but the integers and the
-// biases are chosen with calibration frames so that the int8 network's outputs on them stay close
-// to the f32 network's.
+// (docs/FORMAT.md: per-row int8 weights, f32 biases; the runtime quantises activations to int16),
+// but the integers and the biases are chosen with calibration frames so that the int8 network's
+// outputs on them stay close to the f32 network's.
 //
-// Layer by layer, in forward order, each layer sees the inputs the int8 runtime will give it (the
-// earlier layers already quantised), computed with the runtime's own kernels:
+// Layer by layer, in forward order, each layer sees the inputs an int8-weight pipeline gives it
+// (the earlier layers already quantised), with f32 activations (kernels/direct.h's W8A32
+// kernels; modelling the runtime's int16 activations instead measured no better):
 //   1. Compensation: real weights W' that map those inputs Xq onto what the f32 layer makes of the
 //      f32 network's inputs Xf (least squares, damped towards W), so that a layer undoes on the
 //      calibration states what rounding the earlier layers did.

@@ -85,7 +85,7 @@ struct Counts {
   }
 };
 
-// Where one inference's instructions go: the int8 forward's steps (InferenceNetwork::forward_s8)
+// Where one inference's instructions go: the int8 forward's steps (InferenceNetwork::forward_w8a16)
 // timed one by one on the arena's memory, after the network is done with it. Diagnostic only;
 // the figure that counts is the whole forward above.
 void print_layer_breakdown(const rls::WeightFile& f, const uint8_t* frame) {
