@@ -155,10 +155,9 @@ Status f32_gemm_serial(const GemmShape& shape, const float* a, const float* b, f
                            grouped(need + 64).text, shape.m, shape.n, shape.k);
     }
     if (scratch_bytes < need + (aligned - raw)) {
-      return Status::Error(StatusCode::kOutOfMemory,
-                           "gemm: scratch has %s B, need %s B (m=%d n=%d k=%d)",
-                           grouped(scratch_bytes).text, grouped(need + 64).text, shape.m, shape.n,
-                           shape.k);
+      return Status::Error(
+          StatusCode::kOutOfMemory, "gemm: scratch has %s B, need %s B (m=%d n=%d k=%d)",
+          grouped(scratch_bytes).text, grouped(need + 64).text, shape.m, shape.n, shape.k);
     }
     aligned_scratch = reinterpret_cast<float*>(aligned);
   }

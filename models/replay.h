@@ -27,7 +27,7 @@ struct TransitionBatch {
   int size = 0;
   const uint8_t* frames[kMaxBatch];
   const uint8_t* next_frames[kMaxBatch];
-  uint32_t frame_slots[kMaxBatch];       // the replay slots of frames[] and next_frames[]
+  uint32_t frame_slots[kMaxBatch];  // the replay slots of frames[] and next_frames[]
   uint32_t next_frame_slots[kMaxBatch];
   int32_t actions[kMaxBatch];
   float rewards[kMaxBatch];

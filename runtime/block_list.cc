@@ -6,12 +6,12 @@
 namespace rls {
 
 void BlockList::add_block(const char* name, size_t count, size_t element_bytes, size_t alignment,
-                          void* target, Store store) {
+                          void* target, Store writer) {
   if (count_ == kMaxBlocks) {
     overflowed_ = true;
     return;
   }
-  blocks_[count_++] = Block{name, count, element_bytes, alignment, target, store};
+  blocks_[count_++] = Block{name, count, element_bytes, alignment, target, writer};
 }
 
 void BlockList::full_name(const char* name, char (&out)[sizeof(PlanBlock::name)]) const {

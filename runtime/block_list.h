@@ -58,7 +58,7 @@ class BlockList {
     *static_cast<T**>(target) = static_cast<T*>(address);
   }
   void add_block(const char* name, size_t count, size_t element_bytes, size_t alignment,
-                 void* target, Store store);
+                 void* target, Store writer);
   void full_name(const char* name, char (&out)[sizeof(PlanBlock::name)]) const;
 
   const char* prefix_;

@@ -69,11 +69,10 @@ TEST(ScratchErrors, Convolutions) {
               [&](void* p, size_t bytes) {
                 return f32_conv2d_backward_data(s, y.data(), w.data(), gx.data(), p, bytes);
               });
-  expect_rule("backward filter", f32_conv2d_backward_filter_scratch_bytes(s),
-              [&](void* p, size_t bytes) {
-                return f32_conv2d_backward_filter(s, x.data(), y.data(), gw.data(), nullptr, p,
-                                                  bytes);
-              });
+  expect_rule(
+      "backward filter", f32_conv2d_backward_filter_scratch_bytes(s), [&](void* p, size_t bytes) {
+        return f32_conv2d_backward_filter(s, x.data(), y.data(), gw.data(), nullptr, p, bytes);
+      });
 }
 
 TEST(ScratchErrors, Int16Layers) {

@@ -71,9 +71,9 @@ TEST(BindMatchesPlan, AgentInEveryConfiguration) {
   for (const Variant v : {Variant{true, false, true, true}, Variant{false, false, true, true},
                           Variant{false, true, false, false}, Variant{true, false, false, true},
                           Variant{false, false, true, false}}) {
-    SCOPED_TRACE(testing::Message() << "shaping " << v.shaping << " init_q_from_p "
-                                    << v.init_q_from_p << " merge " << v.merge << " cache "
-                                    << v.cache);
+    SCOPED_TRACE(testing::Message()
+                 << "shaping " << v.shaping << " init_q_from_p " << v.init_q_from_p << " merge "
+                 << v.merge << " cache " << v.cache);
     AgentConfig config = small_agent_config(5);
     config.replay.capacity = 500;
     config.shaping = v.shaping;

@@ -65,7 +65,7 @@ Status forward_f32(const LayerSpec& spec, const float* input, const float* w, co
 // runtime_q below): calibration models the activations as f32 on purpose, since modelling the
 // int16 rounding measured no better (docs/FORMAT.md).
 Status forward_w8a32(int layer, const LayerSpec& spec, const uint8_t* frame, const float* input,
-                  const CalibratedLayer& l, float* out) {
+                     const CalibratedLayer& l, float* out) {
   if (layer == 0) {
     return kernels::s8_conv2d_direct(spec.shape(), frame, 1.0f / 255.0f, l.values.data(),
                                      l.scales.data(), l.bias.data(), false, out);
