@@ -20,7 +20,9 @@ enum class StatusCode : uint8_t {
 
 const char* status_code_name(StatusCode code);
 
-class Status {
+// [[nodiscard]]: every call that returns a Status must look at it. A call whose failure truly does
+// not matter says so with static_cast<void>(...) and a comment giving the reason.
+class [[nodiscard]] Status {
  public:
   static constexpr size_t kMessageCapacity = 200;
 

@@ -63,7 +63,11 @@ bool time_avx2(const TimingOptions& options, const StepGemm& gemm, const float* 
         return status.ok();
       },
       &ok);
-  kernels::set_kernel_path(active);
+  const Status restored = kernels::set_kernel_path(active);
+  if (!restored.ok()) {
+    std::fprintf(stderr, "rlshape-bench: restoring the kernel path: %s\n", restored.message());
+    return false;
+  }
   if (!ok) {
     std::fprintf(stderr, "rlshape-bench: %s on avx2+fma: %s\n", gemm.name, status.message());
     return false;

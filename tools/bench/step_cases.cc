@@ -203,8 +203,7 @@ bool time_avx2_step(const TimingOptions& options, const StepOptions& step_option
     results->step_avx2_ms = timing.median_ms;
     results->step_avx2_cpu_ms = timing.cpu_median_ms;
   }
-  kernels::set_kernel_path(active);
-  return ok;
+  return report("restoring the kernel path", kernels::set_kernel_path(active)) && ok;
 }
 
 }  // namespace

@@ -101,7 +101,8 @@ int main(int argc, char** argv) {
   uint8_t frame[rls::kFrameBytes];
   for (int y = 0; y < grid_size; ++y) {
     for (int x = 0; x < grid_size; ++x) {
-      grid.place(x, y);
+      status = grid.place(x, y);
+      if (!status.ok()) return fail(status.message());
       const int index = grid.state_id() - 1;
       grid.observe(frame);
       frame_crc[index] = rls::crc32(frame, sizeof(frame));
