@@ -6,51 +6,30 @@
 #include "kernels/direct.h"
 #include "kernels/direct_s16.h"
 #include "kernels/quantize.h"
+#include "models/layer_table.h"
 #include "models/network.h"
 #include "runtime/environment.h"
 
 namespace rls::models {
 namespace {
 
-// Table I, as models/network.h lays it out; the shapes are checked against Network::tensor().
-constexpr int kConvCount = 3;
-struct ConvSpec {
-  int in_side, in_c, out_c, kernel, stride;
-};
-constexpr ConvSpec kConv[kConvCount] = {{84, 1, 32, 8, 4}, {20, 32, 64, 4, 2}, {9, 64, 64, 3, 1}};
-constexpr size_t kConv1Out = 20 * 20 * 32;
-constexpr size_t kConv2Out = 9 * 9 * 64;
-constexpr size_t kConv3Out = 7 * 7 * 64;
-constexpr int kFc1In = 3136;
-constexpr int kFc1Out = 512;
+using layers::conv_shape;
+using layers::kConv1Out;
+using layers::kConv2Out;
+using layers::kConv3Out;
+using layers::kConvCount;
+using layers::kFc1In;
+using layers::kFc1Out;
+
 constexpr int kMaxActions = 4096;
 static_assert(kConv1Out >= kConv3Out && kConv2Out >= kFc1Out, "ping-pong buffer sizes");
 static_assert(kConv1Out >= kFrameBytes, "the widened frame fits act_s16");
-
-kernels::Conv2dShape conv_shape(int layer) {
-  kernels::Conv2dShape shape;
-  shape.batch = 1;
-  shape.in_h = shape.in_w = kConv[layer].in_side;
-  shape.in_c = kConv[layer].in_c;
-  shape.out_c = kConv[layer].out_c;
-  shape.kernel_h = shape.kernel_w = kConv[layer].kernel;
-  shape.stride = kConv[layer].stride;
-  shape.pad = 0;
-  return shape;
-}
-
-struct Blocks {
-  const char* suffix;
-  size_t bytes;
-};
-
-constexpr int kMaxBlocks = 3;
 
 // The int8 path's scratch: the most any of its layers asks for on any kernel path.
 size_t s8_scratch_bytes() {
   size_t most = 0;
   for (int i = 0; i < kConvCount; ++i) {
-    const size_t b = kernels::s16_conv2d_direct_scratch_bytes(conv_shape(i));
+    const size_t b = kernels::s16_conv2d_direct_scratch_bytes(conv_shape(i, 1));
     most = b > most ? b : most;
   }
   const size_t fc1 = kernels::s16_dense_direct_scratch_bytes(kFc1In, kFc1Out);
@@ -59,26 +38,25 @@ size_t s8_scratch_bytes() {
   return out > most ? out : most;
 }
 
-// The last layer writes straight into the caller's q_out, so no block depends on the actions.
-// f32 files: f32 activations in two ping-pong buffers. int8 files: every layer writes f32 into
-// act_f32, which is quantised into act_s16 for the next layer (the frame, widened, starts there).
-int block_list(WeightDtype dtype, Blocks* out) {
-  if (dtype == WeightDtype::kF32) {
-    out[0] = {"act_a", sizeof(float) * kConv1Out};
-    out[1] = {"act_b", sizeof(float) * kConv2Out};
-    return 2;
-  }
-  out[0] = {"act_f32", sizeof(float) * kConv1Out};
-  out[1] = {"act_s16", sizeof(int16_t) * kConv1Out};
-  out[2] = {"scratch", s8_scratch_bytes()};
-  return 3;
-}
-
 void block_name(const char* prefix, const char* suffix, char (&name)[48]) {
   std::snprintf(name, sizeof(name), "%s.%s", prefix, suffix);
 }
 
 }  // namespace
+
+// The last layer writes straight into the caller's q_out, so no block depends on the actions.
+// f32 files: f32 activations in two ping-pong buffers. int8 files: every layer writes f32 into
+// act_f32, which is quantised into act_s16 for the next layer (the frame, widened, starts there).
+void InferenceNetwork::list_blocks(WeightDtype dtype, BlockList& blocks) {
+  if (dtype == WeightDtype::kF32) {
+    blocks.add("act_a", kConv1Out, &act_a_);
+    blocks.add("act_b", kConv2Out, &act_b_);
+    return;
+  }
+  blocks.add("act_f32", kConv1Out, &act_f32_);
+  blocks.add("act_s16", kConv1Out, &act_s16_);
+  blocks.add_bytes("scratch", s8_scratch_bytes(), &scratch_);
+}
 
 void InferenceNetwork::expected_tensors(int actions, ExpectedTensor* out) {
   for (int i = 0; i < kTensorCount; ++i) {
@@ -114,13 +92,11 @@ void InferenceNetwork::plan(const WeightFile& file, const char* prefix, Plan& pl
     plan.add_array(name, SIZE_MAX, 2);
     return;
   }
-  Blocks blocks[kMaxBlocks];
-  const int count = block_list(file.header().dtype, blocks);
-  for (int i = 0; i < count; ++i) {
-    char name[48];
-    block_name(prefix, blocks[i].suffix, name);
-    plan.add(name, blocks[i].bytes, Arena::kDefaultAlignment);
-  }
+  // Only the sizes are read: the targets of a sizing object are never written.
+  InferenceNetwork sizing;
+  BlockList blocks(prefix);
+  sizing.list_blocks(file.header().dtype, blocks);
+  blocks.plan(plan);
 }
 
 Status InferenceNetwork::bind(const WeightFile& file, const char* prefix, Arena& arena) {
@@ -130,24 +106,11 @@ Status InferenceNetwork::bind(const WeightFile& file, const char* prefix, Arena&
   RLS_RETURN_IF_ERROR(check(file));
   const WeightDtype dtype = file.header().dtype;
   const int actions = static_cast<int>(file.header().actions);
-  Blocks blocks[kMaxBlocks];
-  const int count = block_list(dtype, blocks);
-  void* carved[kMaxBlocks] = {};
-  for (int i = 0; i < count; ++i) {
-    char name[48];
-    block_name(prefix, blocks[i].suffix, name);
-    RLS_RETURN_IF_ERROR(
-        arena.allocate(name, blocks[i].bytes, Arena::kDefaultAlignment, &carved[i]));
-  }
-  if (dtype == WeightDtype::kF32) {
-    act_a_ = static_cast<float*>(carved[0]);
-    act_b_ = static_cast<float*>(carved[1]);
-  } else {
-    act_f32_ = static_cast<float*>(carved[0]);
-    act_s16_ = static_cast<int16_t*>(carved[1]);
-    scratch_ = carved[2];
-    scratch_bytes_ = blocks[2].bytes;
-  }
+  BlockList blocks(prefix);
+  list_blocks(dtype, blocks);
+  // Until file_ is set the network counts as unbound, whatever a failed bind carved.
+  RLS_RETURN_IF_ERROR(blocks.bind(arena));
+  scratch_bytes_ = dtype == WeightDtype::kF32 ? 0 : s8_scratch_bytes();
   file_ = &file;
   dtype_ = dtype;
   actions_ = actions;
@@ -168,17 +131,17 @@ Status InferenceNetwork::forward(const uint8_t* frame, float* q_out) {
   if (frame == nullptr || q_out == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument, "inference: null frame or q_out");
   }
-  return dtype_ == WeightDtype::kF32 ? forward_f32(frame, q_out) : forward_s8(frame, q_out);
+  return dtype_ == WeightDtype::kF32 ? forward_f32(frame, q_out) : forward_w8a16(frame, q_out);
 }
 
 Status InferenceNetwork::forward_f32(const uint8_t* frame, float* q_out) {
   const WeightFile& f = *file_;
   // conv1 reads the frame bytes directly (scale 1/255): no 28 KB float copy of the input.
   RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct_u8(
-      conv_shape(0), frame, 1.0f / 255.0f, f.tensor(0).f32(), f.tensor(1).f32(), true, act_a_));
-  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct(conv_shape(1), act_a_, f.tensor(2).f32(),
+      conv_shape(0, 1), frame, 1.0f / 255.0f, f.tensor(0).f32(), f.tensor(1).f32(), true, act_a_));
+  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct(conv_shape(1, 1), act_a_, f.tensor(2).f32(),
                                                  f.tensor(3).f32(), true, act_b_));
-  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct(conv_shape(2), act_b_, f.tensor(4).f32(),
+  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_direct(conv_shape(2, 1), act_b_, f.tensor(4).f32(),
                                                  f.tensor(5).f32(), true, act_a_));
   // conv3's NHWC output is fc1's input flattened H,W,C, the order fc1.weight's columns use.
   RLS_RETURN_IF_ERROR(kernels::f32_dense_direct(1, kFc1In, kFc1Out, act_a_, f.tensor(6).f32(),
@@ -187,18 +150,18 @@ Status InferenceNetwork::forward_f32(const uint8_t* frame, float* q_out) {
                                    f.tensor(9).f32(), false, q_out);
 }
 
-Status InferenceNetwork::forward_s8(const uint8_t* frame, float* q_out) {
+Status InferenceNetwork::forward_w8a16(const uint8_t* frame, float* q_out) {
   const WeightFile& f = *file_;
   // The frame's bytes are its int16 activations already (scale 1/255): conv1's sums are exact.
   kernels::s16_widen_u8(static_cast<int>(kFrameBytes), frame, act_s16_);
   float scale = 1.0f / 255.0f;
   for (int i = 0; i < kConvCount; ++i) {
-    const kernels::Conv2dShape shape = conv_shape(i);
+    const kernels::Conv2dShape shape = conv_shape(i, 1);
     RLS_RETURN_IF_ERROR(kernels::s16_conv2d_direct(
         shape, act_s16_, scale, f.tensor(2 * i).s8(), f.tensor(2 * i).scales,
         f.tensor(2 * i + 1).f32(), true, act_f32_, scratch_, scratch_bytes_));
     // The next layer's input: int16 with this frame's own scale, as fine as its int32 sums allow.
-    const int next_k = i + 1 < kConvCount ? conv_shape(i + 1).patch() : kFc1In;
+    const int next_k = i + 1 < kConvCount ? conv_shape(i + 1, 1).patch() : kFc1In;
     const int count = shape.out_h() * shape.out_w() * shape.out_c;
     RLS_RETURN_IF_ERROR(kernels::s16_quantize_dynamic(
         count, act_f32_, kernels::s16_activation_max(next_k), act_s16_, &scale));

@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "runtime/arena.h"
+#include "runtime/block_list.h"
 #include "runtime/environment.h"
 #include "runtime/plan.h"
 #include "runtime/rng.h"
@@ -26,7 +27,7 @@ struct TransitionBatch {
   int size = 0;
   const uint8_t* frames[kMaxBatch];
   const uint8_t* next_frames[kMaxBatch];
-  uint32_t frame_slots[kMaxBatch];       // the replay slots of frames[] and next_frames[]
+  uint32_t frame_slots[kMaxBatch];  // the replay slots of frames[] and next_frames[]
   uint32_t next_frame_slots[kMaxBatch];
   int32_t actions[kMaxBatch];
   float rewards[kMaxBatch];
@@ -83,6 +84,8 @@ class Replay {
   Status restore(int64_t size, int64_t head);
 
  private:
+  // The blocks plan() and bind() both walk, each carved into the member it names.
+  void list_blocks(const ReplayConfig& config, BlockList& blocks);
   uint64_t hash_frame(const uint8_t* frame) const;
   uint32_t find(const uint8_t* frame, uint64_t hash, size_t* bucket) const;
   void erase_from_index(uint32_t slot);

@@ -1,16 +1,15 @@
-# Network, optimisers and P (network_test.cc, network_cols_test.cc, optimizer_test.cc,
-# potential_trainer_test.cc).
+# Network, optimisers and P (network_test.cc, optimizer_test.cc, potential_trainer_test.cc).
 rls_add_test(models_network_tests LABEL models
-  SOURCES network_test.cc network_cols_test.cc optimizer_test.cc potential_trainer_test.cc
+  SOURCES network_test.cc optimizer_test.cc potential_trainer_test.cc
   LIBS rls_models rls_env rls_threads)
-# Replay, agent, checkpoints and the training loop.
+# Replay, agent, checkpoints and the training loop; every planned object's bind against its plan.
 rls_add_test(models_agent_tests LABEL models TIMEOUT 900
-  SOURCES replay_test.cc agent_test.cc checkpoint_test.cc
+  SOURCES replay_test.cc agent_test.cc checkpoint_test.cc bind_matches_plan_test.cc
   LIBS rls_models rls_env rls_threads)
-# The bounded learning run (about a minute in the release build; label slow so emulated and
-# sanitizer runs may leave it out).
+# The long runs: the bounded learning run (about a minute in the release build) and P trained on
+# 30x30; label slow so emulated and sanitizer runs may leave them out.
 rls_add_test(models_learning_tests WHOLE LABEL models slow TIMEOUT 900
-  SOURCES learning_test.cc
+  SOURCES learning_test.cc potential_trainer_30x30_test.cc
   LIBS rls_models rls_env)
 # The second task: shaped DQN on the example maze (env/maze.h) within 10 epochs of 1,000 steps
 # (under a minute on one core in the release build; labelled as the grid's learning run).

@@ -7,6 +7,7 @@
 #include "kernels/direct.h"
 #include "kernels/direct_s16.h"
 #include "kernels/quantize.h"
+#include "models/layer_table.h"
 #include "models/network.h"
 #include "runtime/environment.h"
 
@@ -42,18 +43,13 @@ struct LayerSpec {
 };
 
 LayerSpec layer_spec(int layer, int actions) {
-  switch (layer) {
-    case 0:
-      return {true, 84, 1, 32, 8, 4, 0, 0};
-    case 1:
-      return {true, 20, 32, 64, 4, 2, 0, 0};
-    case 2:
-      return {true, 9, 64, 64, 3, 1, 0, 0};
-    case 3:
-      return {false, 0, 0, 0, 0, 0, 3136, 512};
-    default:
-      return {false, 0, 0, 0, 0, 0, 512, actions};
+  namespace table = models::layers;
+  if (layer < table::kConvCount) {
+    const table::ConvSpec& c = table::kConv[layer];
+    return {true, c.in_side, c.in_c, c.out_c, c.kernel, c.stride, 0, 0};
   }
+  if (layer == table::kConvCount) return {false, 0, 0, 0, 0, 0, table::kFc1In, table::kFc1Out};
+  return {false, 0, 0, 0, 0, 0, table::kFc1Out, actions};
 }
 
 // Pre-activation outputs (no ReLU) of one layer, f32 weights on an f32 input.
@@ -63,10 +59,13 @@ Status forward_f32(const LayerSpec& spec, const float* input, const float* w, co
   return kernels::f32_dense_direct(1, spec.in, spec.out, input, w, b, false, out);
 }
 
-// The same as the int8 runtime computes it (models/inference_network.cc): conv1 on the frame's
-// bytes, every later layer on f32 activations.
-Status forward_s8(int layer, const LayerSpec& spec, const uint8_t* frame, const float* input,
-                  const CalibratedLayer& l, float* out) {
+// Pre-activation outputs (no ReLU) of one layer with int8 weights on f32 activations ("W8A32",
+// kernels/direct.h): conv1 on the frame's bytes, every later layer on f32 inputs. Not the runtime's
+// numerics, which quantise each activation tensor to int16 (models/inference_network.cc,
+// runtime_q below): calibration models the activations as f32 on purpose, since modelling the
+// int16 rounding measured no better (docs/FORMAT.md).
+Status forward_w8a32(int layer, const LayerSpec& spec, const uint8_t* frame, const float* input,
+                     const CalibratedLayer& l, float* out) {
   if (layer == 0) {
     return kernels::s8_conv2d_direct(spec.shape(), frame, 1.0f / 255.0f, l.values.data(),
                                      l.scales.data(), l.bias.data(), false, out);
@@ -82,8 +81,9 @@ Status forward_s8(int layer, const LayerSpec& spec, const uint8_t* frame, const 
 // Q of one frame exactly as the int8 runtime computes it (models/inference_network.cc: int16
 // activations quantised per tensor, exact int32 sums), for the report.
 Status runtime_q(const CalibratedLayer* layers, int actions, const uint8_t* frame, float* q) {
-  std::vector<int16_t> x(static_cast<size_t>(kFrameBytes) > 12800 ? kFrameBytes : 12800);
-  std::vector<float> y(12800);
+  constexpr int kWidest = models::layers::kWidestActivation;
+  std::vector<int16_t> x(static_cast<size_t>(kFrameBytes > kWidest ? kFrameBytes : kWidest));
+  std::vector<float> y(static_cast<size_t>(kWidest));
   std::vector<uint64_t> scratch(1024);  // 8 KB: more than any layer's scratch query
   kernels::s16_widen_u8(kFrameBytes, frame, x.data());
   float scale = 1.0f / 255.0f;
@@ -363,7 +363,7 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
     for (size_t f = 0; f < count; ++f) {
       const uint8_t* frame = frames + f * kFrameBytes;
       RLS_RETURN_IF_ERROR(forward_f32(spec, f32_in[f].data(), w, b, f32_out.data()));
-      RLS_RETURN_IF_ERROR(forward_s8(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
+      RLS_RETURN_IF_ERROR(forward_w8a32(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
       for (size_t i = 0; i < outs; ++i)
         error_sum[i % static_cast<size_t>(rows)] += static_cast<double>(f32_out[i]) - s8_out[i];
     }
@@ -376,9 +376,9 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
     for (size_t f = 0; f < count; ++f) {
       const uint8_t* frame = frames + f * kFrameBytes;
       RLS_RETURN_IF_ERROR(forward_f32(spec, f32_in[f].data(), w, b, f32_out.data()));
-      RLS_RETURN_IF_ERROR(forward_s8(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
+      RLS_RETURN_IF_ERROR(forward_w8a32(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
       RLS_RETURN_IF_ERROR(
-          forward_s8(layer, spec, frame, plain_in[f].data(), plain, plain_out.data()));
+          forward_w8a32(layer, spec, frame, plain_in[f].data(), plain, plain_out.data()));
       if (last) {
         std::copy(f32_out.begin(), f32_out.end(), f32_q.begin() + f * outs);
         continue;
