@@ -321,7 +321,7 @@ Status check_npy_file_size(const NpyHeader& h, uint64_t file_bytes) {
 }
 
 Status npy_read_integers(ByteSource& source, const NpyHeader& h, uint64_t count, int64_t low,
-                         int64_t high, int32_t* out) {
+                         int64_t high, int32_t* out, uint64_t first_index) {
   if (h.item_bytes == 0 || h.item_bytes > 8 || (h.kind != 'u' && h.kind != 'i')) {
     return Status::Error(StatusCode::kInvalidArgument, "npy: not an integer array header");
   }
@@ -340,7 +340,7 @@ Status npy_read_integers(ByteSource& source, const NpyHeader& h, uint64_t count,
     RLS_RETURN_IF_ERROR(source.read(chunk, static_cast<size_t>(items * h.item_bytes)));
     for (uint64_t i = 0; i < items; ++i) {
       const uint64_t bits = load_bits(h, chunk + i * h.item_bytes);
-      const uint64_t index = done + i;
+      const uint64_t index = first_index + done + i;
       int64_t value = 0;
       if (h.kind == 'u') {
         if (bits > static_cast<uint64_t>(high)) {
@@ -363,7 +363,7 @@ Status npy_read_integers(ByteSource& source, const NpyHeader& h, uint64_t count,
                              static_cast<unsigned long long>(index), static_cast<long long>(value),
                              static_cast<long long>(low), static_cast<long long>(high));
       }
-      out[index] = static_cast<int32_t>(value);
+      out[done + i] = static_cast<int32_t>(value);
     }
     done += items;
   }

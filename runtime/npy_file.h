@@ -47,9 +47,10 @@ Status check_npy_file_size(const NpyHeader& header, uint64_t file_bytes);
 
 // Reads the next `count` elements of an integer array from `source` (positioned in its data),
 // each checked to lie in [low, high] (within int32) and stored in out[0..count). An element
-// outside is kOutOfRange naming its index (counted from the first element read) and its value.
+// outside is kOutOfRange naming its index and its value; the index counts from the first element
+// read plus `first_index`, so an array read in pieces names the element of the whole array.
 Status npy_read_integers(ByteSource& source, const NpyHeader& header, uint64_t count, int64_t low,
-                         int64_t high, int32_t* out);
+                         int64_t high, int32_t* out, uint64_t first_index = 0);
 
 // "(35, 84, 84)", "(7,)" or "()": the shape as Python prints it, for messages.
 void format_npy_shape(const uint64_t* shape, int rank, char* out, size_t size);

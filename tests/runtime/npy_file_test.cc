@@ -209,6 +209,26 @@ TEST_F(NpyFileTest, ReadsAcrossChunksAndNamesTheBadIndex) {
     ASSERT_EQ(values[static_cast<size_t>(i)], i == 777 ? 1 : i % 4) << i;
 }
 
+// An array read in pieces: each piece lands at out[0..count) and names its elements by their
+// index in the whole array (first_index), so the message is the same as a whole read's.
+TEST_F(NpyFileTest, ReadsInPiecesNamingIndicesOfTheWholeArray) {
+  Bytes data;
+  for (int i = 0; i < 10; ++i)
+    data.push_back(static_cast<uint8_t>(i == 7 ? 9 : i % 4));
+  NpyHeader header;
+  FileReader reader;
+  ASSERT_TRUE(open(npy_file(1, dict("|u1", "(10,)"), data), &header, &reader).ok());
+  int32_t piece[4] = {-1, -1, -1, -1};
+  ASSERT_TRUE(npy_read_integers(reader, header, 4, 0, 3, piece, 0).ok());
+  EXPECT_EQ(piece[3], 3);
+  ASSERT_TRUE(npy_read_integers(reader, header, 2, 0, 3, piece, 4).ok());
+  EXPECT_EQ(piece[0], 0);  // element 4
+  EXPECT_EQ(piece[1], 1);  // element 5
+  EXPECT_EQ(piece[2], 2);  // untouched since the first piece
+  expect_error(npy_read_integers(reader, header, 4, 0, 3, piece, 6),
+               "element 7 is 9, allowed 0..3");
+}
+
 TEST_F(NpyFileTest, OutOfRangeValuesNameIndexAndValue) {
   std::vector<int32_t> values;
   expect_error(read_all(npy_file(1, dict("<i2", "(2,)"), {1, 0, 0xFF, 0xFF}), 0, 3, &values),

@@ -39,17 +39,6 @@ rls_target_defaults(sim_image_tests)
 add_test(NAME sim_image_tests COMMAND sim_image_tests)
 set_tests_properties(sim_image_tests PROPERTIES LABELS "tools;env" TIMEOUT 120)
 
-# The demonstration folder of `train --demos` and `record` (tools/common).
-add_executable(sim_demo_folder_tests
-  demo_folder_test.cc
-  $<TARGET_OBJECTS:rls_heap_guard>)
-target_link_libraries(sim_demo_folder_tests PRIVATE rls_tools_common rls_host rls_runtime
-                      GTest::gtest rls_test_main)
-target_include_directories(sim_demo_folder_tests PRIVATE ${PROJECT_SOURCE_DIR})
-rls_target_defaults(sim_demo_folder_tests)
-gtest_discover_tests(sim_demo_folder_tests PROPERTIES LABELS tools TIMEOUT 120
-                     DISCOVERY_TIMEOUT 60)
-
 set(RLS_CLI_OUT ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
 file(MAKE_DIRECTORY ${RLS_CLI_OUT})
 

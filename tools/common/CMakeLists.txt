@@ -2,7 +2,6 @@
 # options and kernel choice, the run directory and its files, loading a trained run, and the
 # weight-file writers (rlsw, int8 calibration). The tools link it; none compiles another's sources.
 add_library(rls_tools_common STATIC
-  demo_folder.cc
   files.cc
   flags.cc
   run_options.cc

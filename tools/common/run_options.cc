@@ -4,7 +4,7 @@
 #include <string>
 
 #include "env/demonstrations.h"
-#include "tools/common/demo_folder.h"
+#include "runtime/demo_folder.h"
 #include "tools/common/kernel_choice.h"
 
 namespace rls::sim {
@@ -113,7 +113,7 @@ bool read_demo_options(const Flags& flags, RunOptions& o) {
   if (flags.has("demos-pairs")) {
     if (!flags.integer("demos-pairs", 1, kMaxDemoPairs, 1, &o.demo_pairs)) return false;
   } else {
-    const Status status = read_demo_pairs(o.demos, &o.demo_pairs);
+    const Status status = read_demo_pairs(o.demos.c_str(), &o.demo_pairs);
     if (!status.ok()) return flags.error("demos", given + ": " + status.message());
   }
   if (flags.has("demos-crc32")) {

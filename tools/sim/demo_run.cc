@@ -1,6 +1,8 @@
 #include "tools/sim/demo_run.h"
 
+#include <climits>
 #include <cstdio>
+#include <cstdlib>
 
 namespace rls::sim {
 
@@ -8,7 +10,11 @@ bool check_run_demos(const char* command, const Flags& flags, RunOptions& option
                      DemoFolder* demos) {
   const std::string given = flags.text("demos", "");
   const char* resume = options.resume ? "--resume: " : "";
-  const Status status = check_demo_folder(options.demos, options.agent.actions, demos);
+  // Recorded with symlinks resolved, so a resumed run finds the same files from anywhere.
+  char resolved[PATH_MAX];
+  const char* dir =
+      ::realpath(options.demos.c_str(), resolved) != nullptr ? resolved : options.demos.c_str();
+  const Status status = check_demo_folder(dir, options.agent.actions, demos);
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s--demos %s: %s\n", command, resume, given.c_str(),
                  status.message());
@@ -47,7 +53,8 @@ bool check_run_demos(const char* command, const Flags& flags, RunOptions& option
 std::vector<std::pair<std::string, std::string>> demo_arguments(const DemoFolder& demos) {
   return {{"demos", demos.dir},
           {"demos-pairs", std::to_string(demos.pairs)},
-          {"demos-crc32", crc32_text(demos.frames_crc32) + "," + crc32_text(demos.actions_crc32)}};
+          {"demos-crc32", std::string(crc32_text(demos.frames_crc32).text) + "," +
+                              crc32_text(demos.actions_crc32).text}};
 }
 
 }  // namespace rls::sim

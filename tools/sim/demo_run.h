@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "tools/common/demo_folder.h"
+#include "runtime/demo_folder.h"
 #include "tools/common/flags.h"
 #include "tools/common/run_options.h"
 

@@ -7,12 +7,12 @@
 
 #include "env/demonstrations.h"
 #include "env/grid_nav.h"
+#include "runtime/demo_folder.h"
 #include "runtime/environment.h"
-#include "tools/sim/commands.h"
-#include "tools/common/demo_folder.h"
-#include "tools/common/flags.h"
 #include "tools/common/files.h"
+#include "tools/common/flags.h"
 #include "tools/common/run_dir.h"
+#include "tools/sim/commands.h"
 
 namespace rls::sim {
 
@@ -73,7 +73,7 @@ int record_main(int argc, char** argv) {
     std::fprintf(stderr, "%s: --out %s\n", kCommand, error.c_str());
     return 1;
   }
-  if (status.ok()) status = write_demo_folder(out, frames.data(), actions.data(), count);
+  if (status.ok()) status = write_demo_folder(out.c_str(), frames.data(), actions.data(), count);
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 1;

@@ -7,7 +7,7 @@
 
 #include "kernels/kernel_path.h"
 #include "kernels/kernel_table.h"
-#include "tools/common/demo_folder.h"
+#include "runtime/demo_folder.h"
 #include "tools/common/files.h"
 
 namespace rls::sim {
@@ -72,8 +72,8 @@ bool write_summary(const std::string& path, const RunRecord& run) {
     json << "null,\n"
          << "  \"demos\": \"" << json_escape(o.demos) << "\",\n"
          << "  \"demo_pairs\": " << o.demo_pairs << ",\n"
-         << "  \"demo_frames_crc32\": \"" << crc32_text(o.demo_frames_crc32) << "\",\n"
-         << "  \"demo_actions_crc32\": \"" << crc32_text(o.demo_actions_crc32) << "\",\n";
+         << "  \"demo_frames_crc32\": \"" << crc32_text(o.demo_frames_crc32).text << "\",\n"
+         << "  \"demo_actions_crc32\": \"" << crc32_text(o.demo_actions_crc32).text << "\",\n";
   }
   json << "  \"epochs_completed\": " << run.protocol.epoch << ",\n"
        << "  \"final_score\": " << run.protocol.score << ",\n"

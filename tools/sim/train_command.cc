@@ -28,7 +28,6 @@
 #include "runtime/plan.h"
 #include "runtime/posix_file.h"
 #include "runtime/thread_pool.h"
-#include "tools/common/demo_folder.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/kernel_choice.h"
@@ -395,7 +394,7 @@ int train_main(int argc, char** argv) {
                                 agent->demonstration_actions(), options.agent.max_demonstrations);
       count = static_cast<int32_t>(demos.pairs);
       if (!status.ok()) {
-        std::fprintf(stderr, "%s: --demos %s: %s\n", kCommand, demos.dir.c_str(), status.message());
+        std::fprintf(stderr, "%s: --demos %s: %s\n", kCommand, demos.dir, status.message());
         return 1;
       }
     }

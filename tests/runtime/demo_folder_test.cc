@@ -1,7 +1,8 @@
-// A demonstration folder (tools/common/demo_folder) on files the test writes: the checks that tie the
+// A demonstration folder (runtime/demo_folder) on files the test writes: the checks that tie the
 // two files together (pair counts, the frame shape, the action range, n = 0 and the run's bound),
-// the CRC32s against the bytes on disk, loading into caller storage without allocating, refusing
-// a file changed since it was checked, and `record`'s writer refusing to replace a file.
+// the CRC32s against the bytes on disk, checking, loading and writing without allocating,
+// refusing a file changed since it was checked, the writer refusing to replace a file, and paths
+// too long for the fixed buffers refused rather than cut.
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -17,11 +18,11 @@
 #include <gtest/gtest.h>
 
 #include "runtime/crc32.h"
+#include "runtime/demo_folder.h"
 #include "runtime/environment.h"
 #include "runtime/heap_guard.h"
-#include "tools/common/demo_folder.h"
 
-namespace rls::sim {
+namespace rls {
 namespace {
 
 using Bytes = std::vector<uint8_t>;
@@ -30,18 +31,21 @@ using Bytes = std::vector<uint8_t>;
 Bytes npy(const std::string& descr, const std::string& shape, const Bytes& data) {
   std::string text = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
   text += std::string(63 - (10 + text.size()) % 64, ' ') + "\n";
-  Bytes out = {0x93,
-               'N',
-               'U',
-               'M',
-               'P',
-               'Y',
-               1,
-               0,
-               static_cast<uint8_t>(text.size()),
-               static_cast<uint8_t>(text.size() >> 8)};
-  out.insert(out.end(), text.begin(), text.end());
-  out.insert(out.end(), data.begin(), data.end());
+  // Sized once and filled in place (growing it by insert trips GCC 12's -Warray-bounds).
+  const uint8_t preamble[10] = {0x93,
+                                'N',
+                                'U',
+                                'M',
+                                'P',
+                                'Y',
+                                1,
+                                0,
+                                static_cast<uint8_t>(text.size()),
+                                static_cast<uint8_t>(text.size() >> 8)};
+  Bytes out(sizeof(preamble) + text.size() + data.size());
+  std::copy(preamble, preamble + sizeof(preamble), out.begin());
+  std::copy(text.begin(), text.end(), out.begin() + sizeof(preamble));
+  std::copy(data.begin(), data.end(), out.begin() + sizeof(preamble) + text.size());
   return out;
 }
 
@@ -87,7 +91,7 @@ class DemoFolderTest : public testing::Test {
   }
   Status check(DemoFolder* folder = nullptr) {
     DemoFolder local;
-    return check_demo_folder(dir_, 4, folder != nullptr ? folder : &local);
+    return check_demo_folder(dir_.c_str(), 4, folder != nullptr ? folder : &local);
   }
 
   std::string dir_;
@@ -110,9 +114,11 @@ TEST_F(DemoFolderTest, ChecksAndLoadsAFolderWithCrcsOfTheBytesOnDisk) {
   const Bytes actions_file = get(kDemoActionsFile);
   EXPECT_EQ(folder.frames_crc32, crc32(frames_file.data(), frames_file.size()));
   EXPECT_EQ(folder.actions_crc32, crc32(actions_file.data(), actions_file.size()));
-  EXPECT_EQ(folder.frames_path, folder.dir + "/frames.npy");
+  EXPECT_EQ(std::string(folder.dir), dir_);  // as given: resolving links is the caller's choice
+  EXPECT_EQ(std::string(folder.frames_path), dir_ + "/frames.npy");
+  EXPECT_EQ(std::string(folder.actions_path), dir_ + "/actions.npy");
   int64_t pairs = 0;
-  ASSERT_TRUE(read_demo_pairs(dir_, &pairs).ok());
+  ASSERT_TRUE(read_demo_pairs(dir_.c_str(), &pairs).ok());
   EXPECT_EQ(pairs, 3);
 
   // Loading is the training loop's business: no heap.
@@ -211,7 +217,7 @@ TEST_F(DemoFolderTest, RefusesBadFolders) {
   // read_demo_pairs (the plan's count) applies the same header checks.
   put_pair(good_frames, npy("|u1", "(3,)", {0, 3, 1}));
   int64_t pairs = 0;
-  expect_error(read_demo_pairs(dir_, &pairs), "holds 3 actions");
+  expect_error(read_demo_pairs(dir_.c_str(), &pairs), "holds 3 actions");
   std::remove(path(kDemoActionsFile).c_str());
   expect_error(check(), "actions.npy: file: cannot open");
   std::remove(path(kDemoFramesFile).c_str());
@@ -221,7 +227,7 @@ TEST_F(DemoFolderTest, RefusesBadFolders) {
 TEST_F(DemoFolderTest, WriterRoundTripsAndRefusesToReplaceFiles) {
   const Bytes frames = frame_data(3);
   const int32_t actions[3] = {2, 0, 3};
-  ASSERT_TRUE(write_demo_folder(dir_, frames.data(), actions, 3).ok());
+  ASSERT_TRUE(write_demo_folder(dir_.c_str(), frames.data(), actions, 3).ok());
   const Bytes actions_file = get(kDemoActionsFile);
   // '<i4', little-endian whatever the host, after NumPy's 128-byte header.
   ASSERT_EQ(actions_file.size(), 128u + 12u);
@@ -236,15 +242,88 @@ TEST_F(DemoFolderTest, WriterRoundTripsAndRefusesToReplaceFiles) {
 
   const Bytes frames_before = get(kDemoFramesFile);
   const int32_t other[3] = {1, 1, 1};
-  expect_error(write_demo_folder(dir_, frames.data(), other, 3), "frames.npy exists");
+  expect_error(write_demo_folder(dir_.c_str(), frames.data(), other, 3), "frames.npy exists");
   EXPECT_EQ(get(kDemoFramesFile), frames_before);
   EXPECT_EQ(get(kDemoActionsFile), actions_file);
   std::remove(path(kDemoFramesFile).c_str());
-  expect_error(write_demo_folder(dir_, frames.data(), other, 3), "actions.npy exists");
+  expect_error(write_demo_folder(dir_.c_str(), frames.data(), other, 3), "actions.npy exists");
   struct stat info;
   EXPECT_NE(::stat(path(kDemoFramesFile).c_str(), &info), 0);  // nothing half written
   EXPECT_EQ(get(kDemoActionsFile), actions_file);
 }
 
+// Checking reads the actions in pieces through a stack buffer; an element past the first piece
+// is still named by its index in the whole array. Checking and writing allocate nothing.
+TEST_F(DemoFolderTest, ChecksAndWritesLargeFoldersInPiecesWithoutAllocating) {
+  const int n = 600;
+  const Bytes frames = frame_data(n);
+  std::vector<int32_t> actions(n);
+  for (int i = 0; i < n; ++i)
+    actions[i] = (i * 7) % 4;
+  ASSERT_TRUE(heap_guard::active());
+  uint64_t before = heap_guard::allocation_count();
+  Status status = write_demo_folder(dir_.c_str(), frames.data(), actions.data(), n);
+  DemoFolder folder;
+  if (status.ok()) status = check(&folder);
+  uint64_t allocations = heap_guard::allocation_count() - before;
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(folder.pairs, n);
+  const Bytes actions_file = get(kDemoActionsFile);
+  ASSERT_EQ(actions_file.size(), 128u + 4u * n);
+  for (int i = 0; i < n; ++i)  // '<i4' element by element, past the writer's first piece
+    ASSERT_EQ(actions_file[128 + 4 * i], actions[i]) << i;
+
+  Bytes bad(n, 1);
+  bad[517] = 4;
+  put_pair(npy("|u1", frames_shape(n), frames), npy("|u1", "(600,)", bad));
+  expect_error(check(), "actions.npy: element 517 is 4, allowed 0..3");
+}
+
+TEST_F(DemoFolderTest, RefusesPathsLongerThanItsBuffers) {
+  const Bytes frames = frame_data(1);
+  const int32_t action = 0;
+  // 1,020 chars fit a folder but not a folder plus "/frames.npy".
+  const std::string long_dir = "/" + std::string(1019, 'd');
+  DemoFolder folder;
+  expect_error(check_demo_folder(long_dir.c_str(), 4, &folder),
+               "frames.npy: path of 1031 chars in a folder of 1020, more than the 1023 allowed");
+  int64_t pairs = 0;
+  expect_error(read_demo_pairs(long_dir.c_str(), &pairs), "frames.npy: path of 1031 chars");
+  expect_error(write_demo_folder(long_dir.c_str(), frames.data(), &action, 1),
+               "frames.npy: path of 1031 chars");
+  const std::string longer = "/" + std::string(1023, 'd');
+  expect_error(check_demo_folder(longer.c_str(), 4, &folder),
+               "folder path of 1024 chars, more than the 1023 allowed");
+  // The longest that fits: 1,023 chars with "/actions.npy", made of nested folders (a name
+  // may hold at most 255).
+  const size_t want = 1023 - 12;
+  std::vector<std::string> levels;
+  std::string fits = dir_;
+  while (fits.size() < want) {
+    const size_t left = want - fits.size();  // never leaves 1: a "/" with no name
+    const size_t name = left <= 201 ? left - 1 : (left == 202 ? 199 : 200);
+    fits += "/" + std::string(name, 'e');
+    levels.push_back(fits);
+    ASSERT_EQ(::mkdir(fits.c_str(), 0700), 0) << fits.size();
+  }
+  ASSERT_EQ(fits.size(), want);
+  const Status write = write_demo_folder(fits.c_str(), frames.data(), &action, 1);
+  const Status checked = check_demo_folder(fits.c_str(), 4, &folder);
+  std::remove((fits + "/frames.npy").c_str());
+  std::remove((fits + "/actions.npy").c_str());
+  for (auto level = levels.rbegin(); level != levels.rend(); ++level)
+    ::rmdir(level->c_str());
+  ASSERT_TRUE(write.ok()) << write.message();
+  ASSERT_TRUE(checked.ok()) << checked.message();
+  EXPECT_EQ(std::strlen(folder.actions_path), 1023u);
+}
+
+TEST(DemoFolderCrc, TextIsEightLowercaseHexDigits) {
+  EXPECT_STREQ(crc32_text(0x1a2b3c4du).text, "1a2b3c4d");
+  EXPECT_STREQ(crc32_text(0xabcu).text, "00000abc");
+  EXPECT_STREQ(crc32_text(0xFFFFFFFFu).text, "ffffffff");
+}
+
 }  // namespace
-}  // namespace rls::sim
+}  // namespace rls

@@ -1,18 +1,16 @@
-#include "tools/common/demo_folder.h"
+#include "runtime/demo_folder.h"
 
 #include <sys/stat.h>
 
-#include <climits>
 #include <cstdio>
-#include <cstdlib>
-#include <vector>
+#include <cstring>
 
 #include "runtime/crc32.h"
 #include "runtime/environment.h"
 #include "runtime/npy_file.h"
 #include "runtime/posix_file.h"
 
-namespace rls::sim {
+namespace rls {
 namespace {
 
 // Checksums a file as it is read, so the CRC costs no second pass.
@@ -95,15 +93,32 @@ Status check_headers(DemoFile& frames, DemoFile& actions, int64_t* pairs) {
   return Status::Ok();
 }
 
-std::string file_in(const std::string& dir, const char* name) {
-  return dir.empty() || dir.back() == '/' ? dir + name : dir + "/" + name;
+// "<dir>/<name>" into out[kDemoMaxPath]; a path that does not fit is refused, never cut.
+Status file_in(const char* dir, const char* name, char* out) {
+  const size_t length = std::strlen(dir);
+  const bool slash = length > 0 && dir[length - 1] == '/';
+  const size_t total = length + (slash ? 0 : 1) + std::strlen(name);
+  if (total >= kDemoMaxPath) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "%s: path of %zu chars in a folder of %zu, more than the %zu allowed",
+                         name, total, length, kDemoMaxPath - 1);
+  }
+  std::snprintf(out, kDemoMaxPath, slash ? "%s%s" : "%s/%s", dir, name);
+  return Status::Ok();
 }
 
-Status open_both(const std::string& frames_path, const std::string& actions_path, DemoFile& frames,
+Status open_both(const char* frames_path, const char* actions_path, DemoFile& frames,
                  DemoFile& actions, int64_t* pairs) {
-  RLS_RETURN_IF_ERROR(frames.open(frames_path.c_str(), kDemoFramesFile));
-  RLS_RETURN_IF_ERROR(actions.open(actions_path.c_str(), kDemoActionsFile));
+  RLS_RETURN_IF_ERROR(frames.open(frames_path, kDemoFramesFile));
+  RLS_RETURN_IF_ERROR(actions.open(actions_path, kDemoActionsFile));
   return check_headers(frames, actions, pairs);
+}
+
+Status open_folder(const char* dir, DemoFolder* paths, DemoFile& frames, DemoFile& actions,
+                   int64_t* pairs) {
+  RLS_RETURN_IF_ERROR(file_in(dir, kDemoFramesFile, paths->frames_path));
+  RLS_RETURN_IF_ERROR(file_in(dir, kDemoActionsFile, paths->actions_path));
+  return open_both(paths->frames_path, paths->actions_path, frames, actions, pairs);
 }
 
 // Actions, checked element by element, into out[0..pairs).
@@ -111,6 +126,21 @@ Status read_actions(DemoFile& actions, int64_t pairs, int action_count, int32_t*
   return in_file(actions.name,
                  npy_read_integers(actions.source, actions.header, static_cast<uint64_t>(pairs), 0,
                                    action_count - 1, out));
+}
+
+// The same check with nowhere to keep the actions: a piece at a time through a stack buffer,
+// each element named by its index in the whole array.
+Status check_actions(DemoFile& actions, int64_t pairs, int action_count) {
+  int32_t piece[256];
+  const uint64_t total = static_cast<uint64_t>(pairs);
+  for (uint64_t done = 0; done < total;) {
+    const uint64_t count = total - done < 256 ? total - done : 256;
+    RLS_RETURN_IF_ERROR(
+        in_file(actions.name, npy_read_integers(actions.source, actions.header, count, 0,
+                                                action_count - 1, piece, done)));
+    done += count;
+  }
+  return Status::Ok();
 }
 
 // A file read again after startup must be the one checked before it.
@@ -123,37 +153,37 @@ Status same_crc(const DemoFile& file, uint32_t checked) {
 
 }  // namespace
 
-std::string crc32_text(uint32_t crc) {
-  char text[16];
-  std::snprintf(text, sizeof(text), "%08x", crc);
-  return text;
+Crc32Text crc32_text(uint32_t crc) {
+  Crc32Text out;
+  std::snprintf(out.text, sizeof(out.text), "%08x", crc);
+  return out;
 }
 
-Status read_demo_pairs(const std::string& dir, int64_t* pairs) {
+Status read_demo_pairs(const char* dir, int64_t* pairs) {
+  DemoFolder paths;
   DemoFile frames, actions;
-  return open_both(file_in(dir, kDemoFramesFile), file_in(dir, kDemoActionsFile), frames, actions,
-                   pairs);
+  return open_folder(dir, &paths, frames, actions, pairs);
 }
 
-Status check_demo_folder(const std::string& dir, int action_count, DemoFolder* folder) {
+Status check_demo_folder(const char* dir, int action_count, DemoFolder* folder) {
+  const size_t length = std::strlen(dir);
+  if (length >= kDemoMaxPath) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "folder path of %zu chars, more than the %zu allowed", length,
+                         kDemoMaxPath - 1);
+  }
   DemoFolder result;
-  // Recorded with symlinks resolved, so a resumed run finds the same files from anywhere.
-  char resolved[PATH_MAX];
-  result.dir = ::realpath(dir.c_str(), resolved) != nullptr ? std::string(resolved) : dir;
-  result.frames_path = file_in(result.dir, kDemoFramesFile);
-  result.actions_path = file_in(result.dir, kDemoActionsFile);
+  std::memcpy(result.dir, dir, length + 1);
   DemoFile frames, actions;
-  RLS_RETURN_IF_ERROR(
-      open_both(result.frames_path, result.actions_path, frames, actions, &result.pairs));
+  RLS_RETURN_IF_ERROR(open_folder(result.dir, &result, frames, actions, &result.pairs));
   // Pixels need no check (every byte is a grey level); they are read for the CRC.
-  std::vector<uint8_t> chunk(size_t{1} << 16);
+  uint8_t chunk[4096];
   for (uint64_t left = frames.header.data_bytes; left > 0;) {
-    const size_t bytes = left < chunk.size() ? static_cast<size_t>(left) : chunk.size();
-    RLS_RETURN_IF_ERROR(in_file(frames.name, frames.source.read(chunk.data(), bytes)));
+    const size_t bytes = left < sizeof(chunk) ? static_cast<size_t>(left) : sizeof(chunk);
+    RLS_RETURN_IF_ERROR(in_file(frames.name, frames.source.read(chunk, bytes)));
     left -= bytes;
   }
-  std::vector<int32_t> values(static_cast<size_t>(result.pairs));
-  RLS_RETURN_IF_ERROR(read_actions(actions, result.pairs, action_count, values.data()));
+  RLS_RETURN_IF_ERROR(check_actions(actions, result.pairs, action_count));
   result.frames_crc32 = frames.source.crc();
   result.actions_crc32 = actions.source.crc();
   *folder = result;
@@ -179,37 +209,43 @@ Status load_demo_folder(const DemoFolder& folder, int action_count, uint8_t* fra
   return same_crc(actions, folder.actions_crc32);
 }
 
-Status write_demo_folder(const std::string& dir, const uint8_t* frames, const int32_t* actions,
+Status write_demo_folder(const char* dir, const uint8_t* frames, const int32_t* actions,
                          int64_t count) {
   if (count < 1) {
     return Status::Error(StatusCode::kInvalidArgument, "no demonstration pairs to write");
   }
-  const std::string paths[2] = {file_in(dir, kDemoFramesFile), file_in(dir, kDemoActionsFile)};
-  for (const std::string& path : paths) {
+  DemoFolder paths;
+  RLS_RETURN_IF_ERROR(file_in(dir, kDemoFramesFile, paths.frames_path));
+  RLS_RETURN_IF_ERROR(file_in(dir, kDemoActionsFile, paths.actions_path));
+  const char* const targets[2] = {paths.frames_path, paths.actions_path};
+  for (const char* path : targets) {
     struct stat info;
-    if (::stat(path.c_str(), &info) == 0) {
-      return Status::Error(StatusCode::kFailedPrecondition, "%s exists; not replacing it",
-                           path.c_str());
+    if (::stat(path, &info) == 0) {
+      return Status::Error(StatusCode::kFailedPrecondition, "%s exists; not replacing it", path);
     }
   }
   const uint64_t frame_shape[3] = {static_cast<uint64_t>(count), kFrameSide, kFrameSide};
   const uint64_t action_shape[1] = {static_cast<uint64_t>(count)};
   AtomicFileWriter frames_file, actions_file;
-  RLS_RETURN_IF_ERROR(frames_file.open(paths[0].c_str()));
+  RLS_RETURN_IF_ERROR(frames_file.open(paths.frames_path));
   RLS_RETURN_IF_ERROR(write_npy_header(frames_file, "|u1", frame_shape, 3, nullptr));
   RLS_RETURN_IF_ERROR(frames_file.write(frames, static_cast<size_t>(count) * kFrameBytes));
-  RLS_RETURN_IF_ERROR(actions_file.open(paths[1].c_str()));
+  RLS_RETURN_IF_ERROR(actions_file.open(paths.actions_path));
   RLS_RETURN_IF_ERROR(write_npy_header(actions_file, "<i4", action_shape, 1, nullptr));
-  // Little-endian whatever the host: the header says '<'.
-  std::vector<uint8_t> bytes(static_cast<size_t>(count) * 4);
-  for (size_t i = 0; i < static_cast<size_t>(count); ++i) {
-    const uint32_t v = static_cast<uint32_t>(actions[i]);
-    for (size_t b = 0; b < 4; ++b)
-      bytes[4 * i + b] = static_cast<uint8_t>(v >> (8 * b));
+  // Little-endian whatever the host (the header says '<'), a piece at a time.
+  uint8_t bytes[1024];
+  for (int64_t done = 0; done < count;) {
+    const int64_t items = count - done < 256 ? count - done : 256;
+    for (int64_t i = 0; i < items; ++i) {
+      const uint32_t v = static_cast<uint32_t>(actions[done + i]);
+      for (int64_t b = 0; b < 4; ++b)
+        bytes[4 * i + b] = static_cast<uint8_t>(v >> (8 * b));
+    }
+    RLS_RETURN_IF_ERROR(actions_file.write(bytes, static_cast<size_t>(items) * 4));
+    done += items;
   }
-  RLS_RETURN_IF_ERROR(actions_file.write(bytes.data(), bytes.size()));
   RLS_RETURN_IF_ERROR(frames_file.commit());
   return actions_file.commit();
 }
 
-}  // namespace rls::sim
+}  // namespace rls
