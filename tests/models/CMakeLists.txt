@@ -11,11 +11,12 @@ rls_add_test(models_agent_tests LABEL models TIMEOUT 900
 rls_add_test(models_learning_tests WHOLE LABEL models slow TIMEOUT 900
   SOURCES learning_test.cc potential_trainer_30x30_test.cc
   LIBS rls_models rls_env)
-# The second task: shaped DQN on the example maze (env/maze.h) within 10 epochs of 1,000 steps
-# (under a minute on one core in the release build; labelled as the grid's learning run).
+# The second task: shaped DQN on the example maze (env/maze.h) within 10 epochs of 1,000 steps,
+# P trained from the teacher's pairs recorded to .npy files (rls_host's demonstration folders);
+# under a minute on one core in the release build, labelled as the grid's learning run.
 rls_add_test(models_maze_learning_tests WHOLE LABEL models slow TIMEOUT 900
   SOURCES maze_learning_test.cc
-  LIBS rls_models rls_env)
+  LIBS rls_models rls_env rls_host)
 # Inference from rlsw weight files (f32 and int8), the path firmware runs.
 if(TARGET rls_tools_common)
   rls_add_test(models_inference_tests LABEL models SOURCES inference_network_test.cc

@@ -1,19 +1,27 @@
 // The second task through the agent's interface: the example maze (env/maze.h), whose walls turn
-// the open grid's 7-move route into 9 moves. P is trained on the BFS teacher's demonstrations,
-// then shaped DQN trains in epochs of 1,000 steps until a greedy test session from the start
-// reaches the goal, at most 10 epochs. The agent, its demonstrations and the teacher's search all
-// live in one exactly-planned region, and the training epochs make no heap allocation.
+// the open grid's 7-move route into 9 moves. The BFS teacher's demonstrations are recorded to
+// .npy files (runtime/demo_folder.h) and P is trained on the pairs loaded back from them, as a
+// user trains on recorded demonstrations; then shaped DQN trains in epochs of 1,000 steps until a
+// greedy test session from the start reaches the goal, at most 10 epochs. The agent, its
+// demonstrations and the teacher's search all live in one exactly-planned region, and nothing
+// after startup (loading the files, training P, the epochs) makes a heap allocation.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "env/maze.h"
 #include "env/maze_teacher.h"
 #include "models/agent.h"
 #include "models/protocol.h"
 #include "runtime/arena.h"
+#include "runtime/demo_folder.h"
+#include "runtime/environment.h"
 #include "runtime/heap_guard.h"
 #include "runtime/plan.h"
 
@@ -25,6 +33,27 @@ constexpr int kMaxEpochs = 10;
 
 struct Free {
   void operator()(uint8_t* p) const { std::free(p); }
+};
+
+// A fresh folder under the test's temporary directory, removed with what the test wrote.
+class TempFolder {
+ public:
+  TempFolder() {
+    std::string pattern = testing::TempDir() + "rls_maze_demos_XXXXXX";
+    std::vector<char> name(pattern.begin(), pattern.end());
+    name.push_back('\0');
+    if (::mkdtemp(name.data()) != nullptr) path_ = name.data();
+  }
+  ~TempFolder() {
+    if (path_.empty()) return;
+    std::remove((path_ + "/" + kDemoFramesFile).c_str());
+    std::remove((path_ + "/" + kDemoActionsFile).c_str());
+    ::rmdir(path_.c_str());
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
 };
 
 TEST(MazeLearning, ShapedDqnFindsTheRouteAroundTheWalls) {
@@ -55,13 +84,41 @@ TEST(MazeLearning, ShapedDqnFindsTheRouteAroundTheWalls) {
   EXPECT_EQ(arena.high_water(), plan.total_bytes());
   ASSERT_EQ(maze_demonstration_pair_count(teacher, kDemoEpisodes), config.max_demonstrations);
 
+  // The teacher's pairs in memory: what the recorded files must give back.
+  std::vector<uint8_t> frames(static_cast<size_t>(config.max_demonstrations) * kFrameBytes);
+  std::vector<int32_t> actions(static_cast<size_t>(config.max_demonstrations));
   int32_t count = 0;
-  status = collect_maze_demonstrations(maze, teacher, kDemoEpisodes, agent->demonstration_frames(),
-                                       agent->demonstration_actions(), config.max_demonstrations,
-                                       &count);
+  status = collect_maze_demonstrations(maze, teacher, kDemoEpisodes, frames.data(), actions.data(),
+                                       config.max_demonstrations, &count);
   ASSERT_TRUE(status.ok()) << status.message();
+  ASSERT_EQ(count, config.max_demonstrations);
+
+  // Recorded, then checked whole (headers, sizes, every action in range, the CRCs).
+  TempFolder folder;
+  ASSERT_FALSE(folder.path().empty());
+  status = write_demo_folder(folder.path().c_str(), frames.data(), actions.data(), count);
+  ASSERT_TRUE(status.ok()) << status.message();
+  DemoFolder demos;
+  status = check_demo_folder(folder.path().c_str(), maze.action_count(), &demos);
+  ASSERT_TRUE(status.ok()) << status.message();
+  ASSERT_EQ(demos.pairs, count);
+
+  // Startup ends here: loading the files into the agent's planned blocks, P's training and the
+  // epochs allocate nothing.
+  std::memset(agent->demonstration_frames(), 0xAA, frames.size());
+  std::memset(agent->demonstration_actions(), 0xFF, actions.size() * sizeof(int32_t));
+  const uint64_t before = heap_guard::allocation_count();
+  status = load_demo_folder(demos, maze.action_count(), agent->demonstration_frames(),
+                            agent->demonstration_actions(), config.max_demonstrations);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(std::memcmp(agent->demonstration_frames(), frames.data(), frames.size()), 0)
+      << "the loaded frames differ from the teacher's";
+  EXPECT_EQ(
+      std::memcmp(agent->demonstration_actions(), actions.data(), actions.size() * sizeof(int32_t)),
+      0)
+      << "the loaded actions differ from the teacher's";
   PotentialReport report;
-  status = agent->train_potential(count, &report);
+  status = agent->train_potential(static_cast<int32_t>(demos.pairs), &report);
   ASSERT_TRUE(status.ok()) << status.message();
   // P must tell the teacher's turns apart (RIGHT along the bottom, FORWARD up x = 4, LEFT at the
   // top) from the frames alone.
@@ -72,7 +129,6 @@ TEST(MazeLearning, ShapedDqnFindsTheRouteAroundTheWalls) {
   protocol.test_steps = 100;
   ProtocolState state;
   EpochResult result;
-  const uint64_t before = heap_guard::allocation_count();
   for (int epoch = 0; epoch < kMaxEpochs && state.score == 0; ++epoch) {
     status = run_epoch(*agent, maze, protocol, state, nullptr, &result);
     if (!status.ok()) break;
