@@ -22,7 +22,8 @@ endforeach()
 
 # No CMAKE_CXX_STANDARD here on purpose: C++17 must come from rlshape::runtime.
 add_executable(rlshape-consumer main.cc)
-target_link_libraries(rlshape-consumer PRIVATE rlshape::models rlshape::env rlshape::heap_guard)
+target_link_libraries(rlshape-consumer PRIVATE rlshape::models rlshape::env rlshape::host
+                      rlshape::heap_guard)
 target_compile_options(rlshape-consumer PRIVATE -Wall -Wextra -Wpedantic -Werror)
 
 # Every installed header compiles on its own: it includes what it uses and needs no flag of the

@@ -1,19 +1,25 @@
 // An application outside rlshape, built only against its installed package (headers under
 // <prefix>/include/rlshape, the static libraries, the CMake config): its own task, a 4x4 room
 // crossed from the top-left corner to the bottom-right one and seen as a lit square on black,
-// with its own teacher; the shaped agent trained on it through models/rlshape.h. It exits 0 only
-// if the untrained greedy policy fails, the trained one reaches the goal within the budget, and
-// nothing was allocated after startup. It also plans the installed maze's teacher into the same
-// arena, so that rlshape::env is linked and checked too.
+// with its own teacher, whose demonstrations it records to .npy files (runtime/demo_folder.h)
+// in a fresh folder under $TMPDIR (else the current directory); the shaped agent is trained
+// through models/rlshape.h on the pairs loaded back from those files. It exits 0 only if the
+// loaded pairs are the recorded ones, the untrained greedy policy fails, the trained one reaches
+// the goal within the budget, and nothing was allocated after startup. It also plans the
+// installed maze's teacher into the same arena, so that rlshape::env is linked and checked too.
+#include <unistd.h>
+
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <vector>
 
 #include "env/maze.h"
 #include "env/maze_teacher.h"
 #include "models/rlshape.h"
+#include "runtime/demo_folder.h"
 #include "runtime/heap_guard.h"
 
 namespace {
@@ -77,6 +83,49 @@ int fail(const char* what, const rls::Status& status) {
   return 1;
 }
 
+// A fresh folder for the recorded demonstrations, removed with its two files at exit.
+class DemoDir {
+ public:
+  DemoDir() {
+    const char* parent = std::getenv("TMPDIR");
+    std::snprintf(path_, sizeof(path_), "%s%srlshape-consumer-demos-XXXXXX",
+                  parent != nullptr ? parent : "", parent != nullptr ? "/" : "");
+    made_ = ::mkdtemp(path_) != nullptr;
+  }
+  ~DemoDir() {
+    if (!made_) return;
+    for (const char* name : {rls::kDemoFramesFile, rls::kDemoActionsFile}) {
+      char file[rls::kDemoMaxPath + 16];
+      std::snprintf(file, sizeof(file), "%s/%s", path_, name);
+      std::remove(file);
+    }
+    ::rmdir(path_);
+  }
+  bool made() const { return made_; }
+  const char* path() const { return path_; }
+
+ private:
+  char path_[rls::kDemoMaxPath] = {};
+  bool made_ = false;
+};
+
+// The teacher's episodes as a recorder would keep them, then written as frames.npy and
+// actions.npy: the form any tool (np.save included) can hand an rlshape user.
+rls::Status record_demonstrations(Room& room, const char* dir, std::vector<uint8_t>* frames,
+                                  std::vector<int32_t>* actions) {
+  for (int episode = 0; episode < kDemoEpisodes; ++episode) {
+    room.reset();
+    while (!room.at_goal()) {
+      frames->resize(frames->size() + rls::kFrameBytes);
+      room.observe(frames->data() + frames->size() - rls::kFrameBytes);
+      actions->push_back(teacher_action(room));
+      room.step(actions->back());
+    }
+  }
+  return rls::write_demo_folder(dir, frames->data(), actions->data(),
+                                static_cast<int64_t>(actions->size()));
+}
+
 }  // namespace
 
 int main() {
@@ -109,22 +158,45 @@ int main() {
                  maze_teacher.route_length());
     return 1;
   }
+
+  // Recorded to files, then the folder checked whole before startup ends, as rlshape-sim train
+  // --demos does: headers, sizes, every action in range, each file's CRC32.
+  DemoDir dir;
+  if (!dir.made()) {
+    std::fprintf(stderr, "rlshape-consumer: cannot make a folder for the demonstrations\n");
+    return 1;
+  }
+  std::vector<uint8_t> recorded_frames;
+  std::vector<int32_t> recorded_actions;
+  status = record_demonstrations(room, dir.path(), &recorded_frames, &recorded_actions);
+  if (!status.ok()) return fail("record", status);
+  rls::DemoFolder demos;
+  status = rls::check_demo_folder(dir.path(), room.action_count(), &demos);
+  if (!status.ok()) return fail("check the recorded folder", status);
+  if (demos.pairs > config.max_demonstrations) {
+    std::fprintf(stderr, "rlshape-consumer: %lld recorded pairs, room for %d\n",
+                 static_cast<long long>(demos.pairs), config.max_demonstrations);
+    return 1;
+  }
   std::printf("rlshape-consumer: arena %s B (high water %s B), kernels %s\n",
               rls::grouped(plan.total_bytes()).text, rls::grouped(arena.high_water()).text,
               rls::kernels::kernel_path_name(rls::kernels::active_kernel_path()));
   std::fflush(stdout);
   rls::heap_guard::mark_startup_done();
 
-  // Demonstrations straight into the agent's planned block.
-  int32_t count = 0;
-  for (int episode = 0; episode < kDemoEpisodes; ++episode) {
-    room.reset();
-    while (!room.at_goal()) {
-      room.observe(agent->demonstration_frames() + count * rls::kFrameBytes);
-      const int action = teacher_action(room);
-      agent->demonstration_actions()[count++] = action;
-      room.step(action);
-    }
+  // The files into the agent's planned blocks, allocating nothing; they must give back exactly
+  // the recorded pairs.
+  status = rls::load_demo_folder(demos, room.action_count(), agent->demonstration_frames(),
+                                 agent->demonstration_actions(), config.max_demonstrations);
+  if (!status.ok()) return fail("load the recorded folder", status);
+  const int32_t count = static_cast<int32_t>(demos.pairs);
+  if (count != static_cast<int32_t>(recorded_actions.size()) ||
+      std::memcmp(agent->demonstration_frames(), recorded_frames.data(), recorded_frames.size()) !=
+          0 ||
+      std::memcmp(agent->demonstration_actions(), recorded_actions.data(),
+                  recorded_actions.size() * sizeof(int32_t)) != 0) {
+    std::fprintf(stderr, "rlshape-consumer: the loaded demonstrations are not the recorded ones\n");
+    return 1;
   }
   rls::models::PotentialReport report;
   status = agent->train_potential(count, &report);
@@ -150,10 +222,10 @@ int main() {
   const uint64_t allocations = rls::heap_guard::allocations_since_startup();
 
   std::printf(
-      "rlshape-consumer: P agrees with the teacher on %.0f%% of %d pairs; first success "
+      "rlshape-consumer: P agrees with the teacher on %.0f%% of %d pairs (from %s); first success "
       "at epoch %lld of %d (%lld steps), greedy route %d moves; %llu allocations after "
       "startup\n",
-      100.0 * static_cast<double>(report.teacher_agreement), count,
+      100.0 * static_cast<double>(report.teacher_agreement), count, rls::kDemoFramesFile,
       static_cast<long long>(state.first_success_epoch), kEpochs,
       static_cast<long long>(result.env_steps), steps,
       static_cast<unsigned long long>(allocations));
