@@ -50,6 +50,11 @@ Status ThreadPool::start(int threads) {
   threads_ = threads;
   for (int w = 1; w < threads; ++w)
     workers_[w] = std::thread(&ThreadPool::worker_loop, this, w);
+  // A new thread allocates as it starts (glibc's pthread_getattr_np under a sanitizer's thread
+  // set-up), so start() returns only when every worker runs: what a thread's start allocates
+  // belongs to start-up, not to the first runs after it.
+  while (started_.load(std::memory_order_acquire) < threads - 1)
+    std::this_thread::yield();
   return Status::Ok();
 }
 
@@ -86,6 +91,7 @@ void ThreadPool::run(ParallelTask task, void* context) {
 }
 
 void ThreadPool::worker_loop(int worker) {
+  started_.fetch_add(1, std::memory_order_release);
   uint64_t seen = 0;
   for (;;) {
     ParallelTask task;

@@ -44,6 +44,7 @@ class ThreadPool final : public ParallelRunner {
   std::atomic<uint64_t> generation_{0};
   std::atomic<int> pending_{0};
   std::atomic<bool> stopping_{false};
+  std::atomic<int> started_{0};  // workers that have entered worker_loop
 };
 
 }  // namespace rls
