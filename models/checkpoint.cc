@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "runtime/crc32.h"
+#include "runtime/checksum_stream.h"
 
 namespace rls::models {
 namespace {
@@ -11,42 +11,6 @@ constexpr char kMagic[8] = {'R', 'L', 'S', 'C', 'K', 'P', 'T', '1'};
 constexpr char kEndMagic[8] = {'R', 'L', 'S', 'C', 'K', 'E', 'N', 'D'};
 constexpr int kFieldNameBytes = 32;
 constexpr int kMaxFields = 64;
-
-// Checksums and counts the payload as it passes through.
-class ChecksumSink final : public ByteSink {
- public:
-  explicit ChecksumSink(ByteSink& inner) : inner_(inner) {}
-  Status write(const void* data, size_t bytes) override {
-    crc_ = crc32(data, bytes, crc_);
-    size_ += bytes;
-    return inner_.write(data, bytes);
-  }
-  uint32_t crc() const { return crc_; }
-  uint64_t size() const { return size_; }
-
- private:
-  ByteSink& inner_;
-  uint32_t crc_ = 0;
-  uint64_t size_ = 0;
-};
-
-class ChecksumSource final : public ByteSource {
- public:
-  explicit ChecksumSource(ByteSource& inner) : inner_(inner) {}
-  Status read(void* data, size_t bytes) override {
-    RLS_RETURN_IF_ERROR(inner_.read(data, bytes));
-    crc_ = crc32(data, bytes, crc_);
-    size_ += bytes;
-    return Status::Ok();
-  }
-  uint32_t crc() const { return crc_; }
-  uint64_t size() const { return size_; }
-
- private:
-  ByteSource& inner_;
-  uint32_t crc_ = 0;
-  uint64_t size_ = 0;
-};
 
 template <typename T>
 Status put(ByteSink& sink, const T& value) {

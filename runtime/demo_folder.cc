@@ -5,29 +5,13 @@
 #include <cstdio>
 #include <cstring>
 
-#include "runtime/crc32.h"
+#include "runtime/checksum_stream.h"
 #include "runtime/environment.h"
 #include "runtime/npy_file.h"
 #include "runtime/posix_file.h"
 
 namespace rls {
 namespace {
-
-// Checksums a file as it is read, so the CRC costs no second pass.
-class CrcSource final : public ByteSource {
- public:
-  explicit CrcSource(ByteSource& inner) : inner_(inner) {}
-  Status read(void* data, size_t bytes) override {
-    RLS_RETURN_IF_ERROR(inner_.read(data, bytes));
-    crc_ = crc32(data, bytes, crc_);
-    return Status::Ok();
-  }
-  uint32_t crc() const { return crc_; }
-
- private:
-  ByteSource& inner_;
-  uint32_t crc_ = 0;
-};
 
 Status in_file(const char* name, const Status& status) {
   if (status.ok()) return status;
@@ -42,7 +26,7 @@ void dtype_text(const NpyHeader& h, char* out, size_t size) {
 struct DemoFile {
   const char* name = nullptr;
   FileReader reader;
-  CrcSource source{reader};
+  ChecksumSource source{reader};
   NpyHeader header;
 
   Status open(const char* path, const char* file_name) {
