@@ -56,6 +56,27 @@ Status MazeConfig::validate() const {
   return Status::Ok();
 }
 
+NavMap MazeConfig::to_map() const {
+  NavMap map;
+  map.width = size;
+  map.height = size;
+  for (int32_t row = 0; row < size; ++row) {
+    const int32_t y = size - 1 - row;
+    for (int32_t x = 0; x < size; ++x) {
+      const char c = layout[row * size + x];
+      map.walls[map.cell_index(x, y)] = c == '#' ? 1 : 0;
+      if (c == 'S') {
+        map.start_x = x;
+        map.start_y = y;
+      } else if (c == 'G') {
+        map.goal_x = x;
+        map.goal_y = y;
+      }
+    }
+  }
+  return map;
+}
+
 Maze::Maze() {
   // The example is valid (tests/env/maze_test.cc holds it to that).
   (void)create(MazeConfig::example(), this);
@@ -64,31 +85,30 @@ Maze::Maze() {
 Status Maze::create(const MazeConfig& config, Maze* out) {
   if (out == nullptr) return Status::Error(StatusCode::kInvalidArgument, "maze: out is null");
   RLS_RETURN_IF_ERROR(config.validate());
-  Maze& maze = *out;
-  maze.size_ = config.size;
-  for (int32_t i = 0; i < kMaxCells; ++i)
-    maze.walls_[i] = 0;
-  for (int32_t row = 0; row < config.size; ++row) {
-    const int32_t y = config.size - 1 - row;
-    for (int32_t x = 0; x < config.size; ++x) {
-      const char c = config.layout[row * config.size + x];
-      maze.walls_[x * config.size + y] = c == '#' ? 1 : 0;
-      if (c == 'S') {
-        maze.start_x_ = x;
-        maze.start_y_ = y;
-      } else if (c == 'G') {
-        maze.goal_x_ = x;
-        maze.goal_y_ = y;
-      }
-    }
+  return create(config.to_map(), out);
+}
+
+Status Maze::create(const NavMap& map, Maze* out) {
+  if (out == nullptr) return Status::Error(StatusCode::kInvalidArgument, "maze: out is null");
+  if (map.width < NavMap::kMinSide || map.width > NavMap::kMaxSide ||
+      map.height < NavMap::kMinSide || map.height > NavMap::kMaxSide) {
+    return Status::Error(StatusCode::kOutOfRange, "maze: a %dx%d map (each side must be %d..%d)",
+                         map.width, map.height, NavMap::kMinSide, NavMap::kMaxSide);
   }
-  maze.reset();
+  if (map.blocked(map.start_x, map.start_y) || map.blocked(map.goal_x, map.goal_y) ||
+      (map.start_x == map.goal_x && map.start_y == map.goal_y)) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "maze: start (%d,%d) and goal (%d,%d) must be distinct floor cells",
+                         map.start_x, map.start_y, map.goal_x, map.goal_y);
+  }
+  out->map_ = map;
+  out->reset();
   return Status::Ok();
 }
 
 void Maze::reset() {
-  x_ = start_x_;
-  y_ = start_y_;
+  x_ = map_.start_x;
+  y_ = map_.start_y;
 }
 
 bool Maze::neighbour(int32_t x, int32_t y, int action, int32_t* next_x, int32_t* next_y) {
@@ -125,7 +145,7 @@ StepResult Maze::step(int action) {
 }
 
 bool Maze::wall(int32_t x, int32_t y) const {
-  return inside(x, y) && walls_[x * size_ + y] != 0;
+  return inside(x, y) && map_.walls[map_.cell_index(x, y)] != 0;
 }
 
 uint8_t Maze::blocked_sides(int32_t x, int32_t y) const {
@@ -163,15 +183,15 @@ Status Maze::cell_position(int32_t number, int32_t* x, int32_t* y) const {
     return Status::Error(StatusCode::kOutOfRange, "maze: cell %d outside 1..%d", number,
                          cell_count());
   }
-  *x = (number - 1) / size_;
-  *y = (number - 1) % size_;
+  *x = (number - 1) / map_.height;
+  *y = (number - 1) % map_.height;
   return Status::Ok();
 }
 
 Status Maze::place(int32_t x, int32_t y) {
   if (!inside(x, y)) {
     return Status::Error(StatusCode::kOutOfRange, "maze: (%d,%d) outside the %dx%d maze", x, y,
-                         size_, size_);
+                         map_.width, map_.height);
   }
   if (wall(x, y)) {
     return Status::Error(StatusCode::kOutOfRange, "maze: (%d,%d) is a wall", x, y);
@@ -190,13 +210,6 @@ Status Maze::restore_state(int64_t state) {
   int32_t y = 0;
   RLS_RETURN_IF_ERROR(cell_position(static_cast<int32_t>(state), &x, &y));
   return place(x, y);
-}
-
-int32_t Maze::free_cell_count() const {
-  int32_t count = 0;
-  for (int32_t i = 0; i < cell_count(); ++i)
-    count += walls_[i] == 0 ? 1 : 0;
-  return count;
 }
 
 }  // namespace rls

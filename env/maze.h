@@ -8,13 +8,16 @@
 // FORWARD (y + 1) is the top of the frame, BACK the bottom, LEFT and RIGHT the sides. Without the
 // bands a wall would only show in the rewards; with them the agent sees the walls around it.
 //
-// The walls live inside the object (at most kMaxSize^2 cells), so a maze needs no arena; its
-// teacher (env/maze_teacher.h) plans the memory of its search.
+// The maze is a NavMap (env/nav_map.h: any rectangle up to 64 x 64, from a map file or a built-in
+// one; the map's start heading is not used) held inside the object, so a maze needs no arena; its
+// teacher (env/maze_teacher.h) plans the memory of its search. Cell numbers on a W x H map are
+// (y + 1) + x * H, the grid's rule with the column's height.
 #pragma once
 
 #include <cstdint>
 
 #include "env/grid_nav.h"  // the actions (GridAction): a maze moves as the grid does
+#include "env/nav_map.h"
 #include "runtime/environment.h"
 #include "runtime/status.h"
 
@@ -41,16 +44,21 @@ struct MazeConfig {
   // size in kMinSize..kMaxSize, a layout of exactly size * size characters from ".#SG" with one
   // start and one goal. Whether the goal can be reached is the teacher's search to say.
   Status validate() const;
+  // The layout as a NavMap (validate() first; the start faces north).
+  NavMap to_map() const;
 };
 
 class Maze final : public Environment {
  public:
-  static constexpr int32_t kMaxCells = MazeConfig::kMaxSize * MazeConfig::kMaxSize;
+  static constexpr int32_t kMaxCells = NavMap::kMaxCells;
 
   // MazeConfig::example(), at its start.
   Maze();
   // Validates `config` and, only if it is valid, replaces *out with that maze at its start.
   static Status create(const MazeConfig& config, Maze* out);
+  // The same from a map (its sides kMinSide..kMaxSide of NavMap, start and goal distinct floor
+  // cells); a parsed map file always is one.
+  static Status create(const NavMap& map, Maze* out);
 
   int action_count() const override { return kGridActionCount; }
   void reset() override;
@@ -64,17 +72,17 @@ class Maze final : public Environment {
   // kOutOfRange unless `state` is the number of a free cell.
   Status restore_state(int64_t state) override;
 
-  int32_t cell_number(int32_t x, int32_t y) const { return (y + 1) + x * size_; }
-  // Inverse of cell_number; kOutOfRange unless number is in 1..N^2.
+  int32_t cell_number(int32_t x, int32_t y) const { return (y + 1) + x * map_.height; }
+  // Inverse of cell_number; kOutOfRange unless number is in 1..W*H.
   Status cell_position(int32_t number, int32_t* x, int32_t* y) const;
   // Puts the agent on a free cell without a step (kOutOfRange outside or on a wall).
   Status place(int32_t x, int32_t y);
 
-  bool inside(int32_t x, int32_t y) const { return x >= 0 && y >= 0 && x < size_ && y < size_; }
+  bool inside(int32_t x, int32_t y) const { return map_.inside(x, y); }
   // True for a wall cell; false outside the maze (use blocked() for "can a move end there").
   bool wall(int32_t x, int32_t y) const;
   // Whether a move cannot end on (x, y): outside the maze or a wall.
-  bool blocked(int32_t x, int32_t y) const { return !inside(x, y) || wall(x, y); }
+  bool blocked(int32_t x, int32_t y) const { return map_.blocked(x, y); }
   // Bit a (1 << action) is set when `action` from (x, y) is blocked: the bands observe() draws.
   uint8_t blocked_sides(int32_t x, int32_t y) const;
   // The cell one move of `action` leads to from (x, y), blocked or not (false for a bad action).
@@ -82,25 +90,23 @@ class Maze final : public Environment {
 
   int32_t x() const { return x_; }
   int32_t y() const { return y_; }
-  bool at_goal() const { return x_ == goal_x_ && y_ == goal_y_; }
-  int32_t size() const { return size_; }
-  int32_t cell_count() const { return size_ * size_; }
-  int32_t free_cell_count() const;
-  int32_t start_x() const { return start_x_; }
-  int32_t start_y() const { return start_y_; }
-  int32_t goal_x() const { return goal_x_; }
-  int32_t goal_y() const { return goal_y_; }
+  bool at_goal() const { return x_ == map_.goal_x && y_ == map_.goal_y; }
+  // The side of a square maze (its width; see width() and height() for a rectangle).
+  int32_t size() const { return map_.width; }
+  int32_t width() const { return map_.width; }
+  int32_t height() const { return map_.height; }
+  int32_t cell_count() const { return map_.cell_count(); }
+  int32_t free_cell_count() const { return map_.free_cell_count(); }
+  int32_t start_x() const { return map_.start_x; }
+  int32_t start_y() const { return map_.start_y; }
+  int32_t goal_x() const { return map_.goal_x; }
+  int32_t goal_y() const { return map_.goal_y; }
+  const NavMap& map() const { return map_; }
 
  private:
-  int32_t size_ = 0;
-  int32_t start_x_ = 0;
-  int32_t start_y_ = 0;
-  int32_t goal_x_ = 0;
-  int32_t goal_y_ = 0;
+  NavMap map_;
   int32_t x_ = 0;
   int32_t y_ = 0;
-  // 1 for a wall, by cell number - 1 (x * N + y), as the grid numbers its frames.
-  uint8_t walls_[kMaxCells] = {};
 };
 
 // Draws the bands of `sides` (bit a: action a is blocked) over a rendered frame: every pixel of a

@@ -12,7 +12,7 @@ Status MazeTeacher::bind(const Maze& maze, Arena& arena) {
   if (distance_ != nullptr) {
     return Status::Error(StatusCode::kFailedPrecondition, "maze teacher: bound twice");
   }
-  const int32_t n = maze.size();
+  const int32_t n = maze.height();  // cell index x * height + y
   const int32_t cells = maze.cell_count();
   int32_t* distance = nullptr;
   RLS_RETURN_IF_ERROR(
@@ -26,7 +26,7 @@ Status MazeTeacher::bind(const Maze& maze, Arena& arena) {
   bool grew = true;
   for (int32_t ring = 0; grew; ++ring) {
     grew = false;
-    for (int32_t x = 0; x < n; ++x) {
+    for (int32_t x = 0; x < maze.width(); ++x) {
       for (int32_t y = 0; y < n; ++y) {
         if (distance[x * n + y] != ring) continue;
         for (int action = 0; action < maze.action_count(); ++action) {
@@ -45,7 +45,8 @@ Status MazeTeacher::bind(const Maze& maze, Arena& arena) {
                          "maze teacher: the goal (%d,%d) cannot be reached from the start (%d,%d)",
                          maze.goal_x(), maze.goal_y(), maze.start_x(), maze.start_y());
   }
-  size_ = n;
+  width_ = maze.width();
+  height_ = n;
   start_x_ = maze.start_x();
   start_y_ = maze.start_y();
   distance_ = distance;
@@ -53,8 +54,8 @@ Status MazeTeacher::bind(const Maze& maze, Arena& arena) {
 }
 
 int32_t MazeTeacher::distance(int32_t x, int32_t y) const {
-  if (distance_ == nullptr || x < 0 || y < 0 || x >= size_ || y >= size_) return -1;
-  return distance_[x * size_ + y];
+  if (distance_ == nullptr || x < 0 || y < 0 || x >= width_ || y >= height_) return -1;
+  return distance_[x * height_ + y];
 }
 
 int MazeTeacher::action(int32_t x, int32_t y) const {

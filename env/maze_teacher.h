@@ -35,10 +35,11 @@ class MazeTeacher {
   int32_t route_length() const { return distance(start_x_, start_y_); }
 
  private:
-  int32_t size_ = 0;
+  int32_t width_ = 0;
+  int32_t height_ = 0;
   int32_t start_x_ = 0;
   int32_t start_y_ = 0;
-  int32_t* distance_ = nullptr;  // by x * N + y; -1 unreached
+  int32_t* distance_ = nullptr;  // by x * height + y; -1 unreached
 };
 
 // Pairs that `episodes` teacher episodes produce: episodes * route_length(); 0 for episodes <= 0.

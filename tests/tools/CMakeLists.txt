@@ -258,6 +258,18 @@ add_test(NAME cli.demos.numpy
 set_tests_properties(cli.demos.refused cli.demos.teacher_equivalence cli.demos.numpy
                      PROPERTIES LABELS tools TIMEOUT 600)
 
+# Tasks and maps from the command line: every bad map refused by every command that takes one,
+# and a hand-written map trained, resumed, reused, exported and evaluated on both new tasks.
+add_test(NAME cli.maps.refused
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/maps_refused_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/maps-refused)
+add_test(NAME cli.maps.train
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/maps_train_test.sh $<TARGET_FILE:rlshape-sim>
+                 $<TARGET_FILE:rlshape-export> ${RLS_CLI_OUT}/maps-train)
+set_tests_properties(cli.maps.refused cli.maps.train PROPERTIES LABELS tools TIMEOUT 600)
+rls_cli_test(maze.help EXIT 0 ARGS "maze --help" STDOUT "--size WxH")
+rls_cli_test(train.help_maps EXIT 0 ARGS "train --help" STDOUT "rooms3 +7x7: a 3x3-cell perfect maze")
+
 # Whole runs: a tiny experiment's CSV and SVG, and a run stopped by SIGINT then resumed.
 add_test(NAME cli.experiment.tiny
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_tiny_test.sh $<TARGET_FILE:rlshape-sim>

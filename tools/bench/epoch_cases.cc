@@ -57,13 +57,13 @@ class EpochRun {
         !sim::read_run_options(parsed, &options_)) {
       return Status::Error(StatusCode::kInvalidArgument, "bad run options (printed above)");
     }
-    RLS_RETURN_IF_ERROR(GridNav::create(options_.grid, &grid_));
+    RLS_RETURN_IF_ERROR(GridNav::create(options_.task.grid, &grid_));
     // The pool before the plan: the kernels' scratch counts its workers.
     RLS_RETURN_IF_ERROR(pool_.start(options_.threads));
     kernels::set_parallel_runner(&pool_);
     plan_ = std::make_unique<Plan>();
     models::Agent::plan(options_.agent, *plan_);
-    GridNav::plan_frame_cache(options_.grid, *plan_);
+    GridNav::plan_frame_cache(options_.task.grid, *plan_);
     RLS_RETURN_IF_ERROR(plan_->status());
     region_ = AlignedBuffer(plan_->total_bytes());
     if (region_.data() == nullptr) {

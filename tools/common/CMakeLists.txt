@@ -10,7 +10,8 @@ add_library(rls_tools_common STATIC
   run_loader.cc
   rlsw_writer.cc
   int8_calibration.cc
-  grid_calibration.cc
+  task_calibration.cc
+  task.cc
 )
 target_link_libraries(rls_tools_common PUBLIC rls_models rls_env rls_kernels rls_runtime rls_host)
 target_include_directories(rls_tools_common PUBLIC ${PROJECT_SOURCE_DIR})

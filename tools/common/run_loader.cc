@@ -71,7 +71,7 @@ Status load_run(const std::string& run_dir, LoadedRun* out) {
   if (!status.ok()) {
     return Status::Error(status.code(), "%s: %s", checkpoint_path.c_str(), status.message());
   }
-  out->grid = options.grid.size;
+  out->task = options.task;
   out->actions = options.agent.actions;
   const models::Network& q = agent->q();
   out->q.assign(q.parameters(), q.parameters() + q.parameter_count());

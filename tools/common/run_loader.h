@@ -23,7 +23,7 @@ Status read_saved_options(const std::string& run_dir, const std::string& command
                           std::vector<std::pair<std::string, std::string>>* args);
 
 struct LoadedRun {
-  int grid = 0;
+  sim::TaskChoice task;  // the task the run trained on
   int actions = 0;
   bool has_potential = false;  // P exists (shaping or init-q-from-p) and was trained
   std::vector<float> q;        // Q's parameters (rlshape's layout)

@@ -3,15 +3,14 @@
 #include <cctype>
 #include <string>
 
-#include "env/demonstrations.h"
 #include "runtime/demo_folder.h"
 #include "tools/common/kernel_choice.h"
 
 namespace rls::sim {
 
 std::vector<FlagSpec> run_flag_specs(bool with_output_flags) {
-  std::vector<FlagSpec> specs = {
-      {"grid", "N", "grid size N (2..1000; default 5)"},
+  std::vector<FlagSpec> specs = task_flag_specs();
+  const std::vector<FlagSpec> run_specs = {
       {"shaping", "on|off", "shape rewards with the potential network P (default on)"},
       {"target-update", "adaptive|K", "adaptive target updates, or copy every K gradient steps"},
       {"adaptive-rule", "sum|code|mean", "how the adaptive rule reduces the loss (default sum)"},
@@ -36,6 +35,7 @@ std::vector<FlagSpec> run_flag_specs(bool with_output_flags) {
       {"demo-episodes", "N", "teacher episodes for P (default 5)"},
       {"p-epochs", "N", "training epochs of P (default 50)"},
   };
+  specs.insert(specs.end(), run_specs.begin(), run_specs.end());
   if (with_output_flags) {
     specs.push_back({"out", "DIR", "run directory (required; must be new or empty)"});
     specs.push_back({"resume", nullptr, "continue the run in --out from its checkpoint"});
@@ -56,12 +56,17 @@ std::vector<FlagSpec> run_flag_specs(bool with_output_flags) {
 std::vector<models::CheckpointField> checkpoint_task_fields(const RunOptions& options) {
   // Not the thread count: results do not depend on it, so a run may resume with another.
   std::vector<models::CheckpointField> fields = {
-      {"grid_size", static_cast<double>(options.grid.size)},
+      {"grid_size", static_cast<double>(options.task.grid.size)},
       {"steps_per_epoch", static_cast<double>(options.protocol.steps_per_epoch)},
       {"test_steps", static_cast<double>(options.protocol.test_steps)},
       {"demo_episodes", static_cast<double>(options.demo_episodes)},
       {"p_epochs", static_cast<double>(options.agent.potential.epochs)},
   };
+  // Only the tasks beyond the grid carry these, so the grid's checkpoints keep their fields.
+  if (options.task.kind != TaskKind::kGrid) {
+    fields.push_back({"task", static_cast<double>(static_cast<int>(options.task.kind))});
+    fields.push_back({"map_crc32", static_cast<double>(options.task.map_crc32)});
+  }
   // Only runs from --demos carry these, so the teacher's runs keep their checkpoints' fields.
   if (!options.demos.empty()) {
     fields.push_back({"demo_pairs", static_cast<double>(options.demo_pairs)});
@@ -135,8 +140,7 @@ bool read_run_options(const Flags& flags, RunOptions* options) {
   double real = 0;
   std::string text;
 
-  if (!flags.integer("grid", GridConfig::kMinSize, GridConfig::kMaxSize, 5, &value)) return false;
-  o.grid = GridConfig::paper(static_cast<int32_t>(value));
+  if (!read_task_choice(flags, &o.task)) return false;
   models::AgentConfig& a = o.agent;
   if (!flags.on_off("shaping", true, &a.shaping)) return false;
 
@@ -203,17 +207,20 @@ bool read_run_options(const Flags& flags, RunOptions* options) {
   if (!flags.integer("p-epochs", 1, 100000, 50, &value)) return false;
   a.potential.epochs = static_cast<int>(value);
 
-  // The grid has exactly N*N distinct images, so that many frame slots hold every state.
-  a.replay.frame_capacity = o.grid.size * o.grid.size;
-  a.actions = kGridActionCount;
+  // One frame slot per distinct state of the task holds every image it can show.
+  Task task;
+  if (!task.create(o.task).ok()) return flags.error("task", "cannot be made from these flags");
+  a.replay.frame_capacity = task.state_count();
+  a.actions = task.action_count();
   a.max_demonstrations = 0;
   if (!read_demo_options(flags, o)) return false;
   if (!o.demos.empty()) {
     a.max_demonstrations = static_cast<int32_t>(o.demo_pairs);
   } else if (models::uses_potential(a)) {
-    GridNav grid;
-    if (!GridNav::create(o.grid, &grid).ok()) return flags.error("grid", "is not a valid grid");
-    const int64_t pairs = demonstration_pair_count(grid, o.demo_episodes);
+    int32_t route = 0;
+    const Status status = teacher_route_length(o.task, &route);
+    if (!status.ok()) return flags.error("task", status.message());
+    const int64_t pairs = int64_t{o.demo_episodes} * route;
     if (pairs > 1000000) {
       return flags.error("demo-episodes", std::to_string(o.demo_episodes) + " gives " +
                                               std::to_string(pairs) +

@@ -7,16 +7,16 @@
 #include <string>
 #include <vector>
 
-#include "env/grid_nav.h"
 #include "models/agent.h"
 #include "models/checkpoint.h"
 #include "models/protocol.h"
 #include "tools/common/flags.h"
+#include "tools/common/task.h"
 
 namespace rls::sim {
 
 struct RunOptions {
-  GridConfig grid;
+  TaskChoice task;
   models::AgentConfig agent;
   models::ProtocolConfig protocol;
   int64_t epochs = 1000;

@@ -11,13 +11,14 @@
 
 #include "models/inference_network.h"
 #include "models/network.h"
+#include "runtime/demo_folder.h"
 #include "runtime/weight_file.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
-#include "tools/common/grid_calibration.h"
 #include "tools/common/kernel_choice.h"
 #include "tools/common/rlsw_writer.h"
 #include "tools/common/run_loader.h"
+#include "tools/common/task_calibration.h"
 
 namespace rls::exporter {
 namespace {
@@ -232,15 +233,15 @@ int export_main(int argc, char** argv) {
     if (dtype == "int8" && rounding == "calibrated") {
       CalibrationReport report;
       int states = 0;
-      status = build_rlsw_calibrated_on_grid(parameters.data(), run.actions, run.grid,
-                                             calibration_states, &bytes, &report, &states);
+      int total = 0;
+      status = build_rlsw_calibrated_on_task(parameters.data(), run.actions, run.task,
+                                             calibration_states, &bytes, &report, &states, &total);
       if (status.ok()) {
         char note[160];
         std::snprintf(note, sizeof(note),
                       "; calibrated on %d of %d states, max |Q_int8 - Q_f32| on them %.5f "
                       "(nearest rounding %.5f)",
-                      states, run.grid * run.grid, report.max_q_error_calibrated,
-                      report.max_q_error_plain);
+                      states, total, report.max_q_error_calibrated, report.max_q_error_plain);
         calibration_note = note;
       }
     } else {
@@ -251,12 +252,17 @@ int export_main(int argc, char** argv) {
     WeightFile check;
     if (status.ok()) status = open_and_check(bytes, &check);
   } else {
-    status = build_safetensors(parameters.data(), run.actions,
-                               {{"format", "pt"},
-                                {"network", net},
-                                {"grid", std::to_string(run.grid)},
-                                {"producer", "rlshape-export"}},
-                               &bytes);
+    std::vector<std::pair<std::string, std::string>> metadata = {{"format", "pt"},
+                                                                 {"network", net}};
+    if (run.task.kind == sim::TaskKind::kGrid) {
+      metadata.emplace_back("grid", std::to_string(run.task.grid.size));
+    } else {
+      metadata.emplace_back("task", sim::task_name(run.task.kind));
+      metadata.emplace_back("map", run.task.map_source);
+      metadata.emplace_back("map_crc32", crc32_text(run.task.map_crc32).text);
+    }
+    metadata.emplace_back("producer", "rlshape-export");
+    status = build_safetensors(parameters.data(), run.actions, metadata, &bytes);
   }
   if (status.ok()) status = sim::write_file_atomically(out, bytes);
   if (status.ok() && flags.has("emit-c")) {

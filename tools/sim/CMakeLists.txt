@@ -5,6 +5,8 @@ add_executable(rlshape-sim
   experiment_collect.cc
   image_io.cc
   grid_sheet.cc
+  first_person_sheet.cc
+  maze_command.cc
   render_command.cc
   train_command.cc
   plan_command.cc

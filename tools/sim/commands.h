@@ -11,5 +11,6 @@ int experiment_main(int argc, char** argv);
 int eval_main(int argc, char** argv);
 int demo_main(int argc, char** argv);
 int record_main(int argc, char** argv);
+int maze_main(int argc, char** argv);
 
 }  // namespace rls::sim

@@ -16,10 +16,10 @@
 #include "runtime/weight_file.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
-#include "tools/common/grid_calibration.h"
 #include "tools/common/rlsw_writer.h"
 #include "tools/common/run_dir.h"
 #include "tools/common/run_loader.h"
+#include "tools/common/task_calibration.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/experiment.h"
 #include "tools/sim/grid_sheet.h"
@@ -179,12 +179,13 @@ int demo_main(int argc, char** argv) {
   std::vector<uint8_t> f32_bytes, int8_bytes;
   exporter::CalibrationReport report;
   int states = 0;
+  int total = 0;
   if (status.ok()) {
     status = exporter::build_rlsw(trained.q.data(), trained.actions, WeightDtype::kF32, &f32_bytes);
   }
   if (status.ok()) {
-    status = exporter::build_rlsw_calibrated_on_grid(
-        trained.q.data(), trained.actions, trained.grid, 0, &int8_bytes, &report, &states);
+    status = exporter::build_rlsw_calibrated_on_task(
+        trained.q.data(), trained.actions, trained.task, 0, &int8_bytes, &report, &states, &total);
   }
   if (status.ok()) status = write_file_atomically(dir + "/q-shaping-f32.rlsw", f32_bytes);
   if (status.ok()) status = write_file_atomically(dir + "/q-shaping-int8.rlsw", int8_bytes);

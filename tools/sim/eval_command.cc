@@ -1,4 +1,4 @@
-// rlshape-sim eval: a greedy test session on the grid with an exported weight file (rlsw, f32 or
+// rlshape-sim eval: a greedy test session on a task with an exported weight file (rlsw, f32 or
 // int8), run by the same InferenceNetwork the firmware uses, weights read in place. --dump-q
 // prints Q for every state as CSV; --reference FILE runs a second file over every state and
 // reports how often the greedy actions agree and the largest |Q difference| (int8 against f32).
@@ -9,13 +9,13 @@
 #include <string>
 #include <vector>
 
-#include "env/grid_nav.h"
 #include "models/inference_network.h"
 #include "runtime/arena.h"
 #include "runtime/plan.h"
 #include "runtime/weight_file.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
+#include "tools/common/task.h"
 #include "tools/sim/commands.h"
 
 namespace rls::sim {
@@ -23,7 +23,8 @@ namespace {
 
 constexpr const char* kCommand = "rlshape-sim eval";
 constexpr const char* kUsage =
-    "rlshape-sim eval --weights FILE [--grid N] [--test-steps S] [--dump-q] [--reference FILE]";
+    "rlshape-sim eval --weights FILE [--task grid|maze|first-person] [--grid N | --map FILE|NAME] "
+    "[--test-steps S] [--dump-q] [--reference FILE]";
 
 // One weight file, validated, with its network bound to its own arena of exactly the planned size.
 struct LoadedNet {
@@ -66,14 +67,17 @@ bool load(const std::string& path, LoadedNet* out) {
 }  // namespace
 
 int eval_main(int argc, char** argv) {
-  Flags flags(kCommand,
-              {
-                  {"weights", "FILE", "rlsw weight file of Q (rlshape-export; f32 or int8)"},
-                  {"grid", "N", "grid size N (2..1000; default 5)"},
-                  {"test-steps", "S", "greedy steps of the test session (default 100)"},
-                  {"dump-q", nullptr, "print cell,q0,q1,... for every state (CSV on stdout)"},
-                  {"reference", "FILE", "compare with another file over every state"},
-              });
+  std::vector<FlagSpec> specs = task_flag_specs();
+  const std::vector<FlagSpec> own = {
+      {"weights", "FILE", "rlsw weight file of Q (rlshape-export; f32 or int8)"},
+      {"test-steps", "S", "greedy steps of the test session (default 100)"},
+      {"dump-q", nullptr,
+       "print state,q0,q1,... for every state (CSV on stdout; the state is the cell number, or "
+       "the first-person state id 1 + 4 * (cell - 1) + heading)"},
+      {"reference", "FILE", "compare with another file over every state"},
+  };
+  specs.insert(specs.end(), own.begin(), own.end());
+  Flags flags(kCommand, specs);
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
     flags.print_help(stdout, kUsage,
@@ -85,12 +89,26 @@ int eval_main(int argc, char** argv) {
     std::fprintf(stderr, "%s: --weights FILE is required\n", kCommand);
     return 2;
   }
-  int64_t grid_size = 0;
   int64_t test_steps = 0;
-  if (!flags.integer("grid", GridConfig::kMinSize, GridConfig::kMaxSize, 5, &grid_size)) return 2;
+  TaskChoice choice;
+  if (!read_task_choice(flags, &choice)) return 2;
   if (!flags.integer("test-steps", 1, 100000000, 100, &test_steps)) return 2;
-  GridNav grid;
-  Status status = GridNav::create(GridConfig::paper(static_cast<int32_t>(grid_size)), &grid);
+  // No caches: every state is rendered as it is observed, as a controller without the memory
+  // for them would.
+  auto task = std::make_unique<Task>();
+  Status status = task->create(choice);
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
+    return 2;
+  }
+  Environment& env = task->environment();
+  // "5x5" for the grid, as eval has always said; "the first-person rooms3 (7x7)" beyond it.
+  const std::string where =
+      choice.kind == TaskKind::kGrid
+          ? std::to_string(choice.grid.size) + "x" + std::to_string(choice.grid.size)
+          : "the " + task_description(choice);
+  int32_t shortest = 0;
+  status = teacher_route_length(choice, &shortest);
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 2;
@@ -100,9 +118,9 @@ int eval_main(int argc, char** argv) {
   if (!load(path, main_net.get())) return 1;
   models::InferenceNetwork& net = main_net->net;
   const int actions = net.actions();
-  if (actions != grid.action_count()) {
-    std::fprintf(stderr, "%s: %s has %d actions, the grid has %d\n", kCommand, path.c_str(),
-                 actions, grid.action_count());
+  if (actions != env.action_count()) {
+    std::fprintf(stderr, "%s: %s has %d actions, the %s has %d\n", kCommand, path.c_str(), actions,
+                 task_description(choice).c_str(), env.action_count());
     return 1;
   }
   std::unique_ptr<LoadedNet> reference;
@@ -124,14 +142,14 @@ int eval_main(int argc, char** argv) {
   std::vector<float> q_ref(static_cast<size_t>(actions));
 
   // The test session of the paper's protocol: greedy from the start.
-  grid.reset();
+  env.reset();
   bool success = false;
   int64_t steps = 0;
   while (steps < test_steps && !success) {
-    grid.observe(frame.data());
+    env.observe(frame.data());
     status = net.forward(frame.data(), q.data());
     if (!status.ok()) break;
-    const StepResult result = grid.step(models::InferenceNetwork::greedy(q.data(), actions));
+    const StepResult result = env.step(models::InferenceNetwork::greedy(q.data(), actions));
     ++steps;
     success = result.terminal;
   }
@@ -140,15 +158,15 @@ int eval_main(int argc, char** argv) {
     return 1;
   }
   std::fprintf(report,
-               "%s: %s (%s, %d actions) on %dx%d: test session %s in %lld steps (shortest %d); "
+               "%s: %s (%s, %d actions) on %s: test session %s in %lld steps (shortest %d); "
                "arena %s B\n",
-               kCommand, path.c_str(), weight_dtype_name(net.dtype()), actions, grid.size(),
-               grid.size(), success ? "success" : "fail", static_cast<long long>(steps),
-               grid.shortest_route_length(), grouped(main_net->plan.total_bytes()).text);
+               kCommand, path.c_str(), weight_dtype_name(net.dtype()), actions, where.c_str(),
+               success ? "success" : "fail", static_cast<long long>(steps), shortest,
+               grouped(main_net->plan.total_bytes()).text);
 
   if (dump || reference) {
     if (dump) {
-      std::printf("cell");
+      std::printf(choice.kind == TaskKind::kFirstPerson ? "state" : "cell");
       for (int a = 0; a < actions; ++a)
         std::printf(",q%d", a);
       std::printf("\n");
@@ -156,22 +174,21 @@ int eval_main(int argc, char** argv) {
     int64_t agree = 0;
     int64_t states = 0;
     double max_diff = 0;
-    for (int32_t cell = 1; cell <= grid.cell_count(); ++cell) {
-      int32_t x = 0;
-      int32_t y = 0;
-      status = grid.cell_position(cell, &x, &y);
-      if (status.ok()) status = grid.place(x, y);
+    for (int32_t i = 0; i < task->state_count(); ++i) {
+      const int64_t cell = task->state(i);
+      status = task->place_state(i);
       if (status.ok()) {
-        grid.observe(frame.data());
+        env.observe(frame.data());
         status = net.forward(frame.data(), q.data());
       }
       if (status.ok() && reference) status = reference->net.forward(frame.data(), q_ref.data());
       if (!status.ok()) {
-        std::fprintf(stderr, "%s: cell %d: %s\n", kCommand, cell, status.message());
+        std::fprintf(stderr, "%s: state %lld: %s\n", kCommand, static_cast<long long>(cell),
+                     status.message());
         return 1;
       }
       if (dump) {
-        std::printf("%d", cell);
+        std::printf("%lld", static_cast<long long>(cell));
         for (int a = 0; a < actions; ++a)
           std::printf(",%.9g", static_cast<double>(q[static_cast<size_t>(a)]));
         std::printf("\n");

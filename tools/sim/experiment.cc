@@ -109,9 +109,22 @@ CurveSummary summarise_curve(const std::string& dir, const CurveSpec& curve, int
 
 std::string manifest_text(const ExperimentManifest& m) {
   std::ostringstream text;
-  text << "figure=" << m.figure << "\ngrid=" << m.grid << "\nseeds=" << m.seeds
-       << "\nepochs=" << m.epochs << "\nsteps_per_epoch=" << m.steps_per_epoch << "\n";
+  text << "figure=" << m.figure << "\n";
+  if (m.task == "grid") {
+    text << "grid=" << m.grid << "\n";
+  } else {
+    text << "task=" << m.task << "\nmap=" << m.map << "\nmap_crc32=" << m.map_crc32 << "\n";
+  }
+  text << "seeds=" << m.seeds << "\nepochs=" << m.epochs
+       << "\nsteps_per_epoch=" << m.steps_per_epoch << "\n";
   return text.str();
+}
+
+std::string manifest_task_text(const ExperimentManifest& m) {
+  if (m.task == "grid") return std::to_string(m.grid) + "x" + std::to_string(m.grid) + " grid";
+  // A built-in map's name, or the file's name without its folder.
+  const size_t slash = m.map.find_last_of('/');
+  return m.task + " " + (slash == std::string::npos ? m.map : m.map.substr(slash + 1));
 }
 
 bool read_manifest(const std::string& dir, ExperimentManifest* manifest, std::string* error) {
@@ -132,10 +145,20 @@ bool read_manifest(const std::string& dir, ExperimentManifest* manifest, std::st
     *error = "unknown figure '" + manifest->figure + "' in " + path;
     return false;
   }
-  for (auto [key, field] :
-       {std::make_pair("grid", &manifest->grid), std::make_pair("seeds", &manifest->seeds),
-        std::make_pair("epochs", &manifest->epochs),
-        std::make_pair("steps_per_epoch", &manifest->steps_per_epoch)}) {
+  manifest->task = values.count("task") != 0 ? values["task"] : "grid";
+  manifest->map = values["map"];
+  manifest->map_crc32 = values["map_crc32"];
+  manifest->grid = 0;
+  if (manifest->task != "grid" && (manifest->map.empty() || manifest->map_crc32.empty())) {
+    *error = path + ": task " + manifest->task + " without its map and map_crc32";
+    return false;
+  }
+  std::vector<std::pair<const char*, int64_t*>> fields = {
+      {"seeds", &manifest->seeds},
+      {"epochs", &manifest->epochs},
+      {"steps_per_epoch", &manifest->steps_per_epoch}};
+  if (manifest->task == "grid") fields.insert(fields.begin(), {"grid", &manifest->grid});
+  for (auto [key, field] : fields) {
     const std::string& text = values[key];
     char* end = nullptr;
     const long long value = std::strtoll(text.c_str(), &end, 10);

@@ -39,12 +39,19 @@ CurveSummary summarise_curve(const std::string& dir, const CurveSpec& curve, int
 // DIR's manifest (experiment.txt): what `experiment` was asked for, written before any run starts.
 struct ExperimentManifest {
   std::string figure;
-  int64_t grid = 0;
+  int64_t grid = 0;  // the grid task's size; 0 for the tasks with a map
+  // The task beyond the grid ("maze", "first-person"; "grid" for the grid), its map as the runs
+  // record it and its CRC32 (hex); the map fields are empty for the grid.
+  std::string task = "grid";
+  std::string map;
+  std::string map_crc32;
   int64_t seeds = 0;
   int64_t epochs = 0;
   int64_t steps_per_epoch = 0;
 };
 std::string manifest_text(const ExperimentManifest& manifest);
+// "a 15x15 grid", or "first-person rooms5": the task, for titles and messages.
+std::string manifest_task_text(const ExperimentManifest& manifest);
 // False with a one-line reason (missing file, unknown figure, a missing or bad field).
 bool read_manifest(const std::string& dir, ExperimentManifest* manifest, std::string* error);
 

@@ -47,7 +47,7 @@ std::vector<PlotSeries> experiment_series(const std::string& dir, const Experime
 
 PlotText experiment_text(const ExperimentManifest& m, bool with_figure) {
   PlotText text;
-  const std::string grid = std::to_string(m.grid) + "x" + std::to_string(m.grid) + " grid";
+  const std::string grid = manifest_task_text(m);
   text.title = with_figure ? figure_title(m.figure) + " - " + grid + ", " +
                                  std::to_string(m.steps_per_epoch) + " steps per epoch"
                            : grid;

@@ -20,10 +20,12 @@
 #include <thread>
 #include <vector>
 
+#include "runtime/demo_folder.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/run_dir.h"
 #include "tools/common/run_options.h"
+#include "tools/common/task.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/experiment.h"
 #include "tools/sim/experiment_runs.h"
@@ -36,7 +38,8 @@ namespace {
 
 constexpr const char* kCommand = "rlshape-sim experiment";
 constexpr const char* kUsage =
-    "rlshape-sim experiment fig3|fig4|fig5|fig6 --grid N [--seeds K] [--epochs E] "
+    "rlshape-sim experiment fig3|fig4|fig5|fig6 [--grid N | --task maze|first-person --map "
+    "FILE|NAME] [--seeds K] [--epochs E] "
     "[--steps-per-epoch S] [--jobs J] [--no-reuse] [--emit-commands | --emit-slurm FILE] "
     "[train flags...] --out DIR\n"
     "       rlshape-sim experiment collect DIR\n"
@@ -46,8 +49,9 @@ constexpr const char* kUsage =
 const char* const kCurveFlags[] = {"shaping", "target-update",   "eps-start", "grid",
                                    "epochs",  "steps-per-epoch", "seed"};
 // The experiment's own flags, not passed to train.
-const char* const kOwnFlags[] = {"grid", "seeds",         "epochs",     "steps-per-epoch", "jobs",
-                                 "out",  "emit-commands", "emit-slurm", "no-reuse"};
+const char* const kOwnFlags[] = {
+    "grid", "task", "map",           "map-crc32",  "seeds",   "epochs", "steps-per-epoch",
+    "jobs", "out",  "emit-commands", "emit-slurm", "no-reuse"};
 
 bool listed(const char* const* names, size_t count, const std::string& name) {
   for (size_t i = 0; i < count; ++i) {
@@ -250,9 +254,19 @@ int experiment_main(int argc, char** argv) {
     flags.print_help(stdout, kUsage, "Runs every curve of one of the paper's figures.");
     return 0;
   }
-  int64_t grid = 0, seeds = 0, epochs = 0, steps = 0, jobs = 0, threads = 0;
+  int64_t seeds = 0, epochs = 0, steps = 0, jobs = 0, threads = 0;
   const int64_t cores = std::max(1u, std::thread::hardware_concurrency());
-  if (!flags.integer("grid", 2, 1000, 5, &grid) || !flags.integer("seeds", 1, 1000, 3, &seeds) ||
+  TaskChoice task;
+  if (!read_task_choice(flags, &task)) return 2;
+  const int64_t grid = task.grid.size;
+  // Each run is told its task as train records it: the map by its absolute path (or built-in name)
+  // and CRC, so every seed trains on the same map from any directory.
+  std::vector<std::string> task_flags = {"--grid", std::to_string(grid)};
+  if (task.kind != TaskKind::kGrid) {
+    task_flags = {"--task",        task_name(task.kind), "--map",
+                  task.map_source, "--map-crc32",        crc32_text(task.map_crc32).text};
+  }
+  if (!flags.integer("seeds", 1, 1000, 3, &seeds) ||
       !flags.integer("epochs", 1, 10000000, 1000, &epochs) ||
       !flags.integer("steps-per-epoch", 1, 100000000, 2500, &steps) ||
       !flags.integer("jobs", 1, 256, cores, &jobs) ||
@@ -290,16 +304,10 @@ int experiment_main(int argc, char** argv) {
       run.curve = curve.name;
       run.seed = seed;
       run.dir = curve_run_dir(dir, curve.name, seed);
-      run.argv = {exe,
-                  "train",
-                  "--grid",
-                  std::to_string(grid),
-                  "--epochs",
-                  std::to_string(epochs),
-                  "--steps-per-epoch",
-                  std::to_string(steps),
-                  "--seed",
-                  std::to_string(seed)};
+      run.argv = {exe, "train"};
+      run.argv.insert(run.argv.end(), task_flags.begin(), task_flags.end());
+      run.argv.insert(run.argv.end(), {"--epochs", std::to_string(epochs), "--steps-per-epoch",
+                                       std::to_string(steps), "--seed", std::to_string(seed)});
       run.argv.insert(run.argv.end(), curve.flags.begin(), curve.flags.end());
       run.argv.insert(run.argv.end(), pass_through.begin(), pass_through.end());
       run.argv.insert(run.argv.end(), {"--resume-or-start", "--quiet", "--out", run.dir});
@@ -309,16 +317,28 @@ int experiment_main(int argc, char** argv) {
   }
 
   // The experiment's identity; a directory made for another figure or grid is refused.
-  ExperimentManifest manifest{figure, grid, seeds, epochs, steps};
+  ExperimentManifest manifest;
+  manifest.figure = figure;
+  manifest.grid = grid;
+  manifest.seeds = seeds;
+  manifest.epochs = epochs;
+  manifest.steps_per_epoch = steps;
+  if (task.kind != TaskKind::kGrid) {
+    manifest.grid = 0;
+    manifest.task = task_name(task.kind);
+    manifest.map = task.map_source;
+    manifest.map_crc32 = crc32_text(task.map_crc32).text;
+  }
   ExperimentManifest old;
   std::string error;
   if (path_exists(manifest_file(dir)) && read_manifest(dir, &old, &error) &&
-      (old.figure != figure || old.grid != grid || old.steps_per_epoch != steps)) {
+      (old.figure != figure || old.grid != manifest.grid || old.task != manifest.task ||
+       old.map_crc32 != manifest.map_crc32 || old.steps_per_epoch != steps)) {
     std::fprintf(stderr,
-                 "%s: --out %s holds %s on a %lldx%lld grid with %lld steps per epoch; use "
-                 "another directory\n",
-                 kCommand, dir.c_str(), old.figure.c_str(), static_cast<long long>(old.grid),
-                 static_cast<long long>(old.grid), static_cast<long long>(old.steps_per_epoch));
+                 "%s: --out %s holds %s on %s with %lld steps per epoch; use another "
+                 "directory\n",
+                 kCommand, dir.c_str(), old.figure.c_str(), manifest_task_text(old).c_str(),
+                 static_cast<long long>(old.steps_per_epoch));
     return 2;
   }
   for (const CurveSpec& curve : curves) {
@@ -340,7 +360,10 @@ int experiment_main(int argc, char** argv) {
     return 1;
   }
   if (emit) {
-    return emit_commands(dir, "rlshape-" + figure + "-" + std::to_string(grid), runs, epochs,
+    const std::string job = task.kind == TaskKind::kGrid ? std::to_string(grid)
+                                                         : std::string(task_name(task.kind)) + "-" +
+                                                               crc32_text(task.map_crc32).text;
+    return emit_commands(dir, "rlshape-" + figure + "-" + job, runs, epochs,
                          static_cast<int>(threads), flags.text("emit-slurm", ""));
   }
 
@@ -357,10 +380,10 @@ int experiment_main(int argc, char** argv) {
     }
   }
   std::printf(
-      "%s on %lldx%lld: %zu runs (%d already finished, %d reused from other experiments), "
+      "%s on %s: %zu runs (%d already finished, %d reused from other experiments), "
       "%lld at a time, in %s\n",
-      figure.c_str(), static_cast<long long>(grid), static_cast<long long>(grid), runs.size(),
-      skipped, reused, static_cast<long long>(jobs), dir.c_str());
+      figure.c_str(), manifest_task_text(manifest).c_str(), runs.size(), skipped, reused,
+      static_cast<long long>(jobs), dir.c_str());
   std::fflush(stdout);
   const int failed = run_pending(pending, epochs, jobs);
   const int collected = collect_experiment(dir);

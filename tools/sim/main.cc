@@ -13,14 +13,17 @@ struct Command {
 
 const Command kCommands[] = {
     {"demo", rls::sim::demo_main, "the 5x5 demo: shaping vs plain DQN, plot, sheet and weights"},
-    {"train", rls::sim::train_main, "train a DQN agent (with or without shaping) on the grid"},
+    {"train", rls::sim::train_main,
+     "train a DQN agent (with or without shaping) on the grid, a maze or a first-person maze"},
     {"record", rls::sim::record_main,
      "write the teacher's demonstrations as NumPy files (frames.npy, actions.npy)"},
     {"plan", rls::sim::plan_main, "print the memory plan of a training run without running it"},
     {"experiment", rls::sim::experiment_main,
      "run every curve of a paper figure over seeds, then the CSV and the SVG plot"},
     {"eval", rls::sim::eval_main, "greedy test sessions with exported weights (f32 or int8)"},
-    {"render", rls::sim::render_main, "write a grid state's 84x84 image, or the whole grid sheet"},
+    {"render", rls::sim::render_main,
+     "write a state's 84x84 image, or a sheet of every state (grid, first-person)"},
+    {"maze", rls::sim::maze_main, "write a generated perfect maze as a map file for --map"},
 };
 
 void print_usage(std::FILE* out) {

@@ -2,7 +2,6 @@
 // computed from the same options as `train`, without allocating or running anything.
 #include <cstdio>
 
-#include "env/grid_nav.h"
 #include "kernels/kernel_path.h"
 #include "kernels/kernel_table.h"
 #include "models/agent.h"
@@ -11,6 +10,7 @@
 #include "tools/common/flags.h"
 #include "tools/common/kernel_choice.h"
 #include "tools/common/run_options.h"
+#include "tools/common/task.h"
 #include "tools/sim/commands.h"
 
 namespace rls::sim {
@@ -45,14 +45,20 @@ int plan_main(int argc, char** argv) {
   kernels::set_parallel_runner(&pool);
   Plan plan;
   models::Agent::plan(options.agent, plan);
-  GridNav::plan_frame_cache(options.grid, plan);
+  Task task;
+  status = task.create(options.task);
+  if (!status.ok()) {
+    std::fprintf(stderr, "rlshape-sim plan: %s\n", status.message());
+    return 2;
+  }
+  task.plan(plan);
   kernels::set_parallel_runner(nullptr);
   if (!plan.status().ok()) {
     std::fprintf(stderr, "rlshape-sim plan: %s\n", plan.status().message());
     return 1;
   }
-  std::printf("memory plan: grid %dx%d, shaping %s, replay %s transitions, batch %d, %d thread%s\n",
-              options.grid.size, options.grid.size, options.agent.shaping ? "on" : "off",
+  std::printf("memory plan: %s, shaping %s, replay %s transitions, batch %d, %d thread%s\n",
+              task_description(options.task).c_str(), options.agent.shaping ? "on" : "off",
               grouped(static_cast<uint64_t>(options.agent.replay.capacity)).text,
               options.agent.batch, options.threads, options.threads == 1 ? "" : "s");
   plan.print(stdout);

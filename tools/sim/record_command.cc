@@ -5,37 +5,42 @@
 #include <string>
 #include <vector>
 
-#include "env/demonstrations.h"
-#include "env/grid_nav.h"
+#include <memory>
+
+#include "runtime/arena.h"
 #include "runtime/demo_folder.h"
 #include "runtime/environment.h"
+#include "runtime/plan.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/run_dir.h"
+#include "tools/common/task.h"
 #include "tools/sim/commands.h"
 
 namespace rls::sim {
 
 int record_main(int argc, char** argv) {
   constexpr const char* kCommand = "rlshape-sim record";
-  Flags flags(kCommand,
-              {
-                  {"grid", "N", "grid size N (2..1000; default 5)"},
-                  {"episodes", "E", "teacher episodes from the start (1..1000; default 5)"},
-                  {"out", "DIR",
-                   "folder for frames.npy and actions.npy (required; "
-                   "existing files are not replaced)"},
-              });
+  std::vector<FlagSpec> specs = task_flag_specs();
+  specs.push_back({"episodes", "E", "teacher episodes from the start (1..1000; default 5)"});
+  specs.push_back({"out", "DIR",
+                   "folder for frames.npy and actions.npy (required; existing files are not "
+                   "replaced)"});
+  Flags flags(kCommand, specs);
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
-    flags.print_help(stdout, "rlshape-sim record [--grid N] [--episodes E] --out DIR",
+    flags.print_help(stdout,
+                     "rlshape-sim record [--task grid|maze|first-person] [--grid N | --map "
+                     "FILE|NAME] [--episodes E] --out DIR",
                      "Writes the teacher's demonstrations as NumPy files: frames.npy (uint8, "
-                     "n x 84 x 84) and actions.npy (int32, n), n = E * (2N - 3).");
+                     "n x 84 x 84) and actions.npy (int32, n), n = E * the teacher's route "
+                     "(2N - 3 on the grid).");
+    std::printf("\n%s", builtin_map_help().c_str());
     return 0;
   }
-  int64_t grid_size = 0, episodes = 0;
-  if (!flags.integer("grid", GridConfig::kMinSize, GridConfig::kMaxSize, 5, &grid_size) ||
-      !flags.integer("episodes", 1, 1000, 5, &episodes)) {
+  int64_t episodes = 0;
+  TaskChoice choice;
+  if (!read_task_choice(flags, &choice) || !flags.integer("episodes", 1, 1000, 5, &episodes)) {
     return 2;
   }
   if (!flags.has("out") || flags.text("out", "").empty()) {
@@ -50,13 +55,23 @@ int record_main(int argc, char** argv) {
       return 2;
     }
   }
-  GridNav grid;
-  Status status = GridNav::create(GridConfig::paper(static_cast<int32_t>(grid_size)), &grid);
+  // The task with its teacher's memory, from a region of exactly its plan (host, before any
+  // file is written).
+  auto task = std::make_unique<Task>();
+  Status status = task->create(choice);
+  Plan plan;
+  if (status.ok()) {
+    task->plan(plan);
+    status = plan.status();
+  }
+  std::vector<uint8_t> region(plan.total_bytes() + 64);
+  Arena arena(region.data(), region.size());
+  if (status.ok()) status = task->bind(arena);
   if (!status.ok()) {
-    std::fprintf(stderr, "%s: --grid %s\n", kCommand, status.message());
+    std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 2;
   }
-  const int64_t pairs = demonstration_pair_count(grid, static_cast<int32_t>(episodes));
+  const int64_t pairs = episodes * task->route_length();
   if (pairs > kMaxDemoPairs) {
     std::fprintf(stderr, "%s: --episodes %lld gives %s pairs, more than the %s a run holds\n",
                  kCommand, static_cast<long long>(episodes),
@@ -66,8 +81,8 @@ int record_main(int argc, char** argv) {
   std::vector<uint8_t> frames(static_cast<size_t>(pairs) * kFrameBytes);
   std::vector<int32_t> actions(static_cast<size_t>(pairs));
   int32_t count = 0;
-  status = collect_demonstrations(grid, static_cast<int32_t>(episodes), frames.data(),
-                                  actions.data(), static_cast<int32_t>(pairs), &count);
+  status = task->collect_demonstrations(static_cast<int32_t>(episodes), frames.data(),
+                                        actions.data(), static_cast<int32_t>(pairs), &count);
   std::string error;
   if (status.ok() && !make_directories(out, &error)) {
     std::fprintf(stderr, "%s: --out %s\n", kCommand, error.c_str());
@@ -78,10 +93,9 @@ int record_main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 1;
   }
-  std::printf("%s: %d pairs (%lld episodes of %d steps on the %lldx%lld grid) in %s/%s and %s\n",
-              kCommand, count, static_cast<long long>(episodes), grid.shortest_route_length(),
-              static_cast<long long>(grid_size), static_cast<long long>(grid_size), out.c_str(),
-              kDemoFramesFile, kDemoActionsFile);
+  std::printf("%s: %d pairs (%lld episodes of %d steps on the %s) in %s/%s and %s\n", kCommand,
+              count, static_cast<long long>(episodes), task->route_length(),
+              task_description(choice).c_str(), out.c_str(), kDemoFramesFile, kDemoActionsFile);
   return 0;
 }
 

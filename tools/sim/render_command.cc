@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,7 +13,10 @@
 #include "env/grid_nav.h"
 #include "runtime/environment.h"
 #include "tools/common/files.h"
+#include "tools/common/flags.h"
+#include "tools/common/task.h"
 #include "tools/sim/commands.h"
+#include "tools/sim/first_person_sheet.h"
 #include "tools/sim/grid_sheet.h"
 #include "tools/sim/image_io.h"
 
@@ -24,11 +28,17 @@ constexpr const char* kUsage =
     "       rlshape-sim render [--grid N] --cell K --canvas --out FILE\n"
     "                                        the 120x90 canvas before the resize\n"
     "       rlshape-sim render [--grid N] --sheet --out FILE.png    the whole grid\n"
+    "       rlshape-sim render --task maze|first-person --map FILE|NAME\n"
+    "                          (--cell K [--heading N|E|S|W] | --sheet) --out FILE\n"
     "\n"
+    "  --task T     grid (default), maze (seen from above) or first-person (seen from inside)\n"
     "  --grid N     grid side, 2..1000 (default 5)\n"
-    "  --cell K     cell number (y + 1) + x * N, 1..N*N\n"
+    "  --map M      the maze's map: a map file or a built-in map (rlshape-sim train --help)\n"
+    "  --cell K     cell number (y + 1) + x * N, 1..N*N (on a W x H map, (y + 1) + x * H)\n"
+    "  --heading H  first-person: the way the agent faces, N, E, S or W (default N)\n"
     "  --sheet      every cell in one RGB picture, row y = N-1 at the top; start framed in green,\n"
-    "               goal (N-2, N-1) in red; grids up to %d (50,000,000 pixels)\n"
+    "               goal (N-2, N-1) in red; grids up to %d (50,000,000 pixels). First-person:\n"
+    "               the map with the teacher's route beside every view, 4 headings a cell\n"
     "  --canvas     with --cell: the reference canvas instead of the 84x84 observation\n"
     "  --out FILE   binary PGM (P5), or PNG when FILE ends in .png; written to FILE.tmp first\n"
     "               and renamed, so FILE is never left half written\n";
@@ -63,6 +73,10 @@ bool parse_int(const char* text, long minimum, long maximum, int32_t* out) {
 
 struct Options {
   int32_t grid = 5;
+  const char* grid_text = nullptr;
+  const char* task_text = nullptr;
+  const char* map_text = nullptr;
+  const char* heading_text = nullptr;
   const char* cell_text = nullptr;
   bool sheet = false;
   bool canvas = false;
@@ -79,7 +93,8 @@ int parse_options(int argc, char** argv, Options* options) {
       value = argv[i] + equals + 1;
       flag.resize(equals);
     }
-    const bool takes_value = flag == "--grid" || flag == "--cell" || flag == "--out";
+    const bool takes_value = flag == "--grid" || flag == "--cell" || flag == "--out" ||
+                             flag == "--task" || flag == "--map" || flag == "--heading";
     if (takes_value && value == nullptr) {
       if (i + 1 >= argc) return usage_error("%s needs a value", flag.c_str());
       value = argv[++i];
@@ -91,6 +106,13 @@ int parse_options(int argc, char** argv, Options* options) {
       if (!parse_int(value, GridConfig::kMinSize, GridConfig::kMaxSize, &options->grid)) {
         return usage_error("--grid must be an integer in 2..1000, got '%s'", value);
       }
+      options->grid_text = value;
+    } else if (flag == "--task") {
+      options->task_text = value;
+    } else if (flag == "--map") {
+      options->map_text = value;
+    } else if (flag == "--heading") {
+      options->heading_text = value;
     } else if (flag == "--cell") {
       options->cell_text = value;  // its range depends on --grid, which may come later
     } else if (flag == "--out") {
@@ -122,6 +144,96 @@ int fail(const Status& status) {
   return 1;
 }
 
+// The maze and the first-person maze: one view, or the sheet.
+int render_map_task(const Options& options) {
+  std::vector<std::string> args = {"render", "--task", options.task_text};
+  if (options.grid_text != nullptr) args.insert(args.end(), {"--grid", options.grid_text});
+  if (options.map_text != nullptr) args.insert(args.end(), {"--map", options.map_text});
+  std::vector<char*> argv;
+  for (std::string& arg : args)
+    argv.push_back(arg.data());
+  Flags flags("rlshape-sim render", task_flag_specs());
+  TaskChoice choice;
+  if (!flags.parse(static_cast<int>(argv.size()), argv.data()) ||
+      !read_task_choice(flags, &choice)) {
+    return 2;
+  }
+  const bool first_person = choice.kind == TaskKind::kFirstPerson;
+  if (options.canvas) return usage_error("--canvas is the grid's digit canvas, not a maze's");
+  if (options.heading_text != nullptr && !first_person) {
+    return usage_error("--heading is for --task first-person");
+  }
+  auto task = std::make_unique<Task>();
+  Status status = task->create(choice);
+  if (!status.ok()) return fail(status);
+  if (options.sheet) {
+    if (!has_png_extension(options.out)) {
+      return usage_error("--sheet is an RGB picture: --out must end in .png, got '%s'",
+                         options.out.c_str());
+    }
+    if (!first_person) {
+      return usage_error("--sheet with --task maze: not drawn yet; --cell K draws one cell");
+    }
+    // The teacher's route needs its search: a scratch arena of exactly its plan.
+    Plan plan;
+    FirstPersonTeacher::plan(choice.map, plan);
+    std::vector<uint8_t> region(plan.total_bytes() + 64);
+    Arena arena(region.data(), region.size());
+    FirstPersonTeacher teacher;
+    SheetImage sheet;
+    status = teacher.bind(task->first_person(), arena);
+    if (status.ok()) status = render_first_person_sheet(task->first_person(), teacher, &sheet);
+    if (status.ok()) {
+      status = write_image({sheet.rgb.data(), sheet.width, sheet.height, PixelFormat::kRgb8},
+                           options.out);
+    }
+    if (!status.ok()) return fail(status);
+    std::printf(
+        "wrote %s: the %s, %d views (4 a floor cell), teacher's route of %d actions, "
+        "%dx%d RGB\n",
+        options.out.c_str(), task_description(choice).c_str(), task->first_person().state_count(),
+        teacher.route_length(), sheet.width, sheet.height);
+    return 0;
+  }
+  const NavMap& map = choice.map;
+  int32_t cell = 0;
+  if (!parse_int(options.cell_text, 1, map.cell_count(), &cell)) {
+    return usage_error("--cell must be an integer in 1..%d on a %dx%d map, got '%s'",
+                       map.cell_count(), map.width, map.height, options.cell_text);
+  }
+  const int32_t x = (cell - 1) / map.height;
+  const int32_t y = (cell - 1) % map.height;
+  if (map.blocked(x, y)) {
+    return usage_error("--cell %d is (x %d, y %d), a wall of the map: no one stands there", cell, x,
+                       y);
+  }
+  int32_t heading = kHeadingNorth;
+  if (options.heading_text != nullptr) {
+    const std::string h = options.heading_text;
+    heading = h == "N"   ? kHeadingNorth
+              : h == "E" ? kHeadingEast
+              : h == "S" ? kHeadingSouth
+              : h == "W" ? kHeadingWest
+                         : -1;
+    if (heading < 0) return usage_error("--heading must be N, E, S or W, got '%s'", h.c_str());
+  }
+  status =
+      first_person
+          ? task->environment().restore_state(FirstPersonMaze::state_of_cell(cell - 1, heading))
+          : task->environment().restore_state(cell);
+  uint8_t frame[kFrameBytes];
+  if (status.ok()) {
+    task->environment().observe(frame);
+    status = write_image({frame, kFrameSide, kFrameSide, PixelFormat::kGray8}, options.out);
+  }
+  if (!status.ok()) return fail(status);
+  std::printf("wrote %s: cell %d = (x %d, y %d)%s%s of the %s, 84x84 grey\n", options.out.c_str(),
+              cell, x, y, first_person ? " facing " : "",
+              first_person ? options.heading_text == nullptr ? "N" : options.heading_text : "",
+              task_description(choice).c_str());
+  return 0;
+}
+
 }  // namespace
 
 int render_main(int argc, char** argv) {
@@ -133,6 +245,13 @@ int render_main(int argc, char** argv) {
     return usage_error("give exactly one of --cell K or --sheet (see --help)");
   }
   if (options.out.empty()) return usage_error("--out FILE is required");
+  if (options.task_text != nullptr && std::strcmp(options.task_text, "grid") != 0) {
+    return render_map_task(options);
+  }
+  if (options.map_text != nullptr || options.heading_text != nullptr) {
+    return usage_error("%s is for --task maze|first-person, not the grid",
+                       options.map_text != nullptr ? "--map" : "--heading");
+  }
 
   GridNav grid;
   const Status created = GridNav::create(GridConfig::paper(options.grid), &grid);

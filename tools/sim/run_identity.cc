@@ -8,6 +8,7 @@
 #include <sstream>
 #include <utility>
 
+#include "runtime/demo_folder.h"
 #include "tools/common/files.h"
 #include "tools/common/run_dir.h"
 #include "tools/common/run_loader.h"
@@ -32,13 +33,18 @@ std::string real_text(double value) {
 std::string run_identity(const RunOptions& o) {
   const models::AgentConfig& a = o.agent;
   std::ostringstream id;
-  id << "grid=" << o.grid.size << " shaping=" << (a.shaping ? "on" : "off")
-     << " target=" << target_update_text(a) << " threshold=" << real_text(a.adaptive_threshold)
-     << " eps=" << real_text(a.epsilon_start) << ',' << real_text(a.epsilon_end) << ','
-     << a.epsilon_decay_steps << " steps=" << o.protocol.steps_per_epoch
-     << " test=" << o.protocol.test_steps << " seed=" << a.seed << " replay=" << a.replay.capacity
-     << " start=" << a.replay_start << " every=" << a.train_every << " batch=" << a.batch
-     << " gamma=" << real_text(a.gamma)
+  id << "grid=" << o.task.grid.size;
+  // The tasks beyond the grid by the map's content, not where it is; the grid's identity is as it
+  // was, so runs made before tasks existed are still found.
+  if (o.task.kind != TaskKind::kGrid) {
+    id << " task=" << task_name(o.task.kind) << " map=" << crc32_text(o.task.map_crc32).text;
+  }
+  id << " shaping=" << (a.shaping ? "on" : "off") << " target=" << target_update_text(a)
+     << " threshold=" << real_text(a.adaptive_threshold) << " eps=" << real_text(a.epsilon_start)
+     << ',' << real_text(a.epsilon_end) << ',' << a.epsilon_decay_steps
+     << " steps=" << o.protocol.steps_per_epoch << " test=" << o.protocol.test_steps
+     << " seed=" << a.seed << " replay=" << a.replay.capacity << " start=" << a.replay_start
+     << " every=" << a.train_every << " batch=" << a.batch << " gamma=" << real_text(a.gamma)
      << " optimizer=" << (a.q_optimizer.kind == models::OptimizerKind::kAdam ? "adam" : "rmsprop")
      << " lr=" << real_text(a.q_optimizer.learning_rate)
      << " init_q_from_p=" << (a.init_q_from_p ? "on" : "off") << " demos=";

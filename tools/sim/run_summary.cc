@@ -41,9 +41,17 @@ bool write_summary(const std::string& path, const RunRecord& run) {
   const models::AgentConfig& a = o.agent;
   std::ostringstream json;
   json.precision(9);
-  json << "{\n"
-       << "  \"grid\": " << o.grid.size << ",\n"
-       << "  \"shaping\": " << (a.shaping ? "true" : "false") << ",\n"
+  json << "{\n";
+  // The tasks beyond the grid name their map; the grid's summary stays as it was.
+  if (o.task.kind == TaskKind::kGrid) {
+    json << "  \"grid\": " << o.task.grid.size << ",\n";
+  } else {
+    json << "  \"task\": \"" << task_name(o.task.kind) << "\",\n"
+         << "  \"map\": \"" << json_escape(o.task.map_source) << "\",\n"
+         << "  \"map_crc32\": \"" << crc32_text(o.task.map_crc32).text << "\",\n"
+         << "  \"map_size\": [" << o.task.map.width << ", " << o.task.map.height << "],\n";
+  }
+  json << "  \"shaping\": " << (a.shaping ? "true" : "false") << ",\n"
        << "  \"target_update\": \"" << target_update_text(a) << "\",\n"
        << "  \"adaptive_rule\": \"" << models::adaptive_rule_name(a.adaptive_rule) << "\",\n"
        << "  \"adaptive_threshold\": " << real_text(a.adaptive_threshold) << ",\n"

@@ -1,4 +1,4 @@
-// rlshape-sim train: one training run of the paper's protocol on the grid, in one arena sized by
+// rlshape-sim train: one training run of the paper's protocol on a task, in one arena sized by
 // the plan, writing scores.csv as it goes, a checkpoint after every epoch, and summary.json at the
 // end. Everything that allocates (flag parsing, the region, file names) happens before
 // heap_guard::mark_startup_done(); the count after it is reported, not assumed.
@@ -16,8 +16,6 @@
 #include <sstream>
 #include <string>
 
-#include "env/demonstrations.h"
-#include "env/grid_nav.h"
 #include "kernels/kernel_path.h"
 #include "kernels/kernel_table.h"
 #include "models/agent.h"
@@ -33,6 +31,7 @@
 #include "tools/common/kernel_choice.h"
 #include "tools/common/run_dir.h"
 #include "tools/common/run_options.h"
+#include "tools/common/task.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/demo_run.h"
 #include "tools/sim/run_summary.h"
@@ -42,7 +41,8 @@ namespace {
 
 constexpr const char* kCommand = "rlshape-sim train";
 constexpr const char* kUsage =
-    "rlshape-sim train [--grid N] [--shaping on|off] [--target-update adaptive|K] "
+    "rlshape-sim train [--task grid|maze|first-person] [--grid N | --map FILE|NAME] "
+    "[--shaping on|off] [--target-update adaptive|K] "
     "[--adaptive-rule sum|code|mean] [--eps-start E] [--epochs N] [--steps-per-epoch S] "
     "[--seed S] [--threads T] [--kernels avx512|avx2|scalar|neon] [--demos DIR] --out DIR "
     "[--resume|--resume-or-start]";
@@ -191,8 +191,10 @@ int train_main(int argc, char** argv) {
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
     flags.print_help(stdout, kUsage,
-                     "Trains a DQN agent on the N x N grid from pixels, with the paper's protocol "
+                     "Trains a DQN agent on a task from pixels (the paper's N x N grid, a maze "
+                     "seen from above, or a maze seen first-person), with the paper's protocol "
                      "(epochs of training steps, each followed by a greedy test session).");
+    std::printf("\n%s", builtin_map_help().c_str());
     return 0;
   }
   if (!flags.has("out")) {
@@ -240,6 +242,9 @@ int train_main(int argc, char** argv) {
     if (!check_run_demos(kCommand, flags, options, &demos)) return 2;
     recorded = demo_arguments(demos);
   }
+  // The map as found now: a resumed run was checked against its recorded CRC by read_run_options.
+  for (const auto& entry : task_arguments(options.task))
+    recorded.push_back(entry);
 
   bool exists = false;
   const bool free = directory_is_free(out_dir, flags.has("resume-or-start"), &exists);
@@ -274,8 +279,8 @@ int train_main(int argc, char** argv) {
     return 1;
   }
 
-  GridNav grid;
-  Status status = GridNav::create(options.grid, &grid);
+  auto task = std::make_unique<Task>();
+  Status status = task->create(options.task);
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 2;
@@ -292,7 +297,7 @@ int train_main(int argc, char** argv) {
 
   Plan plan;
   models::Agent::plan(options.agent, plan);
-  GridNav::plan_frame_cache(options.grid, plan);
+  task->plan(plan);
   if (!plan.status().ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, plan.status().message());
     return 1;
@@ -309,7 +314,7 @@ int train_main(int argc, char** argv) {
   Arena arena(region.get(), plan.total_bytes());
   auto agent = std::make_unique<models::Agent>();
   status = agent->bind(options.agent, arena);
-  if (status.ok()) status = grid.bind_frame_cache(arena);
+  if (status.ok()) status = task->bind(arena);
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 1;
@@ -363,9 +368,9 @@ int train_main(int argc, char** argv) {
   std::fflush(scores);
   if (!options.quiet) {
     std::printf(
-        "rlshape-sim train: grid %dx%d, shaping %s, target update %s, %lld epochs of "
+        "rlshape-sim train: %s, shaping %s, target update %s, %lld epochs of "
         "%lld steps, seed %llu\n",
-        options.grid.size, options.grid.size, options.agent.shaping ? "on" : "off",
+        task_description(options.task).c_str(), options.agent.shaping ? "on" : "off",
         target_update_text(options.agent).c_str(), static_cast<long long>(options.epochs),
         static_cast<long long>(options.protocol.steps_per_epoch),
         static_cast<unsigned long long>(options.agent.seed));
@@ -386,9 +391,9 @@ int train_main(int argc, char** argv) {
   if (!options.resume && models::uses_potential(options.agent)) {
     int32_t count = 0;
     if (options.demos.empty()) {
-      status = collect_demonstrations(grid, options.demo_episodes, agent->demonstration_frames(),
-                                      agent->demonstration_actions(),
-                                      options.agent.max_demonstrations, &count);
+      status = task->collect_demonstrations(options.demo_episodes, agent->demonstration_frames(),
+                                            agent->demonstration_actions(),
+                                            options.agent.max_demonstrations, &count);
     } else {
       status = load_demo_folder(demos, options.agent.actions, agent->demonstration_frames(),
                                 agent->demonstration_actions(), options.agent.max_demonstrations);
@@ -427,7 +432,8 @@ int train_main(int argc, char** argv) {
   }
   while (run.protocol.epoch < options.epochs) {
     models::EpochResult result;
-    status = models::run_epoch(*agent, grid, options.protocol, run.protocol, &g_stop, &result);
+    status = models::run_epoch(*agent, task->environment(), options.protocol, run.protocol, &g_stop,
+                               &result);
     if (!status.ok()) {
       std::fprintf(stderr, "%s: epoch %lld: %s\n", kCommand,
                    static_cast<long long>(run.protocol.epoch + 1), status.message());

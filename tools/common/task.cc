@@ -1,0 +1,318 @@
+#include "tools/common/task.h"
+
+#include <memory>
+
+#include "env/builtin_maps.h"
+#include "env/demonstrations.h"
+#include "env/teacher.h"
+#include "runtime/crc32.h"
+#include "runtime/demo_folder.h"
+#include "tools/common/files.h"
+
+namespace rls::sim {
+
+const char* task_name(TaskKind kind) {
+  switch (kind) {
+    case TaskKind::kGrid:
+      return "grid";
+    case TaskKind::kMaze:
+      return "maze";
+    case TaskKind::kFirstPerson:
+      return "first-person";
+  }
+  return "?";
+}
+
+std::vector<FlagSpec> task_flag_specs() {
+  return {
+      {"task", kTaskChoices,
+       "the task: the paper's grid (default), the top-down maze, or the first-person maze"},
+      {"grid", "N", "grid size N of --task grid (2..1000; default 5)"},
+      {"map", "FILE|NAME",
+       "the map of --task maze|first-person: a map file (# wall, . floor, G goal, S or ^ > v < "
+       "the start) or a built-in map (below)"},
+      {"map-crc32", "HEX", "CRC32 the map's text must have (a run's args record it)"},
+  };
+}
+
+std::string builtin_map_help() {
+  size_t count = 0;
+  const BuiltinMap* maps = builtin_maps(&count);
+  std::string text = "built-in maps (--map NAME):\n";
+  for (size_t i = 0; i < count; ++i) {
+    text += std::string("  ") + maps[i].name +
+            std::string(10 - std::string(maps[i].name).size(), ' ') + maps[i].description + "\n";
+  }
+  return text;
+}
+
+bool load_map(const std::string& given, NavMap* map, std::string* source, uint32_t* crc32,
+              std::string* error) {
+  std::string text;
+  std::string name = given;
+  if (const BuiltinMap* builtin = find_builtin_map(given.c_str())) {
+    text = builtin->text;
+    *source = given;
+  } else {
+    if (!file_exists(given)) {
+      *error = given + ": no such file, and not a built-in map (" + [] {
+        size_t count = 0;
+        const BuiltinMap* maps = builtin_maps(&count);
+        std::string names;
+        for (size_t i = 0; i < count; ++i)
+          names += (i == 0 ? "" : ", ") + std::string(maps[i].name);
+        return names;
+      }() + ")";
+      return false;
+    }
+    std::vector<uint8_t> bytes;
+    if (!read_whole_file(given, &bytes, error)) return false;
+    if (bytes.size() > NavMap::kMaxTextBytes) {
+      *error = given + ": " + std::to_string(bytes.size()) +
+               " bytes, more than a map file can be (" + std::to_string(NavMap::kMaxTextBytes) +
+               ")";
+      return false;
+    }
+    text.assign(bytes.begin(), bytes.end());
+    *source = absolute_path(given);
+  }
+  MapTextPlace place;
+  const Status status = parse_nav_map(text.data(), text.size(), map, &place);
+  if (!status.ok()) {
+    char line[Status::kMessageCapacity + 512];
+    format_map_error(name.c_str(), place, status, line, sizeof line);
+    *error = line;
+    return false;
+  }
+  *crc32 = rls::crc32(text.data(), text.size());
+  return true;
+}
+
+bool read_task_choice(const Flags& flags, TaskChoice* choice) {
+  TaskChoice& c = *choice;
+  std::string kind;
+  if (!flags.choice("task", {"grid", "maze", "first-person"}, "grid", &kind)) return false;
+  c.kind = kind == "grid"   ? TaskKind::kGrid
+           : kind == "maze" ? TaskKind::kMaze
+                            : TaskKind::kFirstPerson;
+  if (c.kind == TaskKind::kGrid) {
+    for (const char* flag : {"map", "map-crc32"}) {
+      if (flags.has(flag)) return flags.error(flag, "is for --task maze|first-person, not grid");
+    }
+    int64_t size = 0;
+    if (!flags.integer("grid", GridConfig::kMinSize, GridConfig::kMaxSize, 5, &size)) return false;
+    c.grid = GridConfig::paper(static_cast<int32_t>(size));
+    return true;
+  }
+  if (flags.has("grid")) {
+    return flags.error(
+        "grid", std::string("is the grid's size; --task ") + kind + " takes --map FILE|NAME");
+  }
+  if (!flags.has("map")) {
+    return flags.error("task", kind + " needs --map FILE|NAME (a map file or a built-in map)");
+  }
+  std::string error;
+  if (!load_map(flags.text("map", ""), &c.map, &c.map_source, &c.map_crc32, &error)) {
+    return flags.error("map", error);
+  }
+  if (flags.has("map-crc32")) {
+    const std::string recorded = flags.text("map-crc32", "");
+    if (recorded.size() != 8 ||
+        recorded.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos) {
+      return flags.error("map-crc32", "'" + recorded + "' is not a CRC32 in hex (1a2b3c4d)");
+    }
+    const uint32_t expected = static_cast<uint32_t>(std::stoul(recorded, nullptr, 16));
+    if (expected != c.map_crc32) {
+      return flags.error("map", flags.text("map", "") + ": its CRC32 is " +
+                                    crc32_text(c.map_crc32).text + ", the run was made with " +
+                                    crc32_text(expected).text + " (the map changed)");
+    }
+  }
+  return true;
+}
+
+std::vector<std::pair<std::string, std::string>> task_arguments(const TaskChoice& choice) {
+  if (choice.kind == TaskKind::kGrid) return {};
+  return {{"map", choice.map_source}, {"map-crc32", crc32_text(choice.map_crc32).text}};
+}
+
+std::string task_description(const TaskChoice& choice) {
+  if (choice.kind == TaskKind::kGrid) {
+    return "grid " + std::to_string(choice.grid.size) + "x" + std::to_string(choice.grid.size);
+  }
+  return std::string(task_name(choice.kind)) + " " + choice.map_source + " (" +
+         std::to_string(choice.map.width) + "x" + std::to_string(choice.map.height) + ")";
+}
+
+Status Task::create(const TaskChoice& choice) {
+  choice_ = choice;
+  switch (choice.kind) {
+    case TaskKind::kGrid:
+      return GridNav::create(choice.grid, &grid_);
+    case TaskKind::kMaze:
+      return Maze::create(choice.map, &maze_);
+    case TaskKind::kFirstPerson:
+      return FirstPersonMaze::create(choice.map, &first_person_);
+  }
+  return Status::Error(StatusCode::kInvalidArgument, "task: unknown kind");
+}
+
+void Task::plan(Plan& plan) const {
+  switch (choice_.kind) {
+    case TaskKind::kGrid:
+      GridNav::plan_frame_cache(choice_.grid, plan);
+      return;
+    case TaskKind::kMaze:
+      MazeTeacher::plan(maze_, plan);
+      return;
+    case TaskKind::kFirstPerson:
+      FirstPersonMaze::plan_view_cache(choice_.map, plan);
+      FirstPersonTeacher::plan(choice_.map, plan);
+      return;
+  }
+}
+
+Status Task::bind(Arena& arena) {
+  switch (choice_.kind) {
+    case TaskKind::kGrid:
+      return grid_.bind_frame_cache(arena);
+    case TaskKind::kMaze:
+      return maze_teacher_.bind(maze_, arena);
+    case TaskKind::kFirstPerson:
+      RLS_RETURN_IF_ERROR(first_person_.bind_view_cache(arena));
+      return first_person_teacher_.bind(first_person_, arena);
+  }
+  return Status::Error(StatusCode::kInvalidArgument, "task: unknown kind");
+}
+
+Environment& Task::environment() {
+  switch (choice_.kind) {
+    case TaskKind::kGrid:
+      return grid_;
+    case TaskKind::kMaze:
+      return maze_;
+    case TaskKind::kFirstPerson:
+      break;
+  }
+  return first_person_;
+}
+
+const Environment& Task::environment() const {
+  return const_cast<Task*>(this)->environment();
+}
+
+int Task::action_count() const {
+  return environment().action_count();
+}
+
+int32_t Task::state_count() const {
+  switch (choice_.kind) {
+    case TaskKind::kGrid:
+      return grid_.cell_count();
+    case TaskKind::kMaze:
+      return maze_.free_cell_count();
+    case TaskKind::kFirstPerson:
+      break;
+  }
+  return first_person_.state_count();
+}
+
+int64_t Task::state(int32_t i) const {
+  if (i < 0 || i >= state_count()) return 0;
+  switch (choice_.kind) {
+    case TaskKind::kGrid:
+      return i + 1;
+    case TaskKind::kMaze: {
+      // The i-th floor cell by cell number.
+      const NavMap& map = maze_.map();
+      int32_t rank = 0;
+      for (int32_t cell = 0; cell < map.cell_count(); ++cell) {
+        if (map.walls[cell] != 0) continue;
+        if (rank++ == i) return cell + 1;
+      }
+      return 0;
+    }
+    case TaskKind::kFirstPerson:
+      break;
+  }
+  return first_person_.state(i);
+}
+
+Status Task::place_state(int32_t i) {
+  if (i < 0 || i >= state_count()) {
+    return Status::Error(StatusCode::kOutOfRange, "task: state %d outside 0..%d", i,
+                         state_count() - 1);
+  }
+  return environment().restore_state(state(i));
+}
+
+int32_t Task::route_length() const {
+  switch (choice_.kind) {
+    case TaskKind::kGrid:
+      return grid_.shortest_route_length();
+    case TaskKind::kMaze:
+      return maze_teacher_.route_length();
+    case TaskKind::kFirstPerson:
+      break;
+  }
+  return first_person_teacher_.route_length();
+}
+
+int Task::teacher_action() const {
+  switch (choice_.kind) {
+    case TaskKind::kGrid:
+      return rls::teacher_action(grid_.x(), grid_.y(), choice_.grid.goal_x, choice_.grid.goal_y);
+    case TaskKind::kMaze:
+      return maze_teacher_.action(maze_.x(), maze_.y());
+    case TaskKind::kFirstPerson:
+      break;
+  }
+  return first_person_teacher_.action(first_person_.x(), first_person_.y(),
+                                      first_person_.heading());
+}
+
+Status Task::collect_demonstrations(int32_t episodes, uint8_t* frames, int32_t* actions,
+                                    int32_t capacity, int32_t* count) {
+  switch (choice_.kind) {
+    case TaskKind::kGrid:
+      return rls::collect_demonstrations(grid_, episodes, frames, actions, capacity, count);
+    case TaskKind::kMaze:
+      return collect_maze_demonstrations(maze_, maze_teacher_, episodes, frames, actions, capacity,
+                                         count);
+    case TaskKind::kFirstPerson:
+      break;
+  }
+  return record_teacher_episodes(first_person_, first_person_teacher_, episodes, frames, actions,
+                                 capacity, count);
+}
+
+Status teacher_route_length(const TaskChoice& choice, int32_t* length) {
+  auto task = std::make_unique<Task>();
+  RLS_RETURN_IF_ERROR(task->create(choice));
+  if (choice.kind == TaskKind::kGrid) {
+    *length = task->route_length();
+    return Status::Ok();
+  }
+  // Only the teacher's table: the view cache is not needed to search.
+  Plan plan;
+  if (choice.kind == TaskKind::kMaze) {
+    MazeTeacher::plan(task->maze(), plan);
+  } else {
+    FirstPersonTeacher::plan(choice.map, plan);
+  }
+  RLS_RETURN_IF_ERROR(plan.status());
+  std::vector<uint8_t> region(plan.total_bytes() + 64);
+  Arena arena(region.data(), region.size());
+  if (choice.kind == TaskKind::kMaze) {
+    MazeTeacher teacher;
+    RLS_RETURN_IF_ERROR(teacher.bind(task->maze(), arena));
+    *length = teacher.route_length();
+  } else {
+    FirstPersonTeacher teacher;
+    RLS_RETURN_IF_ERROR(teacher.bind(task->first_person(), arena));
+    *length = teacher.route_length();
+  }
+  return Status::Ok();
+}
+
+}  // namespace rls::sim

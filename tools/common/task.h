@@ -1,0 +1,108 @@
+// The tasks the command line reaches, in one table: `--task grid|maze|first-person` (with
+// `--grid N` for the grid, `--map FILE|NAME` for the others) picks a task; Task makes it, plans and
+// binds its memory (frame caches, the teacher's search), and answers what the commands ask of any
+// task: its environment, its distinct states (the replay's frame slots, int8 calibration, eval's
+// every-state pass) and its teacher's demonstrations. A new task is an entry here, not an edit of
+// every command. Host code: maps are read from files before startup.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "env/first_person_maze.h"
+#include "env/first_person_teacher.h"
+#include "env/grid_nav.h"
+#include "env/maze.h"
+#include "env/maze_teacher.h"
+#include "env/nav_map.h"
+#include "runtime/arena.h"
+#include "runtime/environment.h"
+#include "runtime/plan.h"
+#include "runtime/status.h"
+#include "tools/common/flags.h"
+
+namespace rls::sim {
+
+enum class TaskKind { kGrid, kMaze, kFirstPerson };
+constexpr const char* kTaskChoices = "grid|maze|first-person";
+const char* task_name(TaskKind kind);
+
+// What --task, --grid and --map chose, the map read and checked.
+struct TaskChoice {
+  TaskKind kind = TaskKind::kGrid;
+  GridConfig grid;  // the grid task's (--grid N)
+  NavMap map;       // the maze's and the first-person task's
+  // --map as a run records it: a built-in map's name, or the file's absolute path; empty for the
+  // grid. map_crc32 is the CRC32 of the map's text.
+  std::string map_source;
+  uint32_t map_crc32 = 0;
+};
+
+// --task, --grid, --map and --map-crc32 (the CRC a run's args record, which --resume checks).
+std::vector<FlagSpec> task_flag_specs();
+// The built-in maps, one "  NAME  description" line each, for --help.
+std::string builtin_map_help();
+
+// Fills *choice from parsed flags (the grid of --grid, or the map of --map, read and parsed);
+// false after printing one line naming the flag, the file and place, and the problem.
+bool read_task_choice(const Flags& flags, TaskChoice* choice);
+
+// Reads a map from a built-in name or a file; false with one line ("FILE:LINE:COLUMN: problem")
+// in *error. *source gets the name or the absolute path, *crc32 the text's CRC32.
+bool load_map(const std::string& given, NavMap* map, std::string* source, uint32_t* crc32,
+              std::string* error);
+
+// The flags a run records for its task beyond those given: the map's source and CRC32.
+std::vector<std::pair<std::string, std::string>> task_arguments(const TaskChoice& choice);
+
+// "grid 15x15", "maze rooms5 (11x11)", "first-person /path/m.txt (9x7)".
+std::string task_description(const TaskChoice& choice);
+
+class Task {
+ public:
+  // Makes the chosen task at its start; no memory is taken yet.
+  Status create(const TaskChoice& choice);
+
+  // The blocks bind() carves: the grid's frame cache, the first-person view cache, the teachers'
+  // distance tables.
+  void plan(Plan& plan) const;
+  // Carves them, renders every view and runs the teacher's search (startup work).
+  Status bind(Arena& arena);
+
+  Environment& environment();
+  const Environment& environment() const;
+  int action_count() const;
+  // The task's distinct states and the i-th of them as an Environment state id (restore_state).
+  int32_t state_count() const;
+  int64_t state(int32_t i) const;
+  // Puts the environment in state(i).
+  Status place_state(int32_t i);
+  // The teacher's route from the start (bound teachers: after bind()).
+  int32_t route_length() const;
+  // The teacher's action in the current state (kTeacherAtGoal at the goal).
+  int teacher_action() const;
+  // `episodes` teacher episodes from the start as (frame, action) pairs; see
+  // env/teacher_policy.h. Needs bind().
+  Status collect_demonstrations(int32_t episodes, uint8_t* frames, int32_t* actions,
+                                int32_t capacity, int32_t* count);
+
+  const TaskChoice& choice() const { return choice_; }
+  const GridNav& grid() const { return grid_; }
+  const Maze& maze() const { return maze_; }
+  const FirstPersonMaze& first_person() const { return first_person_; }
+
+ private:
+  TaskChoice choice_;
+  GridNav grid_;
+  Maze maze_;
+  MazeTeacher maze_teacher_;
+  FirstPersonMaze first_person_;
+  FirstPersonTeacher first_person_teacher_;
+};
+
+// The teacher's route length on the chosen task, searched in a scratch arena of its own (for
+// sizing P's demonstrations before the run's plan exists).
+Status teacher_route_length(const TaskChoice& choice, int32_t* length);
+
+}  // namespace rls::sim

@@ -1,0 +1,151 @@
+#include "tools/sim/first_person_sheet.h"
+
+#include "env/first_person_view.h"
+#include "env/teacher.h"
+#include "runtime/environment.h"
+#include "tools/sim/grid_sheet.h"
+
+namespace rls::sim {
+namespace {
+
+struct Rgb {
+  uint8_t r, g, b;
+};
+constexpr Rgb kBackground = {160, 160, 160};
+constexpr Rgb kWall = {60, 60, 60};
+constexpr Rgb kFloor = {236, 236, 236};
+constexpr Rgb kStart = {0, 170, 0};
+constexpr Rgb kGoal = {220, 0, 0};
+constexpr Rgb kRoute = {40, 90, 230};
+
+constexpr int kGap = kSheetSeparator;
+// One floor cell of the views panel: 2 x 2 views with a gap around each.
+constexpr int kCellPitch = 2 * kFrameSide + 3 * kGap;
+// The map panel's cells.
+constexpr int kMapCell = 24;
+
+class Canvas {
+ public:
+  Canvas(int width, int height, std::vector<uint8_t>* rgb) : width_(width), rgb_(rgb) {
+    rgb_->assign(static_cast<size_t>(width) * height * 3, 0);
+  }
+  void fill(int left, int top, int width, int height, Rgb colour) {
+    for (int y = top; y < top + height; ++y) {
+      uint8_t* row = rgb_->data() + (static_cast<size_t>(y) * width_ + left) * 3;
+      for (int x = 0; x < width; ++x) {
+        row[3 * x] = colour.r;
+        row[3 * x + 1] = colour.g;
+        row[3 * x + 2] = colour.b;
+      }
+    }
+  }
+  // A ring of `thickness` around the rectangle (outside it).
+  void ring(int left, int top, int width, int height, int thickness, Rgb colour) {
+    fill(left - thickness, top - thickness, width + 2 * thickness, thickness, colour);
+    fill(left - thickness, top + height, width + 2 * thickness, thickness, colour);
+    fill(left - thickness, top, thickness, height, colour);
+    fill(left + width, top, thickness, height, colour);
+  }
+  void grey(int left, int top, const uint8_t* frame) {
+    for (int row = 0; row < kFrameSide; ++row) {
+      uint8_t* out = rgb_->data() + (static_cast<size_t>(top + row) * width_ + left) * 3;
+      for (int col = 0; col < kFrameSide; ++col) {
+        out[3 * col] = out[3 * col + 1] = out[3 * col + 2] = frame[row * kFrameSide + col];
+      }
+    }
+  }
+
+ private:
+  int width_;
+  std::vector<uint8_t>* rgb_;
+};
+
+// Top-left pixel of heading h's view of cell (x, y) in the views panel starting at `left`.
+void view_origin(const NavMap& map, int left, int32_t x, int32_t y, int32_t heading, int* px,
+                 int* py) {
+  // Clockwise from the top left: north, east, south, west.
+  static const int kColumn[kHeadingCount] = {0, 1, 1, 0};
+  static const int kRow[kHeadingCount] = {0, 0, 1, 1};
+  *px = left + x * kCellPitch + kGap + kColumn[heading] * (kFrameSide + kGap);
+  *py = (map.height - 1 - y) * kCellPitch + kGap + kRow[heading] * (kFrameSide + kGap);
+}
+
+}  // namespace
+
+Status render_first_person_sheet(const FirstPersonMaze& maze, const FirstPersonTeacher& teacher,
+                                 SheetImage* out) {
+  const NavMap& map = maze.map();
+  const int map_width = map.width * kMapCell + 2 * kGap;
+  const uint64_t views_width = static_cast<uint64_t>(map.width) * kCellPitch;
+  const uint64_t height = static_cast<uint64_t>(map.height) * kCellPitch;
+  const uint64_t width = static_cast<uint64_t>(map_width) + views_width;
+  if (width * height > kMaxSheetPixels) {
+    return Status::Error(StatusCode::kOutOfRange,
+                         "a %dx%d map's sheet is %s pixels, over the %s limit", map.width,
+                         map.height, grouped(width * height).text, grouped(kMaxSheetPixels).text);
+  }
+  if (teacher.route_length() < 0) {
+    return Status::Error(StatusCode::kFailedPrecondition, "sheet: the teacher is not bound");
+  }
+  out->width = static_cast<int>(width);
+  out->height = static_cast<int>(height);
+  Canvas canvas(out->width, out->height, &out->rgb);
+  canvas.fill(0, 0, out->width, out->height, kBackground);
+
+  // The map panel, top-aligned.
+  for (int32_t x = 0; x < map.width; ++x) {
+    for (int32_t y = 0; y < map.height; ++y) {
+      const Rgb colour = map.blocked(x, y) ? kWall : kFloor;
+      canvas.fill(kGap + x * kMapCell, kGap + (map.height - 1 - y) * kMapCell, kMapCell, kMapCell,
+                  colour);
+    }
+  }
+  auto map_mark = [&](int32_t x, int32_t y, int size, Rgb colour) {
+    const int inset = (kMapCell - size) / 2;
+    canvas.fill(kGap + x * kMapCell + inset, kGap + (map.height - 1 - y) * kMapCell + inset, size,
+                size, colour);
+  };
+
+  // The views panel.
+  const int views_left = map_width;
+  uint8_t frame[kFrameBytes];
+  for (int32_t x = 0; x < map.width; ++x) {
+    for (int32_t y = 0; y < map.height; ++y) {
+      if (map.blocked(x, y)) {
+        canvas.fill(views_left + x * kCellPitch, (map.height - 1 - y) * kCellPitch, kCellPitch,
+                    kCellPitch, kWall);
+        continue;
+      }
+      for (int32_t heading = 0; heading < kHeadingCount; ++heading) {
+        render_first_person_view(map, x, y, heading, frame);
+        int px = 0, py = 0;
+        view_origin(map, views_left, x, y, heading, &px, &py);
+        canvas.grey(px, py, frame);
+        if (x == map.goal_x && y == map.goal_y)
+          canvas.ring(px, py, kFrameSide, kFrameSide, 2, kGoal);
+      }
+    }
+  }
+
+  // The teacher's route: each state it passes through, on both panels.
+  int32_t x = map.start_x, y = map.start_y, heading = map.start_heading;
+  for (int32_t step = 0; step <= teacher.route_length(); ++step) {
+    const bool start = step == 0;
+    int px = 0, py = 0;
+    view_origin(map, views_left, x, y, heading, &px, &py);
+    if (!(x == map.goal_x && y == map.goal_y)) {
+      canvas.ring(px, py, kFrameSide, kFrameSide, 2, start ? kStart : kRoute);
+    }
+    map_mark(x, y, kMapCell / 3, kRoute);
+    const int action = teacher.action(x, y, heading);
+    if (action < 0) break;
+    if (action == kTurnLeft) heading = (heading + kHeadingCount - 1) % kHeadingCount;
+    if (action == kTurnRight) heading = (heading + 1) % kHeadingCount;
+    if (action == kMoveForward) step_along(heading, x, y, &x, &y);
+  }
+  map_mark(map.start_x, map.start_y, kMapCell - 6, kStart);
+  map_mark(map.goal_x, map.goal_y, kMapCell - 6, kGoal);
+  return Status::Ok();
+}
+
+}  // namespace rls::sim

@@ -1,0 +1,29 @@
+// The first-person task in one RGB picture: on the left the map seen from above (walls dark,
+// floor light, the start green, the goal red, the teacher's route from the start in blue), on the
+// right every view the agent can see, laid out like the map: each floor cell holds its four views,
+// clockwise from the top left facing north, east, south and west. The views the teacher sees on
+// its route are framed in blue, the start's in green, the goal cell's in red. For people; the
+// agent never sees it.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "env/first_person_maze.h"
+#include "env/first_person_teacher.h"
+#include "runtime/status.h"
+
+namespace rls::sim {
+
+struct SheetImage {
+  std::vector<uint8_t> rgb;
+  int width = 0;
+  int height = 0;
+};
+
+// kOutOfRange when the picture would exceed kMaxSheetPixels (grid_sheet.h); `teacher` must be
+// bound to `maze`.
+Status render_first_person_sheet(const FirstPersonMaze& maze, const FirstPersonTeacher& teacher,
+                                 SheetImage* out);
+
+}  // namespace rls::sim
