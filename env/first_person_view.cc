@@ -105,7 +105,11 @@ ViewRay cast_view_ray(const NavMap& map, int32_t x, int32_t y, int32_t heading, 
                        : (step_y > 0 ? kHeadingSouth : kHeadingNorth);
   const double along =
       east_west ? origin.y + hit.wall_distance * ray.y : origin.x + hit.wall_distance * ray.x;
+  // Measured from the viewer's left: a north face is seen looking south, so x grows to the
+  // viewer's left there, and a west face is seen looking east, so y does.
   hit.face_position = along - std::floor(along);
+  if (hit.face == kHeadingNorth || hit.face == kHeadingWest)
+    hit.face_position = 1.0 - hit.face_position;
   hit.block_x = cell_x;
   hit.block_y = cell_y;
   const double goal = box_entry(origin, ray, map.goal_x + kViewGoalLow, map.goal_x + kViewGoalHigh,

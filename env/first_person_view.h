@@ -55,7 +55,8 @@ constexpr double kViewTagBottom = 0.75;
 
 // What the ray of one column meets: the wall's perpendicular distance, whether it crossed an
 // x edge (an east/west face), which side of the block it hit (a Heading), where along the face
-// (0..1) and which block; and the goal box's distance when it is in front of that wall (else 0).
+// (0..1 from the left as the viewer sees it) and which block; and the goal box's distance when it
+// is in front of that wall (else 0).
 struct ViewRay {
   double wall_distance = 0;
   bool east_west_face = false;

@@ -135,10 +135,13 @@ Status parse_nav_map(const char* text, size_t bytes, NavMap* out, MapTextPlace* 
     ++line;
     const int32_t length = static_cast<int32_t>(content_end - line_start);
     if (length == 0) {
-      // Blank lines after the last row are allowed; one with a row after it is not.
+      // Blank lines ("\n" or "\r\n") after the last row are allowed; one with anything after it
+      // is not.
       bool only_line_ends = true;
       for (size_t i = line_start; i < bytes; ++i) {
-        if (text[i] != '\n' && text[i] != '\r') only_line_ends = false;
+        const bool ends_line =
+            text[i] == '\n' || (text[i] == '\r' && i + 1 < bytes && text[i + 1] == '\n');
+        if (!ends_line) only_line_ends = false;
       }
       if (only_line_ends) break;
       return at(place, line, 1,
