@@ -17,6 +17,10 @@ rls_add_test(models_learning_tests WHOLE LABEL models slow TIMEOUT 900
 rls_add_test(models_maze_learning_tests WHOLE LABEL models slow TIMEOUT 900
   SOURCES maze_learning_test.cc
   LIBS rls_models rls_env rls_host)
+# The first-person maze from recorded demonstrations: shaped DQN on the 3x3-cell rooms maze.
+rls_add_test(models_first_person_learning_tests WHOLE LABEL models slow TIMEOUT 1800
+  SOURCES first_person_learning_test.cc
+  LIBS rls_models rls_env rls_host)
 # Inference from rlsw weight files (f32 and int8), the path firmware runs.
 if(TARGET rls_tools_common)
   rls_add_test(models_inference_tests LABEL models SOURCES inference_network_test.cc

@@ -6,7 +6,6 @@
 // demonstrations and the teacher's search all live in one exactly-planned region, and nothing
 // after startup (loading the files, training P, the epochs) makes a heap allocation.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +23,7 @@
 #include "runtime/environment.h"
 #include "runtime/heap_guard.h"
 #include "runtime/plan.h"
+#include "tests/models/temp_demo_folder.h"
 
 namespace rls::models {
 namespace {
@@ -33,27 +33,6 @@ constexpr int kMaxEpochs = 10;
 
 struct Free {
   void operator()(uint8_t* p) const { std::free(p); }
-};
-
-// A fresh folder under the test's temporary directory, removed with what the test wrote.
-class TempFolder {
- public:
-  TempFolder() {
-    std::string pattern = testing::TempDir() + "rls_maze_demos_XXXXXX";
-    std::vector<char> name(pattern.begin(), pattern.end());
-    name.push_back('\0');
-    if (::mkdtemp(name.data()) != nullptr) path_ = name.data();
-  }
-  ~TempFolder() {
-    if (path_.empty()) return;
-    std::remove((path_ + "/" + kDemoFramesFile).c_str());
-    std::remove((path_ + "/" + kDemoActionsFile).c_str());
-    ::rmdir(path_.c_str());
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
 };
 
 TEST(MazeLearning, ShapedDqnFindsTheRouteAroundTheWalls) {
@@ -94,7 +73,7 @@ TEST(MazeLearning, ShapedDqnFindsTheRouteAroundTheWalls) {
   ASSERT_EQ(count, config.max_demonstrations);
 
   // Recorded, then checked whole (headers, sizes, every action in range, the CRCs).
-  TempFolder folder;
+  TempDemoFolder folder("rls_maze_demos");
   ASSERT_FALSE(folder.path().empty());
   status = write_demo_folder(folder.path().c_str(), frames.data(), actions.data(), count);
   ASSERT_TRUE(status.ok()) << status.message();

@@ -29,8 +29,10 @@ endif()
 add_executable(sim_image_tests
   image_io_test.cc
   grid_sheet_test.cc
+  map_sheets_test.cc
   ${PROJECT_SOURCE_DIR}/tools/sim/image_io.cc
   ${PROJECT_SOURCE_DIR}/tools/sim/grid_sheet.cc
+  ${PROJECT_SOURCE_DIR}/tools/sim/first_person_sheet.cc
   $<TARGET_OBJECTS:rls_heap_guard>)
 target_link_libraries(sim_image_tests PRIVATE rls_env rls_host rls_runtime GTest::gtest
                       rls_test_main)

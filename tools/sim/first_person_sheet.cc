@@ -22,7 +22,7 @@ constexpr int kGap = kSheetSeparator;
 // One floor cell of the views panel: 2 x 2 views with a gap around each.
 constexpr int kCellPitch = 2 * kFrameSide + 3 * kGap;
 // The map panel's cells.
-constexpr int kMapCell = 24;
+constexpr int kMapCell = 40;
 
 class Canvas {
  public:

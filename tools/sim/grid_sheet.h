@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "env/grid_nav.h"
+#include "env/maze.h"
 #include "runtime/status.h"
 
 namespace rls::sim {
@@ -23,5 +24,8 @@ int32_t max_sheet_grid_size();
 
 // kOutOfRange above kMaxSheetPixels; otherwise *rgb holds side * side * 3 bytes.
 Status render_grid_sheet(const GridNav& grid, std::vector<uint8_t>* rgb, int* side);
+
+// The maze the same way (W x H cells, walls dark grey): *rgb holds width * height * 3 bytes.
+Status render_maze_sheet(const Maze& maze, std::vector<uint8_t>* rgb, int* width, int* height);
 
 }  // namespace rls::sim

@@ -172,7 +172,15 @@ int render_map_task(const Options& options) {
                          options.out.c_str());
     }
     if (!first_person) {
-      return usage_error("--sheet with --task maze: not drawn yet; --cell K draws one cell");
+      std::vector<uint8_t> rgb;
+      int width = 0, height = 0;
+      status = render_maze_sheet(task->maze(), &rgb, &width, &height);
+      if (status.ok())
+        status = write_image({rgb.data(), width, height, PixelFormat::kRgb8}, options.out);
+      if (!status.ok()) return fail(status);
+      std::printf("wrote %s: the %s, every cell's 84x84 view, start green, goal red, %dx%d RGB\n",
+                  options.out.c_str(), task_description(choice).c_str(), width, height);
+      return 0;
     }
     // The teacher's route needs its search: a scratch arena of exactly its plan.
     Plan plan;
