@@ -340,3 +340,19 @@ add_test(NAME scripts.compare_curves
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_curves_test.sh
                  ${PROJECT_SOURCE_DIR}/scripts/compare_curves.py)
 set_tests_properties(scripts.compare_curves PROPERTIES LABELS "tools")
+# Four gaps closed, one test each (the fourth is in export/: --format from --out's extension):
+# a resumed run's summary keeps P's report; a completed --demos run reports itself without its
+# folder while one still training refuses a missing or changed one; train closes scores.csv on
+# every return (traced with strace, skipped without it).
+add_test(NAME cli.gaps.resume_p_report
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gaps_resume_p_report_test.sh
+                 $<TARGET_FILE:rlshape-sim> ${RLS_CLI_OUT}/gaps-resume-p-report)
+add_test(NAME cli.gaps.demos_completed
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gaps_demos_completed_test.sh
+                 $<TARGET_FILE:rlshape-sim> ${RLS_CLI_OUT}/gaps-demos-completed)
+add_test(NAME cli.gaps.scores_closed
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gaps_scores_closed_test.sh
+                 $<TARGET_FILE:rlshape-sim> ${RLS_CLI_OUT}/gaps-scores-closed)
+set_tests_properties(cli.gaps.resume_p_report cli.gaps.demos_completed cli.gaps.scores_closed
+                     PROPERTIES LABELS tools TIMEOUT 300)
+set_tests_properties(cli.gaps.scores_closed PROPERTIES SKIP_RETURN_CODE 77)

@@ -52,6 +52,17 @@ bool ends_with(const std::string& s, const std::string& suffix) {
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+// The format an --out file's extension names (.safetensors or .rlsw, any case), or "" for any
+// other name.
+std::string format_of_extension(const std::string& path) {
+  std::string lower = path;
+  for (char& c : lower)
+    c = (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+  if (ends_with(lower, ".safetensors")) return "safetensors";
+  if (ends_with(lower, ".rlsw")) return "rlsw";
+  return "";
+}
+
 Status emit_source(const std::vector<uint8_t>& bytes, const std::string& weights_path,
                    const std::string& source_path, const std::string& symbol) {
   std::string text;
@@ -167,9 +178,11 @@ int export_main(int argc, char** argv) {
                        {"from", "RUN_DIR", "training run (rlshape-sim train --out)"},
                        {"net", "q|p", "which network: Q (online) or P (potential)"},
                        {"dtype", "f32|int8", "weights dtype of an rlsw file (default f32)"},
-                       {"format", "rlsw|safetensors", "file format (default rlsw)"},
+                       {"format", "rlsw|safetensors",
+                        "file format (default: the --out extension's, .safetensors or .rlsw; "
+                        "rlsw for any other name)"},
                        {"rounding", "calibrated|nearest",
-                        "int8: rounding calibrated on the run's grid states (default) or plain "
+                        "int8: rounding calibrated on the run's task states (default) or plain "
                         "round-to-nearest"},
                        {"calibration-states", "N",
                         "int8 calibrated: N evenly spaced states of the grid (default all, at "
@@ -199,8 +212,23 @@ int export_main(int argc, char** argv) {
   if (!flags.choice("net", {"q", "p"}, "q", &net)) return 2;
   if (!flags.choice("dtype", {"f32", "int8"}, "f32", &dtype)) return 2;
   if (!flags.choice("format", {"rlsw", "safetensors"}, "rlsw", &format)) return 2;
+  const std::string out = flags.text("out", "");
+  // The extension names the format when --format does not, and must agree with it when it does.
+  const std::string extension_format = format_of_extension(out);
+  if (!flags.has("format") && !extension_format.empty()) {
+    format = extension_format;
+  } else if (!extension_format.empty() && extension_format != format) {
+    return fail(command,
+                "--format " + format + " does not match --out " + out + ": its extension names " +
+                    extension_format,
+                2);
+  }
+  // Where the format came from, for the errors it causes.
+  const std::string format_source =
+      flags.has("format") ? "" : " (the extension of --out " + out + " names safetensors)";
   if (format == "safetensors" && dtype != "f32") {
-    return fail(command, "--dtype int8 needs --format rlsw (safetensors export is f32)", 2);
+    return fail(command,
+                "--dtype int8 needs --format rlsw (safetensors export is f32)" + format_source, 2);
   }
   std::string rounding;
   if (!flags.choice("rounding", {"calibrated", "nearest"}, "calibrated", &rounding)) return 2;
@@ -213,12 +241,11 @@ int export_main(int argc, char** argv) {
     return fail(command, "--calibration-states needs --rounding calibrated", 2);
   }
   if (format == "safetensors" && flags.has("emit-c")) {
-    return fail(command, "--emit-c needs --format rlsw", 2);
+    return fail(command, "--emit-c needs --format rlsw" + format_source, 2);
   }
   const std::string symbol = flags.text("symbol", "rls_weights");
   if (!valid_symbol(symbol))
     return fail(command, "--symbol '" + symbol + "' is not a C identifier", 2);
-  const std::string out = flags.text("out", "");
 
   LoadedRun run;
   Status status = load_run(flags.text("from", ""), &run);

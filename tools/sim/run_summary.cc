@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 
 #include "kernels/kernel_path.h"
@@ -34,7 +35,37 @@ std::string json_escape(const std::string& text) {
   return out;
 }
 
+// The text after `"key": ` in a summary, or nullptr when the key is missing.
+const char* summary_value(const std::string& json, const char* key) {
+  const std::string quoted = std::string("\"") + key + "\": ";
+  const size_t at = json.find(quoted);
+  return at == std::string::npos ? nullptr : json.c_str() + at + quoted.size();
+}
+
 }  // namespace
+
+bool read_summary_potential(const std::string& path, models::PotentialReport* report) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string json = text.str();
+  const char* loss = summary_value(json, "p_final_loss");
+  const char* agreement = summary_value(json, "p_teacher_agreement");
+  const char* samples = summary_value(json, "p_samples");
+  if (loss == nullptr || agreement == nullptr || samples == nullptr) return false;
+  char* end = nullptr;
+  const float final_loss = std::strtof(loss, &end);
+  if (end == loss) return false;
+  const float teacher_agreement = std::strtof(agreement, &end);
+  if (end == agreement) return false;
+  const long sample_count = std::strtol(samples, &end, 10);
+  if (end == samples) return false;
+  report->final_loss = final_loss;
+  report->teacher_agreement = teacher_agreement;
+  report->samples = static_cast<int>(sample_count);
+  return true;
+}
 
 bool write_summary(const std::string& path, const RunRecord& run) {
   const RunOptions& o = *run.options;

@@ -28,4 +28,10 @@ struct RunRecord {
 
 bool write_summary(const std::string& path, const RunRecord& run);
 
+// P's report (p_final_loss, p_teacher_agreement, p_samples) from a summary.json written by
+// write_summary, the same floats bit for bit (they are written as text that reads back to them);
+// a resumed run, which does not train P again, carries it on. False, *report untouched, when the
+// file is missing or lacks any of the three.
+bool read_summary_potential(const std::string& path, models::PotentialReport* report);
+
 }  // namespace rls::sim

@@ -235,12 +235,17 @@ int train_main(int argc, char** argv) {
   }
 
   // Recorded demonstrations are read whole before the run folder is touched: a bad file, or a set
-  // that differs from the one a resumed run was started with, stops here with exit 2.
+  // that differs from the one a resumed run was started with, stops here with exit 2. A resumed
+  // run that has already trained every epoch asked for needs none (it only reports itself), so
+  // its set is checked only if it still has epochs to train (checked again under the lock).
   DemoFolder demos;
   std::vector<std::pair<std::string, std::string>> recorded;
-  if (!options.demos.empty()) {
+  bool demos_checked = false;
+  const bool completed = options.resume && summarised_epochs(out_dir) >= options.epochs;
+  if (!options.demos.empty() && !completed) {
     if (!check_run_demos(kCommand, flags, options, &demos)) return 2;
     recorded = demo_arguments(demos);
+    demos_checked = true;
   }
   // The map as found now: a resumed run was checked against its recorded CRC by read_run_options.
   for (const auto& entry : task_arguments(options.task))
@@ -273,6 +278,11 @@ int train_main(int argc, char** argv) {
                   static_cast<long long>(summarised_epochs(out_dir)));
     }
     return 0;
+  }
+  if (!options.demos.empty() && !demos_checked) {
+    // Complete before the lock but not now (another process rewrote its summary): it trains.
+    if (!check_run_demos(kCommand, flags, options, &demos)) return 2;
+    recorded = demo_arguments(demos);
   }
   if (!options.resume && !save_arguments(flags, recorded, args_path)) {
     std::fprintf(stderr, "%s: cannot write %s\n", kCommand, args_path.c_str());
@@ -344,20 +354,28 @@ int train_main(int argc, char** argv) {
       std::fprintf(stderr, "%s: cannot rewrite %s\n", kCommand, scores_path.c_str());
       return 1;
     }
+    // P was trained by the run's first process, not this one: its report comes back from the
+    // summary that process (or the last resumed one) wrote, before this run rewrites it.
+    if (models::uses_potential(options.agent)) {
+      run.potential_reported = read_summary_potential(summary_path, &run.potential);
+    }
   }
 
-  std::FILE* scores = std::fopen(scores_path.c_str(), options.resume ? "a" : "w");
+  // The one owner of scores.csv: every return below closes it.
+  std::unique_ptr<std::FILE, decltype(&std::fclose)> scores_file(
+      std::fopen(scores_path.c_str(), options.resume ? "a" : "w"), &std::fclose);
+  std::FILE* const scores = scores_file.get();
   if (scores == nullptr) {
     std::fprintf(stderr, "%s: cannot write %s: %s\n", kCommand, scores_path.c_str(),
                  std::strerror(errno));
     return 1;
   }
   // stdio allocates a stream's buffer on its first write, which for a resumed run (nothing to
-  // write before the first row) came after startup: give it one that lives as long as the stream.
+  // write before the first row) came after startup: give it one that lives as long as the stream
+  // (static: it outlives the stream whichever return closes it).
   static char scores_buffer[BUFSIZ];
   if (std::setvbuf(scores, scores_buffer, _IOFBF, sizeof(scores_buffer)) != 0) {
     std::fprintf(stderr, "%s: cannot buffer %s\n", kCommand, scores_path.c_str());
-    std::fclose(scores);
     return 1;
   }
   if (!options.resume) {
@@ -482,7 +500,7 @@ int train_main(int argc, char** argv) {
   run.high_water = arena.high_water();
   run.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  std::fclose(scores);
+  scores_file.reset();  // scores.csv closed before the summary is written
   kernels::set_parallel_runner(nullptr);
   if (!write_summary(summary_path, run)) {
     std::fprintf(stderr, "%s: cannot write %s\n", kCommand, summary_path.c_str());

@@ -56,6 +56,45 @@ rls_export_cli_test(states_need_calibrated PROGRAM rlshape-export EXIT 2 ONE_LIN
 rls_export_cli_test(p_safetensors PROGRAM rlshape-export EXIT 0 FIXTURES export_run
   ARGS "--from ${EXPORT_RUN} --net p --format safetensors --out ${EXPORT_OUT}/p.safetensors"
   STDOUT "safetensors f32" FILE ${EXPORT_OUT}/p.safetensors SIZE 6720992)
+# --format from --out's extension when not given (.safetensors or .rlsw, any case; rlsw for any
+# other name); a --format the extension contradicts is refused, exit 2, and nothing is written.
+rls_export_cli_test(format_from_safetensors_extension PROGRAM rlshape-export EXIT 0 FIXTURES export_run
+  ARGS "--from ${EXPORT_RUN} --net p --out ${EXPORT_OUT}/p-ext.safetensors"
+  STDOUT "safetensors f32, 6,720,992 B" FILE ${EXPORT_OUT}/p-ext.safetensors SIZE 6720992)
+rls_export_cli_test(format_from_extension_any_case PROGRAM rlshape-export EXIT 0 FIXTURES export_run
+  ARGS "--from ${EXPORT_RUN} --net p --out ${EXPORT_OUT}/P-ext.SafeTensors"
+  STDOUT "safetensors f32" FILE ${EXPORT_OUT}/P-ext.SafeTensors SIZE 6720992)
+rls_export_cli_test(format_from_rlsw_extension PROGRAM rlshape-export EXIT 0 FIXTURES export_run
+  ARGS "--from ${EXPORT_RUN} --net p --out ${EXPORT_OUT}/p-ext.rlsw"
+  STDOUT "rlsw f32, 6,720,848 B" FILE ${EXPORT_OUT}/p-ext.rlsw SIZE 6720848)
+rls_export_cli_test(format_other_extension_rlsw PROGRAM rlshape-export EXIT 0 FIXTURES export_run
+  ARGS "--from ${EXPORT_RUN} --net p --out ${EXPORT_OUT}/p-ext.bin"
+  STDOUT "rlsw f32, 6,720,848 B" FILE ${EXPORT_OUT}/p-ext.bin SIZE 6720848)
+rls_export_cli_test(format_given_other_extension PROGRAM rlshape-export EXIT 0 FIXTURES export_run
+  ARGS "--from ${EXPORT_RUN} --net p --format safetensors --out ${EXPORT_OUT}/p-ext.st"
+  STDOUT "safetensors f32" FILE ${EXPORT_OUT}/p-ext.st SIZE 6720992)
+rls_export_cli_test(format_extension_int8 PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  ARGS "--from ${EXPORT_RUN} --net q --dtype int8 --out ${EXPORT_OUT}/q8.safetensors"
+  STDERR "--dtype int8 needs --format rlsw .*extension of --out .*q8\\.safetensors names safetensors")
+set(format_mismatch_files ${EXPORT_OUT}/mismatch.safetensors ${EXPORT_OUT}/mismatch.rlsw
+                          ${EXPORT_OUT}/mismatch.safetensors.tmp ${EXPORT_OUT}/mismatch.rlsw.tmp)
+add_test(NAME cli.export.format_mismatch_clean
+         COMMAND ${CMAKE_COMMAND} -E rm -f ${format_mismatch_files})
+set_tests_properties(cli.export.format_mismatch_clean PROPERTIES LABELS tools
+                     FIXTURES_SETUP export_mismatch_clean)
+rls_export_cli_test(format_mismatch_rlsw PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  FIXTURES export_run export_mismatch_clean SETUP export_mismatch
+  ARGS "--from ${EXPORT_RUN} --net p --format rlsw --out ${EXPORT_OUT}/mismatch.safetensors"
+  STDERR "^rlshape-export: --format rlsw does not match --out .*/mismatch\\.safetensors: its extension names safetensors\n$")
+rls_export_cli_test(format_mismatch_safetensors PROGRAM rlshape-export EXIT 2 ONE_LINE_ERROR
+  FIXTURES export_run export_mismatch_clean SETUP export_mismatch
+  ARGS "--from ${EXPORT_RUN} --net p --format safetensors --out ${EXPORT_OUT}/mismatch.rlsw"
+  STDERR "--format safetensors does not match --out .*/mismatch\\.rlsw: its extension names rlsw")
+add_test(NAME cli.export.format_mismatch_wrote_nothing
+         COMMAND sh -c "for f; do if [ -e \"$f\" ]; then echo \"refused export wrote $f\"; exit 1; fi; done"
+                 wrote_nothing ${format_mismatch_files})
+set_tests_properties(cli.export.format_mismatch_wrote_nothing PROPERTIES LABELS tools
+                     FIXTURES_REQUIRED export_mismatch)
 rls_export_cli_test(q_int8_emit_c PROGRAM rlshape-export EXIT 0 FIXTURES export_run
   ARGS "--from ${EXPORT_RUN} --net q --dtype int8 --rounding nearest --out ${EXPORT_OUT}/q8b.rlsw --emit-c ${EXPORT_OUT}/q8b.S --symbol rls_q"
   FILE ${EXPORT_OUT}/q8b.S)
