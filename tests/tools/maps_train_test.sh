@@ -2,8 +2,9 @@
 # A map written by hand trains from the command line on both new tasks:
 # 1. train --task maze|first-person --map FILE runs; args and summary.json record the task, the
 #    map's absolute path and its CRC32; plan prints the view cache.
-# 2. --resume refuses a changed map (exit 2, one line, the run's files untouched) and continues
-#    with the unchanged one, ending with the scores of a run never stopped.
+# 2. --resume refuses a changed map (exit 2, one line, the run's files untouched) and a run whose
+#    views were drawn otherwise, and continues with the unchanged one, ending with the scores of a
+#    run never stopped.
 # 3. An experiment counts task and map as identity: an identical run under another experiment is
 #    reused, a run of another map is not.
 # 4. --task grid is the grid as it was without --task: the same args-independent scores.
@@ -30,6 +31,7 @@ for task in maze first-person; do
   grep -qx "task=$task" "$run/args" || fail "$task: args: $(cat "$run/args")"
   grep -qx "map=$dir/room.map" "$run/args" || fail "$task: args lack the map's absolute path"
   grep -qx "map-crc32=$crc" "$run/args" || fail "$task: args lack the map's CRC32 $crc"
+  grep -Eqx "views-crc32=[0-9a-f]{8}" "$run/args" || fail "$task: args lack the views' CRC32"
   grep -q "\"task\": \"$task\"" "$run/summary.json" || fail "$task: summary lacks the task"
   grep -q "\"map_crc32\": \"$crc\"" "$run/summary.json" || fail "$task: summary lacks the CRC"
   grep -q '"heap_allocations_after_startup": 0' "$run/summary.json" ||
@@ -55,6 +57,16 @@ grep -q "the run was made with $crc (the map changed)" "$dir/changed.err" ||
 [ "$(md5sum "$dir/resumed/checkpoint" "$dir/resumed/scores.csv")" = "$sum_before" ] ||
   fail "the refused resume touched the run"
 cp "$dir/room.orig" "$dir/room.map"
+# A run made by a build that drew the views otherwise (its recorded views CRC differs) is refused.
+cp "$dir/resumed/args" "$dir/args.orig"
+sed -i 's/^views-crc32=.*/views-crc32=00000000/' "$dir/resumed/args"
+set +e
+"$sim" train --out "$dir/resumed" --resume --epochs 2 2> "$dir/views.err"
+code=$?
+set -e
+[ "$code" = 2 ] && grep -q 'views with CRC32 [0-9a-f]*, the run was made with 00000000 (the renderer changed since)' "$dir/views.err" ||
+  fail "resume across a renderer change: exit $code: $(cat "$dir/views.err")"
+cp "$dir/args.orig" "$dir/resumed/args"
 "$sim" train --out "$dir/resumed" --resume --epochs 2 --quiet
 diff <(cols "$dir/first-person/scores.csv") <(cols "$dir/resumed/scores.csv") ||
   fail "resumed first-person run differs from the straight one"

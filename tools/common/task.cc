@@ -32,6 +32,8 @@ std::vector<FlagSpec> task_flag_specs() {
        "the map of --task maze|first-person: a map file (# wall, . floor, G goal, S or ^ > v < "
        "the start) or a built-in map (below)"},
       {"map-crc32", "HEX", "CRC32 the map's text must have (a run's args record it)"},
+      {"views-crc32", "HEX",
+       "CRC32 every state's frame must have as this build draws them (a run's args record it)"},
   };
 }
 
@@ -88,6 +90,34 @@ bool load_map(const std::string& given, NavMap* map, std::string* source, uint32
   return true;
 }
 
+namespace {
+
+// "1a2b3c4d" -> the value; false unless eight hex digits.
+bool parse_crc32(const std::string& text, uint32_t* value) {
+  if (text.size() != 8 || text.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos) {
+    return false;
+  }
+  *value = static_cast<uint32_t>(std::stoul(text, nullptr, 16));
+  return true;
+}
+
+// Every state's frame, drawn without caches, in Task::state order.
+Status views_crc32(const TaskChoice& choice, uint32_t* crc) {
+  auto task = std::make_unique<Task>();
+  RLS_RETURN_IF_ERROR(task->create(choice));
+  std::vector<uint8_t> frame(kFrameBytes);
+  uint32_t value = 0;
+  for (int32_t i = 0; i < task->state_count(); ++i) {
+    RLS_RETURN_IF_ERROR(task->place_state(i));
+    task->environment().observe(frame.data());
+    value = rls::crc32(frame.data(), frame.size(), value);
+  }
+  *crc = value;
+  return Status::Ok();
+}
+
+}  // namespace
+
 bool read_task_choice(const Flags& flags, TaskChoice* choice) {
   TaskChoice& c = *choice;
   std::string kind;
@@ -96,7 +126,7 @@ bool read_task_choice(const Flags& flags, TaskChoice* choice) {
            : kind == "maze" ? TaskKind::kMaze
                             : TaskKind::kFirstPerson;
   if (c.kind == TaskKind::kGrid) {
-    for (const char* flag : {"map", "map-crc32"}) {
+    for (const char* flag : {"map", "map-crc32", "views-crc32"}) {
       if (flags.has(flag)) return flags.error(flag, "is for --task maze|first-person, not grid");
     }
     int64_t size = 0;
@@ -128,12 +158,30 @@ bool read_task_choice(const Flags& flags, TaskChoice* choice) {
                                     crc32_text(expected).text + " (the map changed)");
     }
   }
+  const Status drawn = views_crc32(c, &c.views_crc32);
+  if (!drawn.ok()) return flags.error("map", flags.text("map", "") + ": " + drawn.message());
+  c.views_crc32_recorded = flags.has("views-crc32");
+  if (c.views_crc32_recorded) {
+    const std::string recorded = flags.text("views-crc32", "");
+    uint32_t expected = 0;
+    if (!parse_crc32(recorded, &expected)) {
+      return flags.error("views-crc32", "'" + recorded + "' is not a CRC32 in hex (1a2b3c4d)");
+    }
+    if (expected != c.views_crc32) {
+      return flags.error("map", flags.text("map", "") + ": this build draws its " +
+                                    task_name(c.kind) + " views with CRC32 " +
+                                    crc32_text(c.views_crc32).text + ", the run was made with " +
+                                    crc32_text(expected).text + " (the renderer changed since)");
+    }
+  }
   return true;
 }
 
 std::vector<std::pair<std::string, std::string>> task_arguments(const TaskChoice& choice) {
   if (choice.kind == TaskKind::kGrid) return {};
-  return {{"map", choice.map_source}, {"map-crc32", crc32_text(choice.map_crc32).text}};
+  return {{"map", choice.map_source},
+          {"map-crc32", crc32_text(choice.map_crc32).text},
+          {"views-crc32", crc32_text(choice.views_crc32).text}};
 }
 
 std::string task_description(const TaskChoice& choice) {

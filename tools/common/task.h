@@ -37,9 +37,16 @@ struct TaskChoice {
   // grid. map_crc32 is the CRC32 of the map's text.
   std::string map_source;
   uint32_t map_crc32 = 0;
+  // The CRC32 of every state's frame in Task::state order, as this build draws them (maze and
+  // first-person): what a run recorded must match, so a run never continues, and an experiment
+  // never reuses a run, across a change of how the task is drawn. `recorded` says whether the
+  // flags gave it (a run's args do).
+  uint32_t views_crc32 = 0;
+  bool views_crc32_recorded = false;
 };
 
-// --task, --grid, --map and --map-crc32 (the CRC a run's args record, which --resume checks).
+// --task, --grid, --map, and --map-crc32 and --views-crc32 (the CRCs a run's args record, which
+// --resume checks).
 std::vector<FlagSpec> task_flag_specs();
 // The built-in maps, one "  NAME  description" line each, for --help.
 std::string builtin_map_help();
@@ -53,7 +60,8 @@ bool read_task_choice(const Flags& flags, TaskChoice* choice);
 bool load_map(const std::string& given, NavMap* map, std::string* source, uint32_t* crc32,
               std::string* error);
 
-// The flags a run records for its task beyond those given: the map's source and CRC32.
+// The flags a run records for its task beyond those given: the map's source, its CRC32 and the
+// views' CRC32.
 std::vector<std::pair<std::string, std::string>> task_arguments(const TaskChoice& choice);
 
 // "grid 15x15", "maze rooms5 (11x11)", "first-person /path/m.txt (9x7)".

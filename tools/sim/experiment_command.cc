@@ -49,9 +49,10 @@ constexpr const char* kUsage =
 const char* const kCurveFlags[] = {"shaping", "target-update",   "eps-start", "grid",
                                    "epochs",  "steps-per-epoch", "seed"};
 // The experiment's own flags, not passed to train.
-const char* const kOwnFlags[] = {
-    "grid", "task", "map",           "map-crc32",  "seeds",   "epochs", "steps-per-epoch",
-    "jobs", "out",  "emit-commands", "emit-slurm", "no-reuse"};
+const char* const kOwnFlags[] = {"grid",        "task",  "map",           "map-crc32",
+                                 "views-crc32", "seeds", "epochs",        "steps-per-epoch",
+                                 "jobs",        "out",   "emit-commands", "emit-slurm",
+                                 "no-reuse"};
 
 bool listed(const char* const* names, size_t count, const std::string& name) {
   for (size_t i = 0; i < count; ++i) {
@@ -263,8 +264,9 @@ int experiment_main(int argc, char** argv) {
   // and CRC, so every seed trains on the same map from any directory.
   std::vector<std::string> task_flags = {"--grid", std::to_string(grid)};
   if (task.kind != TaskKind::kGrid) {
-    task_flags = {"--task",        task_name(task.kind), "--map",
-                  task.map_source, "--map-crc32",        crc32_text(task.map_crc32).text};
+    task_flags = {"--task", task_name(task.kind), "--map", task.map_source};
+    task_flags.insert(task_flags.end(), {"--map-crc32", crc32_text(task.map_crc32).text,
+                                         "--views-crc32", crc32_text(task.views_crc32).text});
   }
   if (!flags.integer("seeds", 1, 1000, 3, &seeds) ||
       !flags.integer("epochs", 1, 10000000, 1000, &epochs) ||

@@ -37,7 +37,9 @@ std::string run_identity(const RunOptions& o) {
   // The tasks beyond the grid by the map's content, not where it is; the grid's identity is as it
   // was, so runs made before tasks existed are still found.
   if (o.task.kind != TaskKind::kGrid) {
-    id << " task=" << task_name(o.task.kind) << " map=" << crc32_text(o.task.map_crc32).text;
+    id << " task=" << task_name(o.task.kind) << " map=" << crc32_text(o.task.map_crc32).text
+       << " views="
+       << (o.task.views_crc32_recorded ? crc32_text(o.task.views_crc32).text : "unrecorded");
   }
   id << " shaping=" << (a.shaping ? "on" : "off") << " target=" << target_update_text(a)
      << " threshold=" << real_text(a.adaptive_threshold) << " eps=" << real_text(a.epsilon_start)

@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# The experiments beyond the paper (BEYOND.md): shaping against plain DQN (the paper's Fig. 4
+# protocol: adaptive target updates, epsilon 1.0 -> 0.1 over 100,000 steps, epochs of 2,500 steps,
+# 3 seeds) on the first-person maze and on the top-down maze, each on the generated perfect mazes
+# rooms3, rooms5 and rooms7 (routes of 16, 33 and 53 actions first-person; 12, 24 and 40 moves
+# top-down). One queue in priority order, two runs at a time, every run's checkpoint in WORK_DIR
+# (outside the repository); after each experiment (and when stopped) the small files of every run
+# (scores.csv, summary.json, args), the experiment's table and plot go to results/beyond/, and the
+# two overview plots are redrawn.
+#
+# Usage: scripts/beyond.sh WORK_DIR
+#
+# Resumable: run it again and it continues from the checkpoints; finished runs are skipped, and a
+# larger EPOCHS_* extends finished runs. Environment: SIM (rlshape-sim, default the release build),
+# JOBS=2, SEEDS=3, EPOCHS_3=60, EPOCHS_5=80, EPOCHS_7=80, RESULTS=results/beyond, ONLY="fp-rooms3
+# maze-rooms5" (run only these items).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+work=${1:?usage: scripts/beyond.sh WORK_DIR}
+case "$(realpath -m "$work")/" in
+  "$(pwd -P)"/*) echo "beyond.sh: WORK_DIR must be outside the repository" >&2; exit 2 ;;
+esac
+sim=${SIM:-build/release/tools/sim/rlshape-sim}
+if [ -z "${SIM:-}" ] && [ ! -x "$sim" ]; then
+  cmake --preset release > /dev/null && cmake --build --preset release --target rlshape-sim
+fi
+results=${RESULTS:-results/beyond}
+jobs=${JOBS:-2}
+seeds=${SEEDS:-3}
+# item: name task map epochs
+queue=(
+  "fp-rooms3 first-person rooms3 ${EPOCHS_3:-60}"
+  "fp-rooms5 first-person rooms5 ${EPOCHS_5:-80}"
+  "maze-rooms3 maze rooms3 ${EPOCHS_3:-60}"
+  "maze-rooms5 maze rooms5 ${EPOCHS_5:-80}"
+  "fp-rooms7 first-person rooms7 ${EPOCHS_7:-80}"
+  "maze-rooms7 maze rooms7 ${EPOCHS_7:-80}"
+)
+mkdir -p "$work" "$results"
+
+# The small files of one experiment, its table and plot, as they are now.
+copy_small() {
+  local name=$1 from="$work/$1" to="$results/$1"
+  [ -d "$from" ] || return 0
+  "$sim" experiment collect "$from" > "$from/collect.txt" || true
+  mkdir -p "$to"
+  for file in experiment.txt fig4.csv fig4.svg collect.txt; do
+    [ -f "$from/$file" ] && cp "$from/$file" "$to/"
+  done
+  for run in "$from"/*/seed*; do
+    [ -d "$run" ] || continue
+    local dest="$to/${run#"$from"/}"
+    mkdir -p "$dest"
+    for file in scores.csv summary.json args; do
+      [ -f "$run/$file" ] && cp "$run/$file" "$dest/"
+    done
+  done
+  return 0
+}
+
+overviews() {
+  local fp=() maze=()
+  for item in "${queue[@]}"; do
+    read -r name task _ <<< "$item"
+    [ -f "$work/$name/experiment.txt" ] || continue
+    if [ "$task" = first-person ]; then fp+=("$work/$name"); else maze+=("$work/$name"); fi
+  done
+  if ((${#fp[@]})); then
+    "$sim" experiment overview "${fp[@]}" --out "$results/first-person.svg" > /dev/null
+  fi
+  if ((${#maze[@]})); then
+    "$sim" experiment overview "${maze[@]}" --out "$results/maze.svg" > /dev/null
+  fi
+}
+
+stopping=0
+trap 'stopping=1' INT TERM
+for item in "${queue[@]}"; do
+  read -r name task map epochs <<< "$item"
+  if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then continue; fi
+  ((stopping)) && break
+  echo "beyond: $name ($task on $map, $epochs epochs, $seeds seeds) $(date -u +%FT%TZ)"
+  set +e
+  "$sim" experiment fig4 --task "$task" --map "$map" --seeds "$seeds" --epochs "$epochs" \
+    --jobs "$jobs" --out "$work/$name" > "$work/$name.out" 2>&1
+  code=$?
+  set -e
+  copy_small "$name"
+  overviews
+  [ "$code" = 0 ] || { echo "beyond: $name stopped (exit $code); see $work/$name.out"; break; }
+done
+echo "beyond: small files in $results"
