@@ -6,7 +6,7 @@
 
 namespace rls {
 
-Status FirstPersonMaze::create(const NavMap& map, FirstPersonMaze* out) {
+Status FirstPersonMaze::create(const NavMap& map, bool wall_tags, FirstPersonMaze* out) {
   if (out == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument, "first-person maze: out is null");
   }
@@ -30,6 +30,7 @@ Status FirstPersonMaze::create(const NavMap& map, FirstPersonMaze* out) {
   }
   FirstPersonMaze& maze = *out;
   maze.map_ = map;
+  maze.wall_tags_ = wall_tags;
   maze.free_cells_ = 0;
   for (int32_t i = 0; i < map.cell_count(); ++i) {
     maze.free_index_[i] =
@@ -70,7 +71,7 @@ StepResult FirstPersonMaze::step(int action) {
 
 void FirstPersonMaze::observe(uint8_t* frame) const {
   if (views_ == nullptr) {
-    render_first_person_view(map_, x_, y_, heading_, frame);
+    render_first_person_view(map_, x_, y_, heading_, wall_tags_, frame);
     return;
   }
   std::memcpy(frame, views_ + static_cast<size_t>(view_slot(x_, y_, heading_)) * kFrameBytes,
@@ -105,7 +106,7 @@ Status FirstPersonMaze::bind_view_cache(Arena& arena) {
       if (map_.blocked(x, y)) continue;
       for (int32_t heading = 0; heading < kHeadingCount; ++heading) {
         render_first_person_view(
-            map_, x, y, heading,
+            map_, x, y, heading, wall_tags_,
             views_ + static_cast<size_t>(view_slot(x, y, heading)) * kFrameBytes);
       }
     }

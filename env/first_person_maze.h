@@ -36,7 +36,9 @@ class FirstPersonMaze final : public Environment {
   FirstPersonMaze() = default;
   // Copies `map` and puts the agent at its start; *out is replaced only when the map is usable
   // (sides in range, start and goal on floor).
-  static Status create(const NavMap& map, FirstPersonMaze* out);
+  static Status create(const NavMap& map, FirstPersonMaze* out) { return create(map, true, out); }
+  // The same with the wall tags (env/first_person_view.h) or, `wall_tags` false, plain walls.
+  static Status create(const NavMap& map, bool wall_tags, FirstPersonMaze* out);
 
   int action_count() const override { return kFirstPersonActionCount; }
   void reset() override;
@@ -68,6 +70,7 @@ class FirstPersonMaze final : public Environment {
   Status place(int32_t x, int32_t y, int32_t heading);
 
   const NavMap& map() const { return map_; }
+  bool wall_tags() const { return wall_tags_; }
   int32_t x() const { return x_; }
   int32_t y() const { return y_; }
   int32_t heading() const { return heading_; }
@@ -80,6 +83,7 @@ class FirstPersonMaze final : public Environment {
   }
 
   NavMap map_;
+  bool wall_tags_ = true;
   int32_t free_cells_ = 0;
   // Each floor cell's rank among floor cells by cell index (-1 on walls): its views' slot / 4.
   int16_t free_index_[NavMap::kMaxCells] = {};

@@ -119,7 +119,7 @@ ViewRay cast_view_ray(const NavMap& map, int32_t x, int32_t y, int32_t heading, 
 }
 
 void render_first_person_view(const NavMap& map, int32_t x, int32_t y, int32_t heading,
-                              uint8_t* frame) {
+                              bool wall_tags, uint8_t* frame) {
   for (int column = 0; column < kFrameSide; ++column) {
     const ViewRay ray = cast_view_ray(map, x, y, heading, column);
     const double half = kFocal * 0.5 / ray.wall_distance;
@@ -131,7 +131,7 @@ void render_first_person_view(const NavMap& map, int32_t x, int32_t y, int32_t h
     const uint32_t tag = view_face_tag(ray.block_x, ray.block_y, ray.face);
     // The tag's column at this ray, or -1 outside the tag.
     int tag_column = -1;
-    if (ray.face_position >= kViewTagLeft && ray.face_position < kViewTagRight) {
+    if (wall_tags && ray.face_position >= kViewTagLeft && ray.face_position < kViewTagRight) {
       tag_column = static_cast<int>((ray.face_position - kViewTagLeft) * kTagSide /
                                     (kViewTagRight - kViewTagLeft));
       if (tag_column >= kTagSide) tag_column = kTagSide - 1;

@@ -68,8 +68,13 @@ struct ViewRay {
 };
 ViewRay cast_view_ray(const NavMap& map, int32_t x, int32_t y, int32_t heading, int column);
 
-// Renders the view from cell (x, y) facing `heading` into frame (kFrameBytes, row-major).
+// Renders the view from cell (x, y) facing `heading` into frame (kFrameBytes, row-major), with the
+// wall tags or, `wall_tags` false, plain walls (to measure what the tags are for).
 void render_first_person_view(const NavMap& map, int32_t x, int32_t y, int32_t heading,
-                              uint8_t* frame);
+                              bool wall_tags, uint8_t* frame);
+inline void render_first_person_view(const NavMap& map, int32_t x, int32_t y, int32_t heading,
+                                     uint8_t* frame) {
+  render_first_person_view(map, x, y, heading, true, frame);
+}
 
 }  // namespace rls

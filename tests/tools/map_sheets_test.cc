@@ -132,6 +132,76 @@ TEST(FirstPersonSheet, DrawsEveryViewClockwiseAndFramesTheTeachersRoute) {
   EXPECT_EQ(ring(1, 1, kHeadingSouth), (Pixel{160, 160, 160}));
 }
 
+// The aliasing count against a second count made here: states grouped by a pairwise comparison of
+// their views (quadratic, no map), a group conflicting when two of its states' teacher actions
+// differ.
+ViewAliasing count_by_pairs(const FirstPersonMaze& maze, const FirstPersonTeacher& teacher) {
+  const NavMap& map = maze.map();
+  struct State {
+    std::vector<uint8_t> view;
+    int action;
+  };
+  std::vector<State> states;
+  for (int32_t x = 0; x < map.width; ++x) {
+    for (int32_t y = 0; y < map.height; ++y) {
+      if (map.blocked(x, y)) continue;
+      for (int32_t h = 0; h < 4; ++h) {
+        State s{std::vector<uint8_t>(kFrameBytes), teacher.action(x, y, h)};
+        render_first_person_view(map, x, y, h, maze.wall_tags(), s.view.data());
+        states.push_back(std::move(s));
+      }
+    }
+  }
+  ViewAliasing a;
+  a.states = static_cast<int32_t>(states.size());
+  for (size_t i = 0; i < states.size(); ++i) {
+    bool first_of_its_view = true;
+    bool shares = false;
+    bool conflicts = false;
+    for (size_t j = 0; j < states.size(); ++j) {
+      if (i == j || states[i].view != states[j].view) continue;
+      shares = true;
+      if (j < i) first_of_its_view = false;
+      // Conflicting: some two states of the group act differently.
+      for (size_t k = 0; k < states.size(); ++k) {
+        if (states[k].view == states[i].view && states[k].action != states[i].action) {
+          conflicts = true;
+        }
+      }
+    }
+    a.distinct += first_of_its_view ? 1 : 0;
+    a.shared += shares ? 1 : 0;
+    a.conflicting += conflicts ? 1 : 0;
+  }
+  return a;
+}
+
+TEST(FirstPersonSheet, CountsStatesThatShareAViewWithAndWithoutTheWallTags) {
+  const NavMap map = builtin("rooms3");
+  for (const bool tags : {true, false}) {
+    auto maze = std::make_unique<FirstPersonMaze>();
+    ASSERT_TRUE(FirstPersonMaze::create(map, tags, maze.get()).ok());
+    Plan plan;
+    FirstPersonTeacher::plan(map, plan);
+    std::vector<uint8_t> region(plan.total_bytes() + 64);
+    Arena arena(region.data(), region.size());
+    FirstPersonTeacher teacher;
+    ASSERT_TRUE(teacher.bind(*maze, arena).ok());
+    ViewAliasing measured;
+    ASSERT_TRUE(measure_view_aliasing(*maze, teacher, &measured).ok());
+    const ViewAliasing expected = count_by_pairs(*maze, teacher);
+    EXPECT_EQ(measured.states, 68);
+    EXPECT_EQ(measured.distinct, expected.distinct) << "tags " << tags;
+    EXPECT_EQ(measured.shared, expected.shared) << "tags " << tags;
+    EXPECT_EQ(measured.conflicting, expected.conflicting) << "tags " << tags;
+    if (tags) {
+      EXPECT_EQ(measured.distinct, 68);  // the tags' purpose: every view its own
+    } else {
+      EXPECT_GT(measured.conflicting, 0);  // plain walls repeat along the corridors
+    }
+  }
+}
+
 TEST(FirstPersonSheet, RefusesAMapWhosePictureIsTooLarge) {
   NavMap map;
   map.width = 64;

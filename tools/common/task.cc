@@ -31,6 +31,9 @@ std::vector<FlagSpec> task_flag_specs() {
       {"map", "FILE|NAME",
        "the map of --task maze|first-person: a map file (# wall, . floor, G goal, S or ^ > v < "
        "the start) or a built-in map (below)"},
+      {"wall-tags", "on|off",
+       "first-person: a fiducial tag on every wall face (default on; off: plain walls, whose "
+       "views repeat along corridors)"},
       {"map-crc32", "HEX", "CRC32 the map's text must have (a run's args record it)"},
       {"views-crc32", "HEX",
        "CRC32 every state's frame must have as this build draws them (a run's args record it)"},
@@ -126,7 +129,7 @@ bool read_task_choice(const Flags& flags, TaskChoice* choice) {
            : kind == "maze" ? TaskKind::kMaze
                             : TaskKind::kFirstPerson;
   if (c.kind == TaskKind::kGrid) {
-    for (const char* flag : {"map", "map-crc32", "views-crc32"}) {
+    for (const char* flag : {"map", "map-crc32", "views-crc32", "wall-tags"}) {
       if (flags.has(flag)) return flags.error(flag, "is for --task maze|first-person, not grid");
     }
     int64_t size = 0;
@@ -141,6 +144,10 @@ bool read_task_choice(const Flags& flags, TaskChoice* choice) {
   if (!flags.has("map")) {
     return flags.error("task", kind + " needs --map FILE|NAME (a map file or a built-in map)");
   }
+  if (c.kind != TaskKind::kFirstPerson && flags.has("wall-tags")) {
+    return flags.error("wall-tags", "is for --task first-person, not " + kind);
+  }
+  if (!flags.on_off("wall-tags", true, &c.wall_tags)) return false;
   std::string error;
   if (!load_map(flags.text("map", ""), &c.map, &c.map_source, &c.map_crc32, &error)) {
     return flags.error("map", error);
@@ -189,7 +196,8 @@ std::string task_description(const TaskChoice& choice) {
     return "grid " + std::to_string(choice.grid.size) + "x" + std::to_string(choice.grid.size);
   }
   return std::string(task_name(choice.kind)) + " " + choice.map_source + " (" +
-         std::to_string(choice.map.width) + "x" + std::to_string(choice.map.height) + ")";
+         std::to_string(choice.map.width) + "x" + std::to_string(choice.map.height) +
+         (choice.wall_tags ? ")" : ", plain walls)");
 }
 
 Status Task::create(const TaskChoice& choice) {
@@ -200,7 +208,7 @@ Status Task::create(const TaskChoice& choice) {
     case TaskKind::kMaze:
       return Maze::create(choice.map, &maze_);
     case TaskKind::kFirstPerson:
-      return FirstPersonMaze::create(choice.map, &first_person_);
+      return FirstPersonMaze::create(choice.map, choice.wall_tags, &first_person_);
   }
   return Status::Error(StatusCode::kInvalidArgument, "task: unknown kind");
 }

@@ -31,8 +31,9 @@ const char* task_name(TaskKind kind);
 // What --task, --grid and --map chose, the map read and checked.
 struct TaskChoice {
   TaskKind kind = TaskKind::kGrid;
-  GridConfig grid;  // the grid task's (--grid N)
-  NavMap map;       // the maze's and the first-person task's
+  GridConfig grid;        // the grid task's (--grid N)
+  NavMap map;             // the maze's and the first-person task's
+  bool wall_tags = true;  // the first-person task's --wall-tags
   // --map as a run records it: a built-in map's name, or the file's absolute path; empty for the
   // grid. map_crc32 is the CRC32 of the map's text.
   std::string map_source;
@@ -45,7 +46,8 @@ struct TaskChoice {
   bool views_crc32_recorded = false;
 };
 
-// --task, --grid, --map, and --map-crc32 and --views-crc32 (the CRCs a run's args record, which
+// --task, --grid, --map, --wall-tags, and --map-crc32 and --views-crc32 (the CRCs a run's args
+// record, which
 // --resume checks).
 std::vector<FlagSpec> task_flag_specs();
 // The built-in maps, one "  NAME  description" line each, for --help.

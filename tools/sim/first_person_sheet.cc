@@ -1,5 +1,8 @@
 #include "tools/sim/first_person_sheet.h"
 
+#include <map>
+#include <string>
+
 #include "env/first_person_view.h"
 #include "env/teacher.h"
 #include "runtime/environment.h"
@@ -117,7 +120,7 @@ Status render_first_person_sheet(const FirstPersonMaze& maze, const FirstPersonT
         continue;
       }
       for (int32_t heading = 0; heading < kHeadingCount; ++heading) {
-        render_first_person_view(map, x, y, heading, frame);
+        render_first_person_view(map, x, y, heading, maze.wall_tags(), frame);
         int px = 0, py = 0;
         view_origin(map, views_left, x, y, heading, &px, &py);
         canvas.grey(px, py, frame);
@@ -145,6 +148,43 @@ Status render_first_person_sheet(const FirstPersonMaze& maze, const FirstPersonT
   }
   map_mark(map.start_x, map.start_y, kMapCell - 6, kStart);
   map_mark(map.goal_x, map.goal_y, kMapCell - 6, kGoal);
+  return Status::Ok();
+}
+
+Status measure_view_aliasing(const FirstPersonMaze& maze, const FirstPersonTeacher& teacher,
+                             ViewAliasing* out) {
+  if (teacher.route_length() < 0) {
+    return Status::Error(StatusCode::kFailedPrecondition,
+                         "view aliasing: the teacher is not bound");
+  }
+  const NavMap& map = maze.map();
+  // Each view's bytes -> the teacher's actions of the states that show it.
+  std::map<std::string, std::vector<int>> actions_by_view;
+  std::string frame(kFrameBytes, '\0');
+  for (int32_t x = 0; x < map.width; ++x) {
+    for (int32_t y = 0; y < map.height; ++y) {
+      if (map.blocked(x, y)) continue;
+      for (int32_t heading = 0; heading < kHeadingCount; ++heading) {
+        render_first_person_view(map, x, y, heading, maze.wall_tags(),
+                                 reinterpret_cast<uint8_t*>(&frame[0]));
+        actions_by_view[frame].push_back(teacher.action(x, y, heading));
+      }
+    }
+  }
+  ViewAliasing a;
+  for (const auto& [view, actions] : actions_by_view) {
+    a.states += static_cast<int32_t>(actions.size());
+    if (actions.size() < 2) continue;
+    a.shared += static_cast<int32_t>(actions.size());
+    for (const int action : actions) {
+      if (action != actions.front()) {
+        a.conflicting += static_cast<int32_t>(actions.size());
+        break;
+      }
+    }
+  }
+  a.distinct = static_cast<int32_t>(actions_by_view.size());
+  *out = a;
   return Status::Ok();
 }
 

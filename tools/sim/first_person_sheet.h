@@ -26,4 +26,18 @@ struct SheetImage {
 Status render_first_person_sheet(const FirstPersonMaze& maze, const FirstPersonTeacher& teacher,
                                  SheetImage* out);
 
+// How far one frame tells the task's states apart: of `states` (cell, heading) states, how many
+// distinct views they show, how many states share their view with another, and how many of
+// those share it with a state where the teacher acts otherwise (no policy of one frame can act
+// right in both).
+struct ViewAliasing {
+  int32_t states = 0;
+  int32_t distinct = 0;
+  int32_t shared = 0;
+  int32_t conflicting = 0;
+};
+// `teacher` must be bound to `maze`.
+Status measure_view_aliasing(const FirstPersonMaze& maze, const FirstPersonTeacher& teacher,
+                             ViewAliasing* out);
+
 }  // namespace rls::sim

@@ -36,6 +36,7 @@ constexpr const char* kUsage =
     "  --map M      the maze's map: a map file or a built-in map (rlshape-sim train --help)\n"
     "  --cell K     cell number (y + 1) + x * N, 1..N*N (on a W x H map, (y + 1) + x * H)\n"
     "  --heading H  first-person: the way the agent faces, N, E, S or W (default N)\n"
+    "  --wall-tags on|off  first-person: the tags on the wall faces (default on)\n"
     "  --sheet      every cell in one RGB picture, row y = N-1 at the top; start framed in green,\n"
     "               goal (N-2, N-1) in red; grids up to %d (50,000,000 pixels). First-person:\n"
     "               the map with the teacher's route beside every view, 4 headings a cell\n"
@@ -77,6 +78,7 @@ struct Options {
   const char* task_text = nullptr;
   const char* map_text = nullptr;
   const char* heading_text = nullptr;
+  const char* wall_tags_text = nullptr;
   const char* cell_text = nullptr;
   bool sheet = false;
   bool canvas = false;
@@ -94,7 +96,8 @@ int parse_options(int argc, char** argv, Options* options) {
       flag.resize(equals);
     }
     const bool takes_value = flag == "--grid" || flag == "--cell" || flag == "--out" ||
-                             flag == "--task" || flag == "--map" || flag == "--heading";
+                             flag == "--task" || flag == "--map" || flag == "--heading" ||
+                             flag == "--wall-tags";
     if (takes_value && value == nullptr) {
       if (i + 1 >= argc) return usage_error("%s needs a value", flag.c_str());
       value = argv[++i];
@@ -113,6 +116,8 @@ int parse_options(int argc, char** argv, Options* options) {
       options->map_text = value;
     } else if (flag == "--heading") {
       options->heading_text = value;
+    } else if (flag == "--wall-tags") {
+      options->wall_tags_text = value;
     } else if (flag == "--cell") {
       options->cell_text = value;  // its range depends on --grid, which may come later
     } else if (flag == "--out") {
@@ -149,6 +154,9 @@ int render_map_task(const Options& options) {
   std::vector<std::string> args = {"render", "--task", options.task_text};
   if (options.grid_text != nullptr) args.insert(args.end(), {"--grid", options.grid_text});
   if (options.map_text != nullptr) args.insert(args.end(), {"--map", options.map_text});
+  if (options.wall_tags_text != nullptr) {
+    args.insert(args.end(), {"--wall-tags", options.wall_tags_text});
+  }
   std::vector<char*> argv;
   for (std::string& arg : args)
     argv.push_back(arg.data());
@@ -195,12 +203,18 @@ int render_map_task(const Options& options) {
       status = write_image({sheet.rgb.data(), sheet.width, sheet.height, PixelFormat::kRgb8},
                            options.out);
     }
+    ViewAliasing aliasing;
+    if (status.ok()) status = measure_view_aliasing(task->first_person(), teacher, &aliasing);
     if (!status.ok()) return fail(status);
     std::printf(
         "wrote %s: the %s, %d views (4 a floor cell), teacher's route of %d actions, "
         "%dx%d RGB\n",
         options.out.c_str(), task_description(choice).c_str(), task->first_person().state_count(),
         teacher.route_length(), sheet.width, sheet.height);
+    std::printf(
+        "views: %d distinct of %d states; %d states share their view with another, %d of "
+        "them with one where the teacher acts otherwise\n",
+        aliasing.distinct, aliasing.states, aliasing.shared, aliasing.conflicting);
     return 0;
   }
   const NavMap& map = choice.map;
@@ -256,9 +270,12 @@ int render_main(int argc, char** argv) {
   if (options.task_text != nullptr && std::strcmp(options.task_text, "grid") != 0) {
     return render_map_task(options);
   }
-  if (options.map_text != nullptr || options.heading_text != nullptr) {
+  if (options.map_text != nullptr || options.heading_text != nullptr ||
+      options.wall_tags_text != nullptr) {
     return usage_error("%s is for --task maze|first-person, not the grid",
-                       options.map_text != nullptr ? "--map" : "--heading");
+                       options.map_text != nullptr       ? "--map"
+                       : options.heading_text != nullptr ? "--heading"
+                                                         : "--wall-tags");
   }
 
   GridNav grid;

@@ -38,7 +38,7 @@ std::string run_identity(const RunOptions& o) {
   // was, so runs made before tasks existed are still found.
   if (o.task.kind != TaskKind::kGrid) {
     id << " task=" << task_name(o.task.kind) << " map=" << crc32_text(o.task.map_crc32).text
-       << " views="
+       << (o.task.wall_tags ? "" : " tags=off") << " views="
        << (o.task.views_crc32_recorded ? crc32_text(o.task.views_crc32).text : "unrecorded");
   }
   id << " shaping=" << (a.shaping ? "on" : "off") << " target=" << target_update_text(a)

@@ -80,8 +80,11 @@ bool write_summary(const std::string& path, const RunRecord& run) {
     json << "  \"task\": \"" << task_name(o.task.kind) << "\",\n"
          << "  \"map\": \"" << json_escape(o.task.map_source) << "\",\n"
          << "  \"map_crc32\": \"" << crc32_text(o.task.map_crc32).text << "\",\n"
-         << "  \"views_crc32\": \"" << crc32_text(o.task.views_crc32).text << "\",\n"
-         << "  \"map_size\": [" << o.task.map.width << ", " << o.task.map.height << "],\n";
+         << "  \"views_crc32\": \"" << crc32_text(o.task.views_crc32).text << "\",\n";
+    if (o.task.kind == TaskKind::kFirstPerson) {
+      json << "  \"wall_tags\": " << (o.task.wall_tags ? "true" : "false") << ",\n";
+    }
+    json << "  \"map_size\": [" << o.task.map.width << ", " << o.task.map.height << "],\n";
   }
   json << "  \"shaping\": " << (a.shaping ? "true" : "false") << ",\n"
        << "  \"target_update\": \"" << target_update_text(a) << "\",\n"
