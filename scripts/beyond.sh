@@ -3,7 +3,8 @@
 # protocol: adaptive target updates, epsilon 1.0 -> 0.1 over 100,000 steps, epochs of 2,500 steps,
 # 3 seeds) on the first-person maze and on the top-down maze, each on the generated perfect mazes
 # rooms3, rooms5 and rooms7 (routes of 16, 33 and 53 actions first-person; 12, 24 and 40 moves
-# top-down). One queue in priority order, two runs at a time, every run's checkpoint in WORK_DIR
+# top-down), and the first-person rooms3 with plain walls (--wall-tags off: what the tags on the
+# walls are for). One queue in priority order, two runs at a time, every run's checkpoint in WORK_DIR
 # (outside the repository); after each experiment (and when stopped) the small files of every run
 # (scores.csv, summary.json, args), the experiment's table and plot go to results/beyond/, and the
 # two overview plots are redrawn.
@@ -27,7 +28,7 @@ fi
 results=${RESULTS:-results/beyond}
 jobs=${JOBS:-2}
 seeds=${SEEDS:-3}
-# item: name task map epochs
+# item: name task map epochs [more train flags]
 queue=(
   "fp-rooms3 first-person rooms3 ${EPOCHS_3:-60}"
   "fp-rooms5 first-person rooms5 ${EPOCHS_5:-80}"
@@ -35,6 +36,7 @@ queue=(
   "maze-rooms5 maze rooms5 ${EPOCHS_5:-80}"
   "fp-rooms7 first-person rooms7 ${EPOCHS_7:-80}"
   "maze-rooms7 maze rooms7 ${EPOCHS_7:-80}"
+  "fp-rooms3-plain-walls first-person rooms3 ${EPOCHS_3:-60} --wall-tags off"
 )
 mkdir -p "$work" "$results"
 
@@ -76,13 +78,14 @@ overviews() {
 stopping=0
 trap 'stopping=1' INT TERM
 for item in "${queue[@]}"; do
-  read -r name task map epochs <<< "$item"
+  read -r name task map epochs extra <<< "$item"
   if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then continue; fi
   ((stopping)) && break
   echo "beyond: $name ($task on $map, $epochs epochs, $seeds seeds) $(date -u +%FT%TZ)"
   set +e
+  # shellcheck disable=SC2086 # $extra is a list of flags
   "$sim" experiment fig4 --task "$task" --map "$map" --seeds "$seeds" --epochs "$epochs" \
-    --jobs "$jobs" --out "$work/$name" > "$work/$name.out" 2>&1
+    --jobs "$jobs" $extra --out "$work/$name" > "$work/$name.out" 2>&1
   code=$?
   set -e
   copy_small "$name"
