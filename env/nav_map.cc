@@ -241,7 +241,8 @@ void format_map_error(const char* name, const MapTextPlace& place, const Status&
                       size_t capacity) {
   if (capacity == 0) return;
   if (place.line > 0) {
-    std::snprintf(text, capacity, "%s:%d:%d: %s", name, place.line, place.column, status.message());
+    std::snprintf(text, capacity, "%s:%d:%d: %s", name, static_cast<int>(place.line),
+                  static_cast<int>(place.column), status.message());
   } else {
     std::snprintf(text, capacity, "%s: %s", name, status.message());
   }
