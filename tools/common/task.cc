@@ -1,5 +1,7 @@
 #include "tools/common/task.h"
 
+#include <sys/stat.h>
+
 #include <memory>
 
 #include "env/builtin_maps.h"
@@ -43,13 +45,27 @@ std::vector<FlagSpec> task_flag_specs() {
 std::string builtin_map_help() {
   size_t count = 0;
   const BuiltinMap* maps = builtin_maps(&count);
-  std::string text = "built-in maps (--map NAME):\n";
+  std::string text = "built-in maps (--map NAME; a file of the same name needs a path, ./NAME):\n";
   for (size_t i = 0; i < count; ++i) {
-    text += std::string("  ") + maps[i].name +
-            std::string(10 - std::string(maps[i].name).size(), ' ') + maps[i].description + "\n";
+    const std::string name = maps[i].name;
+    text += "  " + name + std::string(name.size() < 10 ? 10 - name.size() : 1, ' ') +
+            maps[i].description + "\n";
   }
   return text;
 }
+
+namespace {
+
+std::string builtin_map_names() {
+  size_t count = 0;
+  const BuiltinMap* maps = builtin_maps(&count);
+  std::string names;
+  for (size_t i = 0; i < count; ++i)
+    names += (i == 0 ? "" : ", ") + std::string(maps[i].name);
+  return names;
+}
+
+}  // namespace
 
 bool load_map(const std::string& given, NavMap* map, std::string* source, uint32_t* crc32,
               std::string* error) {
@@ -59,25 +75,24 @@ bool load_map(const std::string& given, NavMap* map, std::string* source, uint32
     text = builtin->text;
     *source = given;
   } else {
-    if (!file_exists(given)) {
-      *error = given + ": no such file, and not a built-in map (" + [] {
-        size_t count = 0;
-        const BuiltinMap* maps = builtin_maps(&count);
-        std::string names;
-        for (size_t i = 0; i < count; ++i)
-          names += (i == 0 ? "" : ", ") + std::string(maps[i].name);
-        return names;
-      }() + ")";
+    struct stat info;
+    if (::stat(given.c_str(), &info) != 0) {
+      *error = given + ": no such file, and not a built-in map (" + builtin_map_names() + ")";
       return false;
     }
-    std::vector<uint8_t> bytes;
-    if (!read_whole_file(given, &bytes, error)) return false;
-    if (bytes.size() > NavMap::kMaxTextBytes) {
-      *error = given + ": " + std::to_string(bytes.size()) +
+    if (!S_ISREG(info.st_mode)) {
+      *error = given + ": not a regular file (a map is a text file)";
+      return false;
+    }
+    // Checked before reading, so a device or a huge file is refused unread.
+    if (static_cast<uint64_t>(info.st_size) > NavMap::kMaxTextBytes) {
+      *error = given + ": " + std::to_string(info.st_size) +
                " bytes, more than a map file can be (" + std::to_string(NavMap::kMaxTextBytes) +
                ")";
       return false;
     }
+    std::vector<uint8_t> bytes;
+    if (!read_whole_file(given, &bytes, error)) return false;
     text.assign(bytes.begin(), bytes.end());
     *source = absolute_path(given);
   }
