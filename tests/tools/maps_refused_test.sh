@@ -73,6 +73,9 @@ for task in maze first-person; do
   refused "$task-no_map" "--task $task needs --map FILE\|NAME" "${t[@]}"
   refused "$task-grid_flag" "--grid is the grid's size; --task $task takes --map" "${t[@]}" --map "$m/good.map" --grid 5
 done
+head -c 70000 /dev/zero | tr '\0' '#' > "$dir/huge.map"
+refused huge "huge\.map: 70000 bytes, more than a map file can be \(65536\)" train --task maze --map "$m/huge.map" "${tiny[@]}" --out "$dir/out/run"
+refused directory "--map $m/out: not a regular file" train --task maze --map "$m/out" "${tiny[@]}" --out "$dir/out/run"
 refused maze-tags "--wall-tags is for --task first-person, not maze" train --task maze --map "$m/good.map" --wall-tags off "${tiny[@]}" --out "$dir/out/run"
 refused bad-tags "--wall-tags" train --task first-person --map "$m/good.map" --wall-tags maybe "${tiny[@]}" --out "$dir/out/run"
 refused grid-map "--map is for --task maze\|first-person, not grid" train "${tiny[@]}" --map "$m/good.map" --out "$dir/out/run"
