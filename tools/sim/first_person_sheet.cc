@@ -7,18 +7,12 @@
 #include "env/teacher.h"
 #include "runtime/environment.h"
 #include "tools/sim/grid_sheet.h"
+#include "tools/sim/sheet_canvas.h"
 
 namespace rls::sim {
 namespace {
 
-struct Rgb {
-  uint8_t r, g, b;
-};
-constexpr Rgb kBackground = {160, 160, 160};
-constexpr Rgb kWall = {60, 60, 60};
 constexpr Rgb kFloor = {236, 236, 236};
-constexpr Rgb kStart = {0, 170, 0};
-constexpr Rgb kGoal = {220, 0, 0};
 constexpr Rgb kRoute = {40, 90, 230};
 
 constexpr int kGap = kSheetSeparator;
@@ -26,42 +20,6 @@ constexpr int kGap = kSheetSeparator;
 constexpr int kCellPitch = 2 * kFrameSide + 3 * kGap;
 // The map panel's cells.
 constexpr int kMapCell = 40;
-
-class Canvas {
- public:
-  Canvas(int width, int height, std::vector<uint8_t>* rgb) : width_(width), rgb_(rgb) {
-    rgb_->assign(static_cast<size_t>(width) * height * 3, 0);
-  }
-  void fill(int left, int top, int width, int height, Rgb colour) {
-    for (int y = top; y < top + height; ++y) {
-      uint8_t* row = rgb_->data() + (static_cast<size_t>(y) * width_ + left) * 3;
-      for (int x = 0; x < width; ++x) {
-        row[3 * x] = colour.r;
-        row[3 * x + 1] = colour.g;
-        row[3 * x + 2] = colour.b;
-      }
-    }
-  }
-  // A ring of `thickness` around the rectangle (outside it).
-  void ring(int left, int top, int width, int height, int thickness, Rgb colour) {
-    fill(left - thickness, top - thickness, width + 2 * thickness, thickness, colour);
-    fill(left - thickness, top + height, width + 2 * thickness, thickness, colour);
-    fill(left - thickness, top, thickness, height, colour);
-    fill(left + width, top, thickness, height, colour);
-  }
-  void grey(int left, int top, const uint8_t* frame) {
-    for (int row = 0; row < kFrameSide; ++row) {
-      uint8_t* out = rgb_->data() + (static_cast<size_t>(top + row) * width_ + left) * 3;
-      for (int col = 0; col < kFrameSide; ++col) {
-        out[3 * col] = out[3 * col + 1] = out[3 * col + 2] = frame[row * kFrameSide + col];
-      }
-    }
-  }
-
- private:
-  int width_;
-  std::vector<uint8_t>* rgb_;
-};
 
 // Top-left pixel of heading h's view of cell (x, y) in the views panel starting at `left`.
 void view_origin(const NavMap& map, int left, int32_t x, int32_t y, int32_t heading, int* px,
@@ -92,13 +50,13 @@ Status render_first_person_sheet(const FirstPersonMaze& maze, const FirstPersonT
   }
   out->width = static_cast<int>(width);
   out->height = static_cast<int>(height);
-  Canvas canvas(out->width, out->height, &out->rgb);
-  canvas.fill(0, 0, out->width, out->height, kBackground);
+  SheetCanvas canvas(out->width, out->height, &out->rgb);
+  canvas.fill(0, 0, out->width, out->height, kSheetBackground);
 
   // The map panel, top-aligned.
   for (int32_t x = 0; x < map.width; ++x) {
     for (int32_t y = 0; y < map.height; ++y) {
-      const Rgb colour = map.blocked(x, y) ? kWall : kFloor;
+      const Rgb colour = map.blocked(x, y) ? kSheetWall : kFloor;
       canvas.fill(kGap + x * kMapCell, kGap + (map.height - 1 - y) * kMapCell, kMapCell, kMapCell,
                   colour);
     }
@@ -116,7 +74,7 @@ Status render_first_person_sheet(const FirstPersonMaze& maze, const FirstPersonT
     for (int32_t y = 0; y < map.height; ++y) {
       if (map.blocked(x, y)) {
         canvas.fill(views_left + x * kCellPitch, (map.height - 1 - y) * kCellPitch, kCellPitch,
-                    kCellPitch, kWall);
+                    kCellPitch, kSheetWall);
         continue;
       }
       for (int32_t heading = 0; heading < kHeadingCount; ++heading) {
@@ -125,7 +83,7 @@ Status render_first_person_sheet(const FirstPersonMaze& maze, const FirstPersonT
         view_origin(map, views_left, x, y, heading, &px, &py);
         canvas.grey(px, py, frame);
         if (x == map.goal_x && y == map.goal_y)
-          canvas.ring(px, py, kFrameSide, kFrameSide, 2, kGoal);
+          canvas.ring(px, py, kFrameSide, kFrameSide, 2, kSheetGoal);
       }
     }
   }
@@ -137,7 +95,7 @@ Status render_first_person_sheet(const FirstPersonMaze& maze, const FirstPersonT
     int px = 0, py = 0;
     view_origin(map, views_left, x, y, heading, &px, &py);
     if (!(x == map.goal_x && y == map.goal_y)) {
-      canvas.ring(px, py, kFrameSide, kFrameSide, 2, start ? kStart : kRoute);
+      canvas.ring(px, py, kFrameSide, kFrameSide, 2, start ? kSheetStart : kRoute);
     }
     map_mark(x, y, kMapCell / 3, kRoute);
     const int action = teacher.action(x, y, heading);
@@ -146,8 +104,8 @@ Status render_first_person_sheet(const FirstPersonMaze& maze, const FirstPersonT
     if (action == kTurnRight) heading = (heading + 1) % kHeadingCount;
     if (action == kMoveForward) step_along(heading, x, y, &x, &y);
   }
-  map_mark(map.start_x, map.start_y, kMapCell - 6, kStart);
-  map_mark(map.goal_x, map.goal_y, kMapCell - 6, kGoal);
+  map_mark(map.start_x, map.start_y, kMapCell - 6, kSheetStart);
+  map_mark(map.goal_x, map.goal_y, kMapCell - 6, kSheetGoal);
   return Status::Ok();
 }
 

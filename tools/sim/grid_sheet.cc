@@ -4,17 +4,10 @@
 
 #include "env/digit_renderer.h"
 #include "runtime/environment.h"
+#include "tools/sim/sheet_canvas.h"
 
 namespace rls::sim {
 namespace {
-
-struct Rgb {
-  uint8_t r, g, b;
-};
-constexpr Rgb kSeparatorColour = {160, 160, 160};
-constexpr Rgb kStartColour = {0, 170, 0};
-constexpr Rgb kGoalColour = {220, 0, 0};
-constexpr Rgb kWallColour = {60, 60, 60};
 
 constexpr int kPitch = kFrameSide + kSheetSeparator;
 
@@ -25,40 +18,11 @@ void cell_origin(int32_t rows, int32_t x, int32_t y, int* left, int* top) {
   *top = kSheetSeparator + (rows - 1 - y) * kPitch;
 }
 
-void fill(std::vector<uint8_t>* rgb, int side, int left, int top, int width, int height,
-          Rgb colour) {
-  for (int y = top; y < top + height; ++y) {
-    uint8_t* row = rgb->data() + (size_t(y) * side + left) * 3;
-    for (int x = 0; x < width; ++x) {
-      row[3 * x] = colour.r;
-      row[3 * x + 1] = colour.g;
-      row[3 * x + 2] = colour.b;
-    }
-  }
-}
-
 // Paints the separator ring around a cell, so the marker never covers the observation itself.
-void frame_cell(std::vector<uint8_t>* rgb, int side, int32_t rows, int32_t x, int32_t y,
-                Rgb colour) {
+void frame_cell(SheetCanvas& canvas, int32_t rows, int32_t x, int32_t y, Rgb colour) {
   int left, top;
   cell_origin(rows, x, y, &left, &top);
-  const int outer = kFrameSide + 2 * kSheetSeparator;
-  left -= kSheetSeparator;
-  top -= kSheetSeparator;
-  fill(rgb, side, left, top, outer, kSheetSeparator, colour);
-  fill(rgb, side, left, top + outer - kSheetSeparator, outer, kSheetSeparator, colour);
-  fill(rgb, side, left, top, kSheetSeparator, outer, colour);
-  fill(rgb, side, left + outer - kSheetSeparator, top, kSheetSeparator, outer, colour);
-}
-
-void grey_frame(std::vector<uint8_t>* rgb, int side, int left, int top, const uint8_t* frame) {
-  for (int row = 0; row < kFrameSide; ++row) {
-    uint8_t* out = rgb->data() + (size_t(top + row) * side + left) * 3;
-    for (int col = 0; col < kFrameSide; ++col) {
-      const uint8_t value = frame[row * kFrameSide + col];
-      out[3 * col] = out[3 * col + 1] = out[3 * col + 2] = value;
-    }
-  }
+  canvas.ring(left, top, kFrameSide, kFrameSide, kSheetSeparator, colour);
 }
 
 }  // namespace
@@ -83,20 +47,20 @@ Status render_grid_sheet(const GridNav& grid, std::vector<uint8_t>* rgb, int* si
         n, n, grouped(side * side).text, grouped(kMaxSheetPixels).text, max_sheet_grid_size());
   }
   const int s = static_cast<int>(side);
-  rgb->assign(size_t(s) * s * 3, 0);
-  fill(rgb, s, 0, 0, s, s, kSeparatorColour);
+  SheetCanvas canvas(s, s, rgb);
+  canvas.fill(0, 0, s, s, kSheetBackground);
   uint8_t frame[kFrameBytes];
   for (int32_t x = 0; x < n; ++x) {
     for (int32_t y = 0; y < n; ++y) {
       render_cell_number(static_cast<uint32_t>(grid.cell_number(x, y)), frame);
       int left, top;
       cell_origin(n, x, y, &left, &top);
-      grey_frame(rgb, s, left, top, frame);
+      canvas.grey(left, top, frame);
     }
   }
   const GridConfig& config = grid.config();
-  frame_cell(rgb, s, n, config.start_x, config.start_y, kStartColour);
-  frame_cell(rgb, s, n, config.goal_x, config.goal_y, kGoalColour);
+  frame_cell(canvas, n, config.start_x, config.start_y, kSheetStart);
+  frame_cell(canvas, n, config.goal_x, config.goal_y, kSheetGoal);
   *side_out = s;
   return Status::Ok();
 }
@@ -111,8 +75,8 @@ Status render_maze_sheet(const Maze& maze, std::vector<uint8_t>* rgb, int* width
   }
   *width = static_cast<int>(w);
   *height = static_cast<int>(h);
-  rgb->assign(size_t(w) * size_t(h) * 3, 0);
-  fill(rgb, *width, 0, 0, *width, *height, kSeparatorColour);
+  SheetCanvas canvas(*width, *height, rgb);
+  canvas.fill(0, 0, *width, *height, kSheetBackground);
   // A copy to walk: observe() draws where the maze stands.
   auto walker = std::make_unique<Maze>(maze);
   uint8_t frame[kFrameBytes];
@@ -121,16 +85,16 @@ Status render_maze_sheet(const Maze& maze, std::vector<uint8_t>* rgb, int* width
       int left, top;
       cell_origin(maze.height(), x, y, &left, &top);
       if (maze.blocked(x, y)) {
-        fill(rgb, *width, left, top, kFrameSide, kFrameSide, kWallColour);
+        canvas.fill(left, top, kFrameSide, kFrameSide, kSheetWall);
         continue;
       }
       RLS_RETURN_IF_ERROR(walker->place(x, y));
       walker->observe(frame);
-      grey_frame(rgb, *width, left, top, frame);
+      canvas.grey(left, top, frame);
     }
   }
-  frame_cell(rgb, *width, maze.height(), maze.start_x(), maze.start_y(), kStartColour);
-  frame_cell(rgb, *width, maze.height(), maze.goal_x(), maze.goal_y(), kGoalColour);
+  frame_cell(canvas, maze.height(), maze.start_x(), maze.start_y(), kSheetStart);
+  frame_cell(canvas, maze.height(), maze.goal_x(), maze.goal_y(), kSheetGoal);
   return Status::Ok();
 }
 
