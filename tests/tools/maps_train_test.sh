@@ -73,19 +73,19 @@ diff <(cols "$dir/first-person/scores.csv") <(cols "$dir/resumed/scores.csv") ||
 
 # 3. Experiment identity: the same task and map are reused, another map is not.
 exp=(--seeds 1 --epochs 1 --steps-per-epoch 200 --replay-start 50 --p-epochs 5 --jobs 2)
-"$sim" experiment fig4 --task maze --map "$dir/room.map" "${exp[@]}" --out "$dir/work/a" > /dev/null
-out=$("$sim" experiment fig4 --task maze --map "$dir/room.map" "${exp[@]}" --out "$dir/work/b")
+"$sim" experiment fig4 --task maze --map "$dir/room.map" "${exp[@]}" --out "$dir/runs/a" > /dev/null
+out=$("$sim" experiment fig4 --task maze --map "$dir/room.map" "${exp[@]}" --out "$dir/runs/b")
 grep -q '2 runs (2 already finished, 2 reused from other experiments)' <<< "$out" ||
   fail "the identical maze runs were not reused: $out"
 printf '######\n#..G.#\n#.##.#\n#>...#\n######\n' > "$dir/other.map"
-out=$("$sim" experiment fig4 --task maze --map "$dir/other.map" "${exp[@]}" --out "$dir/work/c")
+out=$("$sim" experiment fig4 --task maze --map "$dir/other.map" "${exp[@]}" --out "$dir/runs/c")
 grep -q '2 runs (0 already finished, 0 reused from other experiments)' <<< "$out" ||
   fail "runs of another map were reused: $out"
-out=$("$sim" experiment fig4 --task first-person --map "$dir/room.map" "${exp[@]}" --out "$dir/work/d")
+out=$("$sim" experiment fig4 --task first-person --map "$dir/room.map" "${exp[@]}" --out "$dir/runs/d")
 grep -q '0 reused' <<< "$out" || fail "first-person runs reused maze runs: $out"
-grep -qx 'task=maze' "$dir/work/a/experiment.txt" || fail "manifest lacks the task"
+grep -qx 'task=maze' "$dir/runs/a/experiment.txt" || fail "manifest lacks the task"
 set +e
-"$sim" experiment fig4 --task first-person --map "$dir/room.map" "${exp[@]}" --out "$dir/work/a" \
+"$sim" experiment fig4 --task first-person --map "$dir/room.map" "${exp[@]}" --out "$dir/runs/a" \
   > /dev/null 2> "$dir/other-task.err"
 code=$?
 set -e

@@ -66,7 +66,7 @@ bool load_map(const std::string& given, NavMap* map, std::string* source, uint32
 // views' CRC32.
 std::vector<std::pair<std::string, std::string>> task_arguments(const TaskChoice& choice);
 
-// "grid 15x15", "maze rooms5 (11x11)", "first-person /path/m.txt (9x7)".
+// "grid 15x15", "maze rooms5 (11x11)", "first-person my.map (9x7)".
 std::string task_description(const TaskChoice& choice);
 
 class Task {
