@@ -21,7 +21,9 @@ traced() {
   shift 2
   local trace="$dir/$name.trace"
   set +e
-  strace -f -qq -e trace=openat,open,close -o "$trace" "$sim" "$@" > "$dir/$name.out" 2> "$dir/$name.err"
+  # LeakSanitizer cannot run under ptrace: an ASan build's leak check is off for the traced run
+  # only (the asan preset's other tests keep it).
+  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" strace -f -qq -e trace=openat,open,close -o "$trace" "$sim" "$@" > "$dir/$name.out" 2> "$dir/$name.err"
   local code=$?
   set -e
   [ "$code" = "$expect" ] || fail "$name: exit $code, expected $expect; stderr: $(cat "$dir/$name.err")"
