@@ -154,27 +154,34 @@ Status InferenceNetwork::forward_w8a16(const uint8_t* frame, float* q_out) {
   const WeightFile& f = *file_;
   // The frame's bytes are its int16 activations already (scale 1/255): conv1's sums are exact.
   kernels::s16_widen_u8(static_cast<int>(kFrameBytes), frame, act_s16_);
+  step_done(0);
   float scale = 1.0f / 255.0f;
   for (int i = 0; i < kConvCount; ++i) {
     const kernels::Conv2dShape shape = conv_shape(i, 1);
     RLS_RETURN_IF_ERROR(kernels::s16_conv2d_direct(
         shape, act_s16_, scale, f.tensor(2 * i).s8(), f.tensor(2 * i).scales,
         f.tensor(2 * i + 1).f32(), true, act_f32_, scratch_, scratch_bytes_));
+    step_done(1 + 2 * i);
     // The next layer's input: int16 with this frame's own scale, as fine as its int32 sums allow.
     const int next_k = i + 1 < kConvCount ? conv_shape(i + 1, 1).patch() : kFc1In;
     const int count = shape.out_h() * shape.out_w() * shape.out_c;
     RLS_RETURN_IF_ERROR(kernels::s16_quantize_dynamic(
         count, act_f32_, kernels::s16_activation_max(next_k), act_s16_, &scale));
+    step_done(2 + 2 * i);
   }
   // conv3's NHWC output is fc1's input flattened H,W,C, the order fc1.weight's columns use.
   RLS_RETURN_IF_ERROR(kernels::s16_dense_direct(
       1, kFc1In, kFc1Out, act_s16_, scale, f.tensor(6).s8(), f.tensor(6).scales, f.tensor(7).f32(),
       true, act_f32_, scratch_, scratch_bytes_));
+  step_done(7);
   RLS_RETURN_IF_ERROR(kernels::s16_quantize_dynamic(
       kFc1Out, act_f32_, kernels::s16_activation_max(kFc1Out), act_s16_, &scale));
-  return kernels::s16_dense_direct(1, kFc1Out, actions_, act_s16_, scale, f.tensor(8).s8(),
-                                   f.tensor(8).scales, f.tensor(9).f32(), false, q_out, scratch_,
-                                   scratch_bytes_);
+  step_done(8);
+  RLS_RETURN_IF_ERROR(kernels::s16_dense_direct(
+      1, kFc1Out, actions_, act_s16_, scale, f.tensor(8).s8(), f.tensor(8).scales,
+      f.tensor(9).f32(), false, q_out, scratch_, scratch_bytes_));
+  step_done(9);
+  return Status::Ok();
 }
 
 }  // namespace rls::models

@@ -52,6 +52,18 @@ class InferenceNetwork {
   // Index of the first maximum of q[0..actions-1].
   static int greedy(const float* q, int actions);
 
+  // The int8 forward's steps in order: the frame widened, then each layer and the quantisation of
+  // its output for the next. A hook set here is called after each step with its index (a
+  // profiler's lap, as the firmware's instruction counts by step); none is set by default.
+  static constexpr int kW8a16Steps = 10;
+  static constexpr const char* kW8a16StepNames[kW8a16Steps] = {
+      "frame", "conv1", "q1", "conv2", "q2", "conv3", "q3", "fc1", "q4", "out"};
+  using StepHook = void (*)(void* context, int step);
+  void set_step_hook(StepHook hook, void* context) {
+    step_hook_ = hook;
+    step_context_ = context;
+  }
+
   int actions() const { return actions_; }
   WeightDtype dtype() const { return dtype_; }
   bool bound() const { return file_ != nullptr; }
@@ -63,6 +75,9 @@ class InferenceNetwork {
   Status forward_f32(const uint8_t* frame, float* q_out);
   // int8 weights on int16 activations ("W8A16", kernels/direct_s16.h).
   Status forward_w8a16(const uint8_t* frame, float* q_out);
+  void step_done(int step) {
+    if (step_hook_ != nullptr) step_hook_(step_context_, step);
+  }
 
   const WeightFile* file_ = nullptr;
   WeightDtype dtype_ = WeightDtype::kF32;
@@ -73,6 +88,8 @@ class InferenceNetwork {
   int16_t* act_s16_ = nullptr;  // int8: the frame, then every layer's quantised output
   void* scratch_ = nullptr;     // int8: the kernels' scratch
   size_t scratch_bytes_ = 0;
+  StepHook step_hook_ = nullptr;
+  void* step_context_ = nullptr;
 };
 
 }  // namespace rls::models

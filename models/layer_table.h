@@ -62,4 +62,27 @@ inline kernels::Conv2dShape conv_shape(int layer, int batch) {
   return shape;
 }
 
+// Any of Table I's weight layers (conv1, conv2, conv3, fc1, out) as one view, for code that walks
+// them all alike (the int8 calibration): a convolution's filters or a dense layer's matrix, as
+// rows (outputs) x cols (one output's fan-in).
+constexpr int kLayerCount = kConvCount + 2;
+
+struct LayerSpec {
+  int layer;  // 0..kLayerCount-1
+  bool conv;
+  ConvSpec filters;  // conv only
+  int in, out;       // dense only
+  int rows() const { return conv ? filters.out_c : out; }
+  int cols() const { return conv ? filters.patch() : in; }
+  int out_side() const { return conv ? filters.out_side() : 1; }
+  int out_count() const { return conv ? filters.out_count() : out; }
+  kernels::Conv2dShape shape() const { return conv_shape(layer, 1); }  // conv only
+};
+
+inline LayerSpec layer_spec(int layer, int actions) {
+  if (layer < kConvCount) return {layer, true, kConv[layer], 0, 0};
+  if (layer == kConvCount) return {layer, false, {}, kFc1In, kFc1Out};
+  return {layer, false, {}, kFc1Out, actions};
+}
+
 }  // namespace rls::models::layers

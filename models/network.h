@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "models/layer_table.h"
 #include "runtime/arena.h"
 #include "runtime/block_list.h"
 #include "runtime/plan.h"
@@ -19,7 +20,7 @@
 
 namespace rls::models {
 
-constexpr int kLayerCount = 5;
+using layers::kLayerCount;  // conv1, conv2, conv3, fc1, out
 constexpr int kTensorCount = 2 * kLayerCount;  // weight and bias per layer
 
 struct NetworkConfig {

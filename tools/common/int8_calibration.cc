@@ -19,38 +19,8 @@ namespace {
 // GPTQ paper uses 1%; on the trained 5x5 agents 0.1% left 15-30% less error in Q.
 constexpr double kDampFraction = 0.001;
 
-struct LayerSpec {
-  bool conv;
-  int in_side, in_c, out_c, kernel, stride;  // conv only
-  int in, out;                               // dense only
-  int rows() const { return conv ? out_c : out; }
-  int cols() const { return conv ? kernel * kernel * in_c : in; }
-  int out_side() const { return conv ? (in_side - kernel) / stride + 1 : 1; }
-  size_t out_count() const {
-    return conv ? static_cast<size_t>(out_side()) * out_side() * out_c : static_cast<size_t>(out);
-  }
-  kernels::Conv2dShape shape() const {
-    kernels::Conv2dShape s;
-    s.batch = 1;
-    s.in_h = s.in_w = in_side;
-    s.in_c = in_c;
-    s.out_c = out_c;
-    s.kernel_h = s.kernel_w = kernel;
-    s.stride = stride;
-    s.pad = 0;
-    return s;
-  }
-};
-
-LayerSpec layer_spec(int layer, int actions) {
-  namespace table = models::layers;
-  if (layer < table::kConvCount) {
-    const table::ConvSpec& c = table::kConv[layer];
-    return {true, c.in_side, c.in_c, c.out_c, c.kernel, c.stride, 0, 0};
-  }
-  if (layer == table::kConvCount) return {false, 0, 0, 0, 0, 0, table::kFc1In, table::kFc1Out};
-  return {false, 0, 0, 0, 0, 0, table::kFc1Out, actions};
-}
+using models::layers::layer_spec;
+using models::layers::LayerSpec;
 
 // Pre-activation outputs (no ReLU) of one layer, f32 weights on an f32 input.
 Status forward_f32(const LayerSpec& spec, const float* input, const float* w, const float* b,
@@ -118,11 +88,11 @@ void gather_patch(const LayerSpec& spec, const float* input, int oy, int ox, dou
       patch[i] = input[i];
     return;
   }
-  const int run = spec.kernel * spec.in_c;
-  for (int ky = 0; ky < spec.kernel; ++ky) {
-    const size_t at = (static_cast<size_t>(oy * spec.stride + ky) * spec.in_side +
-                       static_cast<size_t>(ox * spec.stride)) *
-                      spec.in_c;
+  const int run = spec.filters.kernel * spec.filters.in_c;
+  for (int ky = 0; ky < spec.filters.kernel; ++ky) {
+    const size_t at = (static_cast<size_t>(oy * spec.filters.stride + ky) * spec.filters.in_side +
+                       static_cast<size_t>(ox * spec.filters.stride)) *
+                      spec.filters.in_c;
     for (int i = 0; i < run; ++i)
       patch[ky * run + i] = input[at + static_cast<size_t>(i)];
   }

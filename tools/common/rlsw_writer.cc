@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "kernels/quantize.h"
+#include "models/layer_table.h"
 #include "models/network.h"
 #include "runtime/crc32.h"
 
@@ -221,17 +222,19 @@ Status build_safetensors(const float* parameters, int actions,
             for (int64_t c = 0; c < in; ++c)
               data[begin + static_cast<size_t>(((a * in + c) * kh + y) * kw + x)] =
                   src[((a * kh + y) * kw + x) * in + c];
-    } else if (i == 6) {
-      // fc1.weight [512][3136]: rlshape's column (h*7 + w)*64 + c is PyTorch's c*49 + h*7 + w,
-      // because nn.Flatten flattens conv3's N,C,H,W output in C,H,W order.
-      const int64_t rows = t.shape[0], side = 7, channels = 64;
+    } else if (i == 2 * models::layers::kConvCount) {
+      // fc1.weight [out][in]: rlshape's column (h*side + w)*channels + c is PyTorch's
+      // (c*side + h)*side + w, because nn.Flatten flattens conv3's N,C,H,W output in C,H,W order.
+      const models::layers::ConvSpec& conv3 = models::layers::kConv3Spec;
+      const int64_t rows = t.shape[0], in = t.shape[1];
+      const int64_t side = conv3.out_side(), channels = conv3.out_c;
       data.resize(begin + t.count);
       for (int64_t r = 0; r < rows; ++r)
         for (int64_t h = 0; h < side; ++h)
           for (int64_t w = 0; w < side; ++w)
             for (int64_t c = 0; c < channels; ++c)
-              data[begin + static_cast<size_t>(r * 3136 + c * 49 + h * 7 + w)] =
-                  src[r * 3136 + (h * 7 + w) * channels + c];
+              data[begin + static_cast<size_t>(r * in + (c * side + h) * side + w)] =
+                  src[r * in + (h * side + w) * channels + c];
     } else {
       data.insert(data.end(), src, src + t.count);
     }

@@ -13,9 +13,7 @@
 
 #include "env/digit_renderer.h"
 #include "env/grid_nav.h"
-#include "kernels/direct_s16.h"
 #include "kernels/kernel_path.h"
-#include "kernels/quantize.h"
 #include "models/inference_network.h"
 #include "runtime/arena.h"
 #include "runtime/crc32.h"
@@ -85,52 +83,22 @@ struct Counts {
   }
 };
 
-// Where one inference's instructions go: the int8 forward's steps (InferenceNetwork::forward_w8a16)
-// timed one by one on the arena's memory, after the network is done with it. Diagnostic only;
-// the figure that counts is the whole forward above.
-void print_layer_breakdown(const rls::WeightFile& f, const uint8_t* frame) {
-  // The plan's blocks in order (models/inference_network.h): act_f32, act_s16, scratch.
-  static_assert(kArenaBytes == 51200 + 25600 + 6272, "the int8 arena's layout changed");
-  namespace k = rls::kernels;
-  float* y = reinterpret_cast<float*>(g_arena);
-  int16_t* x = reinterpret_cast<int16_t*>(g_arena + 51200);
-  void* scratch = g_arena + 51200 + 25600;
-  const size_t scratch_bytes = kArenaBytes - 51200 - 25600;
-  const k::Conv2dShape conv[3] = {{1, 84, 84, 1, 32, 8, 8, 4, 0},
-                                  {1, 20, 20, 32, 64, 4, 4, 2, 0},
-                                  {1, 9, 9, 64, 64, 3, 3, 1, 0}};
-  const int next_k[3] = {512, 576, 3136};
-  uint32_t counts[10];
-  float scale = 1.0f / 255.0f;
+// Where one inference's instructions go: the int8 forward timed step by step through the
+// network's step hook (a lap after each step). Diagnostic only; the figure that counts is the
+// whole forward above.
+void print_step_breakdown(rls::models::InferenceNetwork& q, const uint8_t* frame) {
+  using rls::models::InferenceNetwork;
+  uint32_t counts[InferenceNetwork::kW8a16Steps] = {};
+  q.set_step_hook(
+      [](void* context, int step) { static_cast<uint32_t*>(context)[step] = rls_count_lap(); },
+      counts);
   rls_count_start();
-  k::s16_widen_u8(rls::kFrameBytes, frame, x);
-  counts[0] = rls_count_lap();
-  for (int i = 0; i < 3; ++i) {
-    check(k::s16_conv2d_direct(conv[i], x, scale, f.tensor(2 * i).s8(), f.tensor(2 * i).scales,
-                               f.tensor(2 * i + 1).f32(), true, y, scratch, scratch_bytes),
-          "conv");
-    counts[1 + 2 * i] = rls_count_lap();
-    const int n = conv[i].out_h() * conv[i].out_w() * conv[i].out_c;
-    check(k::s16_quantize_dynamic(n, y, k::s16_activation_max(next_k[i]), x, &scale), "quantize");
-    counts[2 + 2 * i] = rls_count_lap();
-  }
-  check(k::s16_dense_direct(1, 3136, 512, x, scale, f.tensor(6).s8(), f.tensor(6).scales,
-                            f.tensor(7).f32(), true, y, scratch, scratch_bytes),
-        "fc1");
-  counts[7] = rls_count_lap();
-  check(k::s16_quantize_dynamic(512, y, k::s16_activation_max(512), x, &scale), "quantize");
-  counts[8] = rls_count_lap();
-  check(k::s16_dense_direct(1, 512, expected::kActions, x, scale, f.tensor(8).s8(),
-                            f.tensor(8).scales, f.tensor(9).f32(), false, g_q_scalar, scratch,
-                            scratch_bytes),
-        "out");
-  counts[9] = rls_count_lap();
-  static const char* const kNames[10] = {"frame", "conv1", "q1",  "conv2", "q2",
-                                         "conv3", "q3",    "fc1", "q4",    "out"};
+  check(q.forward(frame, g_q_scalar), "forward (by step)");
+  q.set_step_hook(nullptr, nullptr);
   Text line;
   line.add("instructions by step:");
-  for (int i = 0; i < 10; ++i)
-    line.add(" ").add(kNames[i]).add(" ").add_grouped(counts[i]);
+  for (int i = 0; i < InferenceNetwork::kW8a16Steps; ++i)
+    line.add(" ").add(InferenceNetwork::kW8a16StepNames[i]).add(" ").add_grouped(counts[i]);
   rls_semihost_write0(line.add("\n").c_str());
 }
 
@@ -211,7 +179,7 @@ int main() {
   }
   inference_counts.print("inference");
   scalar_counts.print("inference on the scalar path");
-  print_layer_breakdown(file, g_frame);
+  print_step_breakdown(q, g_frame);
   // The network is done with the arena: lend it to the kernels' own check.
   const rls::firmware::KernelCheck kernel_check =
       rls::firmware::check_dsp_kernels(g_arena, sizeof(g_arena));
