@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the paper's figures 3-6 at this project's reduced budget (see REPRODUCTION.md) and copies each
-# run's small result files (scores.csv, summary.json; never checkpoints) into results/.
+# run's small result files (scores.csv, summary.json; never checkpoints) into results/short/.
 # Usage: scripts/reproduce.sh WORK_DIR [GRID...]   (default grids: 5 15). Unfinished runs resume.
 # FIGS="fig4 fig6" picks figures and their order (default: fig4 fig3 fig5 fig6); JOBS=N runs at a
 # time (default 2); SIM=path uses another rlshape-sim binary.
@@ -21,7 +21,7 @@ for fig in "${figs[@]}"; do
   for grid in "${grids[@]}"; do
     dir="$work/${fig}-${grid}x${grid}"
     "$sim" experiment "$fig" --grid "$grid" "${budget[@]}" --jobs "${JOBS:-2}" --out "$dir"
-    dest="results/${fig}-${grid}x${grid}"
+    dest="results/short/${fig}-${grid}x${grid}"
     mkdir -p "$dest"
     cp "$dir/experiment.txt" "$dir/$fig.csv" "$dir/$fig.svg" "$dest/"
     for run in "$dir"/*/seed*/; do

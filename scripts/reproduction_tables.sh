@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Prints the result tables of REPRODUCTION.md from results/ (the committed small files): the
-# short runs in results/fig*/, then the paper's protocol in results/paper/fig*/ with
+# short runs in results/short/fig*/, then the paper's protocol in results/paper/fig*/ with
 # the score every 50 epochs (every 10 on 5x5), then the measures behind the verdicts for every
 # pair of curves a claim compares (scripts/compare_curves.py) that both have runs: within each
 # figure, Fig. 6's curves against Fig. 4's on the same grid, and Fig. 4's shaped curve against
 # Fig. 5's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-for dir in results/fig*/; do
+for dir in results/short/fig*/; do
   python3 scripts/results_table.py "$dir"
 done
 for dir in results/paper/fig*/; do

@@ -10,7 +10,7 @@ at every N-th epoch (mean, min-max over seeds). Under each table, the compute it
 seconds column of every epoch summed (one-thread runs, so core-hours), the runs another figure
 owns (listed in the folder's reused.txt) counted apart.
 
-Usage: scripts/results_table.py [--every N] results/fig4-5x5 ...
+Usage: scripts/results_table.py [--every N] results/short/fig4-5x5 ...
 """
 import csv
 import os
