@@ -127,13 +127,7 @@ Status GridNav::bind_frame_cache(Arena& arena) {
 }
 
 Status GridNav::cell_position(int32_t number, int32_t* x, int32_t* y) const {
-  if (number < 1 || number > cell_count()) {
-    return Status::Error(StatusCode::kOutOfRange, "grid: cell %d outside 1..%d", number,
-                         cell_count());
-  }
-  *x = (number - 1) / config_.size;
-  *y = (number - 1) % config_.size;
-  return Status::Ok();
+  return rls::cell_position("grid", number, config_.size, config_.size, x, y);
 }
 
 Status GridNav::place(int32_t x, int32_t y) {

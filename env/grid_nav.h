@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "env/cell_numbering.h"
 #include "runtime/arena.h"
 #include "runtime/block_list.h"
 #include "runtime/environment.h"
@@ -66,8 +67,8 @@ class GridNav final : public Environment {
   int64_t save_state() const override { return state_id(); }
   Status restore_state(int64_t state) override;
 
-  // number = (y + 1) + x * N, so (0,0) is 1 and numbers run up each column.
-  int32_t cell_number(int32_t x, int32_t y) const { return (y + 1) + x * config_.size; }
+  // env/cell_numbering.h: (0,0) is 1 and numbers run up each column.
+  int32_t cell_number(int32_t x, int32_t y) const { return rls::cell_number(x, y, config_.size); }
   // Inverse of cell_number; kOutOfRange unless number is in 1..N^2.
   Status cell_position(int32_t number, int32_t* x, int32_t* y) const;
   // Puts the agent on (x, y) without a step, e.g. to evaluate or render an arbitrary state.

@@ -179,13 +179,7 @@ void Maze::observe(uint8_t* frame) const {
 }
 
 Status Maze::cell_position(int32_t number, int32_t* x, int32_t* y) const {
-  if (number < 1 || number > cell_count()) {
-    return Status::Error(StatusCode::kOutOfRange, "maze: cell %d outside 1..%d", number,
-                         cell_count());
-  }
-  *x = (number - 1) / map_.height;
-  *y = (number - 1) % map_.height;
-  return Status::Ok();
+  return rls::cell_position("maze", number, map_.width, map_.height, x, y);
 }
 
 Status Maze::place(int32_t x, int32_t y) {

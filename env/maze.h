@@ -16,6 +16,7 @@
 
 #include <cstdint>
 
+#include "env/cell_numbering.h"
 #include "env/grid_nav.h"  // the actions (GridAction): a maze moves as the grid does
 #include "env/nav_map.h"
 #include "runtime/environment.h"
@@ -72,7 +73,7 @@ class Maze final : public Environment {
   // kOutOfRange unless `state` is the number of a free cell.
   Status restore_state(int64_t state) override;
 
-  int32_t cell_number(int32_t x, int32_t y) const { return (y + 1) + x * map_.height; }
+  int32_t cell_number(int32_t x, int32_t y) const { return rls::cell_number(x, y, map_.height); }
   // Inverse of cell_number; kOutOfRange unless number is in 1..W*H.
   Status cell_position(int32_t number, int32_t* x, int32_t* y) const;
   // Puts the agent on a free cell without a step (kOutOfRange outside or on a wall).

@@ -1,0 +1,29 @@
+// The cell numbers the top-down tasks (the paper's grid, the maze) show on their frames and use as
+// their states: number = (y + 1) + x * height, so (0,0) is 1 and numbers run up each column (the
+// paper's Fig. 1). Written once here; each task passes its own sides and its name for errors.
+#pragma once
+
+#include <cstdint>
+
+#include "runtime/status.h"
+
+namespace rls {
+
+constexpr int32_t cell_number(int32_t x, int32_t y, int32_t height) {
+  return (y + 1) + x * height;
+}
+
+// Inverse of cell_number; kOutOfRange ("TASK: cell N outside 1..W*H") unless number is in
+// 1..width*height.
+inline Status cell_position(const char* task, int32_t number, int32_t width, int32_t height,
+                            int32_t* x, int32_t* y) {
+  if (number < 1 || number > width * height) {
+    return Status::Error(StatusCode::kOutOfRange, "%s: cell %d outside 1..%d", task, number,
+                         width * height);
+  }
+  *x = (number - 1) / height;
+  *y = (number - 1) % height;
+  return Status::Ok();
+}
+
+}  // namespace rls
