@@ -13,6 +13,9 @@ add_executable(rlshape-bench
   epoch_cases.cc
   torch_peer.cc
   report.cc
+  report_fields.cc
+  report_columns.cc
+  report_text.cc
   report_json.cc
 )
 target_link_libraries(rlshape-bench PRIVATE rls_tools_common rls_models rls_env rls_threads)

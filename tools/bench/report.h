@@ -75,6 +75,7 @@ double active_fma_peak(const BenchReport& report, bool cpu);
 const InferenceResults& avx2_inference(const BenchReport& report);
 const EpochResults& avx2_epoch(const BenchReport& report);
 
+// Both drawn from the one table of values in report_fields.h.
 void print_report(const BenchReport& report);
 bool write_json(const BenchReport& report, const std::string& path);
 

@@ -13,6 +13,7 @@ add_executable(rlshape-sim
   experiment.cc
   experiment_command.cc
   experiment_runs.cc
+  experiment_jobs.cc
   svg_plot.cc
   eval_command.cc
   demo_command.cc

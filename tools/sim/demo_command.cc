@@ -83,9 +83,21 @@ bool copy_file(const std::string& from, const std::string& to) {
   return read_whole_file(from, &bytes, &error) && write_file_atomically(to, bytes).ok();
 }
 
-}  // namespace
+// What the command line asks for, checked.
+struct DemoOptions {
+  int64_t epochs = 0, steps = 0, jobs = 0, seeds = 0;
+  std::string dir;
+  std::string runs() const { return dir + "/runs"; }
+};
 
-int demo_main(int argc, char** argv) {
+// The int8 export's calibration, for the closing lines.
+struct ExportSummary {
+  exporter::CalibrationReport report;
+  int states = 0;
+};
+
+// Parse: false with *code the exit code when the command ends here (help or bad usage).
+bool parse_demo(int argc, char** argv, DemoOptions* options, int* code) {
   Flags flags(kCommand, {
                             {"out", "DIR", "where everything goes (default ./rlshape-demo)"},
                             {"epochs", "E", "epochs per run (default 15)"},
@@ -93,7 +105,8 @@ int demo_main(int argc, char** argv) {
                             {"steps-per-epoch", "S", "training steps per epoch (default 1000)"},
                             {"jobs", "J", "runs at a time (default 2: one per core)"},
                         });
-  if (!flags.parse(argc, argv)) return 2;
+  *code = 2;
+  if (!flags.parse(argc, argv)) return false;
   if (flags.help_requested()) {
     flags.print_help(
         stdout,
@@ -102,16 +115,21 @@ int demo_main(int argc, char** argv) {
         "Trains shaped and plain DQN on the 5x5 grid, K seeds each (the paper's Fig. 4 "
         "at a small budget), and writes the scores, the plot with min-max bands, the "
         "grid sheet and the trained Q. Finished runs in DIR are reused.");
-    return 0;
+    *code = 0;
+    return false;
   }
-  int64_t epochs = 0, steps = 0, jobs = 0, seeds = 0;
-  if (!flags.integer("epochs", 1, 100000, 15, &epochs) ||
-      !flags.integer("seeds", 1, 100, 3, &seeds) ||
-      !flags.integer("steps-per-epoch", 100, 1000000, 1000, &steps) ||
-      !flags.integer("jobs", 1, 64, 2, &jobs)) {
-    return 2;
+  if (!flags.integer("epochs", 1, 100000, 15, &options->epochs) ||
+      !flags.integer("seeds", 1, 100, 3, &options->seeds) ||
+      !flags.integer("steps-per-epoch", 100, 1000000, 1000, &options->steps) ||
+      !flags.integer("jobs", 1, 64, 2, &options->jobs)) {
+    return false;
   }
-  const std::string dir = flags.text("out", "rlshape-demo");
+  options->dir = flags.text("out", "rlshape-demo");
+  return true;
+}
+
+// --out as a directory, made if missing. Returns 0 or the exit code after the error.
+int make_out_dir(const std::string& dir) {
   struct stat info;
   if (::stat(dir.c_str(), &info) == 0 && !S_ISDIR(info.st_mode)) {
     std::fprintf(stderr, "%s: --out %s exists and is not a directory\n", kCommand, dir.c_str());
@@ -122,7 +140,11 @@ int demo_main(int argc, char** argv) {
                  std::strerror(errno));
     return 1;
   }
-  const std::string runs = dir + "/runs";
+  return 0;
+}
+
+// The fig4 experiment on the 5x5 grid in DIR/runs; returns its exit code.
+int run_experiment(const DemoOptions& options) {
   // The budget: epsilon decays over 4 epochs and learning starts after 200 transitions, so that
   // 15 epochs of 1,000 steps show the difference shaping makes (the paper decays over 100,000).
   std::vector<std::string> args = {"experiment",
@@ -130,37 +152,41 @@ int demo_main(int argc, char** argv) {
                                    "--grid",
                                    "5",
                                    "--seeds",
-                                   std::to_string(seeds),
+                                   std::to_string(options.seeds),
                                    "--epochs",
-                                   std::to_string(epochs),
+                                   std::to_string(options.epochs),
                                    "--steps-per-epoch",
-                                   std::to_string(steps),
+                                   std::to_string(options.steps),
                                    "--eps-decay-steps",
-                                   std::to_string(4 * steps),
+                                   std::to_string(4 * options.steps),
                                    "--replay-start",
                                    "200",
                                    "--jobs",
-                                   std::to_string(jobs),
+                                   std::to_string(options.jobs),
                                    "--out",
-                                   runs};
+                                   options.runs()};
   std::vector<char*> argv_experiment;
   for (std::string& arg : args)
     argv_experiment.push_back(arg.data());
   std::printf(
       "%s: shaping vs plain DQN on 5x5, %lld seeds each, %lld epochs of %lld steps, %lld runs at "
       "a time\n",
-      kCommand, static_cast<long long>(seeds), static_cast<long long>(epochs),
-      static_cast<long long>(steps), static_cast<long long>(jobs));
+      kCommand, static_cast<long long>(options.seeds), static_cast<long long>(options.epochs),
+      static_cast<long long>(options.steps), static_cast<long long>(options.jobs));
   std::fflush(stdout);
-  const int code =
-      experiment_main(static_cast<int>(argv_experiment.size()), argv_experiment.data());
-  if (code != 0) return code;
+  return experiment_main(static_cast<int>(argv_experiment.size()), argv_experiment.data());
+}
 
-  if (!copy_file(runs + "/fig4.csv", dir + "/scores.csv") ||
-      !copy_file(runs + "/fig4.svg", dir + "/scores.svg")) {
-    std::fprintf(stderr, "%s: cannot copy the plot into %s\n", kCommand, dir.c_str());
-    return 1;
+bool copy_plot(const DemoOptions& options) {
+  if (!copy_file(options.runs() + "/fig4.csv", options.dir + "/scores.csv") ||
+      !copy_file(options.runs() + "/fig4.svg", options.dir + "/scores.svg")) {
+    std::fprintf(stderr, "%s: cannot copy the plot into %s\n", kCommand, options.dir.c_str());
+    return false;
   }
+  return true;
+}
+
+bool write_grid_sheet(const std::string& dir) {
   GridNav grid;
   std::vector<uint8_t> rgb;
   int side = 0;
@@ -170,47 +196,69 @@ int demo_main(int argc, char** argv) {
   if (status.ok()) status = write_file_atomically(dir + "/grid.png", png);
   if (!status.ok()) {
     std::fprintf(stderr, "%s: grid sheet: %s\n", kCommand, status.message());
-    return 1;
+    return false;
   }
-  // The shaped run's Q as flat binaries a robot controller reads in place: f32, and int8 with
-  // calibrated rounding on the grid's states, as rlshape-export makes it by default.
+  return true;
+}
+
+// The shaped run's Q as flat binaries a robot controller reads in place: f32, and int8 with
+// calibrated rounding on the grid's states, as rlshape-export makes it by default.
+bool export_trained_q(const DemoOptions& options, ExportSummary* summary) {
   exporter::LoadedRun trained;
-  status = exporter::load_run(curve_run_dir(runs, "shaping", 1), &trained);
+  Status status = exporter::load_run(curve_run_dir(options.runs(), "shaping", 1), &trained);
   std::vector<uint8_t> f32_bytes, int8_bytes;
-  exporter::CalibrationReport report;
-  int states = 0;
   int total = 0;
   if (status.ok()) {
     status = exporter::build_rlsw(trained.q.data(), trained.actions, WeightDtype::kF32, &f32_bytes);
   }
   if (status.ok()) {
-    status = exporter::build_rlsw_calibrated_on_task(
-        trained.q.data(), trained.actions, trained.task, 0, &int8_bytes, &report, &states, &total);
+    status = exporter::build_rlsw_calibrated_on_task(trained.q.data(), trained.actions,
+                                                     trained.task, 0, &int8_bytes, &summary->report,
+                                                     &summary->states, &total);
   }
-  if (status.ok()) status = write_file_atomically(dir + "/q-shaping-f32.rlsw", f32_bytes);
-  if (status.ok()) status = write_file_atomically(dir + "/q-shaping-int8.rlsw", int8_bytes);
+  if (status.ok()) status = write_file_atomically(options.dir + "/q-shaping-f32.rlsw", f32_bytes);
+  if (status.ok()) status = write_file_atomically(options.dir + "/q-shaping-int8.rlsw", int8_bytes);
   if (!status.ok()) {
     std::fprintf(stderr, "%s: exporting the trained Q: %s\n", kCommand, status.message());
-    return 1;
+    return false;
   }
+  return true;
+}
 
-  print_curve_table(runs, seeds, epochs);
-  std::printf("\n  %s/scores.csv    score per epoch and curve (mean, min, max over seeds)\n",
-              dir.c_str());
-  std::printf("  %s/scores.svg    the plot with min-max bands (open it in a browser)\n",
-              dir.c_str());
+void print_summary(const DemoOptions& options, const ExportSummary& exported) {
+  const char* dir = options.dir.c_str();
+  print_curve_table(options.runs(), options.seeds, options.epochs);
+  std::printf("\n  %s/scores.csv    score per epoch and curve (mean, min, max over seeds)\n", dir);
+  std::printf("  %s/scores.svg    the plot with min-max bands (open it in a browser)\n", dir);
   std::printf("  %s/grid.png      the 5x5 grid as the agent sees it (start green, goal red)\n",
-              dir.c_str());
+              dir);
   std::printf(
       "  %s/q-shaping-f32.rlsw, q-shaping-int8.rlsw  the shaped seed-1 run's Q for a controller\n"
       "      (try: rlshape-sim eval --weights %s/q-shaping-int8.rlsw --grid 5 \\\n"
       "            --reference %s/q-shaping-f32.rlsw)\n",
-      dir.c_str(), dir.c_str(), dir.c_str());
+      dir, dir, dir);
   std::printf(
       "      int8 calibrated on the grid's %d states: max |Q_int8 - Q_f32| %.5f there "
       "(nearest rounding %.5f)\n",
-      states, report.max_q_error_calibrated, report.max_q_error_plain);
-  std::printf("  %s/runs/         every run: scores.csv, summary.json, checkpoint\n", dir.c_str());
+      exported.states, exported.report.max_q_error_calibrated, exported.report.max_q_error_plain);
+  std::printf("  %s/runs/         every run: scores.csv, summary.json, checkpoint\n", dir);
+}
+
+}  // namespace
+
+int demo_main(int argc, char** argv) {
+  DemoOptions options;
+  int code = 0;
+  if (!parse_demo(argc, argv, &options, &code)) return code;
+  code = make_out_dir(options.dir);
+  if (code == 0) code = run_experiment(options);
+  if (code != 0) return code;
+  ExportSummary exported;
+  if (!copy_plot(options) || !write_grid_sheet(options.dir) ||
+      !export_trained_q(options, &exported)) {
+    return 1;
+  }
+  print_summary(options, exported);
   return 0;
 }
 

@@ -64,9 +64,28 @@ bool load(const std::string& path, LoadedNet* out) {
   return true;
 }
 
-}  // namespace
+// What the command line asks for, checked.
+struct EvalOptions {
+  TaskChoice choice;
+  int64_t test_steps = 0;
+  std::string weights;
+  bool has_reference = false;
+  std::string reference;
+  bool dump = false;  // --dump-q: stdout is the CSV alone, the report goes to stderr
+};
 
-int eval_main(int argc, char** argv) {
+// The task and the networks, ready to run.
+struct EvalSetup {
+  // No caches: every state is rendered as it is observed, as a controller without the memory
+  // for them would.
+  std::unique_ptr<Task> task;
+  std::string where;  // the task as the report names it
+  int32_t shortest = 0;
+  std::unique_ptr<LoadedNet> net;
+  std::unique_ptr<LoadedNet> reference;  // null without --reference
+};
+
+std::vector<FlagSpec> eval_flag_specs() {
   std::vector<FlagSpec> specs = task_flag_specs();
   const std::vector<FlagSpec> own = {
       {"weights", "FILE", "rlsw weight file of Q (rlshape-export; f32 or int8)"},
@@ -77,75 +96,82 @@ int eval_main(int argc, char** argv) {
       {"reference", "FILE", "compare with another file over every state"},
   };
   specs.insert(specs.end(), own.begin(), own.end());
-  Flags flags(kCommand, specs);
-  if (!flags.parse(argc, argv)) return 2;
+  return specs;
+}
+
+// Parse: false with *code the exit code when the command ends here (help or bad usage).
+bool parse_eval(int argc, char** argv, EvalOptions* options, int* code) {
+  Flags flags(kCommand, eval_flag_specs());
+  *code = 2;
+  if (!flags.parse(argc, argv)) return false;
   if (flags.help_requested()) {
     flags.print_help(stdout, kUsage,
                      "Runs a greedy test session from the start with an exported Q, as a robot "
                      "controller would (weights in place, batch 1).");
-    return 0;
+    *code = 0;
+    return false;
   }
   if (!flags.has("weights")) {
     std::fprintf(stderr, "%s: --weights FILE is required\n", kCommand);
-    return 2;
+    return false;
   }
-  int64_t test_steps = 0;
-  TaskChoice choice;
-  if (!read_task_choice(flags, &choice)) return 2;
-  if (!flags.integer("test-steps", 1, 100000000, 100, &test_steps)) return 2;
-  // No caches: every state is rendered as it is observed, as a controller without the memory
-  // for them would.
-  auto task = std::make_unique<Task>();
-  Status status = task->create(choice);
+  if (!read_task_choice(flags, &options->choice)) return false;
+  if (!flags.integer("test-steps", 1, 100000000, 100, &options->test_steps)) return false;
+  options->weights = flags.text("weights", "");
+  options->has_reference = flags.has("reference");
+  options->reference = flags.text("reference", "");
+  options->dump = flags.has("dump-q");
+  return true;
+}
+
+// The task (2 when it cannot be made), then the networks (1 when a file is refused or does not
+// fit the task). Returns 0 or the exit code after the error.
+int prepare_eval(const EvalOptions& options, EvalSetup* setup) {
+  const TaskChoice& choice = options.choice;
+  setup->task = std::make_unique<Task>();
+  Status status = setup->task->create(choice);
+  if (status.ok()) status = teacher_route_length(choice, &setup->shortest);
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 2;
   }
-  Environment& env = task->environment();
   // "5x5" for the grid, as eval has always said; "the first-person rooms3 (7x7)" beyond it.
-  const std::string where =
-      choice.kind == TaskKind::kGrid
-          ? std::to_string(choice.grid.size) + "x" + std::to_string(choice.grid.size)
-          : "the " + task_description(choice);
-  int32_t shortest = 0;
-  status = teacher_route_length(choice, &shortest);
-  if (!status.ok()) {
-    std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
-    return 2;
-  }
-  const std::string path = flags.text("weights", "");
-  auto main_net = std::make_unique<LoadedNet>();
-  if (!load(path, main_net.get())) return 1;
-  models::InferenceNetwork& net = main_net->net;
-  const int actions = net.actions();
-  if (actions != env.action_count()) {
-    std::fprintf(stderr, "%s: %s has %d actions, the %s has %d\n", kCommand, path.c_str(), actions,
-                 task_description(choice).c_str(), env.action_count());
+  setup->where = choice.kind == TaskKind::kGrid
+                     ? std::to_string(choice.grid.size) + "x" + std::to_string(choice.grid.size)
+                     : "the " + task_description(choice);
+  setup->net = std::make_unique<LoadedNet>();
+  if (!load(options.weights, setup->net.get())) return 1;
+  const int actions = setup->net->net.actions();
+  const int task_actions = setup->task->environment().action_count();
+  if (actions != task_actions) {
+    std::fprintf(stderr, "%s: %s has %d actions, the %s has %d\n", kCommand,
+                 options.weights.c_str(), actions, task_description(choice).c_str(), task_actions);
     return 1;
   }
-  std::unique_ptr<LoadedNet> reference;
-  if (flags.has("reference")) {
-    reference = std::make_unique<LoadedNet>();
-    if (!load(flags.text("reference", ""), reference.get())) return 1;
-    if (reference->net.actions() != actions) {
-      std::fprintf(stderr, "%s: --reference has %d actions, --weights %d\n", kCommand,
-                   reference->net.actions(), actions);
-      return 1;
-    }
+  if (!options.has_reference) return 0;
+  setup->reference = std::make_unique<LoadedNet>();
+  if (!load(options.reference, setup->reference.get())) return 1;
+  if (setup->reference->net.actions() != actions) {
+    std::fprintf(stderr, "%s: --reference has %d actions, --weights %d\n", kCommand,
+                 setup->reference->net.actions(), actions);
+    return 1;
   }
-  const bool dump = flags.has("dump-q");
-  // With --dump-q, stdout is the CSV alone; the report goes to stderr.
-  std::FILE* report = dump ? stderr : stdout;
+  return 0;
+}
 
+// The test session of the paper's protocol, greedy from the start, and its line in the report.
+// Returns 0 or 1 after the error; a failed test session is a result, not an error.
+int run_test_session(const EvalOptions& options, const EvalSetup& setup, std::FILE* report) {
+  Environment& env = setup.task->environment();
+  models::InferenceNetwork& net = setup.net->net;
+  const int actions = net.actions();
   std::vector<uint8_t> frame(kFrameBytes);
   std::vector<float> q(static_cast<size_t>(actions));
-  std::vector<float> q_ref(static_cast<size_t>(actions));
-
-  // The test session of the paper's protocol: greedy from the start.
   env.reset();
   bool success = false;
   int64_t steps = 0;
-  while (steps < test_steps && !success) {
+  Status status;
+  while (steps < options.test_steps && !success) {
     env.observe(frame.data());
     status = net.forward(frame.data(), q.data());
     if (!status.ok()) break;
@@ -160,61 +186,91 @@ int eval_main(int argc, char** argv) {
   std::fprintf(report,
                "%s: %s (%s, %d actions) on %s: test session %s in %lld steps (shortest %d); "
                "arena %s B\n",
-               kCommand, path.c_str(), weight_dtype_name(net.dtype()), actions, where.c_str(),
-               success ? "success" : "fail", static_cast<long long>(steps), shortest,
-               grouped(main_net->plan.total_bytes()).text);
+               kCommand, options.weights.c_str(), weight_dtype_name(net.dtype()), actions,
+               setup.where.c_str(), success ? "success" : "fail", static_cast<long long>(steps),
+               setup.shortest, grouped(setup.net->plan.total_bytes()).text);
+  return 0;
+}
 
-  if (dump || reference) {
-    if (dump) {
-      std::printf(choice.kind == TaskKind::kFirstPerson ? "state" : "cell");
-      for (int a = 0; a < actions; ++a)
-        std::printf(",q%d", a);
-      std::printf("\n");
+void print_q_header(const char* first, int actions) {
+  std::printf("%s", first);
+  for (int a = 0; a < actions; ++a)
+    std::printf(",q%d", a);
+  std::printf("\n");
+}
+
+void print_q_row(int64_t state, const std::vector<float>& q) {
+  std::printf("%lld", static_cast<long long>(state));
+  for (float value : q)
+    std::printf(",%.9g", static_cast<double>(value));
+  std::printf("\n");
+}
+
+// Every state: its Q as CSV (--dump-q) and against the reference's (--reference), then the
+// agreement line in the report. Returns 0 or 1 after the error.
+int compare_states(const EvalOptions& options, const EvalSetup& setup, std::FILE* report) {
+  Task& task = *setup.task;
+  Environment& env = task.environment();
+  const int actions = setup.net->net.actions();
+  const bool dump = options.dump;
+  LoadedNet* reference = setup.reference.get();
+  if (dump)
+    print_q_header(options.choice.kind == TaskKind::kFirstPerson ? "state" : "cell", actions);
+  std::vector<uint8_t> frame(kFrameBytes);
+  std::vector<float> q(static_cast<size_t>(actions));
+  std::vector<float> q_ref(static_cast<size_t>(actions));
+  int64_t agree = 0;
+  int64_t states = 0;
+  double max_diff = 0;
+  for (int32_t i = 0; i < task.state_count(); ++i) {
+    const int64_t cell = task.state(i);
+    Status status = task.place_state(i);
+    if (status.ok()) {
+      env.observe(frame.data());
+      status = setup.net->net.forward(frame.data(), q.data());
     }
-    int64_t agree = 0;
-    int64_t states = 0;
-    double max_diff = 0;
-    for (int32_t i = 0; i < task->state_count(); ++i) {
-      const int64_t cell = task->state(i);
-      status = task->place_state(i);
-      if (status.ok()) {
-        env.observe(frame.data());
-        status = net.forward(frame.data(), q.data());
-      }
-      if (status.ok() && reference) status = reference->net.forward(frame.data(), q_ref.data());
-      if (!status.ok()) {
-        std::fprintf(stderr, "%s: state %lld: %s\n", kCommand, static_cast<long long>(cell),
-                     status.message());
-        return 1;
-      }
-      if (dump) {
-        std::printf("%lld", static_cast<long long>(cell));
-        for (int a = 0; a < actions; ++a)
-          std::printf(",%.9g", static_cast<double>(q[static_cast<size_t>(a)]));
-        std::printf("\n");
-      }
-      if (reference) {
-        ++states;
-        agree += models::InferenceNetwork::greedy(q.data(), actions) ==
-                 models::InferenceNetwork::greedy(q_ref.data(), actions);
-        for (int a = 0; a < actions; ++a) {
-          const double d = std::fabs(static_cast<double>(q[static_cast<size_t>(a)]) -
-                                     static_cast<double>(q_ref[static_cast<size_t>(a)]));
-          max_diff = d > max_diff ? d : max_diff;
-        }
-      }
+    if (status.ok() && reference) status = reference->net.forward(frame.data(), q_ref.data());
+    if (!status.ok()) {
+      std::fprintf(stderr, "%s: state %lld: %s\n", kCommand, static_cast<long long>(cell),
+                   status.message());
+      return 1;
     }
+    if (dump) print_q_row(cell, q);
     if (reference) {
-      std::fprintf(report,
-                   "%s: against %s (%s): greedy action agrees on %lld of %lld states (%.2f%%), "
-                   "max |dQ| %.6g\n",
-                   kCommand, flags.text("reference", "").c_str(),
-                   weight_dtype_name(reference->net.dtype()), static_cast<long long>(agree),
-                   static_cast<long long>(states),
-                   100.0 * static_cast<double>(agree) / static_cast<double>(states), max_diff);
+      ++states;
+      agree += models::InferenceNetwork::greedy(q.data(), actions) ==
+               models::InferenceNetwork::greedy(q_ref.data(), actions);
+      for (int a = 0; a < actions; ++a) {
+        const double d = std::fabs(static_cast<double>(q[static_cast<size_t>(a)]) -
+                                   static_cast<double>(q_ref[static_cast<size_t>(a)]));
+        max_diff = d > max_diff ? d : max_diff;
+      }
     }
   }
-  return 0;  // a failed test session is a result, not an error
+  if (reference) {
+    std::fprintf(report,
+                 "%s: against %s (%s): greedy action agrees on %lld of %lld states (%.2f%%), "
+                 "max |dQ| %.6g\n",
+                 kCommand, options.reference.c_str(), weight_dtype_name(reference->net.dtype()),
+                 static_cast<long long>(agree), static_cast<long long>(states),
+                 100.0 * static_cast<double>(agree) / static_cast<double>(states), max_diff);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int eval_main(int argc, char** argv) {
+  EvalOptions options;
+  int code = 0;
+  if (!parse_eval(argc, argv, &options, &code)) return code;
+  EvalSetup setup;
+  code = prepare_eval(options, &setup);
+  if (code != 0) return code;
+  std::FILE* report = options.dump ? stderr : stdout;
+  code = run_test_session(options, setup, report);
+  if (code != 0 || !(options.dump || options.has_reference)) return code;
+  return compare_states(options, setup, report);
 }
 
 }  // namespace rls::sim

@@ -2,19 +2,12 @@
 // separate `rlshape-sim train` process, J at a time; then a per-epoch CSV (mean, min, max of the
 // score over seeds) and an SVG plot. Finished runs are not run again, stopped ones resume, and a
 // run identical to one of another experiment in the same work folder is reused, not retrained.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <iterator>
-#include <map>
 #include <set>
 #include <string>
 #include <thread>
@@ -28,10 +21,9 @@
 #include "tools/common/task.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/experiment.h"
+#include "tools/sim/experiment_jobs.h"
 #include "tools/sim/experiment_runs.h"
 #include "tools/sim/run_identity.h"
-
-extern char** environ;
 
 namespace rls::sim {
 namespace {
@@ -46,6 +38,7 @@ constexpr const char* kUsage =
     "       rlshape-sim experiment overview DIR... --out FILE.svg";
 
 // Flags every curve sets itself, so they may not be passed through.
+// Flags every curve sets itself, so they may not be passed through.
 const char* const kCurveFlags[] = {"shaping", "target-update",   "eps-start", "grid",
                                    "epochs",  "steps-per-epoch", "seed"};
 // The experiment's own flags, not passed to train.
@@ -53,6 +46,7 @@ const char* const kOwnFlags[] = {"grid",        "task",  "map",           "map-c
                                  "views-crc32", "seeds", "epochs",        "steps-per-epoch",
                                  "jobs",        "out",   "emit-commands", "emit-slurm",
                                  "no-reuse"};
+constexpr const char* kSummary = "Runs every curve of one of the paper's figures.";
 
 bool listed(const char* const* names, size_t count, const std::string& name) {
   for (size_t i = 0; i < count; ++i) {
@@ -67,22 +61,6 @@ std::string self_path() {
   if (n <= 0) return "rlshape-sim";
   path[n] = '\0';
   return path;
-}
-
-pid_t spawn(const ExperimentRun& run, const std::string& log_path) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<char*> argv;
-  for (const std::string& arg : run.argv)
-    argv.push_back(const_cast<char*>(arg.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int error = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  return error == 0 ? pid : -1;
 }
 
 // The identity of a run's options, parsed from its train arguments by train's own parser.
@@ -101,120 +79,23 @@ bool identity_of(const std::vector<std::string>& argv, std::string* identity) {
   return true;
 }
 
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_experiment_stop_signal(int) {
-  g_stop = 1;
-}
+// What the command line asks for, checked.
+struct ExperimentSetup {
+  std::string figure;
+  std::vector<CurveSpec> curves;
+  TaskChoice task;
+  int64_t grid = 0;
+  int64_t seeds = 0, epochs = 0, steps = 0, jobs = 0, threads = 0;
+  std::string dir;  // absolute, so the emitted lines run from any directory and host
+  bool reuse = true;
+  bool emit = false;
+  std::string slurm_path;
+  // How each run is told its task and the flags passed through to every train.
+  std::vector<std::string> task_flags;
+  std::vector<std::string> pass_through;
+};
 
-bool finished(const ExperimentRun& run, int64_t epochs) {
-  return summarised_epochs(run.dir) >= epochs;
-}
-
-// Runs the pending runs J at a time. A run that another process is training (another
-// experiment's, through a reused link) waits until that process ends, then is resumed here if it
-// still lacks epochs. Returns the number of failed runs.
-int run_pending(std::vector<ExperimentRun*> pending, int64_t epochs, int64_t jobs) {
-  std::map<pid_t, ExperimentRun*> running;
-  std::set<std::string> waiting_reported;
-  const size_t total = pending.size();
-  int done = 0, failed = 0;
-  // Ctrl-C or SIGTERM: every running train gets SIGTERM (it finishes its step, writes its
-  // checkpoint and exits), nothing new starts, and the experiment ends when they have.
-  // No SA_RESTART: the signal must wake the blocking waitpid below.
-  struct sigaction action = {};
-  action.sa_handler = on_experiment_stop_signal;
-  sigemptyset(&action.sa_mask);
-  ::sigaction(SIGINT, &action, nullptr);
-  ::sigaction(SIGTERM, &action, nullptr);
-  bool stopping = false;
-  while (!pending.empty() || !running.empty()) {
-    if (g_stop && !stopping) {
-      stopping = true;
-      std::printf("stopping: %zu running train(s) write their checkpoints\n", running.size());
-      std::fflush(stdout);
-      for (const auto& [pid, run] : running)
-        ::kill(pid, SIGTERM);
-      pending.clear();
-      if (running.empty()) break;
-    }
-    bool waiting = false;
-    for (auto it = pending.begin();
-         it != pending.end() && static_cast<int64_t>(running.size()) < jobs;) {
-      ExperimentRun* run = *it;
-      if (finished(*run, epochs)) {  // finished meanwhile by the process it waited for
-        std::printf("[%d/%zu] %s seed %d finished by another process\n", ++done, total,
-                    run->curve.c_str(), run->seed);
-        it = pending.erase(it);
-        continue;
-      }
-      bool busy = run_is_locked(run->dir);
-      for (const auto& [pid, other] : running)
-        busy |= absolute_path(other->dir) == absolute_path(run->dir);
-      if (busy) {
-        if (waiting_reported.insert(run->dir).second) {
-          std::printf("waiting for %s seed %d: %s is being trained by another process\n",
-                      run->curve.c_str(), run->seed,
-                      run->reused_from.empty() ? run->dir.c_str() : run->reused_from.c_str());
-        }
-        waiting = true;
-        ++it;
-        continue;
-      }
-      const pid_t pid = spawn(*run, run->dir + ".log");
-      if (pid < 0) {
-        std::fprintf(stderr, "%s: cannot start %s\n", kCommand, run->argv[0].c_str());
-        ++failed;
-      } else {
-        running[pid] = run;
-      }
-      it = pending.erase(it);
-    }
-    std::fflush(stdout);
-    if (running.empty()) {
-      if (pending.empty()) break;
-      ::sleep(2);  // every remaining run waits for another process
-      continue;
-    }
-    int wait_status = 0;
-    const pid_t pid = ::waitpid(-1, &wait_status, waiting ? WNOHANG : 0);
-    if (pid == 0) {
-      ::sleep(1);
-      continue;
-    }
-    if (pid < 0) {
-      if (errno == EINTR) continue;  // a stop signal: handled at the top
-      break;
-    }
-    auto it = running.find(pid);
-    if (it == running.end()) continue;
-    ExperimentRun* run = it->second;
-    running.erase(it);
-    const bool ok = WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0;
-    failed += ok ? 0 : 1;
-    const bool stopped = WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 130;
-    if (stopped && stopping) failed -= 1;  // asked to stop: it checkpointed, not a failure
-    std::printf("[%d/%zu] %s seed %d %s (log %s.log)\n", ++done, total, run->curve.c_str(),
-                run->seed,
-                ok                    ? "done"
-                : stopped && stopping ? "stopped"
-                                      : "FAILED",
-                run->dir.c_str());
-    std::fflush(stdout);
-  }
-  return failed;
-}
-
-}  // namespace
-
-int experiment_main(int argc, char** argv) {
-  if (argc >= 2 && std::strcmp(argv[1], "collect") == 0) {
-    if (argc != 3) {
-      std::fprintf(stderr, "usage: rlshape-sim experiment collect DIR\n");
-      return 2;
-    }
-    return collect_experiment(argv[2]);
-  }
-  if (argc >= 2 && std::strcmp(argv[1], "overview") == 0) return overview_main(argc - 1, argv + 1);
+std::vector<FlagSpec> experiment_flag_specs() {
   std::vector<FlagSpec> specs = {
       {"grid", "N", "grid size (2..1000; default 5)"},
       {"seeds", "K", "seeds per curve (1..1000; default 3)"},
@@ -231,111 +112,148 @@ int experiment_main(int argc, char** argv) {
   for (const FlagSpec& spec : run_flag_specs(false)) {
     if (!listed(kCurveFlags, std::size(kCurveFlags), spec.name)) specs.push_back(spec);
   }
+  return specs;
+}
+
+// The figure named first; false with *code the exit code for help, a missing or unknown one.
+bool read_figure(int argc, char** argv, const std::vector<FlagSpec>& specs, ExperimentSetup* setup,
+                 int* code) {
   if (argc < 2 || argv[1][0] == '-') {
     if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
-      Flags(kCommand, specs)
-          .print_help(stdout, kUsage, "Runs every curve of one of the paper's figures.");
-      return 0;
+      Flags(kCommand, specs).print_help(stdout, kUsage, kSummary);
+      *code = 0;
+      return false;
     }
     std::fprintf(stderr,
                  "%s: name a figure (fig3, fig4, fig5, fig6), collect or overview\nusage: %s\n",
                  kCommand, kUsage);
-    return 2;
+    *code = 2;
+    return false;
   }
-  const std::string figure = argv[1];
-  const std::vector<CurveSpec> curves = figure_curves(figure);
-  if (curves.empty()) {
+  setup->figure = argv[1];
+  setup->curves = figure_curves(setup->figure);
+  if (setup->curves.empty()) {
     std::fprintf(stderr, "%s: unknown figure '%s' (fig3, fig4, fig5, fig6, collect or overview)\n",
-                 kCommand, figure.c_str());
-    return 2;
+                 kCommand, setup->figure.c_str());
+    *code = 2;
+    return false;
   }
-  Flags flags(kCommand, specs);
-  if (!flags.parse(argc - 1, argv + 1)) return 2;
-  if (flags.help_requested()) {
-    flags.print_help(stdout, kUsage, "Runs every curve of one of the paper's figures.");
-    return 0;
-  }
-  int64_t seeds = 0, epochs = 0, steps = 0, jobs = 0, threads = 0;
+  return true;
+}
+
+// The flags after the figure, in the order they are checked; false after the one-line error.
+bool read_setup_flags(const Flags& flags, ExperimentSetup* setup) {
   const int64_t cores = std::max(1u, std::thread::hardware_concurrency());
-  TaskChoice task;
-  if (!read_task_choice(flags, &task)) return 2;
-  const int64_t grid = task.grid.size;
+  if (!read_task_choice(flags, &setup->task)) return false;
+  const TaskChoice& task = setup->task;
+  setup->grid = task.grid.size;
   // Each run is told its task as train records it: the map by its absolute path (or built-in name)
   // and CRC, so every seed trains on the same map from any directory.
-  std::vector<std::string> task_flags = {"--grid", std::to_string(grid)};
+  setup->task_flags = {"--grid", std::to_string(setup->grid)};
   if (task.kind != TaskKind::kGrid) {
-    task_flags = {"--task", task_name(task.kind), "--map", task.map_source};
-    task_flags.insert(task_flags.end(), {"--map-crc32", crc32_text(task.map_crc32).text,
-                                         "--views-crc32", crc32_text(task.views_crc32).text});
+    setup->task_flags = {"--task", task_name(task.kind), "--map", task.map_source};
+    setup->task_flags.insert(setup->task_flags.end(),
+                             {"--map-crc32", crc32_text(task.map_crc32).text, "--views-crc32",
+                              crc32_text(task.views_crc32).text});
   }
-  if (!flags.integer("seeds", 1, 1000, 3, &seeds) ||
-      !flags.integer("epochs", 1, 10000000, 1000, &epochs) ||
-      !flags.integer("steps-per-epoch", 1, 100000000, 2500, &steps) ||
-      !flags.integer("jobs", 1, 256, cores, &jobs) ||
-      !flags.integer("threads", 1, 64, 1, &threads)) {
-    return 2;
+  if (!flags.integer("seeds", 1, 1000, 3, &setup->seeds) ||
+      !flags.integer("epochs", 1, 10000000, 1000, &setup->epochs) ||
+      !flags.integer("steps-per-epoch", 1, 100000000, 2500, &setup->steps) ||
+      !flags.integer("jobs", 1, 256, cores, &setup->jobs) ||
+      !flags.integer("threads", 1, 64, 1, &setup->threads)) {
+    return false;
   }
   if (!flags.has("out")) {
     std::fprintf(stderr, "%s: --out DIR is required\n", kCommand);
-    return 2;
+    return false;
   }
-  const bool emit = flags.has("emit-commands") || flags.has("emit-slurm");
   if (flags.has("emit-commands") && flags.has("emit-slurm")) {
     flags.error("emit-slurm", "and --emit-commands: choose one");
-    return 2;
+    return false;
   }
   if (flags.has("emit-slurm") && flags.text("emit-slurm", "").empty()) {
     flags.error("emit-slurm", "needs a file name");
-    return 2;
+    return false;
   }
-  // Absolute, so the emitted lines run from any directory and on hosts sharing the filesystem.
-  const std::string dir = absolute_path(flags.text("out", ""));
-  // Pass-through flags, checked now by the same parser train uses, so a typo fails here once
-  // instead of in every run.
-  std::vector<std::string> pass_through;
+  setup->emit = flags.has("emit-commands") || flags.has("emit-slurm");
+  setup->slurm_path = flags.text("emit-slurm", "");
+  setup->reuse = !flags.has("no-reuse");
+  setup->dir = absolute_path(flags.text("out", ""));
+  // Pass-through flags, checked in plan_runs by the same parser train uses, so a typo fails here
+  // once instead of in every run.
   for (const auto& [name, value] : flags.given()) {
     if (listed(kOwnFlags, std::size(kOwnFlags), name)) continue;
-    pass_through.push_back("--" + name);
-    pass_through.push_back(value);
+    setup->pass_through.push_back("--" + name);
+    setup->pass_through.push_back(value);
   }
+  return true;
+}
+
+// Parse: false with *code the exit code when the command ends here (help or bad usage).
+bool parse_experiment(int argc, char** argv, ExperimentSetup* setup, int* code) {
+  const std::vector<FlagSpec> specs = experiment_flag_specs();
+  if (!read_figure(argc, argv, specs, setup, code)) return false;
+  Flags flags(kCommand, specs);
+  *code = 2;
+  if (!flags.parse(argc - 1, argv + 1)) return false;
+  if (flags.help_requested()) {
+    flags.print_help(stdout, kUsage, kSummary);
+    *code = 0;
+    return false;
+  }
+  return read_setup_flags(flags, setup);
+}
+
+// Every curve's seeds as train command lines; false when train's parser refuses one.
+bool plan_runs(const ExperimentSetup& setup, std::vector<ExperimentRun>* runs) {
   const std::string exe = self_path();
-  std::vector<ExperimentRun> runs;
-  for (const CurveSpec& curve : curves) {
-    for (int seed = 1; seed <= seeds; ++seed) {
+  for (const CurveSpec& curve : setup.curves) {
+    for (int seed = 1; seed <= setup.seeds; ++seed) {
       ExperimentRun run;
       run.curve = curve.name;
       run.seed = seed;
-      run.dir = curve_run_dir(dir, curve.name, seed);
+      run.dir = curve_run_dir(setup.dir, curve.name, seed);
       run.argv = {exe, "train"};
-      run.argv.insert(run.argv.end(), task_flags.begin(), task_flags.end());
-      run.argv.insert(run.argv.end(), {"--epochs", std::to_string(epochs), "--steps-per-epoch",
-                                       std::to_string(steps), "--seed", std::to_string(seed)});
+      run.argv.insert(run.argv.end(), setup.task_flags.begin(), setup.task_flags.end());
+      run.argv.insert(run.argv.end(),
+                      {"--epochs", std::to_string(setup.epochs), "--steps-per-epoch",
+                       std::to_string(setup.steps), "--seed", std::to_string(seed)});
       run.argv.insert(run.argv.end(), curve.flags.begin(), curve.flags.end());
-      run.argv.insert(run.argv.end(), pass_through.begin(), pass_through.end());
+      run.argv.insert(run.argv.end(), setup.pass_through.begin(), setup.pass_through.end());
       run.argv.insert(run.argv.end(), {"--resume-or-start", "--quiet", "--out", run.dir});
-      if (!identity_of(run.argv, &run.identity)) return 2;
-      runs.push_back(std::move(run));
+      if (!identity_of(run.argv, &run.identity)) return false;
+      runs->push_back(std::move(run));
     }
   }
+  return true;
+}
 
-  // The experiment's identity; a directory made for another figure or grid is refused.
+ExperimentManifest manifest_of(const ExperimentSetup& setup) {
   ExperimentManifest manifest;
-  manifest.figure = figure;
-  manifest.grid = grid;
-  manifest.seeds = seeds;
-  manifest.epochs = epochs;
-  manifest.steps_per_epoch = steps;
-  if (task.kind != TaskKind::kGrid) {
+  manifest.figure = setup.figure;
+  manifest.grid = setup.grid;
+  manifest.seeds = setup.seeds;
+  manifest.epochs = setup.epochs;
+  manifest.steps_per_epoch = setup.steps;
+  if (setup.task.kind != TaskKind::kGrid) {
     manifest.grid = 0;
-    manifest.task = task_name(task.kind);
-    manifest.map = task.map_source;
-    manifest.map_crc32 = crc32_text(task.map_crc32).text;
+    manifest.task = task_name(setup.task.kind);
+    manifest.map = setup.task.map_source;
+    manifest.map_crc32 = crc32_text(setup.task.map_crc32).text;
   }
+  return manifest;
+}
+
+// DIR made or checked (a directory made for another figure or task is refused), its manifest
+// written and each run's reuse resolved. Returns 0, or the exit code after the error.
+int prepare_directory(const ExperimentSetup& setup, std::vector<ExperimentRun>* runs) {
+  const std::string& dir = setup.dir;
+  const ExperimentManifest manifest = manifest_of(setup);
   ExperimentManifest old;
   std::string error;
   if (path_exists(manifest_file(dir)) && read_manifest(dir, &old, &error) &&
-      (old.figure != figure || old.grid != manifest.grid || old.task != manifest.task ||
-       old.map_crc32 != manifest.map_crc32 || old.steps_per_epoch != steps)) {
+      (old.figure != manifest.figure || old.grid != manifest.grid || old.task != manifest.task ||
+       old.map_crc32 != manifest.map_crc32 || old.steps_per_epoch != manifest.steps_per_epoch)) {
     std::fprintf(stderr,
                  "%s: --out %s holds %s on %s with %lld steps per epoch; use another "
                  "directory\n",
@@ -343,7 +261,7 @@ int experiment_main(int argc, char** argv) {
                  static_cast<long long>(old.steps_per_epoch));
     return 2;
   }
-  for (const CurveSpec& curve : curves) {
+  for (const CurveSpec& curve : setup.curves) {
     if (!make_directories(dir + "/" + curve.name, &error)) {
       std::fprintf(stderr, "%s: --out %s: cannot create %s\n", kCommand, dir.c_str(),
                    error.c_str());
@@ -355,26 +273,32 @@ int experiment_main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\n", kCommand, written.message());
     return 1;
   }
-  for (ExperimentRun& run : runs)
-    resolve_reuse(dir, !flags.has("no-reuse"), emit ? stderr : stdout, &run);
-  if (!write_reuse_list(dir, runs)) {
+  for (ExperimentRun& run : *runs)
+    resolve_reuse(dir, setup.reuse, setup.emit ? stderr : stdout, &run);
+  if (!write_reuse_list(dir, *runs)) {
     std::fprintf(stderr, "%s: cannot write %s/reused.txt\n", kCommand, dir.c_str());
     return 1;
   }
-  if (emit) {
-    const std::string job = task.kind == TaskKind::kGrid ? std::to_string(grid)
-                                                         : std::string(task_name(task.kind)) + "-" +
-                                                               crc32_text(task.map_crc32).text;
-    return emit_commands(dir, "rlshape-" + figure + "-" + job, runs, epochs,
-                         static_cast<int>(threads), flags.text("emit-slurm", ""));
-  }
+  return 0;
+}
 
+int emit(const ExperimentSetup& setup, const std::vector<ExperimentRun>& runs) {
+  const TaskChoice& task = setup.task;
+  const std::string job = task.kind == TaskKind::kGrid ? std::to_string(setup.grid)
+                                                       : std::string(task_name(task.kind)) + "-" +
+                                                             crc32_text(task.map_crc32).text;
+  return emit_commands(setup.dir, "rlshape-" + setup.figure + "-" + job, runs, setup.epochs,
+                       static_cast<int>(setup.threads), setup.slurm_path);
+}
+
+// Trains what is not finished (two runs linked to one directory run once), then collects.
+int run_and_collect(const ExperimentSetup& setup, std::vector<ExperimentRun>& runs) {
   std::vector<ExperimentRun*> pending;
-  std::set<std::string> planned;  // two runs of this experiment linked to one directory run once
+  std::set<std::string> planned;
   int skipped = 0, reused = 0;
   for (ExperimentRun& run : runs) {
     reused += run.reused_from.empty() ? 0 : 1;
-    if (finished(run, epochs)) {
+    if (run_finished(run, setup.epochs)) {
       ++skipped;
     } else if (planned.insert(absolute_path(run.reused_from.empty() ? run.dir : run.reused_from))
                    .second) {
@@ -384,17 +308,38 @@ int experiment_main(int argc, char** argv) {
   std::printf(
       "%s on %s: %zu runs (%d already finished, %d reused from other experiments), "
       "%lld at a time, in %s\n",
-      figure.c_str(), manifest_task_text(manifest).c_str(), runs.size(), skipped, reused,
-      static_cast<long long>(jobs), dir.c_str());
+      setup.figure.c_str(), manifest_task_text(manifest_of(setup)).c_str(), runs.size(), skipped,
+      reused, static_cast<long long>(setup.jobs), setup.dir.c_str());
   std::fflush(stdout);
-  const int failed = run_pending(pending, epochs, jobs);
-  const int collected = collect_experiment(dir);
-  if (g_stop) return 130;
+  const int failed = run_pending(pending, setup.epochs, setup.jobs);
+  const int collected = collect_experiment(setup.dir);
+  if (experiment_stop_requested()) return 130;
   if (failed > 0) {
     std::fprintf(stderr, "%s: %d run(s) failed; see their logs\n", kCommand, failed);
     return 1;
   }
   return collected;
+}
+
+}  // namespace
+
+int experiment_main(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "collect") == 0) {
+    if (argc != 3) {
+      std::fprintf(stderr, "usage: rlshape-sim experiment collect DIR\n");
+      return 2;
+    }
+    return collect_experiment(argv[2]);
+  }
+  if (argc >= 2 && std::strcmp(argv[1], "overview") == 0) return overview_main(argc - 1, argv + 1);
+  ExperimentSetup setup;
+  int code = 0;
+  if (!parse_experiment(argc, argv, &setup, &code)) return code;
+  std::vector<ExperimentRun> runs;
+  if (!plan_runs(setup, &runs)) return 2;
+  code = prepare_directory(setup, &runs);
+  if (code != 0) return code;
+  return setup.emit ? emit(setup, runs) : run_and_collect(setup, runs);
 }
 
 }  // namespace rls::sim
