@@ -1,6 +1,7 @@
 #include "runtime/demo_folder.h"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
@@ -229,7 +230,11 @@ Status write_demo_folder(const char* dir, const uint8_t* frames, const int32_t* 
     done += items;
   }
   RLS_RETURN_IF_ERROR(frames_file.commit());
-  return actions_file.commit();
+  const Status actions_committed = actions_file.commit();
+  // A folder with frames.npy but no actions.npy is no demonstration set, and record refuses to
+  // write over the frames.npy it left: take back the file this call made (nothing was there).
+  if (!actions_committed.ok()) ::unlink(paths.frames_path);
+  return actions_committed;
 }
 
 }  // namespace rls

@@ -17,6 +17,8 @@ if(TARGET rls_tools_common)
     LIBS rls_tools_common rls_models rls_env)
   # tools/common's file helpers and the run directory's names and lock.
   rls_add_test(tools_common_tests LABEL tools SOURCES tools_common_test.cc LIBS rls_tools_common)
+  # The file layer's fault hook (runtime/io_faults.h) and the writers and readers it guards.
+  rls_add_test(io_faults_tests LABEL tools SOURCES io_faults_unit_test.cc LIBS rls_tools_common)
 endif()
 
 if(NOT TARGET rlshape-sim)
@@ -356,3 +358,29 @@ add_test(NAME cli.gaps.scores_closed
 set_tests_properties(cli.gaps.resume_p_report cli.gaps.demos_completed cli.gaps.scores_closed
                      PROPERTIES LABELS tools TIMEOUT 300)
 set_tests_properties(cli.gaps.scores_closed PROPERTIES SKIP_RETURN_CODE 77)
+
+# Every I/O failure tried in turn (io_faults_test.py): each open, read, write, fsync, close and
+# rename of a short training run failed with EIO (two halves, odd and even N, to run side by side),
+# its writes with ENOSPC (every scores.csv row, each atomic file's first and last), the process
+# killed at points of its checkpoint writes, a resumed run's operations failed, and the same for
+# record, export and experiment collect. A malformed RLS_IO_FAULT is refused before any file.
+if(TARGET rlshape-export)
+  foreach(mode train-eio-1 train-eio-2 train-enospc train-kill train-resume record export collect)
+    add_test(NAME cli.io_faults.${mode}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/io_faults_test.py ${mode}
+                     $<TARGET_FILE:rlshape-sim> $<TARGET_FILE:rlshape-export>
+                     ${RLS_CLI_OUT}/io-faults)
+    set_tests_properties(cli.io_faults.${mode} PROPERTIES LABELS tools TIMEOUT 600)
+  endforeach()
+  # The training sweeps (about 150 runs) test the file layer, which no kernel path or sanitizer
+  # changes: the release preset runs them; the avx2, clang and asan presets leave them out.
+  set_tests_properties(cli.io_faults.train-eio-1 cli.io_faults.train-eio-2
+                       cli.io_faults.train-enospc cli.io_faults.train-kill
+                       cli.io_faults.train-resume PROPERTIES LABELS "tools;io_sweep")
+endif()
+rls_cli_test(io_faults.malformed EXIT 2 ONE_LINE_ERROR ENV RLS_IO_FAULT=7:EPERM
+             STDERR "rlshape-sim: RLS_IO_FAULT: '7:EPERM' is not N:EIO, N:ENOSPC or N:KILL"
+             ARGS "train --grid 3 --out ${RLS_CLI_OUT}/never")
+rls_cli_test(io_faults.malformed_export EXIT 2 ONE_LINE_ERROR PROGRAM rlshape-export
+             ENV RLS_IO_FAULT=0:EIO STDERR "rlshape-export: RLS_IO_FAULT: '0:EIO' is not"
+             ARGS "--from ${RLS_CLI_OUT}/never --net q --out ${RLS_CLI_OUT}/x.rlsw")

@@ -7,8 +7,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 
 #include "runtime/posix_file.h"
@@ -83,13 +81,16 @@ std::vector<std::string> directory_entries(const std::string& dir) {
 }
 
 bool read_whole_file(const std::string& path, std::vector<uint8_t>* bytes, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *error = path + ": cannot open";
+  // Through the runtime's FileReader, not a stream: its reads pass the file layer's fault hook
+  // like every other read and write of the tools.
+  FileReader reader;
+  if (!reader.open(path.c_str()).ok()) {
+    // A directory or device opens as a stream but cannot be read: the message it always had.
+    *error = path + (path_exists(path) && !file_exists(path) ? ": read error" : ": cannot open");
     return false;
   }
-  bytes->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  if (in.bad()) {
+  bytes->resize(reader.size());
+  if (!reader.read(bytes->data(), bytes->size()).ok()) {
     *error = path + ": read error";
     return false;
   }

@@ -11,6 +11,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "runtime/io_faults.h"
+
 namespace rls::sim {
 namespace {
 
@@ -70,9 +72,12 @@ RunLock::~RunLock() {
 
 bool RunLock::acquire(const std::string& run_dir, std::string* error) {
   const std::string path = RunDir(run_dir).lock_file();
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  // Through the file layer's fault hook: the lock is a file train creates, so a test that fails
+  // each of a run's operations in turn fails this one too.
+  const int injected = io_faults::before(io_faults::Op::kOpen, path.c_str());
+  fd_ = injected != 0 ? -1 : ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) {
-    *error = "cannot create " + path + ": " + std::strerror(errno);
+    *error = "cannot create " + path + ": " + std::strerror(injected != 0 ? injected : errno);
     return false;
   }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -56,13 +55,6 @@ PlotText experiment_text(const ExperimentManifest& m, bool with_figure) {
   return text;
 }
 
-bool write_atomically(const std::string& path, const std::string& body) {
-  std::ofstream out(path + ".tmp");
-  out << body;
-  out.close();
-  return out && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
-}
-
 }  // namespace
 
 int collect_experiment(const std::string& dir) {
@@ -78,10 +70,14 @@ int collect_experiment(const std::string& dir) {
   const std::vector<PlotSeries> series = experiment_series(dir, m, &csv, &curves_with_data);
   const std::string csv_path = dir + "/" + m.figure + ".csv";
   const std::string svg_path = dir + "/" + m.figure + ".svg";
-  if (!write_atomically(csv_path, csv.str()) ||
-      !write_atomically(svg_path, render_svg_plot(experiment_text(m, true), series))) {
-    std::fprintf(stderr, "%s collect: cannot write %s or %s\n", kCommand, csv_path.c_str(),
-                 svg_path.c_str());
+  // Through the runtime's atomic writer (an ofstream's failed write left its .tmp behind and said
+  // neither which file nor why): the error names the file and the system's reason.
+  Status status = write_text_atomically(csv_path, csv.str());
+  if (status.ok()) {
+    status = write_text_atomically(svg_path, render_svg_plot(experiment_text(m, true), series));
+  }
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s collect: %s\n", kCommand, status.message());
     return 1;
   }
   // Which runs the table still lacks, so a sweep run elsewhere (parallel, Slurm) can be checked.
@@ -187,8 +183,9 @@ int overview_main(int argc, char** argv) {
   }
   const std::string title = figure_title(experiments[0].first.figure) + " (" + steps +
                             " steps per epoch; line: mean over seeds, band: min to max)";
-  if (!write_atomically(out, render_svg_panels(title, panels))) {
-    std::fprintf(stderr, "%s overview: cannot write %s\n", kCommand, out.c_str());
+  const Status status = write_text_atomically(out, render_svg_panels(title, panels));
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s overview: %s\n", kCommand, status.message());
     return 1;
   }
   std::printf("%s: %zu grid(s) side by side in %s\n", experiments[0].first.figure.c_str(),

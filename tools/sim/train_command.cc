@@ -52,8 +52,19 @@ extern "C" void on_stop_signal(int) {
   g_stop = 1;
 }
 
+// A run file's temporary ("checkpoint.tmp", "args.tmp", ...): what a process killed while writing
+// that file leaves. It is never read, and the next write of the file truncates it.
+bool is_leftover_temporary(const char* name) {
+  const size_t length = std::strlen(name);
+  if (length <= 4 || std::strcmp(name + length - 4, ".tmp") != 0) return false;
+  const std::string stem(name, length - 4);
+  return RunDir::is_pre_checkpoint_file(stem) || stem == "checkpoint";
+}
+
 // Whether `path` may hold a new run: missing, empty, or (with `allow_stale`) holding only the files
-// of a run that stopped before its first checkpoint, which cannot be resumed.
+// of a run that stopped before its first checkpoint, which cannot be resumed. Those include the
+// temporaries of a process killed while writing its args or its first checkpoint: without them
+// here, --resume-or-start refused the folder such a kill left, though it holds nothing to resume.
 bool directory_is_free(const std::string& path, bool allow_stale, bool* exists) {
   struct stat info;
   *exists = ::stat(path.c_str(), &info) == 0;
@@ -65,7 +76,7 @@ bool directory_is_free(const std::string& path, bool allow_stale, bool* exists) 
   while (dirent* entry = ::readdir(dir)) {
     const char* name = entry->d_name;
     if (std::strcmp(name, ".") == 0 || std::strcmp(name, "..") == 0) continue;
-    if (!allow_stale || !RunDir::is_pre_checkpoint_file(name)) {
+    if (!allow_stale || !(RunDir::is_pre_checkpoint_file(name) || is_leftover_temporary(name))) {
       free = false;
       break;
     }
@@ -76,9 +87,9 @@ bool directory_is_free(const std::string& path, bool allow_stale, bool* exists) 
 
 // The run's flags, one "name=value" a line, so --resume can take them back; `recorded` replaces
 // or adds flags whose values the run settled (the demonstrations' folder, pairs and CRCs).
-bool save_arguments(const Flags& flags,
-                    const std::vector<std::pair<std::string, std::string>>& recorded,
-                    const std::string& path) {
+Status save_arguments(const Flags& flags,
+                      const std::vector<std::pair<std::string, std::string>>& recorded,
+                      const std::string& path) {
   std::string text;
   for (const auto& [name, value] : flags.given()) {
     bool replaced = false;
@@ -92,7 +103,7 @@ bool save_arguments(const Flags& flags,
   }
   for (const auto& [name, value] : recorded)
     text += name + '=' + value + '\n';
-  return write_text_atomically(path, text).ok();
+  return write_text_atomically(path, text);
 }
 
 // Rebuilds argv from the saved arguments plus those given now (which win: e.g. more --epochs).
@@ -170,17 +181,31 @@ Status write_checkpoint(const char* path, const models::Agent& agent,
 }
 
 // Keeps the rows of epochs 1..epochs of an existing scores.csv (a resumed run rewrites later ones).
-bool truncate_scores(const std::string& path, int64_t epochs) {
-  std::ifstream in(path);
-  std::string line;
-  std::string kept;
+// Each row is on the disk before the checkpoint of its epoch (train_main syncs it first), so a
+// file with fewer whole rows than the checkpoint's epochs was damaged outside the run: refused,
+// since resuming would leave those epochs out of the scores for good.
+Status truncate_scores(const std::string& path, int64_t epochs) {
+  std::vector<uint8_t> bytes;
+  std::string error;
+  if (!read_whole_file(path, &bytes, &error)) {
+    return Status::Error(StatusCode::kIoError, "%s", error.c_str());
+  }
+  size_t kept = 0;
   int64_t rows = -1;  // the header is row 0
-  while (std::getline(in, line) && rows < epochs) {
-    kept += line + "\n";
+  while (rows < epochs) {
+    const uint8_t* end =
+        static_cast<const uint8_t*>(std::memchr(bytes.data() + kept, '\n', bytes.size() - kept));
+    if (end == nullptr) break;  // only whole lines count: a torn last row is dropped
+    kept = static_cast<size_t>(end - bytes.data()) + 1;
     ++rows;
   }
-  in.close();
-  return write_text_atomically(path, kept).ok();
+  if (rows < epochs) {
+    return Status::Error(
+        StatusCode::kDataLoss, "%s holds %lld whole rows, but the checkpoint is after epoch %lld",
+        path.c_str(), static_cast<long long>(rows < 0 ? 0 : rows), static_cast<long long>(epochs));
+  }
+  if (kept == bytes.size()) return Status::Ok();  // nothing to drop: the file stays as it is
+  return write_file_atomically(path, bytes.data(), kept);
 }
 
 }  // namespace
@@ -265,6 +290,7 @@ int train_main(int argc, char** argv) {
   }
   // Held until the process ends: a second train of the same run (another experiment, a requeued
   // task whose first copy still runs) stops here instead of writing over this one's files.
+  Status status;
   RunLock lock;
   std::string lock_error;
   if (!lock.acquire(out_dir, &lock_error)) {
@@ -284,13 +310,17 @@ int train_main(int argc, char** argv) {
     if (!check_run_demos(kCommand, flags, options, &demos)) return 2;
     recorded = demo_arguments(demos);
   }
-  if (!options.resume && !save_arguments(flags, recorded, args_path)) {
-    std::fprintf(stderr, "%s: cannot write %s\n", kCommand, args_path.c_str());
-    return 1;
+  if (!options.resume) {
+    status = save_arguments(flags, recorded, args_path);
+    if (!status.ok()) {
+      std::fprintf(stderr, "%s: cannot write %s: %s\n", kCommand, args_path.c_str(),
+                   status.message());
+      return 1;
+    }
   }
 
   auto task = std::make_unique<Task>();
-  Status status = task->create(options.task);
+  status = task->create(options.task);
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 2;
@@ -350,8 +380,10 @@ int train_main(int argc, char** argv) {
       std::fprintf(stderr, "%s: --resume: %s\n", kCommand, status.message());
       return 1;
     }
-    if (!truncate_scores(scores_path, run.protocol.epoch)) {
-      std::fprintf(stderr, "%s: cannot rewrite %s\n", kCommand, scores_path.c_str());
+    status = truncate_scores(scores_path, run.protocol.epoch);
+    if (!status.ok()) {
+      std::fprintf(stderr, "%s: --resume: cannot rewrite %s: %s\n", kCommand, scores_path.c_str(),
+                   status.message());
       return 1;
     }
     // P was trained by the run's first process, not this one: its report comes back from the
@@ -361,29 +393,24 @@ int train_main(int argc, char** argv) {
     }
   }
 
-  // The one owner of scores.csv: every return below closes it.
-  std::unique_ptr<std::FILE, decltype(&std::fclose)> scores_file(
-      std::fopen(scores_path.c_str(), options.resume ? "a" : "w"), &std::fclose);
-  std::FILE* const scores = scores_file.get();
-  if (scores == nullptr) {
+  // The one owner of scores.csv: every return below closes it. Through the runtime's file layer
+  // (not stdio, whose write errors it ignored: a row lost to a full disk went unnoticed, and the
+  // checkpoint after it made the loss permanent), one write call per row, with no buffer to
+  // allocate after startup.
+  AppendFileWriter scores;
+  status = scores.open(scores_path.c_str(), options.resume ? AppendFileWriter::Mode::kAppend
+                                                           : AppendFileWriter::Mode::kTruncate);
+  if (status.ok() && !options.resume) {
+    static constexpr char kHeader[] =
+        "epoch,test_success,score,env_steps,grad_steps,target_updates,mean_loss,epsilon,"
+        "seconds\n";
+    status = scores.write(kHeader, sizeof(kHeader) - 1);
+  }
+  if (!status.ok()) {
     std::fprintf(stderr, "%s: cannot write %s: %s\n", kCommand, scores_path.c_str(),
-                 std::strerror(errno));
+                 status.message());
     return 1;
   }
-  // stdio allocates a stream's buffer on its first write, which for a resumed run (nothing to
-  // write before the first row) came after startup: give it one that lives as long as the stream
-  // (static: it outlives the stream whichever return closes it).
-  static char scores_buffer[BUFSIZ];
-  if (std::setvbuf(scores, scores_buffer, _IOFBF, sizeof(scores_buffer)) != 0) {
-    std::fprintf(stderr, "%s: cannot buffer %s\n", kCommand, scores_path.c_str());
-    return 1;
-  }
-  if (!options.resume) {
-    std::fprintf(scores,
-                 "epoch,test_success,score,env_steps,grad_steps,target_updates,mean_loss,epsilon,"
-                 "seconds\n");
-  }
-  std::fflush(scores);
   if (!options.quiet) {
     std::printf(
         "rlshape-sim train: %s, shaping %s, target update %s, %lld epochs of "
@@ -464,13 +491,22 @@ int train_main(int argc, char** argv) {
     const auto now = std::chrono::steady_clock::now();
     const double seconds = std::chrono::duration<double>(now - epoch_started).count();
     epoch_started = now;
-    std::fprintf(
-        scores, "%lld,%d,%lld,%lld,%lld,%lld,%.6g,%.4f,%.3f\n",
+    char row[512];
+    const int length = std::snprintf(
+        row, sizeof(row), "%lld,%d,%lld,%lld,%lld,%lld,%.6g,%.4f,%.3f\n",
         static_cast<long long>(result.epoch), result.test_success ? 1 : 0,
         static_cast<long long>(result.score), static_cast<long long>(result.env_steps),
         static_cast<long long>(result.grad_steps), static_cast<long long>(result.target_updates),
         static_cast<double>(result.mean_loss), static_cast<double>(result.epsilon), seconds);
-    std::fflush(scores);
+    // The row is synced before the checkpoint of its epoch is written: after a crash (or a lost
+    // write-back) the checkpoint is never ahead of the scores, which --resume relies on.
+    status = scores.write(row, static_cast<size_t>(length));
+    if (status.ok()) status = scores.sync();
+    if (!status.ok()) {
+      std::fprintf(stderr, "%s: cannot write %s: %s\n", kCommand, scores_path.c_str(),
+                   status.message());
+      return 1;
+    }
     status = write_checkpoint(checkpoint_file, *agent, run.protocol, task_fields, task_field_count);
     if (!status.ok()) {
       std::fprintf(stderr, "%s: checkpoint: %s\n", kCommand, status.message());
@@ -500,7 +536,12 @@ int train_main(int argc, char** argv) {
   run.high_water = arena.high_water();
   run.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  scores_file.reset();  // scores.csv closed before the summary is written
+  status = scores.close();  // scores.csv closed before the summary is written
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s: cannot write %s: %s\n", kCommand, scores_path.c_str(),
+                 status.message());
+    return 1;
+  }
   kernels::set_parallel_runner(nullptr);
   if (!write_summary(summary_path, run)) {
     std::fprintf(stderr, "%s: cannot write %s\n", kCommand, summary_path.c_str());
