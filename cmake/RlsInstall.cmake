@@ -41,6 +41,9 @@ endforeach()
 if(RLS_SANITIZE)
   target_link_options(rls_runtime INTERFACE -fsanitize=address,undefined)
 endif()
+if(RLS_TSAN)
+  target_link_options(rls_runtime INTERFACE -fsanitize=thread)
+endif()
 
 install(TARGETS ${rls_installed} EXPORT rlshapeTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

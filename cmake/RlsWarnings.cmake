@@ -11,6 +11,17 @@ if(RLS_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(RLS_TSAN)
+  # TSan and ASan cannot share a process. Frame pointers give both stacks of a report in full;
+  # the preset's RelWithDebInfo (-O2 -g) keeps the line numbers and the instrumented runs short.
+  # The heap guard counts through the sanitizer's malloc hook here too (runtime/heap_guard.cc).
+  if(RLS_SANITIZE)
+    message(FATAL_ERROR "RLS_TSAN and RLS_SANITIZE cannot be on in the same build")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
 function(rls_target_defaults target)
   target_compile_options(${target} PRIVATE ${RLS_WARNING_FLAGS})
 endfunction()

@@ -1,6 +1,7 @@
-// Two ways to count, because sanitizers own the allocator: under ASan/UBSan we register the
-// sanitizer's malloc hook (every operator new ends in it); otherwise we replace operator new/delete
-// and the malloc family and forward to glibc's __libc_* entry points.
+// Two ways to count, because sanitizers own the allocator: under ASan/UBSan or TSan we register
+// the sanitizer's malloc hook (every operator new ends in it); otherwise we replace operator
+// new/delete and the malloc family and forward to glibc's __libc_* entry points. A replaced malloc
+// under TSan would shadow its interceptor and crash the runtime while it starts.
 #include "runtime/heap_guard.h"
 
 #include <atomic>
@@ -8,10 +9,10 @@
 #include <cstdlib>
 #include <new>
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define RLS_HEAP_GUARD_HOOKS 1
 #elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
 #define RLS_HEAP_GUARD_HOOKS 1
 #endif
 #endif
@@ -56,8 +57,9 @@ bool active() {
 
 // Declared here rather than through <sanitizer/allocator_interface.h>, which GCC does not ship;
 // both GCC's and Clang's sanitizer runtimes export it.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, size_t), void (*free_hook)(const volatile void*));
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             size_t),
+                                                         void (*free_hook)(const volatile void*));
 
 namespace {
 void on_malloc(const volatile void*, size_t) {

@@ -13,15 +13,19 @@ namespace {
 
 struct Work {
   std::atomic<int> calls{0};
+  // Each worker writes only its own slot, so plain ints; run() returning orders them before the
+  // caller's reads.
   int seen[ThreadPool::kMaxThreads] = {};
-  int count_reported = 0;
+  // Every worker writes it: atomic, or the workers race with each other. Relaxed is enough, as
+  // run() orders the stores before the caller's read.
+  std::atomic<int> count_reported{0};
 };
 
 void record(void* context, int worker, int worker_count) {
   Work* work = static_cast<Work*>(context);
   work->calls.fetch_add(1);
   work->seen[worker] += 1;
-  work->count_reported = worker_count;
+  work->count_reported.store(worker_count, std::memory_order_relaxed);
 }
 
 TEST(ThreadPool, EveryWorkerRunsOncePerRun) {
@@ -31,8 +35,9 @@ TEST(ThreadPool, EveryWorkerRunsOncePerRun) {
     Work work;
     pool.run(record, &work);
     EXPECT_EQ(work.calls.load(), 3);
-    for (int w = 0; w < 3; ++w) EXPECT_EQ(work.seen[w], 1);
-    EXPECT_EQ(work.count_reported, 3);
+    for (int w = 0; w < 3; ++w)
+      EXPECT_EQ(work.seen[w], 1);
+    EXPECT_EQ(work.count_reported.load(), 3);
   }
 }
 
@@ -77,7 +82,7 @@ TEST(ParallelRun, NullRunnerRunsInline) {
   Work work;
   parallel_run(nullptr, record, &work);
   EXPECT_EQ(work.calls.load(), 1);
-  EXPECT_EQ(work.count_reported, 1);
+  EXPECT_EQ(work.count_reported.load(), 1);
 }
 
 }  // namespace
