@@ -13,7 +13,9 @@ add_library(rls_kernels STATIC
   elementwise.cc
   elementwise_scalar.cc
   quantize.cc
+  quantize_scalar.cc
   direct.cc
+  direct_s8_scalar.cc
   direct_f32_scalar.cc
   direct_s16.cc
   direct_s16_scalar.cc
@@ -53,7 +55,16 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^cortex-m(4|7|33|35p|55|85)$")
   # enables them (__ARM_FEATURE_DSP). -O2 whatever the build type: at the firmware's -Os GCC
   # spills the tile's accumulators to the stack (about 2.5x the instructions).
   target_sources(rls_kernels PRIVATE direct_cortexm_dsp.cc)
-  # quantize.cc likewise: its per-frame int16 quantisation is 0.6 M instructions at -Os.
-  set_source_files_properties(direct_cortexm_dsp.cc quantize.cc PROPERTIES COMPILE_OPTIONS "-O2")
+  # quantize_scalar.cc likewise: its per-frame int16 quantisation is 0.6 M instructions at -Os.
+  set_source_files_properties(direct_cortexm_dsp.cc quantize_scalar.cc PROPERTIES COMPILE_OPTIONS
+                              "-O2")
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_CORTEXM_DSP_KERNELS=1)
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "^cortex-m(55|85)$")
+    # Helium (MVE with floating point: -mcpu=cortex-m55 enables it, __ARM_FEATURE_MVE 3), the
+    # cortexm-mve path; -O2 as above.
+    set(RLS_MVE_SOURCES direct_s16_cortexm_mve.cc quantize_cortexm_mve.cc)
+    target_sources(rls_kernels PRIVATE ${RLS_MVE_SOURCES})
+    set_source_files_properties(${RLS_MVE_SOURCES} PROPERTIES COMPILE_OPTIONS "-O2")
+    target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_CORTEXM_MVE_KERNELS=1)
+  endif()
 endif()

@@ -26,20 +26,11 @@
 #include "kernels/gemm_internal.h"
 #include "kernels/im2col.h"
 #include "kernels/kernel_path.h"
+#include "kernels/work_share.h"
 #include "runtime/parallel.h"
 
 namespace rls::kernels {
 namespace internal {
-namespace {
-
-// [begin, end) of `units` for worker w of n.
-void share(int units, int worker, int workers, int* begin, int* end) {
-  *begin = static_cast<int>(static_cast<int64_t>(units) * worker / workers);
-  *end = static_cast<int>(static_cast<int64_t>(units) * (worker + 1) / workers);
-}
-
-}  // namespace
-
 void ConvJob::run_gemm(int worker, const GemmShape& g, const float* a, const float* b, float* c,
                        const GemmEpilogue& e) {
   // Cannot fail after the checks in the entry points; kept as a flag, not a crash.
@@ -52,10 +43,10 @@ void conv2d_forward_task(void* context, int worker, int) {
   const Conv2dShape& s = *job.shape;
   if (worker >= job.plan.workers) return;
   const int rows = conv2d_rows(s);
-  int begin, end;
-  share((rows + kConvRowUnit - 1) / kConvRowUnit, worker, job.plan.workers, &begin, &end);
-  begin *= kConvRowUnit;
-  end = end * kConvRowUnit < rows ? end * kConvRowUnit : rows;
+  const Share<int> units =
+      equal_share((rows + kConvRowUnit - 1) / kConvRowUnit, worker, job.plan.workers);
+  const int begin = units.begin * kConvRowUnit;
+  const int end = units.end * kConvRowUnit < rows ? units.end * kConvRowUnit : rows;
   GemmEpilogue e;
   e.bias = job.bias;
   e.relu = job.relu;
@@ -72,8 +63,8 @@ void conv2d_backward_data_task(void* context, int worker, int) {
   ConvJob& job = *static_cast<ConvJob*>(context);
   const Conv2dShape& s = *job.shape;
   if (worker >= job.plan.workers) return;
-  int b0, b1;
-  share(s.batch, worker, job.plan.workers, &b0, &b1);
+  const Share<int> images = equal_share(s.batch, worker, job.plan.workers);
+  const int b0 = images.begin, b1 = images.end;
   if (b0 >= b1) return;
   const ptrdiff_t image = static_cast<ptrdiff_t>(s.in_h) * s.in_w * s.in_c;
   float* grad_input = job.out;
@@ -98,8 +89,8 @@ void backward_filter_group(ConvJob& job, int worker, int group) {
   const Conv2dShape& s = *job.shape;
   const int rows = conv2d_rows(s);
   const int chunks = (rows + job.plan.chunk - 1) / job.plan.chunk;
-  int c0, c1;
-  share(chunks, group, job.plan.groups, &c0, &c1);
+  const Share<int> own = equal_share(chunks, group, job.plan.groups);
+  const int c0 = own.begin, c1 = own.end;
   float* partial = job.partial(group);
   for (int c = c0; c < c1; ++c) {
     const int r0 = c * job.plan.chunk;
@@ -123,9 +114,8 @@ void backward_filter_task(void* context, int worker, int) {
 void combine_task(void* context, int worker, int workers) {
   const ConvJob& job = *static_cast<const ConvJob*>(context);
   const Conv2dShape& s = *job.shape;
-  int oc0, oc1;
-  share(s.out_c, worker, workers, &oc0, &oc1);
-  for (int oc = oc0; oc < oc1; ++oc) {
+  const Share<int> channels = equal_share(s.out_c, worker, workers);
+  for (int oc = channels.begin; oc < channels.end; ++oc) {
     float* dst = job.out + static_cast<ptrdiff_t>(oc) * s.patch();
     const float* first = job.partial(0) + oc;
     for (int j = 0; j < s.patch(); ++j)

@@ -1,8 +1,9 @@
 // The int16-activation layers (kernels/direct_s16.h): argument checks, scratch queries and the
-// choice of path. The host SIMD paths share one driver: per output pixel, gather the patch's kh
-// contiguous runs into a contiguous int16 row of scratch, then one int16 x int8 GEMV micro-kernel
-// over the output channels (the same micro-kernel runs the dense layers on the input row in
-// place). The Cortex-M DSP path has its own loops (direct_cortexm_dsp.cc).
+// choice of path, and the host SIMD paths' one portable driver (the table's s16_conv2d and
+// s16_dense entries there): per output pixel, gather the patch's kh contiguous runs into a
+// contiguous int16 row of scratch, then the path's int16 x int8 GEMV micro-kernel over the output
+// channels (the same micro-kernel runs the dense layers on the input row in place). The Cortex-M
+// DSP path has its own loops (direct_cortexm_dsp.cc).
 #include <cstring>
 
 #include "kernels/direct_s16.h"
@@ -12,8 +13,6 @@
 
 namespace rls::kernels {
 namespace {
-
-using GemvFn = void (*)(int rows, int k, const int16_t* x, const int8_t* w, int32_t* sum);
 
 // Output channels per GEMV call: the int32 sums live on the stack.
 constexpr int kRowsPerCall = 64;
@@ -57,9 +56,15 @@ void copy_run(int16_t* dst, const int16_t* src, int n) {
     dst[i] = src[i];
 }
 
-void conv_gathered(GemvFn gemv, const Conv2dShape& s, const int16_t* input, float input_scale,
-                   const int8_t* weights, const float* w_scales, const float* bias, bool relu,
-                   float* output, int16_t* patch) {
+}  // namespace
+
+namespace internal {
+
+bool s16_conv2d_gathered(const Conv2dShape& s, const int16_t* input, float input_scale,
+                         const int8_t* weights, const float* w_scales, const float* bias, bool relu,
+                         float* output, void* scratch, size_t) {
+  const S16s8GemvFn gemv = kernel_table().s16s8_gemv.fn;
+  int16_t* patch = static_cast<int16_t*>(scratch);
   const int out_h = s.out_h(), out_w = s.out_w();
   const int run = s.kernel_w * s.in_c;
   const int k = s.patch();
@@ -81,9 +86,26 @@ void conv_gathered(GemvFn gemv, const Conv2dShape& s, const int16_t* input, floa
         }
       }
   }
+  return true;
 }
 
-}  // namespace
+bool s16_dense_gathered(int batch, int in, int out, const int16_t* x, float x_scale,
+                        const int8_t* weights, const float* w_scales, const float* bias, bool relu,
+                        float* y, void*, size_t) {
+  const S16s8GemvFn gemv = kernel_table().s16s8_gemv.fn;
+  int32_t sums[kRowsPerCall];
+  for (int b = 0; b < batch; ++b) {
+    const int16_t* row = x + static_cast<size_t>(b) * in;
+    for (int o = 0; o < out; o += kRowsPerCall) {
+      const int rows = out - o < kRowsPerCall ? out - o : kRowsPerCall;
+      gemv(rows, in, row, weights + static_cast<size_t>(o) * in, sums);
+      apply(rows, sums, x_scale, w_scales, bias, o, relu, y + static_cast<size_t>(b) * out);
+    }
+  }
+  return true;
+}
+
+}  // namespace internal
 
 size_t s16_conv2d_direct_scratch_bytes(const Conv2dShape& shape) {
   // Host paths: one gathered patch (2 B a value). DSP: four channels' weights widened to int16.
@@ -110,16 +132,8 @@ Status s16_conv2d_direct(const Conv2dShape& s, const int16_t* input, float input
   }
   RLS_RETURN_IF_ERROR(check_scratch("s16 direct conv2d", scratch, scratch_bytes,
                                     s16_conv2d_direct_scratch_bytes(s)));
-  const KernelTable& table = kernel_table();
-  if (table.s16_conv2d_layer.fn != nullptr &&
-      table.s16_conv2d_layer.fn(s, input, input_scale, weights, w_scales, bias, relu, output,
-                                scratch, scratch_bytes)) {
-    return Status::Ok();
-  }
-  if (const GemvFn gemv = table.s16s8_gemv.fn) {
-    conv_gathered(gemv, s, input, input_scale, weights, w_scales, bias, relu, output,
-                  static_cast<int16_t*>(scratch));
-  } else {
+  if (!kernel_table().s16_conv2d.fn(s, input, input_scale, weights, w_scales, bias, relu, output,
+                                    scratch, scratch_bytes)) {
     s16_conv2d_direct_reference(s, input, input_scale, weights, w_scales, bias, relu, output);
   }
   return Status::Ok();
@@ -137,25 +151,9 @@ Status s16_dense_direct(int batch, int in, int out, const int16_t* x, float x_sc
   }
   RLS_RETURN_IF_ERROR(check_scratch("s16_dense_direct", scratch, scratch_bytes,
                                     s16_dense_direct_scratch_bytes(in, out)));
-  const KernelTable& table = kernel_table();
-  if (table.s16_dense_layer.fn != nullptr &&
-      table.s16_dense_layer.fn(batch, in, out, x, x_scale, weights, w_scales, bias, relu, y,
-                               scratch, scratch_bytes)) {
-    return Status::Ok();
-  }
-  const GemvFn gemv = table.s16s8_gemv.fn;
-  if (gemv == nullptr) {
+  if (!kernel_table().s16_dense.fn(batch, in, out, x, x_scale, weights, w_scales, bias, relu, y,
+                                   scratch, scratch_bytes)) {
     s16_dense_direct_reference(batch, in, out, x, x_scale, weights, w_scales, bias, relu, y);
-    return Status::Ok();
-  }
-  int32_t sums[kRowsPerCall];
-  for (int b = 0; b < batch; ++b) {
-    const int16_t* row = x + static_cast<size_t>(b) * in;
-    for (int o = 0; o < out; o += kRowsPerCall) {
-      const int rows = out - o < kRowsPerCall ? out - o : kRowsPerCall;
-      gemv(rows, in, row, weights + static_cast<size_t>(o) * in, sums);
-      apply(rows, sums, x_scale, w_scales, bias, o, relu, y + static_cast<size_t>(b) * out);
-    }
   }
   return Status::Ok();
 }

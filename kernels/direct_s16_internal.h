@@ -23,6 +23,24 @@ void s16s8_gemv_avx2(int rows, int k, const int16_t* x, const int8_t* w, int32_t
 void s16s8_gemv_avx512_vnni(int rows, int k, const int16_t* x, const int8_t* w, int32_t* sum);
 void s16s8_gemv_neon(int rows, int k, const int16_t* x, const int8_t* w, int32_t* sum);
 
+// The whole layers as the kernel table's s16_conv2d and s16_dense entries, on arguments
+// direct_s16.cc has validated (true: they took the layer).
+// Host SIMD paths (direct_s16.cc): per output pixel the patch gathered into a contiguous row of
+// scratch, then the active path's s16s8_gemv over the output channels (dense layers: on the
+// input row in place).
+bool s16_conv2d_gathered(const Conv2dShape& shape, const int16_t* input, float input_scale,
+                         const int8_t* weights, const float* w_scales, const float* bias, bool relu,
+                         float* output, void* scratch, size_t scratch_bytes);
+bool s16_dense_gathered(int batch, int in, int out, const int16_t* x, float x_scale,
+                        const int8_t* weights, const float* w_scales, const float* bias, bool relu,
+                        float* y, void* scratch, size_t scratch_bytes);
+// The scalar path: the references of kernels/direct_s16.h.
+bool s16_conv2d_reference_layer(const Conv2dShape& shape, const int16_t* input, float input_scale,
+                                const int8_t* weights, const float* w_scales, const float* bias,
+                                bool relu, float* output, void* scratch, size_t scratch_bytes);
+bool s16_dense_reference_layer(int batch, int in, int out, const int16_t* x, float x_scale,
+                               const int8_t* weights, const float* w_scales, const float* bias,
+                               bool relu, float* y, void* scratch, size_t scratch_bytes);
 // Cortex-M DSP (SMLAD): whole layers, because their loop order differs (weights widened once per
 // pair of output channels into scratch, 2x2 register tiles). false: shape or alignment outside
 // what the fast loop handles; the dispatcher then runs the reference.

@@ -45,4 +45,21 @@ void s16_dense_direct_reference(int batch, int in, int out, const int16_t* x, fl
     }
 }
 
+namespace internal {
+
+bool s16_conv2d_reference_layer(const Conv2dShape& s, const int16_t* input, float input_scale,
+                                const int8_t* weights, const float* w_scales, const float* bias,
+                                bool relu, float* output, void*, size_t) {
+  s16_conv2d_direct_reference(s, input, input_scale, weights, w_scales, bias, relu, output);
+  return true;
+}
+
+bool s16_dense_reference_layer(int batch, int in, int out, const int16_t* x, float x_scale,
+                               const int8_t* weights, const float* w_scales, const float* bias,
+                               bool relu, float* y, void*, size_t) {
+  s16_dense_direct_reference(batch, in, out, x, x_scale, weights, w_scales, bias, relu, y);
+  return true;
+}
+
+}  // namespace internal
 }  // namespace rls::kernels

@@ -12,6 +12,7 @@
 
 #include "kernels/elementwise_internal.h"
 #include "kernels/kernel_table.h"
+#include "kernels/work_share.h"
 #include "runtime/parallel.h"
 
 namespace rls::kernels {
@@ -38,10 +39,9 @@ struct RmsPropJob {
 
 // Worker w of n takes a contiguous range, cut at multiples of 16 elements (one cache line).
 void line_range(size_t count, int worker, int workers, size_t* begin, size_t* end) {
-  const size_t lines = (count + 15) / 16;
-  *begin = lines * static_cast<size_t>(worker) / static_cast<size_t>(workers) * 16;
-  *end = lines * static_cast<size_t>(worker + 1) / static_cast<size_t>(workers) * 16;
-  if (*end > count) *end = count;
+  const internal::Share<size_t> lines = internal::equal_share((count + 15) / 16, worker, workers);
+  *begin = lines.begin * 16;
+  *end = lines.end * 16 < count ? lines.end * 16 : count;
 }
 
 void rmsprop_task(void* context, int worker, int workers) {
@@ -68,9 +68,8 @@ struct FramesJob {
 // Whole frames per worker.
 void frames_task(void* context, int worker, int workers) {
   const FramesJob& j = *static_cast<const FramesJob*>(context);
-  const int begin = static_cast<int>(int64_t{j.frames} * worker / workers);
-  const int end = static_cast<int>(int64_t{j.frames} * (worker + 1) / workers);
-  for (int f = begin; f < end; ++f)
+  const internal::Share<int> frames = internal::equal_share(j.frames, worker, workers);
+  for (int f = frames.begin; f < frames.end; ++f)
     j.kernels->from_u8.fn(j.count, j.in[f], j.scale, j.out + static_cast<size_t>(f) * j.count);
 }
 

@@ -4,10 +4,13 @@
 #include "kernels/gemm.h"
 
 #include <cstdint>
+#include <cstdio>
 
 #include "kernels/gemm_internal.h"
 #include "kernels/kernel_path.h"
 #include "kernels/kernel_table.h"
+#include "kernels/scratch_check.h"
+#include "kernels/work_share.h"
 #include "runtime/parallel.h"
 
 namespace rls::kernels {
@@ -59,6 +62,17 @@ Split plan_split(const GemmShape& s, const KernelTable& table, int available_wor
   return split;
 }
 
+// " (m=.. n=.. k=..)": the shape that scratch_check.h's messages name for the GEMM.
+struct ShapeText {
+  char text[48];
+};
+
+ShapeText shape_text(const GemmShape& s) {
+  ShapeText t;
+  std::snprintf(t.text, sizeof t.text, " (m=%d n=%d k=%d)", s.m, s.n, s.k);
+  return t;
+}
+
 int runner_workers() {
   ParallelRunner* runner = parallel_runner();
   return runner == nullptr ? 1 : runner->worker_count();
@@ -80,9 +94,10 @@ void run_gemm_worker(void* context, int worker, int worker_count) {
   const GemmJob& job = *static_cast<const GemmJob*>(context);
   (void)worker_count;
   if (worker >= job.split.workers) return;
-  const int64_t units = job.split.units;
-  const int begin = static_cast<int>(units * worker / job.split.workers) * job.split.unit;
-  int end = static_cast<int>(units * (worker + 1) / job.split.workers) * job.split.unit;
+  const internal::Share<int> units =
+      internal::equal_share(job.split.units, worker, job.split.workers);
+  const int begin = units.begin * job.split.unit;
+  int end = units.end * job.split.unit;
   const GemmShape& s = job.shape;
   GemmShape sub = s;
   const float* a = job.a;
@@ -148,16 +163,9 @@ Status f32_gemm_serial(const GemmShape& shape, const float* a, const float* b, f
   if (need != 0) {
     const uintptr_t raw = reinterpret_cast<uintptr_t>(scratch);
     const uintptr_t aligned = (raw + 63) & ~uintptr_t{63};
-    // kernels/scratch_check.h's rule, with the shape in the message.
-    if (scratch == nullptr) {
-      return Status::Error(StatusCode::kInvalidArgument,
-                           "gemm: scratch is null, need %s B (m=%d n=%d k=%d)",
-                           grouped(need + 64).text, shape.m, shape.n, shape.k);
-    }
+    if (scratch == nullptr) return scratch_null_error("gemm", need + 64, shape_text(shape).text);
     if (scratch_bytes < need + (aligned - raw)) {
-      return Status::Error(
-          StatusCode::kOutOfMemory, "gemm: scratch has %s B, need %s B (m=%d n=%d k=%d)",
-          grouped(scratch_bytes).text, grouped(need + 64).text, shape.m, shape.n, shape.k);
+      return scratch_short_error("gemm", scratch_bytes, need + 64, shape_text(shape).text);
     }
     aligned_scratch = reinterpret_cast<float*>(aligned);
   }
@@ -229,11 +237,8 @@ Status f32_gemm(const GemmShape& shape, const float* a, const float* b, float* c
   job.worker_bytes = job.table->gemm_worker_scratch(shape);
   job.scratch = nullptr;
   if (job.worker_bytes != 0) {
-    // kernels/scratch_check.h's rule, with the shape in the message.
     if (scratch == nullptr) {
-      return Status::Error(StatusCode::kInvalidArgument,
-                           "gemm: scratch is null, need %s B (m=%d n=%d k=%d)",
-                           grouped(job.worker_bytes + 64).text, shape.m, shape.n, shape.k);
+      return internal::scratch_null_error("gemm", job.worker_bytes + 64, shape_text(shape).text);
     }
     const uintptr_t raw = reinterpret_cast<uintptr_t>(scratch);
     const uintptr_t aligned = (raw + 63) & ~uintptr_t{63};
@@ -242,10 +247,8 @@ Status f32_gemm(const GemmShape& shape, const float* a, const float* b, float* c
     // scratch sized for a smaller pool degrades speed, not correctness.
     const size_t fit = usable / job.worker_bytes;
     if (fit == 0) {
-      return Status::Error(StatusCode::kOutOfMemory,
-                           "gemm: scratch has %s B, need %s B (m=%d n=%d k=%d)",
-                           grouped(scratch_bytes).text, grouped(job.worker_bytes + 64).text,
-                           shape.m, shape.n, shape.k);
+      return internal::scratch_short_error("gemm", scratch_bytes, job.worker_bytes + 64,
+                                           shape_text(shape).text);
     }
     if (fit < static_cast<size_t>(job.split.workers)) job.split.workers = static_cast<int>(fit);
     job.scratch = reinterpret_cast<unsigned char*>(aligned);

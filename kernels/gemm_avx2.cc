@@ -305,7 +305,9 @@ struct Avx2 {
   static constexpr int kKcMax = ::rls::kernels::internal::kKcMax;
   static constexpr int kKcAlign = 8;
   static int nc_max() { return gemm_nc_from_l2(kKcMax, kNr, kBBlockEighthsOfL2); }
-  static size_t a_block_bytes() { return gemm_l2_bytes() / 4; }
+  static int mc_max(int kc) { return gemm_rows_in(gemm_l2_bytes() / 4, kc); }
+  static int tile_rows(int left) { return gemm_tile_rows<kMr>(left); }
+  static constexpr bool kPacksA = false;
   static void pack_b(const float* b, int ldb, int kc, int nc, float* out) {
     f32_pack_b_16_avx2(b, ldb, kc, nc, out);
   }

@@ -1,5 +1,5 @@
-// The AVX-512 GEMM epilogue that the blocked path (gemm_avx512.cc) and the small direct path
-// (gemm_small_avx512.cc) share, so both finish C in exactly the reference's order. Include only
+// The AVX-512 blocked GEMM's epilogue (gemm_avx512.cc), in exactly the reference's order, as the
+// small direct path's (gemm_small_loops.h: small_finish) is. Include only
 // from files compiled with RLS_AVX512_FLAGS; the helpers have internal linkage so no other ISA's
 // object can end up with these symbols.
 #pragma once

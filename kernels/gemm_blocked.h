@@ -1,9 +1,17 @@
-// The Goto/BLIS loops that the x86 GEMM paths share (gemm_avx2.cc, gemm_avx512.cc): C in NC-column
-// by KC-deep blocks, each block of op(B) packed into micro-panels that a register tile walks down
-// the rows of A with, and the choice of blocking C or C^T. Each path supplies its tile, packers,
-// block sizes and that choice as an `Isa` struct from its own anonymous namespace, so every
-// instantiation is private to the file compiled with that ISA's flags (no shared symbol that the
-// linker could resolve to another ISA's code).
+// The Goto/BLIS loops every blocked GEMM path shares (gemm_avx2.cc, gemm_avx512.cc, gemm_neon.cc):
+// C in NC-column by KC-deep blocks, each block of op(B) packed into micro-panels that a register
+// tile walks down the rows of A with, and the choice of blocking C or C^T. Each path supplies its
+// tile, packers, block sizes and that choice as an `Isa` struct from its own anonymous namespace,
+// so every instantiation is private to the file compiled with that ISA's flags (no shared symbol
+// that the linker could resolve to another ISA's code):
+//   kMr, kNr, kKcMax, kKcAlign     the register tile and the k blocking
+//   nc_max(), mc_max(kc)           columns of a B block, rows of A per block at depth kc
+//   tile_rows(left)                rows of the next tile when `left` rows of the block remain
+//   pack_b, pack_bt                op(B) = B or B^T into [kc][kNr] micro-panels
+//   kPacksA                        whether A is packed too (a by-lane FMA wants a column of A in
+//                                  registers, which a strided read cannot give); then
+//   packed_a(scratch, s, kc), pack_a  where the packed block of A lies and how it is packed
+//   tile_kernels(trans_a, transposed_out), block_transposed(s)
 // Only the files of kernels/ include it.
 #pragma once
 
@@ -27,7 +35,8 @@ struct TileEpilogue {
 };
 
 // A tile of `rows` (1..Isa::kMr) x up to Isa::kNr: (kc, a, a_rs, a_cs, packed panel, c, ldc,
-// cols, epilogue). A(r, p) = a[r * a_rs + p * a_cs].
+// cols, epilogue). A(r, p) = a[r * a_rs + p * a_cs]; where the path packs A, a is the tile's
+// packed [kc][kMr] panel and the strides are not used.
 using TileKernel = void (*)(int, const float*, ptrdiff_t, ptrdiff_t, const float*, float*,
                             ptrdiff_t, int, const TileEpilogue&);
 
@@ -61,6 +70,11 @@ inline int gemm_nc_from_l2(int kc, int nr, int fraction_eighths) {
   return nc < nr ? nr : nc;
 }
 
+// Rows of A at depth kc that fill `bytes`.
+inline int gemm_rows_in(size_t bytes, int kc) {
+  return static_cast<int>(bytes / (static_cast<size_t>(kc) * sizeof(float)));
+}
+
 // Rows of the next tile: kMr, except that a remainder of kMr + 1 .. 1.5 kMr rows is split into
 // two near-equal tiles so that no tile is too short to hide the FMA latency.
 template <int kMr>
@@ -86,8 +100,7 @@ void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
   const ptrdiff_t ldc = s.ldc;
   const ptrdiff_t ldm = epilogue.ldm;
   // Rows of A per block: re-read once per micro-panel of B, so it should live in L2 beside B.
-  int mc_step =
-      static_cast<int>(Isa::a_block_bytes() / (static_cast<size_t>(kc_step) * sizeof(float)));
+  int mc_step = Isa::mc_max(kc_step);
   mc_step = mc_step < kMr ? kMr : mc_step / kMr * kMr;
 
   const int nc_max = Isa::nc_max();
@@ -109,13 +122,18 @@ void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
       e.ldm = ldm;
       for (int ic = 0; ic < s.m; ic += mc_step) {
         const int mc = s.m - ic < mc_step ? s.m - ic : mc_step;
+        float* packed_a = nullptr;
+        if constexpr (Isa::kPacksA) {
+          packed_a = Isa::packed_a(scratch, s, kc_step);
+          Isa::pack_a(a + ic * a_rs + pc * a_cs, s.lda, s.trans_a, mc, kc, packed_a);
+        }
         for (int jr = 0; jr < nc; jr += kNr) {
           const int cols = nc - jr < kNr ? nc - jr : kNr;
           const int col = jc + jr;
           const float* bp = scratch + static_cast<ptrdiff_t>(jr) * kc;
           if (!transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + col : nullptr;
           for (int ir = 0; ir < mc;) {
-            const int rows = gemm_tile_rows<kMr>(mc - ir);
+            const int rows = Isa::tile_rows(mc - ir);
             const int row = ic + ir;
             // (row, col) is a position in the problem being blocked; in C it is (col, row) when
             // the problem is C^T.
@@ -124,8 +142,9 @@ void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
             if (transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + row : nullptr;
             e.mask =
                 epilogue.relu_mask != nullptr ? epilogue.relu_mask + c_row * ldm + c_col : nullptr;
-            kernels[rows](kc, a + row * a_rs + pc * a_cs, a_rs, a_cs, bp, c + c_row * ldc + c_col,
-                          ldc, cols, e);
+            const float* ap = Isa::kPacksA ? packed_a + static_cast<ptrdiff_t>(ir) * kc
+                                           : a + row * a_rs + pc * a_cs;
+            kernels[rows](kc, ap, a_rs, a_cs, bp, c + c_row * ldc + c_col, ldc, cols, e);
             ir += rows;
           }
         }
@@ -153,7 +172,8 @@ void gemm_block(const GemmShape& s, const float* a, const float* b, float* c,
   gemm_blocked<Isa>(t, b, a, c, epilogue, scratch, true);
 }
 
-// Scratch of one worker: op(B) packed (n columns), or op(A) when a block is run as C^T, which
+// Scratch of one worker of a path that reads A in place: op(B) packed (n columns), or op(A) when a
+// block is run as C^T, which
 // block_transposed() allows only for fewer than 64 rows; sub-blocks are never larger than the
 // shape. Not the k block itself: balancing the k blocks makes it non-monotonic (k = 1264 takes
 // 320 while k = 1536 takes 312 on AVX2), and callers size one buffer for a shape and run its

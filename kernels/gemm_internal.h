@@ -35,12 +35,11 @@ void f32_gemm_avx2_block(const GemmShape& shape, const float* a, const float* b,
                          const GemmEpilogue& epilogue, float* scratch);
 void f32_gemm_neon_block(const GemmShape& shape, const float* a, const float* b, float* c,
                          const GemmEpilogue& epilogue, float* scratch);
-// The AVX-512 direct path for small products (gemm_small_avx512.cc), run by f32_gemm on the whole
-// shape on the calling thread: true when it took the shape, false to use the blocked path.
+// The direct path for small products, run by f32_gemm on the whole shape on the calling thread:
+// true when it took the shape, false to use the blocked path. gemm_small_loops.h with each ISA's
+// own register tiles (gemm_small_avx512.cc, gemm_small_avx2.cc, gemm_small_neon.cc).
 bool f32_gemm_avx512_small(const GemmShape& shape, const float* a, const float* b, float* c,
                            const GemmEpilogue& epilogue);
-// The same for AVX2+FMA (gemm_small_avx2.cc) and NEON (gemm_small_neon.cc), both
-// gemm_small_loops.h with their own register tiles.
 bool f32_gemm_avx2_small(const GemmShape& shape, const float* a, const float* b, float* c,
                          const GemmEpilogue& epilogue);
 bool f32_gemm_neon_small(const GemmShape& shape, const float* a, const float* b, float* c,

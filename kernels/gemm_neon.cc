@@ -1,16 +1,17 @@
-// NEON GEMM for aarch64, Goto/BLIS structure like gemm_avx2.cc, with an 8x12 register tile:
+// NEON GEMM for aarch64, gemm_blocked.h's Goto/BLIS loops with an 8x12 register tile:
 // 24 q-register accumulators, 3 for a row of the packed B panel, 2 for a column of the packed A
 // panel, FMAs by lane (vfmaq_laneq_f32) so A needs no broadcasts. Both A and B are packed here
 // (A into [kc][8] panels): the by-lane FMA wants the 8 rows of a column of A in two registers,
-// which a strided read of A cannot give. Edge tiles are computed in full on zero-padded panels and
-// go through the same vector epilogue on a staging tile, so every element of C sees the same
-// operations wherever the split between workers falls.
-// Only built for aarch64 (where NEON is baseline); the dispatcher selects it at compile time.
+// which a strided read of A cannot give (gemm_blocked.h's pack-A hook). Edge tiles are computed in
+// full on zero-padded panels and go through the same vector epilogue on a staging tile, so every
+// element of C sees the same operations wherever the split between workers falls. Only built for
+// aarch64 (where NEON is baseline); the dispatcher selects it at compile time.
 #include <arm_neon.h>
 
 #include <cstddef>
 #include <cstdint>
 
+#include "kernels/gemm_blocked.h"
 #include "kernels/gemm_internal.h"
 
 namespace rls::kernels::internal {
@@ -24,12 +25,6 @@ constexpr int kKcMax = 256;
 // Cortex-A7x controllers this targets (256 KB - 1 MB).
 constexpr int kMcMax = 128;
 constexpr int kNcMax = 240;
-
-int k_block(int k) {
-  const int blocks = (k + kKcMax - 1) / kKcMax;
-  const int kc = (k + blocks - 1) / blocks;
-  return (kc + 3) & ~3;
-}
 
 size_t round_up_64(size_t bytes) {
   return (bytes + 63) & ~size_t{63};
@@ -101,14 +96,6 @@ void f32_pack_a_8_neon(const float* a, int lda, bool trans_a, int mc, int kc, fl
     }
   }
 }
-
-struct TileEpilogue {
-  float alpha;
-  float beta;   // 1 after the first k block
-  bool load_c;  // false only on the first k block with beta == 0: C may hold NaN
-  bool last;    // last k block: bias, ReLU and mask now
-  bool relu;
-};
 
 // One 4-wide piece of a C row through the epilogue, in the reference's order.
 inline float32x4_t finish4(float32x4_t acc, const float* c_old, const float* bias,
@@ -219,63 +206,73 @@ void f32_gemm_8x12_neon_edge(int kc, const float* ap, const float* bp, float* c,
   }
 }
 
+// gemm_blocked.h's tile for `kRows` rows: the full kernel, or the staged edge tile. Bias and mask
+// only on the last k block, where the epilogue reads them.
+template <int kRows>
+void f32_gemm_tile_neon(int kc, const float* ap, ptrdiff_t, ptrdiff_t, const float* bp, float* c,
+                        ptrdiff_t ldc, int cols, const TileEpilogue& e) {
+  const float* bias = e.last ? e.bias : nullptr;
+  const float* mask = e.last ? e.mask : nullptr;
+  if (kRows == kMr && cols == kNr) {
+    f32_gemm_8x12_neon(kc, ap, bp, c, ldc, bias, mask, e.ldm, e);
+  } else {
+    f32_gemm_8x12_neon_edge(kc, ap, bp, c, ldc, kRows, cols, bias, mask, e.ldm, e);
+  }
+}
+
+// Indexed by rows (1..8); index 0 is never used.
+constexpr TileKernel kTiles[kMr + 1] = {
+    nullptr,
+    f32_gemm_tile_neon<1>,
+    f32_gemm_tile_neon<2>,
+    f32_gemm_tile_neon<3>,
+    f32_gemm_tile_neon<4>,
+    f32_gemm_tile_neon<5>,
+    f32_gemm_tile_neon<6>,
+    f32_gemm_tile_neon<7>,
+    f32_gemm_tile_neon<8>,
+};
+
+// What gemm_blocked.h's loops need of this path: fixed L2 blocks (the controllers' L2 is not
+// read from cpuid), whole 8-row tiles with staged edges, A packed per block after op(B).
+struct Neon {
+  static constexpr int kMr = ::rls::kernels::internal::kMr;
+  static constexpr int kNr = ::rls::kernels::internal::kNr;
+  static constexpr int kKcMax = ::rls::kernels::internal::kKcMax;
+  static constexpr int kKcAlign = 4;
+  static int nc_max() { return kNcMax; }
+  static int mc_max(int) { return kMcMax; }
+  static int tile_rows(int left) { return left < kMr ? left : kMr; }
+  static void pack_b(const float* b, int ldb, int kc, int nc, float* out) {
+    f32_pack_b_12_neon(b, ldb, false, kc, nc, out);
+  }
+  static void pack_bt(const float* b, int ldb, int kc, int nc, float* out) {
+    f32_pack_b_12_neon(b, ldb, true, kc, nc, out);
+  }
+  static constexpr bool kPacksA = true;
+  static float* packed_a(float* scratch, const GemmShape& s, int kc_step) {
+    return scratch + packed_b_bytes(s.n, kc_step) / sizeof(float);
+  }
+  static void pack_a(const float* a, int lda, bool trans_a, int mc, int kc, float* out) {
+    f32_pack_a_8_neon(a, lda, trans_a, mc, kc, out);
+  }
+  static const TileKernel* tile_kernels(bool, bool) { return kTiles; }
+  static bool block_transposed(const GemmShape&) { return false; }
+};
+
 }  // namespace
 
 size_t f32_gemm_neon_worker_scratch_bytes(const GemmShape& shape) {
-  // A bound for every k' <= k, not k_block(k): balanced K blocks are not monotonic in k, and a
-  // buffer sized for one shape also runs its smaller sub-shapes (a convolution's last chunk).
+  // A bound for every k' <= k, not the k block of k: balanced K blocks are not monotonic in k,
+  // and a buffer sized for one shape also runs its smaller sub-shapes (a convolution's last
+  // chunk).
   const int kc = ((shape.k < kKcMax ? shape.k : kKcMax) + 3) & ~3;
   return packed_b_bytes(shape.n, kc) + packed_a_bytes(shape.m, kc);
 }
 
 void f32_gemm_neon_block(const GemmShape& s, const float* a, const float* b, float* c,
                          const GemmEpilogue& epilogue, float* scratch) {
-  const int kc_step = k_block(s.k);
-  float* packed_b = scratch;
-  float* packed_a = scratch + packed_b_bytes(s.n, kc_step) / sizeof(float);
-  for (int jc = 0; jc < s.n; jc += kNcMax) {
-    const int nc = s.n - jc < kNcMax ? s.n - jc : kNcMax;
-    for (int pc = 0; pc < s.k; pc += kc_step) {
-      const int kc = s.k - pc < kc_step ? s.k - pc : kc_step;
-      const float* b_block = s.trans_b ? b + static_cast<ptrdiff_t>(jc) * s.ldb + pc
-                                       : b + static_cast<ptrdiff_t>(pc) * s.ldb + jc;
-      f32_pack_b_12_neon(b_block, s.ldb, s.trans_b, kc, nc, packed_b);
-      TileEpilogue e;
-      e.alpha = s.alpha;
-      e.beta = pc == 0 ? s.beta : 1.0f;
-      e.load_c = pc != 0 || s.beta != 0.0f;
-      e.last = pc + kc == s.k;
-      e.relu = epilogue.relu;
-      for (int ic = 0; ic < s.m; ic += kMcMax) {
-        const int mc = s.m - ic < kMcMax ? s.m - ic : kMcMax;
-        const float* a_block = s.trans_a ? a + static_cast<ptrdiff_t>(pc) * s.lda + ic
-                                         : a + static_cast<ptrdiff_t>(ic) * s.lda + pc;
-        f32_pack_a_8_neon(a_block, s.lda, s.trans_a, mc, kc, packed_a);
-        for (int jr = 0; jr < nc; jr += kNr) {
-          const int cols = nc - jr < kNr ? nc - jr : kNr;
-          const float* bp = packed_b + static_cast<ptrdiff_t>(jr) * kc;
-          const float* bias =
-              (e.last && epilogue.bias != nullptr) ? epilogue.bias + jc + jr : nullptr;
-          for (int ir = 0; ir < mc; ir += kMr) {
-            const int rows = mc - ir < kMr ? mc - ir : kMr;
-            const int row = ic + ir;
-            const float* ap = packed_a + static_cast<ptrdiff_t>(ir) * kc;
-            float* ct = c + static_cast<ptrdiff_t>(row) * s.ldc + jc + jr;
-            const float* mask =
-                (e.last && epilogue.relu_mask != nullptr)
-                    ? epilogue.relu_mask + static_cast<ptrdiff_t>(row) * epilogue.ldm + jc + jr
-                    : nullptr;
-            if (rows == kMr && cols == kNr) {
-              f32_gemm_8x12_neon(kc, ap, bp, ct, s.ldc, bias, mask, epilogue.ldm, e);
-            } else {
-              f32_gemm_8x12_neon_edge(kc, ap, bp, ct, s.ldc, rows, cols, bias, mask, epilogue.ldm,
-                                      e);
-            }
-          }
-        }
-      }
-    }
-  }
+  gemm_block<Neon>(s, a, b, c, epilogue, scratch);
 }
 
 }  // namespace rls::kernels::internal

@@ -1,5 +1,6 @@
 // The direct GEMM for small products, written once over a per-ISA vector type V (simd_avx2.h,
-// simd_neon.h) and instantiated by gemm_small_avx2.cc and gemm_small_neon.cc. Products like the
+// simd_avx512.h, simd_neon.h) and instantiated by gemm_small_avx2.cc, gemm_small_avx512.cc and
+// gemm_small_neon.cc. Products like the
 // DQN's output layer at batch 32 (out.fwd 32x4x512 NT, out.dW 4x512x32 TN, out.dX 32x512x4 NN)
 // are about a microsecond of FMAs, so the blocked path's packing, its padding of narrow panels
 // and its k blocking cost as much as the arithmetic. Here A and B are read in place and C is
@@ -303,8 +304,8 @@ void small_stream(const GemmShape& s, const float* a, const float* b, float* c,
   }
 }
 
-// The shape rule of every ISA's small path (gemm_small_avx512.cc's in units of that ISA's
-// vector): true when it took the shape, false to leave it to the blocked path.
+// The shape rule of every ISA's small path, in units of that ISA's vector: true when it took the
+// shape, false to leave it to the blocked path.
 template <typename V, typename Tiles>
 bool gemm_small_loops(const GemmShape& s, const float* a, const float* b, float* c,
                       const GemmEpilogue& epilogue) {

@@ -6,6 +6,7 @@
 
 #include "kernels/gemv_internal.h"
 #include "kernels/kernel_table.h"
+#include "kernels/work_share.h"
 #include "runtime/parallel.h"
 
 namespace rls::kernels {
@@ -43,9 +44,9 @@ void gemv_task(void* context, int worker, int workers) {
   const GemvJob& j = *static_cast<const GemvJob*>(context);
   // Bands of 4 rows (every path forms each row the same way in any band).
   const int bands = (j.shape.n + 3) / 4;
-  const int begin = static_cast<int>(int64_t{bands} * worker / workers) * 4;
-  int end = static_cast<int>(int64_t{bands} * (worker + 1) / workers) * 4;
-  if (end > j.shape.n) end = j.shape.n;
+  const internal::Share<int> own = internal::equal_share(bands, worker, workers);
+  const int begin = own.begin * 4;
+  const int end = own.end * 4 < j.shape.n ? own.end * 4 : j.shape.n;
   if (begin >= end) return;
   j.rows(begin, end, j.shape.k, j.shape.ldw, j.w, j.x, j.bias, j.relu, j.y);
 }

@@ -112,6 +112,12 @@ bool kernel_path_supported(KernelPath path) {
 #else
       return false;
 #endif
+    case KernelPath::kCortexMMve:
+#if defined(RLS_HAVE_CORTEXM_MVE_KERNELS) && defined(__ARM_FEATURE_MVE) && (__ARM_FEATURE_MVE & 2)
+      return true;
+#else
+      return false;
+#endif
   }
   return false;
 }
@@ -150,6 +156,8 @@ const char* kernel_path_name(KernelPath path) {
       return "avx512";
     case KernelPath::kCortexMDsp:
       return "cortexm-dsp";
+    case KernelPath::kCortexMMve:
+      return "cortexm-mve";
   }
   return "unknown";
 }
@@ -160,9 +168,13 @@ Status parse_kernel_path(const char* name, KernelPath* path) {
     KernelPath path;
   };
   static constexpr Choice kChoices[] = {
-      {"scalar", KernelPath::kScalar},    {"avx2", KernelPath::kAvx2Fma},
-      {"avx2+fma", KernelPath::kAvx2Fma}, {"avx512", KernelPath::kAvx512},
-      {"neon", KernelPath::kNeon},        {"cortexm-dsp", KernelPath::kCortexMDsp},
+      {"scalar", KernelPath::kScalar},
+      {"avx2", KernelPath::kAvx2Fma},
+      {"avx2+fma", KernelPath::kAvx2Fma},
+      {"avx512", KernelPath::kAvx512},
+      {"neon", KernelPath::kNeon},
+      {"cortexm-dsp", KernelPath::kCortexMDsp},
+      {"cortexm-mve", KernelPath::kCortexMMve},
   };
   if (name != nullptr) {
     for (const Choice& choice : kChoices) {
@@ -173,7 +185,8 @@ Status parse_kernel_path(const char* name, KernelPath* path) {
     }
   }
   return Status::Error(StatusCode::kInvalidArgument,
-                       "kernel path '%s' is not one of avx512, avx2, scalar, neon, cortexm-dsp",
+                       "kernel path '%s' is not one of avx512, avx2, scalar, neon, cortexm-dsp, "
+                       "cortexm-mve",
                        name == nullptr ? "(null)" : name);
 }
 
@@ -181,6 +194,7 @@ KernelPath best_kernel_path() {
   if (kernel_path_supported(KernelPath::kAvx512)) return KernelPath::kAvx512;
   if (kernel_path_supported(KernelPath::kAvx2Fma)) return KernelPath::kAvx2Fma;
   if (kernel_path_supported(KernelPath::kNeon)) return KernelPath::kNeon;
+  if (kernel_path_supported(KernelPath::kCortexMMve)) return KernelPath::kCortexMMve;
   if (kernel_path_supported(KernelPath::kCortexMDsp)) return KernelPath::kCortexMDsp;
   return KernelPath::kScalar;
 }

@@ -4,12 +4,15 @@
 #include <cstdio>
 #include <cstring>
 
+#include "kernels/cortexm_mve_internal.h"
 #include "kernels/direct_f32_internal.h"
 #include "kernels/direct_s16_internal.h"
+#include "kernels/direct_s8_internal.h"
 #include "kernels/elementwise_internal.h"
 #include "kernels/gemm_internal.h"
 #include "kernels/gemv_internal.h"
 #include "kernels/im2col_internal.h"
+#include "kernels/quantize_internal.h"
 
 namespace rls::kernels {
 namespace {
@@ -25,84 +28,99 @@ void scalar_gemm_block(const GemmShape& s, const float* a, const float* b, float
   internal::f32_gemm_scalar_block(s, a, b, c, e);
 }
 
-constexpr KernelTable kScalarTable = {
-    KernelPath::kScalar,
-    1,
-    1,
-    no_gemm_scratch,
-    {scalar_gemm_block, kScalarIsa},
-    {nullptr, kScalarIsa},
-    {internal::f32_gemv_rows_scalar, kScalarIsa},
-    {internal::f32_im2col_scalar, kScalarIsa},
-    {internal::f32_col2im_add_scalar, kScalarIsa},
-    {internal::f32_from_u8_scalar, kScalarIsa},
-    {internal::f32_bias_relu_scalar, kScalarIsa},
-    {internal::f32_relu_backward_scalar, kScalarIsa},
-    {internal::f32_column_sum_scalar, kScalarIsa},
-    {internal::f32_centred_rmsprop_scalar, kScalarIsa},
-    {internal::f32_conv2d_direct_scalar, kScalarIsa},
-    {internal::f32_conv2d_direct_u8_scalar, kScalarIsa},
-    {internal::f32_dense_direct_scalar, kScalarIsa},
-    {nullptr, kScalarIsa},
-    {nullptr, kScalarIsa},
-    {nullptr, kScalarIsa},
-};
+// The reference everywhere, and the portable code of the entries that have no SIMD version: each
+// SIMD table starts from this one and replaces what it has code for, so an entry it does not
+// replace is labelled "scalar" in its description rather than missing.
+constexpr KernelTable scalar_table() {
+  KernelTable t{};
+  t.path = KernelPath::kScalar;
+  t.gemm_mr = 1;
+  t.gemm_nr = 1;
+  t.gemm_worker_scratch = no_gemm_scratch;
+  t.gemm = {scalar_gemm_block, kScalarIsa};
+  t.gemm_small = {nullptr, kScalarIsa};
+  t.gemv_rows = {internal::f32_gemv_rows_scalar, kScalarIsa};
+  t.im2col = {internal::f32_im2col_scalar, kScalarIsa};
+  t.col2im_add = {internal::f32_col2im_add_scalar, kScalarIsa};
+  t.from_u8 = {internal::f32_from_u8_scalar, kScalarIsa};
+  t.bias_relu = {internal::f32_bias_relu_scalar, kScalarIsa};
+  t.relu_backward = {internal::f32_relu_backward_scalar, kScalarIsa};
+  t.column_sum = {internal::f32_column_sum_scalar, kScalarIsa};
+  t.centred_rmsprop = {internal::f32_centred_rmsprop_scalar, kScalarIsa};
+  t.f32_conv2d_direct = {internal::f32_conv2d_direct_scalar, kScalarIsa};
+  t.f32_conv2d_direct_u8 = {internal::f32_conv2d_direct_u8_scalar, kScalarIsa};
+  t.f32_dense_direct = {internal::f32_dense_direct_scalar, kScalarIsa};
+  t.s16s8_gemv = {nullptr, kScalarIsa};
+  t.s16_conv2d = {internal::s16_conv2d_reference_layer, kScalarIsa};
+  t.s16_dense = {internal::s16_dense_reference_layer, kScalarIsa};
+  t.s16_quantize = {internal::s16_quantize_dynamic_scalar, kScalarIsa};
+  t.s16_widen_u8 = {internal::s16_widen_u8_scalar, kScalarIsa};
+  t.s8_conv2d = {internal::s8_conv2d_direct_scalar, kScalarIsa};
+  t.s8w_conv2d = {internal::s8w_conv2d_direct_scalar, kScalarIsa};
+  t.s8w_dense = {internal::s8w_dense_direct_scalar, kScalarIsa};
+  return t;
+}
+constexpr KernelTable kScalarTable = scalar_table();
+
+// The host SIMD paths run the int16 layers as portable loops (gathering each patch into a row)
+// around their own s16s8_gemv micro-kernel.
+constexpr KernelTable with_s16s8_gemv(KernelTable t, S16s8GemvFn gemv, const char* isa) {
+  t.s16s8_gemv = {gemv, isa};
+  t.s16_conv2d = {internal::s16_conv2d_gathered, kScalarIsa};
+  t.s16_dense = {internal::s16_dense_gathered, kScalarIsa};
+  return t;
+}
 
 #if defined(RLS_HAVE_AVX2_KERNELS)
 constexpr const char* kAvx2Isa = "avx2+fma";
-constexpr KernelTable kAvx2Table = {
-    KernelPath::kAvx2Fma,
-    6,
-    16,
-    internal::f32_gemm_avx2_worker_scratch_bytes,
-    {internal::f32_gemm_avx2_block, kAvx2Isa},
-    {internal::f32_gemm_avx2_small, kAvx2Isa},
-    {internal::f32_gemv_rows_avx2, kAvx2Isa},
-    {internal::f32_im2col_avx2, kAvx2Isa},
-    {internal::f32_col2im_add_avx2, kAvx2Isa},
-    {internal::f32_from_u8_avx2, kAvx2Isa},
-    {internal::f32_bias_relu_avx2, kAvx2Isa},
-    {internal::f32_relu_backward_avx2, kAvx2Isa},
-    {internal::f32_column_sum_avx2, kAvx2Isa},
-    {internal::f32_centred_rmsprop_avx2, kAvx2Isa},
-    {internal::f32_conv2d_direct_avx2, kAvx2Isa},
-    {internal::f32_conv2d_direct_u8_avx2, kAvx2Isa},
-    {internal::f32_dense_direct_avx2, kAvx2Isa},
-    {internal::s16s8_gemv_avx2, kAvx2Isa},
-    {nullptr, kScalarIsa},
-    {nullptr, kScalarIsa},
-};
+constexpr KernelTable avx2_table() {
+  KernelTable t = kScalarTable;
+  t.path = KernelPath::kAvx2Fma;
+  t.gemm_mr = 6;
+  t.gemm_nr = 16;
+  t.gemm_worker_scratch = internal::f32_gemm_avx2_worker_scratch_bytes;
+  t.gemm = {internal::f32_gemm_avx2_block, kAvx2Isa};
+  t.gemm_small = {internal::f32_gemm_avx2_small, kAvx2Isa};
+  t.gemv_rows = {internal::f32_gemv_rows_avx2, kAvx2Isa};
+  t.im2col = {internal::f32_im2col_avx2, kAvx2Isa};
+  t.col2im_add = {internal::f32_col2im_add_avx2, kAvx2Isa};
+  t.from_u8 = {internal::f32_from_u8_avx2, kAvx2Isa};
+  t.bias_relu = {internal::f32_bias_relu_avx2, kAvx2Isa};
+  t.relu_backward = {internal::f32_relu_backward_avx2, kAvx2Isa};
+  t.column_sum = {internal::f32_column_sum_avx2, kAvx2Isa};
+  t.centred_rmsprop = {internal::f32_centred_rmsprop_avx2, kAvx2Isa};
+  t.f32_conv2d_direct = {internal::f32_conv2d_direct_avx2, kAvx2Isa};
+  t.f32_conv2d_direct_u8 = {internal::f32_conv2d_direct_u8_avx2, kAvx2Isa};
+  t.f32_dense_direct = {internal::f32_dense_direct_avx2, kAvx2Isa};
+  return with_s16s8_gemv(t, internal::s16s8_gemv_avx2, kAvx2Isa);
+}
+constexpr KernelTable kAvx2Table = avx2_table();
 #endif
 
 #if defined(RLS_HAVE_AVX512_KERNELS)
 constexpr const char* kAvx512Isa = "avx512";
 // The int16 layers use AVX2's micro-kernel unless the CPU also has VNNI (vpdpwssd).
 constexpr KernelTable avx512_table(bool vnni) {
-  return {
-      KernelPath::kAvx512,
-      12,
-      32,
-      internal::f32_gemm_avx512_worker_scratch_bytes,
-      {internal::f32_gemm_avx512_block, kAvx512Isa},
-      {internal::f32_gemm_avx512_small, kAvx512Isa},
-      {internal::f32_gemv_rows_avx512, kAvx512Isa},
-      {internal::f32_im2col_avx512, kAvx512Isa},
-      {internal::f32_col2im_add_avx512, kAvx512Isa},
-      {internal::f32_from_u8_avx512, kAvx512Isa},
-      {internal::f32_bias_relu_avx512, kAvx512Isa},
-      {internal::f32_relu_backward_avx512, kAvx512Isa},
-      {internal::f32_column_sum_avx512, kAvx512Isa},
-      {internal::f32_centred_rmsprop_avx512, kAvx512Isa},
-      {internal::f32_conv2d_direct_avx512, kAvx512Isa},
-      {internal::f32_conv2d_direct_u8_avx512, kAvx512Isa},
-      {internal::f32_dense_direct_avx512, kAvx512Isa},
-      vnni ? KernelEntry<void (*)(int, int, const int16_t*, const int8_t*,
-                                  int32_t*)>{internal::s16s8_gemv_avx512_vnni, "avx512-vnni"}
-           : KernelEntry<void (*)(int, int, const int16_t*, const int8_t*,
-                                  int32_t*)>{internal::s16s8_gemv_avx2, kAvx2Isa},
-      {nullptr, kScalarIsa},
-      {nullptr, kScalarIsa},
-  };
+  KernelTable t = kScalarTable;
+  t.path = KernelPath::kAvx512;
+  t.gemm_mr = 12;
+  t.gemm_nr = 32;
+  t.gemm_worker_scratch = internal::f32_gemm_avx512_worker_scratch_bytes;
+  t.gemm = {internal::f32_gemm_avx512_block, kAvx512Isa};
+  t.gemm_small = {internal::f32_gemm_avx512_small, kAvx512Isa};
+  t.gemv_rows = {internal::f32_gemv_rows_avx512, kAvx512Isa};
+  t.im2col = {internal::f32_im2col_avx512, kAvx512Isa};
+  t.col2im_add = {internal::f32_col2im_add_avx512, kAvx512Isa};
+  t.from_u8 = {internal::f32_from_u8_avx512, kAvx512Isa};
+  t.bias_relu = {internal::f32_bias_relu_avx512, kAvx512Isa};
+  t.relu_backward = {internal::f32_relu_backward_avx512, kAvx512Isa};
+  t.column_sum = {internal::f32_column_sum_avx512, kAvx512Isa};
+  t.centred_rmsprop = {internal::f32_centred_rmsprop_avx512, kAvx512Isa};
+  t.f32_conv2d_direct = {internal::f32_conv2d_direct_avx512, kAvx512Isa};
+  t.f32_conv2d_direct_u8 = {internal::f32_conv2d_direct_u8_avx512, kAvx512Isa};
+  t.f32_dense_direct = {internal::f32_dense_direct_avx512, kAvx512Isa};
+  return vnni ? with_s16s8_gemv(t, internal::s16s8_gemv_avx512_vnni, "avx512-vnni")
+              : with_s16s8_gemv(t, internal::s16s8_gemv_avx2, kAvx2Isa);
 }
 constexpr KernelTable kAvx512Table = avx512_table(false);
 constexpr KernelTable kAvx512VnniTable = avx512_table(true);
@@ -110,28 +128,28 @@ constexpr KernelTable kAvx512VnniTable = avx512_table(true);
 
 #if defined(RLS_HAVE_NEON_KERNELS)
 constexpr const char* kNeonIsa = "neon";
-constexpr KernelTable kNeonTable = {
-    KernelPath::kNeon,
-    8,
-    12,
-    internal::f32_gemm_neon_worker_scratch_bytes,
-    {internal::f32_gemm_neon_block, kNeonIsa},
-    {internal::f32_gemm_neon_small, kNeonIsa},
-    {internal::f32_gemv_rows_neon, kNeonIsa},
-    {internal::f32_im2col_neon, kNeonIsa},
-    {internal::f32_col2im_add_neon, kNeonIsa},
-    {internal::f32_from_u8_neon, kNeonIsa},
-    {internal::f32_bias_relu_neon, kNeonIsa},
-    {internal::f32_relu_backward_neon, kNeonIsa},
-    {internal::f32_column_sum_neon, kNeonIsa},
-    {internal::f32_centred_rmsprop_neon, kNeonIsa},
-    {internal::f32_conv2d_direct_neon, kNeonIsa},
-    {internal::f32_conv2d_direct_u8_neon, kNeonIsa},
-    {internal::f32_dense_direct_neon, kNeonIsa},
-    {internal::s16s8_gemv_neon, kNeonIsa},
-    {nullptr, kScalarIsa},
-    {nullptr, kScalarIsa},
-};
+constexpr KernelTable neon_table() {
+  KernelTable t = kScalarTable;
+  t.path = KernelPath::kNeon;
+  t.gemm_mr = 8;
+  t.gemm_nr = 12;
+  t.gemm_worker_scratch = internal::f32_gemm_neon_worker_scratch_bytes;
+  t.gemm = {internal::f32_gemm_neon_block, kNeonIsa};
+  t.gemm_small = {internal::f32_gemm_neon_small, kNeonIsa};
+  t.gemv_rows = {internal::f32_gemv_rows_neon, kNeonIsa};
+  t.im2col = {internal::f32_im2col_neon, kNeonIsa};
+  t.col2im_add = {internal::f32_col2im_add_neon, kNeonIsa};
+  t.from_u8 = {internal::f32_from_u8_neon, kNeonIsa};
+  t.bias_relu = {internal::f32_bias_relu_neon, kNeonIsa};
+  t.relu_backward = {internal::f32_relu_backward_neon, kNeonIsa};
+  t.column_sum = {internal::f32_column_sum_neon, kNeonIsa};
+  t.centred_rmsprop = {internal::f32_centred_rmsprop_neon, kNeonIsa};
+  t.f32_conv2d_direct = {internal::f32_conv2d_direct_neon, kNeonIsa};
+  t.f32_conv2d_direct_u8 = {internal::f32_conv2d_direct_u8_neon, kNeonIsa};
+  t.f32_dense_direct = {internal::f32_dense_direct_neon, kNeonIsa};
+  return with_s16s8_gemv(t, internal::s16s8_gemv_neon, kNeonIsa);
+}
+constexpr KernelTable kNeonTable = neon_table();
 #endif
 
 #if defined(RLS_HAVE_CORTEXM_DSP_KERNELS)
@@ -140,11 +158,27 @@ constexpr const char* kDspIsa = "cortexm-dsp";
 constexpr KernelTable cortexm_dsp_table() {
   KernelTable t = kScalarTable;
   t.path = KernelPath::kCortexMDsp;
-  t.s16_conv2d_layer = {internal::s16_conv2d_cortexm_dsp, kDspIsa};
-  t.s16_dense_layer = {internal::s16_dense_cortexm_dsp, kDspIsa};
+  t.s16_conv2d = {internal::s16_conv2d_cortexm_dsp, kDspIsa};
+  t.s16_dense = {internal::s16_dense_cortexm_dsp, kDspIsa};
   return t;
 }
 constexpr KernelTable kCortexMDspTable = cortexm_dsp_table();
+#endif
+
+#if defined(RLS_HAVE_CORTEXM_MVE_KERNELS)
+// Helium: the int8 network's inference entries (the int16 layers, the activations' quantisation
+// and the frame's widening); the training entries stay scalar, as on the DSP path.
+constexpr const char* kMveIsa = "cortexm-mve";
+constexpr KernelTable cortexm_mve_table() {
+  KernelTable t = kScalarTable;
+  t.path = KernelPath::kCortexMMve;
+  t.s16_conv2d = {internal::s16_conv2d_cortexm_mve, kMveIsa};
+  t.s16_dense = {internal::s16_dense_cortexm_mve, kMveIsa};
+  t.s16_quantize = {internal::s16_quantize_dynamic_cortexm_mve, kMveIsa};
+  t.s16_widen_u8 = {internal::s16_widen_u8_cortexm_mve, kMveIsa};
+  return t;
+}
+constexpr KernelTable kCortexMMveTable = cortexm_mve_table();
 #endif
 
 }  // namespace
@@ -167,6 +201,10 @@ const KernelTable& kernel_table_for(KernelPath path) {
     case KernelPath::kCortexMDsp:
       return kCortexMDspTable;
 #endif
+#if defined(RLS_HAVE_CORTEXM_MVE_KERNELS)
+    case KernelPath::kCortexMMve:
+      return kCortexMMveTable;
+#endif
     default:
       return kScalarTable;
   }
@@ -177,26 +215,10 @@ const KernelTable& kernel_table() {
 }
 
 void kernel_table_entries(const KernelTable& t, KernelEntryInfo (&out)[kKernelEntryCount]) {
-  const KernelEntryInfo entries[kKernelEntryCount] = {
-      {"gemm", t.gemm.isa},
-      {"gemm_small", t.gemm_small.isa},
-      {"gemv", t.gemv_rows.isa},
-      {"im2col", t.im2col.isa},
-      {"col2im", t.col2im_add.isa},
-      {"from_u8", t.from_u8.isa},
-      {"bias_relu", t.bias_relu.isa},
-      {"relu_backward", t.relu_backward.isa},
-      {"column_sum", t.column_sum.isa},
-      {"centred_rmsprop", t.centred_rmsprop.isa},
-      {"f32_conv2d_direct", t.f32_conv2d_direct.isa},
-      {"f32_conv2d_direct_u8", t.f32_conv2d_direct_u8.isa},
-      {"f32_dense_direct", t.f32_dense_direct.isa},
-      {"s16s8_gemv", t.s16s8_gemv.isa},
-      {"s16_conv2d", t.s16_conv2d_layer.fn != nullptr ? t.s16_conv2d_layer.isa : t.s16s8_gemv.isa},
-      {"s16_dense", t.s16_dense_layer.fn != nullptr ? t.s16_dense_layer.isa : t.s16s8_gemv.isa},
-  };
-  for (int i = 0; i < kKernelEntryCount; ++i)
-    out[i] = entries[i];
+  int i = 0;
+#define RLS_KERNEL_ENTRY_INFO(field, name, Fn) out[i++] = {name, t.field.isa};
+  RLS_KERNEL_ENTRIES(RLS_KERNEL_ENTRY_INFO)
+#undef RLS_KERNEL_ENTRY_INFO
 }
 
 int kernel_table_scalar_entries(const KernelTable& t) {

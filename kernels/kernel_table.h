@@ -17,68 +17,111 @@
 #include "kernels/conv2d.h"
 #include "kernels/gemm.h"
 #include "kernels/kernel_path.h"
+#include "runtime/status.h"
 
 namespace rls::kernels {
 
+// The entries' function types: what each path's code for an entry takes (the arguments are
+// already validated by the dispatcher).
+// One worker's scratch for any sub-block of a shape (bytes, a multiple of 64).
+using GemmWorkerScratchFn = size_t (*)(const GemmShape&);
+// Blocked f32 GEMM, one block on the calling thread with that worker's scratch.
+using GemmFn = void (*)(const GemmShape&, const float* a, const float* b, float* c,
+                        const GemmEpilogue&, float* scratch);
+// Direct path for small products, tried on the caller's whole shape before any split: true when
+// it took the shape.
+using GemmSmallFn = bool (*)(const GemmShape&, const float* a, const float* b, float* c,
+                             const GemmEpilogue&);
+// Rows [begin, end) of y = relu?(W x + bias), W [n][ldw].
+using GemvRowsFn = void (*)(int begin, int end, int k, int ldw, const float* w, const float* x,
+                            const float* bias, bool relu, float* y);
+// im2col rows [row_begin, row_end) x patch columns [col_begin, col_end), and col2im's add.
+using Im2colFn = void (*)(const Conv2dShape&, const float* input, int row_begin, int row_end,
+                          int col_begin, int col_end, float* cols, ptrdiff_t ldcols);
+using Col2imAddFn = void (*)(const Conv2dShape&, const float* cols, int row_begin, int row_end,
+                             float* grad_input);
+// The elementwise loops around the GEMMs (kernels/elementwise.h), bit-identical on every path.
+using FromU8Fn = void (*)(size_t count, const uint8_t* in, float scale, float* out);
+using BiasReluFn = void (*)(int rows, int cols, const float* bias, bool relu, float* data);
+using ReluBackwardFn = void (*)(size_t count, const float* output, float* grad);
+using ColumnSumFn = void (*)(int rows, int cols, const float* grad, float* grad_bias);
+using CentredRmspropFn = void (*)(size_t count, float lr, float rho, float epsilon, float* p,
+                                  const float* grad, float* g, float* g2);
+// Batch-1 f32 layers read in place from a weight file (kernels/direct.h).
+using F32Conv2dDirectFn = void (*)(const Conv2dShape&, const float* input, const float* weights,
+                                   const float* bias, bool relu, float* output);
+using F32Conv2dDirectU8Fn = void (*)(const Conv2dShape&, const uint8_t* input, float input_scale,
+                                     const float* weights, const float* bias, bool relu,
+                                     float* output);
+using F32DenseDirectFn = void (*)(int batch, int in, int out, const float* x, const float* weights,
+                                  const float* bias, bool relu, float* y);
+// The int16 x int8 GEMV micro-kernel of the host paths' int16 layers (direct_s16_internal.h).
+using S16s8GemvFn = void (*)(int rows, int k, const int16_t* x, const int8_t* w, int32_t* sum);
+// Whole int16-activation layers (kernels/direct_s16.h); false: shape or alignment outside the
+// code's fast loop, and the dispatcher runs the reference.
+using S16Conv2dFn = bool (*)(const Conv2dShape&, const int16_t* input, float input_scale,
+                             const int8_t* weights, const float* w_scales, const float* bias,
+                             bool relu, float* output, void* scratch, size_t scratch_bytes);
+using S16DenseFn = bool (*)(int batch, int in, int out, const int16_t* x, float x_scale,
+                            const int8_t* weights, const float* w_scales, const float* bias,
+                            bool relu, float* y, void* scratch, size_t scratch_bytes);
+// The int8 file's activations (kernels/quantize.h): the per-frame int16 quantisation and the
+// frame's widening.
+using S16QuantizeFn = Status (*)(int count, const float* y, int q_max, int16_t* q, float* scale);
+using S16WidenU8Fn = void (*)(int count, const uint8_t* bytes, int16_t* q);
+// The int8-weight layers of kernels/direct.h.
+using S8Conv2dFn = void (*)(const Conv2dShape&, const uint8_t* input, float input_scale,
+                            const int8_t* weights, const float* w_scales, const float* bias,
+                            bool relu, float* output);
+using S8wConv2dFn = void (*)(const Conv2dShape&, const float* input, const int8_t* weights,
+                             const float* w_scales, const float* bias, bool relu, float* output);
+using S8wDenseFn = void (*)(int batch, int in, int out, const float* x, const int8_t* weights,
+                            const float* w_scales, const float* bias, bool relu, float* y);
+
+// The one list of entries: X(field, name, function type). The table's fields, their count and
+// the names logs and summary.json print all come from it, so an entry is added by one line here
+// (and its code in each path's table).
+#define RLS_KERNEL_ENTRIES(X)                                          \
+  X(gemm, "gemm", GemmFn)                                              \
+  X(gemm_small, "gemm_small", GemmSmallFn)                             \
+  X(gemv_rows, "gemv", GemvRowsFn)                                     \
+  X(im2col, "im2col", Im2colFn)                                        \
+  X(col2im_add, "col2im", Col2imAddFn)                                 \
+  X(from_u8, "from_u8", FromU8Fn)                                      \
+  X(bias_relu, "bias_relu", BiasReluFn)                                \
+  X(relu_backward, "relu_backward", ReluBackwardFn)                    \
+  X(column_sum, "column_sum", ColumnSumFn)                             \
+  X(centred_rmsprop, "centred_rmsprop", CentredRmspropFn)              \
+  X(f32_conv2d_direct, "f32_conv2d_direct", F32Conv2dDirectFn)         \
+  X(f32_conv2d_direct_u8, "f32_conv2d_direct_u8", F32Conv2dDirectU8Fn) \
+  X(f32_dense_direct, "f32_dense_direct", F32DenseDirectFn)            \
+  X(s16s8_gemv, "s16s8_gemv", S16s8GemvFn)                             \
+  X(s16_conv2d, "s16_conv2d", S16Conv2dFn)                             \
+  X(s16_dense, "s16_dense", S16DenseFn)                                \
+  X(s16_quantize, "s16_quantize", S16QuantizeFn)                       \
+  X(s16_widen_u8, "s16_widen_u8", S16WidenU8Fn)                        \
+  X(s8_conv2d, "s8_conv2d", S8Conv2dFn)                                \
+  X(s8w_conv2d, "s8w_conv2d", S8wConv2dFn)                             \
+  X(s8w_dense, "s8w_dense", S8wDenseFn)
+
 template <typename Fn>
 struct KernelEntry {
-  Fn fn;            // null only where the dispatcher runs the reference layer itself
+  Fn fn;            // null only where the dispatcher runs the reference itself
   const char* isa;  // whose code serves this entry
 };
 
 struct KernelTable {
   KernelPath path;
 
-  // Blocked f32 GEMM: the micro-tile (rows and columns, the granularity of the worker split),
-  // one worker's scratch for any sub-block of a shape, and one block on the calling thread.
+  // The blocked GEMM's micro-tile (rows and columns, the granularity of the worker split) and
+  // one worker's scratch for any sub-block of a shape.
   int gemm_mr;
   int gemm_nr;
-  size_t (*gemm_worker_scratch)(const GemmShape&);
-  KernelEntry<void (*)(const GemmShape&, const float*, const float*, float*, const GemmEpilogue&,
-                       float*)>
-      gemm;
-  // Direct path for small products, tried on the caller's whole shape before any split: true
-  // when it took the shape. Null fn: none (the blocked path is the only one).
-  KernelEntry<bool (*)(const GemmShape&, const float*, const float*, float*, const GemmEpilogue&)>
-      gemm_small;
+  GemmWorkerScratchFn gemm_worker_scratch;
 
-  // Rows [begin, end) of y = relu?(W x + bias), W [n][ldw].
-  KernelEntry<void (*)(int, int, int, int, const float*, const float*, const float*, bool, float*)>
-      gemv_rows;
-
-  // im2col rows [row_begin, row_end) x patch columns [col_begin, col_end), and col2im's add.
-  KernelEntry<void (*)(const Conv2dShape&, const float*, int, int, int, int, float*, ptrdiff_t)>
-      im2col;
-  KernelEntry<void (*)(const Conv2dShape&, const float*, int, int, float*)> col2im_add;
-
-  // The elementwise loops around the GEMMs (kernels/elementwise.h), bit-identical on every path.
-  KernelEntry<void (*)(size_t, const uint8_t*, float, float*)> from_u8;
-  KernelEntry<void (*)(int, int, const float*, bool, float*)> bias_relu;
-  KernelEntry<void (*)(size_t, const float*, float*)> relu_backward;
-  KernelEntry<void (*)(int, int, const float*, float*)> column_sum;
-  KernelEntry<void (*)(size_t, float, float, float, float*, const float*, float*, float*)>
-      centred_rmsprop;
-
-  // Batch-1 f32 layers read in place from a weight file (kernels/direct.h): a convolution of an
-  // f32 or a u8 (scaled) input, and a dense layer.
-  KernelEntry<void (*)(const Conv2dShape&, const float*, const float*, const float*, bool, float*)>
-      f32_conv2d_direct;
-  KernelEntry<void (*)(const Conv2dShape&, const uint8_t*, float, const float*, const float*, bool,
-                       float*)>
-      f32_conv2d_direct_u8;
-  KernelEntry<void (*)(int, int, int, const float*, const float*, const float*, bool, float*)>
-      f32_dense_direct;
-
-  // Batch-1 int16-activation layers (kernels/direct_s16.h). Host paths: the int16 x int8 GEMV
-  // micro-kernel under one gathering driver; the DSP path: whole layers (false: shape or
-  // alignment outside its fast loop). Null fn: the reference layer.
-  KernelEntry<void (*)(int, int, const int16_t*, const int8_t*, int32_t*)> s16s8_gemv;
-  KernelEntry<bool (*)(const Conv2dShape&, const int16_t*, float, const int8_t*, const float*,
-                       const float*, bool, float*, void*, size_t)>
-      s16_conv2d_layer;
-  KernelEntry<bool (*)(int, int, int, const int16_t*, float, const int8_t*, const float*,
-                       const float*, bool, float*, void*, size_t)>
-      s16_dense_layer;
+#define RLS_KERNEL_ENTRY_FIELD(field, name, Fn) KernelEntry<Fn> field;
+  RLS_KERNEL_ENTRIES(RLS_KERNEL_ENTRY_FIELD)
+#undef RLS_KERNEL_ENTRY_FIELD
 };
 
 // The table of a path (the scalar table for one this build lacks); on avx512, the VNNI variant
@@ -92,10 +135,13 @@ struct KernelEntryInfo {
   const char* name;
   const char* isa;
 };
-constexpr int kKernelEntryCount = 16;
+#define RLS_KERNEL_ENTRY_COUNT(field, name, Fn) +1
+constexpr int kKernelEntryCount = 0 RLS_KERNEL_ENTRIES(RLS_KERNEL_ENTRY_COUNT);
+#undef RLS_KERNEL_ENTRY_COUNT
 void kernel_table_entries(const KernelTable& table, KernelEntryInfo (&out)[kKernelEntryCount]);
-// One line: "avx2+fma: gemm 6x16 avx2+fma, gemm_small avx2+fma, ..., scalar entries: none" (or
-// the names of those still served by the reference). Returns the length snprintf would give.
+// One line: "avx2+fma: gemm 6x16 avx2+fma, gemm_small avx2+fma, ...; scalar entries: s16_conv2d,
+// ..." (the names of those served by portable code, or "none"). Returns the length snprintf would
+// give.
 int kernel_table_describe(const KernelTable& table, char* out, size_t size);
 // How many entries the reference serves on this table's path (0 is the goal on SIMD paths).
 int kernel_table_scalar_entries(const KernelTable& table);

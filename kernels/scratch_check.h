@@ -5,7 +5,8 @@
 //                                                 need N B"
 //   fewer bytes than the kernel needs          -> kOutOfMemory, "<what>: scratch has H B, need N B"
 // A kernel whose query says 0 accepts a null scratch. A kernel that cannot align the scratch
-// itself and is given a misaligned one answers kInvalidArgument. Internal to kernels/.
+// itself and is given a misaligned one answers kInvalidArgument. `detail`, when given, is
+// appended to the message (the GEMM names its shape there). Internal to kernels/.
 #pragma once
 
 #include <cstddef>
@@ -15,14 +16,15 @@
 
 namespace rls::kernels::internal {
 
-inline Status scratch_null_error(const char* what, size_t need) {
-  return Status::Error(StatusCode::kInvalidArgument, "%s: scratch is null, need %s B", what,
-                       grouped(need).text);
+inline Status scratch_null_error(const char* what, size_t need, const char* detail = "") {
+  return Status::Error(StatusCode::kInvalidArgument, "%s: scratch is null, need %s B%s", what,
+                       grouped(need).text, detail);
 }
 
-inline Status scratch_short_error(const char* what, size_t have, size_t need) {
-  return Status::Error(StatusCode::kOutOfMemory, "%s: scratch has %s B, need %s B", what,
-                       grouped(have).text, grouped(need).text);
+inline Status scratch_short_error(const char* what, size_t have, size_t need,
+                                  const char* detail = "") {
+  return Status::Error(StatusCode::kOutOfMemory, "%s: scratch has %s B, need %s B%s", what,
+                       grouped(have).text, grouped(need).text, detail);
 }
 
 // Both checks, for a kernel that uses the scratch where it lies.

@@ -2,7 +2,7 @@
 rls_add_test(kernels_tests LABEL kernels
   SOURCES kernel_path_test.cc kernel_table_test.cc gemm_test.cc gemm_small_test.cc conv2d_test.cc
           elementwise_test.cc scratch_query_test.cc scratch_errors_test.cc gemv_test.cc
-          im2col_test.cc
+          im2col_test.cc work_share_test.cc
   LIBS rls_kernels rls_threads)
 # scratch_query_test.cc reads Table I from models/layer_table.h, which is header only (constants
 # and an inline shape): the kernels tests link no models library.

@@ -18,6 +18,7 @@ TEST(KernelPath, NamesEveryPath) {
   EXPECT_STREQ(kernel_path_name(KernelPath::kNeon), "neon");
   EXPECT_STREQ(kernel_path_name(KernelPath::kAvx512), "avx512");
   EXPECT_STREQ(kernel_path_name(KernelPath::kCortexMDsp), "cortexm-dsp");
+  EXPECT_STREQ(kernel_path_name(KernelPath::kCortexMMve), "cortexm-mve");
   EXPECT_STREQ(kernel_path_name(static_cast<KernelPath>(42)), "unknown");
 }
 
@@ -56,9 +57,13 @@ TEST(KernelPath, ParsesEveryNameAndRefusesOthers) {
   const struct {
     const char* name;
     KernelPath path;
-  } names[] = {{"scalar", KernelPath::kScalar},    {"avx2", KernelPath::kAvx2Fma},
-               {"avx2+fma", KernelPath::kAvx2Fma}, {"avx512", KernelPath::kAvx512},
-               {"neon", KernelPath::kNeon},        {"cortexm-dsp", KernelPath::kCortexMDsp}};
+  } names[] = {{"scalar", KernelPath::kScalar},
+               {"avx2", KernelPath::kAvx2Fma},
+               {"avx2+fma", KernelPath::kAvx2Fma},
+               {"avx512", KernelPath::kAvx512},
+               {"neon", KernelPath::kNeon},
+               {"cortexm-dsp", KernelPath::kCortexMDsp},
+               {"cortexm-mve", KernelPath::kCortexMMve}};
   for (const auto& n : names) {
     KernelPath path = KernelPath::kScalar;
     ASSERT_TRUE(parse_kernel_path(n.name, &path).ok()) << n.name;
@@ -98,6 +103,7 @@ TEST(KernelPath, X86ChoosesTheWidestPathTheCpuHas) {
   EXPECT_EQ(best_kernel_path(), want);
   EXPECT_FALSE(kernel_path_supported(KernelPath::kNeon));
   EXPECT_FALSE(kernel_path_supported(KernelPath::kCortexMDsp));
+  EXPECT_FALSE(kernel_path_supported(KernelPath::kCortexMMve));
   EXPECT_EQ(cpu_has_avx512_vnni(), avx512 && __builtin_cpu_supports("avx512vnni"));
 }
 

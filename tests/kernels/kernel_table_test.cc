@@ -14,36 +14,58 @@ namespace {
 using testing::paths_under_test;
 using testing::PathScope;
 
-// Every SIMD path of this build has its own code in every entry: none is left to the scalar
-// reference (the goal the table makes visible), and each entry names that path's ISA.
-TEST(KernelTable, SimdPathsHaveNoScalarEntry) {
+// The entries that are the same portable code on every path (no SIMD version yet): the int8
+// file's loops around the SIMD micro-kernels. A SIMD path serves every other entry with its own
+// code, and the table says which is which.
+bool portable_entry(const char* name) {
+  for (const char* portable : {"s16_conv2d", "s16_dense", "s16_quantize", "s16_widen_u8",
+                               "s8_conv2d", "s8w_conv2d", "s8w_dense"}) {
+    if (std::strcmp(name, portable) == 0) return true;
+  }
+  return false;
+}
+constexpr int kPortableEntries = 7;
+
+// Every SIMD path of this build has its own code in every entry but the portable ones, and each
+// entry names that path's ISA; the portable ones are named "scalar", and only they.
+TEST(KernelTable, SimdPathsHaveOwnCodeInEveryEntryButThePortableOnes) {
   for (KernelPath path : paths_under_test()) {
     const KernelTable& table = kernel_table_for(path);
     EXPECT_EQ(table.path, path);
     KernelEntryInfo entries[kKernelEntryCount];
     kernel_table_entries(table, entries);
+    int portable = 0;
     for (const KernelEntryInfo& e : entries) {
       ASSERT_NE(e.name, nullptr);
       ASSERT_NE(e.isa, nullptr);
-      if (path == KernelPath::kScalar) {
+      portable += portable_entry(e.name) ? 1 : 0;
+      if (path == KernelPath::kScalar || portable_entry(e.name)) {
         EXPECT_STREQ(e.isa, "scalar") << e.name;
-      } else if (path == KernelPath::kAvx512) {
+      } else if (path == KernelPath::kAvx512 && std::strcmp(e.name, "s16s8_gemv") == 0) {
         // The int16 layers run AVX2's micro-kernel unless the CPU has VNNI.
-        const bool int16 = std::strncmp(e.name, "s16", 3) == 0;
-        EXPECT_STREQ(e.isa, int16 ? (cpu_has_avx512_vnni() ? "avx512-vnni" : "avx2+fma") : "avx512")
-            << e.name;
+        EXPECT_STREQ(e.isa, cpu_has_avx512_vnni() ? "avx512-vnni" : "avx2+fma") << e.name;
       } else {
         EXPECT_STREQ(e.isa, kernel_path_name(path)) << e.name;
       }
     }
-    if (path != KernelPath::kScalar) {
-      EXPECT_EQ(kernel_table_scalar_entries(table), 0);
-    }
+    EXPECT_EQ(portable, kPortableEntries);
+    EXPECT_EQ(kernel_table_scalar_entries(table),
+              path == KernelPath::kScalar ? kKernelEntryCount : kPortableEntries);
   }
 }
 
-// Every entry a dispatcher calls is set (null is allowed only where the dispatcher runs the
-// reference itself: the scalar path's small GEMM and int16 layers).
+// The one list gives every entry once, in the order logs print them.
+TEST(KernelTable, EntryNamesAreUniqueAndStartWithTheGemm) {
+  KernelEntryInfo entries[kKernelEntryCount];
+  kernel_table_entries(kernel_table_for(KernelPath::kScalar), entries);
+  EXPECT_STREQ(entries[0].name, "gemm");
+  for (int i = 0; i < kKernelEntryCount; ++i)
+    for (int j = i + 1; j < kKernelEntryCount; ++j)
+      EXPECT_STRNE(entries[i].name, entries[j].name);
+}
+
+// Every entry a dispatcher calls is set (null is allowed only for the scalar path's small GEMM,
+// which the dispatcher then skips, and its int16 GEMV, which only the host drivers call).
 TEST(KernelTable, EntriesAreSet) {
   for (KernelPath path : paths_under_test()) {
     const KernelTable& t = kernel_table_for(path);
@@ -62,6 +84,13 @@ TEST(KernelTable, EntriesAreSet) {
     EXPECT_NE(t.f32_conv2d_direct.fn, nullptr);
     EXPECT_NE(t.f32_conv2d_direct_u8.fn, nullptr);
     EXPECT_NE(t.f32_dense_direct.fn, nullptr);
+    EXPECT_NE(t.s16_conv2d.fn, nullptr);
+    EXPECT_NE(t.s16_dense.fn, nullptr);
+    EXPECT_NE(t.s16_quantize.fn, nullptr);
+    EXPECT_NE(t.s16_widen_u8.fn, nullptr);
+    EXPECT_NE(t.s8_conv2d.fn, nullptr);
+    EXPECT_NE(t.s8w_conv2d.fn, nullptr);
+    EXPECT_NE(t.s8w_dense.fn, nullptr);
     if (path != KernelPath::kScalar) {
       EXPECT_NE(t.gemm_small.fn, nullptr);
       EXPECT_NE(t.s16s8_gemv.fn, nullptr);
@@ -78,7 +107,7 @@ TEST(KernelTable, ActiveTableFollowsThePath) {
 }
 
 // The line logs print: the path, the GEMM tile, every entry by name, and on a SIMD path the
-// list of scalar entries ("none" when there is none); truncation still terminates the text.
+// list of scalar entries (exactly the portable ones); truncation still terminates the text.
 TEST(KernelTable, DescriptionNamesThePathEveryEntryAndTheScalarOnes) {
   for (KernelPath path : paths_under_test()) {
     const KernelTable& t = kernel_table_for(path);
@@ -102,7 +131,14 @@ TEST(KernelTable, DescriptionNamesThePathEveryEntryAndTheScalarOnes) {
     if (path == KernelPath::kScalar) {
       EXPECT_EQ(text.find("scalar entries"), std::string::npos) << text;
     } else {
-      EXPECT_NE(text.find("; scalar entries: none"), std::string::npos) << text;
+      std::string scalar;
+      for (const KernelEntryInfo& e : entries) {
+        if (!portable_entry(e.name)) continue;
+        scalar += (scalar.empty() ? "" : ", ") + std::string(e.name);
+      }
+      const std::string tail = "; scalar entries: " + scalar;
+      ASSERT_GE(text.size(), tail.size()) << text;
+      EXPECT_EQ(text.substr(text.size() - tail.size()), tail) << text;
     }
     char tiny[16];
     EXPECT_EQ(kernel_table_describe(t, tiny, sizeof tiny), n);

@@ -1,5 +1,5 @@
 // Shared helpers for the kernel tests: a small deterministic RNG, NaN-poisoned buffers, path and
-// worker-count switching that restores the defaults.
+// worker-count switching that restores what was active before.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -52,35 +52,30 @@ inline void fill_uniform(TestRng& rng, std::vector<float>& v, float lo = -1.0f, 
     x = rng.uniform(lo, hi);
 }
 
-// Sets the kernel path and the worker pool for one scope; restores the default path (the best,
-// or RLS_KERNELS's) and no pool.
+// kernels::PathScope with a pool of `workers` threads (none for 1) as the worker pool; the test
+// fails if the path cannot be set.
 class PathScope {
  public:
-  PathScope(KernelPath path, int workers) {
-    EXPECT_TRUE(set_kernel_path(path).ok());
-    if (workers > 1) {
-      EXPECT_TRUE(pool_.start(workers).ok());
-      set_parallel_runner(&pool_);
-    } else {
-      set_parallel_runner(nullptr);
-    }
+  PathScope(KernelPath path, int workers) : scope_(path, start_pool(workers)) {
+    EXPECT_TRUE(scope_.status().ok()) << scope_.status().message();
   }
-  ~PathScope() {
-    set_parallel_runner(nullptr);
-    EXPECT_TRUE(set_kernel_path(default_kernel_path()).ok());
-  }
-  PathScope(const PathScope&) = delete;
-  PathScope& operator=(const PathScope&) = delete;
 
  private:
-  ThreadPool pool_;
+  ParallelRunner* start_pool(int workers) {
+    if (workers <= 1) return nullptr;
+    EXPECT_TRUE(pool_.start(workers).ok());
+    return &pool_;
+  }
+
+  ThreadPool pool_;  // declared first: outlives the scope that names it
+  kernels::PathScope scope_;
 };
 
 // Every path this CPU and build can run (scalar always): each is compared with the reference.
 inline std::vector<KernelPath> paths_under_test() {
   std::vector<KernelPath> paths;
-  for (KernelPath path : {KernelPath::kScalar, KernelPath::kAvx2Fma, KernelPath::kAvx512,
-                          KernelPath::kNeon}) {
+  for (KernelPath path :
+       {KernelPath::kScalar, KernelPath::kAvx2Fma, KernelPath::kAvx512, KernelPath::kNeon}) {
     if (kernel_path_supported(path)) paths.push_back(path);
   }
   return paths;

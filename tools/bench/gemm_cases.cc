@@ -43,15 +43,15 @@ double relative_difference(const float* x, const float* y, size_t n) {
   return scale > 0 ? diff / scale : diff;
 }
 
-// One thread on the AVX2+FMA path, the active path restored after; false (after a line on
-// stderr) if the GEMM fails or a path cannot be set.
+// One thread on the AVX2+FMA path, the active path restored after (kernels::PathScope); false
+// (after a line on stderr) if the GEMM fails or the path cannot be set.
 bool time_avx2(const TimingOptions& options, const StepGemm& gemm, const float* a, const float* b,
                const float* c_active, GemmResult* r) {
   const kernels::GemmShape& s = gemm.shape;
-  const kernels::KernelPath active = kernels::active_kernel_path();
-  const Status set = kernels::set_kernel_path(kernels::KernelPath::kAvx2Fma);
-  if (!set.ok()) {
-    std::fprintf(stderr, "rlshape-bench: %s: avx2+fma path: %s\n", gemm.name, set.message());
+  const kernels::PathScope avx2(kernels::KernelPath::kAvx2Fma);
+  if (!avx2.status().ok()) {
+    std::fprintf(stderr, "rlshape-bench: %s: avx2+fma path: %s\n", gemm.name,
+                 avx2.status().message());
     return false;
   }
   // Queried under the path: its blocking, and so its scratch, may differ.
@@ -68,12 +68,6 @@ bool time_avx2(const TimingOptions& options, const StepGemm& gemm, const float* 
         return status.ok();
       },
       &ok);
-  // Every later case would run on the wrong path: this ends the bench.
-  const Status restored = kernels::set_kernel_path(active);
-  if (!restored.ok()) {
-    std::fprintf(stderr, "rlshape-bench: restoring the kernel path: %s\n", restored.message());
-    return false;
-  }
   if (!ok) {
     std::fprintf(stderr, "rlshape-bench: %s on avx2+fma: %s\n", gemm.name, status.message());
     return false;

@@ -54,7 +54,7 @@ struct GemmResult {
 };
 
 // How the AVX2+FMA figures are had: kMeasured when the active path is another (AVX-512) and this
-// CPU has AVX2 (timed by switching kernels::set_kernel_path for those figures alone), kSame when
+// CPU has AVX2 (timed under a kernels::PathScope for those figures alone), kSame when
 // AVX2 is the active path (the main figures are the AVX2 ones), kAbsent otherwise (n.a.).
 enum class Avx2Figures { kMeasured, kSame, kAbsent };
 Avx2Figures avx2_side_by_side();

@@ -284,9 +284,11 @@ int run(int argc, char** argv) {
   if (ok && active == kernels::KernelPath::kAvx512 &&
       kernels::kernel_path_supported(kernels::KernelPath::kAvx2Fma) &&
       (has_case(options.cases, "inference") || has_case(options.cases, "epoch"))) {
-    const Status set = kernels::set_kernel_path(kernels::KernelPath::kAvx2Fma);
-    if (!set.ok()) std::fprintf(stderr, "rlshape-bench: avx2+fma path: %s\n", set.message());
-    ok = set.ok();
+    const kernels::PathScope avx2(kernels::KernelPath::kAvx2Fma);
+    if (!avx2.status().ok()) {
+      std::fprintf(stderr, "rlshape-bench: avx2+fma path: %s\n", avx2.status().message());
+    }
+    ok = avx2.status().ok();
     report.avx2_beside = ok;
     if (ok && has_case(options.cases, "inference")) {
       std::fprintf(stderr, "rlshape-bench: inference on avx2+fma\n");
@@ -295,11 +297,6 @@ int run(int argc, char** argv) {
     if (ok && has_case(options.cases, "epoch")) {
       std::fprintf(stderr, "rlshape-bench: epochs on avx2+fma\n");
       ok = run_epoch_cases(options.epoch, &report.epoch_avx2);
-    }
-    const Status restored = kernels::set_kernel_path(active);
-    if (!restored.ok()) {
-      std::fprintf(stderr, "rlshape-bench: %s\n", restored.message());
-      ok = false;
     }
   }
   if (ok && has_case(options.cases, "torch")) {

@@ -182,10 +182,8 @@ bool time_breakdown(const TimingOptions& options, BenchAgent& bench, StepBreakdo
 // Shaping off, one thread, on AVX2+FMA; the active path is restored after.
 bool time_avx2_step(const TimingOptions& options, const StepOptions& step_options,
                     StepResults* results) {
-  const kernels::KernelPath active = kernels::active_kernel_path();
-  if (!report("avx2+fma path", kernels::set_kernel_path(kernels::KernelPath::kAvx2Fma))) {
-    return false;
-  }
+  const kernels::PathScope avx2(kernels::KernelPath::kAvx2Fma);
+  if (!report("avx2+fma path", avx2.status())) return false;
   // Planned under the path: its scratch sizes may differ.
   BenchAgent bench;
   bool ok = report("agent", bench.create(false, step_options.replay_frames)) &&
@@ -203,8 +201,6 @@ bool time_avx2_step(const TimingOptions& options, const StepOptions& step_option
     results->step_avx2_ms = timing.median_ms;
     results->step_avx2_cpu_ms = timing.cpu_median_ms;
   }
-  // Every later case would run on the wrong path: this ends the bench.
-  if (!report("restoring the kernel path", kernels::set_kernel_path(active))) return false;
   return ok;
 }
 
