@@ -1,5 +1,5 @@
-# tools/firmware: the Cortex-M7 example (firmware build, RLS_FIRMWARE=ON) and, in host builds, the
-# program that makes the table of greedy actions the firmware is checked against.
+# tools/firmware: the Cortex-M7 and M55 example (firmware build, RLS_FIRMWARE=ON) and, in host
+# builds, the program that makes the table of greedy actions the firmware is checked against.
 set(RLS_FIRMWARE_WEIGHTS ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_int8.rlsw CACHE FILEPATH
     "rlsw file embedded in the firmware (weights/regenerate.sh makes it and its table)")
 set(RLS_FIRMWARE_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_int8_expected.h)
@@ -24,7 +24,17 @@ if(NOT RLS_FIRMWARE)
 endif()
 
 enable_language(ASM)
-set(RLS_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+# The board follows the core: the M55 runs on QEMU's MPS3 AN547 (Corstone-300), anything else on
+# the MPS2 AN500 (Cortex-M7). The code is the same; the memory map, the machine and SysTick's clock
+# (instruction_count.h) differ.
+if(CMAKE_SYSTEM_PROCESSOR STREQUAL "cortex-m55")
+  set(RLS_FIRMWARE_BOARD mps3_an547)
+  set(RLS_QEMU_MACHINE mps3-an547)
+else()
+  set(RLS_FIRMWARE_BOARD mps2_an500)
+  set(RLS_QEMU_MACHINE mps2-an500)
+endif()
+set(RLS_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/${RLS_FIRMWARE_BOARD}.ld)
 
 add_executable(rlshape-firmware main.cc startup_cm7.c semihosting.c tiny_printf.c
                instruction_count.c kernel_check.cc weights.S)
@@ -32,7 +42,8 @@ set_target_properties(rlshape-firmware PROPERTIES SUFFIX .elf LINK_DEPENDS ${RLS
 target_link_libraries(rlshape-firmware PRIVATE rls_models rls_env rls_kernels rls_runtime)
 target_include_directories(rlshape-firmware PRIVATE ${PROJECT_SOURCE_DIR})
 rls_embedded_library(rlshape-firmware)
-target_compile_definitions(rlshape-firmware PRIVATE "RLS_WEIGHTS_FILE=\"${RLS_FIRMWARE_WEIGHTS}\"")
+target_compile_definitions(rlshape-firmware PRIVATE "RLS_WEIGHTS_FILE=\"${RLS_FIRMWARE_WEIGHTS}\""
+                           RLS_BOARD_${RLS_FIRMWARE_BOARD})
 set_source_files_properties(weights.S PROPERTIES OBJECT_DEPENDS ${RLS_FIRMWARE_WEIGHTS})
 set_source_files_properties(main.cc PROPERTIES OBJECT_DEPENDS ${RLS_FIRMWARE_TABLE})
 target_link_options(rlshape-firmware PRIVATE -T${RLS_LINKER_SCRIPT}
@@ -58,11 +69,11 @@ set_tests_properties(firmware.no_heap_in_image PROPERTIES LABELS firmware TIMEOU
 find_program(RLS_QEMU_SYSTEM_ARM qemu-system-arm)
 if(RLS_QEMU_SYSTEM_ARM)
   # Passes only if QEMU exits 0 (the firmware's semihosting exit) and the PASS line was printed.
-  add_test(NAME firmware.qemu_mps2_an500
-           COMMAND ${CMAKE_COMMAND} -DQEMU=${RLS_QEMU_SYSTEM_ARM}
+  add_test(NAME firmware.qemu_${RLS_FIRMWARE_BOARD}
+           COMMAND ${CMAKE_COMMAND} -DQEMU=${RLS_QEMU_SYSTEM_ARM} -DMACHINE=${RLS_QEMU_MACHINE}
                    -DELF=$<TARGET_FILE:rlshape-firmware> -DTIMEOUT=240
                    -P ${PROJECT_SOURCE_DIR}/cmake/RlsRunFirmware.cmake)
-  set_tests_properties(firmware.qemu_mps2_an500 PROPERTIES LABELS firmware TIMEOUT 300)
+  set_tests_properties(firmware.qemu_${RLS_FIRMWARE_BOARD} PROPERTIES LABELS firmware TIMEOUT 300)
 else()
   message(WARNING "qemu-system-arm not found: the firmware will build but not run under ctest")
 endif()

@@ -23,7 +23,8 @@ uint32_t rls_count_lap(void) {
   rls_count_start();
   if (wrapped != 0) return UINT32_MAX;
   /* The first tick after start reloads 0 -> SYST_MAX, then each tick counts down by one. */
-  return (SYST_MAX - now + 1u) * RLS_TICKS_TO_INSTRUCTIONS;
+  /* At most 2^24 ticks x 125: no overflow before the division. */
+  return (SYST_MAX - now + 1u) * RLS_TICKS_TO_INSTRUCTIONS / RLS_TICKS_TO_INSTRUCTIONS_DIVISOR;
 }
 
 uint32_t rls_count_check(uint32_t iterations) {

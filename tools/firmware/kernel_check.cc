@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "kernels/direct_s16.h"
+#include "kernels/kernel_path.h"
 #include "kernels/quantize.h"
 
 namespace rls::firmware {
@@ -23,10 +24,73 @@ bool same(const float* a, const float* b, size_t n) {
   return std::memcmp(a, b, n * sizeof(float)) == 0;
 }
 
+// The activations' quantisation and the frame's widening on the active path against the scalar
+// path's, on ragged lengths (not multiples of 4 or 8) with the values that test the rounding's
+// edges: signed zeros, the largest value of either sign, halves, an all-zero tensor (the scalar
+// code's special case) and a NaN (both must refuse it).
+void check_quantize(uint8_t* memory, KernelCheck* result, Lcg* rng) {
+  float* y = reinterpret_cast<float*>(memory);
+  int16_t* got = reinterpret_cast<int16_t*>(y + kOutput);
+  int16_t* want = got + kOutput;
+  const uint8_t* bytes = reinterpret_cast<const uint8_t*>(want + kOutput);
+  for (int c = 0; c < 30; ++c) {
+    const int count = c < 3 ? c + 1 : rng->range(1, static_cast<int>(kOutput));
+    const int q_max = c % 4 == 0 ? 32767 : rng->range(1, 32767);
+    const float unit = 1e-3f * static_cast<float>(rng->range(1, 1000));
+    for (int i = 0; i < count; ++i) {
+      const int k = rng->range(-2000, 2000);
+      y[i] = i % 7 == 3 ? -0.0f
+                        : (i % 5 == 1 ? (static_cast<float>(k) + 0.5f) * unit
+                                      : static_cast<float>(k) * unit / 7.0f);
+    }
+    if (c == 5) {
+      for (int i = 0; i < count; ++i)
+        y[i] = i % 2 == 0 ? 0.0f : -0.0f;
+    }
+    if (c == 6) y[count / 2] = __builtin_nanf("");
+    if (c % 3 == 1) y[count - 1] = -1.5f * unit * 2000.0f;
+    float got_scale = 0, want_scale = 0;
+    const Status got_status = kernels::s16_quantize_dynamic(count, y, q_max, got, &got_scale);
+    Status want_status;
+    {
+      const kernels::PathScope scalar(kernels::KernelPath::kScalar);
+      want_status = kernels::s16_quantize_dynamic(count, y, q_max, want, &want_scale);
+    }
+    ++result->cases;
+    const bool same_status = got_status.ok() == want_status.ok();
+    const bool same_values =
+        !want_status.ok() ||
+        (std::memcmp(got, want, static_cast<size_t>(count) * sizeof(int16_t)) == 0 &&
+         std::memcmp(&got_scale, &want_scale, sizeof(float)) == 0);
+    if (!same_status || !same_values) {
+      ++result->mismatches;
+      if (result->first_bad < 0) result->first_bad = 100 + c;
+    }
+  }
+  for (int c = 0; c < 10; ++c) {
+    const int count = rng->range(1, static_cast<int>(kOutput));
+    kernels::s16_widen_u8(count, bytes, got);
+    {
+      const kernels::PathScope scalar(kernels::KernelPath::kScalar);
+      kernels::s16_widen_u8(count, bytes, want);
+    }
+    ++result->cases;
+    if (std::memcmp(got, want, static_cast<size_t>(count) * sizeof(int16_t)) != 0) {
+      ++result->mismatches;
+      if (result->first_bad < 0) result->first_bad = 200 + c;
+    }
+  }
+}
+
 }  // namespace
 
-KernelCheck check_dsp_kernels(uint8_t* memory, size_t bytes) {
+KernelCheck check_cortexm_kernels(kernels::KernelPath path, uint8_t* memory, size_t bytes) {
   KernelCheck result;
+  const kernels::PathScope scope(path);
+  if (!scope.status().ok()) {
+    result.mismatches = 1;
+    return result;
+  }
   const size_t need = 2 * kInput + 16 + kWeights + 2 * 4 * kOutput + kScratch + 2 * 4 * 256;
   if (bytes < need) {
     result.mismatches = 1;
@@ -50,6 +114,12 @@ KernelCheck check_dsp_kernels(uint8_t* memory, size_t bytes) {
     s.in_w = s.kernel_w + rng.range(0, 6);
     s.out_c = rng.range(1, 11);
     s.pad = 0;
+    if (c % 10 == 3) {
+      // A patch of at most 4: the MVE convolution's scratch cannot hold three gathered patches
+      // and it reads the image by kernel rows instead.
+      s.kernel_h = s.kernel_w = 1;
+      s.in_c = 1 + c % 4;
+    }
     const bool dense = c % 5 == 4;
     const size_t in_count = static_cast<size_t>(s.in_h) * s.in_w * s.in_c + 1;
     const int in = rng.range(1, 300), out = rng.range(1, 13);
@@ -77,8 +147,12 @@ KernelCheck check_dsp_kernels(uint8_t* memory, size_t bytes) {
                                          scratch, kScratch);
       kernels::s16_dense_direct_reference(1, in, out, x, 0.01f, weights, scales, bias, relu, want);
     } else {
+      // Half the cases get only the scratch the network plans (the least the dispatcher takes),
+      // which sends the MVE code's smallest patches down its by-rows tile.
+      const size_t scratch_bytes =
+          c % 2 == 1 ? kernels::s16_conv2d_direct_scratch_bytes(s) : kScratch;
       status = kernels::s16_conv2d_direct(s, x, 0.01f, weights, scales, bias, relu, got, scratch,
-                                          kScratch);
+                                          scratch_bytes);
       kernels::s16_conv2d_direct_reference(s, x, 0.01f, weights, scales, bias, relu, want);
     }
     ++result.cases;
@@ -87,6 +161,8 @@ KernelCheck check_dsp_kernels(uint8_t* memory, size_t bytes) {
       if (result.first_bad < 0) result.first_bad = c;
     }
   }
+  // The quantisation has its own code only on the MVE path.
+  if (path == kernels::KernelPath::kCortexMMve) check_quantize(memory, &result, &rng);
   return result;
 }
 

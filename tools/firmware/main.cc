@@ -180,15 +180,25 @@ int main() {
   inference_counts.print("inference");
   scalar_counts.print("inference on the scalar path");
   print_step_breakdown(q, g_frame);
-  // The network is done with the arena: lend it to the kernels' own check.
-  const rls::firmware::KernelCheck kernel_check =
-      rls::firmware::check_dsp_kernels(g_arena, sizeof(g_arena));
-  {
+  // The network is done with the arena: lend it to the kernels' own check, on every Cortex-M
+  // path this build and core have (the M55 has both: Helium, and the DSP extension under it).
+  rls::firmware::KernelCheck kernel_check;
+  struct CheckedPath {
+    rls::kernels::KernelPath path;
+    const char* label;
+  };
+  constexpr CheckedPath kCheckedPaths[] = {{rls::kernels::KernelPath::kCortexMDsp, "DSP"},
+                                           {rls::kernels::KernelPath::kCortexMMve, "MVE"}};
+  for (const CheckedPath& checked : kCheckedPaths) {
+    if (!rls::kernels::kernel_path_supported(checked.path)) continue;
+    const rls::firmware::KernelCheck one =
+        rls::firmware::check_cortexm_kernels(checked.path, g_arena, sizeof(g_arena));
+    kernel_check.cases += one.cases;
+    kernel_check.mismatches += one.mismatches;
     Text line;
-    line.add("DSP kernels against the scalar references: ").add_int(kernel_check.cases);
-    line.add(" ragged cases, ").add_int(kernel_check.mismatches).add(" differ");
-    if (kernel_check.first_bad >= 0)
-      line.add(" (first: case ").add_int(kernel_check.first_bad).add(")");
+    line.add(checked.label).add(" kernels against the scalar references: ").add_int(one.cases);
+    line.add(" ragged cases, ").add_int(one.mismatches).add(" differ");
+    if (one.first_bad >= 0) line.add(" (first: case ").add_int(one.first_bad).add(")");
     rls_semihost_write0(line.add("\n").c_str());
   }
   render_counts.print("frame rendered");

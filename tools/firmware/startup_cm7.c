@@ -1,7 +1,8 @@
-/* Startup for a Cortex-M7 (written for the MPS2 AN500 image; nothing in it is board specific
- * except the symbols the linker script defines). On reset the core loads SP from word 0 of the
- * vector table and jumps to word 1, Reset_Handler, which:
- *   1. turns the FPU on (hard-float code traps with a UsageFault until it is),
+/* Startup for a Cortex-M7 or M55 (written for the MPS2 AN500 image, used unchanged on the MPS3
+ * AN547; nothing in it is board specific except the symbols the linker script defines). On reset
+ * the core loads SP from word 0 of the vector table and jumps to word 1, Reset_Handler, which:
+ *   1. turns the FPU on, and on the M55 with it Helium, whose access CP10/CP11 grant too
+ *      (hard-float or MVE code traps with a UsageFault until it is),
  *   2. paints the unused stack with a pattern, so the firmware can report how deep it went,
  *   3. copies .data from flash to RAM and zeroes .bss,
  *   4. runs the static constructors (.preinit_array, .init_array),
@@ -13,7 +14,7 @@
 
 #include "tools/firmware/semihosting.h"
 
-/* From the linker script (mps2_an500.ld). */
+/* From the linker script (mps2_an500.ld, mps3_an547.ld). */
 extern uint32_t __data_load__; /* .data's initial values, in flash */
 extern uint32_t __data_start__;
 extern uint32_t __data_end__;
