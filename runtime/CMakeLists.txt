@@ -22,7 +22,6 @@ if(NOT RLS_FIRMWARE)
   find_package(Threads REQUIRED)
   target_link_libraries(rls_host PUBLIC rls_runtime Threads::Threads)
   rls_embedded_library(rls_host)
-  add_library(rls_threads ALIAS rls_host)
 
   # An OBJECT library so the replacement allocator is always linked in, never dropped by the linker.
   add_library(rls_heap_guard OBJECT heap_guard.cc)

@@ -116,7 +116,28 @@ TEST(KernelPath, X86L2SizeIsTheCpusOwn) {
 }
 #endif
 
+// A runner that runs every worker inline: something to install, no thread needed.
+class InlineRunner final : public ParallelRunner {
+ public:
+  int worker_count() const override { return 2; }
+  void run(ParallelTask task, void* context) override {
+    for (int w = 0; w < worker_count(); ++w)
+      task(context, w, worker_count());
+  }
+};
+
 TEST(KernelPath, RunnerDefaultsToNullAndIsSettable) {
+  EXPECT_EQ(parallel_runner(), nullptr);
+  InlineRunner runner;
+  set_parallel_runner(&runner);
+  EXPECT_EQ(parallel_runner(), &runner);
+  set_parallel_runner(nullptr);
+  EXPECT_EQ(parallel_runner(), nullptr);
+  {
+    // PathScope with a runner sets it for its scope and puts the previous one back.
+    PathScope scope(active_kernel_path(), &runner);
+    EXPECT_EQ(parallel_runner(), &runner);
+  }
   EXPECT_EQ(parallel_runner(), nullptr);
 }
 

@@ -18,7 +18,7 @@ add_executable(rlshape-bench
   report_text.cc
   report_json.cc
 )
-target_link_libraries(rlshape-bench PRIVATE rls_tools_common rls_models rls_env rls_threads)
+target_link_libraries(rlshape-bench PRIVATE rls_tools_common rls_models rls_env rls_host)
 target_include_directories(rlshape-bench PRIVATE ${PROJECT_SOURCE_DIR})
 rls_target_defaults(rlshape-bench)
 # The default --torch-anchor is the peer script in this folder, tools/bench/torch_dqn_step.py.

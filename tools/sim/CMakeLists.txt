@@ -21,6 +21,6 @@ add_executable(rlshape-sim
   demo_run.cc
   $<TARGET_OBJECTS:rls_heap_guard>
 )
-target_link_libraries(rlshape-sim PRIVATE rls_tools_common rls_models rls_env rls_threads)
+target_link_libraries(rlshape-sim PRIVATE rls_tools_common rls_models rls_env rls_host)
 target_include_directories(rlshape-sim PRIVATE ${PROJECT_SOURCE_DIR})
 rls_target_defaults(rlshape-sim)
