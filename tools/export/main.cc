@@ -171,29 +171,95 @@ int emit_c_main(int argc, char** argv) {
   return 0;
 }
 
-int export_main(int argc, char** argv) {
-  const char* command = "rlshape-export";
-  sim::Flags flags(command,
-                   {
-                       {"from", "RUN_DIR", "training run (rlshape-sim train --out)"},
-                       {"net", "q|p", "which network: Q (online) or P (potential)"},
-                       {"dtype", "f32|int8", "weights dtype of an rlsw file (default f32)"},
-                       {"format", "rlsw|safetensors",
-                        "file format (default: the --out extension's, .safetensors or .rlsw; "
-                        "rlsw for any other name)"},
-                       {"rounding", "calibrated|nearest",
-                        "int8: rounding calibrated on the run's task states (default) or plain "
-                        "round-to-nearest"},
-                       {"calibration-states", "N",
-                        "int8 calibrated: N evenly spaced states of the grid (default all, at "
-                        "most 1,024)"},
-                       {"out", "FILE", "file to write (atomically)"},
-                       {"emit-c", "SRC", "also write a C/C++ (or .S) source of the file"},
-                       {"symbol", "NAME", "array name for --emit-c (default rls_weights)"},
-                       {"kernels", sim::kKernelChoices,
-                        "kernel path of the int8 calibration (default: the best this CPU has, or "
-                        "RLS_KERNELS)"},
-                   });
+// A step's answer when the export goes on; any other is the exit code export_main returns.
+constexpr int kGoOn = -1;
+
+// What an export was asked for, settled from its flags.
+struct ExportRequest {
+  std::string from;
+  std::string net;
+  std::string dtype;
+  std::string format;
+  // Where the format came from, for the errors it causes ("" when --format gave it).
+  std::string format_source;
+  std::string rounding;
+  int64_t calibration_states = 0;
+  std::string out;
+  bool emit_c = false;
+  std::string emit_c_path;
+  std::string symbol;
+};
+
+sim::Flags export_flags(const char* command) {
+  return sim::Flags(command,
+                    {
+                        {"from", "RUN_DIR", "training run (rlshape-sim train --out)"},
+                        {"net", "q|p", "which network: Q (online) or P (potential)"},
+                        {"dtype", "f32|int8", "weights dtype of an rlsw file (default f32)"},
+                        {"format", "rlsw|safetensors",
+                         "file format (default: the --out extension's, .safetensors or .rlsw; "
+                         "rlsw for any other name)"},
+                        {"rounding", "calibrated|nearest",
+                         "int8: rounding calibrated on the run's task states (default) or plain "
+                         "round-to-nearest"},
+                        {"calibration-states", "N",
+                         "int8 calibrated: N evenly spaced states of the grid (default all, at "
+                         "most 1,024)"},
+                        {"out", "FILE", "file to write (atomically)"},
+                        {"emit-c", "SRC", "also write a C/C++ (or .S) source of the file"},
+                        {"symbol", "NAME", "array name for --emit-c (default rls_weights)"},
+                        {"kernels", sim::kKernelChoices,
+                         "kernel path of the int8 calibration (default: the best this CPU has, "
+                         "or RLS_KERNELS)"},
+                    });
+}
+
+// The extension names the format when --format does not, and must agree with it when it does.
+int settle_format(const char* command, const sim::Flags& flags, ExportRequest* r) {
+  const std::string extension_format = format_of_extension(r->out);
+  if (!flags.has("format") && !extension_format.empty()) {
+    r->format = extension_format;
+  } else if (!extension_format.empty() && extension_format != r->format) {
+    return fail(command,
+                "--format " + r->format + " does not match --out " + r->out +
+                    ": its extension names " + extension_format,
+                2);
+  }
+  r->format_source =
+      flags.has("format") ? "" : " (the extension of --out " + r->out + " names safetensors)";
+  if (r->format == "safetensors" && r->dtype != "f32") {
+    return fail(command,
+                "--dtype int8 needs --format rlsw (safetensors export is f32)" + r->format_source,
+                2);
+  }
+  return kGoOn;
+}
+
+// The int8 rounding options, and the options that need another format or dtype.
+int check_options(const char* command, const sim::Flags& flags, ExportRequest* r) {
+  if (!flags.choice("rounding", {"calibrated", "nearest"}, "calibrated", &r->rounding)) return 2;
+  if (!flags.integer("calibration-states", 1, 1000000, 0, &r->calibration_states)) return 2;
+  if (r->dtype != "int8" && (flags.has("rounding") || flags.has("calibration-states"))) {
+    return fail(command, "--rounding and --calibration-states need --dtype int8", 2);
+  }
+  if (r->rounding == "nearest" && flags.has("calibration-states")) {
+    return fail(command, "--calibration-states needs --rounding calibrated", 2);
+  }
+  if (r->format == "safetensors" && flags.has("emit-c")) {
+    return fail(command, "--emit-c needs --format rlsw" + r->format_source, 2);
+  }
+  r->symbol = flags.text("symbol", "rls_weights");
+  if (!valid_symbol(r->symbol)) {
+    return fail(command, "--symbol '" + r->symbol + "' is not a C identifier", 2);
+  }
+  r->emit_c = flags.has("emit-c");
+  r->emit_c_path = flags.text("emit-c", "");
+  return kGoOn;
+}
+
+// The flags read and checked, in the order their errors are reported; 0 after --help.
+int read_request(const char* command, int argc, char** argv, ExportRequest* r) {
+  sim::Flags flags = export_flags(command);
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
     flags.print_help(stdout, kUsage,
@@ -208,97 +274,94 @@ int export_main(int argc, char** argv) {
   if (!flags.has("from")) return fail(command, "--from RUN_DIR is required", 2);
   if (!flags.has("net")) return fail(command, "--net q|p is required", 2);
   if (!flags.has("out")) return fail(command, "--out FILE is required", 2);
-  std::string net, dtype, format;
-  if (!flags.choice("net", {"q", "p"}, "q", &net)) return 2;
-  if (!flags.choice("dtype", {"f32", "int8"}, "f32", &dtype)) return 2;
-  if (!flags.choice("format", {"rlsw", "safetensors"}, "rlsw", &format)) return 2;
-  const std::string out = flags.text("out", "");
-  // The extension names the format when --format does not, and must agree with it when it does.
-  const std::string extension_format = format_of_extension(out);
-  if (!flags.has("format") && !extension_format.empty()) {
-    format = extension_format;
-  } else if (!extension_format.empty() && extension_format != format) {
-    return fail(command,
-                "--format " + format + " does not match --out " + out + ": its extension names " +
-                    extension_format,
-                2);
+  if (!flags.choice("net", {"q", "p"}, "q", &r->net)) return 2;
+  if (!flags.choice("dtype", {"f32", "int8"}, "f32", &r->dtype)) return 2;
+  if (!flags.choice("format", {"rlsw", "safetensors"}, "rlsw", &r->format)) return 2;
+  r->from = flags.text("from", "");
+  r->out = flags.text("out", "");
+  const int code = settle_format(command, flags, r);
+  if (code != kGoOn) return code;
+  return check_options(command, flags, r);
+}
+
+// An rlsw file: f32, int8 rounded to nearest, or int8 calibrated on the run's task states (with
+// a note of how close it stays to f32 there).
+Status build_rlsw_bytes(const ExportRequest& r, const LoadedRun& run,
+                        const std::vector<float>& parameters, std::vector<uint8_t>* bytes,
+                        std::string* calibration_note) {
+  Status status;
+  if (r.dtype == "int8" && r.rounding == "calibrated") {
+    CalibrationReport report;
+    int states = 0;
+    int total = 0;
+    status = build_rlsw_calibrated_on_task(parameters.data(), run.actions, run.task,
+                                           r.calibration_states, bytes, &report, &states, &total);
+    if (status.ok()) {
+      char note[160];
+      std::snprintf(note, sizeof(note),
+                    "; calibrated on %d of %d states, max |Q_int8 - Q_f32| on them %.5f "
+                    "(nearest rounding %.5f)",
+                    states, total, report.max_q_error_calibrated, report.max_q_error_plain);
+      *calibration_note = note;
+    }
+  } else {
+    status = build_rlsw(parameters.data(), run.actions,
+                        r.dtype == "int8" ? WeightDtype::kS8 : WeightDtype::kF32, bytes);
   }
-  // Where the format came from, for the errors it causes.
-  const std::string format_source =
-      flags.has("format") ? "" : " (the extension of --out " + out + " names safetensors)";
-  if (format == "safetensors" && dtype != "f32") {
-    return fail(command,
-                "--dtype int8 needs --format rlsw (safetensors export is f32)" + format_source, 2);
+  // Never ship a file the loader would refuse.
+  WeightFile check;
+  if (status.ok()) status = open_and_check(*bytes, &check);
+  return status;
+}
+
+// A safetensors file, its metadata naming the network and the task it was trained on.
+Status build_safetensors_bytes(const ExportRequest& r, const LoadedRun& run,
+                               const std::vector<float>& parameters, std::vector<uint8_t>* bytes) {
+  std::vector<std::pair<std::string, std::string>> metadata = {{"format", "pt"},
+                                                               {"network", r.net}};
+  if (run.task.kind == sim::TaskKind::kGrid) {
+    metadata.emplace_back("grid", std::to_string(run.task.grid.size));
+  } else {
+    metadata.emplace_back("task", sim::task_name(run.task.kind));
+    metadata.emplace_back("map", run.task.map_source);
+    metadata.emplace_back("map_crc32", crc32_text(run.task.map_crc32).text);
   }
-  std::string rounding;
-  if (!flags.choice("rounding", {"calibrated", "nearest"}, "calibrated", &rounding)) return 2;
-  int64_t calibration_states = 0;
-  if (!flags.integer("calibration-states", 1, 1000000, 0, &calibration_states)) return 2;
-  if (dtype != "int8" && (flags.has("rounding") || flags.has("calibration-states"))) {
-    return fail(command, "--rounding and --calibration-states need --dtype int8", 2);
-  }
-  if (rounding == "nearest" && flags.has("calibration-states")) {
-    return fail(command, "--calibration-states needs --rounding calibrated", 2);
-  }
-  if (format == "safetensors" && flags.has("emit-c")) {
-    return fail(command, "--emit-c needs --format rlsw" + format_source, 2);
-  }
-  const std::string symbol = flags.text("symbol", "rls_weights");
-  if (!valid_symbol(symbol))
-    return fail(command, "--symbol '" + symbol + "' is not a C identifier", 2);
+  metadata.emplace_back("producer", "rlshape-export");
+  return build_safetensors(parameters.data(), run.actions, metadata, bytes);
+}
+
+// The file, then the source of --emit-c.
+Status write_export(const ExportRequest& r, const std::vector<uint8_t>& bytes) {
+  Status status = sim::write_file_atomically(r.out, bytes);
+  if (status.ok() && r.emit_c) status = emit_source(bytes, r.out, r.emit_c_path, r.symbol);
+  return status;
+}
+
+int export_main(int argc, char** argv) {
+  const char* command = "rlshape-export";
+  ExportRequest request;
+  const int code = read_request(command, argc, argv, &request);
+  if (code != kGoOn) return code;
 
   LoadedRun run;
-  Status status = load_run(flags.text("from", ""), &run);
+  Status status = load_run(request.from, &run);
   if (!status.ok()) return fail(command, status.message(), 1);
-  if (net == "p" && !run.has_potential) {
+  if (request.net == "p" && !run.has_potential) {
     return fail(command, "--net p: the run has no trained potential network (shaping off?)", 1);
   }
-  const std::vector<float>& parameters = net == "q" ? run.q : run.p;
+  const std::vector<float>& parameters = request.net == "q" ? run.q : run.p;
   std::vector<uint8_t> bytes;
   std::string calibration_note;
-  if (format == "rlsw") {
-    if (dtype == "int8" && rounding == "calibrated") {
-      CalibrationReport report;
-      int states = 0;
-      int total = 0;
-      status = build_rlsw_calibrated_on_task(parameters.data(), run.actions, run.task,
-                                             calibration_states, &bytes, &report, &states, &total);
-      if (status.ok()) {
-        char note[160];
-        std::snprintf(note, sizeof(note),
-                      "; calibrated on %d of %d states, max |Q_int8 - Q_f32| on them %.5f "
-                      "(nearest rounding %.5f)",
-                      states, total, report.max_q_error_calibrated, report.max_q_error_plain);
-        calibration_note = note;
-      }
-    } else {
-      status = build_rlsw(parameters.data(), run.actions,
-                          dtype == "int8" ? WeightDtype::kS8 : WeightDtype::kF32, &bytes);
-    }
-    // Never ship a file the loader would refuse.
-    WeightFile check;
-    if (status.ok()) status = open_and_check(bytes, &check);
-  } else {
-    std::vector<std::pair<std::string, std::string>> metadata = {{"format", "pt"},
-                                                                 {"network", net}};
-    if (run.task.kind == sim::TaskKind::kGrid) {
-      metadata.emplace_back("grid", std::to_string(run.task.grid.size));
-    } else {
-      metadata.emplace_back("task", sim::task_name(run.task.kind));
-      metadata.emplace_back("map", run.task.map_source);
-      metadata.emplace_back("map_crc32", crc32_text(run.task.map_crc32).text);
-    }
-    metadata.emplace_back("producer", "rlshape-export");
-    status = build_safetensors(parameters.data(), run.actions, metadata, &bytes);
-  }
-  if (status.ok()) status = sim::write_file_atomically(out, bytes);
-  if (status.ok() && flags.has("emit-c")) {
-    status = emit_source(bytes, out, flags.text("emit-c", ""), symbol);
-  }
+  status = request.format == "rlsw"
+               ? build_rlsw_bytes(request, run, parameters, &bytes, &calibration_note)
+               : build_safetensors_bytes(request, run, parameters, &bytes);
+  if (status.ok()) status = write_export(request, bytes);
   if (!status.ok()) return fail(command, status.message(), 1);
-  std::printf("wrote %s: %s of %s, %s, %s B%s\n", out.c_str(), net == "q" ? "Q" : "P",
-              flags.text("from", "").c_str(),
-              format == "rlsw" ? (dtype == "int8" ? "rlsw int8" : "rlsw f32") : "safetensors f32",
+
+  const char* kind = request.format == "rlsw" ? (request.dtype == "int8" ? "rlsw int8" : "rlsw f32")
+                                              : "safetensors f32";
+  std::printf("wrote %s: %s of %s, %s, %s B%s\n", request.out.c_str(),
+              request.net == "q" ? "Q" : "P", request.from.c_str(), kind,
               grouped(bytes.size()).text, calibration_note.c_str());
   return 0;
 }

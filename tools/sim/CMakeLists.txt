@@ -9,6 +9,9 @@ add_executable(rlshape-sim
   maze_command.cc
   render_command.cc
   train_command.cc
+  train_loop.cc
+  train_run_folder.cc
+  train_progress.cc
   plan_command.cc
   experiment.cc
   experiment_command.cc
