@@ -14,9 +14,12 @@ option(RLS_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(RLS_BUILD_TOOLS "Build the host tools (sim, export, bench)" ON)
 option(RLS_FIRMWARE "Bare-metal build: libraries and firmware only" OFF)
 option(RLS_SANITIZE "Build with ASan + UBSan" OFF)
+option(RLS_TSAN "Build with ThreadSanitizer" OFF)
+option(RLS_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 
 include(GNUInstallDirs)
 include(cmake/RlsWarnings.cmake)
+include(cmake/RlsFuzz.cmake)
 
 # Libraries that go into firmware: no exceptions, no RTTI.
 set(RLS_EMBEDDED_FLAGS -fno-exceptions -fno-rtti)

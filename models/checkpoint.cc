@@ -70,6 +70,62 @@ Status put_floats(ByteSink& sink, const float* data, size_t count) {
   return sink.write(data, count * sizeof(float));
 }
 
+// Each frame slot's count must be its references: one per transition end and one for the
+// agent's current frame. A count too low would free a frame still in use once a transition is
+// overwritten, one too high would hold its slot forever. Checked in place (no memory to spare):
+// every reference taken off, every count then zero, every reference put back.
+Status check_reference_counts(const Replay::View& view, size_t size, uint32_t current_slot) {
+  const size_t frames = static_cast<size_t>(view.frame_capacity);
+  bool underflow = false;
+  size_t taken = 0;  // transitions whose references are off
+  for (; taken < size && !underflow; ++taken) {
+    uint32_t& a = view.ref_counts[view.frame_index[taken]];
+    if (a == 0) {
+      underflow = true;
+      break;
+    }
+    --a;
+    uint32_t& b = view.ref_counts[view.next_frame_index[taken]];
+    if (b == 0) {
+      ++a;
+      underflow = true;
+      break;
+    }
+    --b;
+  }
+  bool current_taken = false;
+  if (!underflow && current_slot != Replay::kNoSlot) {
+    if (view.ref_counts[current_slot] == 0) {
+      underflow = true;
+    } else {
+      --view.ref_counts[current_slot];
+      current_taken = true;
+    }
+  }
+  size_t extra_slot = frames;
+  for (size_t slot = 0; !underflow && slot < frames && extra_slot == frames; ++slot) {
+    if (view.ref_counts[slot] != 0) extra_slot = slot;
+  }
+  const uint32_t extra = extra_slot < frames ? view.ref_counts[extra_slot] : 0;
+  if (current_taken) ++view.ref_counts[current_slot];
+  for (size_t i = 0; i < taken; ++i) {
+    ++view.ref_counts[view.frame_index[i]];
+    ++view.ref_counts[view.next_frame_index[i]];
+  }
+  if (underflow) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "checkpoint: frame slot counts fewer references than the transitions "
+                         "make (transition %zu)",
+                         taken);
+  }
+  if (extra_slot < frames) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "checkpoint: frame slot %zu counts %u references more than it has",
+                         extra_slot, extra);
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status save_checkpoint(const Agent& agent, const ProtocolState& protocol,
@@ -161,6 +217,11 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
                          "checkpoint: format version %u, this build reads %u", version,
                          kCheckpointVersion);
   }
+  // Outside the CRC: a damaged reserved word would pass unseen if it were not checked here.
+  if (reserved != 0) {
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: reserved word %08x, expected 0",
+                         reserved);
+  }
 
   FieldList expected;
   RLS_RETURN_IF_ERROR(build_fields(agent, task_fields, task_field_count, &expected));
@@ -176,12 +237,22 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
     double value = 0;
     RLS_RETURN_IF_ERROR(source.read(name, sizeof(name)));
     RLS_RETURN_IF_ERROR(get(source, &value));
+    // The writer's form exactly: the name, then zeros to the end of its 32 bytes (so a name
+    // damaged after its NUL is not taken for the right one).
+    size_t length = 0;
+    while (length < sizeof(name) && name[length] != '\0')
+      ++length;
+    bool padded = length < sizeof(name);
+    for (size_t k = length; padded && k < sizeof(name); ++k)
+      padded = name[k] == '\0';
     name[kFieldNameBytes - 1] = '\0';
-    if (std::strncmp(name, expected.fields[i].name, kFieldNameBytes - 1) != 0) {
+    if (!padded || std::strncmp(name, expected.fields[i].name, kFieldNameBytes - 1) != 0) {
       return Status::Error(StatusCode::kDataLoss, "checkpoint: field %d is '%s', expected '%s'", i,
                            name, expected.fields[i].name);
     }
-    if (value != expected.fields[i].value) {
+    // Bit for bit, as the writer stores it: -0 is not a 0 any writer wrote.
+    const double wanted = expected.fields[i].value;
+    if (std::memcmp(&value, &wanted, sizeof(value)) != 0) {
       return Status::Error(StatusCode::kInvalidArgument,
                            "checkpoint: %s is %.9g in the file but %.9g in this run", name, value,
                            expected.fields[i].value);
@@ -221,6 +292,11 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
     Rng::State state;
     RLS_RETURN_IF_ERROR(get(source, &state.state));
     RLS_RETURN_IF_ERROR(get(source, &state.increment));
+    // PCG32 streams have odd increments; Rng::restore would quietly make an even one odd.
+    if ((state.increment & 1u) == 0) {
+      return Status::Error(StatusCode::kDataLoss,
+                           "checkpoint: random stream %d has an even increment", i);
+    }
     agent.stream(i).restore(state);
   }
 
@@ -263,7 +339,6 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
   uint32_t stored_crc = 0;
   uint64_t stored_size = 0;
   char end_magic[8];
-  const uint32_t crc = source.crc();
   const uint64_t payload = source.size();
   RLS_RETURN_IF_ERROR(get(in, &stored_crc));
   RLS_RETURN_IF_ERROR(get(in, &stored_size));
@@ -272,16 +347,30 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
     return Status::Error(StatusCode::kDataLoss, "checkpoint: trailer damaged (payload %llu B)",
                          static_cast<unsigned long long>(payload));
   }
+  // A fuzz build skips the comparison (cmake/RlsFuzz.cmake): mutations must reach the checks
+  // below.
+#ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  // The trailer was read from `in`, past the checksum: source.crc() is still the payload's.
+  const uint32_t crc = source.crc();
   if (stored_crc != crc) {
     return Status::Error(StatusCode::kDataLoss, "checkpoint: CRC32 %08x in the file, %08x computed",
                          stored_crc, crc);
   }
+#endif
   RLS_RETURN_IF_ERROR(replay.restore(size, head));
   if (current_slot != Replay::kNoSlot &&
       (current_slot >= frames || view.ref_counts[current_slot] == 0)) {
     return Status::Error(StatusCode::kDataLoss, "checkpoint: current frame slot %u is not live",
                          current_slot);
   }
+  for (size_t i = 0; i < n; ++i) {
+    if (view.actions[i] >= agent.config().actions) {
+      return Status::Error(StatusCode::kDataLoss,
+                           "checkpoint: transition %zu has action %u, the agent has %d", i,
+                           view.actions[i], agent.config().actions);
+    }
+  }
+  RLS_RETURN_IF_ERROR(check_reference_counts(view, n, current_slot));
   agent.set_current_slot(current_slot);
   agent.set_potential_trained(trained == 1);
   return Status::Ok();

@@ -12,6 +12,7 @@ constexpr size_t kPreambleBytes = 8;  // magic, major and minor version
 constexpr size_t kGrowthAxisMaxDigits = 21;
 constexpr uint64_t kAlignment = 64;
 constexpr uint64_t kMaxDimension = uint64_t{1} << 62;
+constexpr uint64_t kMaxDataBytes = uint64_t{1} << 62;
 
 // A cursor over the header text: the dict literal is parsed by hand, token by token.
 struct Cursor {
@@ -240,15 +241,26 @@ Status parse_npy_header_text(const char* text, size_t length, NpyHeader* header)
     if ((seen & (1u << i)) == 0)
       return Status::Error(StatusCode::kDataLoss, "header: no '%s' key", keys[i]);
   }
-  uint64_t count = 1;
+  // The data's size in bytes, not only the element count, must stay far from 2^64: a reader adds
+  // the header's size to it, and a sum that wraps would let a short file pass as the right size.
+  // The zero dimensions are left out of the bound, as np.load does, so that the verdict on a
+  // shape does not depend on where its zero stands.
+  uint64_t nonzero_bytes = h.item_bytes;
+  bool empty = false;
   for (int i = 0; i < h.rank; ++i) {
-    if (h.shape[i] != 0 && count > UINT64_MAX / 8 / h.shape[i]) {
-      return Status::Error(StatusCode::kDataLoss, "header: shape holds more than 2^61 elements");
+    if (h.shape[i] == 0) {
+      empty = true;
+      continue;
     }
-    count *= h.shape[i];
+    if (nonzero_bytes > kMaxDataBytes / h.shape[i]) {
+      return Status::Error(StatusCode::kDataLoss,
+                           "header: shape of more than 2^62 B of data (%u B elements)",
+                           h.item_bytes);
+    }
+    nonzero_bytes *= h.shape[i];
   }
-  h.element_count = count;
-  h.data_bytes = count * h.item_bytes;
+  h.data_bytes = empty ? 0 : nonzero_bytes;
+  h.element_count = h.data_bytes / h.item_bytes;
   *header = h;
   return Status::Ok();
 }

@@ -59,11 +59,14 @@ Status check_header(const uint8_t* p, size_t size, WeightHeader* h) {
   // The header CRC next: once it holds, every other header field is what the writer wrote, and
   // the checks below are about meaning, not corruption.
   h->header_crc = load_u32(p + kHeaderCrc);
+  // A fuzz build skips the comparison (cmake/RlsFuzz.cmake): mutations must reach the fields.
+#ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
   const uint32_t header_crc = crc32(p, kHeaderCrcBytes);
   if (header_crc != h->header_crc) {
     return Status::Error(StatusCode::kDataLoss, "weights: header CRC expected %08x, found %08x",
                          h->header_crc, header_crc);
   }
+#endif
   h->header_bytes = load_u32(p + kHeaderBytes);
   if (h->header_bytes != kWeightHeaderBytes) {
     return Status::Error(StatusCode::kDataLoss, "weights: header size expected %u B, found %u B",
@@ -340,12 +343,14 @@ Status WeightFile::open(const void* data, size_t size, WeightFile* out) {
   RLS_RETURN_IF_ERROR(check_header(p, size, &header));
   // Table and data before any entry is trusted: the CRC makes a corrupt offset a checksum
   // error, and bounds checks below keep a forged-but-consistent file from reading out of bounds.
+#ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
   const uint32_t crc = crc32(p + kWeightHeaderBytes, size - kWeightHeaderBytes);
   if (crc != header.payload_crc) {
     return Status::Error(StatusCode::kDataLoss,
                          "weights: payload CRC (bytes %u..%zu) expected %08x, found %08x",
                          kWeightHeaderBytes, size, header.payload_crc, crc);
   }
+#endif
   WeightFile file;
   file.header_ = header;
   uint64_t cursor = header.data_offset;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "models/protocol.h"
+#include "runtime/crc32.h"
 #include "tests/models/agent_harness.h"
 
 namespace rls::models {
@@ -187,6 +188,97 @@ TEST_F(CheckpointFile, ADifferentConfigurationIsNamed) {
   EXPECT_NE(std::string(status.message()).find("grid_size is 5 in the file but 15"),
             std::string::npos)
       << status.message();
+}
+
+// A forged checkpoint with its CRC32 made right, as the checkpoint fuzz target's build (which
+// skips the comparison) sees every input: the payload runs from byte 16 to the 20-byte trailer.
+std::vector<uint8_t> with_right_crc(std::vector<uint8_t> bytes) {
+  const uint32_t crc = crc32(bytes.data() + 16, bytes.size() - 36);
+  std::memcpy(bytes.data() + bytes.size() - 20, &crc, sizeof(crc));
+  return bytes;
+}
+
+bool refused_with(const Status& status, const char* needle) {
+  return !status.ok() && std::string(status.message()).find(needle) != std::string::npos;
+}
+
+// Caught by the checkpoint fuzz target's round trip (a load, then a save, must give the bytes
+// read): the reserved header word is outside the CRC and was never checked, so damage there went
+// unseen.
+TEST_F(CheckpointFile, RefusesANonZeroReservedWord) {
+  std::vector<uint8_t> bad = bytes_;
+  bad[12] = 1;
+  EXPECT_TRUE(refused_with(load(bad), "reserved word 00000001")) << load(bad).message();
+}
+
+// Caught by the checkpoint fuzz target's round trip: each of these was loaded although no save
+// writes it: bytes after a field name's NUL, -0 for a field of 0, and an even
+// random-stream increment (which Rng::restore made odd).
+TEST_F(CheckpointFile, RefusesFieldsAndStreamsNoSaveWrites) {
+  constexpr size_t kFields = 20;  // after magic, version, reserved and the field count
+  constexpr size_t kFieldBytes = 40;
+  // Field 18 is init_q_from_p, 0 in this run.
+  const size_t init_q_from_p = kFields + 18 * kFieldBytes;
+  ASSERT_EQ(std::string(reinterpret_cast<const char*>(&bytes_[init_q_from_p])), "init_q_from_p");
+  std::vector<uint8_t> bad = bytes_;
+  bad[init_q_from_p + 30] = 'x';
+  EXPECT_TRUE(refused_with(load(with_right_crc(bad)), "field 18 is 'init_q_from_p'"));
+  bad = bytes_;
+  const double minus_zero = -0.0;
+  std::memcpy(&bad[init_q_from_p + 32], &minus_zero, sizeof(minus_zero));
+  EXPECT_TRUE(refused_with(load(with_right_crc(bad)), "init_q_from_p is -0"));
+  // The streams: after the fields, 10 counters, the loss sum, the P flag and the current slot.
+  uint32_t field_count = 0;
+  std::memcpy(&field_count, &bytes_[16], sizeof(field_count));
+  const size_t streams = kFields + field_count * kFieldBytes + 80 + 8 + 4 + 4;
+  for (int stream = 0; stream < Agent::kStreamCount; ++stream) {
+    bad = bytes_;
+    const size_t increment = streams + 16 * static_cast<size_t>(stream) + 8;
+    ASSERT_EQ(bad[increment] & 1, 1);
+    bad[increment] ^= 1;
+    EXPECT_TRUE(refused_with(load(with_right_crc(bad)), "has an even increment")) << stream;
+  }
+  EXPECT_TRUE(load(with_right_crc(bytes_)).ok());
+}
+
+// Caught by the checkpoint fuzz target's checks of the agent it loaded: an action the agent does
+// not have (up to 15 was taken; Q has 4 outputs here), and frame slots whose reference counts are
+// not the references the transitions and the current frame make.
+TEST_F(CheckpointFile, RefusesTransitionsTheAgentCannotHave) {
+  const Replay::View view = harness_->agent->replay().view();
+  const size_t n = static_cast<size_t>(view.size);
+  const size_t frames = static_cast<size_t>(view.frame_capacity);
+  size_t live = 0;
+  size_t shared_slot = frames;  // a slot with two references or more
+  for (size_t slot = 0; slot < frames; ++slot) {
+    live += view.ref_counts[slot] != 0 ? 1 : 0;
+    if (shared_slot == frames && view.ref_counts[slot] >= 2) shared_slot = slot;
+  }
+  ASSERT_GT(n, 0u);
+  ASSERT_LT(shared_slot, frames);
+  // Read now: every load below overwrites the agent's arrays with the file's.
+  const uint32_t shared_count = view.ref_counts[shared_slot];
+  // The replay is the file's tail: size, head, the transition arrays, the slot arrays, the live
+  // frames, then the trailer.
+  const size_t tail = 16 + n * (4 + 4 + 1 + 4 + 1) + frames * (4 + 4) + live * kFrameBytes + 20;
+  const size_t actions = bytes_.size() - tail + 16 + n * 8;
+  const size_t ref_counts = actions + n * (1 + 4 + 1);
+  std::vector<uint8_t> bad = bytes_;
+  ASSERT_LT(bad[actions], 4);
+  bad[actions] = 4;
+  EXPECT_TRUE(refused_with(load(with_right_crc(bad)), "transition 0 has action 4"))
+      << load(with_right_crc(bad)).message();
+  for (const int change : {+1, -1}) {
+    bad = bytes_;
+    uint32_t count = 0;
+    std::memcpy(&count, &bad[ref_counts + 4 * shared_slot], sizeof(count));
+    ASSERT_EQ(count, shared_count);
+    count += static_cast<uint32_t>(change);
+    std::memcpy(&bad[ref_counts + 4 * shared_slot], &count, sizeof(count));
+    EXPECT_TRUE(refused_with(load(with_right_crc(bad)), "references"))
+        << change << ": " << load(with_right_crc(bad)).message();
+  }
+  EXPECT_TRUE(load(with_right_crc(bytes_)).ok());
 }
 
 }  // namespace

@@ -300,7 +300,7 @@ TEST_F(NpyFileTest, RefusesBadHeaderDicts) {
       {dict("|u1", "(4 4)"), "',' or ')' expected in the shape"},
       {dict("|u1", "(1, 1, 1, 1, 1, 1, 1, 1, 1)"), "more than 8 dimensions"},
       {dict("|u1", "(99999999999999999999,)"), "over 2^62"},
-      {dict("<u8", "(4611686018427387904, 4)"), "more than 2^61 elements"},
+      {dict("<u8", "(4611686018427387904, 4)"), "more than 2^62 B of data"},
       {"['descr', 'fortran_order', 'shape']", "not a dict"},
       {"{'descr': '|u1', 'fortran_order': False}", "no 'shape' key"},
       {"{'fortran_order': False, 'shape': (1,)}", "no 'descr' key"},
@@ -321,6 +321,37 @@ TEST_F(NpyFileTest, RefusesBadHeaderDicts) {
   expect_error(open(npy_file(1, "{'descr': '|u1\n', }", {}, false)), "newline inside a string");
   expect_error(open(npy_file(1, "{'descr': '|u1234567890123456', }", {}, false)),
                "a string longer than 15 chars");
+}
+
+// Found by the npy_file fuzz target: 2^61 - 1 elements of 8 bytes passed the element bound, and
+// their 2^64 - 8 data bytes plus the header's size wrapped, so check_npy_file_size took a file
+// shorter than its own header as exactly the right size. The bound is on the data's bytes now,
+// and leaves zero dimensions out wherever they stand, as np.load does.
+TEST_F(NpyFileTest, RefusesShapesWhoseDataSizeWraps) {
+  const std::string text = dict("<i8", "(2305843009213693951,)");
+  NpyHeader h;
+  const Status status = parse_npy_header_text(text.data(), text.size(), &h);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(std::string(status.message()).find("more than 2^62 B of data"), std::string::npos)
+      << status.message();
+  // The largest accepted: 2^62 bytes, 2^59 elements of 8 bytes.
+  const std::string largest = dict("<i8", "(576460752303423488,)");
+  ASSERT_TRUE(parse_npy_header_text(largest.data(), largest.size(), &h).ok());
+  EXPECT_EQ(h.element_count, uint64_t{1} << 59);
+  EXPECT_EQ(h.data_bytes, uint64_t{1} << 62);
+  const std::string over = dict("<i8", "(576460752303423489,)");
+  EXPECT_FALSE(parse_npy_header_text(over.data(), over.size(), &h).ok());
+  // A zero anywhere: the same verdict on the other dimensions.
+  for (const char* shape : {"(0, 4611686018427387904, 4)", "(4611686018427387904, 4, 0)"}) {
+    const std::string t = dict("|u1", shape);
+    EXPECT_FALSE(parse_npy_header_text(t.data(), t.size(), &h).ok()) << shape;
+  }
+  for (const char* shape : {"(0, 1048576, 4)", "(1048576, 4, 0)"}) {
+    const std::string t = dict("<i4", shape);
+    ASSERT_TRUE(parse_npy_header_text(t.data(), t.size(), &h).ok()) << shape;
+    EXPECT_EQ(h.element_count, 0u);
+    EXPECT_EQ(h.data_bytes, 0u);
+  }
 }
 
 // The data must be exactly what the shape and dtype say: one byte less is truncation, one more is

@@ -7,7 +7,7 @@ endif()
 
 set(EXPORT_OUT ${CMAKE_CURRENT_BINARY_DIR}/out)
 set(EXPORT_RUN ${EXPORT_OUT}/run)
-set(CORPUS ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus)
+set(CORPUS ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/weight_file)
 set(RUN_CLI ${PROJECT_SOURCE_DIR}/tests/tools/run_cli.cmake)
 
 # rls_export_cli_test(<name> PROGRAM <target> ...): tests/tools' rls_cli_test, named cli.export.<name>
