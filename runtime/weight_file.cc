@@ -16,8 +16,9 @@ namespace {
 
 using namespace weight_layout;
 
-constexpr uint32_t kHeaderCrcBytes = kHeaderCrc;  // the header CRC covers bytes [0, 60)
-constexpr uint32_t kMaxBytes = 0xFFFFFFFFu;       // offsets are u32: files stay under 4 GiB
+// The header CRC covers bytes [0, 60) (unused in fuzz builds, which skip the comparison).
+[[maybe_unused]] constexpr uint32_t kHeaderCrcBytes = kHeaderCrc;
+constexpr uint32_t kMaxBytes = 0xFFFFFFFFu;  // offsets are u32: files stay under 4 GiB
 
 bool is_aligned(uint64_t value, uint64_t alignment) {
   return value % alignment == 0;
