@@ -61,51 +61,20 @@ int conv2d_runner_workers() {
 }
 
 GemmShape conv2d_forward_gemm(const Conv2dShape& s, int rows) {
-  GemmShape g;
-  g.m = rows;
-  g.n = s.out_c;
-  g.k = s.patch();
-  g.trans_b = true;  // weights are [out_c][patch]
-  g.lda = g.k;
-  g.ldb = g.k;
-  g.ldc = g.n;
-  return g;
+  return GemmShape::nt(rows, s.out_c, s.patch());  // weights are [out_c][patch]
 }
 
 GemmShape conv2d_backward_data_gemm(const Conv2dShape& s, int rows) {
-  GemmShape g;
-  g.m = rows;
-  g.n = s.patch();
-  g.k = s.out_c;
-  g.lda = g.k;
-  g.ldb = g.n;
-  g.ldc = g.n;
-  return g;
+  return GemmShape::nn(rows, s.patch(), s.out_c);
 }
 
 // Rows [c0, c0 + cols) of dW^T over `rows` rows of im2col and dY.
 GemmShape conv2d_backward_filter_gemm(const Conv2dShape& s, int rows) {
-  GemmShape g;
-  g.m = s.patch();
-  g.n = s.out_c;
-  g.k = rows;
-  g.trans_a = true;
-  g.lda = s.patch();
-  g.ldb = s.out_c;
-  g.ldc = s.out_c;
-  return g;
+  return GemmShape::tn(s.patch(), s.out_c, rows);
 }
 
 GemmShape conv2d_pointwise_backward_filter(const Conv2dShape& s) {
-  GemmShape g;
-  g.m = s.out_c;
-  g.n = s.patch();
-  g.k = conv2d_rows(s);
-  g.trans_a = true;  // grad_output is [M][out_c]
-  g.lda = s.out_c;
-  g.ldb = g.n;
-  g.ldc = g.n;
-  return g;
+  return GemmShape::tn(s.out_c, s.patch(), conv2d_rows(s));  // grad_output is [M][out_c]
 }
 
 ConvPlan conv2d_backward_data_plan(const Conv2dShape& s, int workers) {

@@ -22,6 +22,24 @@ struct GemmShape {
   int ldc = 0;
   float alpha = 1.0f;
   float beta = 0.0f;
+
+  // C[m x n] = op(A) op(B) with every operand stored densely, row after row (A as [m][k], or
+  // [k][m] transposed; B as [k][n], or [n][k] transposed): the leading dimensions follow.
+  static GemmShape packed(int m, int n, int k, bool trans_a, bool trans_b) {
+    GemmShape g;
+    g.m = m;
+    g.n = n;
+    g.k = k;
+    g.trans_a = trans_a;
+    g.trans_b = trans_b;
+    g.lda = trans_a ? m : k;
+    g.ldb = trans_b ? k : n;
+    g.ldc = n;
+    return g;
+  }
+  static GemmShape nn(int m, int n, int k) { return packed(m, n, k, false, false); }
+  static GemmShape nt(int m, int n, int k) { return packed(m, n, k, false, true); }
+  static GemmShape tn(int m, int n, int k) { return packed(m, n, k, true, false); }
 };
 
 struct GemmEpilogue {

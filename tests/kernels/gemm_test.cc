@@ -285,5 +285,35 @@ TEST(GemmScratch, MissingOrTooSmall) {
   EXPECT_EQ(c[0], 40.0f);
 }
 
+// The named shapes' leading dimensions, by hand: dense row-major operands.
+TEST(GemmShapeNames, LeadingDimensionsOfDenseOperands) {
+  const GemmShape nn = GemmShape::nn(3, 5, 7);  // A [3][7], B [7][5]
+  EXPECT_EQ(nn.m, 3);
+  EXPECT_EQ(nn.n, 5);
+  EXPECT_EQ(nn.k, 7);
+  EXPECT_FALSE(nn.trans_a);
+  EXPECT_FALSE(nn.trans_b);
+  EXPECT_EQ(nn.lda, 7);
+  EXPECT_EQ(nn.ldb, 5);
+  EXPECT_EQ(nn.ldc, 5);
+  const GemmShape nt = GemmShape::nt(3, 5, 7);  // A [3][7], B stored [5][7]
+  EXPECT_TRUE(nt.trans_b);
+  EXPECT_FALSE(nt.trans_a);
+  EXPECT_EQ(nt.lda, 7);
+  EXPECT_EQ(nt.ldb, 7);
+  EXPECT_EQ(nt.ldc, 5);
+  const GemmShape tn = GemmShape::tn(3, 5, 7);  // A stored [7][3], B [7][5]
+  EXPECT_TRUE(tn.trans_a);
+  EXPECT_FALSE(tn.trans_b);
+  EXPECT_EQ(tn.lda, 3);
+  EXPECT_EQ(tn.ldb, 5);
+  EXPECT_EQ(tn.ldc, 5);
+  const GemmShape tt = GemmShape::packed(3, 5, 7, true, true);  // A [7][3], B [5][7]
+  EXPECT_EQ(tt.lda, 3);
+  EXPECT_EQ(tt.ldb, 7);
+  EXPECT_EQ(tt.alpha, 1.0f);
+  EXPECT_EQ(tt.beta, 0.0f);
+}
+
 }  // namespace
 }  // namespace rls::kernels

@@ -5,23 +5,11 @@
 #include <cstring>
 
 #include "kernels/kernel_path.h"
+#include "models/network_layers.h"
 #include "tools/bench/openblas_sgemm.h"
 
 namespace rls::bench {
 namespace {
-
-kernels::GemmShape make_shape(int m, int n, int k, bool trans_a, bool trans_b) {
-  kernels::GemmShape s;
-  s.m = m;
-  s.n = n;
-  s.k = k;
-  s.trans_a = trans_a;
-  s.trans_b = trans_b;
-  s.lda = trans_a ? m : k;
-  s.ldb = trans_b ? k : n;
-  s.ldc = n;
-  return s;
-}
 
 size_t a_floats(const kernels::GemmShape& s) {
   return static_cast<size_t>(s.trans_a ? s.k : s.m) * s.lda;
@@ -115,30 +103,31 @@ std::vector<StepGemm> step_gemms(int batch, int actions) {
   for (int l = 0; l < 3; ++l) {
     const kernels::Conv2dShape c = dqn_conv_shape(l, batch);
     const int rows = c.batch * c.out_h() * c.out_w();
-    g.push_back(
-        {kFwd[l], GemmRole::kForward, make_shape(rows, c.out_c, c.patch(), false, true), 2});
+    g.push_back({kFwd[l], GemmRole::kForward, kernels::GemmShape::nt(rows, c.out_c, c.patch()), 2});
   }
-  g.push_back({"fc1.fwd", GemmRole::kForward, make_shape(batch, kFc1Out, kFc1In, false, true), 2});
-  g.push_back({"out.fwd", GemmRole::kForward, make_shape(batch, actions, kFc1Out, false, true), 2});
+  g.push_back(
+      {"fc1.fwd", GemmRole::kForward, models::layers::fc_forward_shape(batch, kFc1In, kFc1Out), 2});
+  g.push_back({"out.fwd", GemmRole::kForward,
+               models::layers::fc_forward_shape(batch, kFc1Out, actions), 2});
   // Backward, in the order Network::backward runs it.
-  g.push_back(
-      {"out.dW", GemmRole::kWeightGrad, make_shape(actions, kFc1Out, batch, true, false), 1});
-  g.push_back(
-      {"out.dX", GemmRole::kInputGrad, make_shape(batch, kFc1Out, actions, false, false), 1});
-  g.push_back(
-      {"fc1.dW", GemmRole::kWeightGrad, make_shape(kFc1Out, kFc1In, batch, true, false), 1});
-  g.push_back(
-      {"fc1.dX", GemmRole::kInputGrad, make_shape(batch, kFc1In, kFc1Out, false, false), 1});
+  g.push_back({"out.dW", GemmRole::kWeightGrad,
+               models::layers::fc_weight_grad_shape(batch, kFc1Out, actions), 1});
+  g.push_back({"out.dX", GemmRole::kInputGrad,
+               models::layers::fc_input_grad_shape(batch, kFc1Out, actions), 1});
+  g.push_back({"fc1.dW", GemmRole::kWeightGrad,
+               models::layers::fc_weight_grad_shape(batch, kFc1In, kFc1Out), 1});
+  g.push_back({"fc1.dX", GemmRole::kInputGrad,
+               models::layers::fc_input_grad_shape(batch, kFc1In, kFc1Out), 1});
   for (int l = 2; l >= 0; --l) {
     const kernels::Conv2dShape c = dqn_conv_shape(l, batch);
     const int rows = c.batch * c.out_h() * c.out_w();
     // dW^T[patch x out_c] = cols^T dY (conv2d's way round: im2col read in place as trans_a).
     g.push_back(
-        {kDw[l], GemmRole::kWeightGrad, make_shape(c.patch(), c.out_c, rows, true, false), 1});
+        {kDw[l], GemmRole::kWeightGrad, kernels::GemmShape::tn(c.patch(), c.out_c, rows), 1});
     if (l > 0) {
       // dcols[rows x patch] = dY W, then col2im.
       g.push_back(
-          {kDx[l], GemmRole::kInputGrad, make_shape(rows, c.patch(), c.out_c, false, false), 1});
+          {kDx[l], GemmRole::kInputGrad, kernels::GemmShape::nn(rows, c.patch(), c.out_c), 1});
     }
   }
   return g;
