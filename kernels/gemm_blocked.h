@@ -12,6 +12,8 @@
 //                                  registers, which a strided read cannot give); then
 //   packed_a(scratch, s, kc), pack_a  where the packed block of A lies and how it is packed
 //   tile_kernels(trans_a, transposed_out), block_transposed(s)
+//   rmsprop_row                    the path's centred RMSProp over a run of parameters, for a
+//                                  fused update (GemmFusedRmsProp)
 // Only the files of kernels/ include it.
 #pragma once
 
@@ -84,6 +86,19 @@ int gemm_tile_rows(int left) {
   return kMr;
 }
 
+// A finished tile of C (rows x cols at (row, col) of C, stored at `tile` with leading dimension
+// tile_ld) applied as the gradient of the parameters at the same place, a run of a row at a time.
+template <typename Isa>
+void gemm_update_tile(const GemmFusedRmsProp& u, ptrdiff_t row, ptrdiff_t col, int rows, int cols,
+                      const float* tile, ptrdiff_t tile_ld) {
+  for (int r = 0; r < rows; ++r) {
+    const ptrdiff_t at = (row + r) * u.ld + col;
+    Isa::rmsprop_row(static_cast<size_t>(cols), u.learning_rate, u.rho, u.epsilon,
+                     u.parameters + at, tile + r * tile_ld, u.mean_gradient + at,
+                     u.mean_squared_gradient + at);
+  }
+}
+
 }  // namespace
 
 // The blocked loops on C (transposed_out false) or on C^T = op(B)^T op(A)^T with s, a, b already
@@ -102,6 +117,13 @@ void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
   // Rows of A per block: re-read once per micro-panel of B, so it should live in L2 beside B.
   int mc_step = Isa::mc_max(kc_step);
   mc_step = mc_step < kMr ? kMr : mc_step / kMr * kMr;
+
+  // A fused update takes each finished tile from here rather than from C, unless the tile had to
+  // read C (partial sums of an earlier k block, or beta): then C itself, just written, is in L1.
+  // Either way the update reads the tile straight after the kernel stored it.
+  constexpr int kTileLd = kMr > kNr ? kMr : kNr;
+  alignas(64) float fused_tile[kTileLd * kTileLd];
+  const GemmFusedRmsProp* update = epilogue.rmsprop;
 
   const int nc_max = Isa::nc_max();
   for (int jc = 0; jc < s.n; jc += nc_max) {
@@ -144,7 +166,18 @@ void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
                 epilogue.relu_mask != nullptr ? epilogue.relu_mask + c_row * ldm + c_col : nullptr;
             const float* ap = Isa::kPacksA ? packed_a + static_cast<ptrdiff_t>(ir) * kc
                                            : a + row * a_rs + pc * a_cs;
-            kernels[rows](kc, ap, a_rs, a_cs, bp, c + c_row * ldc + c_col, ldc, cols, e);
+            float* out = c + c_row * ldc + c_col;
+            ptrdiff_t out_ld = ldc;
+            const bool fuse = update != nullptr && e.last;
+            if (fuse && !e.load_c) {
+              out = fused_tile;
+              out_ld = kTileLd;
+            }
+            kernels[rows](kc, ap, a_rs, a_cs, bp, out, out_ld, cols, e);
+            if (fuse) {
+              gemm_update_tile<Isa>(*update, c_row, c_col, transposed_out ? cols : rows,
+                                    transposed_out ? rows : cols, out, out_ld);
+            }
             ir += rows;
           }
         }

@@ -307,6 +307,22 @@ TEST(Agent, TargetCacheLeavesEveryWeightAsWithout) {
 // scale (a conv gradient is a sum of same-signed and opposite-signed products alike, which makes
 // this the looser side) and additionally asks for 5 significant digits on the largest entry of each
 // tensor.
+// The gradients of an agent's first gradient step, read back from its optimiser: fc1's are never
+// stored (the update is fused into their GEMM), but from a zero state centred RMSProp's running
+// mean is g = (1 - rho) d, rounded once, so d = g / (1 - rho) within two roundings (2^-23
+// relative), far inside every tolerance these tests use.
+std::vector<float> first_step_gradients(const Agent& agent) {
+  const Optimizer& optimizer = agent.q_optimizer();
+  EXPECT_EQ(optimizer.step_count(), 1u);
+  EXPECT_EQ(optimizer.config().kind, OptimizerKind::kCentredRmsProp);
+  const float one_minus_rho = 1.0f - optimizer.config().rho;
+  const size_t count = agent.q().parameter_count();
+  std::vector<float> gradients(count);
+  for (size_t i = 0; i < count; ++i)
+    gradients[i] = optimizer.state()[i] / one_minus_rho;
+  return gradients;
+}
+
 TEST(Agent, MergedRepeatedFramesGiveTheSameLossAndGradientsWithinRounding) {
   AgentConfig base = small_agent_config(5);
   base.shaping = false;
@@ -324,8 +340,7 @@ TEST(Agent, MergedRepeatedFramesGiveTheSameLossAndGradientsWithinRounding) {
     ASSERT_EQ(result.grad_steps, 0) << "the epoch must only fill the replay";
     GradientStepStats stats;
     ASSERT_TRUE(h.agent->gradient_step(&stats).ok());
-    const float* g = h.agent->q().gradients();
-    gradients[merged].assign(g, g + h.agent->q().parameter_count());
+    gradients[merged] = first_step_gradients(*h.agent);
     losses[merged] = stats.loss_sum;
   }
   EXPECT_EQ(losses[0], losses[1]);
@@ -379,10 +394,7 @@ TEST(Agent, GradientStepsOnThisPathMatchTheScalarPathWithinRounding) {
       GradientStepStats stats;
       ASSERT_TRUE(h.agent->gradient_step(&stats).ok());
       losses[scalar][step] = stats.loss_sum;
-      if (step == 0) {
-        const float* g = h.agent->q().gradients();
-        gradients[scalar].assign(g, g + h.agent->q().parameter_count());
-      }
+      if (step == 0) gradients[scalar] = first_step_gradients(*h.agent);
     }
   }
   ASSERT_TRUE(kernels::set_kernel_path(simd).ok());

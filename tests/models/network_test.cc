@@ -12,6 +12,8 @@
 #include <memory>
 #include <vector>
 
+#include "kernels/kernel_path.h"
+#include "models/optimizer.h"
 #include "runtime/arena.h"
 #include "runtime/environment.h"
 #include "runtime/heap_guard.h"
@@ -404,6 +406,122 @@ TEST(NetworkTest, BackwardReportsEachLayerOnceAfterItsLastRead) {
     for (size_t i = 0; i < count; ++i)
       ASSERT_EQ(seen.times[i], 1) << "parameter " << i;
     EXPECT_EQ(std::memcmp(g, plain_gradients.data(), count * sizeof(float)), 0);
+  }
+}
+
+// fc1's update fused into the GEMM of its gradient (GradientsReady::fuse, taken by centred
+// RMSProp) against the unfused step it replaces: backward, then one Optimizer::step over every
+// parameter. Three steps at batch 32 on every kernel path: parameters and optimiser state must be
+// bit-identical, fc1's weights must have gone through the fused GEMM (not through `ready`), and
+// every other parameter through `ready` exactly once.
+TEST(NetworkTest, FusedFc1UpdateMatchesBackwardThenOptimizerStep) {
+  constexpr int kBatch = 32;
+  const size_t count = Network::parameter_count(kActions);
+  const ParameterTensor fc1_w = Network::tensor(kActions, 6);
+  struct Trained {
+    Bound bound{NetworkConfig{kBatch, kActions, true}};
+    Region optimizer_region;
+    Arena optimizer_arena;
+    Optimizer optimizer;
+    explicit Trained(size_t parameters)
+        : optimizer_region(optimizer_bytes(parameters)),
+          optimizer_arena(optimizer_region.data, optimizer_region.bytes) {
+      EXPECT_TRUE(
+          optimizer.bind(centred_rmsprop_defaults(), parameters, "q_optimizer", optimizer_arena)
+              .ok());
+    }
+    static size_t optimizer_bytes(size_t parameters) {
+      Plan plan;
+      Optimizer::plan(centred_rmsprop_defaults(), parameters, "q_optimizer", plan);
+      return plan.total_bytes();
+    }
+  };
+  struct Layers {
+    Optimizer* optimizer;
+    float* parameters;
+    const float* gradients;
+    std::vector<int> times;
+    int fused = 0;
+    static Status ready(void* context, size_t offset, size_t n) {
+      Layers& l = *static_cast<Layers*>(context);
+      for (size_t i = offset; i < offset + n; ++i)
+        ++l.times[i];
+      return l.optimizer->update(l.parameters, l.gradients, offset, n);
+    }
+    static bool fuse(void* context, size_t offset, int rows, int cols,
+                     kernels::GemmFusedRmsProp* update) {
+      Layers& l = *static_cast<Layers*>(context);
+      const bool taken = l.optimizer->fused_update(l.parameters, offset, rows, cols, update);
+      if (taken) {
+        ++l.fused;
+        for (size_t i = offset; i < offset + static_cast<size_t>(rows) * cols; ++i)
+          ++l.times[i];
+      }
+      return taken;
+    }
+  };
+  const std::vector<uint8_t> frames = random_frames(kBatch, 17);
+  const std::vector<const uint8_t*> pointers = frame_pointers(frames, kBatch);
+  using kernels::KernelPath;
+  for (KernelPath path :
+       {KernelPath::kScalar, KernelPath::kAvx2Fma, KernelPath::kAvx512, KernelPath::kNeon}) {
+    if (!kernels::kernel_path_supported(path)) continue;
+    SCOPED_TRACE(kernels::kernel_path_name(path));
+    kernels::PathScope scope(path, nullptr);
+    Trained plain(count), fused(count);
+    ASSERT_TRUE(plain.bound.bind_status.ok());
+    ASSERT_TRUE(fused.bound.bind_status.ok());
+    Rng rng(5, 3);
+    plain.bound.network.initialise(rng);
+    std::memcpy(fused.bound.network.parameters(), plain.bound.network.parameters(),
+                count * sizeof(float));
+    for (int step = 0; step < 3; ++step) {
+      float grad_q[kBatch * kActions];
+      for (Trained* t : {&plain, &fused}) {
+        float q[kBatch * kActions];
+        ASSERT_TRUE(t->bound.network
+                        .forward(pointers.data(), kBatch, q, t->bound.scratch_data(),
+                                 t->bound.scratch_size())
+                        .ok());
+        if (t == &plain) {
+          for (int i = 0; i < kBatch * kActions; ++i)
+            grad_q[i] = 0.05f * q[i] - 0.02f * static_cast<float>((i + step) % 5);
+        }
+      }
+      ASSERT_TRUE(plain.bound.network
+                      .backward(grad_q, plain.bound.scratch_data(), plain.bound.scratch_size())
+                      .ok());
+      ASSERT_TRUE(
+          plain.optimizer.step(plain.bound.network.parameters(), plain.bound.network.gradients())
+              .ok());
+      Layers layers{&fused.optimizer, fused.bound.network.parameters(),
+                    fused.bound.network.gradients(), std::vector<int>(count, 0)};
+      const Network::GradientsReady ready{Layers::ready, &layers, Layers::fuse};
+      ASSERT_TRUE(fused.optimizer.begin_step().ok());
+      ASSERT_TRUE(
+          fused.bound.network
+              .backward(grad_q, fused.bound.scratch_data(), fused.bound.scratch_size(), &ready)
+              .ok());
+      EXPECT_EQ(layers.fused, 1);
+      for (size_t i = 0; i < count; ++i)
+        ASSERT_EQ(layers.times[i], 1) << "parameter " << i;
+      EXPECT_EQ(std::memcmp(plain.bound.network.parameters(), fused.bound.network.parameters(),
+                            count * sizeof(float)),
+                0)
+          << "step " << step;
+      EXPECT_EQ(std::memcmp(plain.optimizer.state(), fused.optimizer.state(),
+                            plain.optimizer.state_count() * sizeof(float)),
+                0)
+          << "step " << step;
+    }
+    // The update did move fc1: the comparison above is not of two unchanged blocks.
+    Rng again(5, 3);
+    Bound initial(NetworkConfig{kBatch, kActions, true});
+    initial.network.initialise(again);
+    EXPECT_NE(
+        std::memcmp(initial.network.parameters() + fc1_w.offset,
+                    fused.bound.network.parameters() + fc1_w.offset, fc1_w.count * sizeof(float)),
+        0);
   }
 }
 
