@@ -1,16 +1,20 @@
 // Convolution as GEMM over im2col rows, in chunks that stay in the worker's L2:
 //  forward:         out[M x out_c] = cols[M x patch] * W^T, bias/ReLU fused in the epilogue;
-//                   rows split over workers, each worker builds and multiplies its own chunks.
-//  backward data:   dcols = dY * W per chunk, then col2im adds the chunk into grad_input;
-//                   images split over workers (col2im of one image never races another).
+//                   a worker builds and multiplies one chunk of rows at a time.
+//  backward data:   dcols = dY * W per chunk, then col2im adds the chunk into grad_input; a
+//                   worker takes whole images at a time (col2im of one image never races
+//                   another's).
 //  backward filter: dW^T = sum over row chunks of cols_chunk^T * dY_chunk (trans_a), then one
 //                   transpose into dW. This way round the big operand (im2col) is read in place
 //                   and only dY is packed; the other way, packing im2col cost a quarter of the
 //                   compute at out_c = 32. The chunks are summed in kConvFilterGroups fixed
-//                   groups, a worker per group, and the groups' partial sums added in order while
+//                   groups, a group at a time, and the groups' partial sums added in order while
 //                   transposing. (Splitting the patch positions over workers instead made each
 //                   worker pack all of dY and left conv1 at 1.2x on 2 workers.) d bias = column
 //                   sums of dY.
+// Each worker starts on its equal share of those rows, images and groups, and a worker that runs
+// out takes over what another has not reached (StealingQueue): on a busy host a slowed worker
+// holds up the others less.
 // Every element is computed by the same operations whatever the worker count: rows are
 // independent in the first two passes, and the chunks and groups of the third depend on the
 // shape only.
@@ -43,15 +47,13 @@ void conv2d_forward_task(void* context, int worker, int) {
   const Conv2dShape& s = *job.shape;
   if (worker >= job.plan.workers) return;
   const int rows = conv2d_rows(s);
-  const Share<int> units =
-      equal_share((rows + kConvRowUnit - 1) / kConvRowUnit, worker, job.plan.workers);
-  const int begin = units.begin * kConvRowUnit;
-  const int end = units.end * kConvRowUnit < rows ? units.end * kConvRowUnit : rows;
   GemmEpilogue e;
   e.bias = job.bias;
   e.relu = job.relu;
-  for (int r0 = begin; r0 < end; r0 += job.plan.chunk) {
-    const int r1 = r0 + job.plan.chunk < end ? r0 + job.plan.chunk : end;
+  int u0 = 0, u1 = 0;
+  while (job.queue->take(worker, job.plan.run, &u0, &u1)) {
+    const int r0 = u0 * kConvRowUnit;
+    const int r1 = u1 * kConvRowUnit < rows ? u1 * kConvRowUnit : rows;
     float* cols = job.chunk_buffer(worker);
     f32_im2col(s, job.input, r0, r1, 0, s.patch(), cols, s.patch());
     job.run_gemm(worker, conv2d_forward_gemm(s, r1 - r0), cols, job.weights,
@@ -63,22 +65,22 @@ void conv2d_backward_data_task(void* context, int worker, int) {
   ConvJob& job = *static_cast<ConvJob*>(context);
   const Conv2dShape& s = *job.shape;
   if (worker >= job.plan.workers) return;
-  const Share<int> images = equal_share(s.batch, worker, job.plan.workers);
-  const int b0 = images.begin, b1 = images.end;
-  if (b0 >= b1) return;
   const ptrdiff_t image = static_cast<ptrdiff_t>(s.in_h) * s.in_w * s.in_c;
-  float* grad_input = job.out;
-  for (ptrdiff_t i = b0 * image; i < b1 * image; ++i)
-    grad_input[i] = 0.0f;
   const int per_image = s.out_h() * s.out_w();
-  const int end = b1 * per_image;
+  float* grad_input = job.out;
   float* dcols = job.chunk_buffer(worker);
-  for (int r0 = b0 * per_image; r0 < end; r0 += job.plan.chunk) {
-    const int r1 = r0 + job.plan.chunk < end ? r0 + job.plan.chunk : end;
-    job.run_gemm(worker, conv2d_backward_data_gemm(s, r1 - r0),
-                 job.grad_output + static_cast<ptrdiff_t>(r0) * s.out_c, job.weights, dcols,
-                 GemmEpilogue{});
-    f32_col2im_add(s, dcols, r0, r1, grad_input);
+  int b0 = 0, b1 = 0;
+  while (job.queue->take(worker, job.plan.run, &b0, &b1)) {
+    for (ptrdiff_t i = b0 * image; i < b1 * image; ++i)
+      grad_input[i] = 0.0f;
+    const int end = b1 * per_image;
+    for (int r0 = b0 * per_image; r0 < end; r0 += job.plan.chunk) {
+      const int r1 = r0 + job.plan.chunk < end ? r0 + job.plan.chunk : end;
+      job.run_gemm(worker, conv2d_backward_data_gemm(s, r1 - r0),
+                   job.grad_output + static_cast<ptrdiff_t>(r0) * s.out_c, job.weights, dcols,
+                   GemmEpilogue{});
+      f32_col2im_add(s, dcols, r0, r1, grad_input);
+    }
   }
 }
 
@@ -106,7 +108,9 @@ void backward_filter_group(ConvJob& job, int worker, int group) {
 
 void backward_filter_task(void* context, int worker, int) {
   ConvJob& job = *static_cast<ConvJob*>(context);
-  for (int group = worker; group < job.plan.groups; group += job.plan.workers)
+  if (worker >= job.plan.workers) return;
+  int group = 0, next = 0;
+  while (job.queue->take(worker, 1, &group, &next))
     backward_filter_group(job, worker, group);
 }
 
@@ -141,10 +145,12 @@ Status conv2d_run_backward_filter(ConvJob& job) {
 }
 
 Status conv2d_run(ConvJob& job, ParallelTask task) {
+  StealingQueue queue(job.plan.units, job.plan.workers);
+  job.queue = &queue;
   if (job.plan.workers <= 1) {
     task(&job, 0, 1);
   } else {
-    parallel_run(parallel_runner(), task, &job);
+    parallel_run_shared(parallel_runner(), task, &job);
   }
   if (job.failed.load(std::memory_order_acquire)) {
     return Status::Error(job.failure.code(), "conv2d: a chunk GEMM failed: %s",

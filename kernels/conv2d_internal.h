@@ -8,6 +8,7 @@
 #include "kernels/conv2d.h"
 #include "kernels/gemm.h"
 #include "kernels/gemm_internal.h"
+#include "kernels/work_share.h"
 #include "runtime/parallel.h"
 #include "runtime/status.h"
 
@@ -47,10 +48,15 @@ GemmShape conv2d_pointwise_backward_filter(const Conv2dShape& s);
 // How one pass divides its work and its scratch.
 struct ConvPlan {
   int workers = 1;
-  int chunk = 0;             // rows per chunk
-  size_t chunk_bytes = 0;    // the aligned chunk buffer
-  size_t gemm_bytes = 0;     // the chunk GEMM's scratch
-  int groups = 0;            // backward filter: row-chunk groups (kConvFilterGroups or fewer)
+  int chunk = 0;           // rows per chunk
+  size_t chunk_bytes = 0;  // the aligned chunk buffer
+  size_t gemm_bytes = 0;   // the chunk GEMM's scratch
+  int groups = 0;          // backward filter: row-chunk groups (kConvFilterGroups or fewer)
+  // The work units (StealingQueue), from the shape only: the forward pass's kConvRowUnit rows,
+  // the backward data pass's images (col2im of one image never races another's), the backward
+  // filter pass's groups; a worker takes up to `run` of them at a time (a chunk's worth).
+  int units = 0;
+  int run = 1;
   size_t partial_bytes = 0;  // backward filter: one group's dW^T partial sum, aligned
   size_t worker_bytes() const { return chunk_bytes + gemm_bytes; }
   // The workers' areas, then the groups' partial sums.
@@ -83,6 +89,7 @@ struct ConvJob {
   bool relu = false;                   // forward
   const float* grad_output = nullptr;  // backward
   float* out = nullptr;                // output, grad_input or grad_weights
+  StealingQueue* queue = nullptr;      // the units of the pass, set by conv2d_run
   std::atomic<bool> failed{false};
   Status failure;  // the first failed chunk's Status, written by the worker that set `failed`
 

@@ -34,8 +34,10 @@ int cap_workers(int workers, int units) {
 ConvPlan conv2d_forward_plan(const Conv2dShape& s, int workers) {
   ConvPlan p;
   const int rows = conv2d_rows(s);
-  p.workers = cap_workers(workers, (rows + kConvRowUnit - 1) / kConvRowUnit);
+  p.units = (rows + kConvRowUnit - 1) / kConvRowUnit;
+  p.workers = cap_workers(workers, p.units);
   p.chunk = chunk_rows(s.patch(), rows);
+  p.run = (p.chunk + kConvRowUnit - 1) / kConvRowUnit;
   p.chunk_bytes = align64(static_cast<size_t>(p.chunk) * s.patch() * sizeof(float));
   p.gemm_bytes = f32_gemm_serial_scratch_bytes(conv2d_forward_gemm(s, p.chunk));
   return p;
@@ -48,6 +50,8 @@ ConvPlan conv2d_backward_filter_plan(const Conv2dShape& s, int workers) {
   p.chunk = chunk_rows(s.patch(), rows);
   const int chunks = (rows + p.chunk - 1) / p.chunk;
   p.groups = chunks < kConvFilterGroups ? chunks : kConvFilterGroups;
+  p.units = p.groups;
+  p.run = 1;
   p.workers = cap_workers(workers, p.groups);
   p.chunk_bytes = align64(static_cast<size_t>(p.chunk) * s.patch() * sizeof(float));
   p.partial_bytes = align64(static_cast<size_t>(s.patch()) * s.out_c * sizeof(float));
@@ -79,8 +83,11 @@ GemmShape conv2d_pointwise_backward_filter(const Conv2dShape& s) {
 
 ConvPlan conv2d_backward_data_plan(const Conv2dShape& s, int workers) {
   ConvPlan p;
+  p.units = s.batch;
   p.workers = cap_workers(workers, s.batch);
   p.chunk = chunk_rows(s.patch(), conv2d_rows(s));
+  const int per_image = s.out_h() * s.out_w();
+  p.run = p.chunk / per_image < 1 ? 1 : p.chunk / per_image;
   p.chunk_bytes = align64(static_cast<size_t>(p.chunk) * s.patch() * sizeof(float));
   p.gemm_bytes = f32_gemm_serial_scratch_bytes(conv2d_backward_data_gemm(s, p.chunk));
   return p;

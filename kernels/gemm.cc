@@ -1,6 +1,7 @@
 // The dispatched GEMM: argument checks, the scratch query, the choice of path and the split of C
 // over the worker pool. Each worker owns a rectangle of C (a band of rows or of columns) and runs
-// the path's blocked GEMM on it with its own slice of scratch.
+// the path's blocked GEMM on it with its own slice of scratch; a worker the host has not let
+// start by the time another is done has its band taken over (StealingQueue, run_shared).
 #include "kernels/gemm.h"
 
 #include <cstdint>
@@ -139,16 +140,13 @@ struct GemmJob {
   Split split;
   unsigned char* scratch;  // 64-byte aligned
   size_t worker_bytes;
+  internal::StealingQueue* queue;
 };
 
-void run_gemm_worker(void* context, int worker, int worker_count) {
-  const GemmJob& job = *static_cast<const GemmJob*>(context);
-  (void)worker_count;
-  if (worker >= job.split.workers) return;
-  const internal::Share<int> units =
-      internal::equal_share(job.split.units, worker, job.split.workers);
-  const int begin = units.begin * job.split.unit;
-  int end = units.end * job.split.unit;
+// Units [first, last) of the split: a band of rows or of columns of C.
+void run_gemm_units(const GemmJob& job, int worker, int first, int last) {
+  const int begin = first * job.split.unit;
+  int end = last * job.split.unit;
   const GemmShape& s = job.shape;
   GemmShape sub = s;
   const float* a = job.a;
@@ -185,6 +183,17 @@ void run_gemm_worker(void* context, int worker, int worker_count) {
                        ? nullptr
                        : reinterpret_cast<float*>(job.scratch + job.worker_bytes * worker);
   job.table->gemm.fn(sub, a, b, c, epi, scratch);
+}
+
+// A worker takes its whole share at once (a share packs its operand once), then any share a
+// descheduled worker has not started.
+void run_gemm_worker(void* context, int worker, int) {
+  const GemmJob& job = *static_cast<const GemmJob*>(context);
+  if (worker >= job.split.workers) return;
+  const int share = (job.split.units + job.split.workers - 1) / job.split.workers;
+  int first = 0, last = 0;
+  while (job.queue->take(worker, share, &first, &last))
+    run_gemm_units(job, worker, first, last);
 }
 
 }  // namespace
@@ -299,6 +308,7 @@ Status f32_gemm(const GemmShape& shape, const float* a, const float* b, float* c
   job.split = plan_split(shape, *job.table, runner == nullptr ? 1 : runner->worker_count());
   job.worker_bytes = job.table->gemm_worker_scratch(shape);
   job.scratch = nullptr;
+  job.queue = nullptr;
   if (job.worker_bytes != 0) {
     if (scratch == nullptr) {
       return internal::scratch_null_error("gemm", job.worker_bytes + 64, shape_text(shape).text);
@@ -332,9 +342,11 @@ Status f32_gemm(const GemmShape& shape, const float* a, const float* b, float* c
     }
   }
   if (job.split.workers <= 1) {
-    run_gemm_worker(&job, 0, 1);
+    run_gemm_units(job, 0, 0, job.split.units);
   } else {
-    parallel_run(runner, run_gemm_worker, &job);
+    internal::StealingQueue queue(job.split.units, job.split.workers);
+    job.queue = &queue;
+    parallel_run_shared(runner, run_gemm_worker, &job);
   }
   return Status::Ok();
 }

@@ -69,33 +69,61 @@ ThreadPool::~ThreadPool() {
   }
 }
 
+void ThreadPool::publish(ParallelTask task, void* context, int target) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    // No worker reads these now: every call that claimed the last run has finished, and a worker
+    // reads them only after claiming the run published below.
+    task_ = task;
+    context_ = context;
+    finished_.store(0, std::memory_order_relaxed);
+    target_.store(target, std::memory_order_relaxed);
+    const uint64_t generation = generation_.load(std::memory_order_relaxed) + 1;
+    // Release: a worker that claims this ticket sees task_, context_ and the counters.
+    ticket_.store(generation << 32, std::memory_order_release);
+    generation_.store(generation, std::memory_order_release);
+  }
+  wake_.notify_all();
+}
+
+void ThreadPool::wait_for(int target) {
+  // seq_cst with the workers' increments and their reads of target_: either the last of them sees
+  // the target and notifies, or this sees their count and does not wait.
+  auto all_done = [this, target] { return finished_.load(std::memory_order_seq_cst) == target; };
+  if (spin_until(all_done)) return;
+  std::unique_lock<std::mutex> lock(mutex_);
+  done_.wait(lock, all_done);
+}
+
 void ThreadPool::run(ParallelTask task, void* context) {
   if (threads_ <= 1) {
     task(context, 0, 1);
     return;
   }
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    task_ = task;
-    context_ = context;
-    pending_.store(threads_ - 1, std::memory_order_relaxed);
-    // Release: a worker that sees the new generation sees task_ and context_.
-    generation_.fetch_add(1, std::memory_order_release);
-  }
-  wake_.notify_all();
+  publish(task, context, threads_ - 1);
   task(context, 0, threads_);
-  auto all_done = [this] { return pending_.load(std::memory_order_acquire) == 0; };
-  if (spin_until(all_done)) return;
-  std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, all_done);
+  wait_for(threads_ - 1);
+}
+
+void ThreadPool::run_shared(ParallelTask task, void* context) {
+  if (threads_ <= 1) {
+    task(context, 0, 1);
+    return;
+  }
+  publish(task, context, -1);
+  task(context, 0, threads_);
+  // The queue is empty now: close the run to workers that have not claimed it yet, and wait only
+  // for those that have.
+  const uint64_t ticket = ticket_.fetch_or(kClosed, std::memory_order_seq_cst);
+  const int claimed = static_cast<int>(ticket & kClaimsMask);
+  target_.store(claimed, std::memory_order_seq_cst);
+  wait_for(claimed);
 }
 
 void ThreadPool::worker_loop(int worker) {
   started_.fetch_add(1, std::memory_order_release);
   uint64_t seen = 0;
   for (;;) {
-    ParallelTask task;
-    void* context;
     auto woken = [&] {
       return stopping_.load(std::memory_order_acquire) ||
              generation_.load(std::memory_order_acquire) != seen;
@@ -106,12 +134,21 @@ void ThreadPool::worker_loop(int worker) {
     }
     if (stopping_.load(std::memory_order_acquire)) return;
     seen = generation_.load(std::memory_order_acquire);
-    // run() does not return (and so never writes these again) before this worker's decrement.
-    task = task_;
-    context = context_;
-    task(context, worker, threads_);
-    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-      // Under the mutex, so the notification cannot fall between run()'s check and its wait.
+    // Claim this generation's run unless it is closed (run_shared() had no need of this worker)
+    // or already superseded (the next wake-up takes the newer one).
+    uint64_t ticket = ticket_.load(std::memory_order_acquire);
+    bool claimed = false;
+    while ((ticket >> 32) == (seen & 0xffffffffu) && (ticket & kClosed) == 0) {
+      if (ticket_.compare_exchange_weak(ticket, ticket + 1, std::memory_order_acq_rel)) {
+        claimed = true;
+        break;
+      }
+    }
+    if (!claimed) continue;
+    task_(context_, worker, threads_);
+    const int finished = finished_.fetch_add(1, std::memory_order_seq_cst) + 1;
+    if (finished == target_.load(std::memory_order_seq_cst)) {
+      // Under the mutex, so the notification cannot fall between the waiter's check and its wait.
       std::lock_guard<std::mutex> lock(mutex_);
       done_.notify_one();
     }

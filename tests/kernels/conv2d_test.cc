@@ -60,9 +60,8 @@ size_t scratch_for_all(const Conv2dShape& s) {
   return std::max(bytes, f32_conv2d_backward_filter_scratch_bytes(s));
 }
 
-ConvResults run_dispatched(const Conv2dShape& s, const ConvData& d, bool relu, KernelPath path,
-                           int workers) {
-  PathScope scope(path, workers);
+// The three passes on the active path and runner.
+ConvResults run_passes(const Conv2dShape& s, const ConvData& d, bool relu) {
   ConvResults r;
   r.output.assign(output_size(s), testing::quiet_nan());
   r.grad_input.assign(input_size(s), testing::quiet_nan());
@@ -82,6 +81,12 @@ ConvResults run_dispatched(const Conv2dShape& s, const ConvData& d, bool relu, K
                                   r.grad_bias.data(), base, bytes);
   EXPECT_TRUE(st.ok()) << st.message();
   return r;
+}
+
+ConvResults run_dispatched(const Conv2dShape& s, const ConvData& d, bool relu, KernelPath path,
+                           int workers) {
+  PathScope scope(path, workers);
+  return run_passes(s, d, relu);
 }
 
 ConvResults run_reference(const Conv2dShape& s, const std::vector<float>& input,
@@ -197,6 +202,45 @@ TEST(Conv2d, OneByOneConvolutionReadsInputInPlace) {
   const Conv2dShape s = make(2, 5, 7, 3, 4, 1, 1, 1, 0);
   check_against_reference(s, 6, false);
   check_against_reference(make(2, 5, 7, 3, 4, 1, 1, 2, 0), 7, false);
+}
+
+// A runner that calls its workers one after another, the last first: that worker empties its own
+// share and then takes every other share from the back, and the others, worker 0 last, find
+// nothing left. What a busy host does to a slowed worker, made certain.
+class LastFirstRunner : public ParallelRunner {
+ public:
+  explicit LastFirstRunner(int workers) : workers_(workers) {}
+  int worker_count() const override { return workers_; }
+  void run(ParallelTask task, void* context) override {
+    for (int w = workers_ - 1; w >= 0; --w)
+      task(context, w, workers_);
+  }
+
+ private:
+  int workers_;
+};
+
+// Units taken over from another worker's share give the bits of one worker.
+TEST(Conv2d, UnitsTakenOverFromAnotherWorkerGiveTheSameBits) {
+  const Conv2dShape shapes[] = {dqn_conv1(32), dqn_conv2(32), dqn_conv3(32),
+                                make(3, 11, 9, 5, 7, 3, 2, 2, 1)};
+  uint64_t seed = 40;
+  for (const Conv2dShape& s : shapes) {
+    SCOPED_TRACE(describe(s));
+    TestRng rng(seed++);
+    const ConvData d(s, rng);
+    for (KernelPath path : testing::paths_under_test()) {
+      SCOPED_TRACE(kernel_path_name(path));
+      const ConvResults one = run_dispatched(s, d, true, path, 1);
+      LastFirstRunner runner(3);
+      kernels::PathScope scope(path, &runner);
+      const ConvResults taken_over = run_passes(s, d, true);
+      EXPECT_TRUE(testing::same_bits(one.output, taken_over.output));
+      EXPECT_TRUE(testing::same_bits(one.grad_input, taken_over.grad_input));
+      EXPECT_TRUE(testing::same_bits(one.grad_weights, taken_over.grad_weights));
+      EXPECT_TRUE(testing::same_bits(one.grad_bias, taken_over.grad_bias));
+    }
+  }
 }
 
 // A scratch sized for one worker must still work (on fewer workers) when a pool is set, give the

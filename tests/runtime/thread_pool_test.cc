@@ -70,6 +70,71 @@ TEST(ThreadPool, RunDoesNotAllocate) {
   EXPECT_EQ(heap_guard::allocation_count(), before);
 }
 
+// A task that shares its units through a counter, as the kernels' stealing queues do, and notes
+// which workers it ran on and whether any call is still running.
+struct SharedWork {
+  int units = 0;
+  std::atomic<int> next{0};
+  std::atomic<int> done_units{0};
+  std::atomic<int> running{0};
+  int seen[ThreadPool::kMaxThreads] = {};
+};
+
+void take_units(void* context, int worker, int) {
+  SharedWork* work = static_cast<SharedWork*>(context);
+  work->running.fetch_add(1);
+  work->seen[worker] += 1;
+  for (int u = work->next.fetch_add(1); u < work->units; u = work->next.fetch_add(1)) {
+    // A little work per unit, so that the workers overlap.
+    volatile int sink = 0;
+    for (int i = 0; i < 200; ++i)
+      sink = sink + i;
+    work->done_units.fetch_add(1);
+  }
+  work->running.fetch_sub(1);
+}
+
+// run_shared(): worker 0 is called exactly once, every other worker at most once, every unit is
+// done, and no call is still running when it returns; runs back to back and after pauses long
+// enough for the workers to block. A plain run() after each still sees every worker exactly once,
+// so a worker that run_shared() skipped is neither lost nor counted twice.
+TEST(ThreadPool, RunSharedWaitsForEveryCallItMadeAndRunStillSeesEveryWorker) {
+  for (int threads = 2; threads <= 3; ++threads) {
+    ThreadPool pool;
+    ASSERT_TRUE(pool.start(threads).ok());
+    for (int round = 0; round < 3000; ++round) {
+      SharedWork shared;
+      shared.units = round % 7 == 0 ? 0 : 40;
+      pool.run_shared(take_units, &shared);
+      ASSERT_EQ(shared.running.load(), 0) << round;
+      ASSERT_EQ(shared.done_units.load(), shared.units) << round;
+      ASSERT_EQ(shared.seen[0], 1) << round;
+      for (int w = 1; w < threads; ++w)
+        ASSERT_LE(shared.seen[w], 1) << round << " worker " << w;
+      Work work;
+      pool.run(record, &work);
+      ASSERT_EQ(work.calls.load(), threads) << round;
+      for (int w = 0; w < threads; ++w)
+        ASSERT_EQ(work.seen[w], 1) << round << " worker " << w;
+      if (round % 1000 == 999) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+}
+
+TEST(ThreadPool, RunSharedDoesNotAllocate) {
+  ThreadPool pool;
+  ASSERT_TRUE(pool.start(2).ok());
+  SharedWork warm;
+  pool.run_shared(take_units, &warm);
+  const uint64_t before = heap_guard::allocation_count();
+  for (int round = 0; round < 20; ++round) {
+    SharedWork work;
+    work.units = 10;
+    pool.run_shared(take_units, &work);
+  }
+  EXPECT_EQ(heap_guard::allocation_count(), before);
+}
+
 TEST(ThreadPool, RejectsBadCounts) {
   ThreadPool pool;
   EXPECT_EQ(pool.start(0).code(), StatusCode::kOutOfRange);
@@ -83,6 +148,11 @@ TEST(ParallelRun, NullRunnerRunsInline) {
   parallel_run(nullptr, record, &work);
   EXPECT_EQ(work.calls.load(), 1);
   EXPECT_EQ(work.count_reported.load(), 1);
+  SharedWork shared;
+  shared.units = 5;
+  parallel_run_shared(nullptr, take_units, &shared);
+  EXPECT_EQ(shared.seen[0], 1);
+  EXPECT_EQ(shared.done_units.load(), 5);
 }
 
 }  // namespace

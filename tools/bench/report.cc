@@ -64,12 +64,15 @@ std::vector<Target> targets(const BenchReport& r) {
   std::vector<Target> list;
   if (r.kernel_path == "avx512") {
     list = {
-        {"train_step_ms_1t", "step, shaping off <= 10 ms (1t)", r.step.step_ms[0], 10.0, true,
+        {"train_step_ms_1t", "step, shaping off <= 9 ms (1t)", r.step.step_ms[0], 9.0, true,
          r.step.step_cpu_ms},
+        {"step_ratio_vs_torch_1t", "step <= 0.55x the PyTorch peer (1t)",
+         ratio(r.step.step_ms[0], r.torch.step_ms[0]), 0.55, true,
+         ratio(r.step.step_cpu_ms, r.torch.step_cpu_ms)},
         {"inference_ms_1t", "one-frame inference <= 0.145 ms (1t)", r.inference.ms[0], 0.145, true,
          r.inference.cpu_ms},
-        {"epoch_s_15x15_1t", "one 15x15 shaped epoch <= 6.2 s (1t)",
-         epoch_1t ? epoch_1t->seconds : kMissing, 6.2, true,
+        {"epoch_s_15x15_1t", "one 15x15 shaped epoch <= 4.5 s (1t)",
+         epoch_1t ? epoch_1t->seconds : kMissing, 4.5, true,
          epoch_1t ? epoch_1t->cpu_seconds : kMissing},
     };
   } else {
@@ -89,9 +92,13 @@ std::vector<Target> targets(const BenchReport& r) {
   }
   list.push_back({"gemm_min_ratio_vs_openblas_1t", "every step GEMM >= OpenBLAS (worst, 1t)",
                   min_gemm_ratio(r, false), 1.0, false, min_gemm_ratio(r, true)});
-  list.push_back({"epoch_speedup_15x15_2t", "15x15 epoch at 2 threads >= 1.8x one thread",
-                  epoch_speedup, 1.8, false, kMissing});
+  list.push_back({"epoch_speedup_15x15_2t", "15x15 epoch at 2 threads >= 1.85x one thread",
+                  epoch_speedup, 1.85, false, kMissing});
   if (r.avx2_beside) {
+    list.push_back(
+        {"step_fma_efficiency_avx2_1t", "avx2: step >= 0.85 of the AVX2 FMA peak (1t)",
+         ratio(gflops_of(r.step_gflop, r.step.step_avx2_ms), r.fma_peak_gflops[0]), 0.85, false,
+         ratio(gflops_of(r.step_gflop, r.step.step_avx2_cpu_ms), r.fma_peak_gflops_cpu)});
     list.push_back({"inference_ms_avx2_1t", "avx2: one-frame inference <= 0.3 ms (1t)",
                     r.inference_avx2.ms[0], 0.3, true, r.inference_avx2.cpu_ms});
     list.push_back({"inference_file_f32_ms_avx2_1t", "avx2: f32 file inference <= 0.5 ms (1t)",
