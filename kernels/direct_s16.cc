@@ -3,7 +3,7 @@
 // s16_dense entries there): per output pixel, gather the patch's kh contiguous runs into a
 // contiguous int16 row of scratch, then the path's int16 x int8 GEMV micro-kernel over the output
 // channels (the same micro-kernel runs the dense layers on the input row in place). The Cortex-M
-// DSP path has its own loops (direct_cortexm_dsp.cc).
+// DSP path has its own loops (direct_cortexm_dsp_conv.cc, direct_cortexm_dsp_dense.cc).
 #include <cstring>
 
 #include "kernels/direct_s16.h"

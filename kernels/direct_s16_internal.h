@@ -41,9 +41,11 @@ bool s16_conv2d_reference_layer(const Conv2dShape& shape, const int16_t* input, 
 bool s16_dense_reference_layer(int batch, int in, int out, const int16_t* x, float x_scale,
                                const int8_t* weights, const float* w_scales, const float* bias,
                                bool relu, float* y, void* scratch, size_t scratch_bytes);
-// Cortex-M DSP (SMLAD): whole layers, because their loop order differs (weights widened once per
-// pair of output channels into scratch, 2x2 register tiles). false: shape or alignment outside
-// what the fast loop handles; the dispatcher then runs the reference.
+// Cortex-M DSP (SMLAD; direct_cortexm_dsp_conv.cc, _dense.cc): whole layers, because their loop
+// order differs. The convolution widens four output channels' weights at a time into scratch and
+// runs 4x1 tiles (four channels, one pixel); the dense layer reorders the input row into scratch
+// and runs three weight rows per input load. false: shape, alignment or scratch outside what the
+// loops handle; the dispatcher then runs the reference. (Helium's: cortexm_mve_internal.h.)
 bool s16_conv2d_cortexm_dsp(const Conv2dShape& shape, const int16_t* input, float input_scale,
                             const int8_t* weights, const float* w_scales, const float* bias,
                             bool relu, float* output, void* scratch, size_t scratch_bytes);

@@ -161,6 +161,64 @@ KernelCheck check_cortexm_kernels(kernels::KernelPath path, uint8_t* memory, siz
       if (result.first_bad < 0) result.first_bad = c;
     }
   }
+  // The DQN's kernel rows, which the shapes above never reach: runs of 128 (conv2: 4 x 32
+  // channels) and 192 (conv3: 3 x 64) values, the DSP code's two rows unrolled whole. Each shape
+  // runs twice, without ReLU in more scratch than planned and with ReLU in the planned scratch;
+  // the last three end on a ragged group of channels (pixel by pixel there). Their own generator,
+  // so the cases above and the quantisation's keep their values.
+  struct RowCase {
+    int kernel_h, kernel_w, in_c, in_h, in_w, stride, out_c;
+  };
+  constexpr RowCase kRowCases[] = {
+      {5, 1, 192, 6, 2, 1, 8},  // run 192, patch 960: 2x2 pixels, two full groups
+      {4, 4, 32, 5, 6, 1, 6},   // run 128, patch 512: 2x3 pixels
+      {2, 2, 64, 4, 5, 2, 9},   // run 128, patch 256: 2x2 pixels
+      {3, 3, 64, 5, 5, 1, 7},   // run 192, patch 576: 3x3 pixels
+  };
+  Lcg rows_rng{271828u};
+  for (int r = 0; r < static_cast<int>(sizeof(kRowCases) / sizeof(kRowCases[0])); ++r) {
+    const RowCase& row = kRowCases[r];
+    kernels::Conv2dShape s;
+    s.batch = 1;
+    s.kernel_h = row.kernel_h;
+    s.kernel_w = row.kernel_w;
+    s.in_c = row.in_c;
+    s.in_h = row.in_h;
+    s.in_w = row.in_w;
+    s.stride = row.stride;
+    s.out_c = row.out_c;
+    s.pad = 0;
+    const size_t w_count = static_cast<size_t>(s.out_c) * s.patch();
+    const size_t out_count = static_cast<size_t>(s.out_h()) * s.out_w() * s.out_c;
+    const size_t in_count = static_cast<size_t>(s.in_h) * s.in_w * s.in_c;
+    if (in_count > kInput || w_count > kWeights || out_count > kOutput ||
+        8 * static_cast<size_t>(s.patch()) > kScratch) {
+      ++result.cases;  // a case the buffers cannot hold fails rather than being left out
+      ++result.mismatches;
+      if (result.first_bad < 0) result.first_bad = 60 + 2 * r;
+      continue;
+    }
+    const int q_max = kernels::s16_activation_max(s.patch());
+    for (size_t i = 0; i < in_count; ++i)
+      input[i] = static_cast<int16_t>(rows_rng.range(-q_max, q_max));
+    for (size_t i = 0; i < w_count; ++i)
+      weights[i] = static_cast<int8_t>(rows_rng.range(-127, 127));
+    for (int i = 0; i < s.out_c; ++i) {
+      scales[i] = 1e-4f * static_cast<float>(rows_rng.range(1, 100));
+      bias[i] = 1e-2f * static_cast<float>(rows_rng.range(-100, 100));
+    }
+    for (int relu = 0; relu < 2; ++relu) {
+      const size_t scratch_bytes = relu ? kernels::s16_conv2d_direct_scratch_bytes(s) : kScratch;
+      const Status status = kernels::s16_conv2d_direct(s, input, 0.01f, weights, scales, bias,
+                                                       relu != 0, got, scratch, scratch_bytes);
+      kernels::s16_conv2d_direct_reference(s, input, 0.01f, weights, scales, bias, relu != 0, want);
+      ++result.cases;
+      if (!status.ok() || !same(got, want, out_count)) {
+        ++result.mismatches;
+        if (result.first_bad < 0) result.first_bad = 60 + 2 * r + relu;
+      }
+    }
+  }
   // The quantisation has its own code only on the MVE path.
   if (path == kernels::KernelPath::kCortexMMve) check_quantize(memory, &result, &rng);
   return result;
