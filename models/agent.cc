@@ -338,8 +338,8 @@ Status Agent::gradient_step(GradientStepStats* stats) {
     output_gradient = distinct_values_;
   }
   // The optimiser updates each layer as soon as backward is done with it, while the layer's
-  // gradients are still in cache, and fc1's inside the GEMM of its gradient: the same update as
-  // one step() after backward, bit for bit.
+  // gradients are still in cache (fc1's inside the GEMM of its gradient where configured): the
+  // same update as one step() after backward, bit for bit.
   struct Update {
     Optimizer* optimizer;
     float* parameters;
@@ -355,7 +355,8 @@ Status Agent::gradient_step(GradientStepStats* stats) {
     }
   };
   Update layer_update{&optimizer_, q_.parameters(), q_.gradients()};
-  const Network::GradientsReady ready{Update::apply, &layer_update, Update::fuse};
+  const Network::GradientsReady ready{Update::apply, &layer_update,
+                                      config_.fuse_fc1_update ? Update::fuse : nullptr};
   RLS_RETURN_IF_ERROR(optimizer_.begin_step());
   RLS_RETURN_IF_ERROR(q_.backward(output_gradient, scratch_, scratch_bytes_, &ready));
   ++counters_.grad_steps;
