@@ -73,6 +73,39 @@ void frames_task(void* context, int worker, int workers) {
     j.kernels->from_u8.fn(j.count, j.in[f], j.scale, j.out + static_cast<size_t>(f) * j.count);
 }
 
+struct StacksJob {
+  int stacks, channels;
+  size_t pixels;
+  const uint8_t* const* in;
+  float scale;
+  float* out;
+  const KernelTable* kernels;  // read on the calling thread: every worker runs the same path
+};
+
+// Whole stacks per worker. Each frame is converted a block at a time by the path's own loop (the
+// same bits as one frame's conversion), then the block's channels are interleaved from L1.
+void stacks_task(void* context, int worker, int workers) {
+  const StacksJob& j = *static_cast<const StacksJob*>(context);
+  constexpr size_t kBlock = 256;
+  float block[kMaxStackChannels][kBlock];
+  const internal::Share<int> stacks = internal::equal_share(j.stacks, worker, workers);
+  const size_t channels = static_cast<size_t>(j.channels);
+  for (int s = stacks.begin; s < stacks.end; ++s) {
+    const uint8_t* const* frames = j.in + static_cast<size_t>(s) * channels;
+    float* out = j.out + static_cast<size_t>(s) * j.pixels * channels;
+    for (size_t begin = 0; begin < j.pixels; begin += kBlock) {
+      const size_t n = j.pixels - begin < kBlock ? j.pixels - begin : kBlock;
+      for (size_t c = 0; c < channels; ++c)
+        j.kernels->from_u8.fn(n, frames[c] + begin, j.scale, block[c]);
+      float* dst = out + begin * channels;
+      for (size_t p = 0; p < n; ++p) {
+        for (size_t c = 0; c < channels; ++c)
+          dst[p * channels + c] = block[c][p];
+      }
+    }
+  }
+}
+
 struct ReluBackwardJob {
   size_t count;
   const float* output;
@@ -132,6 +165,31 @@ Status f32_from_u8_frames(int frames, size_t count, const uint8_t* const* in, fl
     frames_task(&job, 0, 1);
   } else {
     parallel_run(parallel_runner(), frames_task, &job);
+  }
+  return Status::Ok();
+}
+
+Status f32_from_u8_stacks(int stacks, int channels, size_t pixels, const uint8_t* const* in,
+                          float scale, float* out) {
+  if (stacks < 0 || channels < 1 || channels > kMaxStackChannels) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "f32_from_u8_stacks: stacks=%d channels=%d (channels 1..%d)", stacks,
+                         channels, kMaxStackChannels);
+  }
+  if (channels == 1) return f32_from_u8_frames(stacks, pixels, in, scale, out);
+  if (stacks == 0 || pixels == 0) return Status::Ok();
+  if (in == nullptr) return null_pointer("f32_from_u8_stacks", "in");
+  if (out == nullptr) return null_pointer("f32_from_u8_stacks", "out");
+  for (int f = 0; f < stacks * channels; ++f) {
+    if (in[f] == nullptr) {
+      return Status::Error(StatusCode::kInvalidArgument, "f32_from_u8_stacks: frame %d is null", f);
+    }
+  }
+  StacksJob job{stacks, channels, pixels, in, scale, out, &kernel_table()};
+  if (static_cast<size_t>(stacks) * channels * pixels < kMinParallelParameters) {
+    stacks_task(&job, 0, 1);
+  } else {
+    parallel_run(parallel_runner(), stacks_task, &job);
   }
   return Status::Ok();
 }

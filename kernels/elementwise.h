@@ -15,6 +15,13 @@ Status f32_from_u8(size_t count, const uint8_t* in, float scale, float* out);
 // split over the worker pool (a batch of 32 frames is 225,792 values).
 Status f32_from_u8_frames(int frames, size_t count, const uint8_t* const* in, float scale,
                           float* out);
+constexpr int kMaxStackChannels = 8;
+// `stacks` stacks of `channels` frames of `pixels` bytes each, interleaved into NHWC floats with
+// C = channels: stack s's frame c is in[s * channels + c], its pixel p goes to
+// out[(s * pixels + p) * channels + c]. Each value is the same in[...] * scale as f32_from_u8's;
+// one channel is f32_from_u8_frames. Stacks are split over the worker pool.
+Status f32_from_u8_stacks(int stacks, int channels, size_t pixels, const uint8_t* const* in,
+                          float scale, float* out);
 
 // data[r][c] = relu?(data[r][c] + bias[c]) in place; bias may be null.
 Status f32_bias_relu(int rows, int cols, const float* bias, bool relu, float* data);

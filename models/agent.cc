@@ -10,15 +10,26 @@ namespace {
 
 enum Stream : int { kInitStream = 0, kExploreStream = 1, kSampleStream = 2, kPotentialStream = 3 };
 
+static_assert(kMaxReplayHistory == layers::kMaxHistory, "the replay holds any history Q takes");
+
 NetworkConfig online_config(const AgentConfig& config) {
-  return NetworkConfig{config.batch, config.actions, true};
+  return NetworkConfig{config.batch, config.actions, true, config.history};
 }
 NetworkConfig target_config(const AgentConfig& config) {
-  return NetworkConfig{config.batch, config.actions, false};
+  return NetworkConfig{config.batch, config.actions, false, config.history};
 }
 NetworkConfig potential_config(const AgentConfig& config) {
   const int batch = config.batch > config.potential.batch ? config.batch : config.potential.batch;
-  return NetworkConfig{batch, config.actions, true};
+  return NetworkConfig{batch, config.actions, true, config.history};
+}
+ReplayConfig replay_config(const AgentConfig& config) {
+  ReplayConfig replay = config.replay;
+  replay.history = config.history;
+  return replay;
+}
+size_t state_slots(const AgentConfig& config) {
+  return static_cast<size_t>(config.history == 1 ? config.replay.frame_capacity
+                                                 : config.replay.stack_capacity);
 }
 
 size_t shared_scratch_bytes(const AgentConfig& config) {
@@ -99,7 +110,7 @@ Status Agent::validate(const AgentConfig& config) {
                          "agent: P needs room for demonstrations (max_demonstrations >= 1)");
   }
   RLS_RETURN_IF_ERROR(Network::validate(online_config(config)));
-  return Replay::validate(config.replay);
+  return Replay::validate(replay_config(config));
 }
 
 void Agent::list_blocks(const AgentConfig& config, BlockList& demonstrations, BlockList& own) {
@@ -107,11 +118,15 @@ void Agent::list_blocks(const AgentConfig& config, BlockList& demonstrations, Bl
     const size_t pairs = static_cast<size_t>(config.max_demonstrations);
     demonstrations.add("frames", pairs, &demo_frames_, kFrameBytes);
     demonstrations.add("actions", pairs, &demo_actions_);
+    if (config.history > 1) demonstrations.add("episode_starts", pairs, &demo_starts_);
   }
   const size_t batch = static_cast<size_t>(config.batch);
   const size_t values = batch * static_cast<size_t>(config.actions);
-  const size_t slots = static_cast<size_t>(config.replay.frame_capacity);
+  const size_t slots = state_slots(config);
   own.add("observation", 1, &observation_, kFrameBytes);
+  if (config.history > 1) {
+    own.add("test_frames", static_cast<size_t>(config.history), &test_frames_, kFrameBytes);
+  }
   own.add("q_values", values, &q_values_);
   own.add("next_q_values", values, &next_q_values_);
   own.add("grad_q", values, &grad_q_);
@@ -137,14 +152,15 @@ void Agent::plan(const AgentConfig& config, Plan& plan) {
   sizing.list_blocks(config, demonstrations, own);
   Network::plan(online_config(config), "q", plan);
   Network::plan(target_config(config), "q_target", plan);
-  Optimizer::plan(config.q_optimizer, Network::parameter_count(config.actions), "q.optimizer",
-                  plan);
+  Optimizer::plan(config.q_optimizer, Network::parameter_count(config.actions, config.history),
+                  "q.optimizer", plan);
   if (uses_potential(config)) {
     Network::plan(potential_config(config), "p", plan);
-    PotentialTrainer::plan(config.potential, config.max_demonstrations, config.actions, plan);
+    PotentialTrainer::plan(config.potential, config.max_demonstrations, config.actions,
+                           config.history, plan);
   }
   demonstrations.plan(plan);
-  Replay::plan(config.replay, plan);
+  Replay::plan(replay_config(config), plan);
   own.plan(plan);
 }
 
@@ -156,19 +172,21 @@ Status Agent::bind(const AgentConfig& config, Arena& arena) {
   list_blocks(config, demonstrations, own);
   RLS_RETURN_IF_ERROR(q_.bind(online_config(config), "q", arena));
   RLS_RETURN_IF_ERROR(q_target_.bind(target_config(config), "q_target", arena));
-  RLS_RETURN_IF_ERROR(optimizer_.bind(config.q_optimizer, Network::parameter_count(config.actions),
+  RLS_RETURN_IF_ERROR(optimizer_.bind(config.q_optimizer,
+                                      Network::parameter_count(config.actions, config.history),
                                       "q.optimizer", arena));
   if (uses_potential(config)) {
     RLS_RETURN_IF_ERROR(p_.bind(potential_config(config), "p", arena));
     RLS_RETURN_IF_ERROR(potential_trainer_.bind(config.potential, config.max_demonstrations,
-                                                config.actions, arena));
+                                                config.actions, config.history, arena));
   }
   RLS_RETURN_IF_ERROR(demonstrations.bind(arena));
-  RLS_RETURN_IF_ERROR(replay_.bind(config.replay, arena));
+  RLS_RETURN_IF_ERROR(replay_.bind(replay_config(config), arena));
   RLS_RETURN_IF_ERROR(own.bind(arena));
   if (config.merge_repeated_frames) {
-    for (int32_t i = 0; i < config.replay.frame_capacity; ++i)
-      slot_to_distinct_[i] = -1;  // no frame of a batch yet
+    const size_t slots = state_slots(config);
+    for (size_t i = 0; i < slots; ++i)
+      slot_to_distinct_[i] = -1;  // no state of a batch yet
   }
   scratch_bytes_ = shared_scratch_bytes(config);
   return initialise();
@@ -186,8 +204,7 @@ Status Agent::initialise() {
   potential_trained_ = false;
   current_slot_ = Replay::kNoSlot;
   if (target_stamp_ != nullptr) {
-    std::memset(target_stamp_, 0,
-                static_cast<size_t>(config_.replay.frame_capacity) * sizeof(uint64_t));
+    std::memset(target_stamp_, 0, state_slots(config_) * sizeof(uint64_t));
   }
   return Status::Ok();
 }
@@ -201,7 +218,11 @@ Status Agent::train_potential(int32_t count, PotentialReport* report) {
     return Status::Error(StatusCode::kOutOfRange, "agent: %d demonstrations, room for 1..%d", count,
                          config_.max_demonstrations);
   }
-  RLS_RETURN_IF_ERROR(potential_trainer_.train(p_, demo_frames_, demo_actions_, count,
+  if (demo_starts_ != nullptr && demo_starts_[0] != 1) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "agent: the first demonstration does not begin an episode");
+  }
+  RLS_RETURN_IF_ERROR(potential_trainer_.train(p_, demo_frames_, demo_starts_, demo_actions_, count,
                                                streams_[kPotentialStream], scratch_, scratch_bytes_,
                                                report));
   potential_trained_ = true;
@@ -212,23 +233,40 @@ Status Agent::train_potential(int32_t count, PotentialReport* report) {
   return Status::Ok();
 }
 
-Status Agent::max_potential(const uint8_t* frame, float* value) {
-  const uint8_t* frames[1] = {frame};
+Status Agent::max_potential(const uint8_t* const* frames, float* value) {
   float values[16];
   RLS_RETURN_IF_ERROR(p_.forward(frames, 1, values, scratch_, scratch_bytes_));
   *value = values[first_argmax(values, config_.actions)];
   return Status::Ok();
 }
 
-Status Agent::store_frame(const uint8_t* frame, uint32_t* slot) {
+Status Agent::store_observation(bool episode_start, uint32_t* slot) {
   bool is_new = false;
-  RLS_RETURN_IF_ERROR(replay_.acquire_frame(frame, slot, &is_new));
-  // A slot reused for another frame must not keep the old frame's target value.
+  uint32_t frame_slot = Replay::kNoSlot;
+  RLS_RETURN_IF_ERROR(replay_.acquire_frame(observation_, &frame_slot, &is_new));
+  *slot = frame_slot;
+  const int history = config_.history;
+  if (history > 1) {
+    // The state before this one is the pinned current stack: drop its oldest frame.
+    uint32_t frames[kMaxReplayHistory];
+    for (int i = 0; i < history - 1; ++i) {
+      frames[i] = episode_start || current_slot_ == Replay::kNoSlot
+                      ? frame_slot
+                      : replay_.stack(current_slot_)[i + 1];
+    }
+    frames[history - 1] = frame_slot;
+    const Status stored = replay_.acquire_stack(frames, slot, &is_new);
+    replay_.release_frame(frame_slot);  // the stack holds it now
+    RLS_RETURN_IF_ERROR(stored);
+  }
+  // A slot reused for another state must not keep the old state's target value.
   if (is_new && target_stamp_ != nullptr) target_stamp_[*slot] = 0;
-  // P is frozen, so its value for a frame is computed once, when the frame is first stored.
+  // P is frozen, so its value for a state is computed once, when the state is first stored.
   if (is_new && config_.shaping && potential_trained_) {
+    const uint8_t* frames[kMaxReplayHistory];
+    replay_.state_frames(*slot, frames);
     float potential = 0.0f;
-    RLS_RETURN_IF_ERROR(max_potential(frame, &potential));
+    RLS_RETURN_IF_ERROR(max_potential(frames, &potential));
     replay_.set_potential(*slot, potential);
   }
   return Status::Ok();
@@ -243,9 +281,9 @@ float Agent::epsilon() const {
                             (config_.epsilon_end - config_.epsilon_start) * progress);
 }
 
-Status Agent::greedy_action(const uint8_t* frame, int* action) {
+Status Agent::greedy_action(const uint8_t* const* frames, int* action) {
   float values[16];
-  RLS_RETURN_IF_ERROR(q_.forward_one(frame, values, scratch_, scratch_bytes_));
+  RLS_RETURN_IF_ERROR(q_.forward_one(frames, values, scratch_, scratch_bytes_));
   *action = first_argmax(values, config_.actions);
   return Status::Ok();
 }
@@ -254,11 +292,11 @@ Status Agent::begin_episode(Environment& env) {
   end_episode();
   env.reset();
   env.observe(observation_);
-  return store_frame(observation_, &current_slot_);
+  return store_observation(true, &current_slot_);
 }
 
 void Agent::end_episode() {
-  if (current_slot_ != Replay::kNoSlot) replay_.release_frame(current_slot_);
+  if (current_slot_ != Replay::kNoSlot) replay_.release_state(current_slot_);
   current_slot_ = Replay::kNoSlot;
 }
 
@@ -276,18 +314,20 @@ Status Agent::train_step(Environment& env, bool force_terminal, bool* episode_en
   if (random_action) {
     action = static_cast<int>(explore.uniform_below(static_cast<uint32_t>(config_.actions)));
   } else {
-    RLS_RETURN_IF_ERROR(greedy_action(replay_.frame(current_slot_), &action));
+    const uint8_t* frames[kMaxReplayHistory];
+    replay_.state_frames(current_slot_, frames);
+    RLS_RETURN_IF_ERROR(greedy_action(frames, &action));
   }
   const StepResult result = env.step(action);
   ++counters_.env_steps;
   env.observe(observation_);
   uint32_t next_slot = Replay::kNoSlot;
-  RLS_RETURN_IF_ERROR(store_frame(observation_, &next_slot));
+  RLS_RETURN_IF_ERROR(store_observation(false, &next_slot));
   const bool terminal = result.terminal || force_terminal;
   const float reward =
       result.reward > 1.0f ? 1.0f : (result.reward < -1.0f ? -1.0f : result.reward);
   replay_.add(current_slot_, action, reward, terminal, next_slot);
-  replay_.release_frame(current_slot_);
+  replay_.release_state(current_slot_);
   current_slot_ = next_slot;
   *episode_ended = terminal;
   if (terminal) {
@@ -386,12 +426,15 @@ Status Agent::online_forward(int* distinct) {
     *distinct = batch;
     return q_.forward(batch_->frames, batch, q_values_, scratch_, scratch_bytes_);
   }
+  const int history = config_.history;
   int count = 0;
   for (int b = 0; b < batch; ++b) {
     int32_t& index = slot_to_distinct_[batch_->frame_slots[b]];
     if (index < 0) {
       index = count;
-      distinct_frames_[count++] = batch_->frames[b];
+      for (int c = 0; c < history; ++c)
+        distinct_frames_[count * history + c] = batch_->frames[b * history + c];
+      ++count;
     }
     item_distinct_[b] = index;
   }
@@ -428,7 +471,8 @@ Status Agent::target_maxima() {
     if (target_stamp_[slot] == generation) continue;  // cached, or queued by an earlier b
     target_stamp_[slot] = generation;
     pending_slots_[pending] = slot;
-    pending_frames_[pending] = batch_->next_frames[b];
+    for (int c = 0; c < config_.history; ++c)
+      pending_frames_[pending * config_.history + c] = batch_->next_frames[b * config_.history + c];
     ++pending;
   }
   if (pending > 0) {
@@ -450,10 +494,31 @@ Status Agent::test_session(Environment& env, int max_steps, bool* success, int* 
   env.reset();
   *success = false;
   int steps = 0;
+  const int history = config_.history;
   while (steps < max_steps) {
-    env.observe(observation_);
+    const uint8_t* frames[kMaxReplayHistory] = {observation_};
+    if (history == 1) {
+      env.observe(observation_);
+    } else if (steps == 0) {
+      env.observe(test_frames_);
+      for (int c = 0; c < history; ++c) {
+        if (c > 0) std::memcpy(test_frames_ + c * kFrameBytes, test_frames_, kFrameBytes);
+        test_order_[c] = test_frames_ + c * kFrameBytes;
+      }
+    } else {
+      // The oldest frame's buffer takes the new one: the history moves by pointers.
+      uint8_t* oldest = test_order_[0];
+      for (int c = 0; c + 1 < history; ++c)
+        test_order_[c] = test_order_[c + 1];
+      env.observe(oldest);
+      test_order_[history - 1] = oldest;
+    }
+    if (history > 1) {
+      for (int c = 0; c < history; ++c)
+        frames[c] = test_order_[c];
+    }
     int action = 0;
-    RLS_RETURN_IF_ERROR(greedy_action(observation_, &action));
+    RLS_RETURN_IF_ERROR(greedy_action(frames, &action));
     const StepResult result = env.step(action);
     ++steps;
     if (result.terminal) {

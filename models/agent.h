@@ -37,10 +37,15 @@ bool adaptive_update_due(AdaptiveRule rule, float threshold, float loss_sum, flo
 
 struct AgentConfig {
   int actions = 4;
+  // The agent sees its last `history` frames (K) as conv1's K channels, oldest first; at an
+  // episode's start the first frame fills the whole history. 1 is the paper's single frame.
+  int history = 1;
   int batch = 32;
   float gamma = 0.99f;
   float huber_delta = 1.0f;
-  ReplayConfig replay;  // capacity 1,000,000; frame_capacity set by the task (N*N for the grid)
+  // Capacity 1,000,000; frame_capacity (and at K > 1 stack_capacity) set by the task (N*N for
+  // the grid); its history is the agent's.
+  ReplayConfig replay;
   int64_t replay_start = 500;
   float epsilon_start = 1.0f;
   float epsilon_end = 0.1f;
@@ -105,9 +110,12 @@ class Agent {
   Status initialise();
 
   // Demonstrations: the caller (who knows the task's teacher) writes up to max_demonstrations
-  // frames and actions here, then trains P on the first `count`.
+  // frames and actions here, then trains P on the first `count`. At K > 1 P learns from each
+  // pair's history, so the caller also marks where episodes begin (1 at the first pair of each,
+  // 0 elsewhere); at K = 1 there is no such block (null).
   uint8_t* demonstration_frames() { return demo_frames_; }
   int32_t* demonstration_actions() { return demo_actions_; }
+  uint8_t* demonstration_episode_starts() { return demo_starts_; }
   Status train_potential(int32_t count, PotentialReport* report);
 
   // Starts an episode: resets the environment and observes the start.
@@ -124,8 +132,9 @@ class Agent {
   void end_episode();
 
   float epsilon() const;
-  // argmax_a Q(frame, a), the first maximum on ties.
-  Status greedy_action(const uint8_t* frame, int* action);
+  // argmax_a Q(state, a), the first maximum on ties; frames: the K frames of the state, oldest
+  // first.
+  Status greedy_action(const uint8_t* const* frames, int* action);
 
   const AgentConfig& config() const { return config_; }
   AgentCounters& counters() { return counters_; }
@@ -142,6 +151,7 @@ class Agent {
   const Replay& replay() const { return replay_; }
   bool potential_trained() const { return potential_trained_; }
   void set_potential_trained(bool trained) { potential_trained_ = trained; }
+  // The replay's state slot of the state the agent is in (a frame at K = 1, a stack above).
   uint32_t current_slot() const { return current_slot_; }
 
   // Random streams, saved and restored by checkpoints.
@@ -155,11 +165,13 @@ class Agent {
   // plan theirs themselves), each carved into the member it names: the demonstrations (planned
   // after P's trainer) and the agent's working buffers (after the replay).
   void list_blocks(const AgentConfig& config, BlockList& demonstrations, BlockList& own);
-  Status max_potential(const uint8_t* frame, float* value);
+  Status max_potential(const uint8_t* const* frames, float* value);
   // row_max_[b] = max_a Q'(s'_b, a) for every non-terminal transition of batch_ (0 at terminals,
   // where the target does not use it).
   Status target_maxima();
-  Status store_frame(const uint8_t* frame, uint32_t* slot);
+  // Stores the observation just made as the next state of the history (the whole history at an
+  // episode's start) and pins it: *slot is its state slot.
+  Status store_observation(bool episode_start, uint32_t* slot);
 
   AgentConfig config_;
   Network q_;
@@ -174,7 +186,11 @@ class Agent {
 
   uint8_t* demo_frames_ = nullptr;
   int32_t* demo_actions_ = nullptr;
+  uint8_t* demo_starts_ = nullptr;  // K > 1
   uint8_t* observation_ = nullptr;  // the frame just observed
+  // A test session's last K frames (K > 1), oldest first through test_order_.
+  uint8_t* test_frames_ = nullptr;
+  uint8_t* test_order_[layers::kMaxHistory];
   float* q_values_ = nullptr;       // [batch x actions] for Q(s)
   float* next_q_values_ = nullptr;  // [batch x actions] for Q'(s')
   float* grad_q_ = nullptr;         // [batch x actions]
@@ -189,12 +205,12 @@ class Agent {
   Status online_forward(int* distinct);
   // The frames of one minibatch that Q' still has to see.
   uint32_t pending_slots_[TransitionBatch::kMaxBatch];
-  const uint8_t* pending_frames_[TransitionBatch::kMaxBatch];
+  const uint8_t* pending_frames_[TransitionBatch::kMaxBatch * kMaxReplayHistory];
   // Repeated frames (merge_repeated_frames): per frame slot, its index among the batch's distinct
   // frames (-1: not in this batch); per item, that index; Q and dQ of the distinct frames.
   int32_t* slot_to_distinct_ = nullptr;
   int32_t item_distinct_[TransitionBatch::kMaxBatch];
-  const uint8_t* distinct_frames_[TransitionBatch::kMaxBatch];
+  const uint8_t* distinct_frames_[TransitionBatch::kMaxBatch * kMaxReplayHistory];
   float* distinct_values_ = nullptr;
   void* scratch_ = nullptr;
   size_t scratch_bytes_ = 0;

@@ -52,6 +52,12 @@ void agent_fields(const AgentConfig& c, FieldList& list) {
   list.add("init_q_from_p", c.init_q_from_p ? 1 : 0);
   list.add("max_demonstrations", c.max_demonstrations);
   list.add("seed", static_cast<double>(c.seed));
+  // Only a history above one frame is written, so a one-frame checkpoint keeps its bytes; a
+  // file without the field is a one-frame run's, and loading it into another fails on the count.
+  if (c.history > 1) {
+    list.add("history", c.history);
+    list.add("replay_stack_capacity", c.replay.stack_capacity);
+  }
 }
 
 Status build_fields(const Agent& agent, const CheckpointField* task, int task_count,
@@ -70,22 +76,26 @@ Status put_floats(ByteSink& sink, const float* data, size_t count) {
   return sink.write(data, count * sizeof(float));
 }
 
-// Each frame slot's count must be its references: one per transition end and one for the
-// agent's current frame. A count too low would free a frame still in use once a transition is
+// Each state slot's count must be its references: one per transition end and one for the
+// agent's current state. A count too low would free a state still in use once a transition is
 // overwritten, one too high would hold its slot forever. Checked in place (no memory to spare):
-// every reference taken off, every count then zero, every reference put back.
+// every reference taken off, every count then zero, every reference put back. At K = 1 the
+// states are the frame slots; above, the stack slots (whose frames check_stack_references
+// checks).
 Status check_reference_counts(const Replay::View& view, size_t size, uint32_t current_slot) {
-  const size_t frames = static_cast<size_t>(view.frame_capacity);
+  const bool stacks = view.history > 1;
+  uint32_t* ref_counts = stacks ? view.stack_ref_counts : view.ref_counts;
+  const size_t frames = static_cast<size_t>(stacks ? view.stack_capacity : view.frame_capacity);
   bool underflow = false;
   size_t taken = 0;  // transitions whose references are off
   for (; taken < size && !underflow; ++taken) {
-    uint32_t& a = view.ref_counts[view.frame_index[taken]];
+    uint32_t& a = ref_counts[view.frame_index[taken]];
     if (a == 0) {
       underflow = true;
       break;
     }
     --a;
-    uint32_t& b = view.ref_counts[view.next_frame_index[taken]];
+    uint32_t& b = ref_counts[view.next_frame_index[taken]];
     if (b == 0) {
       ++a;
       underflow = true;
@@ -95,32 +105,74 @@ Status check_reference_counts(const Replay::View& view, size_t size, uint32_t cu
   }
   bool current_taken = false;
   if (!underflow && current_slot != Replay::kNoSlot) {
-    if (view.ref_counts[current_slot] == 0) {
+    if (ref_counts[current_slot] == 0) {
       underflow = true;
     } else {
-      --view.ref_counts[current_slot];
+      --ref_counts[current_slot];
       current_taken = true;
     }
   }
   size_t extra_slot = frames;
   for (size_t slot = 0; !underflow && slot < frames && extra_slot == frames; ++slot) {
-    if (view.ref_counts[slot] != 0) extra_slot = slot;
+    if (ref_counts[slot] != 0) extra_slot = slot;
   }
-  const uint32_t extra = extra_slot < frames ? view.ref_counts[extra_slot] : 0;
-  if (current_taken) ++view.ref_counts[current_slot];
+  const uint32_t extra = extra_slot < frames ? ref_counts[extra_slot] : 0;
+  if (current_taken) ++ref_counts[current_slot];
   for (size_t i = 0; i < taken; ++i) {
-    ++view.ref_counts[view.frame_index[i]];
-    ++view.ref_counts[view.next_frame_index[i]];
+    ++ref_counts[view.frame_index[i]];
+    ++ref_counts[view.next_frame_index[i]];
   }
   if (underflow) {
     return Status::Error(StatusCode::kDataLoss,
-                         "checkpoint: frame slot counts fewer references than the transitions "
+                         "checkpoint: %s slot counts fewer references than the transitions "
                          "make (transition %zu)",
-                         taken);
+                         stacks ? "stack" : "frame", taken);
   }
   if (extra_slot < frames) {
     return Status::Error(StatusCode::kDataLoss,
-                         "checkpoint: frame slot %zu counts %u references more than it has",
+                         "checkpoint: %s slot %zu counts %u references more than it has",
+                         stacks ? "stack" : "frame", extra_slot, extra);
+  }
+  return Status::Ok();
+}
+
+// K > 1: each frame slot's count must be the number of live stacks' entries that name it.
+Status check_stack_references(const Replay::View& view) {
+  const size_t history = static_cast<size_t>(view.history);
+  const size_t stacks = static_cast<size_t>(view.stack_capacity);
+  const uint32_t frames = static_cast<uint32_t>(view.frame_capacity);
+  bool underflow = false;
+  size_t taken = 0;  // entries whose references are off, in stack order
+  for (size_t s = 0; s < stacks && !underflow; ++s) {
+    if (view.stack_ref_counts[s] == 0) continue;
+    for (size_t c = 0; c < history; ++c) {
+      const uint32_t f = view.stack_frames[s * history + c];
+      if (f >= frames || view.ref_counts[f] == 0) {
+        underflow = true;
+        break;
+      }
+      --view.ref_counts[f];
+      ++taken;
+    }
+  }
+  size_t extra_slot = frames;
+  for (size_t f = 0; !underflow && f < frames && extra_slot == frames; ++f) {
+    if (view.ref_counts[f] != 0) extra_slot = f;
+  }
+  const uint32_t extra = extra_slot < frames ? view.ref_counts[extra_slot] : 0;
+  for (size_t s = 0; s < stacks && taken > 0; ++s) {
+    if (view.stack_ref_counts[s] == 0) continue;
+    for (size_t c = 0; c < history && taken > 0; ++c, --taken)
+      ++view.ref_counts[view.stack_frames[s * history + c]];
+  }
+  if (underflow) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "checkpoint: a frame slot counts fewer references than its stacks make");
+  }
+  if (extra_slot < frames) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "checkpoint: frame slot %zu counts %u references more than its stacks "
+                         "make",
                          extra_slot, extra);
   }
   return Status::Ok();
@@ -186,11 +238,22 @@ Status save_checkpoint(const Agent& agent, const ProtocolState& protocol,
   RLS_RETURN_IF_ERROR(sink.write(replay.rewards, size * sizeof(float)));
   RLS_RETURN_IF_ERROR(sink.write(replay.terminals, size));
   RLS_RETURN_IF_ERROR(sink.write(replay.ref_counts, frames * sizeof(uint32_t)));
-  RLS_RETURN_IF_ERROR(put_floats(sink, replay.potentials, frames));
+  if (replay.potentials != nullptr) RLS_RETURN_IF_ERROR(put_floats(sink, replay.potentials, frames));
   // Only live frames: a young replay of a big grid is mostly empty slots.
   for (size_t slot = 0; slot < frames; ++slot) {
     if (replay.ref_counts[slot] == 0) continue;
     RLS_RETURN_IF_ERROR(sink.write(replay.frames + slot * kFrameBytes, kFrameBytes));
+  }
+  if (replay.history > 1) {
+    const size_t stacks = static_cast<size_t>(replay.stack_capacity);
+    const size_t history = static_cast<size_t>(replay.history);
+    RLS_RETURN_IF_ERROR(sink.write(replay.stack_ref_counts, stacks * sizeof(uint32_t)));
+    RLS_RETURN_IF_ERROR(put_floats(sink, replay.stack_potentials, stacks));
+    for (size_t slot = 0; slot < stacks; ++slot) {
+      if (replay.stack_ref_counts[slot] == 0) continue;
+      RLS_RETURN_IF_ERROR(
+          sink.write(replay.stack_frames + slot * history, history * sizeof(uint32_t)));
+    }
   }
 
   const uint32_t crc = sink.crc();
@@ -228,11 +291,12 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
   ChecksumSource source(in);
   uint32_t field_count = 0;
   RLS_RETURN_IF_ERROR(get(source, &field_count));
-  if (field_count != static_cast<uint32_t>(expected.count)) {
-    return Status::Error(StatusCode::kDataLoss, "checkpoint: %u configuration fields, expected %d",
-                         field_count, expected.count);
-  }
-  for (int i = 0; i < expected.count; ++i) {
+  // Compared name by name first, so a file with a field more or less (a run with a history
+  // above one frame holds two more) is refused by the field's name, not only by the count.
+  const int common = field_count < static_cast<uint32_t>(expected.count)
+                         ? static_cast<int>(field_count)
+                         : expected.count;
+  for (int i = 0; i < common; ++i) {
     char name[kFieldNameBytes];
     double value = 0;
     RLS_RETURN_IF_ERROR(source.read(name, sizeof(name)));
@@ -257,6 +321,10 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
                            "checkpoint: %s is %.9g in the file but %.9g in this run", name, value,
                            expected.fields[i].value);
     }
+  }
+  if (field_count != static_cast<uint32_t>(expected.count)) {
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: %u configuration fields, expected %d",
+                         field_count, expected.count);
   }
   int64_t counters[10];
   RLS_RETURN_IF_ERROR(source.read(counters, sizeof(counters)));
@@ -330,10 +398,23 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
   RLS_RETURN_IF_ERROR(source.read(view.rewards, n * sizeof(float)));
   RLS_RETURN_IF_ERROR(source.read(view.terminals, n));
   RLS_RETURN_IF_ERROR(source.read(view.ref_counts, frames * sizeof(uint32_t)));
-  RLS_RETURN_IF_ERROR(source.read(view.potentials, frames * sizeof(float)));
+  if (view.potentials != nullptr) {
+    RLS_RETURN_IF_ERROR(source.read(view.potentials, frames * sizeof(float)));
+  }
   for (size_t slot = 0; slot < frames; ++slot) {
     if (view.ref_counts[slot] == 0) continue;
     RLS_RETURN_IF_ERROR(source.read(view.frames + slot * kFrameBytes, kFrameBytes));
+  }
+  const size_t states = static_cast<size_t>(view.history > 1 ? view.stack_capacity : frames);
+  if (view.history > 1) {
+    const size_t history = static_cast<size_t>(view.history);
+    RLS_RETURN_IF_ERROR(source.read(view.stack_ref_counts, states * sizeof(uint32_t)));
+    RLS_RETURN_IF_ERROR(source.read(view.stack_potentials, states * sizeof(float)));
+    for (size_t slot = 0; slot < states; ++slot) {
+      if (view.stack_ref_counts[slot] == 0) continue;
+      RLS_RETURN_IF_ERROR(
+          source.read(view.stack_frames + slot * history, history * sizeof(uint32_t)));
+    }
   }
 
   uint32_t stored_crc = 0;
@@ -358,10 +439,11 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
   }
 #endif
   RLS_RETURN_IF_ERROR(replay.restore(size, head));
+  const uint32_t* state_refs = view.history > 1 ? view.stack_ref_counts : view.ref_counts;
   if (current_slot != Replay::kNoSlot &&
-      (current_slot >= frames || view.ref_counts[current_slot] == 0)) {
-    return Status::Error(StatusCode::kDataLoss, "checkpoint: current frame slot %u is not live",
-                         current_slot);
+      (current_slot >= states || state_refs[current_slot] == 0)) {
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: current %s slot %u is not live",
+                         view.history > 1 ? "stack" : "frame", current_slot);
   }
   for (size_t i = 0; i < n; ++i) {
     if (view.actions[i] >= agent.config().actions) {
@@ -371,6 +453,7 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
     }
   }
   RLS_RETURN_IF_ERROR(check_reference_counts(view, n, current_slot));
+  if (view.history > 1) RLS_RETURN_IF_ERROR(check_stack_references(view));
   agent.set_current_slot(current_slot);
   agent.set_potential_trained(trained == 1);
   return Status::Ok();

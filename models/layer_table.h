@@ -1,6 +1,6 @@
 // The Nature-DQN's layers, the paper's Table I, written down once: the trainable network, batch-1
 // inference from weight files, the int8 export, the benchmarks and the tests all take their shapes
-// from here. One 84x84 frame in; conv1 32 filters 8x8 stride 4, conv2 64 4x4/2, conv3 64 3x3/1,
+// from here. K 84x84 frames in (the history, K = 1 in the paper); conv1 32 filters 8x8 stride 4, conv2 64 4x4/2, conv3 64 3x3/1,
 // each with ReLU; fc1 512 with ReLU; out one value per action, linear. Activations are NHWC, so a
 // layer's output count is out_side^2 * out_c per image (models/network.h has the weight layout).
 #pragma once
@@ -23,15 +23,25 @@ struct ConvSpec {
 };
 
 constexpr int kConvCount = 3;
+// The agent's input is its last K frames (--history K, 1 as in the paper, 4 as in the Nature
+// DQN), stacked as conv1's K input channels, oldest first. K changes conv1's depth and nothing
+// else of the table.
+constexpr int kMaxHistory = 8;
+constexpr ConvSpec conv1_spec(int history) {
+  return ConvSpec{kFrameSide, history, 32, 8, 4};
+}
 // Each layer's input is the one before it's output: only the filters are Table I's own numbers.
-constexpr ConvSpec kConv1Spec{kFrameSide, 1, 32, 8, 4};
-constexpr ConvSpec kConv2Spec{kConv1Spec.out_side(), kConv1Spec.out_c, 64, 4, 2};
+constexpr ConvSpec kConv2Spec{conv1_spec(1).out_side(), conv1_spec(1).out_c, 64, 4, 2};
 constexpr ConvSpec kConv3Spec{kConv2Spec.out_side(), kConv2Spec.out_c, 64, 3, 1};
-constexpr ConvSpec kConv[kConvCount] = {kConv1Spec, kConv2Spec, kConv3Spec};
+constexpr ConvSpec conv_spec(int layer, int history) {
+  return layer == 0 ? conv1_spec(history) : (layer == 1 ? kConv2Spec : kConv3Spec);
+}
 
-// Floats per image.
-constexpr int kInput = kFrameBytes;
-constexpr int kConv1Out = kConv1Spec.out_count();
+// Floats per input (K frames of pixels, NHWC with C = K) and per image of each layer's output.
+constexpr int input_count(int history) {
+  return kFrameBytes * history;
+}
+constexpr int kConv1Out = conv1_spec(1).out_count();
 constexpr int kConv2Out = kConv2Spec.out_count();
 constexpr int kConv3Out = kConv3Spec.out_count();
 constexpr int kFc1In = kConv3Out;  // conv3's output flattened H,W,C
@@ -39,16 +49,15 @@ constexpr int kFc1Out = 512;
 // The widest activation of one image (conv1's output), for buffers any layer's output must fit.
 constexpr int kWidestActivation = kConv1Out;
 
-static_assert(kConv1Spec.out_side() == 20 && kConv2Spec.out_side() == 9 &&
+static_assert(conv1_spec(1).out_side() == 20 && kConv2Spec.out_side() == 9 &&
                   kConv3Spec.out_side() == 7 && kFc1In == 3136,
               "Table I: 84 -> 20 -> 9 -> 7, fc1 3136 -> 512");
 static_assert(kWidestActivation >= kConv2Out && kWidestActivation >= kConv3Out &&
                   kWidestActivation >= kFc1Out,
               "conv1's output is the widest");
 
-// Layer `layer` (0..2) of Table I as the conv2d kernels take it, for `batch` images.
-inline kernels::Conv2dShape conv_shape(int layer, int batch) {
-  const ConvSpec& spec = kConv[layer];
+// A convolution of Table I as the conv2d kernels take it, for `batch` images.
+inline kernels::Conv2dShape conv_shape(const ConvSpec& spec, int batch) {
   kernels::Conv2dShape shape;
   shape.batch = batch;
   shape.in_h = spec.in_side;
@@ -60,6 +69,11 @@ inline kernels::Conv2dShape conv_shape(int layer, int batch) {
   shape.stride = spec.stride;
   shape.pad = 0;
   return shape;
+}
+
+// Layer `layer` (0..2) for `batch` inputs of `history` frames each.
+inline kernels::Conv2dShape conv_shape(int layer, int batch, int history) {
+  return conv_shape(conv_spec(layer, history), batch);
 }
 
 // Any of Table I's weight layers (conv1, conv2, conv3, fc1, out) as one view, for code that walks
@@ -76,11 +90,11 @@ struct LayerSpec {
   int cols() const { return conv ? filters.patch() : in; }
   int out_side() const { return conv ? filters.out_side() : 1; }
   int out_count() const { return conv ? filters.out_count() : out; }
-  kernels::Conv2dShape shape() const { return conv_shape(layer, 1); }  // conv only
+  kernels::Conv2dShape shape() const { return conv_shape(filters, 1); }  // conv only
 };
 
-inline LayerSpec layer_spec(int layer, int actions) {
-  if (layer < kConvCount) return {layer, true, kConv[layer], 0, 0};
+inline LayerSpec layer_spec(int layer, int actions, int history) {
+  if (layer < kConvCount) return {layer, true, conv_spec(layer, history), 0, 0};
   if (layer == kConvCount) return {layer, false, {}, kFc1In, kFc1Out};
   return {layer, false, {}, kFc1Out, actions};
 }

@@ -31,7 +31,9 @@ size_t max_size(size_t a, size_t b) {
 
 // Per-image float counts of the two ping-pong buffers of an inference network: A holds the input,
 // conv2's and fc1's outputs, B conv1's and conv3's (each layer reads one and writes the other).
-constexpr size_t kPingFloats = kInput > kConv2Out ? kInput : kConv2Out;  // fc1 (512) is smaller
+size_t ping_floats(int history) {  // fc1 (512) is smaller than both
+  return max_size(static_cast<size_t>(input_count(history)), kConv2Out);
+}
 constexpr size_t kPongFloats = kConv1Out > kConv3Out ? kConv1Out : kConv3Out;
 // Backward buffers of a training network: A holds d fc1 and d conv2, B d conv3 and d conv1.
 constexpr size_t kGradAFloats = kFc1Out > kConv2Out ? kFc1Out : kConv2Out;
@@ -53,12 +55,12 @@ struct BlockTargets {
 // The network's blocks, in plan order; plan() and bind() walk this one list.
 void block_list(const NetworkConfig& config, BlockTargets* targets, BlockList& blocks) {
   const size_t batch = static_cast<size_t>(config.max_batch);
-  const size_t parameters = Network::parameter_count(config.actions);
+  const size_t parameters = Network::parameter_count(config.actions, config.history);
   blocks.add("parameters", parameters, &targets->parameters);
   if (config.trainable) {
     // Backward needs every activation of the last forward pass.
     blocks.add("gradients", parameters, &targets->gradients);
-    blocks.add("input", batch * kInput, &targets->input);
+    blocks.add("input", batch * input_count(config.history), &targets->input);
     blocks.add("conv1_out", batch * kConv1Out, &targets->conv1);
     blocks.add("conv2_out", batch * kConv2Out, &targets->conv2);
     blocks.add("conv3_out", batch * kConv3Out, &targets->conv3);
@@ -67,7 +69,7 @@ void block_list(const NetworkConfig& config, BlockTargets* targets, BlockList& b
     blocks.add("grad_b", batch * kGradBFloats, &targets->grad_b);
   } else {
     // Inference keeps only what the next layer reads: two buffers, about 1 MB less at batch 32.
-    blocks.add("act_a", batch * kPingFloats, &targets->input);
+    blocks.add("act_a", batch * ping_floats(config.history), &targets->input);
     blocks.add("act_b", batch * kPongFloats, &targets->conv1);
   }
 }
@@ -78,10 +80,10 @@ void block_name(const char* prefix, const char* suffix, char (&name)[48]) {
 
 }  // namespace
 
-size_t Network::parameter_count(int actions) {
+size_t Network::parameter_count(int actions, int history) {
   size_t total = 0;
   for (int i = 0; i < kTensorCount; ++i)
-    total += tensor(actions, i).count;
+    total += tensor(actions, history, i).count;
   return total;
 }
 
@@ -94,19 +96,23 @@ Status Network::validate(const NetworkConfig& config) {
     return Status::Error(StatusCode::kInvalidArgument, "network: actions %d not in [1, %d]",
                          config.actions, kMaxActions);
   }
+  if (config.history < 1 || config.history > kMaxHistory) {
+    return Status::Error(StatusCode::kInvalidArgument, "network: history %d not in [1, %d]",
+                         config.history, kMaxHistory);
+  }
   return Status::Ok();
 }
 
 namespace {
 
 // Shape and count of one tensor; offsets are the running sum of the counts before it.
-ParameterTensor tensor_shape(int actions, int index) {
+ParameterTensor tensor_shape(int actions, int history, int index) {
   ParameterTensor t{};
   const int layer = index / 2;
   const bool bias = index % 2 == 1;
   t.name = kTensorNames[index];
   if (layer < kConvCount) {
-    const ConvSpec& spec = kConv[layer];
+    const ConvSpec spec = conv_spec(layer, history);
     if (bias) {
       t.rank = 1;
       t.shape[0] = spec.out_c;
@@ -137,13 +143,13 @@ ParameterTensor tensor_shape(int actions, int index) {
 
 }  // namespace
 
-ParameterTensor Network::tensor(int actions, int index) {
+ParameterTensor Network::tensor(int actions, int history, int index) {
   if (index < 0 || index >= kTensorCount) return ParameterTensor{};
-  ParameterTensor t = tensor_shape(actions, index);
+  ParameterTensor t = tensor_shape(actions, history, index);
   // Dense, tensor after tensor. (With 4 actions every weight tensor happens to start on a
   // 64-byte boundary.)
   for (int i = 0; i < index; ++i)
-    t.offset += tensor_shape(actions, i).count;
+    t.offset += tensor_shape(actions, history, i).count;
   return t;
 }
 
@@ -168,7 +174,7 @@ size_t Network::scratch_bytes(const NetworkConfig& config) {
   const int batch = config.max_batch;
   size_t bytes = 0;
   for (int layer = 0; layer < kConvCount; ++layer) {
-    const kernels::Conv2dShape shape = conv_shape(layer, batch);
+    const kernels::Conv2dShape shape = conv_shape(layer, batch, config.history);
     bytes = max_size(bytes, kernels::f32_conv2d_forward_scratch_bytes(shape));
     if (config.trainable) {
       bytes = max_size(bytes, kernels::f32_conv2d_backward_filter_scratch_bytes(shape));
@@ -234,8 +240,8 @@ void Network::initialise(Rng& rng) {
   if (parameters_ == nullptr) return;
   ++generation_;
   for (int layer = 0; layer < kLayerCount; ++layer) {
-    const ParameterTensor weight = tensor(config_.actions, 2 * layer);
-    const ParameterTensor bias = tensor(config_.actions, 2 * layer + 1);
+    const ParameterTensor weight = tensor(config_.actions, config_.history, 2 * layer);
+    const ParameterTensor bias = tensor(config_.actions, config_.history, 2 * layer + 1);
     const bool output = layer == kLayerCount - 1;
     // Lasagne's HeUniform: std = gain / sqrt(fan_in), bound = sqrt(3) * std. fan_in is every
     // weight of one output unit: kh*kw*in_c for a conv, the input features for a dense layer.
@@ -256,10 +262,12 @@ Status Network::copy_parameters_from(const Network& source) {
   if (parameters_ == nullptr || source.parameters_ == nullptr) {
     return Status::Error(StatusCode::kFailedPrecondition, "network: copy between unbound networks");
   }
-  if (source.config_.actions != config_.actions) {
+  if (source.config_.actions != config_.actions || source.config_.history != config_.history) {
     return Status::Error(StatusCode::kInvalidArgument,
-                         "network: copy from %d actions into %d actions", source.config_.actions,
-                         config_.actions);
+                         "network: copy from %d actions and %d frames into %d actions and %d "
+                         "frames",
+                         source.config_.actions, source.config_.history, config_.actions,
+                         config_.history);
   }
   if (source.parameters_ != parameters_) {
     std::memcpy(parameters_, source.parameters_, parameter_count() * sizeof(float));

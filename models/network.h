@@ -1,4 +1,5 @@
-// The Nature-DQN network of the paper's Table I (one 84x84 frame in, `actions` values out):
+// The Nature-DQN network of the paper's Table I (the last K 84x84 frames in as conv1's K
+// channels, K = 1 in the paper; `actions` values out):
 // conv1 32x8x8/4, conv2 64x4x4/2, conv3 64x3x3/1, fc1 3136->512, out 512->actions; ReLU after all
 // but the last. Q, the target Q' and the potential network P are all instances of it.
 //
@@ -29,6 +30,7 @@ struct NetworkConfig {
   int actions = 4;
   // Training networks keep what backward needs and hold gradients; inference networks do not.
   bool trainable = true;
+  int history = 1;  // frames per input (conv1's input channels), 1..layers::kMaxHistory
 };
 
 struct ParameterTensor {
@@ -41,8 +43,9 @@ struct ParameterTensor {
 
 class Network {
  public:
-  // Parameter count for `actions` outputs (1,680,036 for 4).
-  static size_t parameter_count(int actions);
+  // Parameter count for `actions` outputs and `history` input frames (1,680,036 for 4 and 1;
+  // each further frame adds conv1's 2,048 weights of one channel).
+  static size_t parameter_count(int actions, int history);
   static Status validate(const NetworkConfig& config);
 
   // Adds this network's blocks (parameters, gradients, activations) to a plan, names prefixed
@@ -59,7 +62,8 @@ class Network {
   // Copies every parameter of `source` (same actions) into this network.
   Status copy_parameters_from(const Network& source);
 
-  // q_out[b][a] for b < batch: frames[b] points at a kFrameBytes u8 frame (pixel/255 is the input).
+  // q_out[b][a] for b < batch. Input b is the history frames[b * K .. b * K + K - 1] (oldest
+  // first), each a kFrameBytes u8 frame (pixel/255 is the input).
   Status forward(const uint8_t* const* frames, int batch, float* q_out, void* scratch,
                  size_t scratch_bytes);
   // One frame, for an action choice: the convolutions as forward() runs them, the fully
@@ -67,7 +71,9 @@ class Network {
   // Those sum in another order than a batch's GEMM, so the values may differ from forward()'s in
   // the last bits: use forward() where a result must match a batched one (cached targets).
   // Leaves nothing for backward().
-  Status forward_one(const uint8_t* frame, float* q_out, void* scratch, size_t scratch_bytes);
+  // frames: the K frames of one input, oldest first.
+  Status forward_one(const uint8_t* const* frames, float* q_out, void* scratch,
+                     size_t scratch_bytes);
   // Told during backward() that parameters [offset, offset + count) have their final gradient and
   // will not be read again by this pass: a layer's weights and bias, output layer first. An
   // optimiser can update them there while their gradients are still in cache.
@@ -97,11 +103,11 @@ class Network {
   // what a cache of this network's outputs is keyed by. Never 0.
   uint64_t generation() const { return generation_; }
   float* gradients() { return gradients_; }
-  size_t parameter_count() const { return parameter_count(config_.actions); }
+  size_t parameter_count() const { return parameter_count(config_.actions, config_.history); }
   const NetworkConfig& config() const { return config_; }
 
   // The tensor table, in order, for export and checkpoints.
-  static ParameterTensor tensor(int actions, int index);
+  static ParameterTensor tensor(int actions, int history, int index);
 
  private:
   NetworkConfig config_;

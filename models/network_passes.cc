@@ -25,22 +25,23 @@ Status Network::forward(const uint8_t* const* frames, int batch, float* q_out, v
   }
   last_batch_ = 0;  // a failed forward leaves nothing for backward to use
   const int actions = config_.actions;
-  for (int b = 0; b < batch; ++b) {
-    if (frames[b] == nullptr) {
-      return Status::Error(StatusCode::kInvalidArgument, "network: frame %d is null", b);
+  const int history = config_.history;
+  for (int f = 0; f < batch * history; ++f) {
+    if (frames[f] == nullptr) {
+      return Status::Error(StatusCode::kInvalidArgument, "network: frame %d is null", f);
     }
   }
-  RLS_RETURN_IF_ERROR(kernels::f32_from_u8_frames(batch, kInput, frames, 1.0f / 255.0f, input_));
+  RLS_RETURN_IF_ERROR(
+      kernels::f32_from_u8_stacks(batch, history, kFrameBytes, frames, 1.0f / 255.0f, input_));
   const float* p = parameters_;
-  const ParameterTensor w[kTensorCount] = {
-      tensor(actions, 0), tensor(actions, 1), tensor(actions, 2), tensor(actions, 3),
-      tensor(actions, 4), tensor(actions, 5), tensor(actions, 6), tensor(actions, 7),
-      tensor(actions, 8), tensor(actions, 9)};
+  ParameterTensor w[kTensorCount];
+  for (int i = 0; i < kTensorCount; ++i)
+    w[i] = tensor(actions, history, i);
   // Bias and ReLU are fused into every layer's kernel: no separate pass over the activations.
   const float* conv_in[kConvCount] = {input_, conv1_out_, conv2_out_};
   float* conv_out[kConvCount] = {conv1_out_, conv2_out_, conv3_out_};
   for (int layer = 0; layer < kConvCount; ++layer) {
-    const kernels::Conv2dShape shape = conv_shape(layer, batch);
+    const kernels::Conv2dShape shape = conv_shape(layer, batch, history);
     const float* weights = p + w[2 * layer].offset;
     const float* bias = p + w[2 * layer + 1].offset;
     RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward(shape, conv_in[layer], weights, bias, true,
@@ -56,31 +57,35 @@ Status Network::forward(const uint8_t* const* frames, int batch, float* q_out, v
   return Status::Ok();
 }
 
-Status Network::forward_one(const uint8_t* frame, float* q_out, void* scratch,
+Status Network::forward_one(const uint8_t* const* frames, float* q_out, void* scratch,
                             size_t scratch_bytes) {
   if (parameters_ == nullptr) {
     return Status::Error(StatusCode::kFailedPrecondition, "network: forward before bind");
   }
-  if (frame == nullptr || q_out == nullptr) {
-    return Status::Error(StatusCode::kInvalidArgument, "network: null frame or q_out");
+  if (frames == nullptr || q_out == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument, "network: null frames or q_out");
   }
   last_batch_ = 0;
   const int actions = config_.actions;
-  RLS_RETURN_IF_ERROR(kernels::f32_from_u8(kInput, frame, 1.0f / 255.0f, input_));
+  const int history = config_.history;
+  RLS_RETURN_IF_ERROR(
+      kernels::f32_from_u8_stacks(1, history, kFrameBytes, frames, 1.0f / 255.0f, input_));
   const float* p = parameters_;
+  ParameterTensor w[kTensorCount];
+  for (int i = 0; i < kTensorCount; ++i)
+    w[i] = tensor(actions, history, i);
   const float* conv_in[kConvCount] = {input_, conv1_out_, conv2_out_};
   float* conv_out[kConvCount] = {conv1_out_, conv2_out_, conv3_out_};
   for (int layer = 0; layer < kConvCount; ++layer) {
     RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward(
-        conv_shape(layer, 1), conv_in[layer], p + tensor(actions, 2 * layer).offset,
-        p + tensor(actions, 2 * layer + 1).offset, true, conv_out[layer], scratch, scratch_bytes));
+        conv_shape(layer, 1, history), conv_in[layer], p + w[2 * layer].offset,
+        p + w[2 * layer + 1].offset, true, conv_out[layer], scratch, scratch_bytes));
   }
   RLS_RETURN_IF_ERROR(kernels::f32_gemv(kernels::GemvShape{kFc1Out, kFc1In, kFc1In},
-                                        p + tensor(actions, 6).offset, conv3_out_,
-                                        p + tensor(actions, 7).offset, true, fc1_out_));
-  return kernels::f32_gemv(kernels::GemvShape{actions, kFc1Out, kFc1Out},
-                           p + tensor(actions, 8).offset, fc1_out_, p + tensor(actions, 9).offset,
-                           false, q_out);
+                                        p + w[6].offset, conv3_out_, p + w[7].offset, true,
+                                        fc1_out_));
+  return kernels::f32_gemv(kernels::GemvShape{actions, kFc1Out, kFc1Out}, p + w[8].offset,
+                           fc1_out_, p + w[9].offset, false, q_out);
 }
 
 Status Network::backward(const float* grad_q, void* scratch, size_t scratch_bytes,
@@ -98,16 +103,17 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   }
   const int batch = last_batch_;
   const int actions = config_.actions;
-  const ParameterTensor w[kTensorCount] = {
-      tensor(actions, 0), tensor(actions, 1), tensor(actions, 2), tensor(actions, 3),
-      tensor(actions, 4), tensor(actions, 5), tensor(actions, 6), tensor(actions, 7),
-      tensor(actions, 8), tensor(actions, 9)};
+  const int history = config_.history;
+  ParameterTensor w[kTensorCount];
+  for (int i = 0; i < kTensorCount; ++i)
+    w[i] = tensor(actions, history, i);
   const float* p = parameters_;
   float* g = gradients_;
   const kernels::GemmEpilogue none{};
   // d weights and d bias of convolution `layer` from its input.
   auto conv_filter_gradient = [&](int layer, const float* input, const float* grad_output) {
-    return kernels::f32_conv2d_backward_filter(conv_shape(layer, batch), input, grad_output,
+    return kernels::f32_conv2d_backward_filter(conv_shape(layer, batch, history), input,
+                                               grad_output,
                                                g + w[2 * layer].offset, g + w[2 * layer + 1].offset,
                                                scratch, scratch_bytes);
   };
@@ -164,7 +170,7 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   // the ReLU that produced that input.
   float* d_conv2 = grad_a_;  // d fc1 is dead by now
   {
-    const kernels::Conv2dShape shape = conv_shape(2, batch);
+    const kernels::Conv2dShape shape = conv_shape(2, batch, history);
     RLS_RETURN_IF_ERROR(conv_filter_gradient(2, conv2_out_, d_conv3));
     RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_data(shape, d_conv3, p + w[4].offset, d_conv2,
                                                           scratch, scratch_bytes));
@@ -174,7 +180,7 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   }
   float* d_conv1 = grad_b_;  // d conv3 is dead by now
   {
-    const kernels::Conv2dShape shape = conv_shape(1, batch);
+    const kernels::Conv2dShape shape = conv_shape(1, batch, history);
     RLS_RETURN_IF_ERROR(conv_filter_gradient(1, conv1_out_, d_conv2));
     RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_data(shape, d_conv2, p + w[2].offset, d_conv1,
                                                           scratch, scratch_bytes));

@@ -40,7 +40,7 @@ int first_argmax(int actions, const float* row) {
 }  // namespace
 
 Status PotentialTrainer::validate(const PotentialTrainingConfig& config, int max_samples,
-                                  int actions) {
+                                  int actions, int history) {
   if (config.epochs < 1 || config.epochs > kMaxEpochs) {
     return Status::Error(StatusCode::kInvalidArgument, "potential: epochs %d not in [1, %d]",
                          config.epochs, kMaxEpochs);
@@ -56,60 +56,64 @@ Status PotentialTrainer::validate(const PotentialTrainingConfig& config, int max
   NetworkConfig network;
   network.max_batch = config.batch;
   network.actions = actions;
+  network.history = history;
   return Network::validate(network);
 }
 
 void PotentialTrainer::list_blocks(const PotentialTrainingConfig& config, int max_samples,
-                                   int actions, BlockList& blocks) {
+                                   int actions, int history, BlockList& blocks) {
   const size_t batch = static_cast<size_t>(config.batch);
   blocks.add("order", static_cast<size_t>(max_samples), &order_);
-  blocks.add("batch_frames", batch, &batch_frames_);
+  blocks.add("batch_frames", batch * static_cast<size_t>(history), &batch_frames_);
   blocks.add("q", batch * static_cast<size_t>(actions), &q_);
   blocks.add("grad_q", batch * static_cast<size_t>(actions), &grad_q_);
 }
 
 void PotentialTrainer::plan(const PotentialTrainingConfig& config, int max_samples, int actions,
-                            Plan& plan) {
-  if (!validate(config, max_samples, actions).ok()) {
+                            int history, Plan& plan) {
+  if (!validate(config, max_samples, actions, history).ok()) {
     plan.add_array("p_train.invalid_config", SIZE_MAX, 2);  // fails the plan with this name
     return;
   }
-  Optimizer::plan(config.optimizer, Network::parameter_count(actions), "p_train.optimizer", plan);
+  Optimizer::plan(config.optimizer, Network::parameter_count(actions, history),
+                  "p_train.optimizer", plan);
   // Only the sizes are read: the targets of a sizing object are never written.
   PotentialTrainer sizing;
   BlockList blocks("p_train");
-  sizing.list_blocks(config, max_samples, actions, blocks);
+  sizing.list_blocks(config, max_samples, actions, history, blocks);
   blocks.plan(plan);
 }
 
 Status PotentialTrainer::bind(const PotentialTrainingConfig& config, int max_samples, int actions,
-                              Arena& arena) {
-  RLS_RETURN_IF_ERROR(validate(config, max_samples, actions));
+                              int history, Arena& arena) {
+  RLS_RETURN_IF_ERROR(validate(config, max_samples, actions, history));
   if (bound_) {
     return Status::Error(StatusCode::kFailedPrecondition, "potential trainer: bound twice");
   }
-  RLS_RETURN_IF_ERROR(optimizer_.bind(config.optimizer, Network::parameter_count(actions),
+  RLS_RETURN_IF_ERROR(optimizer_.bind(config.optimizer,
+                                      Network::parameter_count(actions, history),
                                       "p_train.optimizer", arena));
   BlockList blocks("p_train");
-  list_blocks(config, max_samples, actions, blocks);
+  list_blocks(config, max_samples, actions, history, blocks);
   RLS_RETURN_IF_ERROR(blocks.bind(arena));
   config_ = config;
   max_samples_ = max_samples;
   actions_ = actions;
+  history_ = history;
   bound_ = true;
   return Status::Ok();
 }
 
-Status PotentialTrainer::evaluate(Network& p, const uint8_t* frames, const int32_t* actions,
-                                  int samples, void* scratch, size_t scratch_bytes, float* loss,
-                                  float* agreement) {
+Status PotentialTrainer::check_samples(const Network& p, const uint8_t* frames,
+                                       const uint8_t* episode_starts, const int32_t* actions,
+                                       int samples) const {
   if (!bound_) {
     return Status::Error(StatusCode::kFailedPrecondition, "potential trainer: not bound");
   }
-  if (p.config().actions != actions_) {
+  if (p.config().actions != actions_ || p.config().history != history_) {
     return Status::Error(StatusCode::kInvalidArgument,
-                         "potential: network has %d actions, trainer %d", p.config().actions,
-                         actions_);
+                         "potential: network has %d actions and %d frames, trainer %d and %d",
+                         p.config().actions, p.config().history, actions_, history_);
   }
   if (samples < 1 || samples > max_samples_) {
     return Status::Error(StatusCode::kOutOfRange, "potential: %d samples, room for 1..%d", samples,
@@ -118,14 +122,36 @@ Status PotentialTrainer::evaluate(Network& p, const uint8_t* frames, const int32
   if (frames == nullptr || actions == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument, "potential: null frames or actions");
   }
+  if (history_ > 1 && (episode_starts == nullptr || episode_starts[0] != 1)) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "potential: a history of %d frames needs the episodes' starts, the "
+                         "first sample beginning one",
+                         history_);
+  }
+  return Status::Ok();
+}
+
+void PotentialTrainer::gather(const uint8_t* frames, const uint8_t* episode_starts, int i, int r) {
+  const uint8_t** row = batch_frames_ + static_cast<size_t>(r) * history_;
+  int j = i;
+  row[history_ - 1] = frames + static_cast<size_t>(j) * kFrameBytes;
+  for (int c = history_ - 2; c >= 0; --c) {
+    if (episode_starts[j] == 0) --j;  // before an episode's start its first frame repeats
+    row[c] = frames + static_cast<size_t>(j) * kFrameBytes;
+  }
+}
+
+Status PotentialTrainer::evaluate(Network& p, const uint8_t* frames, const uint8_t* episode_starts,
+                                  const int32_t* actions, int samples, void* scratch,
+                                  size_t scratch_bytes, float* loss, float* agreement) {
+  RLS_RETURN_IF_ERROR(check_samples(p, frames, episode_starts, actions, samples));
   const int batch = p.config().max_batch < config_.batch ? p.config().max_batch : config_.batch;
   double loss_sum = 0.0;
   int agree = 0;
   for (int start = 0; start < samples; start += batch) {
     const int rows = samples - start < batch ? samples - start : batch;
-    for (int r = 0; r < rows; ++r) {
-      batch_frames_[r] = frames + static_cast<size_t>(start + r) * kFrameBytes;
-    }
+    for (int r = 0; r < rows; ++r)
+      gather(frames, episode_starts, start + r, r);
     RLS_RETURN_IF_ERROR(p.forward(batch_frames_, rows, q_, scratch, scratch_bytes));
     for (int r = 0; r < rows; ++r) {
       const float* row = q_ + static_cast<size_t>(r) * actions_;
@@ -144,32 +170,18 @@ Status PotentialTrainer::evaluate(Network& p, const uint8_t* frames, const int32
   return Status::Ok();
 }
 
-Status PotentialTrainer::train(Network& p, const uint8_t* frames, const int32_t* actions,
-                               int samples, Rng& rng, void* scratch, size_t scratch_bytes,
-                               PotentialReport* report) {
-  if (!bound_) {
-    return Status::Error(StatusCode::kFailedPrecondition, "potential trainer: not bound");
-  }
+Status PotentialTrainer::train(Network& p, const uint8_t* frames, const uint8_t* episode_starts,
+                               const int32_t* actions, int samples, Rng& rng, void* scratch,
+                               size_t scratch_bytes, PotentialReport* report) {
+  RLS_RETURN_IF_ERROR(check_samples(p, frames, episode_starts, actions, samples));
   if (!p.config().trainable || p.gradients() == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument,
                          "potential: P must be bound with trainable=true");
-  }
-  if (p.config().actions != actions_) {
-    return Status::Error(StatusCode::kInvalidArgument,
-                         "potential: network has %d actions, trainer %d", p.config().actions,
-                         actions_);
   }
   if (p.config().max_batch < config_.batch) {
     return Status::Error(StatusCode::kInvalidArgument,
                          "potential: network max_batch %d < training batch %d",
                          p.config().max_batch, config_.batch);
-  }
-  if (samples < 1 || samples > max_samples_) {
-    return Status::Error(StatusCode::kOutOfRange, "potential: %d samples, room for 1..%d", samples,
-                         max_samples_);
-  }
-  if (frames == nullptr || actions == nullptr) {
-    return Status::Error(StatusCode::kInvalidArgument, "potential: null frames or actions");
   }
   for (int i = 0; i < samples; ++i) {
     if (actions[i] < 0 || actions[i] >= actions_) {
@@ -196,9 +208,8 @@ Status PotentialTrainer::train(Network& p, const uint8_t* frames, const int32_t*
     for (int start = 0; start < samples; start += batch) {
       // The last minibatch is partial, as Lasagne's iterate_minibatches without drop-last.
       const int rows = samples - start < batch ? samples - start : batch;
-      for (int r = 0; r < rows; ++r) {
-        batch_frames_[r] = frames + static_cast<size_t>(order_[start + r]) * kFrameBytes;
-      }
+      for (int r = 0; r < rows; ++r)
+        gather(frames, episode_starts, order_[start + r], r);
       RLS_RETURN_IF_ERROR(p.forward(batch_frames_, rows, q_, scratch, scratch_bytes));
       const double loss = one_hot_mse(rows, actions_, q_, actions, order_ + start, grad_q_);
       if (!std::isfinite(loss)) {
@@ -215,7 +226,7 @@ Status PotentialTrainer::train(Network& p, const uint8_t* frames, const int32_t*
   }
 
   PotentialReport result;
-  RLS_RETURN_IF_ERROR(evaluate(p, frames, actions, samples, scratch, scratch_bytes,
+  RLS_RETURN_IF_ERROR(evaluate(p, frames, episode_starts, actions, samples, scratch, scratch_bytes,
                                &result.final_loss, &result.teacher_agreement));
   result.samples = samples;
   result.epochs = config_.epochs;

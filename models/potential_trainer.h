@@ -44,23 +44,32 @@ struct PotentialReport {
 
 class PotentialTrainer {
  public:
-  static Status validate(const PotentialTrainingConfig& config, int max_samples, int actions);
+  static Status validate(const PotentialTrainingConfig& config, int max_samples, int actions,
+                         int history);
   // Blocks "p_train.*": optimiser state, the shuffled sample order, the batch's frame pointers,
   // outputs, targets' gradient.
-  static void plan(const PotentialTrainingConfig& config, int max_samples, int actions, Plan& plan);
-  Status bind(const PotentialTrainingConfig& config, int max_samples, int actions, Arena& arena);
+  static void plan(const PotentialTrainingConfig& config, int max_samples, int actions,
+                   int history, Plan& plan);
+  Status bind(const PotentialTrainingConfig& config, int max_samples, int actions, int history,
+              Arena& arena);
 
   // Trains p from scratch state (the optimiser is reset; p's weights are used as they are, so
-  // initialise it first). frames: samples * kFrameBytes u8; actions: samples teacher actions.
-  // p must be trainable, have the trainer's actions and max_batch >= config.batch. scratch is the
-  // kernel scratch for p (Network::scratch_bytes of p's config). report may be null.
-  Status train(Network& p, const uint8_t* frames, const int32_t* actions, int samples, Rng& rng,
-               void* scratch, size_t scratch_bytes, PotentialReport* report);
+  // initialise it first). frames: samples * kFrameBytes u8 in recorded order; actions: samples
+  // teacher actions. With a history K > 1 a sample is its frame and the K - 1 before it in its
+  // episode (the episode's first frame repeated before its start): episode_starts[i] is 1 where
+  // sample i begins an episode (starts[0] must be 1); null at K = 1.
+  // p must be trainable, have the trainer's actions and history and max_batch >= config.batch.
+  // scratch is the kernel scratch for p (Network::scratch_bytes of p's config). report may be
+  // null.
+  Status train(Network& p, const uint8_t* frames, const uint8_t* episode_starts,
+               const int32_t* actions, int samples, Rng& rng, void* scratch, size_t scratch_bytes,
+               PotentialReport* report);
 
   // Loss and agreement of p on the demonstrations without training (forward only); also usable
   // for an inference P (trainable=false).
-  Status evaluate(Network& p, const uint8_t* frames, const int32_t* actions, int samples,
-                  void* scratch, size_t scratch_bytes, float* loss, float* agreement);
+  Status evaluate(Network& p, const uint8_t* frames, const uint8_t* episode_starts,
+                  const int32_t* actions, int samples, void* scratch, size_t scratch_bytes,
+                  float* loss, float* agreement);
 
   const PotentialTrainingConfig& config() const { return config_; }
 
@@ -68,14 +77,19 @@ class PotentialTrainer {
   // Its own blocks (the optimiser plans its state itself), walked by both plan() and bind(), each
   // carved into the member it names.
   void list_blocks(const PotentialTrainingConfig& config, int max_samples, int actions,
-                   BlockList& blocks);
+                   int history, BlockList& blocks);
+  Status check_samples(const Network& p, const uint8_t* frames, const uint8_t* episode_starts,
+                       const int32_t* actions, int samples) const;
+  // Sample i's K frame pointers into batch_frames_ at row r.
+  void gather(const uint8_t* frames, const uint8_t* episode_starts, int i, int r);
 
   PotentialTrainingConfig config_;
   Optimizer optimizer_;
   int max_samples_ = 0;
   int actions_ = 0;
+  int history_ = 1;
   int32_t* order_ = nullptr;                // max_samples
-  const uint8_t** batch_frames_ = nullptr;  // batch
+  const uint8_t** batch_frames_ = nullptr;  // batch x history
   float* q_ = nullptr;                      // batch x actions
   float* grad_q_ = nullptr;                 // batch x actions
   bool bound_ = false;

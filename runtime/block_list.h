@@ -15,7 +15,7 @@ namespace rls {
 
 class BlockList {
  public:
-  static constexpr int kMaxBlocks = 16;
+  static constexpr int kMaxBlocks = 24;
 
   // Blocks are named "<prefix>.<name>", or `name` alone when prefix is null. The prefix and the
   // names must outlive the list (string literals, or the caller's prefix).

@@ -73,6 +73,14 @@ Status check_header(const uint8_t* p, size_t size, WeightHeader* h) {
     return Status::Error(StatusCode::kDataLoss, "weights: header size expected %u B, found %u B",
                          kWeightHeaderBytes, h->header_bytes);
   }
+  // Files written before the field existed hold 0 there: one frame, as they always meant.
+  const uint32_t history = load_u32(p + kHistory);
+  if (history > kWeightMaxHistory) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "weights: history (header byte %u) expected 0..%u frames, found %u",
+                         kHistory, kWeightMaxHistory, history);
+  }
+  h->history = history == 0 ? 1 : history;
   for (uint32_t i = kReserved; i < kHeaderCrc; ++i) {
     if (p[i] != 0) {
       return Status::Error(StatusCode::kDataLoss,

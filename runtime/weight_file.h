@@ -24,8 +24,13 @@ constexpr uint32_t kWeightNameBytes = 24;   // NUL-terminated and NUL-padded
 constexpr uint32_t kWeightMaxTensors = 16;  // the DQN has 10; bounds the reader's own size
 constexpr uint32_t kWeightMaxRank = 4;
 
-// The network a file is for. One architecture today: the paper's Nature DQN on one 84x84 frame.
+// The network a file is for. One architecture today: the paper's Nature DQN on 84x84 frames (its
+// input depth, the frames of history, is the header's `history`).
 enum class WeightArch : uint32_t { kNatureDqn84 = 1 };
+
+// Frames of history a file may declare (conv1's input channels): models/layer_table.h's
+// kMaxHistory, repeated here because runtime/ cannot include models/.
+constexpr uint32_t kWeightMaxHistory = 8;
 
 // The file's dtype says how its weight tensors are stored; biases and scales are always f32.
 enum class WeightDtype : uint32_t {
@@ -76,7 +81,10 @@ struct WeightHeader {
   uint32_t data_offset;
   uint64_t total_bytes;
   uint32_t payload_crc;  // CRC32 of bytes [header_bytes, total_bytes)
-  uint32_t header_crc;   // CRC32 of header bytes [0, 60)
+  // Frames of history, conv1's input channels, 1..kWeightMaxHistory. The file stores 0 for 1, so
+  // one-frame files keep the bytes they had before the field existed.
+  uint32_t history;
+  uint32_t header_crc;  // CRC32 of header bytes [0, 60)
 };
 
 class WeightFile {
@@ -119,7 +127,8 @@ constexpr uint32_t kEntryBytes = 28;
 constexpr uint32_t kTotalBytes = 32;  // u64
 constexpr uint32_t kDataOffset = 40;
 constexpr uint32_t kPayloadCrc = 44;
-constexpr uint32_t kReserved = 48;  // 12 bytes, zero
+constexpr uint32_t kHistory = 48;   // u32: frames of history, 0 (read as 1) or 1..8
+constexpr uint32_t kReserved = 52;  // 8 bytes, zero
 constexpr uint32_t kHeaderCrc = 60;
 // Within a table entry.
 constexpr uint32_t kEntryName = 0;

@@ -37,6 +37,10 @@ queue=(
   "fp-rooms7 first-person rooms7 ${EPOCHS_7:-80}"
   "maze-rooms7 maze rooms7 ${EPOCHS_7:-80}"
   "fp-rooms3-plain-walls first-person rooms3 ${EPOCHS_3:-60} --wall-tags off"
+  "fp-rooms3-plain-walls-h4 first-person rooms3 ${EPOCHS_3:-60} --wall-tags off --history 4"
+  "fp-rooms5-plain-walls first-person rooms5 ${EPOCHS_5:-80} --wall-tags off"
+  "fp-rooms5-plain-walls-h4 first-person rooms5 ${EPOCHS_5:-80} --wall-tags off --history 4"
+  "fp-rooms3-h4 first-person rooms3 ${EPOCHS_3:-60} --history 4"
 )
 mkdir -p "$work" "$results"
 

@@ -4,9 +4,10 @@
 // with its own teacher, whose demonstrations it records to .npy files (runtime/demo_folder.h)
 // in a fresh folder under $TMPDIR (else the current directory); the shaped agent is trained
 // through models/rlshape.h on the pairs loaded back from those files. It exits 0 only if the
-// loaded pairs are the recorded ones, the untrained greedy policy fails, the trained one reaches
-// the goal within the budget, and nothing was allocated after startup. It also plans the
-// installed maze's teacher into the same arena, so that rlshape::env is linked and checked too.
+// loaded pairs and episode starts are the recorded ones, the untrained greedy policy fails, the
+// trained one reaches the goal within the budget, and nothing was allocated after startup. It also
+// plans the installed maze's teacher into the same arena, so that rlshape::env is linked and
+// checked too.
 #include <unistd.h>
 
 #include <cstdint>
@@ -83,7 +84,7 @@ int fail(const char* what, const rls::Status& status) {
   return 1;
 }
 
-// A fresh folder for the recorded demonstrations, removed with its two files at exit.
+// A fresh folder for the recorded demonstrations, removed with its files at exit.
 class DemoDir {
  public:
   DemoDir() {
@@ -94,7 +95,7 @@ class DemoDir {
   }
   ~DemoDir() {
     if (!made_) return;
-    for (const char* name : {rls::kDemoFramesFile, rls::kDemoActionsFile}) {
+    for (const char* name : {rls::kDemoFramesFile, rls::kDemoActionsFile, rls::kDemoEpisodesFile}) {
       char file[rls::kDemoMaxPath + 16];
       std::snprintf(file, sizeof(file), "%s/%s", path_, name);
       std::remove(file);
@@ -109,21 +110,23 @@ class DemoDir {
   bool made_ = false;
 };
 
-// The teacher's episodes as a recorder would keep them, then written as frames.npy and
-// actions.npy: the form any tool (np.save included) can hand an rlshape user.
+// The teacher's episodes as a recorder would keep them, then written as frames.npy,
+// actions.npy and episode_starts.npy: the form any tool (np.save included) can hand an rlshape
+// user.
 rls::Status record_demonstrations(Room& room, const char* dir, std::vector<uint8_t>* frames,
-                                  std::vector<int32_t>* actions) {
+                                  std::vector<int32_t>* actions, std::vector<uint8_t>* starts) {
   for (int episode = 0; episode < kDemoEpisodes; ++episode) {
     room.reset();
-    while (!room.at_goal()) {
+    for (uint8_t first = 1; !room.at_goal(); first = 0) {
       frames->resize(frames->size() + rls::kFrameBytes);
       room.observe(frames->data() + frames->size() - rls::kFrameBytes);
+      starts->push_back(first);
       actions->push_back(teacher_action(room));
       room.step(actions->back());
     }
   }
   return rls::write_demo_folder(dir, frames->data(), actions->data(),
-                                static_cast<int64_t>(actions->size()));
+                                static_cast<int64_t>(actions->size()), starts->data());
 }
 
 }  // namespace
@@ -168,7 +171,9 @@ int main() {
   }
   std::vector<uint8_t> recorded_frames;
   std::vector<int32_t> recorded_actions;
-  status = record_demonstrations(room, dir.path(), &recorded_frames, &recorded_actions);
+  std::vector<uint8_t> recorded_starts;
+  status = record_demonstrations(room, dir.path(), &recorded_frames, &recorded_actions,
+                                 &recorded_starts);
   if (!status.ok()) return fail("record", status);
   rls::DemoFolder demos;
   status = rls::check_demo_folder(dir.path(), room.action_count(), &demos);
@@ -178,6 +183,7 @@ int main() {
                  static_cast<long long>(demos.pairs), config.max_demonstrations);
     return 1;
   }
+  std::vector<uint8_t> loaded_starts(static_cast<size_t>(config.max_demonstrations));
   std::printf("rlshape-consumer: arena %s B (high water %s B), kernels %s\n",
               rls::grouped(plan.total_bytes()).text, rls::grouped(arena.high_water()).text,
               rls::kernels::kernel_path_name(rls::kernels::active_kernel_path()));
@@ -196,6 +202,13 @@ int main() {
       std::memcmp(agent->demonstration_actions(), recorded_actions.data(),
                   recorded_actions.size() * sizeof(int32_t)) != 0) {
     std::fprintf(stderr, "rlshape-consumer: the loaded demonstrations are not the recorded ones\n");
+    return 1;
+  }
+  status = rls::load_demo_episode_starts(demos, loaded_starts.data(), config.max_demonstrations);
+  if (!status.ok()) return fail("load the recorded episode starts", status);
+  if (!demos.has_episodes || demos.episodes != kDemoEpisodes ||
+      std::memcmp(loaded_starts.data(), recorded_starts.data(), recorded_starts.size()) != 0) {
+    std::fprintf(stderr, "rlshape-consumer: the loaded episode starts are not the recorded ones\n");
     return 1;
   }
   rls::models::PotentialReport report;

@@ -110,14 +110,30 @@ void npy_seeds() {
            "{'descr': '<i4', 'fortran_order': False, 'shape': (3, 4), }");
 }
 
+void put_length(Bytes& out, size_t length) {
+  const uint32_t n = static_cast<uint32_t>(length);
+  for (int i = 0; i < 4; ++i)
+    out.push_back(static_cast<uint8_t>(n >> (8 * i)));
+}
+
 // The demo_folder target's layout: flags and action count, frames.npy's length, both files.
 Bytes demo_input(uint8_t flags, const Bytes& frames, const Bytes& actions) {
   Bytes out = {flags};
-  const uint32_t n = static_cast<uint32_t>(frames.size());
-  for (int i = 0; i < 4; ++i)
-    out.push_back(static_cast<uint8_t>(n >> (8 * i)));
+  put_length(out, frames.size());
   out.insert(out.end(), frames.begin(), frames.end());
   out.insert(out.end(), actions.begin(), actions.end());
+  return out;
+}
+
+// With episode_starts.npy (flag bit 7): the lengths of frames.npy and actions.npy, the three
+// files.
+Bytes demo_input(uint8_t flags, const Bytes& frames, const Bytes& actions, const Bytes& episodes) {
+  Bytes out = {static_cast<uint8_t>(flags | 0x80)};
+  put_length(out, frames.size());
+  put_length(out, actions.size());
+  out.insert(out.end(), frames.begin(), frames.end());
+  out.insert(out.end(), actions.begin(), actions.end());
+  out.insert(out.end(), episodes.begin(), episodes.end());
   return out;
 }
 
@@ -141,16 +157,19 @@ void demo_seeds() {
   for (int i = 0; i < rls::kFrameBytes; ++i)
     frames[i] = static_cast<uint8_t>(i % 251);
   const int32_t actions[2] = {3, 0};
-  check(rls::write_demo_folder(dir.c_str(), frames.data(), actions, 1), "demo folder");
+  check(rls::write_demo_folder(dir.c_str(), frames.data(), actions, 1, nullptr), "demo folder");
   const Bytes one_frames = read_file(dir + "/frames.npy");
   const Bytes one_actions = read_file(dir + "/actions.npy");
   ::unlink((dir + "/frames.npy").c_str());
   ::unlink((dir + "/actions.npy").c_str());
-  check(rls::write_demo_folder(dir.c_str(), frames.data(), actions, 2), "demo folder");
+  const uint8_t two_starts[2] = {1, 1};  // two episodes of one pair each
+  check(rls::write_demo_folder(dir.c_str(), frames.data(), actions, 2, two_starts), "demo folder");
   const Bytes two_frames = read_file(dir + "/frames.npy");
   const Bytes two_actions = read_file(dir + "/actions.npy");
+  const Bytes two_episodes = read_file(dir + "/episode_starts.npy");
   ::unlink((dir + "/frames.npy").c_str());
   ::unlink((dir + "/actions.npy").c_str());
+  ::unlink((dir + "/episode_starts.npy").c_str());
   ::rmdir(dir.c_str());
 
   put("demo_folder", "one_pair_4_actions", demo_input(3, one_frames, one_actions));
@@ -163,6 +182,29 @@ void demo_seeds() {
   put("demo_folder", "no_actions_file", demo_input(0x23, one_frames, {}));
   put("demo_folder", "frames_not_84",
       demo_input(3, npy("|u1", {1, 2, 2}, {1, 2, 3, 4}), one_actions));
+  put("demo_folder", "two_episodes", demo_input(3, two_frames, two_actions, two_episodes));
+  put("demo_folder", "one_episode_slash",
+      demo_input(0x43, two_frames, two_actions, npy("<i4", {1}, {0, 0, 0, 0})));
+  put("demo_folder", "episodes_u1",
+      demo_input(3, two_frames, two_actions, npy("|u1", {2}, {0, 1})));
+  put("demo_folder", "episodes_be_i8_past_end",
+      demo_input(3, two_frames, two_actions,
+                 npy(">i8", {2}, {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2})));
+  put("demo_folder", "episodes_not_increasing",
+      demo_input(3, two_frames, two_actions, npy("|u1", {2}, {0, 0})));
+  put("demo_folder", "episodes_first_not_0",
+      demo_input(3, two_frames, two_actions, npy("<i2", {1}, {1, 0})));
+  put("demo_folder", "episodes_rank2",
+      demo_input(3, two_frames, two_actions, npy("|u1", {1, 1}, {0})));
+  put("demo_folder", "episodes_none", demo_input(3, two_frames, two_actions, npy("|u1", {0}, {})));
+  put("demo_folder", "episodes_too_many",
+      demo_input(3, one_frames, one_actions, npy("|u1", {2}, {0, 1})));
+  put("demo_folder", "episodes_f4",
+      demo_input(
+          3, two_frames, two_actions,
+          npy_text(1, "{'descr': '<f4', 'fortran_order': False, 'shape': (1,), }", {0, 0, 0, 0})));
+  put("demo_folder", "episodes_empty_file", demo_input(3, two_frames, two_actions, {}));
+  put("demo_folder", "episodes_without_actions", demo_input(0x23, two_frames, {}, two_episodes));
 }
 
 void weight_seeds() {

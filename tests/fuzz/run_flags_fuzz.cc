@@ -56,7 +56,7 @@ void enter_scratch_folder() {
   std::vector<uint8_t> frames(2 * rls::kFrameBytes, 0);
   frames[rls::kFrameBytes] = 255;
   const int32_t actions[2] = {1, 3};
-  if (!rls::write_demo_folder("demos", frames.data(), actions, 2).ok()) std::abort();
+  if (!rls::write_demo_folder("demos", frames.data(), actions, 2, nullptr).ok()) std::abort();
 }
 
 // Everything read_run_options decides, as text, to compare two parses.

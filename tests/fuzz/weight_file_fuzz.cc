@@ -99,9 +99,12 @@ void check_expect(const rls::WeightFile& file, uint8_t selector) {
   }
   require(!file.expect(file.header().arch, changed, count).ok());
 
-  // The network's own table, f32 or int8 by the file: the same verdict as InferenceNetwork.
+  // The network's own table, f32 or int8 by the file and of its history (conv1's input depth):
+  // the same verdict as InferenceNetwork.
+  require(file.header().history >= 1 && file.header().history <= rls::kWeightMaxHistory);
   rls::ExpectedTensor dqn[rls::models::kTensorCount];
-  rls::models::InferenceNetwork::expected_tensors(static_cast<int>(file.header().actions), dqn);
+  rls::models::InferenceNetwork::expected_tensors(static_cast<int>(file.header().actions),
+                                                  static_cast<int>(file.header().history), dqn);
   const bool fits = file.expect(rls::WeightArch::kNatureDqn84, dqn, rls::models::kTensorCount).ok();
   require(fits == rls::models::InferenceNetwork::check(file).ok());
 }

@@ -39,7 +39,7 @@ TEST(ScratchQuery, GemmScratchIsMonotonicInEveryDimension) {
 TEST(ScratchQuery, ConvolutionsRunInTheirQueriedScratchForEveryBatch) {
   for (int layer = 0; layer < models::layers::kConvCount; ++layer) {
     for (int batch = 1; batch <= 33; ++batch) {
-      const Conv2dShape s = models::layers::conv_shape(layer, batch);
+      const Conv2dShape s = models::layers::conv_shape(layer, batch, 1);
       const size_t in = static_cast<size_t>(batch) * s.in_h * s.in_w * s.in_c;
       const size_t out = static_cast<size_t>(batch) * s.out_h() * s.out_w() * s.out_c;
       const size_t weights = static_cast<size_t>(s.out_c) * s.patch();

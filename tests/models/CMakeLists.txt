@@ -2,9 +2,10 @@
 rls_add_test(models_network_tests LABEL models
   SOURCES network_test.cc optimizer_test.cc potential_trainer_test.cc
   LIBS rls_models rls_env rls_host)
-# Replay, agent, checkpoints and the training loop; every planned object's bind against its plan.
+# Replay, agent (and its frame history), checkpoints and the training loop; every planned
+# object's bind against its plan.
 rls_add_test(models_agent_tests LABEL models TIMEOUT 900
-  SOURCES replay_test.cc agent_test.cc checkpoint_test.cc bind_matches_plan_test.cc
+  SOURCES replay_test.cc agent_test.cc history_test.cc checkpoint_test.cc bind_matches_plan_test.cc
   LIBS rls_models rls_env rls_host)
 # The long runs: the bounded learning run (about a minute in the release build) and P trained on
 # 30x30; label slow so emulated and sanitizer runs may leave them out.

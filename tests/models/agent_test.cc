@@ -60,7 +60,7 @@ TEST(Agent, PlanEqualsHighWaterAndShapingOffPlansNoP) {
   ASSERT_TRUE(without_p.status.ok());
   EXPECT_EQ(without_p.arena.high_water(), without_p.plan.total_bytes());
   EXPECT_LT(without_p.plan.total_bytes(),
-            with_p.plan.total_bytes() - 2 * Network::parameter_count(4) * sizeof(float));
+            with_p.plan.total_bytes() - 2 * Network::parameter_count(4, 1) * sizeof(float));
 }
 
 TEST(Agent, ShapingWithoutATrainedPIsRefused) {
@@ -372,7 +372,7 @@ TEST(Agent, MergedRepeatedFramesGiveTheSameLossAndGradientsWithinRounding) {
   const bool any_difference = gradients[0] != gradients[1];
   EXPECT_TRUE(any_difference) << "a batch of 32 on 25 frames must repeat some: nothing merged?";
   for (int t = 0; t < kTensorCount; ++t) {
-    const ParameterTensor tensor = Network::tensor(4, t);
+    const ParameterTensor tensor = Network::tensor(4, 1, t);
     double scale = 0;
     double largest = 0;
     double worst = 0;
@@ -424,7 +424,7 @@ TEST(Agent, GradientStepsOnThisPathMatchTheScalarPathWithinRounding) {
   }
   ASSERT_TRUE(kernels::set_kernel_path(simd).ok());
   for (int t = 0; t < kTensorCount; ++t) {
-    const ParameterTensor tensor = Network::tensor(4, t);
+    const ParameterTensor tensor = Network::tensor(4, 1, t);
     double largest = 0;
     double worst = 0;
     for (size_t i = tensor.offset; i < tensor.offset + tensor.count; ++i) {

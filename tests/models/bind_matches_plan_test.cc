@@ -46,10 +46,10 @@ TEST(BindMatchesPlan, PotentialTrainer) {
   PotentialTrainingConfig config;
   config.batch = 7;
   Plan plan;
-  PotentialTrainer::plan(config, 35, 4, plan);
+  PotentialTrainer::plan(config, 35, 4, 1, plan);
   EXPECT_EQ(plan.block_count(), 5);  // the optimiser's state and four of its own
   PotentialTrainer trainer;
-  expect_bind_carves_plan(plan, [&](Arena& arena) { return trainer.bind(config, 35, 4, arena); });
+  expect_bind_carves_plan(plan, [&](Arena& arena) { return trainer.bind(config, 35, 4, 1, arena); });
 }
 
 TEST(BindMatchesPlan, Network) {

@@ -80,7 +80,7 @@ TEST(FirstPersonLearning, ShapedDqnLearnsTheRoomsMazeFromRecordedDemonstrations)
   ASSERT_EQ(count, config.max_demonstrations);
   TempDemoFolder folder("rls_first_person_demos");
   ASSERT_FALSE(folder.path().empty());
-  status = write_demo_folder(folder.path().c_str(), frames.data(), actions.data(), count);
+  status = write_demo_folder(folder.path().c_str(), frames.data(), actions.data(), count, nullptr);
   ASSERT_TRUE(status.ok()) << status.message();
   DemoFolder demos;
   status = check_demo_folder(folder.path().c_str(), maze->action_count(), &demos);

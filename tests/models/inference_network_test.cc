@@ -1,11 +1,16 @@
 // InferenceNetwork from rlsw files: f32 equals the training network's forward, int8 stays close
 // to it, the arena is exactly the plan (and under the firmware's budget), nothing is allocated
-// after bind, and files that do not hold this network are refused.
+// after bind, and files that do not hold this network are refused. At K = 4 frames of history the
+// network's own ring gives the stacks the training network is fed (an episode's first frame
+// fills all K), and a trained agent's int8 file picks its f32 network's actions.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -14,74 +19,17 @@
 #include "kernels/kernel_path.h"
 #include "models/inference_network.h"
 #include "models/network.h"
+#include "runtime/crc32.h"
 #include "runtime/heap_guard.h"
 #include "runtime/rng.h"
+#include "tests/models/inference_test_support.h"
 #include "tools/common/rlsw_writer.h"
+#include "tools/common/task_stacks.h"
 
 namespace rls::models {
 namespace {
 
-// A training-layout network (inference config) with the reference initialisation.
-struct Reference {
-  Plan plan;
-  std::vector<uint8_t> region;
-  Arena arena;
-  Network net;
-  std::vector<uint8_t> scratch;
-  explicit Reference(uint64_t seed) {
-    NetworkConfig config;
-    config.max_batch = 1;
-    config.trainable = false;
-    Network::plan(config, "ref", plan);
-    region.resize(plan.total_bytes() + 64);
-    void* base = region.data() + (64 - reinterpret_cast<uintptr_t>(region.data()) % 64) % 64;
-    arena = Arena(base, plan.total_bytes());
-    EXPECT_TRUE(net.bind(config, "ref", arena).ok());
-    Rng rng(seed, 1);
-    net.initialise(rng);
-    scratch.resize(Network::scratch_bytes(config) + 64);
-  }
-  void forward(const uint8_t* frame, float* q) {
-    const uint8_t* frames[1] = {frame};
-    void* s = scratch.data() + (64 - reinterpret_cast<uintptr_t>(scratch.data()) % 64) % 64;
-    ASSERT_TRUE(net.forward(frames, 1, q, s, scratch.size() - 64).ok());
-  }
-};
-
-struct Bound {
-  std::vector<uint8_t> bytes;
-  WeightFile file;
-  Plan plan;
-  std::vector<uint8_t> region;
-  Arena arena;
-  InferenceNetwork net;
-};
-
-std::unique_ptr<Bound> bind_file(const float* parameters, WeightDtype dtype) {
-  auto b = std::make_unique<Bound>();
-  EXPECT_TRUE(exporter::build_rlsw(parameters, 4, dtype, &b->bytes).ok());
-  EXPECT_TRUE(WeightFile::open(b->bytes.data(), b->bytes.size(), &b->file).ok());
-  InferenceNetwork::plan(b->file, "q", b->plan);
-  EXPECT_TRUE(b->plan.status().ok());
-  b->region.resize(b->plan.total_bytes() + 64);
-  void* base = b->region.data() + (64 - reinterpret_cast<uintptr_t>(b->region.data()) % 64) % 64;
-  b->arena = Arena(base, b->plan.total_bytes());
-  EXPECT_TRUE(b->net.bind(b->file, "q", b->arena).ok());
-  return b;
-}
-
-std::vector<std::vector<uint8_t>> grid_frames(int size) {
-  GridNav grid;
-  EXPECT_TRUE(GridNav::create(GridConfig::paper(size), &grid).ok());
-  std::vector<std::vector<uint8_t>> frames;
-  for (int32_t x = 0; x < size; ++x)
-    for (int32_t y = 0; y < size; ++y) {
-      EXPECT_TRUE(grid.place(x, y).ok());
-      frames.emplace_back(kFrameBytes);
-      grid.observe(frames.back().data());
-    }
-  return frames;
-}
+using namespace inference_test;
 
 TEST(InferenceNetwork, F32FileMatchesTheTrainingNetwork) {
   Reference ref(4);
@@ -119,67 +67,6 @@ TEST(InferenceNetwork, Int8FileStaysCloseToF32) {
   EXPECT_GT(max_diff, 0.0);  // it really is a different computation
 }
 
-// The int8 runtime's function as docs/FORMAT.md states it, written out here with plain loops and
-// int64 sums (independent of kernels/): int16 activations quantised per tensor on each frame,
-// exact integer sums, the f32 epilogue.
-struct W8A16Layer {
-  int in_side, in_c, out_c, kernel, stride;  // a dense layer: in_side 1, kernel 1
-};
-constexpr W8A16Layer kW8A16Layers[5] = {{84, 1, 32, 8, 4},
-                                        {20, 32, 64, 4, 2},
-                                        {9, 64, 64, 3, 1},
-                                        {1, 3136, 512, 1, 1},
-                                        {1, 512, 4, 1, 1}};
-
-void w8a16_forward(const WeightFile& file, const uint8_t* frame, float* q_out) {
-  std::vector<int32_t> x(frame, frame + kFrameBytes);
-  float x_scale = 1.0f / 255.0f;
-  for (int l = 0; l < 5; ++l) {
-    const W8A16Layer& L = kW8A16Layers[l];
-    const WeightTensor& w = file.tensor(2 * l);
-    const float* bias = file.tensor(2 * l + 1).f32();
-    const int out_side = (L.in_side - L.kernel) / L.stride + 1;
-    const int patch = L.kernel * L.kernel * L.in_c;
-    std::vector<float> y(static_cast<size_t>(out_side) * out_side * L.out_c);
-    for (int oy = 0; oy < out_side; ++oy)
-      for (int ox = 0; ox < out_side; ++ox)
-        for (int oc = 0; oc < L.out_c; ++oc) {
-          int64_t sum = 0;
-          for (int ky = 0; ky < L.kernel; ++ky)
-            for (int kx = 0; kx < L.kernel; ++kx)
-              for (int ic = 0; ic < L.in_c; ++ic)
-                sum +=
-                    int64_t{
-                        x[((oy * L.stride + ky) * L.in_side + ox * L.stride + kx) * L.in_c + ic]} *
-                    w.s8()[static_cast<size_t>(oc) * patch + (ky * L.kernel + kx) * L.in_c + ic];
-          EXPECT_LT(std::llabs(sum), int64_t{1} << 31);
-          float v = static_cast<float>(sum) * (x_scale * w.scales[oc]) + bias[oc];
-          if (l < 4 && !(v > 0)) v = 0;
-          y[(static_cast<size_t>(oy) * out_side + ox) * L.out_c + oc] = v;
-        }
-    if (l == 4) {
-      for (int a = 0; a < 4; ++a)
-        q_out[a] = y[a];
-      return;
-    }
-    // Next layer's k = its patch: the largest integer keeping 127 * k * q_max < 2^31.
-    const W8A16Layer& next = kW8A16Layers[l + 1];
-    const int64_t k = int64_t{next.kernel} * next.kernel * next.in_c;
-    const int q_max = static_cast<int>(std::min<int64_t>(32767, 2147483647 / (127 * k)));
-    float m = 0;
-    for (float v : y)
-      m = std::fmax(m, std::fabs(v));
-    x.assign(y.size(), 0);
-    x_scale = 1.0f;
-    if (m > 0) {
-      x_scale = m / static_cast<float>(q_max);
-      const float inverse = static_cast<float>(q_max) / m;
-      for (size_t i = 0; i < y.size(); ++i)
-        x[i] = std::min(q_max, static_cast<int>(y[i] * inverse + 0.5f));  // y >= 0 after ReLU
-    }
-  }
-}
-
 TEST(InferenceNetwork, Int8FileIsTheDocumentedW8A16Function) {
   Reference ref(8);
   auto s8 = bind_file(ref.net.parameters(), WeightDtype::kS8);
@@ -208,7 +95,7 @@ TEST(InferenceNetwork, Int8FileIsTheNetworkOfItsDequantisedWeights) {
   Reference dequantised(8);
   float* p = dequantised.net.parameters();
   for (int i = 0; i < kTensorCount; i += 2) {
-    const ParameterTensor t = Network::tensor(4, i);
+    const ParameterTensor t = Network::tensor(4, 1, i);
     const WeightTensor& view = s8->file.tensor(i);
     ASSERT_EQ(view.dtype, WeightDtype::kS8);
     const size_t cols = t.count / static_cast<size_t>(t.shape[0]);
@@ -289,7 +176,7 @@ TEST(InferenceNetwork, RefusesFilesOfAnotherNetworkAndMisuse) {
 TEST(InferenceNetwork, OtherActionCountsWork) {
   // Network::tensor() sizes the output layer by the action count; so does the file.
   const int actions = 3;
-  std::vector<float> parameters(Network::parameter_count(actions), 0.01f);
+  std::vector<float> parameters(Network::parameter_count(actions, 1), 0.01f);
   std::vector<uint8_t> bytes;
   ASSERT_TRUE(exporter::build_rlsw(parameters.data(), actions, WeightDtype::kF32, &bytes).ok());
   WeightFile file;
@@ -298,6 +185,157 @@ TEST(InferenceNetwork, OtherActionCountsWork) {
   EXPECT_EQ(file.header().actions, 3u);
   const float q[3] = {0.5f, 0.7f, 0.7f};
   EXPECT_EQ(InferenceNetwork::greedy(q, 3), 1);  // first maximum
+}
+
+// The stack at step t of an episode, by hand: its first frame fills the history, then each step's
+// frame pushes out the oldest (oldest first).
+std::vector<const uint8_t*> stack_at(const std::vector<const uint8_t*>& episode, int t, int k) {
+  std::vector<const uint8_t*> stack(static_cast<size_t>(k));
+  for (int c = 0; c < k; ++c)
+    stack[static_cast<size_t>(c)] = episode[static_cast<size_t>(std::max(0, t - (k - 1) + c))];
+  return stack;
+}
+
+// Two episodes of grid frames (indices into grid_frames(5)): one from cell 1 along the teacher's
+// route and a step back, then one from elsewhere, whose first frame must refill the history.
+const std::vector<std::vector<int>> kEpisodes = {{0, 5, 6, 11, 12, 17, 12, 18, 23}, {8, 3, 2, 7}};
+
+TEST(InferenceNetwork, History4F32FileFollowsTheTrainingNetworkOnHandBuiltStacks) {
+  constexpr int k = 4;
+  Reference ref(5, k);
+  auto f32 = bind_file(ref.net.parameters(), WeightDtype::kF32, k);
+  EXPECT_EQ(f32->net.history(), k);
+  const auto frames = grid_frames(5);
+  for (const auto& episode : kEpisodes) {
+    std::vector<const uint8_t*> seen;
+    for (int i : episode)
+      seen.push_back(frames[static_cast<size_t>(i)].data());
+    for (int t = 0; t < static_cast<int>(seen.size()); ++t) {
+      const std::vector<const uint8_t*> stack = stack_at(seen, t, k);
+      float batch[4], one[4], got[4], again[4];
+      ref.forward_stack(stack.data(), batch);
+      ref.forward_one(stack.data(), one);
+      ASSERT_TRUE(f32->net.forward(seen[static_cast<size_t>(t)], t == 0, got).ok());
+      // The same stack handed over whole: the same input bytes, so the same bits.
+      ASSERT_TRUE(f32->net.forward_stack(stack.data(), again).ok());
+      for (int a = 0; a < 4; ++a) {
+        ASSERT_NEAR(got[a], batch[a], 1e-5f * (1 + std::fabs(batch[a]))) << t;
+        ASSERT_NEAR(got[a], one[a], 1e-5f * (1 + std::fabs(one[a]))) << t;
+        ASSERT_EQ(got[a], again[a]) << t;
+      }
+    }
+  }
+}
+
+TEST(InferenceNetwork, History4Int8FileIsTheW8A16FunctionOfTheStacksOnEveryPath) {
+  constexpr int k = 4;
+  Reference ref(7, k);
+  auto s8 = bind_file(ref.net.parameters(), WeightDtype::kS8, k);
+  const auto frames = grid_frames(5);
+  std::vector<uint8_t> input(static_cast<size_t>(kFrameBytes) * k);
+  using kernels::KernelPath;
+  for (KernelPath path :
+       {KernelPath::kScalar, KernelPath::kAvx2Fma, KernelPath::kAvx512, KernelPath::kNeon}) {
+    if (!kernels::kernel_path_supported(path)) continue;
+    ASSERT_TRUE(kernels::set_kernel_path(path).ok());
+    for (const auto& episode : kEpisodes) {
+      std::vector<const uint8_t*> seen;
+      for (int i : episode)
+        seen.push_back(frames[static_cast<size_t>(i)].data());
+      for (int t = 0; t < static_cast<int>(seen.size()); ++t) {
+        const std::vector<const uint8_t*> stack = stack_at(seen, t, k);
+        for (int p = 0; p < kFrameBytes; ++p)
+          for (int c = 0; c < k; ++c)
+            input[static_cast<size_t>(p) * k + c] = stack[static_cast<size_t>(c)][p];
+        float want[4], got[4];
+        w8a16_forward(s8->file, input.data(), want, k);
+        ASSERT_TRUE(s8->net.forward(seen[static_cast<size_t>(t)], t == 0, got).ok());
+        for (int a = 0; a < 4; ++a)  // conv1 in bands of rows: still exact sums, the same bits
+          ASSERT_EQ(got[a], want[a]) << kernels::kernel_path_name(path) << " step " << t;
+      }
+    }
+  }
+  ASSERT_TRUE(kernels::set_kernel_path(kernels::default_kernel_path()).ok());
+}
+
+// The firmware's trained agent (tools/firmware/weights: 40 epochs on the 5x5 grid with --history
+// 4, calibrated int8) against the f32 network of its own weights (scale * q), on the stacks of
+// the teacher's route and of the exporter's random walk (tools/common/task_stacks.h).
+TEST(InferenceNetwork, History4TrainedAgentsInt8FileTakesItsF32ActionsOnRouteAndRandomWalk) {
+  const std::string source = __FILE__;
+  const std::string path =
+      source.substr(0, source.rfind("tests/models/")) + "tools/firmware/weights/q5x5_h4_int8.rlsw";
+  std::FILE* in = std::fopen(path.c_str(), "rb");
+  ASSERT_NE(in, nullptr) << path;
+  std::vector<uint8_t> bytes(1 << 21);
+  bytes.resize(std::fread(bytes.data(), 1, bytes.size(), in));
+  std::fclose(in);
+  auto s8 = bind_bytes(bytes);
+  ASSERT_EQ(s8->net.history(), 4);
+  std::vector<float> dequantised(Network::parameter_count(4, 4));
+  for (int i = 0; i < kTensorCount; ++i) {
+    const ParameterTensor t = Network::tensor(4, 4, i);
+    const WeightTensor& view = s8->file.tensor(i);
+    const size_t cols = t.count / static_cast<size_t>(t.shape[0]);
+    for (size_t e = 0; e < t.count; ++e)
+      dequantised[t.offset + e] = view.dtype == WeightDtype::kS8
+                                      ? view.scales[e / cols] * static_cast<float>(view.s8()[e])
+                                      : view.f32()[e];
+  }
+  auto f32 = bind_file(dequantised.data(), WeightDtype::kF32, 4);
+  sim::TaskChoice grid;
+  grid.grid = GridConfig::paper(5);
+  exporter::TaskWalk walk;
+  ASSERT_TRUE(exporter::walk_task_choice(grid, 100, exporter::kRandomWalkSeed, &walk).ok());
+  ASSERT_EQ(walk.route_steps, 7);
+  int agree = 0;
+  for (int s = 0; s < walk.steps(); ++s) {
+    const uint8_t* frame = walk.frames.data() + static_cast<size_t>(s) * kFrameBytes;
+    const bool start = walk.episode_start[static_cast<size_t>(s)] != 0;
+    float q8[4], q32[4];
+    ASSERT_TRUE(s8->net.forward(frame, start, q8).ok());
+    ASSERT_TRUE(f32->net.forward(frame, start, q32).ok());
+    agree += InferenceNetwork::greedy(q8, 4) == InferenceNetwork::greedy(q32, 4);
+    for (int a = 0; a < 4; ++a)
+      ASSERT_NEAR(q8[a], q32[a], 1e-3f) << s;  // the int16 activations' rounding only
+  }
+  EXPECT_EQ(agree, walk.steps());
+}
+
+TEST(InferenceNetwork, History4ArenaHoldsTheRingAndBadCallsAreRefused) {
+  Reference ref(3, 4);
+  const uint8_t frame[kFrameBytes] = {};
+  for (WeightDtype dtype : {WeightDtype::kF32, WeightDtype::kS8}) {
+    auto b = bind_file(ref.net.parameters(), dtype, 4);
+    // K = 1's blocks and the ring of 4 x 7,056 B (inference_network.h); nothing else grows.
+    EXPECT_EQ(b->plan.total_bytes(), dtype == WeightDtype::kF32 ? 100160u : 111296u);
+    EXPECT_STREQ(b->plan.block(0).name, "q.history");
+    EXPECT_EQ(b->arena.high_water(), b->plan.total_bytes());
+    float q[4];
+    // No history before an episode starts; one frame is not an input.
+    EXPECT_EQ(b->net.forward(frame, false, q).code(), StatusCode::kFailedPrecondition);
+    const Status one = b->net.forward(frame, q);
+    EXPECT_EQ(one.code(), StatusCode::kFailedPrecondition);
+    EXPECT_NE(std::strstr(one.message(), "sees 4 frames"), nullptr) << one.message();
+    const uint8_t* stack[4] = {frame, frame, nullptr, frame};
+    EXPECT_EQ(b->net.forward_stack(stack, q).code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(b->net.forward(nullptr, true, q).code(), StatusCode::kInvalidArgument);
+    const uint64_t before = heap_guard::allocation_count();
+    ASSERT_TRUE(b->net.forward(frame, true, q).ok());
+    for (int i = 0; i < 3; ++i)
+      ASSERT_TRUE(b->net.forward(frame, false, q).ok());
+    EXPECT_EQ(heap_guard::allocation_count(), before);
+  }
+  // A header whose history is not conv1.weight's depth.
+  std::vector<uint8_t> bytes;
+  ASSERT_TRUE(exporter::build_rlsw(ref.net.parameters(), 4, 4, WeightDtype::kF32, &bytes).ok());
+  weight_layout::store_u32(bytes.data() + weight_layout::kHistory, 2);
+  weight_layout::store_u32(bytes.data() + weight_layout::kHeaderCrc,
+                           crc32(bytes.data(), weight_layout::kHeaderCrc));
+  WeightFile file;
+  ASSERT_TRUE(WeightFile::open(bytes.data(), bytes.size(), &file).ok());
+  EXPECT_STREQ(InferenceNetwork::check(file).message(),
+               "weights: tensor 0 (conv1.weight) shape expected 32x8x8x2, found 32x8x8x4");
 }
 
 }  // namespace

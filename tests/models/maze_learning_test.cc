@@ -75,7 +75,7 @@ TEST(MazeLearning, ShapedDqnFindsTheRouteAroundTheWalls) {
   // Recorded, then checked whole (headers, sizes, every action in range, the CRCs).
   TempDemoFolder folder("rls_maze_demos");
   ASSERT_FALSE(folder.path().empty());
-  status = write_demo_folder(folder.path().c_str(), frames.data(), actions.data(), count);
+  status = write_demo_folder(folder.path().c_str(), frames.data(), actions.data(), count, nullptr);
   ASSERT_TRUE(status.ok()) << status.message();
   DemoFolder demos;
   status = check_demo_folder(folder.path().c_str(), maze.action_count(), &demos);

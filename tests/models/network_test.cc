@@ -106,19 +106,26 @@ void ref_conv(const RefConv& c, const double* input, const double* w, const doub
   }
 }
 
-// q[b][a] for `batch` frames with parameters `p` (the network's block, as doubles).
+// q[b][a] for `batch` inputs with parameters `p` (the network's block, as doubles). Input b is
+// the `history` frames b * history .. b * history + history - 1 of `frames`, oldest first, as
+// conv1's channels.
 void ref_forward(const std::vector<double>& p, const std::vector<uint8_t>& frames, int batch,
-                 int actions, std::vector<double>* q) {
+                 int actions, std::vector<double>* q, int history = 1) {
   size_t offsets[kTensorCount];
   for (int i = 0; i < kTensorCount; ++i)
-    offsets[i] = Network::tensor(actions, i).offset;
-  std::vector<double> x(kFrameBytes), a1(20 * 20 * 32), a2(9 * 9 * 64), a3(7 * 7 * 64), h(512);
+    offsets[i] = Network::tensor(actions, history, i).offset;
+  std::vector<double> x(static_cast<size_t>(kFrameBytes) * history), a1(20 * 20 * 32),
+      a2(9 * 9 * 64), a3(7 * 7 * 64), h(512);
+  RefConv conv1 = kRefConv[0];
+  conv1.in_c = history;
   q->assign(static_cast<size_t>(batch) * actions, 0.0);
   for (int b = 0; b < batch; ++b) {
-    for (int i = 0; i < kFrameBytes; ++i) {
-      x[i] = frames[static_cast<size_t>(b) * kFrameBytes + i] / 255.0;
+    for (int c = 0; c < history; ++c) {
+      const uint8_t* frame = frames.data() + static_cast<size_t>(b * history + c) * kFrameBytes;
+      for (int i = 0; i < kFrameBytes; ++i)
+        x[static_cast<size_t>(i) * history + c] = frame[i] / 255.0;
     }
-    ref_conv(kRefConv[0], x.data(), &p[offsets[0]], &p[offsets[1]], a1.data());
+    ref_conv(conv1, x.data(), &p[offsets[0]], &p[offsets[1]], a1.data());
     ref_conv(kRefConv[1], a1.data(), &p[offsets[2]], &p[offsets[3]], a2.data());
     ref_conv(kRefConv[2], a2.data(), &p[offsets[4]], &p[offsets[5]], a3.data());
     for (int o = 0; o < 512; ++o) {
@@ -145,8 +152,8 @@ std::vector<double> as_double(const float* data, size_t count) {
 // ---- Tests ----
 
 TEST(NetworkTest, ParameterCountAndTensorTable) {
-  EXPECT_EQ(Network::parameter_count(4), 1680036u);
-  EXPECT_EQ(Network::parameter_count(6), 1680036u + 2u * 513u);
+  EXPECT_EQ(Network::parameter_count(4, 1), 1680036u);
+  EXPECT_EQ(Network::parameter_count(6, 1), 1680036u + 2u * 513u);
   struct Expected {
     const char* name;
     int rank;
@@ -160,7 +167,7 @@ TEST(NetworkTest, ParameterCountAndTensorTable) {
   };
   size_t offset = 0;
   for (int i = 0; i < kTensorCount; ++i) {
-    const ParameterTensor t = Network::tensor(kActions, i);
+    const ParameterTensor t = Network::tensor(kActions, 1, i);
     SCOPED_TRACE(expected[i].name);
     EXPECT_STREQ(t.name, expected[i].name);
     ASSERT_EQ(t.rank, expected[i].rank);
@@ -173,9 +180,9 @@ TEST(NetworkTest, ParameterCountAndTensorTable) {
     EXPECT_EQ(t.offset, offset);  // dense, in table order
     offset += t.count;
   }
-  EXPECT_EQ(offset, Network::parameter_count(kActions));
-  EXPECT_EQ(Network::tensor(kActions, 6).count * 100 / offset, 95u);  // fc1 is ~96%
-  EXPECT_EQ(Network::tensor(kActions, kTensorCount).name, nullptr);   // out of range: empty
+  EXPECT_EQ(offset, Network::parameter_count(kActions, 1));
+  EXPECT_EQ(Network::tensor(kActions, 1, 6).count * 100 / offset, 95u);  // fc1 is ~96%
+  EXPECT_EQ(Network::tensor(kActions, 1, kTensorCount).name, nullptr);   // out of range: empty
 }
 
 TEST(NetworkTest, ValidateRejectsBadConfigs) {
@@ -199,7 +206,7 @@ TEST(NetworkTest, PlanTotalEqualsArenaHighWater) {
       if (trainable) {
         EXPECT_STREQ(plan.block(1).name, "q_target.gradients");
       }
-      EXPECT_EQ(plan.block(0).bytes, Network::parameter_count(kActions) * sizeof(float));
+      EXPECT_EQ(plan.block(0).bytes, Network::parameter_count(kActions, 1) * sizeof(float));
       Bound bound(config, "q_target");
       ASSERT_TRUE(bound.bind_status.ok()) << bound.bind_status.message();
       EXPECT_EQ(bound.arena.high_water(), plan.total_bytes());
@@ -227,8 +234,8 @@ TEST(NetworkTest, InitialisationMatchesReference) {
   const double fan_in[kLayerCount] = {64, 512, 576, 3136, 512};
   for (int layer = 0; layer < kLayerCount; ++layer) {
     const bool output = layer == kLayerCount - 1;
-    const ParameterTensor w = Network::tensor(kActions, 2 * layer);
-    const ParameterTensor b = Network::tensor(kActions, 2 * layer + 1);
+    const ParameterTensor w = Network::tensor(kActions, 1, 2 * layer);
+    const ParameterTensor b = Network::tensor(kActions, 1, 2 * layer + 1);
     SCOPED_TRACE(w.name);
     const double bound_value = (output ? 0.1 : 1.0) * std::sqrt(3.0 / fan_in[layer]);
     double low = 1e9, high = -1e9, sum = 0.0;
@@ -255,12 +262,12 @@ TEST(NetworkTest, InitialisationMatchesReference) {
   Rng rng_same(42, 1);
   same.network.initialise(rng_same);
   EXPECT_EQ(
-      std::memcmp(same.network.parameters(), p, Network::parameter_count(kActions) * sizeof(float)),
+      std::memcmp(same.network.parameters(), p, Network::parameter_count(kActions, 1) * sizeof(float)),
       0);
   Rng rng_other(43, 1);
   same.network.initialise(rng_other);
   EXPECT_NE(
-      std::memcmp(same.network.parameters(), p, Network::parameter_count(kActions) * sizeof(float)),
+      std::memcmp(same.network.parameters(), p, Network::parameter_count(kActions, 1) * sizeof(float)),
       0);
 }
 
@@ -271,7 +278,7 @@ TEST(NetworkTest, CopyParametersGivesIdenticalBytes) {
   source.network.initialise(rng);
   ASSERT_TRUE(target.network.copy_parameters_from(source.network).ok());
   EXPECT_EQ(std::memcmp(source.network.parameters(), target.network.parameters(),
-                        Network::parameter_count(kActions) * sizeof(float)),
+                        Network::parameter_count(kActions, 1) * sizeof(float)),
             0);
   Bound other_actions(NetworkConfig{1, 3, false});
   EXPECT_EQ(other_actions.network.copy_parameters_from(source.network).code(),
@@ -293,7 +300,7 @@ TEST(NetworkTest, ForwardMatchesDoubleReference) {
       bound.network.forward(pointers.data(), kBatch, q, bound.scratch_data(), bound.scratch_size())
           .ok());
   const std::vector<double> p =
-      as_double(bound.network.parameters(), Network::parameter_count(kActions));
+      as_double(bound.network.parameters(), Network::parameter_count(kActions, 1));
   std::vector<double> expected;
   ref_forward(p, frames, kBatch, kActions, &expected);
   for (int i = 0; i < kBatch * kActions; ++i) {
@@ -327,18 +334,18 @@ TEST(NetworkTest, ForwardOneMatchesDoubleReference) {
   ASSERT_TRUE(inference.network.copy_parameters_from(training.network).ok());
   const std::vector<uint8_t> frames = random_frames(kFrames, 4);
   const std::vector<double> p =
-      as_double(training.network.parameters(), Network::parameter_count(kActions));
+      as_double(training.network.parameters(), Network::parameter_count(kActions, 1));
   std::vector<double> expected;
   ref_forward(p, frames, kFrames, kActions, &expected);
   for (int b = 0; b < kFrames; ++b) {
     const uint8_t* frame = frames.data() + static_cast<size_t>(b) * kFrameBytes;
     float q[kActions], q_inference[kActions], q_batched[kActions];
     ASSERT_TRUE(
-        training.network.forward_one(frame, q, training.scratch_data(), training.scratch_size())
+        training.network.forward_one(&frame, q, training.scratch_data(), training.scratch_size())
             .ok());
     ASSERT_TRUE(
         inference.network
-            .forward_one(frame, q_inference, inference.scratch_data(), inference.scratch_size())
+            .forward_one(&frame, q_inference, inference.scratch_data(), inference.scratch_size())
             .ok());
     ASSERT_TRUE(training.network
                     .forward(&frame, 1, q_batched, training.scratch_data(), training.scratch_size())
@@ -360,7 +367,7 @@ TEST(NetworkTest, ForwardOneMatchesDoubleReference) {
 // backward without a callback, bit for bit.
 TEST(NetworkTest, BackwardReportsEachLayerOnceAfterItsLastRead) {
   constexpr int kBatch = 5;
-  const size_t count = Network::parameter_count(kActions);
+  const size_t count = Network::parameter_count(kActions, 1);
   std::vector<float> plain_gradients;
   for (int with_callback = 0; with_callback < 2; ++with_callback) {
     Bound bound(NetworkConfig{kBatch, kActions, true});
@@ -401,7 +408,7 @@ TEST(NetworkTest, BackwardReportsEachLayerOnceAfterItsLastRead) {
       continue;
     }
     ASSERT_EQ(seen.offsets.size(), static_cast<size_t>(kLayerCount));
-    EXPECT_EQ(seen.offsets.front(), Network::tensor(kActions, 8).offset) << "output layer first";
+    EXPECT_EQ(seen.offsets.front(), Network::tensor(kActions, 1, 8).offset) << "output layer first";
     EXPECT_EQ(seen.offsets.back(), 0u) << "conv1 last";
     for (size_t i = 0; i < count; ++i)
       ASSERT_EQ(seen.times[i], 1) << "parameter " << i;
@@ -416,8 +423,8 @@ TEST(NetworkTest, BackwardReportsEachLayerOnceAfterItsLastRead) {
 // every other parameter through `ready` exactly once.
 TEST(NetworkTest, FusedFc1UpdateMatchesBackwardThenOptimizerStep) {
   constexpr int kBatch = 32;
-  const size_t count = Network::parameter_count(kActions);
-  const ParameterTensor fc1_w = Network::tensor(kActions, 6);
+  const size_t count = Network::parameter_count(kActions, 1);
+  const ParameterTensor fc1_w = Network::tensor(kActions, 1, 6);
   struct Trained {
     Bound bound{NetworkConfig{kBatch, kActions, true}};
     Region optimizer_region;
@@ -525,19 +532,21 @@ TEST(NetworkTest, FusedFc1UpdateMatchesBackwardThenOptimizerStep) {
   }
 }
 
-TEST(NetworkTest, BackwardMatchesFiniteDifferences) {
+// The gradients of a network whose input is `history` frames, against central differences of the
+// double reference.
+void expect_backward_matches_finite_differences(int history) {
   constexpr int kBatch = 2;
-  Bound bound(NetworkConfig{kBatch, kActions, true});
+  Bound bound(NetworkConfig{kBatch, kActions, true, history});
   ASSERT_TRUE(bound.bind_status.ok());
   Rng rng(21, 1);
   bound.network.initialise(rng);
   // Scale up the output layer so that every layer's gradient is well above float noise.
-  const ParameterTensor out_w = Network::tensor(kActions, 8);
+  const ParameterTensor out_w = Network::tensor(kActions, history, 8);
   for (size_t i = 0; i < out_w.count; ++i)
     bound.network.parameters()[out_w.offset + i] *= 10.0f;
 
-  const std::vector<uint8_t> frames = random_frames(kBatch, 9);
-  const std::vector<const uint8_t*> pointers = frame_pointers(frames, kBatch);
+  const std::vector<uint8_t> frames = random_frames(kBatch * history, 9);
+  const std::vector<const uint8_t*> pointers = frame_pointers(frames, kBatch * history);
   // L = sum c[b][a] q[b][a] with fixed random c: dL/dq = c.
   float c[kBatch * kActions];
   Rng crng(4, 2);
@@ -548,7 +557,7 @@ TEST(NetworkTest, BackwardMatchesFiniteDifferences) {
       bound.network.forward(pointers.data(), kBatch, q, bound.scratch_data(), bound.scratch_size())
           .ok());
   ASSERT_TRUE(bound.network.backward(c, bound.scratch_data(), bound.scratch_size()).ok());
-  const size_t count = Network::parameter_count(kActions);
+  const size_t count = Network::parameter_count(kActions, history);
   const std::vector<double> analytic = as_double(bound.network.gradients(), count);
 
   // Backward overwrites: a second forward/backward gives the same gradients, not twice them.
@@ -562,7 +571,7 @@ TEST(NetworkTest, BackwardMatchesFiniteDifferences) {
   std::vector<double> p = as_double(bound.network.parameters(), count);
   auto loss = [&](const std::vector<double>& params) {
     std::vector<double> out;
-    ref_forward(params, frames, kBatch, kActions, &out);
+    ref_forward(params, frames, kBatch, kActions, &out, history);
     double sum = 0.0;
     for (int i = 0; i < kBatch * kActions; ++i)
       sum += c[i] * out[i];
@@ -572,7 +581,7 @@ TEST(NetworkTest, BackwardMatchesFiniteDifferences) {
   Rng pick(77, 3);
   int checked_nonzero = 0;
   for (int index = 0; index < kTensorCount; ++index) {
-    const ParameterTensor t = Network::tensor(kActions, index);
+    const ParameterTensor t = Network::tensor(kActions, history, index);
     SCOPED_TRACE(t.name);
     double max_abs = 0.0;
     for (size_t i = 0; i < t.count; ++i)
@@ -600,6 +609,58 @@ TEST(NetworkTest, BackwardMatchesFiniteDifferences) {
     }
   }
   EXPECT_GE(checked_nonzero, 20);  // the comparison is not all zeros
+}
+
+TEST(NetworkTest, BackwardMatchesFiniteDifferences) {
+  expect_backward_matches_finite_differences(1);
+}
+
+// K = 4 frames as conv1's channels (--history 4): conv1's weight gradient sums over each channel.
+TEST(NetworkTest, BackwardWithAHistoryOfFourFramesMatchesFiniteDifferences) {
+  expect_backward_matches_finite_differences(4);
+}
+
+// The forward pass over stacks of K = 4 frames (interleaved as conv1's NHWC channels) against the
+// double reference, batched and one input at a time.
+TEST(NetworkTest, ForwardOnAHistoryOfFourFramesMatchesDoubleReference) {
+  constexpr int kHistory = 4;
+  constexpr int kBatch = 3;
+  Bound training(NetworkConfig{kBatch, kActions, true, kHistory});
+  Bound inference(NetworkConfig{kBatch, kActions, false, kHistory});
+  ASSERT_TRUE(training.bind_status.ok());
+  ASSERT_TRUE(inference.bind_status.ok());
+  Rng rng(5, 1);
+  training.network.initialise(rng);
+  ASSERT_TRUE(inference.network.copy_parameters_from(training.network).ok());
+  const std::vector<uint8_t> frames = random_frames(kBatch * kHistory, 13);
+  const std::vector<const uint8_t*> pointers = frame_pointers(frames, kBatch * kHistory);
+  const std::vector<double> p =
+      as_double(training.network.parameters(), Network::parameter_count(kActions, kHistory));
+  std::vector<double> expected;
+  ref_forward(p, frames, kBatch, kActions, &expected, kHistory);
+  float q[kBatch * kActions];
+  ASSERT_TRUE(training.network
+                  .forward(pointers.data(), kBatch, q, training.scratch_data(),
+                           training.scratch_size())
+                  .ok());
+  for (int i = 0; i < kBatch * kActions; ++i)
+    EXPECT_NEAR(q[i], expected[static_cast<size_t>(i)], 1e-5 + 1e-4 * std::fabs(expected[i]));
+  for (int b = 0; b < kBatch; ++b) {
+    float one[kActions];
+    ASSERT_TRUE(inference.network
+                    .forward_one(pointers.data() + b * kHistory, one, inference.scratch_data(),
+                                 inference.scratch_size())
+                    .ok());
+    for (int a = 0; a < kActions; ++a) {
+      const double want = expected[static_cast<size_t>(b * kActions + a)];
+      EXPECT_NEAR(one[a], want, 1e-5 + 1e-4 * std::fabs(want));
+    }
+  }
+  // A history of K frames has conv1's 2,048 weights a frame: 3 frames more than Table I's.
+  EXPECT_EQ(Network::parameter_count(kActions, kHistory),
+            Network::parameter_count(kActions, 1) + 3u * 32u * 8u * 8u);
+  NetworkConfig too_long{kBatch, kActions, true, 9};
+  EXPECT_FALSE(Network::validate(too_long).ok());
 }
 
 TEST(NetworkTest, ForwardAndBackwardMakeNoHeapAllocations) {

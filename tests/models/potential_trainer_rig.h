@@ -50,7 +50,7 @@ struct TrainingRig {
       : network_config{config.batch > 32 ? config.batch : 32, kActions, trainable} {
     Plan plan;
     Network::plan(network_config, "p", plan);
-    PotentialTrainer::plan(config, max_samples, kActions, plan);
+    PotentialTrainer::plan(config, max_samples, kActions, 1, plan);
     scratch_bytes = Network::scratch_bytes(network_config);
     plan.add("p.scratch", scratch_bytes);
     plan_status = plan.status();
@@ -58,7 +58,7 @@ struct TrainingRig {
     memory = static_cast<uint8_t*>(std::aligned_alloc(64, (planned + 64) / 64 * 64));
     arena = Arena(memory, planned);
     bind_status = p.bind(network_config, "p", arena);
-    if (bind_status.ok()) bind_status = trainer.bind(config, max_samples, kActions, arena);
+    if (bind_status.ok()) bind_status = trainer.bind(config, max_samples, kActions, 1, arena);
     if (bind_status.ok()) bind_status = arena.allocate("p.scratch", scratch_bytes, 64, &scratch);
   }
   ~TrainingRig() { std::free(memory); }
@@ -69,7 +69,7 @@ struct TrainingRig {
     Rng init(seed, 1);
     p.initialise(init);
     Rng shuffle(seed, 2);
-    return trainer.train(p, demos.frames.data(), demos.actions.data(), demos.count, shuffle,
+    return trainer.train(p, demos.frames.data(), nullptr, demos.actions.data(), demos.count, shuffle,
                          scratch, scratch_bytes, report);
   }
 

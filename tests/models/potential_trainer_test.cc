@@ -44,13 +44,13 @@ TEST(PotentialTrainerTest, SameSeedSameWeights) {
   ASSERT_TRUE(a.train(demos, 7, &ra).ok());
   ASSERT_TRUE(b.train(demos, 7, &rb).ok());
   EXPECT_EQ(std::memcmp(a.p.parameters(), b.p.parameters(),
-                        Network::parameter_count(kActions) * sizeof(float)),
+                        Network::parameter_count(kActions, 1) * sizeof(float)),
             0);
   EXPECT_EQ(ra.final_loss, rb.final_loss);
   // Training again on the same trainer starts from a fresh optimiser state: same result again.
   ASSERT_TRUE(a.train(demos, 7, &ra).ok());
   EXPECT_EQ(std::memcmp(a.p.parameters(), b.p.parameters(),
-                        Network::parameter_count(kActions) * sizeof(float)),
+                        Network::parameter_count(kActions, 1) * sizeof(float)),
             0);
 }
 
@@ -95,7 +95,7 @@ TEST(PotentialTrainerTest, OneStepMatchesHandComputedMseGradient) {
   ASSERT_TRUE(setup.train(first, 3, &report).ok());
   EXPECT_EQ(report.updates, 1u);
   EXPECT_NEAR(report.last_epoch_loss, loss, 1e-6 * (1.0 + loss));
-  const size_t count = Network::parameter_count(kActions);
+  const size_t count = Network::parameter_count(kActions, 1);
   const float lr = config.optimizer.learning_rate;
   size_t mismatches = 0;
   double max_step = 0.0;
@@ -113,7 +113,7 @@ TEST(PotentialTrainerTest, OneStepMatchesHandComputedMseGradient) {
   // evaluate() is the same MSE over all samples, and argmax agreement, without updating.
   float eval_loss = 0.0f, agreement = 0.0f;
   ASSERT_TRUE(reference.trainer
-                  .evaluate(reference.p, first.frames.data(), first.actions.data(), kBatch,
+                  .evaluate(reference.p, first.frames.data(), nullptr, first.actions.data(), kBatch,
                             reference.scratch, reference.scratch_bytes, &eval_loss, &agreement)
                   .ok());
   EXPECT_NEAR(eval_loss, loss, 1e-6);
@@ -147,15 +147,15 @@ TEST(PotentialTrainerTest, BadInputsAreStatuses) {
   PotentialTrainer unbound;
   Rng rng(1, 1);
   EXPECT_EQ(unbound
-                .train(setup.p, demos.frames.data(), demos.actions.data(), 1, rng, setup.scratch,
+                .train(setup.p, demos.frames.data(), nullptr, demos.actions.data(), 1, rng, setup.scratch,
                        setup.scratch_bytes, nullptr)
                 .code(),
             StatusCode::kFailedPrecondition);
   PotentialTrainingConfig zero_epochs;
   zero_epochs.epochs = 0;
-  EXPECT_FALSE(PotentialTrainer::validate(zero_epochs, 10, kActions).ok());
+  EXPECT_FALSE(PotentialTrainer::validate(zero_epochs, 10, kActions, 1).ok());
   Plan plan;
-  PotentialTrainer::plan(zero_epochs, 10, kActions, plan);
+  PotentialTrainer::plan(zero_epochs, 10, kActions, 1, plan);
   EXPECT_FALSE(plan.status().ok());
 }
 

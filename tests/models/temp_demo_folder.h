@@ -1,6 +1,6 @@
 // A fresh folder under the test's temporary directory for a recorded demonstration folder
-// (frames.npy, actions.npy), removed with what the test wrote. Shared by the learning tests that
-// train P from recorded files.
+// (frames.npy, actions.npy, episode_starts.npy), removed with what the test wrote. Shared by the
+// learning tests that train P from recorded files.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -26,6 +26,7 @@ class TempDemoFolder {
     if (path_.empty()) return;
     std::remove((path_ + "/" + kDemoFramesFile).c_str());
     std::remove((path_ + "/" + kDemoActionsFile).c_str());
+    std::remove((path_ + "/" + kDemoEpisodesFile).c_str());
     ::rmdir(path_.c_str());
   }
   TempDemoFolder(const TempDemoFolder&) = delete;

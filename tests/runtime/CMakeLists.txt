@@ -11,5 +11,6 @@ endif()
 # The .npy reader and writer, on files the test writes into a temporary folder.
 rls_add_test(npy_file_tests LABEL runtime SOURCES npy_file_test.cc LIBS rls_host)
 
-# Demonstration folders (frames.npy, actions.npy) written, checked and loaded in a temporary folder.
+# Demonstration folders (frames.npy, actions.npy, episode_starts.npy) written, checked and loaded
+# in a temporary folder.
 rls_add_test(demo_folder_tests LABEL runtime TIMEOUT 120 SOURCES demo_folder_test.cc LIBS rls_host)

@@ -1,8 +1,8 @@
 // A demonstration folder (runtime/demo_folder) on files the test writes: the checks that tie the
-// two files together (pair counts, the frame shape, the action range, n = 0 and the run's bound),
-// the CRC32s against the bytes on disk, checking, loading and writing without allocating,
-// refusing a file changed since it was checked, the writer refusing to replace a file, and paths
-// too long for the fixed buffers refused rather than cut.
+// files together (pair counts, the frame shape, the action range, n = 0 and the run's bound, the
+// episode starts against the pairs), the CRC32s against the bytes on disk, checking, loading and
+// writing without allocating, refusing a file changed since it was checked, the writer refusing
+// to replace a file, and paths too long for the fixed buffers refused rather than cut.
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -73,6 +73,7 @@ class DemoFolderTest : public testing::Test {
   void TearDown() override {
     std::remove(path(kDemoFramesFile).c_str());
     std::remove(path(kDemoActionsFile).c_str());
+    std::remove(path(kDemoEpisodesFile).c_str());
     ::rmdir(dir_.c_str());
   }
   std::string path(const char* name) const { return dir_ + "/" + name; }
@@ -227,7 +228,7 @@ TEST_F(DemoFolderTest, RefusesBadFolders) {
 TEST_F(DemoFolderTest, WriterRoundTripsAndRefusesToReplaceFiles) {
   const Bytes frames = frame_data(3);
   const int32_t actions[3] = {2, 0, 3};
-  ASSERT_TRUE(write_demo_folder(dir_.c_str(), frames.data(), actions, 3).ok());
+  ASSERT_TRUE(write_demo_folder(dir_.c_str(), frames.data(), actions, 3, nullptr).ok());
   const Bytes actions_file = get(kDemoActionsFile);
   // '<i4', little-endian whatever the host, after NumPy's 128-byte header.
   ASSERT_EQ(actions_file.size(), 128u + 12u);
@@ -242,47 +243,297 @@ TEST_F(DemoFolderTest, WriterRoundTripsAndRefusesToReplaceFiles) {
 
   const Bytes frames_before = get(kDemoFramesFile);
   const int32_t other[3] = {1, 1, 1};
-  expect_error(write_demo_folder(dir_.c_str(), frames.data(), other, 3), "frames.npy exists");
+  expect_error(write_demo_folder(dir_.c_str(), frames.data(), other, 3, nullptr),
+               "frames.npy exists");
   EXPECT_EQ(get(kDemoFramesFile), frames_before);
   EXPECT_EQ(get(kDemoActionsFile), actions_file);
   std::remove(path(kDemoFramesFile).c_str());
-  expect_error(write_demo_folder(dir_.c_str(), frames.data(), other, 3), "actions.npy exists");
+  expect_error(write_demo_folder(dir_.c_str(), frames.data(), other, 3, nullptr),
+               "actions.npy exists");
   struct stat info;
   EXPECT_NE(::stat(path(kDemoFramesFile).c_str(), &info), 0);  // nothing half written
   EXPECT_EQ(get(kDemoActionsFile), actions_file);
 }
 
-// Checking reads the actions in pieces through a stack buffer; an element past the first piece
-// is still named by its index in the whole array. Checking and writing allocate nothing.
+// Three episodes of 7 pairs (0-2, 3-4, 5-6): the writer's '<i4' file, the check's count and CRC,
+// and the per-pair flags loaded back without allocating.
+TEST_F(DemoFolderTest, EpisodeStartsRoundTrip) {
+  const Bytes frames = frame_data(7);
+  const int32_t actions[7] = {0, 1, 2, 3, 0, 1, 2};
+  const Bytes starts = {1, 0, 0, 1, 0, 1, 0};
+  ASSERT_TRUE(write_demo_folder(dir_.c_str(), frames.data(), actions, 7, starts.data()).ok());
+  const Bytes episodes_file = get(kDemoEpisodesFile);
+  EXPECT_EQ(episodes_file, npy("<i4", "(3,)", {0, 0, 0, 0, 3, 0, 0, 0, 5, 0, 0, 0}));
+  DemoFolder folder;
+  const Status status = check(&folder);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_TRUE(folder.has_episodes);
+  EXPECT_EQ(folder.episodes, 3);
+  EXPECT_EQ(folder.episodes_crc32, crc32(episodes_file.data(), episodes_file.size()));
+  EXPECT_EQ(std::string(folder.episodes_path), dir_ + "/episode_starts.npy");
+
+  Bytes loaded(9, 0xAA);
+  ASSERT_TRUE(heap_guard::active());
+  const uint64_t before = heap_guard::allocation_count();
+  const Status load = load_demo_episode_starts(folder, loaded.data(), 8);
+  const uint64_t allocations = heap_guard::allocation_count() - before;
+  ASSERT_TRUE(load.ok()) << load.message();
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(Bytes(loaded.begin(), loaded.begin() + 7), starts);
+  EXPECT_EQ(loaded[7], 0xAA);  // nothing past the pairs
+  const Status small = load_demo_episode_starts(folder, loaded.data(), 6);
+  EXPECT_EQ(small.code(), StatusCode::kOutOfRange);
+  expect_error(small, "episode_starts.npy: room for 6 pairs, the folder holds 7");
+
+  // A single episode is one start.
+  std::remove(path(kDemoFramesFile).c_str());
+  std::remove(path(kDemoActionsFile).c_str());
+  std::remove(path(kDemoEpisodesFile).c_str());
+  const uint8_t one[2] = {1, 0};
+  ASSERT_TRUE(write_demo_folder(dir_.c_str(), frames.data(), actions, 2, one).ok());
+  EXPECT_EQ(get(kDemoEpisodesFile), npy("<i4", "(1,)", {0, 0, 0, 0}));
+  ASSERT_TRUE(check(&folder).ok());
+  EXPECT_EQ(folder.episodes, 1);
+}
+
+TEST_F(DemoFolderTest, TakesEpisodeStartsOfAnyIntegerDtype) {
+  const struct {
+    const char* descr;
+    Bytes data;
+  } cases[] = {
+      {"|u1", {0, 2}},
+      {"|i1", {0, 2}},
+      {">u2", {0, 0, 0, 2}},
+      {"<i4", {0, 0, 0, 0, 2, 0, 0, 0}},
+      {">i8", {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2}},
+      {"<u8", {0, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 0, 0, 0}},
+  };
+  for (const auto& c : cases) {
+    put_pair(npy("|u1", frames_shape(3), frame_data(3)), npy("|u1", "(3,)", {0, 1, 2}));
+    put(kDemoEpisodesFile, npy(c.descr, "(2,)", c.data));
+    DemoFolder folder;
+    const Status status = check(&folder);
+    ASSERT_TRUE(status.ok()) << c.descr << ": " << status.message();
+    Bytes starts(3, 0xAA);
+    ASSERT_TRUE(load_demo_episode_starts(folder, starts.data(), 3).ok()) << c.descr;
+    EXPECT_EQ(starts, (Bytes{1, 0, 1})) << c.descr;
+  }
+}
+
+// A malformed file is refused whatever the caller means to do with the starts.
+TEST_F(DemoFolderTest, RefusesMalformedEpisodeStarts) {
+  const Bytes good = npy("|u1", "(3,)", {0, 4, 7});
+  const struct {
+    Bytes file;
+    const char* needle;
+  } cases[] = {
+      {npy("|u1", "(3,)", {3, 4, 7}), "episode_starts.npy: first start is 3, expected 0"},
+      {npy("|u1", "(3,)", {0, 7, 4}), "episode_starts.npy: start 2 is 4, not after start 1 (7)"},
+      {npy("|u1", "(3,)", {0, 7, 7}), "episode_starts.npy: start 2 is 7, not after start 1 (7)"},
+      {npy("|u1", "(5,)", {0, 2, 4, 6, 8}),
+       "episode_starts.npy: start 4 is 8, past the last pair (7)"},
+      {npy("<i2", "(2,)", {0xFF, 0xFF, 0, 0}), "episode_starts.npy: first start is -1, expected 0"},
+      {npy("<i4", "(2,)", {0, 0, 0, 0, 0xFE, 0xFF, 0xFF, 0xFF}),
+       "episode_starts.npy: start 1 is -2, not after start 0 (0)"},
+      {npy("<f4", "(2,)", Bytes(8, 0)), "episode_starts.npy: dtype '<f4' is not an integer"},
+      {npy("|b1", "(2,)", {1, 0}), "episode_starts.npy: dtype '|b1'"},
+      {npy("|u1", "(2, 1)", {0, 4}), "episode_starts.npy: shape (2, 1), expected (e,)"},
+      {npy("|u1", "()", {0}), "episode_starts.npy: shape (), expected (e,)"},
+      {npy("|u1", "(0,)", {}), "episode_starts.npy holds 0 starts; expected at least 1"},
+      {npy("|u1", "(9,)", {0, 1, 2, 3, 4, 5, 6, 7, 8}),
+       "episode_starts.npy holds 9 starts for 8 pairs"},
+      {Bytes(good.begin(), good.end() - 1),
+       "episode_starts.npy: truncated: shape (3,) needs 3 B of data, the file holds 2 B"},
+      {npy("|u1", "(3,)", {0, 4, 7, 9}), "episode_starts.npy: 1 B after the 3 B of data"},
+      {Bytes(good.begin(), good.begin() + 40), "episode_starts.npy: "},
+      {Bytes(), "episode_starts.npy: "},
+  };
+  for (const auto& c : cases) {
+    put_pair(npy("|u1", frames_shape(8), frame_data(8)), npy("|u1", "(8,)", Bytes(8, 1)));
+    put(kDemoEpisodesFile, c.file);
+    DemoFolder folder;
+    folder.pairs = -1;
+    expect_error(check(&folder), c.needle);
+    EXPECT_EQ(folder.pairs, -1) << c.needle;  // untouched on failure
+  }
+  // Not a file at all: a dangling link is a file that cannot be opened, not a missing one.
+  std::remove(path(kDemoEpisodesFile).c_str());
+  ASSERT_EQ(::symlink("nowhere.npy", path(kDemoEpisodesFile).c_str()), 0);
+  expect_error(check(), "episode_starts.npy: file: cannot open");
+  std::remove(path(kDemoEpisodesFile).c_str());
+  ASSERT_EQ(::mkdir(path(kDemoEpisodesFile).c_str(), 0700), 0);
+  expect_error(check(), "episode_starts.npy: file: ");
+  ::rmdir(path(kDemoEpisodesFile).c_str());
+  ASSERT_TRUE(check().ok());
+}
+
+TEST_F(DemoFolderTest, AFolderWithoutEpisodeStartsHasNone) {
+  put_pair(npy("|u1", frames_shape(2), frame_data(2)), npy("|u1", "(2,)", {1, 2}));
+  DemoFolder folder;
+  const Status status = check(&folder);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_FALSE(folder.has_episodes);
+  EXPECT_EQ(folder.episodes, 0);
+  EXPECT_EQ(folder.episodes_path[0], '\0');
+  Bytes starts(2, 0xAA);
+  const Status load = load_demo_episode_starts(folder, starts.data(), 2);
+  EXPECT_EQ(load.code(), StatusCode::kFailedPrecondition);
+  expect_error(load, "episode_starts.npy: not in ");
+  expect_error(load, "its pairs carry no episode boundaries");
+  EXPECT_EQ(starts, (Bytes{0xAA, 0xAA}));
+  // A file that appears after the check is not this folder's.
+  put(kDemoEpisodesFile, npy("|u1", "(1,)", {0}));
+  EXPECT_EQ(load_demo_episode_starts(folder, starts.data(), 2).code(),
+            StatusCode::kFailedPrecondition);
+}
+
+TEST_F(DemoFolderTest, RefusesEpisodeStartsChangedSinceTheyWereChecked) {
+  put_pair(npy("|u1", frames_shape(4), frame_data(4)), npy("|u1", "(4,)", {1, 2, 3, 0}));
+  put(kDemoEpisodesFile, npy("|u1", "(2,)", {0, 2}));
+  DemoFolder folder;
+  ASSERT_TRUE(check(&folder).ok());
+  Bytes starts(4);
+  put(kDemoEpisodesFile, npy("|u1", "(2,)", {0, 3}));
+  Status load = load_demo_episode_starts(folder, starts.data(), 4);
+  EXPECT_EQ(load.code(), StatusCode::kDataLoss);
+  expect_error(load, "episode_starts.npy changed after it was checked: CRC32");
+  put(kDemoEpisodesFile, npy("|u1", "(3,)", {0, 1, 2}));
+  expect_error(load_demo_episode_starts(folder, starts.data(), 4),
+               "episode_starts.npy holds 3 starts now, 2 when it was checked");
+  // Refused before a start could land outside the caller's pairs.
+  put(kDemoEpisodesFile, npy("|u1", "(2,)", {0, 200}));
+  Bytes guarded(5, 0xAA);
+  expect_error(load_demo_episode_starts(folder, guarded.data(), 4),
+               "episode_starts.npy: start 1 is 200, past the last pair (3)");
+  EXPECT_EQ(guarded[4], 0xAA);
+  std::remove(path(kDemoEpisodesFile).c_str());
+  expect_error(load_demo_episode_starts(folder, starts.data(), 4),
+               "episode_starts.npy: file: cannot open");
+}
+
+TEST_F(DemoFolderTest, WriterRefusesToReplaceEpisodeStartsOrTakeBadFlags) {
+  const Bytes frames = frame_data(3);
+  const int32_t actions[3] = {2, 0, 3};
+  const Bytes stale = npy("|u1", "(1,)", {0});
+  put(kDemoEpisodesFile, stale);
+  const uint8_t starts[3] = {1, 0, 1};
+  struct stat info;
+  // With starts to write, and without: a stale file would be read as these pairs' episodes.
+  for (const uint8_t* given :
+       {static_cast<const uint8_t*>(starts), static_cast<const uint8_t*>(nullptr)}) {
+    const Status status = write_demo_folder(dir_.c_str(), frames.data(), actions, 3, given);
+    EXPECT_EQ(status.code(), StatusCode::kFailedPrecondition);
+    expect_error(status, "episode_starts.npy exists; not replacing it");
+    EXPECT_EQ(get(kDemoEpisodesFile), stale);
+    EXPECT_NE(::stat(path(kDemoFramesFile).c_str(), &info), 0);
+    EXPECT_NE(::stat(path(kDemoActionsFile).c_str(), &info), 0);
+  }
+  std::remove(path(kDemoEpisodesFile).c_str());
+
+  const uint8_t late[3] = {0, 1, 0};
+  Status status = write_demo_folder(dir_.c_str(), frames.data(), actions, 3, late);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  expect_error(status, "episode_starts.npy: pair 0 has flag 0; the first pair always starts");
+  const uint8_t two[3] = {1, 2, 0};
+  status = write_demo_folder(dir_.c_str(), frames.data(), actions, 3, two);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  expect_error(status, "episode_starts.npy: pair 1 has flag 2, expected 0 or 1");
+  for (const char* name : {kDemoFramesFile, kDemoActionsFile, kDemoEpisodesFile})
+    EXPECT_NE(::stat(path(name).c_str(), &info), 0) << name;  // nothing written
+
+  // The other two already there: episode_starts.npy is not written beside them either.
+  ASSERT_TRUE(write_demo_folder(dir_.c_str(), frames.data(), actions, 3, nullptr).ok());
+  expect_error(write_demo_folder(dir_.c_str(), frames.data(), actions, 3, starts),
+               "frames.npy exists");
+  EXPECT_NE(::stat(path(kDemoEpisodesFile).c_str(), &info), 0);
+}
+
+// Checking reads the actions and the starts in pieces through a stack buffer; an element past
+// the first piece is still named by its index in the whole array. Checking, writing and loading
+// allocate nothing.
 TEST_F(DemoFolderTest, ChecksAndWritesLargeFoldersInPiecesWithoutAllocating) {
   const int n = 600;
   const Bytes frames = frame_data(n);
   std::vector<int32_t> actions(n);
   for (int i = 0; i < n; ++i)
     actions[i] = (i * 7) % 4;
+  Bytes starts(n, 0);  // 300 episodes of 2 pairs: more than one piece of starts
+  for (int i = 0; i < n; i += 2)
+    starts[i] = 1;
+  Bytes loaded(n, 0xAA);
   ASSERT_TRUE(heap_guard::active());
   uint64_t before = heap_guard::allocation_count();
-  Status status = write_demo_folder(dir_.c_str(), frames.data(), actions.data(), n);
+  Status status = write_demo_folder(dir_.c_str(), frames.data(), actions.data(), n, starts.data());
   DemoFolder folder;
   if (status.ok()) status = check(&folder);
+  if (status.ok()) status = load_demo_episode_starts(folder, loaded.data(), n);
   uint64_t allocations = heap_guard::allocation_count() - before;
   ASSERT_TRUE(status.ok()) << status.message();
   EXPECT_EQ(allocations, 0u);
   EXPECT_EQ(folder.pairs, n);
+  EXPECT_EQ(folder.episodes, 300);
+  EXPECT_EQ(loaded, starts);
   const Bytes actions_file = get(kDemoActionsFile);
   ASSERT_EQ(actions_file.size(), 128u + 4u * n);
   for (int i = 0; i < n; ++i)  // '<i4' element by element, past the writer's first piece
     ASSERT_EQ(actions_file[128 + 4 * i], actions[i]) << i;
+  const Bytes episodes_file = get(kDemoEpisodesFile);
+  ASSERT_EQ(episodes_file.size(), 128u + 4u * 300);
+  for (int k = 0; k < 300; ++k) {
+    const int at = 128 + 4 * k;
+    ASSERT_EQ(episodes_file[at] | episodes_file[at + 1] << 8, 2 * k) << k;
+  }
 
   Bytes bad(n, 1);
   bad[517] = 4;
   put_pair(npy("|u1", frames_shape(n), frames), npy("|u1", "(600,)", bad));
+  std::remove(path(kDemoEpisodesFile).c_str());
   expect_error(check(), "actions.npy: element 517 is 4, allowed 0..3");
+  // Starts 0, 1, ..., 299, then 299 again: past the first piece of 256.
+  Bytes repeated;
+  for (int k = 0; k < 301; ++k) {
+    const int value = k < 300 ? k : 299;
+    repeated.push_back(static_cast<uint8_t>(value));
+    repeated.push_back(static_cast<uint8_t>(value >> 8));
+  }
+  put_pair(npy("|u1", frames_shape(n), frames), npy("|u1", "(600,)", Bytes(n, 1)));
+  put(kDemoEpisodesFile, npy("<u2", "(301,)", repeated));
+  expect_error(check(), "episode_starts.npy: start 300 is 299, not after start 299 (299)");
 }
 
-TEST_F(DemoFolderTest, RefusesPathsLongerThanItsBuffers) {
+class DemoFolderPathTest : public DemoFolderTest {
+ protected:
+  // Nested folders from dir_/<top> to a path of exactly `length` chars (a name may hold at most
+  // 255), each kept in levels_ to be removed.
+  std::string nested(const std::string& top, size_t length) {
+    std::string path = dir_ + "/" + top;
+    EXPECT_EQ(::mkdir(path.c_str(), 0700), 0);
+    levels_.push_back(path);
+    while (path.size() < length) {
+      const size_t left = length - path.size();  // never leaves 1: a "/" with no name
+      const size_t name = left <= 201 ? left - 1 : (left == 202 ? 199 : 200);
+      path += "/" + std::string(name, 'e');
+      levels_.push_back(path);
+      EXPECT_EQ(::mkdir(path.c_str(), 0700), 0) << path.size();
+    }
+    EXPECT_EQ(path.size(), length);
+    return path;
+  }
+  void TearDown() override {
+    for (auto level = levels_.rbegin(); level != levels_.rend(); ++level) {
+      for (const char* name : {kDemoFramesFile, kDemoActionsFile, kDemoEpisodesFile})
+        std::remove((*level + "/" + name).c_str());
+      ::rmdir(level->c_str());
+    }
+    DemoFolderTest::TearDown();
+  }
+  std::vector<std::string> levels_;
+};
+
+TEST_F(DemoFolderPathTest, RefusesPathsLongerThanItsBuffers) {
   const Bytes frames = frame_data(1);
   const int32_t action = 0;
+  const uint8_t start = 1;
   // 1,020 chars fit a folder but not a folder plus "/frames.npy".
   const std::string long_dir = "/" + std::string(1019, 'd');
   DemoFolder folder;
@@ -290,33 +541,34 @@ TEST_F(DemoFolderTest, RefusesPathsLongerThanItsBuffers) {
                "frames.npy: path of 1031 chars in a folder of 1020, more than the 1023 allowed");
   int64_t pairs = 0;
   expect_error(read_demo_pairs(long_dir.c_str(), &pairs), "frames.npy: path of 1031 chars");
-  expect_error(write_demo_folder(long_dir.c_str(), frames.data(), &action, 1),
+  expect_error(write_demo_folder(long_dir.c_str(), frames.data(), &action, 1, nullptr),
                "frames.npy: path of 1031 chars");
   const std::string longer = "/" + std::string(1023, 'd');
   expect_error(check_demo_folder(longer.c_str(), 4, &folder),
                "folder path of 1024 chars, more than the 1023 allowed");
-  // The longest that fits: 1,023 chars with "/actions.npy", made of nested folders (a name
-  // may hold at most 255).
-  const size_t want = 1023 - 12;
-  std::vector<std::string> levels;
-  std::string fits = dir_;
-  while (fits.size() < want) {
-    const size_t left = want - fits.size();  // never leaves 1: a "/" with no name
-    const size_t name = left <= 201 ? left - 1 : (left == 202 ? 199 : 200);
-    fits += "/" + std::string(name, 'e');
-    levels.push_back(fits);
-    ASSERT_EQ(::mkdir(fits.c_str(), 0700), 0) << fits.size();
-  }
-  ASSERT_EQ(fits.size(), want);
-  const Status write = write_demo_folder(fits.c_str(), frames.data(), &action, 1);
-  const Status checked = check_demo_folder(fits.c_str(), 4, &folder);
-  std::remove((fits + "/frames.npy").c_str());
-  std::remove((fits + "/actions.npy").c_str());
-  for (auto level = levels.rbegin(); level != levels.rend(); ++level)
-    ::rmdir(level->c_str());
+
+  // The longest that fits: 1,023 chars with "/episode_starts.npy".
+  const std::string fits = nested("a", 1023 - 19);
+  const Status write = write_demo_folder(fits.c_str(), frames.data(), &action, 1, &start);
   ASSERT_TRUE(write.ok()) << write.message();
+  const Status checked = check_demo_folder(fits.c_str(), 4, &folder);
   ASSERT_TRUE(checked.ok()) << checked.message();
-  EXPECT_EQ(std::strlen(folder.actions_path), 1023u);
+  EXPECT_TRUE(folder.has_episodes);
+  EXPECT_EQ(std::strlen(folder.episodes_path), 1023u);
+
+  // One char more leaves room for frames.npy and actions.npy but not for episode_starts.npy:
+  // refused whether or not that file is there, since a cut path could not tell.
+  const std::string over = nested("b", 1023 - 18);
+  const std::string expected =
+      "episode_starts.npy: path of 1024 chars in a folder of 1005, more than the 1023 allowed";
+  expect_error(write_demo_folder(over.c_str(), frames.data(), &action, 1, nullptr),
+               expected.c_str());
+  for (const char* name : {kDemoFramesFile, kDemoActionsFile}) {
+    std::ifstream in(fits + "/" + name, std::ios::binary);
+    std::ofstream out(over + "/" + name, std::ios::binary);
+    out << in.rdbuf();
+  }
+  expect_error(check_demo_folder(over.c_str(), 4, &folder), expected.c_str());
 }
 
 TEST(DemoFolderCrc, TextIsEightLowercaseHexDigits) {

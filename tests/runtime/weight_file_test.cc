@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -98,28 +99,71 @@ TEST(WeightFile, SmallFileOpensWithTheDocumentedLayout) {
 }
 
 TEST(WeightFile, F32RoundTripIsBitIdentical) {
-  // The real network's table, initialised as training does.
-  const int actions = 4;
-  std::vector<float> parameters(models::Network::parameter_count(actions));
-  Rng rng(3, 1);
-  for (float& v : parameters)
-    v = rng.uniform_float(-0.3f, 0.3f);
-  parameters[5] = -0.0f;   // sign of zero survives
-  parameters[6] = 1e-40f;  // subnormals too
-  std::vector<uint8_t> bytes;
-  ASSERT_TRUE(exporter::build_rlsw(parameters.data(), actions, WeightDtype::kF32, &bytes).ok());
-  EXPECT_EQ(bytes.size(), 704u + parameters.size() * 4);  // header+table 704, then dense data
-  WeightFile file;
-  ASSERT_TRUE(WeightFile::open(bytes.data(), bytes.size(), &file).ok());
-  for (int i = 0; i < models::kTensorCount; ++i) {
-    const models::ParameterTensor t = models::Network::tensor(actions, i);
-    const WeightTensor& w = file.tensor(i);
-    EXPECT_STREQ(w.name, t.name);
-    ASSERT_EQ(w.element_count(), t.count);
-    EXPECT_EQ(std::memcmp(w.f32(), parameters.data() + t.offset, t.count * 4), 0) << t.name;
-    // In place: the view points into the caller's bytes.
-    EXPECT_EQ(static_cast<const uint8_t*>(w.data), bytes.data() + w.offset);
+  // The real network's table, initialised as training does, of one frame and of four.
+  for (int history : {1, 4}) {
+    const int actions = 4;
+    std::vector<float> parameters(models::Network::parameter_count(actions, history));
+    Rng rng(3, 1);
+    for (float& v : parameters)
+      v = rng.uniform_float(-0.3f, 0.3f);
+    parameters[5] = -0.0f;   // sign of zero survives
+    parameters[6] = 1e-40f;  // subnormals too
+    std::vector<uint8_t> bytes;
+    ASSERT_TRUE(
+        exporter::build_rlsw(parameters.data(), actions, history, WeightDtype::kF32, &bytes).ok());
+    EXPECT_EQ(bytes.size(), 704u + parameters.size() * 4);  // header+table 704, then dense data
+    // The history word: 0 for one frame (the bytes of a file from before it existed), else K.
+    EXPECT_EQ(load_u32(bytes.data() + kHistory), history == 1 ? 0u : 4u);
+    WeightFile file;
+    ASSERT_TRUE(WeightFile::open(bytes.data(), bytes.size(), &file).ok());
+    EXPECT_EQ(file.header().history, static_cast<uint32_t>(history));
+    for (int i = 0; i < models::kTensorCount; ++i) {
+      const models::ParameterTensor t = models::Network::tensor(actions, history, i);
+      const WeightTensor& w = file.tensor(i);
+      EXPECT_STREQ(w.name, t.name);
+      ASSERT_EQ(w.element_count(), t.count);
+      EXPECT_EQ(std::memcmp(w.f32(), parameters.data() + t.offset, t.count * 4), 0) << t.name;
+      // In place: the view points into the caller's bytes.
+      EXPECT_EQ(static_cast<const uint8_t*>(w.data), bytes.data() + w.offset);
+    }
   }
+}
+
+TEST(WeightFile, HistoryIsTheFirstReservedWordZeroMeaningOne) {
+  SmallFile f = small_file(WeightDtype::kS8);
+  WeightFile file;
+  std::vector<uint8_t> storage;
+  ASSERT_TRUE(open_copy(f.bytes, &file, &storage).ok());
+  EXPECT_EQ(file.header().history, 1u);  // written as 0
+  for (uint32_t value : {1u, 2u, 8u}) {
+    store_u32(f.bytes.data() + kHistory, value);
+    reseal(f.bytes);
+    ASSERT_TRUE(open_copy(f.bytes, &file, &storage).ok()) << value;
+    EXPECT_EQ(file.header().history, value);
+  }
+  for (uint32_t value : {9u, 256u, 0xFFFFFFFFu}) {
+    store_u32(f.bytes.data() + kHistory, value);
+    reseal(f.bytes);
+    const Status status = open_copy(f.bytes, &file, &storage);
+    EXPECT_EQ(status.code(), StatusCode::kDataLoss);
+    EXPECT_EQ(
+        std::string(status.message()),
+        "weights: history (header byte 48) expected 0..8 frames, found " + std::to_string(value));
+  }
+  // The writer puts K there and refuses what the reader would.
+  std::vector<uint8_t> bytes;
+  std::vector<float> w(4 * 2 * 2 * 3, 0.25f);
+  const exporter::RlswTensorInput one[] = {{"a.weight", 4, {4, 2, 2, 3}, w.data(), true}};
+  ASSERT_TRUE(
+      exporter::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, 3, one, 1, &bytes)
+          .ok());
+  EXPECT_EQ(load_u32(bytes.data() + kHistory), 3u);
+  EXPECT_FALSE(
+      exporter::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, 9, one, 1, &bytes)
+          .ok());
+  EXPECT_FALSE(
+      exporter::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, 0, one, 1, &bytes)
+          .ok());
 }
 
 TEST(WeightFile, Int8ValuesAndScalesAreAsDocumented) {
@@ -189,7 +233,7 @@ TEST(WeightFile, EveryTruncationIsRejected) {
 }
 
 TEST(WeightFile, RandomDataCorruptionsAreRejected) {
-  std::vector<float> parameters(models::Network::parameter_count(4));
+  std::vector<float> parameters(models::Network::parameter_count(4, 1));
   Rng rng(9, 2);
   for (float& v : parameters)
     v = rng.uniform_float(-0.1f, 0.1f);
@@ -242,6 +286,8 @@ const Forgery kForgeries[] = {
     {"data offset", [](std::vector<uint8_t>& b) { store_u32(b.data() + kDataOffset, 64); },
      "data offset"},
     {"reserved", [](std::vector<uint8_t>& b) { b[kReserved + 3] = 1; }, "reserved"},
+    {"reserved first", [](std::vector<uint8_t>& b) { b[kReserved] = 1; }, "reserved"},
+    {"history 9", [](std::vector<uint8_t>& b) { store_u32(b.data() + kHistory, 9); }, "history"},
     {"name unterminated",
      [](std::vector<uint8_t>& b) { std::memset(entry(b, 0), 'x', kWeightNameBytes); }, "name"},
     {"name empty", [](std::vector<uint8_t>& b) { entry(b, 1)[0] = 0; }, "name"},
@@ -322,11 +368,12 @@ TEST(WeightFile, ResealedSingleByteChangesNeverReadOutOfBounds) {
       if (open_copy(bad, &file, &storage).ok()) {
         ++accepted;
         expect_views_inside(file, storage);
-        // Only fields whose every value is meaningful: a name letter, or the action count
-        // (which expect() then checks against the network).
+        // Only fields whose every value is meaningful: a name letter, the action count or the
+        // history (which expect() then checks against the network).
         const bool name_byte = at >= 64 && (at - 64) % 64 < kWeightNameBytes;
         const bool actions_byte = at >= kActions && at < kActions + 4;
-        EXPECT_TRUE(name_byte || actions_byte) << "byte " << at << " = " << value;
+        const bool history_byte = at == kHistory && value <= 8;
+        EXPECT_TRUE(name_byte || actions_byte || history_byte) << "byte " << at << " = " << value;
       }
     }
   }

@@ -3,9 +3,11 @@
 
   check-record DIR PGM_DIR   np.load reads `rlshape-sim record`'s files back unchanged: dtypes,
                              shapes, the teacher's actions on the 5x5 grid, each frame equal to
-                             `rlshape-sim render` of its cell (PGM_DIR/cell<K>.pgm), and np.save of
-                             the loaded arrays gives the same bytes.
-  write DIR OUT              np.save of DIR's arrays into OUT: frames as uint8, actions as '>i2'.
+                             `rlshape-sim render` of its cell (PGM_DIR/cell<K>.pgm), the 5 episodes'
+                             starts every 7 pairs, and np.save of the loaded arrays gives the same
+                             bytes.
+  write DIR OUT              np.save of DIR's arrays into OUT: frames as uint8, actions as '>i2',
+                             episode starts as '<i8'.
   write-bad DIR OUT KIND     one bad frames.npy (KIND float32 or fortran) beside good actions.
   crc DIR                    zlib's CRC32 of frames.npy and actions.npy, as "ffffffff,aaaaaaaa".
 """
@@ -34,10 +36,14 @@ def read_pgm(path):
 def check_record(folder, pgm_dir):
     frames = np.load(os.path.join(folder, "frames.npy"))
     actions = np.load(os.path.join(folder, "actions.npy"))
+    starts = np.load(os.path.join(folder, "episode_starts.npy"))
     if frames.dtype != np.uint8 or frames.shape != (35, 84, 84):
         fail("frames.npy: %s %s, expected uint8 (35, 84, 84)" % (frames.dtype, frames.shape))
     if actions.dtype != np.int32 or actions.shape != (35,):
         fail("actions.npy: %s %s, expected int32 (35,)" % (actions.dtype, actions.shape))
+    if starts.dtype != np.int32 or starts.tolist() != [0, 7, 14, 21, 28]:
+        fail("episode_starts.npy: %s %s, expected int32 [0, 7, 14, 21, 28]"
+             % (starts.dtype, starts.tolist()))
     # The paper's teacher on 5x5 from (0,0) to (3,4): RIGHT, FORWARD alternately, then FORWARD.
     route_actions = [1, 2, 1, 2, 1, 2, 2]
     route_cells = [1, 6, 7, 12, 13, 18, 19]  # (y + 1) + 5x along that route
@@ -47,7 +53,8 @@ def check_record(folder, pgm_dir):
         expected = read_pgm(os.path.join(pgm_dir, "cell%d.pgm" % route_cells[i % 7]))
         if not np.array_equal(frames[i], expected):
             fail("frame %d differs from the render of cell %d" % (i, route_cells[i % 7]))
-    for name, array in (("frames.npy", frames), ("actions.npy", actions)):
+    for name, array in (("frames.npy", frames), ("actions.npy", actions),
+                        ("episode_starts.npy", starts)):
         with open(os.path.join(folder, name), "rb") as f:
             on_disk = f.read()
         saved = io.BytesIO()
@@ -68,6 +75,8 @@ def write(folder, out):
     actions = np.load(os.path.join(folder, "actions.npy"))
     np.save(os.path.join(out, "frames.npy"), frames.astype(np.uint8))
     np.save(os.path.join(out, "actions.npy"), actions.astype(">i2"))
+    starts = np.load(os.path.join(folder, "episode_starts.npy"))
+    np.save(os.path.join(out, "episode_starts.npy"), starts.astype("<i8"))
 
 
 def write_bad(folder, out, kind):

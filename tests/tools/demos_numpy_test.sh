@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # NumPy and rlshape-sim read each other's demonstration files: np.load reads `record`'s output
 # back unchanged (tests/tools/demos_numpy.py check-record), and a folder NumPy writes with np.save
-# (uint8 frames, '>i2' actions) trains P to exactly the run that `record`'s folder gives. Float or
+# (uint8 frames, '>i2' actions, '<i8' episode starts) trains P to exactly the run that `record`'s
+# folder gives. Float or
 # Fortran-order frames from np.save are refused (exit 2). summary.json's CRC32s are zlib's.
 # Needs a python3 that imports numpy (Debian: python3-numpy, which .ci/run installs); without one
 # this test fails rather than skip.
@@ -30,6 +31,7 @@ done
 
 "$py" "$script" write "$dir/record" "$dir/numpy"
 grep -aq "'descr': '>i2'" "$dir/numpy/actions.npy" || { echo "np.save did not write '>i2' actions"; exit 1; }
+grep -aq "'descr': '<i8'" "$dir/numpy/episode_starts.npy" || { echo "np.save did not write '<i8' starts"; exit 1; }
 
 flags=(--grid 5 --epochs 1 --steps-per-epoch 200 --replay-start 100 --p-epochs 10 --quiet)
 "$sim" train "${flags[@]}" --demos "$dir/record" --out "$dir/run-record"

@@ -5,6 +5,7 @@
 #    stdout; collect names its files inside fig3, no absolute path), trains only its four static
 #    curves, and its adaptive rows equal fig4's plain rows. The reference is a run trained on its
 #    own with the same flags outside any experiment: identical scores.
+#    A history of 4 frames (--history 4) is another run: nothing of the one-frame runs is reused.
 # 2. fig5's plain curve is fig3's K = 500; asked for one more epoch, fig5 resumes the shared run.
 # 3. A run being trained by another process is waited for, not trained twice.
 # 4. train refuses a run directory another process holds (its lock), with one line, exit 1.
@@ -38,6 +39,14 @@ diff <(grep ',plain,' "$root/a/fig4/fig4.csv" | cut -d, -f1,3-) \
   --steps-per-epoch 250 --replay-start 100 --quiet --out "$root/reference"
 diff <(cols "$root/reference/scores.csv") <(cols "$root/a/fig3/adaptive/seed1/scores.csv") ||
   fail "the reused run differs from the same configuration trained on its own"
+
+# 1b. A history of 4 frames is another run: fig4 at --history 4 reuses none of fig4's one-frame
+#     runs, and its runs record the history.
+out=$("$sim" experiment fig4 "${tiny[@]}" --epochs 2 --jobs 2 --history 4 --out "$root/a/fig4-h4")
+grep -q '2 runs (0 already finished, 0 reused from other experiments)' <<< "$out" ||
+  fail "fig4 at --history 4 reused one-frame runs: $out"
+grep -qx 'history=4' "$root/a/fig4-h4/plain/seed1/args" || fail "the run did not record --history 4"
+grep -q '"history": 4' "$root/a/fig4-h4/shaping/seed1/summary.json" || fail "summary lacks history"
 
 out=$("$sim" experiment fig5 "${tiny[@]}" --epochs 3 --jobs 2 --out "$root/a/fig5")
 grep -q 'reusing plain seed 1: the identical run .*/a/fig3/static-500/seed1' <<< "$out" || fail "$out"

@@ -1,8 +1,10 @@
 // Calibrated int8 export (tools/common/int8_calibration.h): GPTQ rounding against plain rounding
 // on hand-checkable cases, and the whole calibration on a network, checked with the runtime's
-// InferenceNetwork (the numbers the exporter reports are the ones a controller will compute).
+// InferenceNetwork (the numbers the exporter reports are the ones a controller will compute), on
+// one frame and on the stacks of K = 2 frames (tools/common/task_stacks.h).
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -14,6 +16,7 @@
 #include "runtime/rng.h"
 #include "tools/common/int8_calibration.h"
 #include "tools/common/rlsw_writer.h"
+#include "tools/common/task_stacks.h"
 
 namespace rls::exporter {
 namespace {
@@ -237,7 +240,7 @@ TEST(CalibrateInt8, RuntimeAgreesWithTheReportAndBeatsPlainRounding) {
   ASSERT_EQ(s8.file.header().dtype, WeightDtype::kS8);
   // Biases are stored as calibrated: each one moved, none by much.
   for (int layer = 0; layer < models::kLayerCount; ++layer) {
-    const models::ParameterTensor t = models::Network::tensor(4, 2 * layer + 1);
+    const models::ParameterTensor t = models::Network::tensor(4, 1, 2 * layer + 1);
     for (size_t i = 0; i < t.count; ++i) {
       EXPECT_EQ(s8.file.tensor(2 * layer + 1).f32()[i], calibrated.layers[layer].bias[i]);
       EXPECT_NEAR(calibrated.layers[layer].bias[i], parameters[t.offset + i], 0.05);
@@ -260,6 +263,72 @@ TEST(CalibrateInt8, RuntimeAgreesWithTheReportAndBeatsPlainRounding) {
   EXPECT_NEAR(max_plain, calibrated.report.max_q_error_plain, 1e-6);
 }
 
+// At K = 2 frames of history: the walks' stacks follow the episode-start rule, and the exporter's
+// calibration on them reports what the runtime computes through its own history along the walks
+// and beats plain rounding.
+TEST(CalibrateInt8, HistoryStacksOfTheWalksAreWhatTheRuntimeSees) {
+  constexpr int k = 2;
+  Plan plan;
+  models::NetworkConfig config;
+  config.max_batch = 1;
+  config.trainable = false;
+  config.history = k;
+  models::Network::plan(config, "ref", plan);
+  std::vector<uint8_t> region(plan.total_bytes() + 64);
+  void* base = region.data() + (64 - reinterpret_cast<uintptr_t>(region.data()) % 64) % 64;
+  Arena arena(base, plan.total_bytes());
+  models::Network net;
+  ASSERT_TRUE(net.bind(config, "ref", arena).ok());
+  Rng rng(13, 1);
+  net.initialise(rng);
+  const float* parameters = net.parameters();
+
+  sim::TaskChoice grid;
+  grid.grid = GridConfig::paper(3);
+  TaskWalk walk;
+  ASSERT_TRUE(walk_task_choice(grid, 9, kRandomWalkSeed, &walk).ok());
+  ASSERT_EQ(walk.route_steps, 3);  // 2N - 3
+  ASSERT_EQ(walk.steps(), 12);
+  EXPECT_EQ(walk.states[0], 1);
+  EXPECT_EQ(walk.episode_start[0], 1);
+  EXPECT_EQ(walk.episode_start[3], 1);  // the random walk starts an episode of its own
+  std::vector<uint8_t> stacks;
+  walk_stacks(walk, k, &stacks);
+  const size_t in = 2 * kFrameBytes;
+  for (int s : {0, 1, 3, 4}) {
+    // Channel 0 is the step before (the step itself at an episode's start), channel 1 the step.
+    const int before = walk.episode_start[static_cast<size_t>(s)] ? s : s - 1;
+    for (int p = 0; p < kFrameBytes; p += 97) {
+      ASSERT_EQ(stacks[s * in + 2 * p], walk.frames[static_cast<size_t>(before) * kFrameBytes + p]);
+      ASSERT_EQ(stacks[s * in + 2 * p + 1], walk.frames[static_cast<size_t>(s) * kFrameBytes + p]);
+    }
+  }
+  // The exporter's path for a run of this history on this task: it walks the same way.
+  std::vector<uint8_t> bytes, f32_bytes;
+  CalibrationReport report;
+  std::string inputs;
+  ASSERT_TRUE(
+      build_rlsw_calibrated_for_history(parameters, 4, k, grid, 9, &bytes, &report, &inputs).ok());
+  EXPECT_EQ(inputs, "12 stacks of 2 frames: the teacher's route (3) and a random walk (9)");
+  EXPECT_EQ(report.frames, 12);
+  EXPECT_LT(report.max_q_error_calibrated, 0.5 * report.max_q_error_plain);
+  ASSERT_TRUE(build_rlsw(parameters, 4, k, WeightDtype::kF32, &f32_bytes).ok());
+  Bound s8(bytes), f32(f32_bytes);
+  EXPECT_EQ(s8.file.header().history, 2u);
+  EXPECT_EQ(s8.net.history(), 2);
+  double max_s8 = 0;
+  for (int s = 0; s < walk.steps(); ++s) {
+    const uint8_t* frame = &walk.frames[static_cast<size_t>(s) * kFrameBytes];
+    const bool start = walk.episode_start[static_cast<size_t>(s)] != 0;
+    float q32[4], q8[4];
+    ASSERT_TRUE(f32.net.forward(frame, start, q32).ok());
+    ASSERT_TRUE(s8.net.forward(frame, start, q8).ok());
+    for (int a = 0; a < 4; ++a)
+      max_s8 = std::fmax(max_s8, std::fabs(double{q8[a]} - q32[a]));
+  }
+  EXPECT_NEAR(max_s8, report.max_q_error_calibrated, 1e-6);
+}
+
 TEST(CalibrateInt8, BadArgumentsAreStatuses) {
   CalibratedInt8 out;
   const float p[1] = {};
@@ -267,6 +336,8 @@ TEST(CalibrateInt8, BadArgumentsAreStatuses) {
   EXPECT_FALSE(calibrate_int8(nullptr, 4, frame, 1, &out).ok());
   EXPECT_FALSE(calibrate_int8(p, 4, frame, 0, &out).ok());
   EXPECT_FALSE(calibrate_int8(p, 0, frame, 1, &out).ok());
+  EXPECT_FALSE(calibrate_int8(p, 4, 0, frame, 1, &out).ok());
+  EXPECT_FALSE(calibrate_int8(p, 4, 9, frame, 1, &out).ok());
   // Calibrated layers that do not fit the network are refused by the writer.
   std::vector<uint8_t> bytes;
   EXPECT_FALSE(build_rlsw_calibrated(p, 4, out, &bytes).ok());

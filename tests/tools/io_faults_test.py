@@ -332,7 +332,7 @@ def record_mode(sim, root):
     assert code == 0, err
     ops = read_log(ref + ".log")
     want = contents(ref)
-    assert sorted(want) == ["actions.npy", "frames.npy"], sorted(want)
+    assert sorted(want) == ["actions.npy", "episode_starts.npy", "frames.npy"], sorted(want)
     for n, op, path in ops:
         for fault in ["EIO"] + (["ENOSPC"] if op == "write" else []):
             label = f"record {n}:{fault} ({op} {os.path.basename(path)})"
@@ -345,8 +345,9 @@ def record_mode(sim, root):
             check_error_line(label, code, err, final_name(path))
             no_temporaries(label, d)
             got = contents(d)
-            # A folder with one of the two files is no demonstration set, and record refuses to
-            # write over it: both or neither.
+            # A folder with some of the three files is no demonstration set (or, without
+            # episode_starts.npy, one that lost its episodes), and record refuses to write over
+            # any of them: all or none.
             if sorted(got) != ["keep.txt"] or got["keep.txt"] != b"a file that was there before\n":
                 fail(label, f"left {sorted(got)}, expected only keep.txt as it was")
             code, _, err = run(cmd + [d])

@@ -34,11 +34,11 @@ size_t scratch_for(const kernels::Conv2dShape& s, Pass pass) {
 
 }  // namespace
 
-bool run_conv_cases(const TimingOptions& options, ParallelRunner* pool,
+bool run_conv_cases(const TimingOptions& options, int history, ParallelRunner* pool,
                     std::vector<ConvResult>* results) {
   Rng rng(43, 7);
   for (int layer = 0; layer < 3; ++layer) {
-    const kernels::Conv2dShape s = dqn_conv_shape(layer, 32);
+    const kernels::Conv2dShape s = dqn_conv_shape(layer, 32, history);
     const size_t in = static_cast<size_t>(s.batch) * s.in_h * s.in_w * s.in_c;
     const size_t out = static_cast<size_t>(s.batch) * s.out_h() * s.out_w() * s.out_c;
     const size_t weights = static_cast<size_t>(s.out_c) * s.patch();

@@ -18,7 +18,7 @@ struct ConvResult {
   bool threads_identical = false;
 };
 
-bool run_conv_cases(const TimingOptions& options, ParallelRunner* pool,
+bool run_conv_cases(const TimingOptions& options, int history, ParallelRunner* pool,
                     std::vector<ConvResult>* results);
 
 }  // namespace rls::bench

@@ -84,6 +84,11 @@ class EpochRun {
     RLS_RETURN_IF_ERROR(collect_demonstrations(
         grid_, options_.demo_episodes, agent_->demonstration_frames(),
         agent_->demonstration_actions(), options_.agent.max_demonstrations, &count));
+    // A history needs the episodes' starts: every episode is the teacher's route from the start.
+    uint8_t* starts = agent_->demonstration_episode_starts();
+    const int32_t route = count / options_.demo_episodes;
+    for (int32_t i = 0; starts != nullptr && i < count; ++i)
+      starts[i] = i % route == 0 ? 1 : 0;
     models::PotentialReport ignored;
     return agent_->train_potential(count, &ignored);
   }
@@ -134,6 +139,8 @@ std::vector<std::string> run_flags(const EpochOptions& options, const EpochCase&
                                     "--p-epochs",
                                     std::to_string(options.p_epochs)};
   if (c.low_epsilon) flags.insert(flags.end(), {"--eps-start", "0.1", "--eps-end", "0.1"});
+  if (options.history > 1)
+    flags.insert(flags.end(), {"--history", std::to_string(options.history)});
   return flags;
 }
 

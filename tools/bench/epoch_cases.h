@@ -19,6 +19,7 @@ struct EpochOptions {
   int warmup_epochs = 2;  // real epochs before the timed one
   int repeats = 1;        // timed runs of the same epoch from the same state; the median is kept
   int p_epochs = 50;      // P's training epochs before the warm-up (train's default; not timed)
+  int history = 1;        // frames per state (--history K)
 };
 
 struct EpochCase {

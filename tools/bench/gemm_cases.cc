@@ -74,8 +74,8 @@ Avx2Figures avx2_side_by_side() {
                                                                        : Avx2Figures::kAbsent;
 }
 
-kernels::Conv2dShape dqn_conv_shape(int layer, int batch) {
-  return models::layers::conv_shape(layer, batch);
+kernels::Conv2dShape dqn_conv_shape(int layer, int batch, int history) {
+  return models::layers::conv_shape(layer, batch, history);
 }
 
 const char* gemm_role_name(GemmRole role) {
@@ -94,14 +94,14 @@ double StepGemm::gflop() const {
   return 2.0 * shape.m * shape.n * static_cast<double>(shape.k) * 1e-9;
 }
 
-std::vector<StepGemm> step_gemms(int batch, int actions) {
+std::vector<StepGemm> step_gemms(int batch, int actions, int history) {
   std::vector<StepGemm> g;
   static const char* const kFwd[3] = {"conv1.fwd", "conv2.fwd", "conv3.fwd"};
   static const char* const kDw[3] = {"conv1.dW", "conv2.dW", "conv3.dW"};
   static const char* const kDx[3] = {"conv1.dX", "conv2.dX", "conv3.dX"};
   // Forward: im2col rows x W^T (weights [out_c][patch]), then fc1, out (weights [out][in]).
   for (int l = 0; l < 3; ++l) {
-    const kernels::Conv2dShape c = dqn_conv_shape(l, batch);
+    const kernels::Conv2dShape c = dqn_conv_shape(l, batch, history);
     const int rows = c.batch * c.out_h() * c.out_w();
     g.push_back({kFwd[l], GemmRole::kForward, kernels::GemmShape::nt(rows, c.out_c, c.patch()), 2});
   }
@@ -119,7 +119,7 @@ std::vector<StepGemm> step_gemms(int batch, int actions) {
   g.push_back({"fc1.dX", GemmRole::kInputGrad,
                models::layers::fc_input_grad_shape(batch, kFc1In, kFc1Out), 1});
   for (int l = 2; l >= 0; --l) {
-    const kernels::Conv2dShape c = dqn_conv_shape(l, batch);
+    const kernels::Conv2dShape c = dqn_conv_shape(l, batch, history);
     const int rows = c.batch * c.out_h() * c.out_w();
     // dW^T[patch x out_c] = cols^T dY (conv2d's way round: im2col read in place as trans_a).
     g.push_back(
@@ -148,10 +148,10 @@ double forward_gflop(const std::vector<StepGemm>& gemms) {
   return total;
 }
 
-bool run_gemm_cases(const TimingOptions& options, ParallelRunner* pool,
+bool run_gemm_cases(const TimingOptions& options, int history, ParallelRunner* pool,
                     std::vector<GemmResult>* results) {
   Rng rng(42, 7);
-  for (const StepGemm& gemm : step_gemms(32, 4)) {
+  for (const StepGemm& gemm : step_gemms(32, 4, history)) {
     const kernels::GemmShape& s = gemm.shape;
     GemmResult r;
     r.gemm = gemm;

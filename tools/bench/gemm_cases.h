@@ -14,7 +14,8 @@
 namespace rls::bench {
 
 // Table I of the paper (models/layer_table.h).
-kernels::Conv2dShape dqn_conv_shape(int layer, int batch);  // layer 0..2
+// Layer 0..2 for `batch` inputs of `history` frames (conv1 takes them as its channels).
+kernels::Conv2dShape dqn_conv_shape(int layer, int batch, int history);
 using models::layers::kFc1In;
 using models::layers::kFc1Out;
 
@@ -31,7 +32,7 @@ struct StepGemm {
 };
 
 // Every GEMM of Network::forward/backward, in the order they run (conv1 has no input gradient).
-std::vector<StepGemm> step_gemms(int batch, int actions);
+std::vector<StepGemm> step_gemms(int batch, int actions, int history);
 // The step's GEMM work: 2 forwards + 1 backward (what PyTorch's step also computes).
 double step_gflop(const std::vector<StepGemm>& gemms);
 // One forward pass.
@@ -61,7 +62,7 @@ Avx2Figures avx2_side_by_side();
 
 // `pool` has two workers; it is set as the kernels' runner for the 2-thread figures and unset
 // again before returning. Returns false (and prints why) when a GEMM fails.
-bool run_gemm_cases(const TimingOptions& options, ParallelRunner* pool,
+bool run_gemm_cases(const TimingOptions& options, int history, ParallelRunner* pool,
                     std::vector<GemmResult>* results);
 
 }  // namespace rls::bench

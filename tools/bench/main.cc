@@ -50,6 +50,9 @@ void usage(std::FILE* out) {
                "  --epoch-warmup N       real epochs before the timed one (default 2: epoch 3)\n"
                "  --epoch-repeats N      timed runs of that epoch from the same state (default 1)\n"
                "  --epoch-p-epochs N     P's training epochs before the warm-up (default 50)\n"
+               "  --history K            frames per state, conv1's channels, in the GEMM, conv,\n"
+               "                         step, inference and epoch cases (1..8; default 1; the\n"
+               "                         PyTorch peer and the weight-file inference stay at 1)\n"
                "  --kernels %s  kernel path (default: the best this CPU has, or\n"
                "                         RLS_KERNELS); AVX2 figures are also taken beside AVX-512\n"
                "  %s    time OpenBLAS with OPENBLAS_CORETYPE/OPENBLAS_L2_SIZE as\n"
@@ -115,6 +118,7 @@ struct Options {
   double fma_ms = 200;
   std::string kernels;  // --kernels, "" when not given
   bool has_kernels = false;
+  int history = 1;  // --history K
 };
 
 // 0 on success, 2 on bad usage, 3 for --help.
@@ -140,7 +144,7 @@ int parse(int argc, char** argv, Options* o) {
         "--min-sample-ms", "--fma-ms",       "--replay-frames", "--determinism-steps",
         "--torch-anchor",  "--torch-python", "--torch-steps",   "--torch-warmup",
         "--epoch-steps",   "--epoch-warmup", "--epoch-repeats", "--epoch-p-epochs",
-        "--kernels"};
+        "--kernels",       "--history"};
     bool known = false;
     for (const char* name : kValued)
       known = known || flag == name;
@@ -197,6 +201,10 @@ int parse(int argc, char** argv, Options* o) {
     } else if (flag == "--kernels") {
       o->kernels = value;
       o->has_kernels = true;
+    } else if (flag == "--history") {
+      ok = parse_int(f, v, 1, models::layers::kMaxHistory, &o->history);
+      o->step.history = o->history;
+      o->epoch.history = o->history;
     }
     if (!ok) return 2;
   }
@@ -229,7 +237,8 @@ int run(int argc, char** argv) {
   report.openblas_env = openblas_env_note();
   report.timing = options.timing;
   report.cases = options.cases;
-  const std::vector<StepGemm> gemms = step_gemms(32, 4);
+  const std::vector<StepGemm> gemms = step_gemms(32, 4, options.history);
+  report.history = options.history;
   report.step_gflop = step_gflop(gemms);
   report.forward_gflop = forward_gflop(gemms);
   std::fprintf(stderr, "rlshape-bench: kernel path %s, cases %s\nrlshape-bench: kernel table %s\n",
@@ -260,11 +269,11 @@ int run(int argc, char** argv) {
   }
   if (ok && has_case(options.cases, "gemm")) {
     std::fprintf(stderr, "rlshape-bench: GEMMs\n");
-    ok = run_gemm_cases(options.timing, &pool, &report.gemm);
+    ok = run_gemm_cases(options.timing, options.history, &pool, &report.gemm);
   }
   if (ok && has_case(options.cases, "conv")) {
     std::fprintf(stderr, "rlshape-bench: convolution kernels\n");
-    ok = run_conv_cases(options.timing, &pool, &report.conv);
+    ok = run_conv_cases(options.timing, options.history, &pool, &report.conv);
   }
   if (ok && has_case(options.cases, "step")) {
     std::fprintf(stderr, "rlshape-bench: training step\n");
@@ -272,7 +281,7 @@ int run(int argc, char** argv) {
   }
   if (ok && has_case(options.cases, "inference")) {
     std::fprintf(stderr, "rlshape-bench: inference\n");
-    ok = run_inference_cases(options.timing, &pool, &report.inference);
+    ok = run_inference_cases(options.timing, options.history, &pool, &report.inference);
   }
   if (ok && has_case(options.cases, "epoch")) {
     std::fprintf(stderr, "rlshape-bench: epochs of the training loop\n");
@@ -292,7 +301,7 @@ int run(int argc, char** argv) {
     report.avx2_beside = ok;
     if (ok && has_case(options.cases, "inference")) {
       std::fprintf(stderr, "rlshape-bench: inference on avx2+fma\n");
-      ok = run_inference_cases(options.timing, &pool, &report.inference_avx2);
+      ok = run_inference_cases(options.timing, options.history, &pool, &report.inference_avx2);
     }
     if (ok && has_case(options.cases, "epoch")) {
       std::fprintf(stderr, "rlshape-bench: epochs on avx2+fma\n");

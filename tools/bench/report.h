@@ -27,6 +27,7 @@ struct BenchReport {
   std::string openblas_env;       // what became of OPENBLAS_CORETYPE/L2_SIZE (openblas_env.h)
   TimingOptions timing;
   std::string cases;
+  int history = 1;  // frames per state in the step, GEMM, conv, inference and epoch cases
 
   double fma_peak_gflops[2] = {kMissing, kMissing};
   double fma_peak_gflops_cpu = kMissing;  // one thread, over its CPU time

@@ -111,6 +111,7 @@ std::vector<Field> run_fields() {
       {"bench", [](R) { return as_text("rlshape-bench"); }, kJsonOnly},
       {"command", [](R r) { return as_text(r.command); }, kJsonOnly},
       {"cases", [](R r) { return as_text(r.cases); }, kJsonOnly},
+      {"history", [](R r) { return as_integer(r.history); }, kJsonOnly},
       {"kernel_path", [](R r) { return as_text(r.kernel_path); }, at(L::kTitle, 0)},
       {"kernel_table", nullptr, kJsonOnly, write_kernel_table},
       {nullptr, [](R r) { return as_text(r.kernel_table); }, at(L::kKernelTable, 0)},

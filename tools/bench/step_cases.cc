@@ -27,14 +27,17 @@ bool report(const char* what, const Status& status) {
 }
 
 // An agent in its own exactly-planned region, as rlshape-sim builds one, whose replay holds
-// `frames` distinct random frames chained into transitions (s' of one is s of the next).
+// `frames` distinct random frames chained into transitions (s' of one is s of the next). With a
+// history of K frames each state is the stack of its frame and the K - 1 before it.
 class BenchAgent {
  public:
-  Status create(bool shaping, int frames) {
+  Status create(bool shaping, int frames, int history) {
     frames_ = frames;
     config_.shaping = shaping;
+    config_.history = history;
     config_.replay.capacity = frames;
     config_.replay.frame_capacity = frames + 1;
+    config_.replay.stack_capacity = history > 1 ? frames + 1 : 0;
     // A static period no run reaches: the PyTorch peer never refreshes its target either, and a
     // 6.7 MB copy now and then would only add noise.
     config_.target_update = models::TargetUpdate::kStatic;
@@ -74,15 +77,16 @@ class BenchAgent {
       bool is_new = false;
       RLS_RETURN_IF_ERROR(replay.acquire_frame(frame.data(), &slots[i], &is_new));
     }
+    if (config_.history > 1) RLS_RETURN_IF_ERROR(stack_states(&slots));
     if (config_.shaping) RLS_RETURN_IF_ERROR(cache_potentials(slots));
     for (int i = 0; i + 1 < frames_; ++i) {
       const int32_t action = static_cast<int32_t>(rng.uniform_below(4));
       const float reward = static_cast<float>(static_cast<int>(rng.uniform_below(3)) - 1);
       replay.add(slots[i], action, reward, false, slots[i + 1]);
     }
-    // The transitions hold their frames now; drop the pins taken while storing them.
+    // The transitions hold their states now; drop the pins taken while storing them.
     for (uint32_t slot : slots)
-      replay.release_frame(slot);
+      replay.release_state(slot);
     return Status::Ok();
   }
 
@@ -96,7 +100,27 @@ class BenchAgent {
   }
 
  private:
-  // max_a P(frame), once per frame at insertion, as Agent::store_frame does (P is frozen).
+  // Frame slots to the stacks of one long episode: state i is frames i - K + 1 .. i, the first
+  // frame repeated before the start. The stacks pin their frames; the frames' own pins go.
+  Status stack_states(std::vector<uint32_t>* slots) {
+    models::Replay& replay = agent_->replay();
+    const int history = config_.history;
+    const std::vector<uint32_t> frames = *slots;
+    for (int i = 0; i < frames_; ++i) {
+      uint32_t stack[models::kMaxReplayHistory];
+      for (int c = 0; c < history; ++c) {
+        const int j = i - (history - 1 - c);
+        stack[c] = frames[static_cast<size_t>(j < 0 ? 0 : j)];
+      }
+      bool is_new = false;
+      RLS_RETURN_IF_ERROR(replay.acquire_stack(stack, &(*slots)[static_cast<size_t>(i)], &is_new));
+    }
+    for (uint32_t slot : frames)
+      replay.release_frame(slot);
+    return Status::Ok();
+  }
+
+  // max_a P(state), once per state at insertion, as the agent does (P is frozen).
   Status cache_potentials(const std::vector<uint32_t>& slots) {
     models::Network& p = agent_->p();
     models::Replay& replay = agent_->replay();
@@ -106,9 +130,10 @@ class BenchAgent {
     for (size_t first = 0; first < slots.size(); first += batch) {
       const int count =
           static_cast<int>(slots.size() - first < size_t{32} ? slots.size() - first : 32);
-      const uint8_t* frames[32];
+      const int history = config_.history;
+      const uint8_t* frames[32 * models::kMaxReplayHistory];
       for (int b = 0; b < count; ++b)
-        frames[b] = replay.frame(slots[first + b]);
+        replay.state_frames(slots[first + b], frames + b * history);
       RLS_RETURN_IF_ERROR(p.forward(frames, count, values.data(), potential_scratch_.data(),
                                     potential_scratch_bytes_));
       for (int b = 0; b < count; ++b) {
@@ -186,8 +211,9 @@ bool time_avx2_step(const TimingOptions& options, const StepOptions& step_option
   if (!report("avx2+fma path", avx2.status())) return false;
   // Planned under the path: its scratch sizes may differ.
   BenchAgent bench;
-  bool ok = report("agent", bench.create(false, step_options.replay_frames)) &&
-            report("replay fill", bench.fill(kSeed));
+  bool ok =
+      report("agent", bench.create(false, step_options.replay_frames, step_options.history)) &&
+      report("replay fill", bench.fill(kSeed));
   if (ok) {
     Status status;
     const Timing timing = time_median(
@@ -214,7 +240,8 @@ bool run_step_cases(const TimingOptions& options, const StepOptions& step_option
       // The runner before planning: the agent's scratch is sized for its workers.
       kernels::set_parallel_runner(t == 0 ? nullptr : pool);
       BenchAgent bench;
-      bool ok = report("agent", bench.create(shaping == 1, step_options.replay_frames)) &&
+      bool ok = report("agent", bench.create(shaping == 1, step_options.replay_frames,
+                                             step_options.history)) &&
                 report("replay fill", bench.fill(kSeed));
       if (ok) {
         Status status;
@@ -259,9 +286,9 @@ bool run_step_cases(const TimingOptions& options, const StepOptions& step_option
   return true;
 }
 
-bool run_inference_cases(const TimingOptions& options, ParallelRunner* pool,
+bool run_inference_cases(const TimingOptions& options, int history, ParallelRunner* pool,
                          InferenceResults* results) {
-  const models::NetworkConfig config{1, 4, false};
+  const models::NetworkConfig config{1, 4, false, history};
   std::vector<float> q[2] = {std::vector<float>(4), std::vector<float>(4)};
   for (int t = 0; t < 2; ++t) {
     kernels::set_parallel_runner(t == 0 ? nullptr : pool);
@@ -279,15 +306,18 @@ bool run_inference_cases(const TimingOptions& options, ParallelRunner* pool,
     if (ok) {
       Rng rng(kSeed, 1);
       network.initialise(rng);
-      std::vector<uint8_t> frame(kFrameBytes);
+      // K distinct frames: one input of the history.
+      std::vector<uint8_t> frame(static_cast<size_t>(kFrameBytes) * history);
       for (uint8_t& pixel : frame)
         pixel = static_cast<uint8_t>(rng.next_u32() >> 24);
-      const uint8_t* frames[1] = {frame.data()};
+      const uint8_t* frames[models::kMaxReplayHistory];
+      for (int c = 0; c < history; ++c)
+        frames[c] = frame.data() + static_cast<size_t>(c) * kFrameBytes;
       Status status;
       const Timing timing = time_median(
           options,
           [&] {
-            status = network.forward_one(frames[0], q[t].data(), scratch, scratch_bytes);
+            status = network.forward_one(frames, q[t].data(), scratch, scratch_bytes);
             return status.ok();
           },
           &ok);
@@ -301,7 +331,7 @@ bool run_inference_cases(const TimingOptions& options, ParallelRunner* pool,
   results->threads_identical = std::memcmp(q[0].data(), q[1].data(), 4 * sizeof(float)) == 0;
 
   // The same network as flat files, through InferenceNetwork (what a controller runs).
-  std::vector<float> parameters(models::Network::parameter_count(4));
+  std::vector<float> parameters(models::Network::parameter_count(4, 1));
   {
     Rng rng(kSeed, 1);
     Plan plan;

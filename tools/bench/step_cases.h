@@ -13,6 +13,7 @@ namespace rls::bench {
 struct StepOptions {
   int replay_frames = 1024;   // distinct random frames (and transitions) in the replay
   int determinism_steps = 3;  // steps compared between 1 and 2 threads; 0 skips the check
+  int history = 1;            // frames per state (--history K)
 };
 
 struct StepBreakdown {               // ms per call, one thread count
@@ -50,7 +51,7 @@ struct InferenceResults {
 
 bool run_step_cases(const TimingOptions& options, const StepOptions& step_options,
                     ParallelRunner* pool, StepResults* results);
-bool run_inference_cases(const TimingOptions& options, ParallelRunner* pool,
+bool run_inference_cases(const TimingOptions& options, int history, ParallelRunner* pool,
                          InferenceResults* results);
 
 }  // namespace rls::bench

@@ -11,6 +11,7 @@ add_library(rls_tools_common STATIC
   rlsw_writer.cc
   int8_calibration.cc
   task_calibration.cc
+  task_stacks.cc
   task.cc
 )
 target_link_libraries(rls_tools_common PUBLIC rls_models rls_env rls_kernels rls_runtime rls_host)

@@ -48,17 +48,20 @@ Status forward_w8a32(int layer, const LayerSpec& spec, const uint8_t* frame, con
                                    l.bias.data(), false, out);
 }
 
-// Q of one frame exactly as the int8 runtime computes it (models/inference_network.cc: int16
-// activations quantised per tensor, exact int32 sums), for the report.
-Status runtime_q(const CalibratedLayer* layers, int actions, const uint8_t* frame, float* q) {
+// Q of one input exactly as the int8 runtime computes it (models/inference_network.cc: int16
+// activations quantised per tensor, exact int32 sums, so conv1 in bands there or whole here gives
+// the same bits), for the report.
+Status runtime_q(const CalibratedLayer* layers, int actions, int history, const uint8_t* input,
+                 float* q) {
   constexpr int kWidest = models::layers::kWidestActivation;
-  std::vector<int16_t> x(static_cast<size_t>(kFrameBytes > kWidest ? kFrameBytes : kWidest));
+  const int in = models::layers::input_count(history);
+  std::vector<int16_t> x(static_cast<size_t>(in > kWidest ? in : kWidest));
   std::vector<float> y(static_cast<size_t>(kWidest));
   std::vector<uint64_t> scratch(1024);  // 8 KB: more than any layer's scratch query
-  kernels::s16_widen_u8(kFrameBytes, frame, x.data());
+  kernels::s16_widen_u8(in, input, x.data());
   float scale = 1.0f / 255.0f;
   for (int layer = 0; layer < models::kLayerCount; ++layer) {
-    const LayerSpec spec = layer_spec(layer, actions);
+    const LayerSpec spec = layer_spec(layer, actions, history);
     const CalibratedLayer& l = layers[layer];
     const bool last = layer == models::kLayerCount - 1;
     float* out = last ? q : y.data();
@@ -72,7 +75,7 @@ Status runtime_q(const CalibratedLayer* layers, int actions, const uint8_t* fram
           !last, out, scratch.data(), scratch.size() * sizeof(uint64_t)));
     }
     if (last) break;
-    const int next_k = layer_spec(layer + 1, actions).cols();
+    const int next_k = layer_spec(layer + 1, actions, history).cols();
     RLS_RETURN_IF_ERROR(kernels::s16_quantize_dynamic(static_cast<int>(spec.out_count()), y.data(),
                                                       kernels::s16_activation_max(next_k), x.data(),
                                                       &scale));
@@ -268,21 +271,28 @@ Status compensate_rows(int rows, int cols, const float* w, const std::vector<dou
 
 Status calibrate_int8(const float* parameters, int actions, const uint8_t* frames, int frame_count,
                       CalibratedInt8* out) {
-  if (parameters == nullptr || frames == nullptr || out == nullptr || frame_count < 1 ||
-      actions < 1) {
+  return calibrate_int8(parameters, actions, 1, frames, frame_count, out);
+}
+
+Status calibrate_int8(const float* parameters, int actions, int history, const uint8_t* inputs,
+                      int input_count, CalibratedInt8* out) {
+  if (parameters == nullptr || inputs == nullptr || out == nullptr || input_count < 1 ||
+      actions < 1 || history < 1 || history > models::layers::kMaxHistory) {
     return Status::Error(StatusCode::kInvalidArgument,
-                         "calibrate: %d frames and %d actions (both >= 1), non-null pointers",
-                         frame_count, actions);
+                         "calibrate: %d inputs and %d actions (both >= 1), history %d (1..%d), "
+                         "non-null pointers",
+                         input_count, actions, history, models::layers::kMaxHistory);
   }
-  const size_t count = static_cast<size_t>(frame_count);
-  // Each frame's input to the current layer in the three pipelines: f32, calibrated int8 and
+  const size_t count = static_cast<size_t>(input_count);
+  const size_t in_bytes = static_cast<size_t>(models::layers::input_count(history));
+  // Each input's input to the current layer in the three pipelines: f32, calibrated int8 and
   // plain int8 (carried along only to report what calibration gained).
   std::vector<std::vector<float>> f32_in(count), s8_in(count), plain_in(count);
   for (size_t f = 0; f < count; ++f) {
-    const uint8_t* frame = frames + f * kFrameBytes;
-    f32_in[f].resize(kFrameBytes);
-    for (int i = 0; i < kFrameBytes; ++i)
-      f32_in[f][static_cast<size_t>(i)] = frame[i] / 255.0f;
+    const uint8_t* frame = inputs + f * in_bytes;
+    f32_in[f].resize(in_bytes);
+    for (size_t i = 0; i < in_bytes; ++i)
+      f32_in[f][i] = frame[i] / 255.0f;
     s8_in[f] = f32_in[f];
   }
   std::vector<float> f32_out, s8_out, plain_out;
@@ -290,11 +300,11 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
   CalibratedLayer plains[models::kLayerCount];
   double max_plain = 0, max_calibrated = 0;
   for (int layer = 0; layer < models::kLayerCount; ++layer) {
-    const LayerSpec spec = layer_spec(layer, actions);
+    const LayerSpec spec = layer_spec(layer, actions, history);
     const int rows = spec.rows();
     const int cols = spec.cols();
-    const models::ParameterTensor wt = models::Network::tensor(actions, 2 * layer);
-    const models::ParameterTensor bt = models::Network::tensor(actions, 2 * layer + 1);
+    const models::ParameterTensor wt = models::Network::tensor(actions, history, 2 * layer);
+    const models::ParameterTensor bt = models::Network::tensor(actions, history, 2 * layer + 1);
     const float* w = parameters + wt.offset;
     const float* b = parameters + bt.offset;
     const size_t outs = spec.out_count();
@@ -331,7 +341,7 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
     s8_out.resize(outs);
     plain_out.resize(outs);
     for (size_t f = 0; f < count; ++f) {
-      const uint8_t* frame = frames + f * kFrameBytes;
+      const uint8_t* frame = inputs + f * in_bytes;
       RLS_RETURN_IF_ERROR(forward_f32(spec, f32_in[f].data(), w, b, f32_out.data()));
       RLS_RETURN_IF_ERROR(forward_w8a32(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
       for (size_t i = 0; i < outs; ++i)
@@ -344,7 +354,7 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
 
     // The next layer's inputs (after ReLU), or, after the last layer, the errors in Q.
     for (size_t f = 0; f < count; ++f) {
-      const uint8_t* frame = frames + f * kFrameBytes;
+      const uint8_t* frame = inputs + f * in_bytes;
       RLS_RETURN_IF_ERROR(forward_f32(spec, f32_in[f].data(), w, b, f32_out.data()));
       RLS_RETURN_IF_ERROR(forward_w8a32(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
       RLS_RETURN_IF_ERROR(
@@ -366,16 +376,17 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
   // The report: the runtime's own Q with both roundings against the f32 pipeline's.
   std::vector<float> q(static_cast<size_t>(actions));
   for (size_t f = 0; f < count; ++f) {
-    const uint8_t* frame = frames + f * kFrameBytes;
+    const uint8_t* frame = inputs + f * in_bytes;
     const float* want = f32_q.data() + f * static_cast<size_t>(actions);
-    RLS_RETURN_IF_ERROR(runtime_q(out->layers, actions, frame, q.data()));
+    RLS_RETURN_IF_ERROR(runtime_q(out->layers, actions, history, frame, q.data()));
     for (int a = 0; a < actions; ++a)
       max_calibrated = std::max(max_calibrated, std::fabs(double{q[a]} - want[a]));
-    RLS_RETURN_IF_ERROR(runtime_q(plains, actions, frame, q.data()));
+    RLS_RETURN_IF_ERROR(runtime_q(plains, actions, history, frame, q.data()));
     for (int a = 0; a < actions; ++a)
       max_plain = std::max(max_plain, std::fabs(double{q[a]} - want[a]));
   }
-  out->report.frames = frame_count;
+  out->history = history;
+  out->report.frames = input_count;
   out->report.max_q_error_plain = max_plain;
   out->report.max_q_error_calibrated = max_calibrated;
   return Status::Ok();

@@ -34,7 +34,7 @@ struct CalibratedLayer {
 };
 
 struct CalibrationReport {
-  int frames = 0;
+  int frames = 0;  // calibration inputs (stacks of `history` frames)
   // Over the calibration frames, the largest |Q_int8 - Q_f32| with plain rounding and after
   // calibration (the runtime's own int8 kernels compute both).
   double max_q_error_plain = 0;
@@ -43,11 +43,17 @@ struct CalibrationReport {
 
 struct CalibratedInt8 {
   CalibratedLayer layers[5];  // conv1, conv2, conv3, fc1, out
+  int history = 1;            // frames per input: conv1's input channels
   CalibrationReport report;
 };
 
-// `parameters` in rlshape's layout (models/network.h) for `actions` outputs; `frames` holds
-// frame_count observations of kFrameBytes each (the states the network will be asked about).
+// `parameters` in rlshape's layout (models/network.h) for `actions` outputs and `history` input
+// frames; `inputs` holds input_count inputs of layers::input_count(history) bytes each, the K
+// frames of one input interleaved as conv1 reads them (NHWC, C = K, oldest first): the stacks the
+// network will be asked about. At K = 1 an input is one observation.
+Status calibrate_int8(const float* parameters, int actions, int history, const uint8_t* inputs,
+                      int input_count, CalibratedInt8* out);
+// One frame per input (history 1).
 Status calibrate_int8(const float* parameters, int actions, const uint8_t* frames, int frame_count,
                       CalibratedInt8* out);
 

@@ -20,12 +20,16 @@ size_t align_up(size_t value, size_t alignment) {
 
 }  // namespace
 
-Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions,
+Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions, int history,
                           const RlswTensorInput* tensors, int count, std::vector<uint8_t>* out) {
   if (tensors == nullptr || out == nullptr || count < 1 ||
       count > static_cast<int>(kWeightMaxTensors)) {
     return Status::Error(StatusCode::kInvalidArgument, "export: %d tensors, allowed 1..%u", count,
                          kWeightMaxTensors);
+  }
+  if (history < 1 || history > static_cast<int>(kWeightMaxHistory)) {
+    return Status::Error(StatusCode::kInvalidArgument, "export: history %d not in 1..%u", history,
+                         kWeightMaxHistory);
   }
   const bool s8 = dtype == WeightDtype::kS8;
   const uint32_t n = static_cast<uint32_t>(count);
@@ -137,16 +141,23 @@ Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions,
   store_u32(p + kEntryBytes, kWeightEntryBytes);
   store_u64(p + kTotalBytes, total);
   store_u32(p + kDataOffset, static_cast<uint32_t>(data_offset));
+  // 0 for one frame: such a file is byte for byte what it was before the field existed.
+  store_u32(p + kHistory, history == 1 ? 0u : static_cast<uint32_t>(history));
   store_u32(p + kPayloadCrc, crc32(p + kWeightHeaderBytes, total - kWeightHeaderBytes));
   store_u32(p + kHeaderCrc, crc32(p, kHeaderCrc));
   return Status::Ok();
 }
 
+Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions,
+                          const RlswTensorInput* tensors, int count, std::vector<uint8_t>* out) {
+  return build_rlsw_tensors(arch, dtype, actions, 1, tensors, count, out);
+}
+
 namespace {
 
-// The DQN's table; with `calibrated`, int8 weights and biases come from it.
-Status build_dqn_rlsw(const float* parameters, int actions, WeightDtype dtype,
-                      const CalibratedInt8* calibrated, std::vector<uint8_t>* out) {
+static_assert(kWeightMaxHistory == models::layers::kMaxHistory, "the file holds any history");
+
+Status check_dqn_arguments(const float* parameters, int actions, int history, const void* out) {
   if (parameters == nullptr || out == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument, "export: null parameters or output");
   }
@@ -154,9 +165,20 @@ Status build_dqn_rlsw(const float* parameters, int actions, WeightDtype dtype,
     return Status::Error(StatusCode::kInvalidArgument, "export: actions %d not in 1..4096",
                          actions);
   }
+  if (history < 1 || history > models::layers::kMaxHistory) {
+    return Status::Error(StatusCode::kInvalidArgument, "export: history %d not in 1..%d", history,
+                         models::layers::kMaxHistory);
+  }
+  return Status::Ok();
+}
+
+// The DQN's table; with `calibrated`, int8 weights and biases come from it.
+Status build_dqn_rlsw(const float* parameters, int actions, int history, WeightDtype dtype,
+                      const CalibratedInt8* calibrated, std::vector<uint8_t>* out) {
+  RLS_RETURN_IF_ERROR(check_dqn_arguments(parameters, actions, history, out));
   RlswTensorInput tensors[models::kTensorCount];
   for (int i = 0; i < models::kTensorCount; ++i) {
-    const models::ParameterTensor t = models::Network::tensor(actions, i);
+    const models::ParameterTensor t = models::Network::tensor(actions, history, i);
     RlswTensorInput& in = tensors[i];
     in.name = t.name;
     in.rank = t.rank;
@@ -181,33 +203,45 @@ Status build_dqn_rlsw(const float* parameters, int actions, WeightDtype dtype,
       }
     }
   }
-  return build_rlsw_tensors(WeightArch::kNatureDqn84, dtype, actions, tensors, models::kTensorCount,
-                            out);
+  return build_rlsw_tensors(WeightArch::kNatureDqn84, dtype, actions, history, tensors,
+                            models::kTensorCount, out);
 }
 
 }  // namespace
 
+Status build_rlsw(const float* parameters, int actions, int history, WeightDtype dtype,
+                  std::vector<uint8_t>* out) {
+  return build_dqn_rlsw(parameters, actions, history, dtype, nullptr, out);
+}
+
 Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
                   std::vector<uint8_t>* out) {
-  return build_dqn_rlsw(parameters, actions, dtype, nullptr, out);
+  return build_dqn_rlsw(parameters, actions, 1, dtype, nullptr, out);
 }
 
 Status build_rlsw_calibrated(const float* parameters, int actions, const CalibratedInt8& calibrated,
                              std::vector<uint8_t>* out) {
-  return build_dqn_rlsw(parameters, actions, WeightDtype::kS8, &calibrated, out);
+  return build_dqn_rlsw(parameters, actions, calibrated.history, WeightDtype::kS8, &calibrated,
+                        out);
 }
 
 Status build_safetensors(const float* parameters, int actions,
                          const std::vector<std::pair<std::string, std::string>>& metadata,
                          std::vector<uint8_t>* out) {
-  if (parameters == nullptr || out == nullptr || actions < 1 || actions > 4096) {
+  return build_safetensors(parameters, actions, 1, metadata, out);
+}
+
+Status build_safetensors(const float* parameters, int actions, int history,
+                         const std::vector<std::pair<std::string, std::string>>& metadata,
+                         std::vector<uint8_t>* out) {
+  if (!check_dqn_arguments(parameters, actions, history, out).ok()) {
     return Status::Error(StatusCode::kInvalidArgument, "export: bad safetensors arguments");
   }
   // Data in PyTorch's layouts, tensor after tensor.
   std::vector<float> data;
   std::string header = "{";
   for (int i = 0; i < models::kTensorCount; ++i) {
-    const models::ParameterTensor t = models::Network::tensor(actions, i);
+    const models::ParameterTensor t = models::Network::tensor(actions, history, i);
     const float* src = parameters + t.offset;
     const size_t begin = data.size();
     std::vector<int64_t> shape(t.shape, t.shape + t.rank);

@@ -27,19 +27,31 @@ struct RlswTensorInput {
 };
 
 // Any table (tests build small files with it); build_rlsw is this with the DQN's table.
+// `history` (1..kWeightMaxHistory) goes into the header, as 0 for 1 (docs/FORMAT.md); the
+// overload without it writes 1.
+Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions, int history,
+                          const RlswTensorInput* tensors, int count, std::vector<uint8_t>* out);
 Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions,
                           const RlswTensorInput* tensors, int count, std::vector<uint8_t>* out);
 
-// rlsw, f32 or int8 (weights quantised per output channel, biases f32).
+// rlsw, f32 or int8 (weights quantised per output channel, biases f32), of a network of
+// `history` input frames (models/network.h's layout for that history); without it, one frame.
+Status build_rlsw(const float* parameters, int actions, int history, WeightDtype dtype,
+                  std::vector<uint8_t>* out);
 Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
                   std::vector<uint8_t>* out);
 
-// int8 rlsw from calibrated integers, scales and biases (tools/common/int8_calibration.h).
+// int8 rlsw from calibrated integers, scales and biases (tools/common/int8_calibration.h), of the
+// history they were calibrated for.
 Status build_rlsw_calibrated(const float* parameters, int actions, const CalibratedInt8& calibrated,
                              std::vector<uint8_t>* out);
 
-// safetensors with PyTorch's names and layouts: conv weights OIHW, fc1.weight's columns in C,H,W
-// order, "F32" little-endian. `metadata` pairs go into "__metadata__".
+// safetensors with PyTorch's names and layouts: conv weights OIHW (conv1.weight [32][K][8][8]),
+// fc1.weight's columns in C,H,W order, "F32" little-endian. `metadata` pairs go into
+// "__metadata__"; the caller adds the history there (the exporter does for K > 1).
+Status build_safetensors(const float* parameters, int actions, int history,
+                         const std::vector<std::pair<std::string, std::string>>& metadata,
+                         std::vector<uint8_t>* out);
 Status build_safetensors(const float* parameters, int actions,
                          const std::vector<std::pair<std::string, std::string>>& metadata,
                          std::vector<uint8_t>* out);

@@ -73,6 +73,9 @@ Status load_run(const std::string& run_dir, LoadedRun* out) {
   }
   out->task = options.task;
   out->actions = options.agent.actions;
+  // The agent was bound with the run's history (read_run_options reads --history from the args),
+  // so its networks' parameters are already in that layout.
+  out->history = options.agent.history;
   const models::Network& q = agent->q();
   out->q.assign(q.parameters(), q.parameters() + q.parameter_count());
   out->has_potential = models::uses_potential(options.agent) && agent->potential_trained();

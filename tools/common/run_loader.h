@@ -25,8 +25,9 @@ Status read_saved_options(const std::string& run_dir, const std::string& command
 struct LoadedRun {
   sim::TaskChoice task;  // the task the run trained on
   int actions = 0;
+  int history = 1;             // frames per input (the run's --history; absent in its args: 1)
   bool has_potential = false;  // P exists (shaping or init-q-from-p) and was trained
-  std::vector<float> q;        // Q's parameters (rlshape's layout)
+  std::vector<float> q;        // Q's parameters (rlshape's layout for `history`)
   std::vector<float> p;        // P's, empty unless has_potential
   std::vector<std::pair<std::string, std::string>> args;  // the run's flags
 };

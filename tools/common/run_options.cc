@@ -34,6 +34,10 @@ std::vector<FlagSpec> run_flag_specs(bool with_output_flags) {
       {"init-q-from-p", "on|off", "start Q from P's weights, as the reference code does (off)"},
       {"demo-episodes", "N", "teacher episodes for P (default 5)"},
       {"p-epochs", "N", "training epochs of P (default 50)"},
+      {"history", "K",
+       "frames the agent sees, the last K stacked as conv1's channels, oldest first; an "
+       "episode's first frame fills the history at its start (1..8; default 1, the paper's "
+       "single frame; the Nature DQN's is 4)"},
   };
   specs.insert(specs.end(), run_specs.begin(), run_specs.end());
   if (with_output_flags) {
@@ -81,6 +85,18 @@ std::string target_update_text(const models::AgentConfig& agent) {
     return "static(" + std::to_string(agent.target_period) + ")";
   }
   return std::string("adaptive(") + models::adaptive_rule_name(agent.adaptive_rule) + ")";
+}
+
+int32_t stack_capacity(const models::AgentConfig& agent, int32_t states) {
+  // A history of K frames is a walk of K states, each the one before it after one of the actions
+  // or (before an episode's start) the same: at most states * (actions + 1)^(K - 1) distinct
+  // stacks. The replay never holds more than two a transition and the agent's own.
+  const int64_t held = 2 * agent.replay.capacity + 1;
+  const int64_t limit = held < (int64_t{1} << 28) ? held : (int64_t{1} << 28);
+  int64_t stacks = states;
+  for (int k = 1; k < agent.history && stacks < limit; ++k)
+    stacks *= agent.actions + 1;
+  return static_cast<int32_t>(stacks < limit ? stacks : limit);
 }
 
 namespace {
@@ -207,11 +223,15 @@ bool read_run_options(const Flags& flags, RunOptions* options) {
   if (!flags.integer("p-epochs", 1, 100000, 50, &value)) return false;
   a.potential.epochs = static_cast<int>(value);
 
+  if (!flags.integer("history", 1, models::layers::kMaxHistory, 1, &value)) return false;
+  a.history = static_cast<int>(value);
+
   // One frame slot per distinct state of the task holds every image it can show.
   Task task;
   if (!task.create(o.task).ok()) return flags.error("task", "cannot be made from these flags");
   a.replay.frame_capacity = task.state_count();
   a.actions = task.action_count();
+  a.replay.stack_capacity = a.history > 1 ? stack_capacity(a, task.state_count()) : 0;
   a.max_demonstrations = 0;
   if (!read_demo_options(flags, o)) return false;
   if (!o.demos.empty()) {

@@ -47,6 +47,9 @@ bool read_run_options(const Flags& flags, RunOptions* options);
 // loads only into a run whose fields match. Shared by train and by everything that reads a run.
 std::vector<models::CheckpointField> checkpoint_task_fields(const RunOptions& options);
 
+// The replay's stack slots for `agent`'s history on a task of `states` distinct states.
+int32_t stack_capacity(const models::AgentConfig& agent, int32_t states);
+
 // "adaptive(sum)" or "static(500)".
 std::string target_update_text(const models::AgentConfig& agent);
 

@@ -343,18 +343,32 @@ int Task::teacher_action() const {
 }
 
 Status Task::collect_demonstrations(int32_t episodes, uint8_t* frames, int32_t* actions,
-                                    int32_t capacity, int32_t* count) {
+                                    uint8_t* episode_starts, int32_t capacity, int32_t* count) {
+  Status status;
   switch (choice_.kind) {
     case TaskKind::kGrid:
-      return rls::collect_demonstrations(grid_, episodes, frames, actions, capacity, count);
+      status = rls::collect_demonstrations(grid_, episodes, frames, actions, capacity, count);
+      break;
     case TaskKind::kMaze:
-      return collect_maze_demonstrations(maze_, maze_teacher_, episodes, frames, actions, capacity,
-                                         count);
+      status = collect_maze_demonstrations(maze_, maze_teacher_, episodes, frames, actions,
+                                           capacity, count);
+      break;
     case TaskKind::kFirstPerson:
+      status = record_teacher_episodes(first_person_, first_person_teacher_, episodes, frames,
+                                       actions, capacity, count);
       break;
   }
-  return record_teacher_episodes(first_person_, first_person_teacher_, episodes, frames, actions,
-                                 capacity, count);
+  if (!status.ok() || episode_starts == nullptr) return status;
+  // The teacher is deterministic from the start: every episode is its route.
+  const int32_t route = route_length();
+  if (route < 1 || *count != episodes * route) {
+    return Status::Error(StatusCode::kFailedPrecondition,
+                         "demonstrations: %d pairs are not %d episodes of the %d-step route",
+                         *count, episodes, route);
+  }
+  for (int32_t i = 0; i < *count; ++i)
+    episode_starts[i] = i % route == 0 ? 1 : 0;
+  return Status::Ok();
 }
 
 Status teacher_route_length(const TaskChoice& choice, int32_t* length) {

@@ -93,9 +93,10 @@ class Task {
   // The teacher's action in the current state (kTeacherAtGoal at the goal).
   int teacher_action() const;
   // `episodes` teacher episodes from the start as (frame, action) pairs; see
-  // env/teacher_policy.h. Needs bind().
+  // env/teacher_policy.h. episode_starts (optional, `capacity` bytes) gets 1 at each episode's
+  // first pair and 0 elsewhere. Needs bind().
   Status collect_demonstrations(int32_t episodes, uint8_t* frames, int32_t* actions,
-                                int32_t capacity, int32_t* count);
+                                uint8_t* episode_starts, int32_t capacity, int32_t* count);
 
   const TaskChoice& choice() const { return choice_; }
   const GridNav& grid() const { return grid_; }

@@ -18,7 +18,7 @@
 #include "tools/common/kernel_choice.h"
 #include "tools/common/rlsw_writer.h"
 #include "tools/common/run_loader.h"
-#include "tools/common/task_calibration.h"
+#include "tools/common/task_stacks.h"
 
 namespace rls::exporter {
 namespace {
@@ -99,15 +99,20 @@ int inspect_main(int argc, char** argv, bool verify_only) {
   if (!status.ok()) return fail(command, std::string(argv[1]) + ": " + status.message(), 1);
   const WeightHeader& h = file.header();
   if (verify_only) {
-    std::printf("%s: ok (rlsw v%u, %s, %u actions, %u tensors, %llu B, CRC %08x)\n", argv[1],
-                h.version, weight_dtype_name(h.dtype), h.actions, h.tensor_count,
+    // One-frame files say what they always said; K > 1 names the history.
+    const std::string history =
+        h.history > 1 ? ", " + std::to_string(h.history) + " frames of history" : "";
+    std::printf("%s: ok (rlsw v%u, %s, %u actions%s, %u tensors, %llu B, CRC %08x)\n", argv[1],
+                h.version, weight_dtype_name(h.dtype), h.actions, history.c_str(), h.tensor_count,
                 static_cast<unsigned long long>(h.total_bytes), h.payload_crc);
     return 0;
   }
   std::printf("file          %s\n", argv[1]);
   std::printf("format        rlsw version %u, header %u B, table entries %u B\n", h.version,
               h.header_bytes, h.entry_bytes);
-  std::printf("architecture  %u (nature-dqn-84x84x1)\n", static_cast<unsigned>(h.arch));
+  std::printf("architecture  %u (nature-dqn-84x84x%u)\n", static_cast<unsigned>(h.arch), h.history);
+  std::printf("history       %u frame%s (conv1's input channels, oldest first)\n", h.history,
+              h.history == 1 ? "" : "s");
   std::printf("dtype         %s\n", weight_dtype_name(h.dtype));
   std::printf("actions       %u\n", h.actions);
   std::printf("tensors       %u, data from byte %u\n", h.tensor_count, h.data_offset);
@@ -203,8 +208,10 @@ sim::Flags export_flags(const char* command) {
                          "int8: rounding calibrated on the run's task states (default) or plain "
                          "round-to-nearest"},
                         {"calibration-states", "N",
-                         "int8 calibrated: N evenly spaced states of the grid (default all, at "
-                         "most 1,024)"},
+                         "int8 calibrated: N evenly spaced states of the task (default all, at "
+                         "most 1,024); for a run with --history K > 1, whose inputs are stacks "
+                         "of K frames, the stacks of the teacher's route and of a random walk "
+                         "of N steps (default the state count, at most 1,024)"},
                         {"out", "FILE", "file to write (atomically)"},
                         {"emit-c", "SRC", "also write a C/C++ (or .S) source of the file"},
                         {"symbol", "NAME", "array name for --emit-c (default rls_weights)"},
@@ -284,28 +291,29 @@ int read_request(const char* command, int argc, char** argv, ExportRequest* r) {
   return check_options(command, flags, r);
 }
 
-// An rlsw file: f32, int8 rounded to nearest, or int8 calibrated on the run's task states (with
-// a note of how close it stays to f32 there).
+// An rlsw file: f32, int8 rounded to nearest, or int8 calibrated on the run's task states (at
+// K > 1 on the stacks of walks, tools/common/task_stacks.h), with a note of how close it stays to
+// f32 there. Every one of the run's history.
 Status build_rlsw_bytes(const ExportRequest& r, const LoadedRun& run,
                         const std::vector<float>& parameters, std::vector<uint8_t>* bytes,
                         std::string* calibration_note) {
   Status status;
   if (r.dtype == "int8" && r.rounding == "calibrated") {
     CalibrationReport report;
-    int states = 0;
-    int total = 0;
-    status = build_rlsw_calibrated_on_task(parameters.data(), run.actions, run.task,
-                                           r.calibration_states, bytes, &report, &states, &total);
+    std::string inputs;
+    status =
+        build_rlsw_calibrated_for_history(parameters.data(), run.actions, run.history, run.task,
+                                          r.calibration_states, bytes, &report, &inputs);
     if (status.ok()) {
-      char note[160];
+      char note[256];
       std::snprintf(note, sizeof(note),
-                    "; calibrated on %d of %d states, max |Q_int8 - Q_f32| on them %.5f "
-                    "(nearest rounding %.5f)",
-                    states, total, report.max_q_error_calibrated, report.max_q_error_plain);
+                    "; calibrated on %s, max |Q_int8 - Q_f32| on them %.5f (nearest rounding "
+                    "%.5f)",
+                    inputs.c_str(), report.max_q_error_calibrated, report.max_q_error_plain);
       *calibration_note = note;
     }
   } else {
-    status = build_rlsw(parameters.data(), run.actions,
+    status = build_rlsw(parameters.data(), run.actions, run.history,
                         r.dtype == "int8" ? WeightDtype::kS8 : WeightDtype::kF32, bytes);
   }
   // Never ship a file the loader would refuse.
@@ -326,8 +334,10 @@ Status build_safetensors_bytes(const ExportRequest& r, const LoadedRun& run,
     metadata.emplace_back("map", run.task.map_source);
     metadata.emplace_back("map_crc32", crc32_text(run.task.map_crc32).text);
   }
+  // Only beyond one frame, so a one-frame run's file keeps its bytes; absent means 1.
+  if (run.history > 1) metadata.emplace_back("history", std::to_string(run.history));
   metadata.emplace_back("producer", "rlshape-export");
-  return build_safetensors(parameters.data(), run.actions, metadata, bytes);
+  return build_safetensors(parameters.data(), run.actions, run.history, metadata, bytes);
 }
 
 // The file, then the source of --emit-c.

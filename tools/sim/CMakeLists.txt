@@ -6,6 +6,8 @@ add_executable(rlshape-sim
   image_io.cc
   grid_sheet.cc
   first_person_sheet.cc
+  history_aliasing.cc
+  aliasing_command.cc
   maze_command.cc
   render_command.cc
   train_command.cc

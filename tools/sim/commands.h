@@ -12,5 +12,6 @@ int eval_main(int argc, char** argv);
 int demo_main(int argc, char** argv);
 int record_main(int argc, char** argv);
 int maze_main(int argc, char** argv);
+int aliasing_main(int argc, char** argv);
 
 }  // namespace rls::sim

@@ -20,6 +20,13 @@ bool check_run_demos(const char* command, const Flags& flags, RunOptions& option
                  status.message());
     return false;
   }
+  if (options.agent.history > 1 && !demos->has_episodes) {
+    std::fprintf(stderr,
+                 "%s: %s--demos %s: no %s, and a history of %d frames is built from each "
+                 "episode's frames (rlshape-sim record writes it)\n",
+                 command, resume, given.c_str(), kDemoEpisodesFile, options.agent.history);
+    return false;
+  }
   const char* changed = options.resume ? "the run was started with" : "--demos-pairs says";
   if (demos->pairs != options.demo_pairs) {
     std::fprintf(stderr, "%s: %s--demos %s: %s holds %s pairs, %s %s\n", command, resume,

@@ -2,6 +2,10 @@
 // int8), run by the same InferenceNetwork the firmware uses, weights read in place. --dump-q
 // prints Q for every state as CSV; --reference FILE runs a second file over every state and
 // reports how often the greedy actions agree and the largest |Q difference| (int8 against f32).
+// A file of K > 1 frames of history has no Q for a state alone: the test session runs through the
+// network's own history, and --dump-q and --reference go over the stacks of two walks instead
+// (the teacher's route and a seeded random walk, tools/common/task_stacks.h).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +20,7 @@
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/task.h"
+#include "tools/common/task_stacks.h"
 #include "tools/sim/commands.h"
 
 namespace rls::sim {
@@ -24,7 +29,7 @@ namespace {
 constexpr const char* kCommand = "rlshape-sim eval";
 constexpr const char* kUsage =
     "rlshape-sim eval --weights FILE [--task grid|maze|first-person] [--grid N | --map FILE|NAME] "
-    "[--test-steps S] [--dump-q] [--reference FILE]";
+    "[--test-steps S] [--dump-q] [--reference FILE] [--walk-steps N]";
 
 // One weight file, validated, with its network bound to its own arena of exactly the planned size.
 struct LoadedNet {
@@ -71,7 +76,8 @@ struct EvalOptions {
   std::string weights;
   bool has_reference = false;
   std::string reference;
-  bool dump = false;  // --dump-q: stdout is the CSV alone, the report goes to stderr
+  bool dump = false;       // --dump-q: stdout is the CSV alone, the report goes to stderr
+  int64_t walk_steps = 0;  // K > 1: the random walk's steps (0: the task's state count, <= 1,024)
 };
 
 // The task and the networks, ready to run.
@@ -94,6 +100,9 @@ std::vector<FlagSpec> eval_flag_specs() {
        "print state,q0,q1,... for every state (CSV on stdout; the state is the cell number, or "
        "the first-person state id 1 + 4 * (cell - 1) + heading)"},
       {"reference", "FILE", "compare with another file over every state"},
+      {"walk-steps", "N",
+       "files of K > 1 frames: steps of the random walk whose stacks --dump-q and --reference go "
+       "over after the teacher's route (default the task's state count, at most 1,024)"},
   };
   specs.insert(specs.end(), own.begin(), own.end());
   return specs;
@@ -107,7 +116,12 @@ bool parse_eval(int argc, char** argv, EvalOptions* options, int* code) {
   if (flags.help_requested()) {
     flags.print_help(stdout, kUsage,
                      "Runs a greedy test session from the start with an exported Q, as a robot "
-                     "controller would (weights in place, batch 1).");
+                     "controller would (weights in place, batch 1). A file of K > 1 frames of "
+                     "history (rlshape-sim train --history K) sees the last K frames: the test "
+                     "session feeds it one frame a step and the network keeps the rest (an "
+                     "episode's first frame fills all K); a state alone is then no input, so "
+                     "--dump-q and --reference go over the stacks of the teacher's route and of a "
+                     "seeded random walk of --walk-steps steps instead of every state.");
     *code = 0;
     return false;
   }
@@ -121,6 +135,7 @@ bool parse_eval(int argc, char** argv, EvalOptions* options, int* code) {
   options->has_reference = flags.has("reference");
   options->reference = flags.text("reference", "");
   options->dump = flags.has("dump-q");
+  if (!flags.integer("walk-steps", 1, 1000000, 0, &options->walk_steps)) return false;
   return true;
 }
 
@@ -156,6 +171,12 @@ int prepare_eval(const EvalOptions& options, EvalSetup* setup) {
                  setup->reference->net.actions(), actions);
     return 1;
   }
+  if (setup->reference->net.history() != setup->net->net.history()) {
+    std::fprintf(stderr,
+                 "%s: --reference has history %d, --weights history %d (frames per input)\n",
+                 kCommand, setup->reference->net.history(), setup->net->net.history());
+    return 1;
+  }
   return 0;
 }
 
@@ -173,7 +194,8 @@ int run_test_session(const EvalOptions& options, const EvalSetup& setup, std::FI
   Status status;
   while (steps < options.test_steps && !success) {
     env.observe(frame.data());
-    status = net.forward(frame.data(), q.data());
+    // The episode starts here: at K > 1 the first frame fills the network's history.
+    status = net.forward(frame.data(), steps == 0, q.data());
     if (!status.ok()) break;
     const StepResult result = env.step(models::InferenceNetwork::greedy(q.data(), actions));
     ++steps;
@@ -183,12 +205,15 @@ int run_test_session(const EvalOptions& options, const EvalSetup& setup, std::FI
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 1;
   }
+  const std::string history =
+      net.history() > 1 ? ", " + std::to_string(net.history()) + " frames of history" : "";
   std::fprintf(report,
-               "%s: %s (%s, %d actions) on %s: test session %s in %lld steps (shortest %d); "
+               "%s: %s (%s, %d actions%s) on %s: test session %s in %lld steps (shortest %d); "
                "arena %s B\n",
                kCommand, options.weights.c_str(), weight_dtype_name(net.dtype()), actions,
-               setup.where.c_str(), success ? "success" : "fail", static_cast<long long>(steps),
-               setup.shortest, grouped(setup.net->plan.total_bytes()).text);
+               history.c_str(), setup.where.c_str(), success ? "success" : "fail",
+               static_cast<long long>(steps), setup.shortest,
+               grouped(setup.net->plan.total_bytes()).text);
   return 0;
 }
 
@@ -258,6 +283,69 @@ int compare_states(const EvalOptions& options, const EvalSetup& setup, std::FILE
   return 0;
 }
 
+// K > 1: the stacks of the teacher's route and of a random walk, fed one frame a step through each
+// network's own history (what a controller does), as CSV (--dump-q: walk,step,state,start,q...)
+// and against the reference's. Returns 0 or 1 after the error.
+int compare_walks(const EvalOptions& options, const EvalSetup& setup, std::FILE* report) {
+  const int actions = setup.net->net.actions();
+  LoadedNet* reference = setup.reference.get();
+  int64_t steps = options.walk_steps;
+  if (steps == 0) steps = std::min<int64_t>(setup.task->state_count(), 1024);
+  exporter::TaskWalk walk;
+  Status status = exporter::walk_task_choice(options.choice, static_cast<int>(steps),
+                                             exporter::kRandomWalkSeed, &walk);
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
+    return 1;
+  }
+  if (options.dump) print_q_header("walk,step,state,start", actions);
+  std::vector<float> q(static_cast<size_t>(actions));
+  std::vector<float> q_ref(static_cast<size_t>(actions));
+  int64_t agree[2] = {0, 0};
+  double max_diff = 0;
+  for (int s = 0; s < walk.steps(); ++s) {
+    const uint8_t* frame = walk.frames.data() + static_cast<size_t>(s) * kFrameBytes;
+    const bool start = walk.episode_start[static_cast<size_t>(s)] != 0;
+    status = setup.net->net.forward(frame, start, q.data());
+    if (status.ok() && reference) status = reference->net.forward(frame, start, q_ref.data());
+    if (!status.ok()) {
+      std::fprintf(stderr, "%s: walk step %d: %s\n", kCommand, s, status.message());
+      return 1;
+    }
+    const bool route = s < walk.route_steps;
+    if (options.dump) {
+      std::printf("%s,%d,%lld,%d", route ? "route" : "random", route ? s : s - walk.route_steps,
+                  static_cast<long long>(walk.states[static_cast<size_t>(s)]), start ? 1 : 0);
+      for (float value : q)
+        std::printf(",%.9g", static_cast<double>(value));
+      std::printf("\n");
+    }
+    if (!reference) continue;
+    agree[route ? 0 : 1] += models::InferenceNetwork::greedy(q.data(), actions) ==
+                            models::InferenceNetwork::greedy(q_ref.data(), actions);
+    for (int a = 0; a < actions; ++a) {
+      const double d = std::fabs(static_cast<double>(q[static_cast<size_t>(a)]) -
+                                 static_cast<double>(q_ref[static_cast<size_t>(a)]));
+      max_diff = d > max_diff ? d : max_diff;
+    }
+  }
+  if (reference) {
+    const int64_t total = walk.steps();
+    std::fprintf(report,
+                 "%s: against %s (%s): greedy action agrees on %lld of %lld stacks of %d frames "
+                 "(%.2f%%: the teacher's route %lld of %d, a random walk %lld of %lld), max |dQ| "
+                 "%.6g\n",
+                 kCommand, options.reference.c_str(), weight_dtype_name(reference->net.dtype()),
+                 static_cast<long long>(agree[0] + agree[1]), static_cast<long long>(total),
+                 setup.net->net.history(),
+                 100.0 * static_cast<double>(agree[0] + agree[1]) / static_cast<double>(total),
+                 static_cast<long long>(agree[0]), walk.route_steps,
+                 static_cast<long long>(agree[1]), static_cast<long long>(total - walk.route_steps),
+                 max_diff);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int eval_main(int argc, char** argv) {
@@ -270,6 +358,7 @@ int eval_main(int argc, char** argv) {
   std::FILE* report = options.dump ? stderr : stdout;
   code = run_test_session(options, setup, report);
   if (code != 0 || !(options.dump || options.has_reference)) return code;
+  if (setup.net->net.history() > 1) return compare_walks(options, setup, report);
   return compare_states(options, setup, report);
 }
 

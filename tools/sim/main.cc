@@ -16,7 +16,7 @@ const Command kCommands[] = {
     {"train", rls::sim::train_main,
      "train a DQN agent (with or without shaping) on the grid, a maze or a first-person maze"},
     {"record", rls::sim::record_main,
-     "write the teacher's demonstrations as NumPy files (frames.npy, actions.npy)"},
+     "write the teacher's demonstrations as NumPy files (frames, actions, episode starts)"},
     {"plan", rls::sim::plan_main, "print the memory plan of a training run without running it"},
     {"experiment", rls::sim::experiment_main,
      "run every curve of a paper figure over seeds, then the CSV and the SVG plot"},
@@ -24,6 +24,8 @@ const Command kCommands[] = {
     {"render", rls::sim::render_main,
      "write a state's 84x84 image, or a sheet of every state (grid, first-person)"},
     {"maze", rls::sim::maze_main, "write a generated perfect maze as a map file for --map"},
+    {"aliasing", rls::sim::aliasing_main,
+     "how far a history of K frames tells the task's states apart (plain walls)"},
 };
 
 void print_usage(std::FILE* out) {

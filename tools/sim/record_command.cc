@@ -1,6 +1,7 @@
 // rlshape-sim record: the teacher's demonstrations written as a demonstration folder
-// (frames.npy, actions.npy), the format `train --demos` reads and np.load opens. Recorded from
-// the same episodes train collects itself, so a run from the folder is the teacher's run.
+// (frames.npy, actions.npy, episode_starts.npy), the format `train --demos` reads and np.load
+// opens. Recorded from the same episodes train collects itself, so a run from the folder is the
+// teacher's run.
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -24,8 +25,8 @@ int record_main(int argc, char** argv) {
   std::vector<FlagSpec> specs = task_flag_specs();
   specs.push_back({"episodes", "E", "teacher episodes from the start (1..1000; default 5)"});
   specs.push_back({"out", "DIR",
-                   "folder for frames.npy and actions.npy (required; existing files are not "
-                   "replaced)"});
+                   "folder for frames.npy, actions.npy and episode_starts.npy (required; "
+                   "existing files are not replaced)"});
   Flags flags(kCommand, specs);
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
@@ -33,7 +34,8 @@ int record_main(int argc, char** argv) {
                      "rlshape-sim record [--task grid|maze|first-person] [--grid N | --map "
                      "FILE|NAME] [--episodes E] --out DIR",
                      "Writes the teacher's demonstrations as NumPy files: frames.npy (uint8, "
-                     "n x 84 x 84) and actions.npy (int32, n), n = E * the teacher's route "
+                     "n x 84 x 84), actions.npy (int32, n) and episode_starts.npy (int32, E: "
+                     "each episode's first pair, k * the route), n = E * the teacher's route "
                      "(2N - 3 on the grid).");
     std::printf("\n%s", builtin_map_help().c_str());
     return 0;
@@ -48,7 +50,7 @@ int record_main(int argc, char** argv) {
     return 2;
   }
   const std::string out = flags.text("out", "");
-  for (const char* name : {kDemoFramesFile, kDemoActionsFile}) {
+  for (const char* name : {kDemoFramesFile, kDemoActionsFile, kDemoEpisodesFile}) {
     if (path_exists(out + "/" + name)) {
       std::fprintf(stderr, "%s: --out %s already holds %s; not replacing it\n", kCommand,
                    out.c_str(), name);
@@ -80,22 +82,29 @@ int record_main(int argc, char** argv) {
   }
   std::vector<uint8_t> frames(static_cast<size_t>(pairs) * kFrameBytes);
   std::vector<int32_t> actions(static_cast<size_t>(pairs));
+  // Every episode is the teacher's whole route from the start, so episode k begins at pair
+  // k * route (the task refuses a count off that grid rather than write wrong boundaries).
+  std::vector<uint8_t> starts(static_cast<size_t>(pairs));
   int32_t count = 0;
-  status = task->collect_demonstrations(static_cast<int32_t>(episodes), frames.data(),
-                                        actions.data(), static_cast<int32_t>(pairs), &count);
+  status =
+      task->collect_demonstrations(static_cast<int32_t>(episodes), frames.data(), actions.data(),
+                                   starts.data(), static_cast<int32_t>(pairs), &count);
   std::string error;
   if (status.ok() && !make_directories(out, &error)) {
     std::fprintf(stderr, "%s: --out %s\n", kCommand, error.c_str());
     return 1;
   }
-  if (status.ok()) status = write_demo_folder(out.c_str(), frames.data(), actions.data(), count);
+  if (status.ok()) {
+    status = write_demo_folder(out.c_str(), frames.data(), actions.data(), count, starts.data());
+  }
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 1;
   }
-  std::printf("%s: %d pairs (%lld episodes of %d steps on the %s) in %s/%s and %s\n", kCommand,
+  std::printf("%s: %d pairs (%lld episodes of %d steps on the %s) in %s/%s, %s and %s\n", kCommand,
               count, static_cast<long long>(episodes), task->route_length(),
-              task_description(choice).c_str(), out.c_str(), kDemoFramesFile, kDemoActionsFile);
+              task_description(choice).c_str(), out.c_str(), kDemoFramesFile, kDemoActionsFile,
+              kDemoEpisodesFile);
   return 0;
 }
 

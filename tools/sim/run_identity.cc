@@ -57,6 +57,8 @@ std::string run_identity(const RunOptions& o) {
     id << "npy:" << o.demo_pairs << ':' << o.demo_frames_crc32 << ',' << o.demo_actions_crc32;
   }
   id << " p_epochs=" << a.potential.epochs;
+  // Only a history above one frame is named, so one-frame runs made before it existed are found.
+  if (a.history > 1) id << " history=" << a.history;
   return id.str();
 }
 

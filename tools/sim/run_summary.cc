@@ -86,7 +86,8 @@ bool write_summary(const std::string& path, const RunRecord& run) {
     }
     json << "  \"map_size\": [" << o.task.map.width << ", " << o.task.map.height << "],\n";
   }
-  json << "  \"shaping\": " << (a.shaping ? "true" : "false") << ",\n"
+  json << "  \"history\": " << a.history << ",\n"
+       << "  \"shaping\": " << (a.shaping ? "true" : "false") << ",\n"
        << "  \"target_update\": \"" << target_update_text(a) << "\",\n"
        << "  \"adaptive_rule\": \"" << models::adaptive_rule_name(a.adaptive_rule) << "\",\n"
        << "  \"adaptive_threshold\": " << real_text(a.adaptive_threshold) << ",\n"

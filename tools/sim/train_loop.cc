@@ -120,13 +120,18 @@ int train_potential(const CommandLine& line, const DemoFolder& demos, Machine& m
   models::Agent& agent = *m.agent;
   int32_t count = 0;
   Status status;
+  // At K = 1 there is no episode_starts block (null): P needs no history.
+  uint8_t* starts = agent.demonstration_episode_starts();
   if (options.demos.empty()) {
     status = m.task->collect_demonstrations(options.demo_episodes, agent.demonstration_frames(),
-                                            agent.demonstration_actions(),
+                                            agent.demonstration_actions(), starts,
                                             options.agent.max_demonstrations, &count);
   } else {
     status = load_demo_folder(demos, options.agent.actions, agent.demonstration_frames(),
                               agent.demonstration_actions(), options.agent.max_demonstrations);
+    if (status.ok() && starts != nullptr) {
+      status = load_demo_episode_starts(demos, starts, options.agent.max_demonstrations);
+    }
     count = static_cast<int32_t>(demos.pairs);
     if (!status.ok()) return fail(1, "--demos %s: %s", demos.dir, status.message());
   }

@@ -168,3 +168,38 @@ rls_export_cli_test(eval_bad_file PROGRAM rlshape-sim EXIT 1 ONE_LINE_ERROR
   ARGS "eval --weights ${CORPUS}/one_tensor_bad_crc.rlsw" STDERR "CRC")
 rls_export_cli_test(eval_no_weights PROGRAM rlshape-sim EXIT 2 ONE_LINE_ERROR ARGS "eval --grid 5"
   STDERR "--weights FILE is required")
+
+# A run of --history 2 (conv1 sees the last two frames): its files say so in the header, conv1's
+# weights hold two channels (f32 704 + 1,682,084 floats; int8 2,048 B more than one frame's), the
+# int8 calibration runs on the stacks of walks, and eval feeds the files one frame a step.
+set(EXPORT_RUN_H2 ${EXPORT_OUT}/run-h2)
+add_test(NAME cli.export.clean_h2 COMMAND ${CMAKE_COMMAND} -E rm -rf ${EXPORT_RUN_H2})
+set_tests_properties(cli.export.clean_h2 PROPERTIES LABELS tools FIXTURES_SETUP export_clean_h2)
+rls_export_cli_test(train_h2 PROGRAM rlshape-sim EXIT 0 SETUP export_run_h2 FIXTURES export_clean_h2
+  ARGS "train --grid 2 --history 2 --epochs 1 --steps-per-epoch 60 --replay-start 10 --replay-capacity 500 --p-epochs 3 --quiet --out ${EXPORT_RUN_H2}"
+  FILE ${EXPORT_RUN_H2}/checkpoint)
+rls_export_cli_test(h2_f32 PROGRAM rlshape-export EXIT 0 FIXTURES export_run_h2 SETUP export_h2_32
+  ARGS "--from ${EXPORT_RUN_H2} --net q --out ${EXPORT_OUT}/h2.rlsw" STDOUT "rlsw f32, 6,729,040 B"
+  FILE ${EXPORT_OUT}/h2.rlsw SIZE 6729040)
+rls_export_cli_test(h2_int8 PROGRAM rlshape-export EXIT 0 FIXTURES export_run_h2 SETUP export_h2_8
+  ARGS "--from ${EXPORT_RUN_H2} --net q --dtype int8 --out ${EXPORT_OUT}/h2-8.rlsw"
+  STDOUT "rlsw int8, 1,687,568 B; calibrated on 5 stacks of 2 frames: the teacher's route \\(1\\) and a random walk \\(4\\), max \\|Q_int8 - Q_f32\\|"
+  FILE ${EXPORT_OUT}/h2-8.rlsw SIZE 1687568)
+rls_export_cli_test(h2_safetensors PROGRAM rlshape-export EXIT 0 FIXTURES export_run_h2
+  ARGS "--from ${EXPORT_RUN_H2} --net p --out ${EXPORT_OUT}/h2p.safetensors"
+  STDOUT "safetensors f32, 6,729,208 B" FILE ${EXPORT_OUT}/h2p.safetensors SIZE 6729208)
+rls_export_cli_test(h2_inspect PROGRAM rlshape-export EXIT 0 FIXTURES export_h2_32
+  ARGS "inspect ${EXPORT_OUT}/h2.rlsw"
+  STDOUT "nature-dqn-84x84x2\\)\nhistory +2 frames .*0 +conv1.weight +f32 +32x8x8x2 +704 +16384")
+rls_export_cli_test(h2_verify PROGRAM rlshape-export EXIT 0 FIXTURES export_h2_8
+  ARGS "verify ${EXPORT_OUT}/h2-8.rlsw" STDOUT "ok \\(rlsw v1, int8, 4 actions, 2 frames of history, 10 tensors")
+rls_export_cli_test(eval_h2_int8_vs_f32 PROGRAM rlshape-sim EXIT 0 FIXTURES "export_h2_8;export_h2_32"
+  ARGS "eval --weights ${EXPORT_OUT}/h2-8.rlsw --grid 2 --reference ${EXPORT_OUT}/h2.rlsw"
+  STDOUT "int8, 4 actions, 2 frames of history\\) on 2x2: test session .*arena 97,216 B.*greedy action agrees on [0-9]+ of 5 stacks of 2 frames \\([0-9.]+%: the teacher's route [01] of 1, a random walk [0-4] of 4\\)")
+rls_export_cli_test(eval_h2_dump_q PROGRAM rlshape-sim EXIT 0 FIXTURES export_h2_32
+  ARGS "eval --weights ${EXPORT_OUT}/h2.rlsw --grid 2 --dump-q --walk-steps 2"
+  STDOUT "^walk,step,state,start,q0,q1,q2,q3\nroute,0,1,1,[^\n]*\nrandom,0,1,1,[^\n]*\nrandom,1,[0-9]+,[01],[^\n]*\n$")
+rls_export_cli_test(eval_h2_reference_history PROGRAM rlshape-sim EXIT 1 ONE_LINE_ERROR
+  FIXTURES "export_h2_32;export_q32"
+  ARGS "eval --weights ${EXPORT_OUT}/h2.rlsw --grid 2 --reference ${EXPORT_OUT}/q.rlsw"
+  STDERR "--reference has history 1, --weights history 2 \\(frames per input\\)")
