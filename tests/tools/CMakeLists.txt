@@ -149,7 +149,7 @@ set(rls_bad_train_values
     "eps-decay-steps|0" "epochs|0" "steps-per-epoch|0" "test-steps|0" "seed|-1" "threads|0"
     "threads|65" "replay-capacity|0" "replay-start|0" "train-every|0" "batch|0" "batch|257"
     "gamma|2" "lr|0" "optimizer|sgd" "init-q-from-p|yes" "demo-episodes|0" "p-epochs|0"
-    "kernels|fast")
+    "kernels|fast" "history|0" "history|9" "history|four")
 foreach(entry ${rls_bad_train_values})
   string(REPLACE "|" ";" parts "${entry}")
   list(GET parts 0 flag)
@@ -171,7 +171,32 @@ rls_cli_test(experiment.kernels_passed_through EXIT 0
              STDOUT "train --grid 5 --epochs 1 .*--kernels scalar .*shaping/seed1")
 rls_cli_test(experiment.kernels_bad EXIT 2 ONE_LINE_ERROR STDERR "--kernels 'fast'"
              ARGS "experiment fig4 --kernels fast --out ${RLS_CLI_OUT}/never")
+# --history K: a run of one K does not resume as another, in either direction, by the field's
+# name; the aliasing measure refuses a bad list; the bench's K is range-checked.
+set(history_runs ${RLS_CLI_OUT}/history-runs)
+add_test(NAME cli.train.history_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${history_runs}-four
+                                                 ${history_runs}-one)
+set_tests_properties(cli.train.history_clean PROPERTIES LABELS tools FIXTURES_SETUP history_clean)
+set(history_tiny "--grid 5 --epochs 1 --steps-per-epoch 50 --replay-start 20 --quiet")
+rls_cli_test(train.history4_run EXIT 0 FIXTURES history_clean SETUP history4_run
+             ARGS "train ${history_tiny} --history 4 --out ${history_runs}-four")
+rls_cli_test(train.history1_run EXIT 0 FIXTURES history_clean SETUP history1_run
+             ARGS "train ${history_tiny} --out ${history_runs}-one")
+rls_cli_test(train.resume_other_history EXIT 1 ONE_LINE_ERROR FIXTURES history4_run
+             STDERR "checkpoint: history is 4 in the file but 2 in this run"
+             ARGS "train --history 2 --epochs 2 --resume --out ${history_runs}-four")
+rls_cli_test(train.resume_one_frame_as_four EXIT 1 ONE_LINE_ERROR FIXTURES history1_run
+             STDERR "checkpoint: field 21 is 'grid_size', expected 'history'"
+             ARGS "train --history 4 --epochs 2 --resume --out ${history_runs}-one")
+rls_cli_test(aliasing.bad_history EXIT 2 ONE_LINE_ERROR STDERR "--history"
+             ARGS "aliasing --grid 5 --history 1,9")
+# The grid names every state in one frame: no stack is shared at any K (85 route visits from the
+# 24 cells that are not the goal; 74 distinct 4-frame stacks along them).
+rls_cli_test(aliasing.grid EXIT 0 ARGS "aliasing --grid 5 --history 1,4 --walk-steps 1000"
+             STDOUT "\\| 4 \\| 85 \\| 74 \\| 0 \\(0\\.0%\\) \\| 0 \\(0\\.0%\\) \\|")
 if(TARGET rlshape-bench)
+  rls_cli_test(bench.history_bad EXIT 2 ONE_LINE_ERROR PROGRAM rlshape-bench STDERR "--history"
+               ARGS "--history 9")
   rls_cli_test(bench.kernels_bad EXIT 2 ONE_LINE_ERROR PROGRAM rlshape-bench
                STDERR "rlshape-bench: --kernels 'fast' is not one of" ARGS "--kernels fast")
   rls_cli_test(bench.kernels_env_bad EXIT 2 ONE_LINE_ERROR PROGRAM rlshape-bench ENV RLS_KERNELS=x
@@ -281,6 +306,12 @@ add_test(NAME cli.experiment.tiny
 add_test(NAME cli.train.sigint_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume)
+# The same at a history of 4 frames on plain walls: a checkpoint taken mid-episode restores the
+# stack the agent is in, and the resumed run is bit-identical and heap-free too.
+add_test(NAME cli.train.sigint_resume_history4
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/resume-history4 --task first-person --map rooms3 --wall-tags off
+                 --history 4)
 add_test(NAME cli.experiment.reuse
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_reuse_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/reuse)
@@ -304,7 +335,11 @@ set_tests_properties(scripts.reproduce_paper_tiny PROPERTIES LABELS "tools;slow"
 add_test(NAME cli.train.resume_heap_free
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_heap_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume-heap)
+add_test(NAME cli.train.resume_heap_free_history4
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_heap_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/resume-heap-history4 --grid 5 --history 4)
 set_tests_properties(cli.experiment.tiny cli.train.sigint_resume cli.train.resume_heap_free
+                     cli.train.sigint_resume_history4 cli.train.resume_heap_free_history4
                      PROPERTIES LABELS tools TIMEOUT 600)
 set_tests_properties(cli.experiment.reuse PROPERTIES LABELS "tools;slow" TIMEOUT 900)
 # A short training run of rlshape-sim (label models: it is the training loop, and the emulated

@@ -3,12 +3,16 @@
 # and with output to a pipe), and every summary.json must report 0 heap allocations after startup.
 # (The bug this guards against: a resumed run opened scores.csv for appending and wrote nothing
 # before startup was declared done, so stdio allocated the file's buffer on the first row.)
+# Usage: train_resume_heap_test.sh SIM DIR [TASK FLAGS...] (default --grid 5).
 set -euo pipefail
 sim=$1
 dir=$2
+shift 2
+task=("$@")
+[ ${#task[@]} -gt 0 ] || task=(--grid 5)
 rm -rf "$dir"
 mkdir -p "$dir"
-flags=(--grid 5 --steps-per-epoch 300 --replay-start 100)
+flags=("${task[@]}" --steps-per-epoch 300 --replay-start 100)
 heap() { sed -n 's/.*"heap_allocations_after_startup": \([0-9]*\).*/\1/p' "$1/summary.json"; }
 for mode in quiet piped; do
   run="$dir/$mode"

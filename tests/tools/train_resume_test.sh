@@ -1,12 +1,17 @@
 #!/usr/bin/env bash
 # A run stopped by SIGINT (mid-epoch, wherever the signal lands) and resumed with --resume ends
-# with the same scores.csv (every column but the wall-clock seconds) as a run never stopped.
+# with the same scores.csv (every column but the wall-clock seconds) and the same checkpoint as a
+# run never stopped. Usage: train_resume_test.sh SIM DIR [TASK FLAGS...] (default --grid 5).
 set -euo pipefail
 sim=$1
 dir=$2
+shift 2
+task=("$@")
+[ ${#task[@]} -gt 0 ] || task=(--grid 5)
 rm -rf "$dir"
 mkdir -p "$dir"
-flags=(--grid 5 --epochs 3 --steps-per-epoch 400 --replay-start 100 --eps-decay-steps 800 --quiet)
+flags=("${task[@]}" --epochs 3 --steps-per-epoch 400 --replay-start 100 --eps-decay-steps 800
+  --quiet)
 "$sim" train "${flags[@]}" --out "$dir/straight"
 
 "$sim" train "${flags[@]}" --out "$dir/stopped" &
@@ -31,5 +36,6 @@ grep -q '"interrupted": true' "$dir/stopped/summary.json" || { echo "summary doe
 cut -d, -f1-8 "$dir/straight/scores.csv" > "$dir/a.csv"
 cut -d, -f1-8 "$dir/stopped/scores.csv" > "$dir/b.csv"
 diff "$dir/a.csv" "$dir/b.csv" || { echo "resumed scores differ"; exit 1; }
+cmp "$dir/straight/checkpoint" "$dir/stopped/checkpoint" || { echo "checkpoints differ"; exit 1; }
 [ "$(wc -l < "$dir/a.csv")" -eq 4 ] || { echo "expected 3 epochs"; exit 1; }
 echo "sigint resume: ok"
