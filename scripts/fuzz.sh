@@ -39,16 +39,18 @@ run_one() {
   local t="$1" dir="$scratch/$1"
   mkdir -p "$dir/corpus" "$dir/artifacts" "$dir/work"
   cp "$root/tests/fuzz/corpus/$t/"* "$dir/corpus/"
-  local args=(-max_total_time="$seconds" -print_final_stats=1 -artifact_prefix="$dir/artifacts/"
+  # Relative corpus and artifact paths, as anyone types them: a target that moved its working
+  # directory would lose them (and did once).
+  local args=(-max_total_time="$seconds" -print_final_stats=1 -artifact_prefix=artifacts/
               -timeout=60 -rss_limit_mb=2048)
   [ -n "${FUZZ_RUNS:-}" ] && args+=(-runs="$FUZZ_RUNS")
   [ -f "$root/tests/fuzz/$t.dict" ] && args+=(-dict="$root/tests/fuzz/$t.dict")
   local status=0
-  # Its own working folder and temporary folder: the targets write files of their own there.
-  (cd "$dir/work" && TMPDIR="$dir/work" \
+  # Its own temporary folder: the targets write files of their own there.
+  (cd "$dir" && TMPDIR="$dir/work" \
      ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}" \
      UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}" \
-     "$build/tests/fuzz/${t}_fuzzer" "${args[@]}" "$dir/corpus" >"$dir/log" 2>&1) || status=$?
+     "$build/tests/fuzz/${t}_fuzzer" "${args[@]}" corpus >"$dir/log" 2>&1) || status=$?
   echo "$status" >"$dir/status"
 }
 
@@ -87,6 +89,12 @@ for t in $targets; do
     for a in "${artifacts[@]}"; do [ -e "$a" ] && echo "fuzz.sh: $t: input $a" >&2; done
     grep -m3 -E 'ERROR: |runtime error|deadly signal|SUMMARY' "$log" >&2 || true
     echo "fuzz.sh: $t: log $log" >&2
+  fi
+  # A target that never read its corpus (it moved its working directory before libFuzzer did)
+  # ends at once with this line; its figures would be those of an empty corpus.
+  if grep -q 'no interesting inputs were found' "$log"; then
+    failed=1
+    echo "fuzz.sh: $t: the corpus was not read (relative paths broken?); log $log" >&2
   fi
 done
 echo "fuzz.sh: $(( $(date +%s) - start )) s for $(wc -w <<<"$targets") targets of $seconds s"

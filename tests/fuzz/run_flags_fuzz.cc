@@ -3,11 +3,13 @@
 // read_run_options (which reads --task, --grid and --map through task.cc). What they accept must
 // be a configuration the agent plans without error, with every value in its documented range,
 // and must come back the same when the flags as given are parsed again in --name=value form (how
-// a run's args file records them for --resume). The process works in a scratch folder holding a
-// map file (small.map) and a demonstration folder (demos); arguments with a '/' are skipped so
-// that no other file of the machine is read.
+// a run's args file records them for --resume). A scratch folder holds a map file (small.map) and
+// a demonstration folder (demos), which inputs name by those names; arguments with a '/' are
+// skipped so that no other file of the machine is read.
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <climits>
 
 #include <cstdint>
 #include <cstdlib>
@@ -29,34 +31,59 @@ void require(bool condition) {
   if (!condition) __builtin_trap();
 }
 
-std::string scratch_folder;
+std::string scratch_folder;  // absolute: the process never changes its working directory
 
-void remove_scratch_folder() {
-  ::unlink("small.map");
-  ::unlink("demos/frames.npy");
-  ::unlink("demos/actions.npy");
-  ::rmdir("demos");
-  if (::chdir("..") == 0) ::rmdir(scratch_folder.c_str());
+// libFuzzer reads and writes the corpus folders it was given, relative ones included, between
+// inputs: a target that moved the working directory would lose them. The two files an input may
+// name ("small.map", "demos") are taken from the scratch folder by their absolute paths instead.
+std::string in_scratch(const std::string& name) {
+  return scratch_folder + "/" + name;
 }
 
-void enter_scratch_folder() {
+void remove_scratch_folder() {
+  ::unlink(in_scratch("small.map").c_str());
+  ::unlink(in_scratch("demos/frames.npy").c_str());
+  ::unlink(in_scratch("demos/actions.npy").c_str());
+  ::rmdir(in_scratch("demos").c_str());
+  ::rmdir(scratch_folder.c_str());
+}
+
+void make_scratch_folder() {
   const char* tmp = std::getenv("TMPDIR");
   std::string dir =
       std::string(tmp != nullptr && tmp[0] != '\0' ? tmp : "/tmp") + "/rls_flags_fuzz_XXXXXX";
-  if (::mkdtemp(&dir[0]) == nullptr || ::chdir(dir.c_str()) != 0) std::abort();
-  scratch_folder = dir;
+  if (::mkdtemp(&dir[0]) == nullptr) std::abort();
+  char resolved[PATH_MAX];
+  if (::realpath(dir.c_str(), resolved) == nullptr) std::abort();
+  scratch_folder = resolved;
   std::atexit(remove_scratch_folder);
   static const char kMap[] = "#####\n#S..#\n#.#G#\n#####\n";
-  FILE* map = std::fopen("small.map", "wb");
+  FILE* map = std::fopen(in_scratch("small.map").c_str(), "wb");
   if (map == nullptr || std::fwrite(kMap, 1, sizeof(kMap) - 1, map) != sizeof(kMap) - 1) {
     std::abort();
   }
   std::fclose(map);
-  if (::mkdir("demos", 0700) != 0) std::abort();
+  if (::mkdir(in_scratch("demos").c_str(), 0700) != 0) std::abort();
   std::vector<uint8_t> frames(2 * rls::kFrameBytes, 0);
   frames[rls::kFrameBytes] = 255;
   const int32_t actions[2] = {1, 3};
-  if (!rls::write_demo_folder("demos", frames.data(), actions, 2, nullptr).ok()) std::abort();
+  if (!rls::write_demo_folder(in_scratch("demos").c_str(), frames.data(), actions, 2, nullptr)
+           .ok()) {
+    std::abort();
+  }
+}
+
+// An argument naming one of the scratch files, alone or as --flag=NAME, names it by its path.
+void localise(std::string* arg) {
+  for (const char* name : {"small.map", "demos"}) {
+    const std::string n = name;
+    if (*arg == n) {
+      *arg = in_scratch(n);
+    } else if (arg->size() > n.size() + 3 && arg->compare(0, 2, "--") == 0 &&
+               arg->compare(arg->size() - n.size() - 1, n.size() + 1, "=" + n) == 0) {
+      *arg = arg->substr(0, arg->size() - n.size()) + in_scratch(n);
+    }
+  }
 }
 
 // Everything read_run_options decides, as text, to compare two parses.
@@ -121,8 +148,8 @@ void check_ranges(const rls::sim::RunOptions& o) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const bool entered = (enter_scratch_folder(), true);
-  (void)entered;
+  static const bool made = (make_scratch_folder(), true);
+  (void)made;
   std::vector<std::string> args;
   std::string current;
   for (size_t i = 0; i < size; ++i) {
@@ -136,6 +163,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   if (size > 0) args.push_back(current);
   if (args.size() > 64) return 0;
+  for (std::string& arg : args)
+    localise(&arg);
 
   const std::vector<rls::sim::FlagSpec> specs = rls::sim::run_flag_specs(true);
   rls::sim::Flags flags("train", specs);
