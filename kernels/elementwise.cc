@@ -82,26 +82,49 @@ struct StacksJob {
   const KernelTable* kernels;  // read on the calling thread: every worker runs the same path
 };
 
+constexpr size_t kStackBlock = 256;
+
+// dst[p * C + c] = block[c][p]: a copy, so the same bits whatever the compiler makes of it. A
+// channel count known here lets the compiler turn the loop into shuffles.
+template <size_t C>
+void interleave(const float (*block)[kStackBlock], size_t n, float* dst) {
+  for (size_t p = 0; p < n; ++p) {
+    for (size_t c = 0; c < C; ++c)
+      dst[p * C + c] = block[c][p];
+  }
+}
+
+void interleave_any(const float (*block)[kStackBlock], size_t channels, size_t n, float* dst) {
+  switch (channels) {
+    case 2:
+      return interleave<2>(block, n, dst);
+    case 4:
+      return interleave<4>(block, n, dst);
+    case 8:
+      return interleave<8>(block, n, dst);
+    default:
+      for (size_t p = 0; p < n; ++p) {
+        for (size_t c = 0; c < channels; ++c)
+          dst[p * channels + c] = block[c][p];
+      }
+  }
+}
+
 // Whole stacks per worker. Each frame is converted a block at a time by the path's own loop (the
 // same bits as one frame's conversion), then the block's channels are interleaved from L1.
 void stacks_task(void* context, int worker, int workers) {
   const StacksJob& j = *static_cast<const StacksJob*>(context);
-  constexpr size_t kBlock = 256;
-  float block[kMaxStackChannels][kBlock];
+  alignas(64) float block[kMaxStackChannels][kStackBlock];
   const internal::Share<int> stacks = internal::equal_share(j.stacks, worker, workers);
   const size_t channels = static_cast<size_t>(j.channels);
   for (int s = stacks.begin; s < stacks.end; ++s) {
     const uint8_t* const* frames = j.in + static_cast<size_t>(s) * channels;
     float* out = j.out + static_cast<size_t>(s) * j.pixels * channels;
-    for (size_t begin = 0; begin < j.pixels; begin += kBlock) {
-      const size_t n = j.pixels - begin < kBlock ? j.pixels - begin : kBlock;
+    for (size_t begin = 0; begin < j.pixels; begin += kStackBlock) {
+      const size_t n = j.pixels - begin < kStackBlock ? j.pixels - begin : kStackBlock;
       for (size_t c = 0; c < channels; ++c)
         j.kernels->from_u8.fn(n, frames[c] + begin, j.scale, block[c]);
-      float* dst = out + begin * channels;
-      for (size_t p = 0; p < n; ++p) {
-        for (size_t c = 0; c < channels; ++c)
-          dst[p * channels + c] = block[c][p];
-      }
+      interleave_any(block, channels, n, out + begin * channels);
     }
   }
 }

@@ -27,9 +27,9 @@ static_assert(kConv1Out >= kConv3Out && kConv2Out >= kFc1Out, "ping-pong buffer 
 static_assert(kConv1Out >= kFrameBytes, "the widened frame fits act_s16");
 static_assert(kWeightMaxHistory == layers::kMaxHistory, "the reader accepts every history");
 
-// conv1's output rows per band of the int8 path: as many as act_s16 (kConv1Out int16) holds the
-// widened input rows of. All 20 at K = 1 (one band: the whole frame, as before the history), 8 at
-// K = 4, 3 at K = 8. Bands give the same bits as one call: every output's sum is exact.
+// conv1's output rows per band of the int8 path at K > 1: as many as act_s16 (kConv1Out int16)
+// holds the widened input rows of, 8 at K = 4, 3 at K = 8 (K = 1 widens its one frame whole, as
+// before the history existed). Bands give the same bits as one call: every output's sum is exact.
 int conv1_band_rows(int history) {
   const layers::ConvSpec c = layers::conv1_spec(history);
   const int input_rows = kConv1Out / (c.in_side * c.in_c);
@@ -163,13 +163,19 @@ int InferenceNetwork::greedy(const float* q, int actions) {
 }
 
 Status InferenceNetwork::forward(const uint8_t* frame, float* q_out) {
-  if (file_ != nullptr && history_ > 1) {
+  if (file_ == nullptr) {
+    return Status::Error(StatusCode::kFailedPrecondition, "inference: forward before bind");
+  }
+  if (history_ > 1) {
     return Status::Error(StatusCode::kFailedPrecondition,
                          "inference: the file's network sees %d frames: forward(frame, "
                          "episode_start, q) keeps them, or forward_stack(frames, q)",
                          history_);
   }
-  return forward(frame, true, q_out);
+  if (frame == nullptr || q_out == nullptr) {
+    return Status::Error(StatusCode::kInvalidArgument, "inference: null frame or q_out");
+  }
+  return dtype_ == WeightDtype::kF32 ? forward_f32(frame, q_out) : forward_w8a16(frame, q_out);
 }
 
 Status InferenceNetwork::forward(const uint8_t* frame, bool episode_start, float* q_out) {
@@ -213,7 +219,12 @@ Status InferenceNetwork::forward_stack(const uint8_t* const* frames, float* q_ou
 void InferenceNetwork::push_frame(const uint8_t* frame, bool episode_start) {
   const int k = history_;
   uint8_t* at = ring_;
-  if (episode_start) {
+  if (episode_start && k == 4) {
+    for (int p = 0; p < kFrameBytes; ++p, at += 4) {
+      const uint32_t word = frame[p] * 0x01010101u;
+      std::memcpy(at, &word, 4);
+    }
+  } else if (episode_start) {
     for (int p = 0; p < kFrameBytes; ++p, at += k)
       for (int c = 0; c < k; ++c)
         at[c] = frame[p];
@@ -256,11 +267,10 @@ Status InferenceNetwork::forward_f32(const uint8_t* input, float* q_out) {
                                    f.tensor(9).f32(), false, q_out);
 }
 
-Status InferenceNetwork::forward_w8a16(const uint8_t* input, float* q_out) {
+// Not inlined: its shapes would otherwise sit in forward_w8a16's frame at K = 1 too, the deepest
+// stack a controller's inference takes.
+[[gnu::noinline]] Status InferenceNetwork::conv1_bands(const uint8_t* input) {
   const WeightFile& f = *file_;
-  // The input's bytes are its int16 activations already (scale 1/255): conv1's sums are exact.
-  // Widened a band of conv1's output rows at a time, the input rows under them (one band, the
-  // whole frame, at K = 1); each band's output rows are a contiguous run of act_f32.
   const kernels::Conv2dShape conv1 = conv_shape(0, 1, history_);
   const int band = conv1_band_rows(history_);
   const size_t input_row = static_cast<size_t>(conv1.in_w) * conv1.in_c;
@@ -274,6 +284,23 @@ Status InferenceNetwork::forward_w8a16(const uint8_t* input, float* q_out) {
     RLS_RETURN_IF_ERROR(kernels::s16_conv2d_direct(
         shape, act_s16_, 1.0f / 255.0f, f.tensor(0).s8(), f.tensor(0).scales, f.tensor(1).f32(),
         true, act_f32_ + static_cast<size_t>(oy) * output_row, scratch_, scratch_bytes_));
+  }
+  return Status::Ok();
+}
+
+Status InferenceNetwork::forward_w8a16(const uint8_t* input, float* q_out) {
+  const WeightFile& f = *file_;
+  // The input's bytes are its int16 activations already (scale 1/255): conv1's sums are exact.
+  // One frame is widened whole; K frames a band of conv1's output rows at a time, the input rows
+  // under them, each band's output rows a contiguous run of act_f32.
+  if (history_ == 1) {
+    kernels::s16_widen_u8(static_cast<int>(kFrameBytes), input, act_s16_);
+    step_done(0);
+    RLS_RETURN_IF_ERROR(kernels::s16_conv2d_direct(
+        conv_shape(0, 1, 1), act_s16_, 1.0f / 255.0f, f.tensor(0).s8(), f.tensor(0).scales,
+        f.tensor(1).f32(), true, act_f32_, scratch_, scratch_bytes_));
+  } else {
+    RLS_RETURN_IF_ERROR(conv1_bands(input));
   }
   step_done(1);
   float scale = 1.0f / 255.0f;

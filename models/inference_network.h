@@ -71,9 +71,11 @@ class InferenceNetwork {
   // Index of the first maximum of q[0..actions-1].
   static int greedy(const float* q, int actions);
 
-  // The int8 forward's steps in order: the frame widened, then each layer and the quantisation of
-  // its output for the next. A hook set here is called after each step with its index (a
-  // profiler's lap, as the firmware's instruction counts by step); none is set by default.
+  // The int8 forward's steps in order: the frame widened (at K > 1 the frame pushed into the
+  // history and conv1's first band widened; the other bands count as conv1), then each layer and
+  // the quantisation of its output for the next. A hook set here is called after each step with
+  // its index (a profiler's lap, as the firmware's instruction counts by step); none is set by
+  // default.
   static constexpr int kW8a16Steps = 10;
   static constexpr const char* kW8a16StepNames[kW8a16Steps] = {
       "frame", "conv1", "q1", "conv2", "q2", "conv3", "q3", "fc1", "q4", "out"};
@@ -99,6 +101,8 @@ class InferenceNetwork {
   Status forward_f32(const uint8_t* input, float* q_out);
   // int8 weights on int16 activations ("W8A16", kernels/direct_s16.h).
   Status forward_w8a16(const uint8_t* input, float* q_out);
+  // conv1 of the int8 path at K > 1, band by band (inference_network.cc).
+  Status conv1_bands(const uint8_t* input);
   void step_done(int step) {
     if (step_hook_ != nullptr) step_hook_(step_context_, step);
   }

@@ -3,11 +3,12 @@
 # protocol: adaptive target updates, epsilon 1.0 -> 0.1 over 100,000 steps, epochs of 2,500 steps,
 # 3 seeds) on the first-person maze and on the top-down maze, each on the generated perfect mazes
 # rooms3, rooms5 and rooms7 (routes of 16, 33 and 53 actions first-person; 12, 24 and 40 moves
-# top-down), and the first-person rooms3 with plain walls (--wall-tags off: what the tags on the
-# walls are for). One queue in priority order, two runs at a time, every run's checkpoint in WORK_DIR
-# (outside the repository); after each experiment (and when stopped) the small files of every run
-# (scores.csv, summary.json, args), the experiment's table and plot go to results/beyond/, and the
-# two overview plots are redrawn.
+# top-down), the first-person rooms3 and rooms5 with plain walls (--wall-tags off: one view does
+# not name the place) at one frame and at a history of four (--history 4), and the tagged rooms3 at
+# four frames beside one. One queue in priority order, two runs at a time, every run's checkpoint
+# in WORK_DIR (outside the repository); after each experiment (and when stopped) the small files of
+# every run (scores.csv, summary.json, args), the experiment's table and plot go to
+# results/beyond/, and the overview plots are redrawn.
 #
 # Usage: scripts/beyond.sh WORK_DIR
 #
@@ -64,19 +65,28 @@ copy_small() {
   return 0
 }
 
+# One overview per family: the tagged first-person maps, the top-down maze, plain walls at one
+# frame and at four (first-person-plain-walls.svg), and the tagged map at four frames beside one
+# (first-person-history.svg).
 overviews() {
-  local fp=() maze=()
+  local fp=() maze=() plain=() history=()
   for item in "${queue[@]}"; do
     read -r name task _ <<< "$item"
     [ -f "$work/$name/experiment.txt" ] || continue
-    if [ "$task" = first-person ]; then fp+=("$work/$name"); else maze+=("$work/$name"); fi
+    case "$name" in
+      *plain-walls*) plain+=("$work/$name") ;;
+      *-h4) history+=("$work/$name") ;;
+      *) if [ "$task" = first-person ]; then fp+=("$work/$name"); else maze+=("$work/$name"); fi ;;
+    esac
   done
-  if ((${#fp[@]})); then
-    "$sim" experiment overview "${fp[@]}" --out "$results/first-person.svg" > /dev/null
-  fi
-  if ((${#maze[@]})); then
-    "$sim" experiment overview "${maze[@]}" --out "$results/maze.svg" > /dev/null
-  fi
+  local -A files=([first-person]=fp [maze]=maze [first-person-plain-walls]=plain
+                  [first-person-history]=history)
+  for file in "${!files[@]}"; do
+    local -n runs=${files[$file]}
+    if ((${#runs[@]})); then
+      "$sim" experiment overview "${runs[@]}" --out "$results/$file.svg" > /dev/null
+    fi
+  done
 }
 
 stopping=0

@@ -314,6 +314,62 @@ TEST(Elementwise, FramesConvertLikeOneFrameAtATime) {
             nullptr);
 }
 
+// Stacks of K frames (a frame history, conv1's K channels): pixel p of stack s's frame c at
+// (s * pixels + p) * K + c, each the one-frame conversion's value, on every path and worker count,
+// for K = 1..8 and pixel counts that end inside a conversion block; bad arguments named.
+TEST(Elementwise, StacksInterleaveTheirFramesAsChannels) {
+  for (size_t pixels : {size_t{1}, size_t{255}, size_t{257}, size_t{84 * 84}}) {
+    for (int channels : {1, 2, 3, 4, 5, 8}) {
+      SCOPED_TRACE(pixels);
+      SCOPED_TRACE(channels);
+      constexpr int kStacks = 5;
+      TestRng rng(pixels * 16 + static_cast<size_t>(channels));
+      const int frames = kStacks * channels;
+      std::vector<std::vector<uint8_t>> bytes(frames, std::vector<uint8_t>(pixels));
+      std::vector<const uint8_t*> in(frames);
+      for (int f = 0; f < frames; ++f) {
+        for (uint8_t& b : bytes[f])
+          b = static_cast<uint8_t>(rng.uniform_int(0, 255));
+        in[f] = bytes[f].data();
+      }
+      const size_t total = pixels * static_cast<size_t>(frames);
+      std::vector<float> want(total);
+      for (int s = 0; s < kStacks; ++s) {
+        for (size_t p = 0; p < pixels; ++p) {
+          for (int c = 0; c < channels; ++c) {
+            want[(s * pixels + p) * channels + c] =
+                static_cast<float>(bytes[s * channels + c][p]) * (1.0f / 255.0f);
+          }
+        }
+      }
+      for (KernelPath path : testing::paths_under_test()) {
+        for (int workers : {1, 2, 3}) {
+          SCOPED_TRACE(kernel_path_name(path));
+          SCOPED_TRACE(workers);
+          PathScope scope(path, workers);
+          std::vector<float> out(total + 1, 7.0f);
+          ASSERT_TRUE(f32_from_u8_stacks(kStacks, channels, pixels, in.data(), 1.0f / 255.0f,
+                                         out.data())
+                          .ok());
+          EXPECT_EQ(out.back(), 7.0f);
+          out.pop_back();
+          EXPECT_TRUE(testing::same_bits(out, want));
+        }
+      }
+    }
+  }
+  std::vector<uint8_t> one(16);
+  const uint8_t* with_null[4] = {one.data(), one.data(), one.data(), nullptr};
+  std::vector<float> out(64);
+  EXPECT_NE(std::strstr(f32_from_u8_stacks(1, 4, 16, with_null, 1.0f, out.data()).message(),
+                        "frame 3 is null"),
+            nullptr);
+  EXPECT_EQ(f32_from_u8_stacks(1, 9, 16, with_null, 1.0f, out.data()).code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(f32_from_u8_stacks(1, 0, 16, with_null, 1.0f, out.data()).code(),
+            StatusCode::kInvalidArgument);
+}
+
 // Every count 1..70 (each tail of the 4-, 8- and 16-lane vectors, and several whole vectors
 // before it), primes, a frame (84 x 84) and its neighbours.
 std::vector<size_t> ragged_counts() {

@@ -3,12 +3,18 @@
 set(RLS_FIRMWARE_WEIGHTS ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_int8.rlsw CACHE FILEPATH
     "rlsw file embedded in the firmware (weights/regenerate.sh makes it and its table)")
 set(RLS_FIRMWARE_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_int8_expected.h)
+# The same firmware for an agent of 4 frames of history (train --history 4): Q keeps the frames in
+# its arena and the table is a walk (the teacher's route and a random walk) instead of every cell.
+set(RLS_FIRMWARE_H4_WEIGHTS ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_h4_int8.rlsw)
+set(RLS_FIRMWARE_H4_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_h4_int8_expected.h)
 
 if(NOT RLS_FIRMWARE)
   # Host: rlshape-firmware-table WEIGHTS --out HEADER. The test checks that the committed table is
   # what this build's inference makes of the committed weights, so the two cannot drift apart.
+  # The walk of a K > 1 table comes from the exporter's code (tools/common/task_stacks.h).
   add_executable(rlshape-firmware-table expected_table.cc)
-  target_link_libraries(rlshape-firmware-table PRIVATE rls_models rls_env rls_runtime)
+  target_link_libraries(rlshape-firmware-table PRIVATE rls_tools_common rls_models rls_env
+                        rls_runtime)
   rls_target_defaults(rlshape-firmware-table)
   if(RLS_BUILD_TESTS)
     add_test(NAME firmware.expected_table_is_current
@@ -18,6 +24,14 @@ if(NOT RLS_FIRMWARE)
                      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/expected_check.h
                      -P ${PROJECT_SOURCE_DIR}/cmake/RlsCompareTable.cmake)
     set_tests_properties(firmware.expected_table_is_current PROPERTIES LABELS firmware TIMEOUT 300)
+    add_test(NAME firmware.expected_table_h4_is_current
+             COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
+                     -DPROGRAM=$<TARGET_FILE:rlshape-firmware-table>
+                     -DWEIGHTS=${RLS_FIRMWARE_H4_WEIGHTS} -DTABLE=${RLS_FIRMWARE_H4_TABLE}
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/expected_h4_check.h
+                     -P ${PROJECT_SOURCE_DIR}/cmake/RlsCompareTable.cmake)
+    set_tests_properties(firmware.expected_table_h4_is_current PROPERTIES LABELS firmware
+                         TIMEOUT 300)
     # The firmware's formatter is checked against libc by tests/firmware.
   endif()
   return()
@@ -36,44 +50,61 @@ else()
 endif()
 set(RLS_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/${RLS_FIRMWARE_BOARD}.ld)
 
-add_executable(rlshape-firmware main.cc startup_cm7.c semihosting.c tiny_printf.c
-               instruction_count.c kernel_check.cc weights.S)
-set_target_properties(rlshape-firmware PROPERTIES SUFFIX .elf LINK_DEPENDS ${RLS_LINKER_SCRIPT})
-target_link_libraries(rlshape-firmware PRIVATE rls_models rls_env rls_kernels rls_runtime)
-target_include_directories(rlshape-firmware PRIVATE ${PROJECT_SOURCE_DIR})
-rls_embedded_library(rlshape-firmware)
-target_compile_definitions(rlshape-firmware PRIVATE "RLS_WEIGHTS_FILE=\"${RLS_FIRMWARE_WEIGHTS}\""
-                           RLS_BOARD_${RLS_FIRMWARE_BOARD})
-set_source_files_properties(weights.S PROPERTIES OBJECT_DEPENDS ${RLS_FIRMWARE_WEIGHTS})
-set_source_files_properties(main.cc PROPERTIES OBJECT_DEPENDS ${RLS_FIRMWARE_TABLE})
-target_link_options(rlshape-firmware PRIVATE -T${RLS_LINKER_SCRIPT}
-                    -Wl,-Map=$<TARGET_FILE_DIR:rlshape-firmware>/rlshape-firmware.map
-                    -Wl,--print-memory-usage)
-
-# After every link: fail if the image references the heap, then print the footprint.
-add_custom_command(TARGET rlshape-firmware POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DELF=$<TARGET_FILE:rlshape-firmware>
-          -P ${PROJECT_SOURCE_DIR}/cmake/RlsNoHeapCheck.cmake
-  COMMAND ${CMAKE_COMMAND} -DSIZE=${CMAKE_SIZE} -DNM=${CMAKE_NM}
-          -DELF=$<TARGET_FILE:rlshape-firmware>
-          -DREPORT=$<TARGET_FILE_DIR:rlshape-firmware>/footprint.txt
-          -P ${PROJECT_SOURCE_DIR}/cmake/RlsFootprint.cmake
-  VERBATIM)
-
-# The same check as a test, so `ctest --preset cortex-m7` says it too.
-add_test(NAME firmware.no_heap_in_image
-         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DELF=$<TARGET_FILE:rlshape-firmware>
-                 -P ${PROJECT_SOURCE_DIR}/cmake/RlsNoHeapCheck.cmake)
-set_tests_properties(firmware.no_heap_in_image PROPERTIES LABELS firmware TIMEOUT 60)
-
 find_program(RLS_QEMU_SYSTEM_ARM qemu-system-arm)
-if(RLS_QEMU_SYSTEM_ARM)
-  # Passes only if QEMU exits 0 (the firmware's semihosting exit) and the PASS line was printed.
-  add_test(NAME firmware.qemu_${RLS_FIRMWARE_BOARD}
-           COMMAND ${CMAKE_COMMAND} -DQEMU=${RLS_QEMU_SYSTEM_ARM} -DMACHINE=${RLS_QEMU_MACHINE}
-                   -DELF=$<TARGET_FILE:rlshape-firmware> -DTIMEOUT=240
-                   -P ${PROJECT_SOURCE_DIR}/cmake/RlsRunFirmware.cmake)
-  set_tests_properties(firmware.qemu_${RLS_FIRMWARE_BOARD} PROPERTIES LABELS firmware TIMEOUT 300)
-else()
+if(NOT RLS_QEMU_SYSTEM_ARM)
   message(WARNING "qemu-system-arm not found: the firmware will build but not run under ctest")
 endif()
+
+# rls_firmware(<target> <suffix> <weights.rlsw> <table.h> <history>): one image of the firmware
+# with its weights in flash and the table it checks itself against (a walk when history > 1); its
+# footprint report, the no-heap check and the run under QEMU, each named with <suffix> ("" for
+# the one-frame agent).
+function(rls_firmware target suffix weights table history)
+  add_executable(${target} main.cc startup_cm7.c semihosting.c tiny_printf.c
+                 instruction_count.c kernel_check.cc weights.S)
+  set_target_properties(${target} PROPERTIES SUFFIX .elf LINK_DEPENDS ${RLS_LINKER_SCRIPT})
+  target_link_libraries(${target} PRIVATE rls_models rls_env rls_kernels rls_runtime)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+  rls_embedded_library(${target})
+  target_compile_definitions(${target} PRIVATE "RLS_WEIGHTS_FILE=\"${weights}\""
+                             "RLS_FIRMWARE_TABLE_HEADER=\"${table}\""
+                             RLS_FIRMWARE_HISTORY=${history} RLS_BOARD_${RLS_FIRMWARE_BOARD})
+  # Each target compiles these with its own definitions; the dependencies are per source, so
+  # both files are listed for both images.
+  set_source_files_properties(weights.S PROPERTIES OBJECT_DEPENDS
+                              "${RLS_FIRMWARE_WEIGHTS};${RLS_FIRMWARE_H4_WEIGHTS}")
+  set_source_files_properties(main.cc PROPERTIES OBJECT_DEPENDS
+                              "${RLS_FIRMWARE_TABLE};${RLS_FIRMWARE_H4_TABLE}")
+  target_link_options(${target} PRIVATE -T${RLS_LINKER_SCRIPT}
+                      -Wl,-Map=$<TARGET_FILE_DIR:${target}>/${target}.map
+                      -Wl,--print-memory-usage)
+
+  # After every link: fail if the image references the heap, then print the footprint.
+  add_custom_command(TARGET ${target} POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DELF=$<TARGET_FILE:${target}>
+            -P ${PROJECT_SOURCE_DIR}/cmake/RlsNoHeapCheck.cmake
+    COMMAND ${CMAKE_COMMAND} -DSIZE=${CMAKE_SIZE} -DNM=${CMAKE_NM}
+            -DELF=$<TARGET_FILE:${target}>
+            -DREPORT=$<TARGET_FILE_DIR:${target}>/footprint${suffix}.txt
+            -P ${PROJECT_SOURCE_DIR}/cmake/RlsFootprint.cmake
+    VERBATIM)
+
+  # The same check as a test, so `ctest --preset cortex-m7` says it too.
+  add_test(NAME firmware.no_heap_in_image${suffix}
+           COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DELF=$<TARGET_FILE:${target}>
+                   -P ${PROJECT_SOURCE_DIR}/cmake/RlsNoHeapCheck.cmake)
+  set_tests_properties(firmware.no_heap_in_image${suffix} PROPERTIES LABELS firmware TIMEOUT 60)
+
+  if(RLS_QEMU_SYSTEM_ARM)
+    # Passes only if QEMU exits 0 (the firmware's semihosting exit) and the PASS line was printed.
+    add_test(NAME firmware.qemu_${RLS_FIRMWARE_BOARD}${suffix}
+             COMMAND ${CMAKE_COMMAND} -DQEMU=${RLS_QEMU_SYSTEM_ARM} -DMACHINE=${RLS_QEMU_MACHINE}
+                     -DELF=$<TARGET_FILE:${target}> -DTIMEOUT=240
+                     -P ${PROJECT_SOURCE_DIR}/cmake/RlsRunFirmware.cmake)
+    set_tests_properties(firmware.qemu_${RLS_FIRMWARE_BOARD}${suffix} PROPERTIES LABELS firmware
+                         TIMEOUT 300)
+  endif()
+endfunction()
+
+rls_firmware(rlshape-firmware "" ${RLS_FIRMWARE_WEIGHTS} ${RLS_FIRMWARE_TABLE} 1)
+rls_firmware(rlshape-firmware-h4 _h4 ${RLS_FIRMWARE_H4_WEIGHTS} ${RLS_FIRMWARE_H4_TABLE} 4)

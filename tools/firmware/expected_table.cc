@@ -3,6 +3,10 @@
 // compiles in: the CRC of each rendered frame, the greedy action, and the payload CRC of the file
 // so the firmware can tell that the table belongs to the weights it holds, and the arena bytes
 // the host's plan of the file asks for (the firmware's static arena is exactly that big).
+// A file of K > 1 frames of history has no action for a state alone: its table is a walk instead
+// (the teacher's route, then --walk-steps steps of the exporter's seeded random walk,
+// tools/common/task_stacks.h), each step's cell, whether it starts an episode, and the greedy
+// action the host's network takes there through its own history.
 // Exit codes: 0 written, 1 bad file or failed run (one line on stderr), 2 bad usage.
 #include <cstdio>
 #include <cstdlib>
@@ -19,11 +23,12 @@
 #include "runtime/environment.h"
 #include "runtime/plan.h"
 #include "runtime/weight_file.h"
+#include "tools/common/task_stacks.h"
 
 namespace {
 
 constexpr const char* kUsage =
-    "usage: rlshape-firmware-table WEIGHTS.rlsw [--grid N] [--out HEADER]";
+    "usage: rlshape-firmware-table WEIGHTS.rlsw [--grid N] [--walk-steps N] [--out HEADER]";
 
 int fail(const std::string& message) {
   std::fprintf(stderr, "rlshape-firmware-table: %s\n", message.c_str());
@@ -50,14 +55,17 @@ int main(int argc, char** argv) {
   std::string weights_path;
   std::string out_path;
   int grid_size = 5;
+  int walk_steps = 50;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if ((arg == "--out" || arg == "--grid") && i + 1 < argc) {
+    if ((arg == "--out" || arg == "--grid" || arg == "--walk-steps") && i + 1 < argc) {
       const std::string value = argv[++i];
       if (arg == "--out") {
         out_path = value;
-      } else {
+      } else if (arg == "--grid") {
         grid_size = std::atoi(value.c_str());
+      } else {
+        walk_steps = std::atoi(value.c_str());
       }
     } else if (!arg.empty() && arg[0] != '-' && weights_path.empty()) {
       weights_path = arg;
@@ -66,7 +74,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (weights_path.empty() || grid_size < rls::GridConfig::kMinSize || grid_size > 100) {
+  if (weights_path.empty() || grid_size < rls::GridConfig::kMinSize || grid_size > 100 ||
+      walk_steps < 1 || walk_steps > 10000) {
     std::fprintf(stderr, "%s\n", kUsage);
     return 2;
   }
@@ -106,9 +115,26 @@ int main(int argc, char** argv) {
       const int index = grid.state_id() - 1;
       grid.observe(frame);
       frame_crc[index] = rls::crc32(frame, sizeof(frame));
+      // One frame alone is an input only at K = 1; at K > 1 the walk below gives the actions.
+      if (q.history() > 1) continue;
       status = q.forward(frame, values.data());
       if (!status.ok()) return fail(status.message());
       action[index] = rls::models::InferenceNetwork::greedy(values.data(), q.actions());
+    }
+  }
+  rls::exporter::TaskWalk walk;
+  std::vector<int> walk_action;
+  if (q.history() > 1) {
+    rls::sim::TaskChoice choice;
+    choice.grid = rls::GridConfig::paper(grid_size);
+    status =
+        rls::exporter::walk_task_choice(choice, walk_steps, rls::exporter::kRandomWalkSeed, &walk);
+    if (!status.ok()) return fail(status.message());
+    for (int s = 0; s < walk.steps(); ++s) {
+      status = q.forward(walk.frames.data() + static_cast<size_t>(s) * rls::kFrameBytes,
+                         walk.episode_start[static_cast<size_t>(s)] != 0, values.data());
+      if (!status.ok()) return fail(status.message());
+      walk_action.push_back(rls::models::InferenceNetwork::greedy(values.data(), q.actions()));
     }
   }
 
@@ -121,6 +147,13 @@ int main(int argc, char** argv) {
   std::snprintf(line, sizeof(line), "constexpr int kGridSize = %d;\nconstexpr int kActions = %d;\n",
                 grid_size, q.actions());
   text += line;
+  if (q.history() > 1) {
+    std::snprintf(line, sizeof(line),
+                  "// Frames of history (the file's header): Q sees the last %d, so the table is a "
+                  "walk.\nconstexpr int kHistory = %d;\n",
+                  q.history(), q.history());
+    text += line;
+  }
   std::snprintf(line, sizeof(line),
                 "// The file's payload CRC32 (header field): ties this table to the weights.\n"
                 "constexpr uint32_t kWeightsPayloadCrc = 0x%08x;\n\n",
@@ -138,11 +171,37 @@ int main(int argc, char** argv) {
                   static_cast<unsigned>(frame_crc[i]));
     text += line;
   }
-  text += "\n};\nconstexpr uint8_t kGreedyAction[" + std::to_string(cells) + "] = {";
-  for (int i = 0; i < cells; ++i) {
-    text += (i % 25 == 0 ? "\n    " : " ") + std::to_string(action[i]) + ",";
+  text += "\n};\n";
+  if (q.history() == 1) {
+    text += "constexpr uint8_t kGreedyAction[" + std::to_string(cells) + "] = {";
+    for (int i = 0; i < cells; ++i) {
+      text += (i % 25 == 0 ? "\n    " : " ") + std::to_string(action[i]) + ",";
+    }
+    text += "\n};\n";
+  } else {
+    // Cell numbers up to 10,000 (--grid 100): 16 bits.
+    const std::string n = std::to_string(walk.steps());
+    text +=
+        "\n// The walk: the teacher's route from the start, then the exporter's seeded random "
+        "walk\n// (tools/common/task_stacks.h). Each step's cell, whether it starts an "
+        "episode (the frame\n// fills the history) and the host's greedy action there.\n";
+    text += "constexpr int kRouteSteps = " + std::to_string(walk.route_steps) + ";\n";
+    text += "constexpr int kWalkSteps = " + n + ";\n";
+    auto list = [&text](const char* type, const char* name, const std::string& count, int size,
+                        auto value) {
+      text += std::string("constexpr ") + type + " " + name + "[" + count + "] = {";
+      for (int i = 0; i < size; ++i)
+        text += (i % 20 == 0 ? "\n    " : " ") + std::to_string(value(i)) + ",";
+      text += "\n};\n";
+    };
+    list("uint16_t", "kWalkCell", n, walk.steps(),
+         [&walk](int i) { return walk.states[static_cast<size_t>(i)]; });
+    list("uint8_t", "kWalkStart", n, walk.steps(),
+         [&walk](int i) { return walk.episode_start[static_cast<size_t>(i)]; });
+    list("uint8_t", "kWalkAction", n, walk.steps(),
+         [&walk_action](int i) { return walk_action[static_cast<size_t>(i)]; });
   }
-  text += "\n};\n\n}  // namespace rls::firmware::expected\n";
+  text += "\n}  // namespace rls::firmware::expected\n";
 
   if (out_path.empty()) {
     std::fputs(text.c_str(), stdout);

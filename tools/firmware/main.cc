@@ -6,6 +6,11 @@
 // semihosting; the exit code is 0 only on a full match. Before it, the instructions one inference
 // and one frame's rendering take (SysTick under qemu -icount shift=0, instruction_count.h).
 //
+// Built with RLS_FIRMWARE_HISTORY K > 1 (rlshape-firmware-h4: an agent of 4 frames of history,
+// weights/q5x5_h4_int8.rlsw), Q keeps the last K frames in its arena and a cell alone is no
+// input: the firmware walks instead, as the host's table lists it (the teacher's route, then a
+// seeded random walk), handing Q one rendered frame a step, and compares the greedy actions.
+//
 // Nothing here allocates: no heap exists (the build checks that the image references no malloc,
 // new or free), and the only RAM is the arena, one frame buffer and the stack.
 #include <cstddef>
@@ -23,7 +28,8 @@
 #include "tools/firmware/kernel_check.h"
 #include "tools/firmware/semihosting.h"
 #include "tools/firmware/text.h"
-#include "tools/firmware/weights/q5x5_int8_expected.h"
+// RLS_FIRMWARE_TABLE_HEADER: the table made from the embedded weights (tools/firmware/CMakeLists).
+#include RLS_FIRMWARE_TABLE_HEADER
 
 extern "C" {
 // weights.S: the bytes of the weight file, in the .weights flash section.
@@ -93,7 +99,11 @@ void print_step_breakdown(rls::models::InferenceNetwork& q, const uint8_t* frame
       [](void* context, int step) { static_cast<uint32_t*>(context)[step] = rls_count_lap(); },
       counts);
   rls_count_start();
+#if RLS_FIRMWARE_HISTORY > 1
+  check(q.forward(frame, true, g_q_scalar), "forward (by step)");
+#else
   check(q.forward(frame, g_q_scalar), "forward (by step)");
+#endif
   q.set_step_hook(nullptr, nullptr);
   Text line;
   line.add("instructions by step:");
@@ -141,6 +151,44 @@ int main() {
   int frame_matches = 0;
   int first_mismatch = 0;
   Text actions;
+#if RLS_FIRMWARE_HISTORY > 1
+  static_assert(expected::kHistory == RLS_FIRMWARE_HISTORY, "the table is for these weights");
+  if (q.history() != expected::kHistory) fail("weights", "history differs from the table");
+  // The walk twice, each pass from an episode's start (which refills the history): on the core's
+  // path, then on the scalar reference kernels, whose Q over the whole walk must be the same bits
+  // (one CRC of every Q value; Q cannot be run twice on one step, which would push its frame
+  // twice).
+  uint32_t q_crc[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      check(rls::kernels::set_kernel_path(rls::kernels::KernelPath::kScalar), "kernel path");
+    }
+    for (int step = 0; step < expected::kWalkSteps; ++step) {
+      const int number = expected::kWalkCell[step];
+      check(grid.place((number - 1) / grid.size(), (number - 1) % grid.size()), "place");
+      rls_count_start();
+      grid.observe(g_frame);
+      const uint32_t render = rls_count_lap();
+      const bool frame_ok = rls::crc32(g_frame, sizeof(g_frame)) == expected::kFrameCrc[number - 1];
+      rls_count_start();
+      const rls::Status forward = q.forward(g_frame, expected::kWalkStart[step] != 0, g_q);
+      (pass == 0 ? inference_counts : scalar_counts).add(rls_count_lap());
+      check(forward, pass == 0 ? "forward" : "forward (scalar)");
+      q_crc[pass] = rls::crc32(g_q, sizeof(g_q), q_crc[pass]);
+      if (pass == 1) continue;
+      render_counts.add(render);
+      const int action = rls::models::InferenceNetwork::greedy(g_q, q.actions());
+      const bool action_ok = action == expected::kWalkAction[step];
+      frame_matches += frame_ok ? 1 : 0;
+      action_matches += action_ok ? 1 : 0;
+      if ((!frame_ok || !action_ok) && first_mismatch == 0) first_mismatch = step + 1;
+      actions.add_int(action);
+    }
+  }
+  check(rls::kernels::set_kernel_path(path), "kernel path");
+  path_mismatches = q_crc[0] == q_crc[1] ? 0 : 1;
+  const int steps_checked = expected::kWalkSteps;
+#else
   // x outer, y inner: cell numbers ((y + 1) + x * N) in increasing order, as the table lists them.
   for (int x = 0; x < grid.size(); ++x) {
     for (int y = 0; y < grid.size(); ++y) {
@@ -171,6 +219,8 @@ int main() {
       actions.add_int(action);
     }
   }
+  const int steps_checked = grid.cell_count();
+#endif
 
   {
     Text line;
@@ -202,15 +252,31 @@ int main() {
     rls_semihost_write0(line.add("\n").c_str());
   }
   render_counts.print("frame rendered");
-  const int cells = grid.cell_count();
-  const bool pass = action_matches == cells && frame_matches == cells && path_mismatches == 0 &&
-                    kernel_check.mismatches == 0 && kernel_check.cases > 0;
+  const bool pass = action_matches == steps_checked && frame_matches == steps_checked &&
+                    path_mismatches == 0 && kernel_check.mismatches == 0 && kernel_check.cases > 0;
+#if RLS_FIRMWARE_HISTORY > 1
+  {
+    // On a line of its own: with the walk's, the summary would outgrow a Text.
+    Text by_step;
+    rls_semihost_write0(
+        by_step.add("greedy actions by step: ").add(actions.c_str()).add("\n").c_str());
+  }
+#endif
   Text line;
   line.add("rlshape-firmware: ").add(pass ? "PASS" : "FAIL").add(": greedy actions ");
-  line.add_int(action_matches).add("/").add_int(cells).add(" match the host, frames ");
-  line.add_int(frame_matches).add("/").add_int(cells).add(", actions by cell ");
+#if RLS_FIRMWARE_HISTORY > 1
+  line.add_int(action_matches).add("/").add_int(steps_checked).add(" match the host on stacks of ");
+  line.add_int(expected::kHistory).add(" frames (the teacher's route ");
+  line.add_int(expected::kRouteSteps).add(", a random walk ");
+  line.add_int(steps_checked - expected::kRouteSteps).add("), frames ");
+  line.add_int(frame_matches).add("/").add_int(steps_checked);
+  if (!pass) line.add(", first mismatch at step ").add_int(first_mismatch);
+#else
+  line.add_int(action_matches).add("/").add_int(steps_checked).add(" match the host, frames ");
+  line.add_int(frame_matches).add("/").add_int(steps_checked).add(", actions by cell ");
   line.add(actions.c_str());
   if (!pass) line.add(", first mismatch at cell ").add_int(first_mismatch);
+#endif
   line.add(", Q of the scalar path ").add(path_mismatches == 0 ? "identical" : "DIFFERS");
   line.add("; arena ").add_grouped(arena.high_water()).add("/").add_grouped(kArenaBytes);
   line.add(" B high-water, stack ").add_grouped(rls_stack_used_bytes()).add("/");

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Makes the firmware's weights with the project's own tools, then the table it is checked against:
-#   q5x5_int8.rlsw       Q of a short shaped DQN run on the paper's 5x5 grid, exported as int8
-#   q5x5_int8_expected.h what the host's int8 inference makes of it: frame CRCs, greedy actions
+#   q5x5_int8.rlsw          Q of a short shaped DQN run on the paper's 5x5 grid, exported as int8
+#   q5x5_int8_expected.h    what the host's int8 inference makes of it: frame CRCs, greedy actions
+#   q5x5_h4_int8.rlsw       the same with --history 4 (rlshape-firmware-h4), 40 epochs
+#   q5x5_h4_int8_expected.h its table: frame CRCs, and the greedy actions along the teacher's
+#                           route and a seeded random walk (a cell alone is no input at K > 1)
 # Usage: tools/firmware/weights/regenerate.sh [HOST_BUILD_DIR]   (default build/release)
 # The run is seeded, so the same build gives the same bytes; a different kernel path (AVX2 vs
 # scalar) may round differently and give another (equally valid) file. Commit both files together:
@@ -25,3 +28,15 @@ weights=tools/firmware/weights
   --out "$weights/q5x5_int8_expected.h"
 tail -n 3 "$run/q5x5/scores.csv"
 echo "wrote $weights/q5x5_int8.rlsw and $weights/q5x5_int8_expected.h"
+# Four frames of history learn later on this budget: the first success at epoch 11, every test
+# from epoch 31 on, so 40 epochs.
+"$build/tools/sim/rlshape-sim" train --grid 5 --history 4 --shaping on --epochs 40 \
+  --steps-per-epoch 1000 --eps-decay-steps 4000 --replay-start 200 --replay-capacity 100000 \
+  --seed 1 --threads 2 --quiet --out "$run/q5x5h4"
+"$build/tools/export/rlshape-export" --from "$run/q5x5h4" --net q --dtype int8 \
+  --out "$weights/q5x5_h4_int8.rlsw"
+"$build/tools/export/rlshape-export" verify "$weights/q5x5_h4_int8.rlsw"
+"$build/tools/firmware/rlshape-firmware-table" "$weights/q5x5_h4_int8.rlsw" \
+  --out "$weights/q5x5_h4_int8_expected.h"
+tail -n 3 "$run/q5x5h4/scores.csv"
+echo "wrote $weights/q5x5_h4_int8.rlsw and $weights/q5x5_h4_int8_expected.h"
