@@ -20,13 +20,16 @@
 //    inline tables: give it static storage or allocate it at startup, not on a small stack.
 // 4. Shaping from demonstrations: run your teacher from the start, writing each state's frame
 //    (env.observe) and the teacher's action into agent.demonstration_frames() (kFrameBytes each)
-//    and agent.demonstration_actions(), then agent.train_potential(count, &report). P is frozen
-//    from then on; report.teacher_agreement says how well it learned the teacher.
+//    and agent.demonstration_actions() (with AgentConfig::history K > 1, also 1 at each episode's
+//    first pair in agent.demonstration_episode_starts(): P learns from each pair's last K frames),
+//    then agent.train_potential(count, &report). P is frozen from then on;
+//    report.teacher_agreement says how well it learned the teacher.
 // 5. Training: ProtocolConfig (steps per epoch, greedy test steps) and a ProtocolState, then
 //    run_epoch(agent, env, protocol, state, stop_flag_or_null, &result) per epoch (models/
 //    protocol.h); state.score counts successful test sessions, state.first_success_epoch the
 //    first. Finer control: agent.train_step(), agent.test_session(); deployment:
-//    agent.greedy_action(frame, &action), or export Q and run models/inference_network.h.
+//    agent.greedy_action(frames, &action) (the state's K frames, oldest first), or export Q and
+//    run models/inference_network.h (forward(frame, episode_start, q) keeps the last K frames).
 // 6. After bind() nothing allocates: on a host, link rlshape::heap_guard and call
 //    rls::heap_guard::mark_startup_done() after step 3 to have every later allocation counted
 //    (runtime/heap_guard.h). Errors are Status values whose messages carry the numbers; nothing
