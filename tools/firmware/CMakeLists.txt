@@ -2,11 +2,28 @@
 # builds, the program that makes the table of greedy actions the firmware is checked against.
 set(RLS_FIRMWARE_WEIGHTS ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_int8.rlsw CACHE FILEPATH
     "rlsw file embedded in the firmware (weights/regenerate.sh makes it and its table)")
-set(RLS_FIRMWARE_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_int8_expected.h)
+set(RLS_FIRMWARE_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_int8_expected.h CACHE FILEPATH
+    "its table (rlshape-firmware-table WEIGHTS [task flags] --out HEADER)")
 # The same firmware for an agent of 4 frames of history (train --history 4): Q keeps the frames in
 # its arena and the table is a walk (the teacher's route and a random walk) instead of every cell.
-set(RLS_FIRMWARE_H4_WEIGHTS ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_h4_int8.rlsw)
-set(RLS_FIRMWARE_H4_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_h4_int8_expected.h)
+set(RLS_FIRMWARE_H4_WEIGHTS ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_h4_int8.rlsw CACHE FILEPATH
+    "rlsw file of rlshape-firmware-h4")
+set(RLS_FIRMWARE_H4_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/weights/q5x5_h4_int8_expected.h CACHE
+    FILEPATH "its table")
+# The first-person task (rlshape-firmware-fp-h4): an agent of 4 frames trained on rooms3 with plain
+# walls; the map comes in the table, the firmware renders each step's view with env/'s raycaster.
+# RLS_FIRMWARE_FP_TABLE_ARGS: the task flags the table was made with, for the host's check that
+# the committed table is current.
+set(RLS_FIRMWARE_FP_WEIGHTS ${CMAKE_CURRENT_SOURCE_DIR}/weights/fp_rooms3_plain_h4_int8.rlsw
+    CACHE FILEPATH "rlsw file of rlshape-firmware-fp-h4")
+set(RLS_FIRMWARE_FP_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/weights/fp_rooms3_plain_h4_int8_expected.h
+    CACHE FILEPATH "its table")
+set(RLS_FIRMWARE_FP_TABLE_ARGS "--task;first-person;--map;rooms3;--wall-tags;off;--walk-steps;40"
+    CACHE STRING "the task flags the first-person table was made with (a ;-list)")
+# Each image takes any agent's file and the table rlshape-firmware-table makes of it with the
+# agent's task flags (-DRLS_FIRMWARE_FP_WEIGHTS=my.rlsw -DRLS_FIRMWARE_FP_TABLE=my_expected.h):
+# the task (a table with the map's text is first-person) and the frames of history (kHistory,
+# 1 without it) are read from the table when configuring (docs/BOARDS.md).
 
 if(NOT RLS_FIRMWARE)
   # Host: rlshape-firmware-table WEIGHTS --out HEADER. The test checks that the committed table is
@@ -32,6 +49,15 @@ if(NOT RLS_FIRMWARE)
                      -P ${PROJECT_SOURCE_DIR}/cmake/RlsCompareTable.cmake)
     set_tests_properties(firmware.expected_table_h4_is_current PROPERTIES LABELS firmware
                          TIMEOUT 300)
+    add_test(NAME firmware.expected_table_fp_h4_is_current
+             COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
+                     -DPROGRAM=$<TARGET_FILE:rlshape-firmware-table>
+                     -DWEIGHTS=${RLS_FIRMWARE_FP_WEIGHTS} -DTABLE=${RLS_FIRMWARE_FP_TABLE}
+                     "-DARGS=${RLS_FIRMWARE_FP_TABLE_ARGS}"
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/expected_fp_h4_check.h
+                     -P ${PROJECT_SOURCE_DIR}/cmake/RlsCompareTable.cmake)
+    set_tests_properties(firmware.expected_table_fp_h4_is_current PROPERTIES LABELS firmware
+                         TIMEOUT 300)
     # The firmware's formatter is checked against libc by tests/firmware.
   endif()
   return()
@@ -55,12 +81,35 @@ if(NOT RLS_QEMU_SYSTEM_ARM)
   message(WARNING "qemu-system-arm not found: the firmware will build but not run under ctest")
 endif()
 
-# rls_firmware(<target> <suffix> <weights.rlsw> <table.h> <history>): one image of the firmware
-# with its weights in flash and the table it checks itself against (a walk when history > 1); its
-# footprint report, the no-heap check and the run under QEMU, each named with <suffix> ("" for
-# the one-frame agent).
-function(rls_firmware target suffix weights table history)
-  add_executable(${target} main.cc startup_cm7.c semihosting.c tiny_printf.c
+# rls_firmware(<target> <suffix> <weights.rlsw> <table.h>): one image of the firmware with its
+# weights in flash and the table it checks itself against (a walk when the agent has K > 1 frames
+# of history or the task is first-person); its footprint report, the no-heap check and the run
+# under QEMU, each named with <suffix> ("" for the one-frame agent). The task and K come from the
+# table: kMapText makes it first-person, kHistory gives K (1 without it).
+function(rls_firmware target suffix weights table)
+  if(NOT EXISTS ${table})
+    message(FATAL_ERROR "${target}: no table ${table} (rlshape-firmware-table WEIGHTS [task flags] "
+                        "--out HEADER makes it)")
+  endif()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${table})
+  file(STRINGS ${table} history REGEX "^constexpr int kHistory = [0-9]+")
+  # (file(STRINGS) escapes the line's ';', so the number is matched without it.)
+  string(REGEX REPLACE "^constexpr int kHistory = ([0-9]+).*" "\\1" history "${history}")
+  if(history STREQUAL "")
+    set(history 1)
+  endif()
+  file(STRINGS ${table} map_text REGEX "^constexpr const char kMapText")
+  if(map_text STREQUAL "")
+    set(first_person 0)
+  else()
+    set(first_person 1)
+  endif()
+  set(task_text grid)
+  if(first_person)
+    set(task_text first-person)
+  endif()
+  message(STATUS "${target}: ${task_text}, ${history} frame(s) of history, ${weights}")
+  add_executable(${target} main.cc startup_cortexm.c semihosting.c tiny_printf.c
                  instruction_count.c kernel_check.cc weights.S)
   set_target_properties(${target} PROPERTIES SUFFIX .elf LINK_DEPENDS ${RLS_LINKER_SCRIPT})
   target_link_libraries(${target} PRIVATE rls_models rls_env rls_kernels rls_runtime)
@@ -68,13 +117,15 @@ function(rls_firmware target suffix weights table history)
   rls_embedded_library(${target})
   target_compile_definitions(${target} PRIVATE "RLS_WEIGHTS_FILE=\"${weights}\""
                              "RLS_FIRMWARE_TABLE_HEADER=\"${table}\""
-                             RLS_FIRMWARE_HISTORY=${history} RLS_BOARD_${RLS_FIRMWARE_BOARD})
+                             RLS_FIRMWARE_HISTORY=${history}
+                             RLS_FIRMWARE_FIRST_PERSON=${first_person}
+                             RLS_BOARD_${RLS_FIRMWARE_BOARD})
   # Each target compiles these with its own definitions; the dependencies are per source, so
   # both files are listed for both images.
   set_source_files_properties(weights.S PROPERTIES OBJECT_DEPENDS
-                              "${RLS_FIRMWARE_WEIGHTS};${RLS_FIRMWARE_H4_WEIGHTS}")
+                              "${RLS_FIRMWARE_WEIGHTS};${RLS_FIRMWARE_H4_WEIGHTS};${RLS_FIRMWARE_FP_WEIGHTS}")
   set_source_files_properties(main.cc PROPERTIES OBJECT_DEPENDS
-                              "${RLS_FIRMWARE_TABLE};${RLS_FIRMWARE_H4_TABLE}")
+                              "${RLS_FIRMWARE_TABLE};${RLS_FIRMWARE_H4_TABLE};${RLS_FIRMWARE_FP_TABLE}")
   target_link_options(${target} PRIVATE -T${RLS_LINKER_SCRIPT}
                       -Wl,-Map=$<TARGET_FILE_DIR:${target}>/${target}.map
                       -Wl,--print-memory-usage)
@@ -106,5 +157,6 @@ function(rls_firmware target suffix weights table history)
   endif()
 endfunction()
 
-rls_firmware(rlshape-firmware "" ${RLS_FIRMWARE_WEIGHTS} ${RLS_FIRMWARE_TABLE} 1)
-rls_firmware(rlshape-firmware-h4 _h4 ${RLS_FIRMWARE_H4_WEIGHTS} ${RLS_FIRMWARE_H4_TABLE} 4)
+rls_firmware(rlshape-firmware "" ${RLS_FIRMWARE_WEIGHTS} ${RLS_FIRMWARE_TABLE})
+rls_firmware(rlshape-firmware-h4 _h4 ${RLS_FIRMWARE_H4_WEIGHTS} ${RLS_FIRMWARE_H4_TABLE})
+rls_firmware(rlshape-firmware-fp-h4 _fp_h4 ${RLS_FIRMWARE_FP_WEIGHTS} ${RLS_FIRMWARE_FP_TABLE})

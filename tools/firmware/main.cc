@@ -11,6 +11,13 @@
 // input: the firmware walks instead, as the host's table lists it (the teacher's route, then a
 // seeded random walk), handing Q one rendered frame a step, and compares the greedy actions.
 //
+// Built with RLS_FIRMWARE_FIRST_PERSON (rlshape-firmware-fp-h4: an agent of 4 frames trained on
+// the first-person rooms3 with plain walls, weights/fp_rooms3_plain_h4_int8.rlsw), the task is the
+// first-person maze: the map comes in the table's text, built into flash when compiled
+// (map_text.h), and each step of the table's walk (at any K) is rendered by env/'s raycaster
+// (env/first_person_view.h) from the step's cell and heading; frames and actions are compared
+// step by step.
+//
 // Nothing here allocates: no heap exists (the build checks that the image references no malloc,
 // new or free), and the only RAM is the arena, one frame buffer and the stack.
 #include <cstddef>
@@ -28,6 +35,11 @@
 #include "tools/firmware/kernel_check.h"
 #include "tools/firmware/semihosting.h"
 #include "tools/firmware/text.h"
+#if RLS_FIRMWARE_FIRST_PERSON
+#include "env/builtin_maps.h"
+#include "env/first_person_view.h"
+#include "tools/firmware/map_text.h"
+#endif
 // RLS_FIRMWARE_TABLE_HEADER: the table made from the embedded weights (tools/firmware/CMakeLists).
 #include RLS_FIRMWARE_TABLE_HEADER
 
@@ -35,7 +47,7 @@ extern "C" {
 // weights.S: the bytes of the weight file, in the .weights flash section.
 extern const uint8_t rls_q_weights[];
 extern const uint8_t rls_q_weights_end[];
-// startup_cm7.c: stack painted at reset, measured here.
+// startup_cortexm.c: stack painted at reset, measured here.
 size_t rls_stack_used_bytes(void);
 size_t rls_stack_size_bytes(void);
 }
@@ -53,6 +65,12 @@ constexpr size_t kArenaBytes = expected::kArenaBytes;
 alignas(64) __attribute__((section(".rls_arena"))) uint8_t g_arena[kArenaBytes];
 
 uint8_t g_frame[rls::kFrameBytes];
+#if RLS_FIRMWARE_FIRST_PERSON
+// The map, made from the table's copy of its text by the compiler: in flash, no RAM.
+constexpr rls::NavMap kMap = rls::firmware::nav_map_from_text(expected::kMapText);
+static_assert(kMap.width == expected::kMapWidth && kMap.height == expected::kMapHeight,
+              "the map text reads as the host's map");
+#endif
 float g_q[expected::kActions];
 float g_q_scalar[expected::kActions];
 
@@ -99,7 +117,7 @@ void print_step_breakdown(rls::models::InferenceNetwork& q, const uint8_t* frame
       [](void* context, int step) { static_cast<uint32_t*>(context)[step] = rls_count_lap(); },
       counts);
   rls_count_start();
-#if RLS_FIRMWARE_HISTORY > 1
+#if RLS_FIRMWARE_HISTORY > 1 || RLS_FIRMWARE_FIRST_PERSON
   check(q.forward(frame, true, g_q_scalar), "forward (by step)");
 #else
   check(q.forward(frame, g_q_scalar), "forward (by step)");
@@ -134,9 +152,27 @@ int main() {
   }
   if (q.actions() != expected::kActions) fail("weights", "action count differs from the table");
 
+#if RLS_FIRMWARE_FIRST_PERSON
+  // A built-in map must be env/'s own, byte for byte (a map file's text has only the table).
+  if (expected::kMapBuiltin) {
+    const rls::BuiltinMap* builtin = rls::find_builtin_map(expected::kMapName);
+    if (builtin == nullptr || __builtin_strcmp(builtin->text, expected::kMapText) != 0) {
+      fail("map", "the table's map text is not env/'s built-in map of that name");
+    }
+  }
+  {
+    Text line;
+    line.add("task first-person ").add(expected::kMapName).add(" (").add_int(kMap.width);
+    line.add("x").add_int(kMap.height).add("), ");
+    line.add(expected::kWallTags ? "wall tags" : "plain walls").add(", ");
+    line.add_int(expected::kHistory).add(expected::kHistory == 1 ? " frame" : " frames");
+    rls_semihost_write0(line.add(" of history\n").c_str());
+  }
+#else
   rls::GridNav grid;
   rls::GridConfig config = rls::GridConfig::paper(expected::kGridSize);
   check(rls::GridNav::create(config, &grid), "grid");
+#endif
 
   {
     // The counter's own check: a loop of exactly 2,000,000 instructions (subs; bne).
@@ -151,7 +187,7 @@ int main() {
   int frame_matches = 0;
   int first_mismatch = 0;
   Text actions;
-#if RLS_FIRMWARE_HISTORY > 1
+#if RLS_FIRMWARE_HISTORY > 1 || RLS_FIRMWARE_FIRST_PERSON
   static_assert(expected::kHistory == RLS_FIRMWARE_HISTORY, "the table is for these weights");
   if (q.history() != expected::kHistory) fail("weights", "history differs from the table");
   // The walk twice, each pass from an episode's start (which refills the history): on the core's
@@ -164,12 +200,23 @@ int main() {
       check(rls::kernels::set_kernel_path(rls::kernels::KernelPath::kScalar), "kernel path");
     }
     for (int step = 0; step < expected::kWalkSteps; ++step) {
+#if RLS_FIRMWARE_FIRST_PERSON
+      // State 1 + (x * height + y) * 4 + heading (env/first_person_maze.h), rendered each step.
+      const int state = expected::kWalkState[step] - 1;
+      const int cell = state / rls::kHeadingCount;
+      rls_count_start();
+      rls::render_first_person_view(kMap, cell / kMap.height, cell % kMap.height,
+                                    state % rls::kHeadingCount, expected::kWallTags, g_frame);
+      const uint32_t render = rls_count_lap();
+      const bool frame_ok = rls::crc32(g_frame, sizeof(g_frame)) == expected::kWalkFrameCrc[step];
+#else
       const int number = expected::kWalkCell[step];
       check(grid.place((number - 1) / grid.size(), (number - 1) % grid.size()), "place");
       rls_count_start();
       grid.observe(g_frame);
       const uint32_t render = rls_count_lap();
       const bool frame_ok = rls::crc32(g_frame, sizeof(g_frame)) == expected::kFrameCrc[number - 1];
+#endif
       rls_count_start();
       const rls::Status forward = q.forward(g_frame, expected::kWalkStart[step] != 0, g_q);
       (pass == 0 ? inference_counts : scalar_counts).add(rls_count_lap());
@@ -254,7 +301,7 @@ int main() {
   render_counts.print("frame rendered");
   const bool pass = action_matches == steps_checked && frame_matches == steps_checked &&
                     path_mismatches == 0 && kernel_check.mismatches == 0 && kernel_check.cases > 0;
-#if RLS_FIRMWARE_HISTORY > 1
+#if RLS_FIRMWARE_HISTORY > 1 || RLS_FIRMWARE_FIRST_PERSON
   {
     // On a line of its own: with the walk's, the summary would outgrow a Text.
     Text by_step;
@@ -264,7 +311,7 @@ int main() {
 #endif
   Text line;
   line.add("rlshape-firmware: ").add(pass ? "PASS" : "FAIL").add(": greedy actions ");
-#if RLS_FIRMWARE_HISTORY > 1
+#if RLS_FIRMWARE_HISTORY > 1 || RLS_FIRMWARE_FIRST_PERSON
   line.add_int(action_matches).add("/").add_int(steps_checked).add(" match the host on stacks of ");
   line.add_int(expected::kHistory).add(" frames (the teacher's route ");
   line.add_int(expected::kRouteSteps).add(", a random walk ");
