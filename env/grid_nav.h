@@ -58,8 +58,9 @@ class GridNav final : public Environment {
   void observe(uint8_t* frame) const override;
 
   // An optional cache of every cell's frame (N*N frames: 1.6 MB for 15x15), so that each state is
-  // rendered once per run instead of at every step (rendering costs ~90 us, a copy ~1). Planned
-  // and carved like every other block; a grid without one renders each time (firmware, tests).
+  // rendered once per run instead of at every step (a render costs far more than a copy:
+  // BENCHMARKS.md). Planned and carved like every other block; a grid without one renders each
+  // time (firmware, tests).
   static void plan_frame_cache(const GridConfig& config, Plan& plan);
   Status bind_frame_cache(Arena& arena);
   int32_t state_id() const override { return cell_number(x_, y_); }

@@ -53,10 +53,11 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^cortex-m(4|7|33|35p|55|85)$")
   # The DSP extension's SIMD32 instructions (SMLAD, SXTB16): the toolchain's -mcpu already
   # enables them (__ARM_FEATURE_DSP). -O2 whatever the build type: at the firmware's -Os GCC
-  # spills the tile's accumulators to the stack (about 2.5x the instructions).
+  # spills the tile's accumulators to the stack (measured at far more instructions).
   set(RLS_DSP_SOURCES direct_cortexm_dsp_conv.cc direct_cortexm_dsp_dense.cc)
   target_sources(rls_kernels PRIVATE ${RLS_DSP_SOURCES})
-  # quantize_scalar.cc likewise: its per-frame int16 quantisation is 0.6 M instructions at -Os.
+  # quantize_scalar.cc likewise: its per-frame int16 quantisation measured far more instructions
+  # at -Os.
   set_source_files_properties(${RLS_DSP_SOURCES} quantize_scalar.cc PROPERTIES COMPILE_OPTIONS
                               "-O2")
   target_compile_definitions(rls_kernels PRIVATE RLS_HAVE_CORTEXM_DSP_KERNELS=1)

@@ -6,12 +6,12 @@
 //                   another's).
 //  backward filter: dW^T = sum over row chunks of cols_chunk^T * dY_chunk (trans_a), then one
 //                   transpose into dW. This way round the big operand (im2col) is read in place
-//                   and only dY is packed; the other way, packing im2col cost a quarter of the
-//                   compute at out_c = 32. The chunks are summed in kConvFilterGroups fixed
-//                   groups, a group at a time, and the groups' partial sums added in order while
-//                   transposing. (Splitting the patch positions over workers instead made each
-//                   worker pack all of dY and left conv1 at 1.2x on 2 workers.) d bias = column
-//                   sums of dY.
+//                   and only dY is packed; the other way, packing im2col measured a sizeable
+//                   part of the compute at out_c = 32. The chunks are summed in
+//                   kConvFilterGroups fixed groups, a group at a time, and the groups' partial
+//                   sums added in order while transposing. (Splitting the patch positions over
+//                   workers instead made each worker pack all of dY, and conv1 gained little
+//                   from a second worker: BENCHMARKS.md.) d bias = column sums of dY.
 // Each worker starts on its equal share of those rows, images and groups, and a worker that runs
 // out takes over what another has not reached (StealingQueue): on a busy host a slowed worker
 // holds up the others less.

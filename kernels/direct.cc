@@ -21,10 +21,6 @@ Status validate_direct(const Conv2dShape& shape, const void* input, const void* 
 
 }  // namespace
 
-size_t direct_conv2d_scratch_bytes(const Conv2dShape&) {
-  return 0;
-}
-
 Status f32_conv2d_direct(const Conv2dShape& shape, const float* input, const float* weights,
                          const float* bias, bool relu, float* output) {
   RLS_RETURN_IF_ERROR(validate_direct(shape, input, weights, output));

@@ -1,8 +1,8 @@
 // Direct convolutions and dense layers for batch-1 inference in a small arena: no im2col matrix and
-// no packed panels, so they need no scratch at all (the *_scratch_bytes queries return 0). With
-// NHWC activations, [out_c][kh][kw][in_c] weights and no padding, the part of one output pixel's
-// patch under one kernel row is contiguous in both the input and the weights, so a convolution is
-// kh dot products of kw*in_c elements per output value. This is what firmware runs; the training
+// no packed panels, so they need no scratch at all. With NHWC activations, [out_c][kh][kw][in_c]
+// weights and no padding, the part of one output pixel's patch under one kernel row is contiguous
+// in both the input and the weights, so a convolution is kh dot products of kw*in_c elements per
+// output value. This is what firmware runs; the training
 // path keeps the im2col + GEMM kernels of conv2d.h.
 //
 // Only pad == 0 is supported (the DQN has no padding): other shapes are kUnimplemented.
@@ -15,8 +15,6 @@
 #include "runtime/status.h"
 
 namespace rls::kernels {
-
-size_t direct_conv2d_scratch_bytes(const Conv2dShape& shape);  // 0
 
 // The f32 layers (f32_conv2d_direct, f32_conv2d_direct_u8, f32_dense_direct) run SIMD loops on the
 // AVX2, AVX-512 and NEON paths and the scalar loops elsewhere; the order of their sums differs by

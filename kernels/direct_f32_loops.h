@@ -23,9 +23,9 @@ namespace rls::kernels::internal {
 namespace {
 
 // A convolution's tile: 4 output channels at 3 output pixels, 12 accumulators, each weight vector
-// loaded once for 3 FMAs and each input vector once for 4. On Zen 3 it took conv2 and conv3 from
-// 0.11 and 0.08 ms (8 channels at one pixel) to 0.07 and 0.05; 2 or 4 pixels were slower (GCC
-// then reloads the weights as FMA memory operands, or spills AVX2's 16 registers).
+// loaded once for 3 FMAs and each input vector once for 4. On Zen 3 it measured faster on conv2
+// and conv3 than 8 channels at one pixel, and 2 or 4 pixels slower (GCC then reloads the weights
+// as FMA memory operands, or spills AVX2's 16 registers).
 constexpr int kRows = 4;
 constexpr int kPixels = 3;
 // A dense layer's rows per pass: each weight is used once, so 8 rows of FMA chains just cover the

@@ -2,9 +2,9 @@
 // CMSIS-NN's s16 kernels): every product q_x * q_w is summed exactly in int32, then
 //   output = relu?(bias[oc] + (input_scale * w_scales[oc]) * sum)            (f32)
 // with the int32 sum converted to float once. The sums are exact, so every path (scalar, AVX2,
-// AVX-512 VNNI, NEON, Cortex-M DSP) gives the same bits: the order of an integer sum does not
-// matter and the epilogue is the same expression everywhere (built with -ffp-contract=off, the
-// default of -std=c++17, so no path fuses it into an FMA).
+// AVX-512 VNNI, NEON, Cortex-M DSP, Cortex-M Helium) gives the same bits: the order of an integer
+// sum does not matter and the epilogue is the same expression everywhere (built with
+// -ffp-contract=off, the default of -std=c++17, so no path fuses it into an FMA).
 //
 // Exactness needs sum |q_x * q_w| < 2^31: with |q_w| <= 127, an activation integer of at most
 // s16_activation_max(k) for a dot product of k terms (kernels/quantize.h makes such activations).

@@ -1,8 +1,8 @@
 // AVX2+FMA GEMM, Goto/BLIS structure: C is computed in NC-column by KC-deep blocks; each block of
 // op(B) is packed into 16-column micro-panels ([kc][16], zero padded) that stay in L1 while a 6x16
 // register tile walks down the rows of A. A is read in place with two stride layouts (k-contiguous
-// rows, or rows contiguous for trans_a): on the DQN shapes, packing A would cost 25% of the
-// compute for conv1 (N=32) and buys nothing the prefetchers do not already give.
+// rows, or rows contiguous for trans_a): on the DQN shapes, packing A would cost a measurable
+// share of the compute for conv1 (N=32) and buys nothing the prefetchers do not already give.
 // Compiled with -mavx2 -mfma (this file only); reached only after cpuid said yes.
 #include <immintrin.h>
 
@@ -286,13 +286,13 @@ const TileKernel* tile_kernels(bool rows_contiguous, bool transposed_out) {
 // Whether to block C^T instead of C. The packed operand is then op(A) (k x m) rather than op(B)
 // (k x n), and the other is read in place. Both ways give the same bits (the same FMA chain and k
 // blocks per element), so this is purely a speed choice:
-// - a short M (fc1 at batch 32: m = 32, n = 512 or 3,136): packing B costs a sixth of the
-//   compute, packing A almost nothing;
+// - a short M (fc1 at batch 32: m = 32, n = 512 or 3,136): packing B costs a sizeable share of
+//   the compute, packing A almost nothing;
 // - a narrow N (an output layer the small path leaves: n = 4 actions): a 16-column panel would
-//   be 3/4 padding, while C^T's rows fill it. Measured on Zen 3, C^T took 0.55-0.75 of the time
-//   at n = 4-5 (NT, TN, TT; NN gained less), but 1.1-1.3 times it at n = 6-15, where the panel
-//   is half full or more and C^T's transposing epilogue and 4-row tiles cost more than the
-//   padding; so n <= 5 only, as on AVX-512 not for a tiny K.
+//   be 3/4 padding, while C^T's rows fill it. Measured on Zen 3, C^T was faster at n = 4-5 (NT,
+//   TN, TT; NN gained less) but slower at n = 6-15, where the panel is half full or more and
+//   C^T's transposing epilogue and 4-row tiles cost more than the padding (BENCHMARKS.md); so
+//   n <= 5 only, as on AVX-512 not for a tiny K.
 // Both cases have m < 64, which bounds the packed width (worker scratch).
 bool block_transposed(const GemmShape& s) {
   if (s.m >= 64) return false;

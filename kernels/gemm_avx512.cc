@@ -255,9 +255,9 @@ const TileKernel* tile_kernels(bool rows_contiguous, bool transposed_out) {
 
 // Whether to block C^T instead of C. Both ways give the same bits (the same FMA chain and k
 // blocks per element), so this is purely a speed choice:
-// - a short M (fc1 at batch 32: m = 32, n = 512 or 3,136): packing op(B) would cost a sixth of
-//   the compute, packing op(A) almost nothing; but not below 24 rows, where C^T's 32-column
-//   panels would be mostly padding (batch-1 inference, out.dW's m = 4);
+// - a short M (fc1 at batch 32: m = 32, n = 512 or 3,136): packing op(B) would cost a sizeable
+//   share of the compute, packing op(A) almost nothing; but not below 24 rows, where C^T's
+//   32-column panels would be mostly padding (batch-1 inference, out.dW's m = 4);
 // - a narrow N (the output layer: n = 4 actions): a 32-column panel would be 7/8 padding, while
 //   C^T's rows fill it;
 // and neither for a tiny K (out.dX: k = 4), where C^T's transposing epilogue would outweigh it.

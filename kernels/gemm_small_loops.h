@@ -2,8 +2,8 @@
 // simd_avx512.h, simd_neon.h) and instantiated by gemm_small_avx2.cc, gemm_small_avx512.cc and
 // gemm_small_neon.cc. Products like the
 // DQN's output layer at batch 32 (out.fwd 32x4x512 NT, out.dW 4x512x32 TN, out.dX 32x512x4 NN)
-// are about a microsecond of FMAs, so the blocked path's packing, its padding of narrow panels
-// and its k blocking cost as much as the arithmetic. Here A and B are read in place and C is
+// are so few FMAs that the blocked path's packing, its padding of narrow panels and its k
+// blocking cost as much as the arithmetic. Here A and B are read in place and C is
 // written once, by two kinds of register tile:
 // - dot: C = A B^T with both operands contiguous in k (NT). Each element of a kRows x kCols tile
 //   has an accumulator summing V::kLanes k lanes; V::reduce_add_each turns kLanes accumulators

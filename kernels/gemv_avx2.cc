@@ -1,6 +1,6 @@
 // AVX2+FMA matrix-vector product: gemv_loops.h with four 8-lane accumulators (32-float slices,
 // the AVX-512 file's slice width). fc1 (512 x 3136) is bound by reading W either way: on Zen 3
-// it takes 121 us with four, 127 with two or eight, against 1.5 ms for the scalar k-order loop.
+// four measured a little faster than two or eight, and far faster than the scalar k-order loop.
 // Compiled with -mavx2 -mfma (this file only); reached only after cpuid said so.
 #include "kernels/gemv_internal.h"
 #include "kernels/gemv_loops.h"

@@ -1,6 +1,6 @@
 // AVX-512 matrix-vector product: gemv_loops.h with two 16-lane accumulators (32-float slices of
 // each row, the tail in 16-float pieces into the first), the order this file has always summed
-// in. Zen 5 reads fc1 at 85 us this way.
+// in. Zen 5's time for fc1 this way is in BENCHMARKS.md.
 // Compiled with the AVX-512 flags (this file only); reached only after cpuid said so.
 #include "kernels/gemv_internal.h"
 #include "kernels/gemv_loops.h"

@@ -2,7 +2,7 @@
 // simd_neon.h), instantiated by gemv_avx2.cc, gemv_avx512.cc and gemv_neon.cc. Bound by reading
 // W (fc1: 6.4 MB from L3), so the order of the reads is what matters: one row at a time reads W
 // as a single linear stream, and a software prefetch 4 KB ahead keeps it coming (four rows at a
-// time, four streams 12.5 KB apart, ran at 100 us for fc1 on AVX-512 against 85 us this way).
+// time, four streams 12.5 KB apart, measured slower for fc1 on AVX-512: BENCHMARKS.md).
 // Each row is kAccumulators vectors of running sums over kAccumulators * kLanes-float slices of
 // the row, the tail in the first, then one pairwise tree and V::reduce_add: formed the same way
 // in any row grouping, so the split of the rows over workers changes no bits. The rounding is

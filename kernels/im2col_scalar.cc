@@ -10,8 +10,7 @@ namespace {
 struct BaselineRuns {
   // Runs are short (a kernel row of a 1-channel input is 8 floats): a plain loop makes the
   // compiler add an overlap check and a scalar tail to every call, which cost more than the
-  // copy (im2col of conv1 ran at 0.45 floats per cycle). Fixed-size memcpy compiles to plain
-  // moves.
+  // copy (as measured on conv1's im2col). Fixed-size memcpy compiles to plain moves.
   static void copy(float* dst, const float* src, int count) {
     if (count == 8) {  // the DQN's conv1 (8x8 kernel, one channel): its whole row in two moves
       std::memcpy(dst, src, 8 * sizeof(float));

@@ -221,15 +221,6 @@ void kernel_table_entries(const KernelTable& t, KernelEntryInfo (&out)[kKernelEn
 #undef RLS_KERNEL_ENTRY_INFO
 }
 
-int kernel_table_scalar_entries(const KernelTable& t) {
-  KernelEntryInfo entries[kKernelEntryCount];
-  kernel_table_entries(t, entries);
-  int count = 0;
-  for (const KernelEntryInfo& e : entries)
-    count += std::strcmp(e.isa, kScalarIsa) == 0 ? 1 : 0;
-  return count;
-}
-
 int kernel_table_describe(const KernelTable& t, char* out, size_t size) {
   if (out == nullptr || size == 0) return 0;
   KernelEntryInfo entries[kKernelEntryCount];
@@ -253,7 +244,7 @@ int kernel_table_describe(const KernelTable& t, char* out, size_t size) {
   const char* sep = "; scalar entries: ";
   bool any = false;
   for (const KernelEntryInfo& e : entries) {
-    if (std::strcmp(e.isa, kScalarIsa) != 0) continue;
+    if (std::strcmp(e.isa, kernel_path_name(KernelPath::kScalar)) != 0) continue;
     put("%s%s", sep, e.name);
     sep = ", ";
     any = true;

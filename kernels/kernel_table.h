@@ -2,13 +2,25 @@
 // compile time (constant tables, no start-up code: firmware has no guarantee about static
 // initialisation order) and read by every dispatch site, so that a machine runs exactly what its
 // table says (XNNPACK's gemm-config is the model). Each entry names whose code it is ("avx2+fma",
-// "avx512", "avx512-vnni", "neon", "cortexm-dsp" or "scalar", the reference), and logs, the plan
-// and the bench print the table (kernel_table_describe), so a scalar entry on a SIMD path is
-// visible rather than silently slow.
+// "avx512", "avx512-vnni", "neon", "cortexm-dsp", "cortexm-mve" or "scalar", the reference), and
+// logs, the plan and the bench print the table (kernel_table_describe), so a scalar entry on a
+// SIMD path is visible rather than silently slow.
 // Entries point at the per-ISA functions of the *_internal.h headers; only the dispatchers
 // (kernels/*.cc) call them. Not entries: the TD Huber loss and max/argmax over the actions, loops
-// over one batch (32 x 4 values, under a microsecond a step) whose double-precision sums are
+// over one batch (32 x 4 values, a negligible part of a step) whose double-precision sums are
 // defined by their order; they are the same portable code on every path.
+//
+// Names in kernels/ a newcomer cannot read:
+// - direct (*_direct, direct*.cc): batch-1 inference layers, no im2col matrix, no GEMM (direct.h).
+// - gemm_small's "direct path" is another thing: a small GEMM read in place, without packing.
+// - s8w_*: int8 weights on f32 activations (s8_conv2d: int8 weights on the uint8 frame).
+// - s16_*: int16 activations x int8 weights, exact int32 sums (direct_s16.h, quantize.h).
+// - s16s8_gemv: the int16 x int8 GEMV micro-kernel the host paths' s16_* layers loop over.
+// - rows_2/3/4, rows_5: Cortex-M dense loops, that many weight rows against one input row
+//   (direct_cortexm_dsp_dense.cc on the M7's DSP extension, direct_s16_cortexm_mve.cc on Helium).
+// - gemm_avx512_finish.h: the AVX-512 blocked GEMM's epilogue (alpha, beta C, bias, ReLU, mask).
+// - models/layer_table.h (Table I's shapes) and models/network_layers.h (the fc layers' GEMM
+//   shapes) share one namespace, rls::models::layers.
 #pragma once
 
 #include <cstddef>
@@ -143,7 +155,5 @@ void kernel_table_entries(const KernelTable& table, KernelEntryInfo (&out)[kKern
 // ..." (the names of those served by portable code, or "none"). Returns the length snprintf would
 // give.
 int kernel_table_describe(const KernelTable& table, char* out, size_t size);
-// How many entries the reference serves on this table's path (0 is the goal on SIMD paths).
-int kernel_table_scalar_entries(const KernelTable& table);
 
 }  // namespace rls::kernels

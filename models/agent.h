@@ -75,7 +75,7 @@ struct AgentConfig {
   bool merge_repeated_frames = true;
   // Update fc1's weights inside the GEMM of their gradient (GemmFusedRmsProp; centred RMSProp
   // only) rather than in a pass after it: bit-identical weights. Off by default: in the real loop
-  // it measured no faster at one thread and 0.4-0.8 ms a step slower at two (BENCHMARKS.md).
+  // it measured no faster at one thread and slower at two (BENCHMARKS.md has the figures).
   bool fuse_fc1_update = false;
   uint64_t seed = 1;
 };

@@ -31,28 +31,6 @@ class ByteSource {
   ~ByteSource() = default;
 };
 
-// A sink into a caller-given buffer; fails instead of overflowing.
-class BufferSink final : public ByteSink {
- public:
-  BufferSink(void* buffer, size_t capacity)
-      : buffer_(static_cast<uint8_t*>(buffer)), capacity_(capacity) {}
-  Status write(const void* data, size_t bytes) override {
-    if (bytes > capacity_ - size_) {
-      return Status::Error(StatusCode::kOutOfMemory, "buffer sink: need %s B more, %s B left",
-                           grouped(bytes).text, grouped(capacity_ - size_).text);
-    }
-    std::memcpy(buffer_ + size_, data, bytes);
-    size_ += bytes;
-    return Status::Ok();
-  }
-  size_t size() const { return size_; }
-
- private:
-  uint8_t* buffer_;
-  size_t capacity_;
-  size_t size_ = 0;
-};
-
 // A source over a caller-given buffer.
 class BufferSource final : public ByteSource {
  public:

@@ -1,5 +1,6 @@
-// The task interface the agent in models/ drives. env/ implements it (the grid); models/ never sees
-// how a state is drawn, only the 84x84 greyscale frame it is given.
+// The task interface the agent in models/ drives. env/ implements it for every task (the grid, the
+// top-down maze, the first-person maze); models/ never sees how a state is drawn, only the 84x84
+// greyscale frame it is given.
 #pragma once
 
 #include <cstdint>

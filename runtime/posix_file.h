@@ -61,7 +61,6 @@ class AppendFileWriter final : public ByteSink {
   // fsync: what was written is on the disk before the caller records that it is.
   Status sync();
   Status close();
-  bool is_open() const { return fd_ >= 0; }
 
  private:
   int fd_ = -1;

@@ -28,11 +28,6 @@ class Rng {
     return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
   }
 
-  uint64_t next_u64() {
-    const uint64_t high = next_u32();
-    return (high << 32) | next_u32();
-  }
-
   // Uniform in [0, bound) without modulo bias (Lemire's multiply-and-reject). bound must be > 0.
   uint32_t uniform_below(uint32_t bound) {
     uint64_t product = static_cast<uint64_t>(next_u32()) * bound;

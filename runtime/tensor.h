@@ -36,14 +36,6 @@ struct TensorView {
       count *= dims[i];
     return count;
   }
-  bool is_dense() const {
-    int64_t stride = 1;
-    for (int i = rank - 1; i >= 0; --i) {
-      if (strides[i] != stride) return false;
-      stride *= dims[i];
-    }
-    return true;
-  }
   T& at(int64_t i0) const { return data[i0 * strides[0]]; }
   T& at(int64_t i0, int64_t i1) const { return data[i0 * strides[0] + i1 * strides[1]]; }
   T& at(int64_t i0, int64_t i1, int64_t i2) const {

@@ -5,14 +5,14 @@
 namespace rls {
 namespace {
 
-// How long a waiting thread spins before it blocks. Waking a blocked thread costs a few
-// microseconds on a quiet host, but in a VM whose host has descheduled the idle vCPU it can take
-// far longer (200 wakes after 2 ms sleeps on a Zen 5 VM: median 7 us, 90th percentile 474 us,
-// worst 4.7 ms), and a gradient step's ~30 runs would wait on it again and again. 1 ms covers the
-// gaps inside a step and between the gradient steps of the training loop (four environment steps),
-// so workers stay awake while training and sleep only when it pauses. A time budget, not a count of
-// PAUSEs: one PAUSE takes from a few to ~140 cycles depending on the CPU (2000 of them were 36 us
-// on a Zen 5).
+// How long a waiting thread spins before it blocks. Waking a blocked thread is quick on a quiet
+// host, but in a VM whose host has descheduled the idle vCPU it can take far longer, up to
+// milliseconds (measured on a Zen 5 VM: BENCHMARKS.md), and a gradient step's ~30 runs would wait
+// on it again and again. 1 ms covers the gaps inside a step and between the gradient steps of the
+// training loop (four environment steps), so workers stay awake while training and sleep only
+// when it pauses. A time budget, not a count of PAUSEs: one PAUSE takes from a few to ~140 cycles
+// depending on the CPU (the pool's earlier 2000 PAUSEs measured far shorter than those gaps on a
+// Zen 5, so its workers fell asleep inside a step).
 constexpr std::chrono::microseconds kSpinBudget{1000};
 
 inline void cpu_relax() {

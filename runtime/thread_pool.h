@@ -2,8 +2,8 @@
 // waits; run_shared() waits only for the workers that started; no allocation happens per run, so
 // the training loop may call either freely.
 // A training step calls run() ~30 times, microseconds apart: waking a sleeping thread through the
-// kernel costs tens of microseconds each time, so workers (and the caller waiting for them) spin
-// for a short while on an atomic before they block on the condition variables.
+// kernel can cost more than those gaps each time, so workers (and the caller waiting for them)
+// spin for a short while on an atomic before they block on the condition variables.
 #pragma once
 
 #include <atomic>

@@ -39,6 +39,8 @@ queue=(
   "maze-rooms7 maze rooms7 ${EPOCHS_7:-80}"
   "fp-rooms3-plain-walls first-person rooms3 ${EPOCHS_3:-60} --wall-tags off"
   "fp-rooms3-plain-walls-h4 first-person rooms3 ${EPOCHS_3:-60} --wall-tags off --history 4"
+  "fp-rooms3-plain-walls-k500 first-person rooms3 ${EPOCHS_3:-60} @fig5 --wall-tags off"
+  "fp-rooms3-plain-walls-h4-k500 first-person rooms3 ${EPOCHS_3:-60} @fig5 --wall-tags off --history 4"
   "fp-rooms5-plain-walls first-person rooms5 ${EPOCHS_5:-80} --wall-tags off"
   "fp-rooms5-plain-walls-h4 first-person rooms5 ${EPOCHS_5:-80} --wall-tags off --history 4"
   "fp-rooms3-h4 first-person rooms3 ${EPOCHS_3:-60} --history 4"
@@ -51,7 +53,7 @@ copy_small() {
   [ -d "$from" ] || return 0
   "$sim" experiment collect "$from" > "$from/collect.txt" || true
   mkdir -p "$to"
-  for file in experiment.txt fig4.csv fig4.svg collect.txt; do
+  for file in experiment.txt fig4.csv fig4.svg fig5.csv fig5.svg collect.txt; do
     [ -f "$from/$file" ] && cp "$from/$file" "$to/"
   done
   for run in "$from"/*/seed*; do
@@ -93,12 +95,19 @@ stopping=0
 trap 'stopping=1' INT TERM
 for item in "${queue[@]}"; do
   read -r name task map epochs extra <<< "$item"
+  # "@figN" first among the flags picks the paper's figure (default fig4, adaptive updates; fig5
+  # is the same comparison with static updates every 500 gradient steps).
+  figure=fig4
+  if [[ "$extra" == @* ]]; then
+    read -r figure extra <<< "$extra"
+    figure=${figure#@}
+  fi
   if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then continue; fi
   ((stopping)) && break
-  echo "beyond: $name ($task on $map, $epochs epochs, $seeds seeds) $(date -u +%FT%TZ)"
+  echo "beyond: $name ($figure, $task on $map, $epochs epochs, $seeds seeds) $(date -u +%FT%TZ)"
   set +e
   # shellcheck disable=SC2086 # $extra is a list of flags
-  "$sim" experiment fig4 --task "$task" --map "$map" --seeds "$seeds" --epochs "$epochs" \
+  "$sim" experiment "$figure" --task "$task" --map "$map" --seeds "$seeds" --epochs "$epochs" \
     --jobs "$jobs" $extra --out "$work/$name" > "$work/$name.out" 2>&1
   code=$?
   set -e

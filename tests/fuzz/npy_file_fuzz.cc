@@ -20,6 +20,17 @@ void require(bool condition) {
 
 __extension__ typedef unsigned __int128 u128;
 
+// The writer's output, in memory.
+class VectorSink final : public rls::ByteSink {
+ public:
+  rls::Status write(const void* data, size_t bytes) override {
+    const uint8_t* p = static_cast<const uint8_t*>(data);
+    bytes_.insert(bytes_.end(), p, p + bytes);
+    return rls::Status::Ok();
+  }
+  std::vector<uint8_t> bytes_;
+};
+
 void check_header(const rls::NpyHeader& h) {
   require(h.major_version >= 1 && h.major_version <= 3);
   require(h.kind == 'u' || h.kind == 'i');
@@ -58,12 +69,11 @@ int64_t decode(const rls::NpyHeader& h, const uint8_t* item) {
 // The writer's header for the same dtype and shape must read back as the same array.
 void check_rewrite(const rls::NpyHeader& h) {
   char descr[4] = {h.byte_order, h.kind, static_cast<char>('0' + h.item_bytes), '\0'};
-  std::vector<uint8_t> buffer(1024);
-  rls::BufferSink sink(buffer.data(), buffer.size());
+  VectorSink sink;
   uint64_t written = 0;
   require(rls::write_npy_header(sink, descr, h.shape, h.rank, &written).ok());
-  require(written == sink.size() && written % 64 == 0);
-  rls::BufferSource source(buffer.data(), sink.size());
+  require(written == sink.bytes_.size() && written % 64 == 0);
+  rls::BufferSource source(sink.bytes_.data(), sink.bytes_.size());
   rls::NpyHeader again;
   require(rls::read_npy_header(source, &again).ok());
   require(again.kind == h.kind && again.item_bytes == h.item_bytes &&

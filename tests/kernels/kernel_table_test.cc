@@ -35,10 +35,12 @@ TEST(KernelTable, SimdPathsHaveOwnCodeInEveryEntryButThePortableOnes) {
     KernelEntryInfo entries[kKernelEntryCount];
     kernel_table_entries(table, entries);
     int portable = 0;
+    int scalar = 0;
     for (const KernelEntryInfo& e : entries) {
       ASSERT_NE(e.name, nullptr);
       ASSERT_NE(e.isa, nullptr);
       portable += portable_entry(e.name) ? 1 : 0;
+      scalar += std::strcmp(e.isa, "scalar") == 0 ? 1 : 0;
       if (path == KernelPath::kScalar || portable_entry(e.name)) {
         EXPECT_STREQ(e.isa, "scalar") << e.name;
       } else if (path == KernelPath::kAvx512 && std::strcmp(e.name, "s16s8_gemv") == 0) {
@@ -49,8 +51,7 @@ TEST(KernelTable, SimdPathsHaveOwnCodeInEveryEntryButThePortableOnes) {
       }
     }
     EXPECT_EQ(portable, kPortableEntries);
-    EXPECT_EQ(kernel_table_scalar_entries(table),
-              path == KernelPath::kScalar ? kKernelEntryCount : kPortableEntries);
+    EXPECT_EQ(scalar, path == KernelPath::kScalar ? kKernelEntryCount : kPortableEntries);
   }
 }
 

@@ -274,7 +274,6 @@ TEST(DirectConv, PaddingAndNullsAreStatuses) {
   int8_t w8[9] = {};
   EXPECT_FALSE(s8_conv2d_direct(s, in8, 1, w8, nullptr, nullptr, false, out).ok());
   EXPECT_FALSE(s8w_conv2d_direct(s, in, w8, nullptr, nullptr, false, out).ok());
-  EXPECT_EQ(direct_conv2d_scratch_bytes(s), 0u);
   EXPECT_FALSE(f32_dense_direct(0, 1, 1, in, w, nullptr, false, out).ok());
 }
 

@@ -5,6 +5,7 @@
 // through FileReader as a program reads it. Every failure must be a Status naming the problem.
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -104,6 +105,25 @@ void expect_error(const Status& status, const char* needle) {
   EXPECT_NE(std::strstr(status.message(), needle), nullptr)
       << "message '" << status.message() << "' lacks '" << needle << "'";
 }
+
+// What the writer wrote, in memory; a write past `capacity` bytes fails, as a full disk does.
+class MemorySink final : public ByteSink {
+ public:
+  explicit MemorySink(size_t capacity = SIZE_MAX) : capacity_(capacity) {}
+  Status write(const void* data, size_t bytes) override {
+    if (bytes > capacity_ - bytes_.size()) {
+      return Status::Error(StatusCode::kIoError, "memory sink: full at %zu B", bytes_.size());
+    }
+    const uint8_t* p = static_cast<const uint8_t*>(data);
+    bytes_.insert(bytes_.end(), p, p + bytes);
+    return Status::Ok();
+  }
+  const Bytes& bytes() const { return bytes_; }
+
+ private:
+  size_t capacity_;
+  Bytes bytes_;
+};
 
 TEST_F(NpyFileTest, ReadsVersionOneHeader) {
   const Bytes data = {1, 2, 3, 4, 5, 6};
@@ -383,8 +403,7 @@ TEST_F(NpyFileTest, FormatsShapesAsPython) {
 // The writer lays the header out as np.save does (numpy/lib/format.py: sorted keys, 21 - digits
 // spaces of room for the first axis, then spaces and a newline to a multiple of 64 bytes).
 TEST_F(NpyFileTest, WriterLaysOutTheHeaderAsNumPy) {
-  uint8_t buffer[256];
-  BufferSink sink(buffer, sizeof(buffer));
+  MemorySink sink;
   const uint64_t frames[3] = {35, 84, 84};
   uint64_t bytes = 0;
   ASSERT_TRUE(write_npy_header(sink, "|u1", frames, 3, &bytes).ok());
@@ -395,26 +414,27 @@ TEST_F(NpyFileTest, WriterLaysOutTheHeaderAsNumPy) {
   Bytes expected = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0, 118, 0};
   expected.insert(expected.end(), expected_text.begin(), expected_text.end());
   ASSERT_EQ(bytes, 128u);
-  ASSERT_EQ(sink.size(), 128u);
-  EXPECT_EQ(Bytes(buffer, buffer + 128), expected);
+  EXPECT_EQ(sink.bytes(), expected);
 
   // A header whose text and newline alone would end on 64 bytes gets a whole 64 bytes more
   // (NumPy's rule): 10 + 97 chars of dict + 20 of room + the newline = 128, padded to 192.
-  BufferSink second(buffer, sizeof(buffer));
+  MemorySink second;
   const uint64_t wide[3] = {1, 100000000000000000ull, 1000000000000000000ull};
   ASSERT_TRUE(write_npy_header(second, "<i4", wide, 3, &bytes).ok());
   EXPECT_EQ(bytes, 192u);
-  EXPECT_EQ(buffer[8] | buffer[9] << 8, 182);
-  EXPECT_EQ(buffer[191], '\n');
+  const Bytes& padded = second.bytes();
+  ASSERT_EQ(padded.size(), 192u);
+  EXPECT_EQ(padded[8] | padded[9] << 8, 182);
+  EXPECT_EQ(padded[191], '\n');
   for (size_t i = 10 + 97; i < 191; ++i)
-    ASSERT_EQ(buffer[i], ' ') << i;
+    ASSERT_EQ(padded[i], ' ') << i;
 
   // Round trip through the reader, data and all.
-  Bytes file;
-  BufferSink third(buffer, sizeof(buffer));
+  MemorySink third;
   const uint64_t actions[1] = {3};
   ASSERT_TRUE(write_npy_header(third, "<i4", actions, 1, &bytes).ok());
-  file.assign(buffer, buffer + bytes);
+  ASSERT_EQ(third.bytes().size(), bytes);
+  Bytes file = third.bytes();
   file.insert(file.end(), {2, 0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0});
   std::vector<int32_t> values;
   ASSERT_TRUE(read_all(file, 0, 3, &values).ok());
@@ -422,14 +442,14 @@ TEST_F(NpyFileTest, WriterLaysOutTheHeaderAsNumPy) {
 }
 
 TEST_F(NpyFileTest, WriterRefusesBadArguments) {
-  uint8_t buffer[256];
-  BufferSink sink(buffer, sizeof(buffer));
+  MemorySink sink(256);
   const uint64_t shape[1] = {1};
   expect_error(write_npy_header(sink, "", shape, 1, nullptr), "is not a type string");
   expect_error(write_npy_header(sink, "<i'4", shape, 1, nullptr), "is not a type string");
   expect_error(write_npy_header(sink, "<i4", shape, 9, nullptr), "rank 9, allowed 0..8");
-  BufferSink small(buffer, 16);
-  expect_error(write_npy_header(small, "<i4", shape, 1, nullptr), "buffer sink");
+  // A sink that fails part way: the writer returns the sink's own error.
+  MemorySink small(16);
+  expect_error(write_npy_header(small, "<i4", shape, 1, nullptr), "memory sink: full at");
 }
 
 }  // namespace

@@ -48,8 +48,8 @@ double children_cpu_ms() {
 // whatever the bench itself was started with), with OPENBLAS_NUM_THREADS=1 (PyTorch's own
 // intra-op threads are its --threads), and with glibc's malloc told never to hand memory back to
 // the system: by default it unmaps the step's large freed tensors and faults them in again, which
-// made the peer's steps bimodal here (p10 18 ms, p90 55 ms, the median either) where with these
-// two settings every step takes 18-20 ms. Built before fork: the child only calls exec.
+// made the peer's steps bimodal (the median could land on either mode) where with these two
+// settings its steps are steady (BENCHMARKS.md). Built before fork: the child only calls exec.
 std::vector<std::string> peer_environment() {
   const char* const kDropped[] = {
       "OPENBLAS_CORETYPE=", "OPENBLAS_L2_SIZE=", "OPENBLAS_NUM_THREADS=", "MALLOC_MMAP_THRESHOLD_=",

@@ -33,7 +33,7 @@ struct TorchResults {
 // OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE removed from its environment, OPENBLAS_NUM_THREADS=1
 // (PyTorch's own intra-op threads are set by --threads), the one-thread runs pinned to one CPU;
 // and glibc's malloc kept from returning freed memory to the system (MALLOC_MMAP_THRESHOLD_,
-// MALLOC_TRIM_THRESHOLD_), without which its steps alternate between 18 and 55 ms here.
+// MALLOC_TRIM_THRESHOLD_), without which its steps alternate between a fast and a slow mode.
 void run_torch_peer(const TorchOptions& options, TorchResults* results);
 
 }  // namespace rls::bench

@@ -1,7 +1,8 @@
 // rlshape-sim demo: the README's main job. The 5x5 grid, shaping against plain DQN (the fig4
 // curves), 3 seeds per curve through `experiment` (its seeds, resumption, CSV and min-max band
-// plot), a budget that ends in about 3 minutes on 2 cores; then the CSV, the SVG plot, the grid
-// sheet and the shaped seed-1 Q into one directory, and the per-curve table on the terminal.
+// plot), a budget that ends in a few minutes on 2 cores (README.md); then the CSV, the SVG plot,
+// the grid sheet and the shaped seed-1 Q into one directory, and the per-curve table on the
+// terminal.
 #include <sys/stat.h>
 
 #include <cerrno>
