@@ -102,7 +102,7 @@ struct HistoryRig {
     config.batch = 8;
     config.replay.capacity = 37;  // wraps several times in the run below
     config.replay.frame_capacity = kStates;
-    config.replay.stack_capacity = 2 * 37 + 1;
+    config.replay.stack_capacity = 2 * 37 + 2;
     config.replay_start = 20;
     config.epsilon_decay_steps = 200;
     config.shaping = shaping;

@@ -90,8 +90,9 @@ std::string target_update_text(const models::AgentConfig& agent) {
 int32_t stack_capacity(const models::AgentConfig& agent, int32_t states) {
   // A history of K frames is a walk of K states, each the one before it after one of the actions
   // or (before an episode's start) the same: at most states * (actions + 1)^(K - 1) distinct
-  // stacks. The replay never holds more than two a transition and the agent's own.
-  const int64_t held = 2 * agent.replay.capacity + 1;
+  // stacks. The replay never holds more than two a transition, the state the agent is in and the
+  // one it has just stored before the oldest transition gives its two back.
+  const int64_t held = 2 * agent.replay.capacity + 2;
   const int64_t limit = held < (int64_t{1} << 28) ? held : (int64_t{1} << 28);
   int64_t stacks = states;
   for (int k = 1; k < agent.history && stacks < limit; ++k)
