@@ -238,7 +238,8 @@ Status save_checkpoint(const Agent& agent, const ProtocolState& protocol,
   RLS_RETURN_IF_ERROR(sink.write(replay.rewards, size * sizeof(float)));
   RLS_RETURN_IF_ERROR(sink.write(replay.terminals, size));
   RLS_RETURN_IF_ERROR(sink.write(replay.ref_counts, frames * sizeof(uint32_t)));
-  if (replay.potentials != nullptr) RLS_RETURN_IF_ERROR(put_floats(sink, replay.potentials, frames));
+  if (replay.potentials != nullptr)
+    RLS_RETURN_IF_ERROR(put_floats(sink, replay.potentials, frames));
   // Only live frames: a young replay of a big grid is mostly empty slots.
   for (size_t slot = 0; slot < frames; ++slot) {
     if (replay.ref_counts[slot] == 0) continue;

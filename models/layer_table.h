@@ -1,8 +1,9 @@
 // The Nature-DQN's layers, the paper's Table I, written down once: the trainable network, batch-1
 // inference from weight files, the int8 export, the benchmarks and the tests all take their shapes
-// from here. K 84x84 frames in (the history, K = 1 in the paper); conv1 32 filters 8x8 stride 4, conv2 64 4x4/2, conv3 64 3x3/1,
-// each with ReLU; fc1 512 with ReLU; out one value per action, linear. Activations are NHWC, so a
-// layer's output count is out_side^2 * out_c per image (models/network.h has the weight layout).
+// from here. K 84x84 frames in (the history, K = 1 in the paper); conv1 32 filters 8x8 stride 4,
+// conv2 64 4x4/2, conv3 64 3x3/1, each with ReLU; fc1 512 with ReLU; out one value per action,
+// linear. Activations are NHWC, so a layer's output count is out_side^2 * out_c per image
+// (models/network.h has the weight layout).
 #pragma once
 
 #include "kernels/conv2d.h"

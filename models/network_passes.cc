@@ -84,8 +84,8 @@ Status Network::forward_one(const uint8_t* const* frames, float* q_out, void* sc
   RLS_RETURN_IF_ERROR(kernels::f32_gemv(kernels::GemvShape{kFc1Out, kFc1In, kFc1In},
                                         p + w[6].offset, conv3_out_, p + w[7].offset, true,
                                         fc1_out_));
-  return kernels::f32_gemv(kernels::GemvShape{actions, kFc1Out, kFc1Out}, p + w[8].offset,
-                           fc1_out_, p + w[9].offset, false, q_out);
+  return kernels::f32_gemv(kernels::GemvShape{actions, kFc1Out, kFc1Out}, p + w[8].offset, fc1_out_,
+                           p + w[9].offset, false, q_out);
 }
 
 Status Network::backward(const float* grad_q, void* scratch, size_t scratch_bytes,
@@ -113,9 +113,8 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
   // d weights and d bias of convolution `layer` from its input.
   auto conv_filter_gradient = [&](int layer, const float* input, const float* grad_output) {
     return kernels::f32_conv2d_backward_filter(conv_shape(layer, batch, history), input,
-                                               grad_output,
-                                               g + w[2 * layer].offset, g + w[2 * layer + 1].offset,
-                                               scratch, scratch_bytes);
+                                               grad_output, g + w[2 * layer].offset,
+                                               g + w[2 * layer + 1].offset, scratch, scratch_bytes);
   };
   // Layer `layer`'s weight and bias (adjacent in the parameter block) are done.
   auto layer_done = [&](int layer) {

@@ -75,8 +75,8 @@ void PotentialTrainer::plan(const PotentialTrainingConfig& config, int max_sampl
     plan.add_array("p_train.invalid_config", SIZE_MAX, 2);  // fails the plan with this name
     return;
   }
-  Optimizer::plan(config.optimizer, Network::parameter_count(actions, history),
-                  "p_train.optimizer", plan);
+  Optimizer::plan(config.optimizer, Network::parameter_count(actions, history), "p_train.optimizer",
+                  plan);
   // Only the sizes are read: the targets of a sizing object are never written.
   PotentialTrainer sizing;
   BlockList blocks("p_train");
@@ -90,8 +90,7 @@ Status PotentialTrainer::bind(const PotentialTrainingConfig& config, int max_sam
   if (bound_) {
     return Status::Error(StatusCode::kFailedPrecondition, "potential trainer: bound twice");
   }
-  RLS_RETURN_IF_ERROR(optimizer_.bind(config.optimizer,
-                                      Network::parameter_count(actions, history),
+  RLS_RETURN_IF_ERROR(optimizer_.bind(config.optimizer, Network::parameter_count(actions, history),
                                       "p_train.optimizer", arena));
   BlockList blocks("p_train");
   list_blocks(config, max_samples, actions, history, blocks);

@@ -48,8 +48,8 @@ class PotentialTrainer {
                          int history);
   // Blocks "p_train.*": optimiser state, the shuffled sample order, the batch's frame pointers,
   // outputs, targets' gradient.
-  static void plan(const PotentialTrainingConfig& config, int max_samples, int actions,
-                   int history, Plan& plan);
+  static void plan(const PotentialTrainingConfig& config, int max_samples, int actions, int history,
+                   Plan& plan);
   Status bind(const PotentialTrainingConfig& config, int max_samples, int actions, int history,
               Arena& arena);
 
@@ -76,8 +76,8 @@ class PotentialTrainer {
  private:
   // Its own blocks (the optimiser plans its state itself), walked by both plan() and bind(), each
   // carved into the member it names.
-  void list_blocks(const PotentialTrainingConfig& config, int max_samples, int actions,
-                   int history, BlockList& blocks);
+  void list_blocks(const PotentialTrainingConfig& config, int max_samples, int actions, int history,
+                   BlockList& blocks);
   Status check_samples(const Network& p, const uint8_t* frames, const uint8_t* episode_starts,
                        const int32_t* actions, int samples) const;
   // Sample i's K frame pointers into batch_frames_ at row r.

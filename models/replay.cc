@@ -331,10 +331,22 @@ Status Replay::sample(int batch, Rng& rng, TransitionBatch* out) const {
 }
 
 Replay::View Replay::view() const {
-  return View{size_,           head_,        config_.frame_capacity, frames_in_use_,
-              frame_index_,    next_frame_index_,      actions_,       rewards_,
-              terminals_,      frames_,      ref_counts_,            potentials_,
-              config_.history, config_.stack_capacity, stack_frames_,  stack_ref_counts_,
+  return View{size_,
+              head_,
+              config_.frame_capacity,
+              frames_in_use_,
+              frame_index_,
+              next_frame_index_,
+              actions_,
+              rewards_,
+              terminals_,
+              frames_,
+              ref_counts_,
+              potentials_,
+              config_.history,
+              config_.stack_capacity,
+              stack_frames_,
+              stack_ref_counts_,
               stack_potentials_};
 }
 
@@ -377,8 +389,8 @@ Status Replay::restore(int64_t size, int64_t head) {
       for (int i = 0; i < config_.history; ++i) {
         if (frames[i] >= static_cast<uint32_t>(config_.frame_capacity) ||
             ref_counts_[frames[i]] == 0) {
-          return Status::Error(StatusCode::kDataLoss,
-                               "replay: stack %u refers to a missing frame", s);
+          return Status::Error(StatusCode::kDataLoss, "replay: stack %u refers to a missing frame",
+                               s);
         }
       }
       stack_hashes_[s] = hash_stack(frames);

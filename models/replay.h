@@ -77,7 +77,9 @@ class Replay {
   const uint32_t* stack(uint32_t slot) const {
     return stack_frames_ + static_cast<size_t>(slot) * static_cast<size_t>(config_.history);
   }
-  void set_potential(uint32_t slot, float max_potential) { potentials_of_states()[slot] = max_potential; }
+  void set_potential(uint32_t slot, float max_potential) {
+    potentials_of_states()[slot] = max_potential;
+  }
   float potential(uint32_t slot) const { return potentials_of_states()[slot]; }
   int history() const { return config_.history; }
   // How many state slots there are: the frame capacity at K = 1, the stack capacity above.

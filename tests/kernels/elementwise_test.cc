@@ -348,9 +348,9 @@ TEST(Elementwise, StacksInterleaveTheirFramesAsChannels) {
           SCOPED_TRACE(workers);
           PathScope scope(path, workers);
           std::vector<float> out(total + 1, 7.0f);
-          ASSERT_TRUE(f32_from_u8_stacks(kStacks, channels, pixels, in.data(), 1.0f / 255.0f,
-                                         out.data())
-                          .ok());
+          ASSERT_TRUE(
+              f32_from_u8_stacks(kStacks, channels, pixels, in.data(), 1.0f / 255.0f, out.data())
+                  .ok());
           EXPECT_EQ(out.back(), 7.0f);
           out.pop_back();
           EXPECT_TRUE(testing::same_bits(out, want));

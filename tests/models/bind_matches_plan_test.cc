@@ -49,7 +49,8 @@ TEST(BindMatchesPlan, PotentialTrainer) {
   PotentialTrainer::plan(config, 35, 4, 1, plan);
   EXPECT_EQ(plan.block_count(), 5);  // the optimiser's state and four of its own
   PotentialTrainer trainer;
-  expect_bind_carves_plan(plan, [&](Arena& arena) { return trainer.bind(config, 35, 4, 1, arena); });
+  expect_bind_carves_plan(plan,
+                          [&](Arena& arena) { return trainer.bind(config, 35, 4, 1, arena); });
 }
 
 TEST(BindMatchesPlan, Network) {

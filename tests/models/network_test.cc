@@ -261,14 +261,14 @@ TEST(NetworkTest, InitialisationMatchesReference) {
   Bound same(NetworkConfig{1, kActions, false});
   Rng rng_same(42, 1);
   same.network.initialise(rng_same);
-  EXPECT_EQ(
-      std::memcmp(same.network.parameters(), p, Network::parameter_count(kActions, 1) * sizeof(float)),
-      0);
+  EXPECT_EQ(std::memcmp(same.network.parameters(), p,
+                        Network::parameter_count(kActions, 1) * sizeof(float)),
+            0);
   Rng rng_other(43, 1);
   same.network.initialise(rng_other);
-  EXPECT_NE(
-      std::memcmp(same.network.parameters(), p, Network::parameter_count(kActions, 1) * sizeof(float)),
-      0);
+  EXPECT_NE(std::memcmp(same.network.parameters(), p,
+                        Network::parameter_count(kActions, 1) * sizeof(float)),
+            0);
 }
 
 TEST(NetworkTest, CopyParametersGivesIdenticalBytes) {
@@ -639,10 +639,10 @@ TEST(NetworkTest, ForwardOnAHistoryOfFourFramesMatchesDoubleReference) {
   std::vector<double> expected;
   ref_forward(p, frames, kBatch, kActions, &expected, kHistory);
   float q[kBatch * kActions];
-  ASSERT_TRUE(training.network
-                  .forward(pointers.data(), kBatch, q, training.scratch_data(),
-                           training.scratch_size())
-                  .ok());
+  ASSERT_TRUE(
+      training.network
+          .forward(pointers.data(), kBatch, q, training.scratch_data(), training.scratch_size())
+          .ok());
   for (int i = 0; i < kBatch * kActions; ++i)
     EXPECT_NEAR(q[i], expected[static_cast<size_t>(i)], 1e-5 + 1e-4 * std::fabs(expected[i]));
   for (int b = 0; b < kBatch; ++b) {

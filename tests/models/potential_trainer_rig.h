@@ -69,8 +69,8 @@ struct TrainingRig {
     Rng init(seed, 1);
     p.initialise(init);
     Rng shuffle(seed, 2);
-    return trainer.train(p, demos.frames.data(), nullptr, demos.actions.data(), demos.count, shuffle,
-                         scratch, scratch_bytes, report);
+    return trainer.train(p, demos.frames.data(), nullptr, demos.actions.data(), demos.count,
+                         shuffle, scratch, scratch_bytes, report);
   }
 
   NetworkConfig network_config;

@@ -147,8 +147,8 @@ TEST(PotentialTrainerTest, BadInputsAreStatuses) {
   PotentialTrainer unbound;
   Rng rng(1, 1);
   EXPECT_EQ(unbound
-                .train(setup.p, demos.frames.data(), nullptr, demos.actions.data(), 1, rng, setup.scratch,
-                       setup.scratch_bytes, nullptr)
+                .train(setup.p, demos.frames.data(), nullptr, demos.actions.data(), 1, rng,
+                       setup.scratch, setup.scratch_bytes, nullptr)
                 .code(),
             StatusCode::kFailedPrecondition);
   PotentialTrainingConfig zero_epochs;
