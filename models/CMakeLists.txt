@@ -8,6 +8,9 @@ add_library(rls_models STATIC
   protocol.cc
   checkpoint.cc
   inference_network.cc
+  actor_critic_loss.cc
+  a2c.cc
+  a2c_protocol.cc
 )
 target_link_libraries(rls_models PUBLIC rls_kernels rls_runtime)
 rls_embedded_library(rls_models)

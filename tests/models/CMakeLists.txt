@@ -7,6 +7,11 @@ rls_add_test(models_network_tests LABEL models
 rls_add_test(models_agent_tests LABEL models TIMEOUT 900
   SOURCES replay_test.cc agent_test.cc history_test.cc checkpoint_test.cc bind_matches_plan_test.cc
   LIBS rls_models rls_env rls_host)
+# Actor-critic: its arithmetic against references, the A2C learner's plan, heap, threads and
+# shaped rewards.
+rls_add_test(models_actor_critic_tests LABEL models
+  SOURCES actor_critic_loss_test.cc a2c_test.cc
+  LIBS rls_models rls_env rls_host)
 # The long runs: the bounded learning run (about a minute in the release build) and P trained on
 # 30x30; label slow so emulated and sanitizer runs may leave them out.
 rls_add_test(models_learning_tests WHOLE LABEL models slow TIMEOUT 900
