@@ -159,6 +159,36 @@ foreach(entry ${rls_bad_train_values})
                ARGS "train --${flag} ${value} --out ${RLS_CLI_OUT}/never")
   rls_cli_test(plan.bad.${id} EXIT 2 ONE_LINE_ERROR STDERR "--${flag}" ARGS "plan --${flag} ${value}")
 endforeach()
+# --algo a2c: its flags' bad values, and a flag of the other algorithm, refused in one line
+# naming the flag, exit 2, nothing written; a short run writes its folder with no heap after
+# startup.
+set(rls_bad_a2c_values "algo|ppo" "actors|0" "actors|257" "rollout|0" "rollout|257"
+    "value-coef|-1" "entropy-coef|-0.5" "max-grad-norm|-1" "advantage-norm|maybe")
+foreach(entry ${rls_bad_a2c_values})
+  string(REPLACE "|" ";" parts "${entry}")
+  list(GET parts 0 flag)
+  list(GET parts 1 value)
+  string(MAKE_C_IDENTIFIER "${flag}_${value}" id)
+  rls_cli_test(train.a2c_bad.${id} EXIT 2 ONE_LINE_ERROR STDERR "--${flag}"
+               ARGS "train --algo a2c --${flag} ${value} --out ${RLS_CLI_OUT}/never")
+endforeach()
+foreach(flag target-update eps-start replay-capacity batch train-every init-q-from-p)
+  rls_cli_test(train.a2c_refuses_dqn_flag.${flag} EXIT 2 ONE_LINE_ERROR
+               STDERR "--${flag} is for --algo dqn; this run is --algo a2c"
+               ARGS "train --algo a2c --${flag} 1 --out ${RLS_CLI_OUT}/never")
+endforeach()
+foreach(flag actors rollout entropy-coef)
+  rls_cli_test(train.dqn_refuses_a2c_flag.${flag} EXIT 2 ONE_LINE_ERROR
+               STDERR "--${flag} is for --algo a2c; this run is --algo dqn"
+               ARGS "train --${flag} 2 --out ${RLS_CLI_OUT}/never")
+endforeach()
+rls_cli_test(plan.a2c EXIT 0 ARGS "plan --algo a2c --grid 5 --actors 4"
+             STDOUT "a2c, shaping on, 4 actors, rollouts of 5.*ac.optimizer.state.*p_train")
+add_test(NAME cli.train.a2c_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${RLS_CLI_OUT}/a2c-run)
+set_tests_properties(cli.train.a2c_clean PROPERTIES LABELS tools FIXTURES_SETUP a2c_clean)
+rls_cli_test(train.a2c_run EXIT 0 FIXTURES a2c_clean
+             ARGS "train --algo a2c --grid 5 --actors 4 --epochs 2 --steps-per-epoch 100 --p-epochs 5 --out ${RLS_CLI_OUT}/a2c-run"
+             STDOUT "a2c with 4 actors.*done: score [0-9]+ \\(sampled [0-9]+\\) after 2 epochs; 0 heap allocations after startup")
 # --kernels and RLS_KERNELS (tools/common/kernel_choice): a bad name is one line naming the flag or
 # the variable, exit 2, in every program that takes them; a path this CPU lacks likewise.
 rls_cli_test(train.kernels_env_bad EXIT 2 ONE_LINE_ERROR ENV RLS_KERNELS=fast

@@ -5,6 +5,7 @@ add_library(rls_tools_common STATIC
   files.cc
   flags.cc
   run_options.cc
+  algo_options.cc
   kernel_choice.cc
   run_dir.cc
   run_loader.cc

@@ -40,6 +40,8 @@ std::vector<FlagSpec> run_flag_specs(bool with_output_flags) {
        "single frame; the Nature DQN's is 4)"},
   };
   specs.insert(specs.end(), run_specs.begin(), run_specs.end());
+  const std::vector<FlagSpec> algo_specs = algo_flag_specs();
+  specs.insert(specs.end(), algo_specs.begin(), algo_specs.end());
   if (with_output_flags) {
     specs.push_back({"out", "DIR", "run directory (required; must be new or empty)"});
     specs.push_back({"resume", nullptr, "continue the run in --out from its checkpoint"});
@@ -249,6 +251,7 @@ bool read_run_options(const Flags& flags, RunOptions* options) {
     }
     a.max_demonstrations = static_cast<int32_t>(pairs);
   }
+  if (!read_algo_options(flags, &o)) return false;
   o.out = flags.text("out", "");
   o.resume = flags.has("resume");
   o.quiet = flags.has("quiet");

@@ -7,9 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "models/a2c.h"
 #include "models/agent.h"
 #include "models/checkpoint.h"
 #include "models/protocol.h"
+#include "tools/common/algo_options.h"
 #include "tools/common/flags.h"
 #include "tools/common/task.h"
 
@@ -17,7 +19,9 @@ namespace rls::sim {
 
 struct RunOptions {
   TaskChoice task;
+  Algo algo = Algo::kDqn;
   models::AgentConfig agent;
+  models::A2cConfig a2c;  // --algo a2c
   models::ProtocolConfig protocol;
   int64_t epochs = 1000;
   int threads = 1;

@@ -12,6 +12,7 @@ add_executable(rlshape-sim
   render_command.cc
   train_command.cc
   train_loop.cc
+  train_a2c.cc
   train_run_folder.cc
   train_progress.cc
   plan_command.cc

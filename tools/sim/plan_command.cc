@@ -4,6 +4,7 @@
 
 #include "kernels/kernel_path.h"
 #include "kernels/kernel_table.h"
+#include "models/a2c.h"
 #include "models/agent.h"
 #include "runtime/plan.h"
 #include "runtime/thread_pool.h"
@@ -30,7 +31,8 @@ int plan_main(int argc, char** argv) {
                            options.kernels.empty() ? nullptr : options.kernels.c_str())) {
     return 2;
   }
-  Status status = models::Agent::validate(options.agent);
+  const bool a2c = options.algo == Algo::kA2c;
+  Status status = a2c ? models::A2c::validate(options.a2c) : models::Agent::validate(options.agent);
   if (!status.ok()) {
     std::fprintf(stderr, "rlshape-sim plan: %s\n", status.message());
     return 2;
@@ -44,7 +46,11 @@ int plan_main(int argc, char** argv) {
   }
   kernels::set_parallel_runner(&pool);
   Plan plan;
-  models::Agent::plan(options.agent, plan);
+  if (a2c) {
+    models::A2c::plan(options.a2c, plan);
+  } else {
+    models::Agent::plan(options.agent, plan);
+  }
   Task task;
   status = task.create(options.task);
   if (!status.ok()) {
@@ -57,10 +63,17 @@ int plan_main(int argc, char** argv) {
     std::fprintf(stderr, "rlshape-sim plan: %s\n", plan.status().message());
     return 1;
   }
-  std::printf("memory plan: %s, shaping %s, replay %s transitions, batch %d, %d thread%s\n",
-              task_description(options.task).c_str(), options.agent.shaping ? "on" : "off",
-              grouped(static_cast<uint64_t>(options.agent.replay.capacity)).text,
-              options.agent.batch, options.threads, options.threads == 1 ? "" : "s");
+  if (a2c) {
+    std::printf("memory plan: %s, a2c, shaping %s, %d actors, rollouts of %d, %d thread%s\n",
+                task_description(options.task).c_str(), options.a2c.shaping ? "on" : "off",
+                options.a2c.actors, options.a2c.rollout, options.threads,
+                options.threads == 1 ? "" : "s");
+  } else {
+    std::printf("memory plan: %s, shaping %s, replay %s transitions, batch %d, %d thread%s\n",
+                task_description(options.task).c_str(), options.agent.shaping ? "on" : "off",
+                grouped(static_cast<uint64_t>(options.agent.replay.capacity)).text,
+                options.agent.batch, options.threads, options.threads == 1 ? "" : "s");
+  }
   plan.print(stdout);
   char table_line[1024];
   kernels::kernel_table_describe(kernels::kernel_table(), table_line, sizeof table_line);

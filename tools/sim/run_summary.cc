@@ -12,9 +12,7 @@
 #include "tools/common/files.h"
 
 namespace rls::sim {
-namespace {
 
-// A float as the shortest text that reads back to the same float ("0.02", not "0.0199999996").
 std::string real_text(float value) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.9g", static_cast<double>(value));
@@ -25,6 +23,8 @@ std::string real_text(float value) {
   }
   return text;
 }
+
+namespace {
 
 std::string json_escape(const std::string& text) {
   std::string out;
@@ -67,12 +67,8 @@ bool read_summary_potential(const std::string& path, models::PotentialReport* re
   return true;
 }
 
-bool write_summary(const std::string& path, const RunRecord& run) {
-  const RunOptions& o = *run.options;
-  const models::AgentConfig& a = o.agent;
+std::string summary_task_fields(const RunOptions& o) {
   std::ostringstream json;
-  json.precision(9);
-  json << "{\n";
   // The tasks beyond the grid name their map; the grid's summary stays as it was.
   if (o.task.kind == TaskKind::kGrid) {
     json << "  \"grid\": " << o.task.grid.size << ",\n";
@@ -86,6 +82,35 @@ bool write_summary(const std::string& path, const RunRecord& run) {
     }
     json << "  \"map_size\": [" << o.task.map.width << ", " << o.task.map.height << "],\n";
   }
+  return json.str();
+}
+
+std::string summary_resource_fields(const RunOptions& o, size_t planned, size_t high_water,
+                                    uint64_t heap_after_startup) {
+  std::ostringstream json;
+  json << "  \"heap_allocations_after_startup\": " << heap_after_startup << ",\n"
+       << "  \"arena_bytes_planned\": " << planned << ",\n"
+       << "  \"arena_bytes_high_water\": " << high_water << ",\n"
+       << "  \"kernel_path\": \""
+       << json_escape(kernels::kernel_path_name(kernels::active_kernel_path())) << "\",\n"
+       << "  \"kernel_table\": {";
+  kernels::KernelEntryInfo entries[kernels::kKernelEntryCount];
+  kernels::kernel_table_entries(kernels::kernel_table(), entries);
+  for (int i = 0; i < kernels::kKernelEntryCount; ++i) {
+    json << (i == 0 ? "" : ", ") << "\"" << entries[i].name << "\": \"" << entries[i].isa << "\"";
+  }
+  json << "},\n"
+       << "  \"threads\": " << o.threads << ",\n";
+  return json.str();
+}
+
+bool write_summary(const std::string& path, const RunRecord& run) {
+  const RunOptions& o = *run.options;
+  const models::AgentConfig& a = o.agent;
+  std::ostringstream json;
+  json.precision(9);
+  json << "{\n";
+  json << summary_task_fields(o);
   json << "  \"history\": " << a.history << ",\n"
        << "  \"shaping\": " << (a.shaping ? "true" : "false") << ",\n"
        << "  \"target_update\": \"" << target_update_text(a) << "\",\n"
@@ -137,19 +162,7 @@ bool write_summary(const std::string& path, const RunRecord& run) {
          << "  \"p_teacher_agreement\": " << real_text(run.potential.teacher_agreement) << ",\n"
          << "  \"p_samples\": " << run.potential.samples << ",\n";
   }
-  json << "  \"heap_allocations_after_startup\": " << run.heap_after_startup << ",\n"
-       << "  \"arena_bytes_planned\": " << run.planned << ",\n"
-       << "  \"arena_bytes_high_water\": " << run.high_water << ",\n"
-       << "  \"kernel_path\": \""
-       << json_escape(kernels::kernel_path_name(kernels::active_kernel_path())) << "\",\n"
-       << "  \"kernel_table\": {";
-  kernels::KernelEntryInfo entries[kernels::kKernelEntryCount];
-  kernels::kernel_table_entries(kernels::kernel_table(), entries);
-  for (int i = 0; i < kernels::kKernelEntryCount; ++i) {
-    json << (i == 0 ? "" : ", ") << "\"" << entries[i].name << "\": \"" << entries[i].isa << "\"";
-  }
-  json << "},\n"
-       << "  \"threads\": " << o.threads << ",\n"
+  json << summary_resource_fields(o, run.planned, run.high_water, run.heap_after_startup)
        << "  \"wall_seconds\": " << run.wall_seconds << ",\n"
        << "  \"resumed\": " << (run.resumed ? "true" : "false") << ",\n"
        << "  \"interrupted\": " << (run.interrupted ? "true" : "false") << "\n"

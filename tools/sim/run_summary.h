@@ -28,6 +28,15 @@ struct RunRecord {
 
 bool write_summary(const std::string& path, const RunRecord& run);
 
+// The parts every algorithm's summary shares, as JSON lines: the task (the grid's size, or the
+// map and its CRCs), and the resources (heap after startup, arena, kernel path and table,
+// threads).
+std::string summary_task_fields(const RunOptions& options);
+std::string summary_resource_fields(const RunOptions& options, size_t planned, size_t high_water,
+                                    uint64_t heap_after_startup);
+// A float as the shortest text that reads back to the same float ("0.02", not "0.0199999996").
+std::string real_text(float value);
+
 // P's report (p_final_loss, p_teacher_agreement, p_samples) from a summary.json written by
 // write_summary, the same floats bit for bit (they are written as text that reads back to them);
 // a resumed run, which does not train P again, carries it on. False, *report untouched, when the

@@ -219,6 +219,7 @@ int train_main(int argc, char** argv) {
   train::RunFolder folder;
   code = train::prepare_run_folder(line, &folder);
   if (code != train::kGoOn) return code;
+  if (line.options.algo == Algo::kA2c) return train::train_a2c(line, folder.demos, started);
   train::Machine machine;
   code = train::build_agent_and_task(line.options, &machine);
   if (code != train::kGoOn) return code;

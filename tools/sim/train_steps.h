@@ -85,4 +85,8 @@ int train_epochs(CommandLine& line, Machine& m, AppendFileWriter& scores, RunRec
 int write_report(const CommandLine& line, Machine& m, AppendFileWriter& scores, RunRecord& run,
                  std::chrono::steady_clock::time_point started);
 
+// The whole run of --algo a2c once the folder is prepared (train_a2c.cc).
+int train_a2c(CommandLine& line, const DemoFolder& demos,
+              std::chrono::steady_clock::time_point started);
+
 }  // namespace rls::sim::train

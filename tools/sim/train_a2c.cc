@@ -1,0 +1,258 @@
+// `rlshape-sim train --algo a2c`: the run folder as for DQN (args, scores.csv a row an epoch,
+// summary.json), the learner and the task in one arena of the plan's size, P trained on the
+// teacher's demonstrations (or --demos), then epochs of the paper's protocol with a greedy and a
+// sampled test session after each.
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <sstream>
+
+#include "kernels/kernel_table.h"
+#include "models/a2c_protocol.h"
+#include "runtime/heap_guard.h"
+#include "tools/common/files.h"
+#include "tools/sim/run_summary.h"
+#include "tools/sim/train_steps.h"
+
+namespace rls::sim::train {
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_a2c_stop_signal(int) {
+  g_stop = 1;
+}
+
+struct A2cMachine {
+  std::unique_ptr<Task> task;
+  ThreadPool pool;
+  RunnerRegistration runner;
+  Plan plan;
+  std::unique_ptr<void, decltype(&std::free)> region{nullptr, &std::free};
+  Arena arena;
+  std::unique_ptr<models::A2c> learner;
+};
+
+int build(const RunOptions& options, A2cMachine* m) {
+  m->task = std::make_unique<Task>();
+  Status status = m->task->create(options.task);
+  if (!status.ok()) return fail(2, "%s", status.message());
+  status = m->pool.start(options.threads);
+  if (!status.ok()) return fail(2, "%s", status.message());
+  kernels::set_parallel_runner(&m->pool);
+  m->runner.registered = true;
+  models::A2c::plan(options.a2c, m->plan);
+  m->task->plan(m->plan);
+  if (!m->plan.status().ok()) return fail(1, "%s", m->plan.status().message());
+  const size_t region_bytes = (m->plan.total_bytes() + 63) / 64 * 64;
+  m->region.reset(std::aligned_alloc(64, region_bytes));
+  if (!m->region) return fail(1, "cannot allocate the %s B arena", grouped(region_bytes).text);
+  m->arena = Arena(m->region.get(), m->plan.total_bytes());
+  m->learner = std::make_unique<models::A2c>();
+  status = m->learner->bind(options.a2c, m->arena);
+  if (status.ok()) status = m->task->bind(m->arena);
+  if (status.ok()) status = m->learner->initialise(m->task->environment());
+  if (!status.ok()) return fail(1, "%s", status.message());
+  return kGoOn;
+}
+
+int train_potential(const RunOptions& options, const DemoFolder& demos, A2cMachine& m,
+                    models::PotentialReport* report) {
+  models::A2c& learner = *m.learner;
+  const int32_t room = options.a2c.max_demonstrations;
+  uint8_t* starts = learner.demonstration_episode_starts();
+  int32_t count = 0;
+  Status status;
+  if (options.demos.empty()) {
+    status = m.task->collect_demonstrations(options.demo_episodes, learner.demonstration_frames(),
+                                            learner.demonstration_actions(), starts, room, &count);
+  } else {
+    status = load_demo_folder(demos, options.a2c.actions, learner.demonstration_frames(),
+                              learner.demonstration_actions(), room);
+    if (status.ok() && starts != nullptr) status = load_demo_episode_starts(demos, starts, room);
+    count = static_cast<int32_t>(demos.pairs);
+    if (!status.ok()) return fail(1, "--demos %s: %s", demos.dir, status.message());
+  }
+  if (status.ok()) status = learner.train_potential(count, report);
+  if (!status.ok()) return fail(1, "%s", status.message());
+  if (!options.quiet) {
+    std::printf("P trained on %d %s pairs: loss %.6f, agreement %.1f%%\n", report->samples,
+                options.demos.empty() ? "demonstration" : "recorded",
+                static_cast<double>(report->final_loss),
+                100.0 * static_cast<double>(report->teacher_agreement));
+    std::fflush(stdout);
+  }
+  return kGoOn;
+}
+
+int write_row(const CommandLine& line, AppendFileWriter& scores, const models::A2cEpochResult& r,
+              double seconds) {
+  char row[512];
+  const int length = std::snprintf(
+      row, sizeof(row), "%lld,%d,%d,%lld,%lld,%lld,%lld,%lld,%.6g,%.6g,%.6g,%.6g,%.3f\n",
+      static_cast<long long>(r.epoch), r.test_success ? 1 : 0, r.sampled_success ? 1 : 0,
+      static_cast<long long>(r.score), static_cast<long long>(r.sampled_score),
+      static_cast<long long>(r.env_steps), static_cast<long long>(r.updates),
+      static_cast<long long>(r.episodes), static_cast<double>(r.policy_loss),
+      static_cast<double>(r.value_loss), static_cast<double>(r.entropy),
+      static_cast<double>(r.grad_norm), seconds);
+  Status status = scores.write(row, static_cast<size_t>(length));
+  if (status.ok()) status = scores.sync();
+  if (!status.ok()) {
+    return fail(1, "cannot write %s: %s", line.scores_path.c_str(), status.message());
+  }
+  return kGoOn;
+}
+
+int open_a2c_scores(const CommandLine& line, AppendFileWriter* scores) {
+  Status status = scores->open(line.scores_path.c_str(), AppendFileWriter::Mode::kTruncate);
+  static constexpr char kHeader[] =
+      "epoch,test_success,sampled_success,score,sampled_score,env_steps,updates,episodes,"
+      "policy_loss,value_loss,entropy,grad_norm,seconds\n";
+  if (status.ok()) status = scores->write(kHeader, sizeof(kHeader) - 1);
+  if (!status.ok()) {
+    return fail(1, "cannot write %s: %s", line.scores_path.c_str(), status.message());
+  }
+  return kGoOn;
+}
+
+// What the summary reports of a run: counted when the epochs end, before the summary's own
+// allocations.
+struct A2cOutcome {
+  bool interrupted = false;
+  uint64_t heap_after_startup = 0;
+  double wall_seconds = 0;
+};
+
+bool write_a2c_summary(const CommandLine& line, const A2cMachine& m,
+                       const models::A2cProtocolState& state, const models::PotentialReport* p,
+                       const A2cOutcome& outcome) {
+  const RunOptions& o = line.options;
+  const models::A2cConfig& c = o.a2c;
+  const models::A2cCounters& counters = m.learner->counters();
+  std::ostringstream json;
+  json.precision(9);
+  json << "{\n  \"algo\": \"a2c\",\n"
+       << summary_task_fields(o) << "  \"history\": " << c.history << ",\n"
+       << "  \"shaping\": " << (c.shaping ? "true" : "false") << ",\n"
+       << "  \"actors\": " << c.actors << ",\n"
+       << "  \"rollout\": " << c.rollout << ",\n"
+       << "  \"gamma\": " << real_text(c.gamma) << ",\n"
+       << "  \"value_coef\": " << real_text(c.loss.value_coef) << ",\n"
+       << "  \"entropy_coef\": " << real_text(c.loss.entropy_coef) << ",\n"
+       << "  \"max_grad_norm\": " << real_text(c.max_grad_norm) << ",\n"
+       << "  \"advantage_norm\": " << (c.loss.normalise_advantage ? "true" : "false") << ",\n"
+       << "  \"optimizer\": \"centred-rmsprop\",\n"
+       << "  \"learning_rate\": " << real_text(c.optimizer.learning_rate) << ",\n"
+       << "  \"rmsprop_rho\": " << real_text(c.optimizer.rho) << ",\n"
+       << "  \"rmsprop_epsilon\": " << real_text(c.optimizer.epsilon) << ",\n"
+       << "  \"epochs\": " << o.epochs << ",\n"
+       << "  \"steps_per_epoch\": " << o.protocol.steps_per_epoch << ",\n"
+       << "  \"test_steps\": " << o.protocol.test_steps << ",\n"
+       << "  \"seed\": " << c.seed << ",\n"
+       << "  \"epochs_completed\": " << state.epoch << ",\n"
+       << "  \"final_score\": " << state.score << ",\n"
+       << "  \"final_sampled_score\": " << state.sampled_score << ",\n"
+       << "  \"first_success_epoch\": ";
+  if (state.first_success_epoch < 0) {
+    json << "null";
+  } else {
+    json << state.first_success_epoch;
+  }
+  json << ",\n"
+       << "  \"env_steps\": " << counters.env_steps << ",\n"
+       << "  \"updates\": " << counters.updates << ",\n"
+       << "  \"episodes\": " << counters.episodes << ",\n";
+  if (p != nullptr) {
+    json << "  \"p_final_loss\": " << real_text(p->final_loss) << ",\n"
+         << "  \"p_teacher_agreement\": " << real_text(p->teacher_agreement) << ",\n"
+         << "  \"p_samples\": " << p->samples << ",\n";
+  }
+  json << summary_resource_fields(o, m.plan.total_bytes(), m.arena.high_water(),
+                                  outcome.heap_after_startup)
+       << "  \"wall_seconds\": " << outcome.wall_seconds << ",\n"
+       << "  \"interrupted\": " << (outcome.interrupted ? "true" : "false") << "\n}\n";
+  return write_text_atomically(line.summary_path, json.str()).ok();
+}
+
+}  // namespace
+
+int train_a2c(CommandLine& line, const DemoFolder& demos,
+              std::chrono::steady_clock::time_point started) {
+  const RunOptions& options = line.options;
+  if (options.resume) return fail(2, "--resume: --algo a2c runs do not resume yet");
+  A2cMachine m;
+  int code = build(options, &m);
+  if (code != kGoOn) return code;
+  AppendFileWriter scores;
+  code = open_a2c_scores(line, &scores);
+  if (code != kGoOn) return code;
+  if (!options.quiet) {
+    std::printf(
+        "rlshape-sim train: %s, a2c with %d actors, rollouts of %d, shaping %s, %lld epochs of "
+        "%lld steps, seed %llu\n",
+        task_description(options.task).c_str(), options.a2c.actors, options.a2c.rollout,
+        options.a2c.shaping ? "on" : "off", static_cast<long long>(options.epochs),
+        static_cast<long long>(options.protocol.steps_per_epoch),
+        static_cast<unsigned long long>(options.a2c.seed));
+    std::printf("arena %s B planned in %d blocks; kernels %s, %d thread%s\n",
+                grouped(m.plan.total_bytes()).text, m.plan.block_count(),
+                kernels::kernel_path_name(kernels::active_kernel_path()), options.threads,
+                options.threads == 1 ? "" : "s");
+    std::fflush(stdout);
+  }
+  std::signal(SIGINT, on_a2c_stop_signal);
+  std::signal(SIGTERM, on_a2c_stop_signal);
+  heap_guard::mark_startup_done();
+
+  models::PotentialReport potential;
+  if (options.a2c.shaping) {
+    code = train_potential(options, demos, m, &potential);
+    if (code != kGoOn) return code;
+  }
+  models::A2cProtocolState state;
+  A2cOutcome outcome;
+  auto epoch_started = std::chrono::steady_clock::now();
+  while (state.epoch < options.epochs) {
+    models::A2cEpochResult result;
+    const Status status = models::run_a2c_epoch(*m.learner, m.task->environment(), options.protocol,
+                                                state, &g_stop, &result);
+    if (!status.ok()) {
+      return fail(1, "epoch %lld: %s", static_cast<long long>(state.epoch + 1), status.message());
+    }
+    if (result.interrupted) {
+      outcome.interrupted = true;
+      break;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(now - epoch_started).count();
+    epoch_started = now;
+    code = write_row(line, scores, result, seconds);
+    if (code != kGoOn) return code;
+  }
+  outcome.heap_after_startup = heap_guard::allocations_since_startup();
+  const Status closed = scores.close();
+  if (!closed.ok()) {
+    return fail(1, "cannot write %s: %s", line.scores_path.c_str(), closed.message());
+  }
+  kernels::set_parallel_runner(nullptr);
+  m.runner.registered = false;
+  outcome.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (!write_a2c_summary(line, m, state, options.a2c.shaping ? &potential : nullptr, outcome)) {
+    return fail(1, "cannot write %s", line.summary_path.c_str());
+  }
+  if (!options.quiet) {
+    std::printf(
+        "%s: score %lld (sampled %lld) after %lld epochs; %llu heap allocations after startup; "
+        "arena high-water %s B of %s B planned; %s\n",
+        outcome.interrupted ? "interrupted" : "done", static_cast<long long>(state.score),
+        static_cast<long long>(state.sampled_score), static_cast<long long>(state.epoch),
+        static_cast<unsigned long long>(outcome.heap_after_startup),
+        grouped(m.arena.high_water()).text, grouped(m.plan.total_bytes()).text,
+        line.out_dir.c_str());
+  }
+  return outcome.interrupted ? 130 : 0;
+}
+
+}  // namespace rls::sim::train
