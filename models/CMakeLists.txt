@@ -11,6 +11,7 @@ add_library(rls_models STATIC
   actor_critic_loss.cc
   a2c.cc
   a2c_protocol.cc
+  a2c_checkpoint.cc
 )
 target_link_libraries(rls_models PUBLIC rls_kernels rls_runtime)
 rls_embedded_library(rls_models)

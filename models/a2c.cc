@@ -155,8 +155,7 @@ Status A2c::initialise(Environment& env) {
   if (config_.shaping) p_.initialise(streams_[kInit]);
   optimizer_.reset();
   counters_ = A2cCounters();
-  potential_trained_ = false;
-  rollout_step_ = 0;
+  progress_ = Progress();
   for (int i = 0; i < config_.actors; ++i)
     start_actor(env, i);
   return Status::Ok();
@@ -178,7 +177,7 @@ Status A2c::train_potential(int32_t count, PotentialReport* report) {
   RLS_RETURN_IF_ERROR(potential_trainer_.train(p_, demo_frames_, demo_starts_, demo_actions_, count,
                                                streams_[kPotentialTraining], scratch_,
                                                scratch_bytes_, report));
-  potential_trained_ = true;
+  progress_.potential_trained = 1;
   return potentials_of_actors(actor_potential_);
 }
 
@@ -209,7 +208,7 @@ Status A2c::step(Environment& env) {
   const int actions = config_.actions;
   const int width = actions + 1;
   const size_t stack_bytes = static_cast<size_t>(config_.history) * kFrame;
-  const int t = rollout_step_;
+  const int t = progress_.rollout_step;
   float* outputs = outputs_ + static_cast<size_t>(t) * actors * width;
   actor_frames(frame_list_);
   RLS_RETURN_IF_ERROR(net_.forward(frame_list_, actors, outputs, scratch_, scratch_bytes_));
@@ -237,7 +236,7 @@ Status A2c::step(Environment& env) {
     env.observe(frames + stack_bytes - kFrame);
     actor_state_[i] = env.save_state();
   }
-  if (config_.shaping && potential_trained_) {
+  if (config_.shaping && progress_.potential_trained != 0) {
     // P of each actor's new state; after a terminal that is the next episode's start, whose
     // potential the next step needs, while the terminal step itself takes no F.
     RLS_RETURN_IF_ERROR(potentials_of_actors(bootstrap_));
@@ -249,9 +248,9 @@ Status A2c::step(Environment& env) {
       actor_potential_[i] = bootstrap_[i];
     }
   }
-  ++rollout_step_;
-  if (rollout_step_ < config_.rollout) return Status::Ok();
-  rollout_step_ = 0;
+  ++progress_.rollout_step;
+  if (progress_.rollout_step < config_.rollout) return Status::Ok();
+  progress_.rollout_step = 0;
   return update(env);
 }
 
@@ -288,6 +287,55 @@ Status A2c::update(Environment& /*env*/) {
   counters_.entropy += stats.entropy;
   counters_.grad_norm += norm;
   ++counters_.statistic_count;
+  return Status::Ok();
+}
+
+int A2c::state_sections(StateSection* out) {
+  const size_t actors = static_cast<size_t>(config_.actors);
+  const size_t rows = actors * static_cast<size_t>(config_.rollout);
+  const size_t stack = static_cast<size_t>(config_.history) * kFrame;
+  int n = 0;
+  auto add = [&](const char* name, void* data, size_t bytes) { out[n++] = {name, data, bytes}; };
+  add("progress", &progress_, sizeof(progress_));
+  add("counters", &counters_, sizeof(counters_));
+  add("streams", streams_, sizeof(streams_));
+  add("ac.parameters", net_.parameters(), net_.parameter_count() * sizeof(float));
+  add("ac.optimizer.state", optimizer_.state(), optimizer_.state_count() * sizeof(float));
+  if (config_.shaping) {
+    add("p.parameters", p_.parameters(), p_.parameter_count() * sizeof(float));
+    add("actor_potential", actor_potential_, actors * sizeof(float));
+  }
+  add("actor_state", actor_state_, actors * sizeof(int64_t));
+  add("actor_history", actor_history_, actors * stack);
+  add("rollout_frames", rollout_frames_, rows * stack);
+  add("rollout_actions", rollout_actions_, rows * sizeof(int32_t));
+  add("rollout_rewards", rollout_rewards_, rows * sizeof(float));
+  add("rollout_terminals", rollout_terminals_, rows);
+  return n;
+}
+
+Status A2c::check_loaded_state() const {
+  if (progress_.rollout_step < 0 || progress_.rollout_step >= config_.rollout ||
+      (progress_.potential_trained != 0 && progress_.potential_trained != 1) ||
+      (progress_.potential_trained == 1 && !config_.shaping)) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "a2c checkpoint: rollout step %d of %d, P trained %d: not a state a run "
+                         "reaches",
+                         progress_.rollout_step, config_.rollout, progress_.potential_trained);
+  }
+  if (counters_.env_steps < 0 || counters_.updates < 0 || counters_.episodes < 0 ||
+      counters_.statistic_count < 0) {
+    return Status::Error(StatusCode::kDataLoss, "a2c checkpoint: negative counters");
+  }
+  const int rows = progress_.rollout_step * config_.actors;
+  for (int row = 0; row < rows; ++row) {
+    if (rollout_actions_[row] < 0 || rollout_actions_[row] >= config_.actions ||
+        rollout_terminals_[row] > 1) {
+      return Status::Error(StatusCode::kDataLoss,
+                           "a2c checkpoint: rollout row %d has action %d, terminal %d", row,
+                           rollout_actions_[row], rollout_terminals_[row]);
+    }
+  }
   return Status::Ok();
 }
 

@@ -86,14 +86,29 @@ class A2c {
   // The first largest logit for the K frames of one state, oldest first.
   Status greedy_action(const uint8_t* const* frames, int* action);
 
+  // The learner's whole mutable state as named byte ranges, in one order: what a checkpoint saves
+  // and loads (models/a2c_checkpoint.h). The loader writes through them, so a resumed learner
+  // continues bit for bit; everything else it holds is recomputed before it is read.
+  struct StateSection {
+    const char* name;
+    void* data;
+    size_t bytes;
+  };
+  static constexpr int kMaxStateSections = 16;
+  int state_sections(StateSection* out);
+  // Called after a load wrote the sections: refuses a state no run could have reached.
+  Status check_loaded_state() const;
+
   void reset_statistics();
   const A2cConfig& config() const { return config_; }
   const A2cCounters& counters() const { return counters_; }
-  int rollout_step() const { return rollout_step_; }
+  int rollout_step() const { return progress_.rollout_step; }
   Network& net() { return net_; }
   const Network& net() const { return net_; }
   Network& p() { return p_; }
-  bool potential_trained() const { return potential_trained_; }
+  Optimizer& optimizer() { return optimizer_; }
+  const Optimizer& optimizer() const { return optimizer_; }
+  bool potential_trained() const { return progress_.potential_trained != 0; }
   // The rollout in flight, step-major (row t * actors + i), for tests: the actions taken, the
   // shaped rewards and the terminal flags of its rollout_step() steps so far.
   const int32_t* rollout_actions() const { return rollout_actions_; }
@@ -117,8 +132,11 @@ class A2c {
   A2cCounters counters_;
   enum Stream : int { kInit = 0, kAct = 1, kPotentialTraining = 2, kTest = 3, kStreams = 4 };
   Rng streams_[kStreams];
-  bool potential_trained_ = false;
-  int rollout_step_ = 0;
+  // Where the learner stands, saved as one section.
+  struct Progress {
+    int32_t rollout_step = 0;  // lock-steps of the rollout in flight
+    int32_t potential_trained = 0;
+  } progress_;
 
   uint8_t* demo_frames_ = nullptr;
   int32_t* demo_actions_ = nullptr;

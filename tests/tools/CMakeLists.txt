@@ -342,6 +342,10 @@ add_test(NAME cli.train.sigint_resume_history4
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume-history4 --task first-person --map rooms3 --wall-tags off
                  --history 4)
+# A2C stopped mid-rollout by SIGINT and resumed: bit-identical; a changed --actors refused.
+add_test(NAME cli.train.a2c_sigint_resume
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a2c_resume_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/a2c-resume)
 add_test(NAME cli.experiment.reuse
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_reuse_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/reuse)
@@ -370,7 +374,7 @@ add_test(NAME cli.train.resume_heap_free_history4
                  ${RLS_CLI_OUT}/resume-heap-history4 --grid 5 --history 4)
 set_tests_properties(cli.experiment.tiny cli.train.sigint_resume cli.train.resume_heap_free
                      cli.train.sigint_resume_history4 cli.train.resume_heap_free_history4
-                     PROPERTIES LABELS tools TIMEOUT 600)
+                     cli.train.a2c_sigint_resume PROPERTIES LABELS tools TIMEOUT 600)
 set_tests_properties(cli.experiment.reuse PROPERTIES LABELS "tools;slow" TIMEOUT 900)
 # A short training run of rlshape-sim (label models: it is the training loop, and the emulated
 # aarch64 suite, which leaves the tools label out, runs it on NEON).

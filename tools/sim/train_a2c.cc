@@ -9,10 +9,12 @@
 #include <sstream>
 
 #include "kernels/kernel_table.h"
+#include "models/a2c_checkpoint.h"
 #include "models/a2c_protocol.h"
 #include "runtime/heap_guard.h"
 #include "tools/common/files.h"
 #include "tools/sim/run_summary.h"
+#include "tools/sim/train_run_folder.h"
 #include "tools/sim/train_steps.h"
 
 namespace rls::sim::train {
@@ -31,7 +33,38 @@ struct A2cMachine {
   std::unique_ptr<void, decltype(&std::free)> region{nullptr, &std::free};
   Arena arena;
   std::unique_ptr<models::A2c> learner;
+  std::vector<models::CheckpointField> task_fields;  // the task's part of each checkpoint
 };
+
+Status write_a2c_checkpoint(const CommandLine& line, A2cMachine& m,
+                            const models::A2cProtocolState& state) {
+  AtomicFileWriter writer;
+  RLS_RETURN_IF_ERROR(writer.open(line.checkpoint_path.c_str()));
+  RLS_RETURN_IF_ERROR(models::save_a2c_checkpoint(*m.learner, state, m.task_fields.data(),
+                                                  static_cast<int>(m.task_fields.size()), writer));
+  return writer.commit();
+}
+
+// A resumed run's state from its checkpoint, its scores cut back to match, and P's report from
+// the summary the run's earlier process wrote.
+int restore(const CommandLine& line, A2cMachine& m, models::A2cProtocolState* state,
+            models::PotentialReport* potential, bool* potential_reported) {
+  FileReader reader;
+  Status status = reader.open(line.checkpoint_path.c_str());
+  if (status.ok()) {
+    status = models::load_a2c_checkpoint(*m.learner, state, m.task_fields.data(),
+                                         static_cast<int>(m.task_fields.size()), reader);
+  }
+  if (!status.ok()) return fail(1, "--resume: %s", status.message());
+  status = truncate_scores(line.scores_path, state->epoch);
+  if (!status.ok()) {
+    return fail(1, "--resume: cannot rewrite %s: %s", line.scores_path.c_str(), status.message());
+  }
+  if (line.options.a2c.shaping) {
+    *potential_reported = read_summary_potential(line.summary_path, potential);
+  }
+  return kGoOn;
+}
 
 int build(const RunOptions& options, A2cMachine* m) {
   m->task = std::make_unique<Task>();
@@ -53,6 +86,7 @@ int build(const RunOptions& options, A2cMachine* m) {
   if (status.ok()) status = m->task->bind(m->arena);
   if (status.ok()) status = m->learner->initialise(m->task->environment());
   if (!status.ok()) return fail(1, "%s", status.message());
+  m->task_fields = checkpoint_task_fields(options);
   return kGoOn;
 }
 
@@ -105,11 +139,14 @@ int write_row(const CommandLine& line, AppendFileWriter& scores, const models::A
 }
 
 int open_a2c_scores(const CommandLine& line, AppendFileWriter* scores) {
-  Status status = scores->open(line.scores_path.c_str(), AppendFileWriter::Mode::kTruncate);
+  const bool resume = line.options.resume;
+  Status status =
+      scores->open(line.scores_path.c_str(),
+                   resume ? AppendFileWriter::Mode::kAppend : AppendFileWriter::Mode::kTruncate);
   static constexpr char kHeader[] =
       "epoch,test_success,sampled_success,score,sampled_score,env_steps,updates,episodes,"
       "policy_loss,value_loss,entropy,grad_norm,seconds\n";
-  if (status.ok()) status = scores->write(kHeader, sizeof(kHeader) - 1);
+  if (status.ok() && !resume) status = scores->write(kHeader, sizeof(kHeader) - 1);
   if (!status.ok()) {
     return fail(1, "cannot write %s: %s", line.scores_path.c_str(), status.message());
   }
@@ -171,6 +208,7 @@ bool write_a2c_summary(const CommandLine& line, const A2cMachine& m,
   json << summary_resource_fields(o, m.plan.total_bytes(), m.arena.high_water(),
                                   outcome.heap_after_startup)
        << "  \"wall_seconds\": " << outcome.wall_seconds << ",\n"
+       << "  \"resumed\": " << (o.resume ? "true" : "false") << ",\n"
        << "  \"interrupted\": " << (outcome.interrupted ? "true" : "false") << "\n}\n";
   return write_text_atomically(line.summary_path, json.str()).ok();
 }
@@ -180,10 +218,16 @@ bool write_a2c_summary(const CommandLine& line, const A2cMachine& m,
 int train_a2c(CommandLine& line, const DemoFolder& demos,
               std::chrono::steady_clock::time_point started) {
   const RunOptions& options = line.options;
-  if (options.resume) return fail(2, "--resume: --algo a2c runs do not resume yet");
   A2cMachine m;
   int code = build(options, &m);
   if (code != kGoOn) return code;
+  models::A2cProtocolState state;
+  models::PotentialReport potential;
+  bool potential_reported = false;
+  if (options.resume) {
+    code = restore(line, m, &state, &potential, &potential_reported);
+    if (code != kGoOn) return code;
+  }
   AppendFileWriter scores;
   code = open_a2c_scores(line, &scores);
   if (code != kGoOn) return code;
@@ -205,12 +249,11 @@ int train_a2c(CommandLine& line, const DemoFolder& demos,
   std::signal(SIGTERM, on_a2c_stop_signal);
   heap_guard::mark_startup_done();
 
-  models::PotentialReport potential;
-  if (options.a2c.shaping) {
+  if (options.a2c.shaping && !options.resume) {
     code = train_potential(options, demos, m, &potential);
     if (code != kGoOn) return code;
+    potential_reported = true;
   }
-  models::A2cProtocolState state;
   A2cOutcome outcome;
   auto epoch_started = std::chrono::steady_clock::now();
   while (state.epoch < options.epochs) {
@@ -227,8 +270,15 @@ int train_a2c(CommandLine& line, const DemoFolder& demos,
     const auto now = std::chrono::steady_clock::now();
     const double seconds = std::chrono::duration<double>(now - epoch_started).count();
     epoch_started = now;
+    // The row is synced before its epoch's checkpoint: the checkpoint is never ahead of it.
     code = write_row(line, scores, result, seconds);
     if (code != kGoOn) return code;
+    const Status saved = write_a2c_checkpoint(line, m, state);
+    if (!saved.ok()) return fail(1, "checkpoint: %s", saved.message());
+  }
+  if (outcome.interrupted) {
+    const Status saved = write_a2c_checkpoint(line, m, state);
+    if (!saved.ok()) return fail(1, "checkpoint: %s", saved.message());
   }
   outcome.heap_after_startup = heap_guard::allocations_since_startup();
   const Status closed = scores.close();
@@ -239,7 +289,7 @@ int train_a2c(CommandLine& line, const DemoFolder& demos,
   m.runner.registered = false;
   outcome.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  if (!write_a2c_summary(line, m, state, options.a2c.shaping ? &potential : nullptr, outcome)) {
+  if (!write_a2c_summary(line, m, state, potential_reported ? &potential : nullptr, outcome)) {
     return fail(1, "cannot write %s", line.summary_path.c_str());
   }
   if (!options.quiet) {
