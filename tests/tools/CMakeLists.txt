@@ -346,6 +346,11 @@ add_test(NAME cli.train.sigint_resume_history4
 add_test(NAME cli.train.a2c_sigint_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a2c_resume_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/a2c-resume)
+# A2C learns the 5x5 grid, and its exported policy (f32 and int8) acts as the run did.
+add_test(NAME cli.train.a2c_learns_5x5
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a2c_learning_test.sh $<TARGET_FILE:rlshape-sim>
+                 $<TARGET_FILE:rlshape-export> ${RLS_CLI_OUT}/a2c-learning)
+set_tests_properties(cli.train.a2c_learns_5x5 PROPERTIES LABELS "tools;slow" TIMEOUT 1200)
 add_test(NAME cli.experiment.reuse
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_reuse_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/reuse)

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "models/a2c_checkpoint.h"
 #include "models/checkpoint.h"
 #include "runtime/arena.h"
 #include "runtime/plan.h"
@@ -43,12 +44,70 @@ Status read_saved_options(const std::string& run_dir, const std::string& command
   return Status::Ok();
 }
 
+namespace {
+
+// The policy of an actor-critic network's parameters: every tensor but the output layer's value
+// row (the last row of out.weight, the last element of out.bias).
+std::vector<float> policy_parameters(const models::Network& net, int actions, int history) {
+  const float* all = net.parameters();
+  const models::ParameterTensor weight =
+      models::Network::tensor(actions + 1, history, models::kTensorCount - 2);
+  const models::ParameterTensor bias =
+      models::Network::tensor(actions + 1, history, models::kTensorCount - 1);
+  const size_t logit_weights =
+      weight.offset + static_cast<size_t>(actions) * models::layers::kFc1Out;
+  std::vector<float> pi(all, all + logit_weights);
+  pi.insert(pi.end(), all + bias.offset, all + bias.offset + actions);
+  return pi;
+}
+
+// An A2C run: the learner bound with its options and its checkpoint loaded, as --resume does.
+Status load_a2c_run(const sim::RunOptions& options, const sim::RunDir& run,
+                    const std::vector<models::CheckpointField>& task_fields, LoadedRun* out) {
+  Plan plan;
+  models::A2c::plan(options.a2c, plan);
+  RLS_RETURN_IF_ERROR(plan.status());
+  const size_t region_bytes = (plan.total_bytes() + 63) / 64 * 64;
+  std::unique_ptr<void, decltype(&std::free)> region(std::aligned_alloc(64, region_bytes),
+                                                     &std::free);
+  if (!region) {
+    return Status::Error(StatusCode::kOutOfMemory, "cannot allocate the %s B learner arena",
+                         grouped(region_bytes).text);
+  }
+  Arena arena(region.get(), plan.total_bytes());
+  auto learner = std::make_unique<models::A2c>();
+  RLS_RETURN_IF_ERROR(learner->bind(options.a2c, arena));
+  const std::string checkpoint_path = run.checkpoint_file();
+  FileReader reader;
+  RLS_RETURN_IF_ERROR(reader.open(checkpoint_path.c_str()));
+  models::A2cProtocolState protocol;
+  const Status status = models::load_a2c_checkpoint(*learner, &protocol, task_fields.data(),
+                                                    static_cast<int>(task_fields.size()), reader);
+  if (!status.ok()) {
+    return Status::Error(status.code(), "%s: %s", checkpoint_path.c_str(), status.message());
+  }
+  out->task = options.task;
+  out->algo = sim::Algo::kA2c;
+  out->actions = options.a2c.actions;
+  out->history = options.a2c.history;
+  out->pi = policy_parameters(learner->net(), out->actions, out->history);
+  out->has_potential = options.a2c.shaping && learner->potential_trained();
+  if (out->has_potential) {
+    const models::Network& p = learner->p();
+    out->p.assign(p.parameters(), p.parameters() + p.parameter_count());
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status load_run(const std::string& run_dir, LoadedRun* out) {
   const sim::RunDir run(run_dir);
   sim::RunOptions options;
   RLS_RETURN_IF_ERROR(read_saved_options(run_dir, "rlshape-export: " + run.args_file(), stderr,
                                          &options, &out->args));
   const std::vector<models::CheckpointField> task_fields = sim::checkpoint_task_fields(options);
+  if (options.algo == sim::Algo::kA2c) return load_a2c_run(options, run, task_fields, out);
   Plan plan;
   models::Agent::plan(options.agent, plan);
   RLS_RETURN_IF_ERROR(plan.status());

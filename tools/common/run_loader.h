@@ -25,10 +25,14 @@ Status read_saved_options(const std::string& run_dir, const std::string& command
 struct LoadedRun {
   sim::TaskChoice task;  // the task the run trained on
   int actions = 0;
-  int history = 1;             // frames per input (the run's --history; absent in its args: 1)
+  int history = 1;  // frames per input (the run's --history; absent in its args: 1)
+  sim::Algo algo = sim::Algo::kDqn;
   bool has_potential = false;  // P exists (shaping or init-q-from-p) and was trained
-  std::vector<float> q;        // Q's parameters (rlshape's layout for `history`)
-  std::vector<float> p;        // P's, empty unless has_potential
+  std::vector<float> q;        // Q's parameters (rlshape's layout for `history`); DQN runs
+  // An A2C run's policy: the trunk and the logits, Table I's layout with `actions` outputs (the
+  // value's row of the output layer left out), so it exports and acts as a Q network does.
+  std::vector<float> pi;
+  std::vector<float> p;                                   // P's, empty unless has_potential
   std::vector<std::pair<std::string, std::string>> args;  // the run's flags
 };
 

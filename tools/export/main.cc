@@ -24,7 +24,7 @@ namespace rls::exporter {
 namespace {
 
 constexpr const char* kUsage =
-    "rlshape-export --from RUN_DIR --net q|p [--dtype f32|int8] [--format rlsw|safetensors] "
+    "rlshape-export --from RUN_DIR --net q|p|pi [--dtype f32|int8] [--format rlsw|safetensors] "
     "--out FILE [--rounding calibrated|nearest] [--calibration-states N] [--emit-c SRC] "
     "[--symbol NAME] [--kernels avx512|avx2|scalar|neon]\n"
     "       rlshape-export inspect FILE\n"
@@ -199,7 +199,9 @@ sim::Flags export_flags(const char* command) {
   return sim::Flags(command,
                     {
                         {"from", "RUN_DIR", "training run (rlshape-sim train --out)"},
-                        {"net", "q|p", "which network: Q (online) or P (potential)"},
+                        {"net", "q|p|pi",
+                         "which network: Q (online; DQN runs), P (potential) or pi (an --algo a2c "
+                         "run's policy: the trunk and the logits)"},
                         {"dtype", "f32|int8", "weights dtype of an rlsw file (default f32)"},
                         {"format", "rlsw|safetensors",
                          "file format (default: the --out extension's, .safetensors or .rlsw; "
@@ -279,9 +281,9 @@ int read_request(const char* command, int argc, char** argv, ExportRequest* r) {
     return 2;
   }
   if (!flags.has("from")) return fail(command, "--from RUN_DIR is required", 2);
-  if (!flags.has("net")) return fail(command, "--net q|p is required", 2);
+  if (!flags.has("net")) return fail(command, "--net q|p|pi is required", 2);
   if (!flags.has("out")) return fail(command, "--out FILE is required", 2);
-  if (!flags.choice("net", {"q", "p"}, "q", &r->net)) return 2;
+  if (!flags.choice("net", {"q", "p", "pi"}, "q", &r->net)) return 2;
   if (!flags.choice("dtype", {"f32", "int8"}, "f32", &r->dtype)) return 2;
   if (!flags.choice("format", {"rlsw", "safetensors"}, "rlsw", &r->format)) return 2;
   r->from = flags.text("from", "");
@@ -359,7 +361,15 @@ int export_main(int argc, char** argv) {
   if (request.net == "p" && !run.has_potential) {
     return fail(command, "--net p: the run has no trained potential network (shaping off?)", 1);
   }
-  const std::vector<float>& parameters = request.net == "q" ? run.q : run.p;
+  const bool a2c = run.algo == sim::Algo::kA2c;
+  if (request.net == "q" && a2c) {
+    return fail(command, "--net q: the run is --algo a2c; its networks are pi and p", 1);
+  }
+  if (request.net == "pi" && !a2c) {
+    return fail(command, "--net pi: the run is --algo dqn; its networks are q and p", 1);
+  }
+  const std::vector<float>& parameters =
+      request.net == "q" ? run.q : (request.net == "pi" ? run.pi : run.p);
   std::vector<uint8_t> bytes;
   std::string calibration_note;
   status = request.format == "rlsw"
@@ -371,8 +381,8 @@ int export_main(int argc, char** argv) {
   const char* kind = request.format == "rlsw" ? (request.dtype == "int8" ? "rlsw int8" : "rlsw f32")
                                               : "safetensors f32";
   std::printf("wrote %s: %s of %s, %s, %s B%s\n", request.out.c_str(),
-              request.net == "q" ? "Q" : "P", request.from.c_str(), kind,
-              grouped(bytes.size()).text, calibration_note.c_str());
+              request.net == "q" ? "Q" : (request.net == "pi" ? "pi" : "P"), request.from.c_str(),
+              kind, grouped(bytes.size()).text, calibration_note.c_str());
   return 0;
 }
 
