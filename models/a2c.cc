@@ -33,7 +33,7 @@ bool finite_in(float value, float low, float high) {
 
 OptimizerConfig a2c_optimizer_defaults() {
   OptimizerConfig config = centred_rmsprop_defaults();
-  config.learning_rate = 0.0001f;
+  config.learning_rate = 0.0003f;
   config.rho = 0.99f;
   config.epsilon = 0.00001f;
   return config;

@@ -31,7 +31,7 @@
 namespace rls::models {
 
 // Centred RMSProp as the DQN's, at the settings A2C learns with on the navigation tasks
-// (docs/DESIGN.md, "Actor-critic"): lr 0.0001, rho 0.99, epsilon 0.00001 inside the root.
+// (docs/DESIGN.md, "Actor-critic"): lr 0.0003, rho 0.99, epsilon 0.00001 inside the root.
 OptimizerConfig a2c_optimizer_defaults();
 
 struct A2cConfig {

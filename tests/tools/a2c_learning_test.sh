@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A2C with shaping learns the paper's 5x5 grid from the command line: some greedy test session
-# reaches the goal within 15 epochs of 2,500 steps (16 actors, rollouts of 5, lr 0.0003; the runs
+# reaches the goal within 15 epochs of 2,500 steps (the defaults: 16 actors, rollouts of 5, lr 0.0003; the runs
 # measured while writing it first succeeded at epoch 7). Its policy exported as rlsw f32 and
 # int8 acts as the run did: eval's greedy session from the start ends as the run's last test
 # session did, and the int8 file's greedy actions match the f32 file's on every state.
@@ -11,7 +11,7 @@ export_tool=$2
 dir=$3
 rm -rf "$dir"
 mkdir -p "$dir"
-"$sim" train --algo a2c --grid 5 --lr 0.0003 --epochs 15 --seed 1 --quiet --out "$dir/run"
+"$sim" train --algo a2c --grid 5 --epochs 15 --seed 1 --quiet --out "$dir/run"
 score=$(sed -n 's/^  "final_score": \([0-9]*\),$/\1/p' "$dir/run/summary.json")
 [ -n "$score" ] && [ "$score" -ge 1 ] || { echo "no greedy test session reached the goal (score '$score')"; exit 1; }
 "$export_tool" --from "$dir/run" --net pi --out "$dir/pi.rlsw" > /dev/null

@@ -29,7 +29,7 @@ std::vector<FlagSpec> run_flag_specs(bool with_output_flags) {
       {"train-every", "N", "environment steps per gradient step (default 4)"},
       {"batch", "N", "minibatch size (1..256; default 32)"},
       {"gamma", "G", "discount (default 0.99)"},
-      {"lr", "X", "learning rate of Q's optimiser (default 0.00025)"},
+      {"lr", "X", "learning rate of Q's optimiser (default 0.00025; --algo a2c: 0.0003)"},
       {"optimizer", "rmsprop|adam", "Q's optimiser (default rmsprop: centred, DeepMind's)"},
       {"init-q-from-p", "on|off", "start Q from P's weights, as the reference code does (off)"},
       {"demo-episodes", "N", "teacher episodes for P (default 5)"},
