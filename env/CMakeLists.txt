@@ -13,6 +13,14 @@ add_library(rls_env STATIC
   first_person_maze.cc
   first_person_teacher.cc
   teacher_policy.cc
+  external_protocol.cc
 )
 target_link_libraries(rls_env PUBLIC rls_runtime)
 rls_embedded_library(rls_env)
+
+if(NOT RLS_FIRMWARE)
+  # Host only: a task simulated by another program over pipes (runtime's ChildProcess).
+  add_library(rls_env_host STATIC external_environment.cc)
+  target_link_libraries(rls_env_host PUBLIC rls_env rls_host)
+  rls_embedded_library(rls_env_host)
+endif()

@@ -34,7 +34,14 @@ Status run_epoch(Agent& agent, Environment& env, const ProtocolConfig& config, P
     counters.loss_count = 0;
     RLS_RETURN_IF_ERROR(agent.begin_episode(env));
   } else {
-    RLS_RETURN_IF_ERROR(env.restore_state(state.env_state));
+    const Status restored = env.restore_state(state.env_state);
+    if (restored.code() == StatusCode::kUnimplemented) {
+      // A task that cannot put its state back (an external program without save/restore)
+      // starts the episode that was in flight again; the rest of the epoch is the same length.
+      RLS_RETURN_IF_ERROR(agent.begin_episode(env));
+    } else {
+      RLS_RETURN_IF_ERROR(restored);
+    }
   }
   for (int64_t step = state.step_in_epoch; step < config.steps_per_epoch; ++step) {
     if (stop != nullptr && *stop != 0) {

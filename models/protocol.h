@@ -47,7 +47,8 @@ Status validate_protocol(const ProtocolConfig& config);
 
 // Trains one epoch (or the rest of a stopped one), runs its test session and advances `state`.
 // When *stop becomes non-zero (a signal handler sets it) the epoch stops after the current step,
-// with state.step_in_epoch and state.env_state saying where; calling again continues it exactly.
+// with state.step_in_epoch and state.env_state saying where; calling again continues it exactly
+// (or, on a task whose restore_state is kUnimplemented, restarts the episode that was in flight).
 Status run_epoch(Agent& agent, Environment& env, const ProtocolConfig& config, ProtocolState& state,
                  const volatile int* stop, EpochResult* result);
 

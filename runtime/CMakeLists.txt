@@ -17,8 +17,10 @@ rls_embedded_library(rls_runtime)
 
 if(NOT RLS_FIRMWARE)
   # Host-only pieces: the worker pool (std::thread), POSIX files with their test-only fault hook
-  # (io_faults), the demonstration folders read through them, and the allocation counter.
-  add_library(rls_host STATIC thread_pool.cc posix_file.cc io_faults.cc demo_folder.cc)
+  # (io_faults), the demonstration folders read through them, the child process an external
+  # simulator runs in, and the allocation counter.
+  add_library(rls_host STATIC thread_pool.cc posix_file.cc io_faults.cc demo_folder.cc
+                       child_process.cc)
   find_package(Threads REQUIRED)
   target_link_libraries(rls_host PUBLIC rls_runtime Threads::Threads)
   rls_embedded_library(rls_host)

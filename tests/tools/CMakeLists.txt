@@ -419,3 +419,6 @@ rls_cli_test(io_faults.malformed EXIT 2 ONE_LINE_ERROR ENV RLS_IO_FAULT=7:EPERM
 rls_cli_test(io_faults.malformed_export EXIT 2 ONE_LINE_ERROR PROGRAM rlshape-export
              ENV RLS_IO_FAULT=0:EIO STDERR "rlshape-export: RLS_IO_FAULT: '0:EIO' is not"
              ARGS "--from ${RLS_CLI_OUT}/never --net q --out ${RLS_CLI_OUT}/x.rlsw")
+
+# The external task and rlshape-sim serve, in a file of their own.
+include(${CMAKE_CURRENT_SOURCE_DIR}/external.cmake)

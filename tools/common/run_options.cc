@@ -66,8 +66,10 @@ std::vector<models::CheckpointField> checkpoint_task_fields(const RunOptions& op
       {"demo_episodes", static_cast<double>(options.demo_episodes)},
       {"p_epochs", static_cast<double>(options.agent.potential.epochs)},
   };
-  // Only the tasks beyond the grid carry these, so the grid's checkpoints keep their fields.
-  if (options.task.kind != TaskKind::kGrid) {
+  // Only the maps' tasks carry these, so the grid's checkpoints keep their fields. An external
+  // task carries none of its own either: its run's args name the program and its hello (checked
+  // on --resume), and a program serving the grid gives that grid's checkpoint byte for byte.
+  if (options.task.kind != TaskKind::kGrid && options.task.kind != TaskKind::kExternal) {
     fields.push_back({"task", static_cast<double>(static_cast<int>(options.task.kind))});
     fields.push_back({"map_crc32", static_cast<double>(options.task.map_crc32)});
   }
@@ -230,9 +232,15 @@ bool read_run_options(const Flags& flags, RunOptions* options) {
   // One frame slot per distinct state of the task holds every image it can show.
   Task task;
   if (!task.create(o.task).ok()) return flags.error("task", "cannot be made from these flags");
-  a.replay.frame_capacity = task.state_count();
+  // A program that does not bound its distinct frames (hello: 0 states) may show a new one every
+  // step: two a transition, as the stacks' bound below.
+  const int64_t unbounded = 2 * a.replay.capacity + 2;
+  const int32_t states = task.state_count() > 0
+                             ? task.state_count()
+                             : static_cast<int32_t>(unbounded < (1 << 28) ? unbounded : (1 << 28));
+  a.replay.frame_capacity = states;
   a.actions = task.action_count();
-  a.replay.stack_capacity = a.history > 1 ? stack_capacity(a, task.state_count()) : 0;
+  a.replay.stack_capacity = a.history > 1 ? stack_capacity(a, states) : 0;
   a.max_demonstrations = 0;
   if (!read_demo_options(flags, o)) return false;
   if (!o.demos.empty()) {

@@ -21,6 +21,8 @@ const char* task_name(TaskKind kind) {
       return "maze";
     case TaskKind::kFirstPerson:
       return "first-person";
+    case TaskKind::kExternal:
+      return "external";
   }
   return "?";
 }
@@ -28,7 +30,8 @@ const char* task_name(TaskKind kind) {
 std::vector<FlagSpec> task_flag_specs() {
   return {
       {"task", kTaskChoices,
-       "the task: the paper's grid (default), the top-down maze, or the first-person maze"},
+       "the task: the paper's grid (default), the top-down maze, the first-person maze, or "
+       "another program's (--env-cmd)"},
       {"grid", "N", "grid size N of --task grid (2..1000; default 5)"},
       {"map", "FILE|NAME",
        "the map of --task maze|first-person: a map file (# wall, . floor, G goal, S or ^ > v < "
@@ -39,6 +42,11 @@ std::vector<FlagSpec> task_flag_specs() {
       {"map-crc32", "HEX", "CRC32 the map's text must have (a run's args record it)"},
       {"views-crc32", "HEX",
        "CRC32 every state's frame must have as this build draws them (a run's args record it)"},
+      {"env-cmd", "\"PROGRAM ARGS\"",
+       "--task external: the simulator to start, no shell: split at spaces, 'single quotes' "
+       "keep spaces (docs/PROTOCOL.md)"},
+      {"env-timeout", "S", "--task external: seconds one reply may take (default 10)"},
+      {"env-hello", "TEXT", "the hello the program must give (a run's args record it)"},
   };
 }
 
@@ -139,10 +147,22 @@ Status views_crc32(const TaskChoice& choice, uint32_t* crc) {
 bool read_task_choice(const Flags& flags, TaskChoice* choice) {
   TaskChoice& c = *choice;
   std::string kind;
-  if (!flags.choice("task", {"grid", "maze", "first-person"}, "grid", &kind)) return false;
-  c.kind = kind == "grid"   ? TaskKind::kGrid
-           : kind == "maze" ? TaskKind::kMaze
-                            : TaskKind::kFirstPerson;
+  if (!flags.choice("task", {"grid", "maze", "first-person", "external"}, "grid", &kind)) {
+    return false;
+  }
+  c.kind = kind == "grid"           ? TaskKind::kGrid
+           : kind == "maze"         ? TaskKind::kMaze
+           : kind == "first-person" ? TaskKind::kFirstPerson
+                                    : TaskKind::kExternal;
+  if (c.kind == TaskKind::kExternal) {
+    for (const char* flag : {"grid", "map", "map-crc32", "views-crc32", "wall-tags"}) {
+      if (flags.has(flag)) return flags.error(flag, "is not for --task external (the program's)");
+    }
+    return read_external_choice(flags, &c.external);
+  }
+  for (const char* flag : {"env-cmd", "env-timeout", "env-hello"}) {
+    if (flags.has(flag)) return flags.error(flag, "is for --task external, not " + kind);
+  }
   if (c.kind == TaskKind::kGrid) {
     for (const char* flag : {"map", "map-crc32", "views-crc32", "wall-tags"}) {
       if (flags.has(flag)) return flags.error(flag, "is for --task maze|first-person, not grid");
@@ -201,6 +221,7 @@ bool read_task_choice(const Flags& flags, TaskChoice* choice) {
 
 std::vector<std::pair<std::string, std::string>> task_arguments(const TaskChoice& choice) {
   if (choice.kind == TaskKind::kGrid) return {};
+  if (choice.kind == TaskKind::kExternal) return {{"env-hello", hello_text(choice.external.hello)}};
   return {{"map", choice.map_source},
           {"map-crc32", crc32_text(choice.map_crc32).text},
           {"views-crc32", crc32_text(choice.views_crc32).text}};
@@ -209,6 +230,10 @@ std::vector<std::pair<std::string, std::string>> task_arguments(const TaskChoice
 std::string task_description(const TaskChoice& choice) {
   if (choice.kind == TaskKind::kGrid) {
     return "grid " + std::to_string(choice.grid.size) + "x" + std::to_string(choice.grid.size);
+  }
+  if (choice.kind == TaskKind::kExternal) {
+    return "external '" + choice.external.command + "' (" +
+           std::to_string(choice.external.hello.actions) + " actions)";
   }
   return std::string(task_name(choice.kind)) + " " + choice.map_source + " (" +
          std::to_string(choice.map.width) + "x" + std::to_string(choice.map.height) +
@@ -224,6 +249,8 @@ Status Task::create(const TaskChoice& choice) {
       return Maze::create(choice.map, &maze_);
     case TaskKind::kFirstPerson:
       return FirstPersonMaze::create(choice.map, choice.wall_tags, &first_person_);
+    case TaskKind::kExternal:
+      return Status::Ok();  // the program starts in bind()
   }
   return Status::Error(StatusCode::kInvalidArgument, "task: unknown kind");
 }
@@ -240,6 +267,9 @@ void Task::plan(Plan& plan) const {
       FirstPersonMaze::plan_view_cache(choice_.map, plan);
       FirstPersonTeacher::plan(choice_.map, plan);
       return;
+    case TaskKind::kExternal:
+      ExternalEnvironment::plan(choice_.external.hello, plan);
+      return;
   }
 }
 
@@ -252,6 +282,17 @@ Status Task::bind(Arena& arena) {
     case TaskKind::kFirstPerson:
       RLS_RETURN_IF_ERROR(first_person_.bind_view_cache(arena));
       return first_person_teacher_.bind(first_person_, arena);
+    case TaskKind::kExternal: {
+      RLS_RETURN_IF_ERROR(external_.bind(choice_.external.hello, arena));
+      external_argv_.clear();
+      for (std::string& arg : choice_.external.argv)
+        external_argv_.push_back(arg.data());
+      external_argv_.push_back(nullptr);
+      const Status status = external_.start(external_argv_.data(), choice_.external.timeout_ms);
+      if (status.ok()) return status;
+      return Status::Error(status.code(), "%s: %s", program_label(choice_.external).c_str(),
+                           status.message());
+    }
   }
   return Status::Error(StatusCode::kInvalidArgument, "task: unknown kind");
 }
@@ -262,6 +303,8 @@ Environment& Task::environment() {
       return grid_;
     case TaskKind::kMaze:
       return maze_;
+    case TaskKind::kExternal:
+      return external_;
     case TaskKind::kFirstPerson:
       break;
   }
@@ -273,6 +316,8 @@ const Environment& Task::environment() const {
 }
 
 int Task::action_count() const {
+  // Known from the hello before the program runs for the task (bind).
+  if (choice_.kind == TaskKind::kExternal) return static_cast<int>(choice_.external.hello.actions);
   return environment().action_count();
 }
 
@@ -282,6 +327,8 @@ int32_t Task::state_count() const {
       return grid_.cell_count();
     case TaskKind::kMaze:
       return maze_.free_cell_count();
+    case TaskKind::kExternal:
+      return static_cast<int32_t>(choice_.external.hello.states);  // 0: not known
     case TaskKind::kFirstPerson:
       break;
   }
@@ -303,6 +350,8 @@ int64_t Task::state(int32_t i) const {
       }
       return 0;
     }
+    case TaskKind::kExternal:
+      return 0;  // its states have no numbers rlshape knows (state_count() says 0 or the bound)
     case TaskKind::kFirstPerson:
       break;
   }
@@ -310,6 +359,10 @@ int64_t Task::state(int32_t i) const {
 }
 
 Status Task::place_state(int32_t i) {
+  if (choice_.kind == TaskKind::kExternal) {
+    return Status::Error(StatusCode::kUnimplemented,
+                         "task: an external program cannot be put in a chosen state");
+  }
   if (i < 0 || i >= state_count()) {
     return Status::Error(StatusCode::kOutOfRange, "task: state %d outside 0..%d", i,
                          state_count() - 1);
@@ -323,6 +376,8 @@ int32_t Task::route_length() const {
       return grid_.shortest_route_length();
     case TaskKind::kMaze:
       return maze_teacher_.route_length();
+    case TaskKind::kExternal:
+      return static_cast<int32_t>(choice_.external.hello.teacher_steps);  // the longest episode
     case TaskKind::kFirstPerson:
       break;
   }
@@ -335,6 +390,12 @@ int Task::teacher_action() const {
       return rls::teacher_action(grid_.x(), grid_.y(), choice_.grid.goal_x, choice_.grid.goal_y);
     case TaskKind::kMaze:
       return maze_teacher_.action(maze_.x(), maze_.y());
+    case TaskKind::kExternal: {
+      int action = -1;
+      // A failure is kept in fault(); the caller sees -1, as at the goal.
+      static_cast<void>(const_cast<ExternalEnvironment&>(external_).teacher_action(&action));
+      return action;
+    }
     case TaskKind::kFirstPerson:
       break;
   }
@@ -357,6 +418,14 @@ Status Task::collect_demonstrations(int32_t episodes, uint8_t* frames, int32_t* 
       status = record_teacher_episodes(first_person_, first_person_teacher_, episodes, frames,
                                        actions, capacity, count);
       break;
+    case TaskKind::kExternal: {
+      // Its episodes may differ in length: the recorder marks each start itself.
+      const Status recorded = record_external_demonstrations(external_, episodes, frames, actions,
+                                                             episode_starts, capacity, count);
+      if (recorded.ok()) return recorded;
+      return Status::Error(recorded.code(), "%s: %s", program_label(choice_.external).c_str(),
+                           recorded.message());
+    }
   }
   if (!status.ok() || episode_starts == nullptr) return status;
   // The teacher is deterministic from the start: every episode is its route.
@@ -371,7 +440,27 @@ Status Task::collect_demonstrations(int32_t episodes, uint8_t* frames, int32_t* 
   return Status::Ok();
 }
 
+Status Task::fault() const {
+  if (choice_.kind != TaskKind::kExternal || external_.fault().ok()) return Status::Ok();
+  return Status::Error(external_.fault().code(), "%s: %s", program_label(choice_.external).c_str(),
+                       external_.fault().message());
+}
+
+bool Task::restores_state() const {
+  return choice_.kind != TaskKind::kExternal || external_.restores_state();
+}
+
 Status teacher_route_length(const TaskChoice& choice, int32_t* length) {
+  if (choice.kind == TaskKind::kExternal) {
+    if (!choice.external.hello.has_teacher()) {
+      return Status::Error(StatusCode::kFailedPrecondition,
+                           "%s has no teacher (its hello says so): P needs demonstrations, give "
+                           "--demos FOLDER (frames.npy, actions.npy) or --shaping off",
+                           program_label(choice.external).c_str());
+    }
+    *length = static_cast<int32_t>(choice.external.hello.teacher_steps);
+    return Status::Ok();
+  }
   auto task = std::make_unique<Task>();
   RLS_RETURN_IF_ERROR(task->create(choice));
   if (choice.kind == TaskKind::kGrid) {

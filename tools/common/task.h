@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "env/external_environment.h"
 #include "env/first_person_maze.h"
 #include "env/first_person_teacher.h"
 #include "env/grid_nav.h"
@@ -20,12 +21,13 @@
 #include "runtime/environment.h"
 #include "runtime/plan.h"
 #include "runtime/status.h"
+#include "tools/common/external_task.h"
 #include "tools/common/flags.h"
 
 namespace rls::sim {
 
-enum class TaskKind { kGrid, kMaze, kFirstPerson };
-constexpr const char* kTaskChoices = "grid|maze|first-person";
+enum class TaskKind { kGrid, kMaze, kFirstPerson, kExternal };
+constexpr const char* kTaskChoices = "grid|maze|first-person|external";
 const char* task_name(TaskKind kind);
 
 // What --task, --grid and --map chose, the map read and checked.
@@ -44,10 +46,11 @@ struct TaskChoice {
   // flags gave it (a run's args do).
   uint32_t views_crc32 = 0;
   bool views_crc32_recorded = false;
+  ExternalChoice external;  // --task external's program (tools/common/external_task.h)
 };
 
-// --task, --grid, --map, --wall-tags, and --map-crc32 and --views-crc32 (the CRCs a run's args
-// record, which
+// --task, --grid, --map, --wall-tags, --env-cmd, --env-timeout, and --map-crc32, --env-hello and
+// --views-crc32 (the CRCs a run's args record, which
 // --resume checks).
 std::vector<FlagSpec> task_flag_specs();
 // The built-in maps, one "  NAME  description" line each, for --help.
@@ -98,6 +101,14 @@ class Task {
   Status collect_demonstrations(int32_t episodes, uint8_t* frames, int32_t* actions,
                                 uint8_t* episode_starts, int32_t capacity, int32_t* count);
 
+  // The external program's first failure (Ok for the built-in tasks, which cannot fail), and the
+  // flag it raises so that the epoch under way stops at its next step.
+  Status fault() const;
+  void set_stop_flag(volatile std::sig_atomic_t* flag) { external_.set_stop_flag(flag); }
+  // Whether a checkpoint taken mid-episode can put the task back where it was (an external
+  // program without save/restore restarts the episode in flight instead).
+  bool restores_state() const;
+
   const TaskChoice& choice() const { return choice_; }
   const GridNav& grid() const { return grid_; }
   const Maze& maze() const { return maze_; }
@@ -110,6 +121,8 @@ class Task {
   MazeTeacher maze_teacher_;
   FirstPersonMaze first_person_;
   FirstPersonTeacher first_person_teacher_;
+  ExternalEnvironment external_;
+  std::vector<char*> external_argv_;  // into choice_.external.argv, null-terminated
 };
 
 // The teacher's route length on the chosen task, searched in a scratch arena of its own (for

@@ -23,6 +23,7 @@ add_executable(rlshape-sim
   eval_command.cc
   demo_command.cc
   record_command.cc
+  serve_command.cc
   demo_run.cc
   $<TARGET_OBJECTS:rls_heap_guard>
 )

@@ -13,5 +13,6 @@ int demo_main(int argc, char** argv);
 int record_main(int argc, char** argv);
 int maze_main(int argc, char** argv);
 int aliasing_main(int argc, char** argv);
+int serve_main(int argc, char** argv);
 
 }  // namespace rls::sim

@@ -85,6 +85,9 @@ struct EvalSetup {
   // No caches: every state is rendered as it is observed, as a controller without the memory
   // for them would.
   std::unique_ptr<Task> task;
+  // --task external only: the program's message buffers (the built-in tasks render uncached).
+  std::vector<uint8_t> task_region;
+  Arena task_arena;
   std::string where;  // the task as the report names it
   int32_t shortest = 0;
   std::unique_ptr<LoadedNet> net;
@@ -145,7 +148,26 @@ int prepare_eval(const EvalOptions& options, EvalSetup* setup) {
   const TaskChoice& choice = options.choice;
   setup->task = std::make_unique<Task>();
   Status status = setup->task->create(choice);
-  if (status.ok()) status = teacher_route_length(choice, &setup->shortest);
+  if (choice.kind == TaskKind::kExternal) {
+    // No state of its can be chosen, and its teacher's route (if any) bounds the shortest.
+    if (options.dump || options.has_reference) {
+      std::fprintf(stderr, "%s: --%s goes over every state; --task external has none to choose\n",
+                   kCommand, options.dump ? "dump-q" : "reference");
+      return 2;
+    }
+    setup->shortest = static_cast<int32_t>(choice.external.hello.teacher_steps);
+    Plan plan;
+    setup->task->plan(plan);
+    setup->task_region.resize(plan.total_bytes() + 64);
+    setup->task_arena = Arena(setup->task_region.data(), setup->task_region.size());
+    status = setup->task->bind(setup->task_arena);
+    if (!status.ok()) {
+      std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
+      return 1;
+    }
+  } else if (status.ok()) {
+    status = teacher_route_length(choice, &setup->shortest);
+  }
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 2;
@@ -201,6 +223,7 @@ int run_test_session(const EvalOptions& options, const EvalSetup& setup, std::FI
     ++steps;
     success = result.terminal;
   }
+  if (status.ok()) status = setup.task->fault();
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 1;

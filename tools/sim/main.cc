@@ -26,6 +26,8 @@ const Command kCommands[] = {
     {"maze", rls::sim::maze_main, "write a generated perfect maze as a map file for --map"},
     {"aliasing", rls::sim::aliasing_main,
      "how far a history of K frames tells the task's states apart (plain walls)"},
+    {"serve", rls::sim::serve_main,
+     "serve a built-in task over the external-simulator protocol on stdin and stdout"},
 };
 
 void print_usage(std::FILE* out) {

@@ -30,13 +30,14 @@ int record_main(int argc, char** argv) {
   Flags flags(kCommand, specs);
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
-    flags.print_help(stdout,
-                     "rlshape-sim record [--task grid|maze|first-person] [--grid N | --map "
-                     "FILE|NAME] [--episodes E] --out DIR",
-                     "Writes the teacher's demonstrations as NumPy files: frames.npy (uint8, "
-                     "n x 84 x 84), actions.npy (int32, n) and episode_starts.npy (int32, E: "
-                     "each episode's first pair, k * the route), n = E * the teacher's route "
-                     "(2N - 3 on the grid).");
+    flags.print_help(
+        stdout,
+        "rlshape-sim record [--task grid|maze|first-person|external] [--grid N | --map "
+        "FILE|NAME | --env-cmd \"PROGRAM ARGS\"] [--episodes E] --out DIR",
+        "Writes the teacher's demonstrations as NumPy files: frames.npy (uint8, "
+        "n x 84 x 84), actions.npy (int32, n) and episode_starts.npy (int32, E: "
+        "each episode's first pair, k * the route), n = E * the teacher's route "
+        "(2N - 3 on the grid).");
     std::printf("\n%s", builtin_map_help().c_str());
     return 0;
   }
@@ -47,6 +48,13 @@ int record_main(int argc, char** argv) {
   }
   if (!flags.has("out") || flags.text("out", "").empty()) {
     std::fprintf(stderr, "%s: --out DIR is required\n", kCommand);
+    return 2;
+  }
+  if (choice.kind == TaskKind::kExternal && !choice.external.hello.has_teacher()) {
+    std::fprintf(stderr,
+                 "%s: %s has no teacher (its hello says so): nothing to record; give train a "
+                 "folder of your own demonstrations, --demos FOLDER (frames.npy, actions.npy)\n",
+                 kCommand, program_label(choice.external).c_str());
     return 2;
   }
   const std::string out = flags.text("out", "");

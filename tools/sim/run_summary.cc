@@ -76,6 +76,18 @@ bool write_summary(const std::string& path, const RunRecord& run) {
   // The tasks beyond the grid name their map; the grid's summary stays as it was.
   if (o.task.kind == TaskKind::kGrid) {
     json << "  \"grid\": " << o.task.grid.size << ",\n";
+  } else if (o.task.kind == TaskKind::kExternal) {
+    json << "  \"task\": \"external\",\n"
+         << "  \"env_cmd\": \"" << json_escape(o.task.external.command) << "\",\n"
+         << "  \"env_hello\": \"" << hello_text(o.task.external.hello) << "\",\n"
+         << "  \"env_saves_state\": "
+         << (o.task.external.hello.can_save_state() &&
+                     o.task.external.hello.state_bytes <= sizeof(int64_t)
+                 ? "true"
+                 : "false")
+         << ",\n"
+         << "  \"episode_restarted_on_resume\": " << (run.episode_restarted ? "true" : "false")
+         << ",\n";
   } else {
     json << "  \"task\": \"" << task_name(o.task.kind) << "\",\n"
          << "  \"map\": \"" << json_escape(o.task.map_source) << "\",\n"

@@ -24,6 +24,8 @@ struct RunRecord {
   bool potential_reported = false;
   bool interrupted = false;
   bool resumed = false;
+  // Resumed mid-episode on a task that cannot restore its state: the episode restarted.
+  bool episode_restarted = false;
 };
 
 bool write_summary(const std::string& path, const RunRecord& run);

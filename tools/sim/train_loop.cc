@@ -64,6 +64,9 @@ int restore_checkpoint(const CommandLine& line, Machine& m, RunRecord* run) {
                                      static_cast<int>(m.task_fields.size()), reader);
   }
   if (!status.ok()) return fail(1, "--resume: %s", status.message());
+  // Without save/restore the episode in flight starts again (models::run_epoch); said in the
+  // summary, since the run is then not the one that never stopped.
+  run->episode_restarted = run->protocol.step_in_epoch > 0 && !m.task->restores_state();
   status = truncate_scores(line.scores_path, run->protocol.epoch);
   if (!status.ok()) {
     return fail(1, "--resume: cannot rewrite %s: %s", line.scores_path.c_str(), status.message());
@@ -135,6 +138,7 @@ int train_potential(const CommandLine& line, const DemoFolder& demos, Machine& m
     count = static_cast<int32_t>(demos.pairs);
     if (!status.ok()) return fail(1, "--demos %s: %s", demos.dir, status.message());
   }
+  if (status.ok()) status = m.task->fault();
   if (status.ok()) status = agent.train_potential(count, &run->potential);
   if (!status.ok()) return fail(1, "%s", status.message());
   run->potential_reported = true;
@@ -168,10 +172,19 @@ int train_epochs(CommandLine& line, Machine& m, AppendFileWriter& scores, RunRec
     options.protocol.progress_context = &progress;
     options.protocol.progress_every = 100;
   }
+  // A failing external program raises the stop flag; its epoch is then dropped, not checkpointed,
+  // so the last checkpoint stays the last good one.
+  m.task->set_stop_flag(&g_stop);
   while (run->protocol.epoch < options.epochs) {
     models::EpochResult result;
+    const int64_t done = run->protocol.epoch;
     const Status status = models::run_epoch(*m.agent, m.task->environment(), options.protocol,
                                             run->protocol, &g_stop, &result);
+    const Status fault = m.task->fault();
+    if (!fault.ok()) {
+      return fail(1, "epoch %lld: %s; checkpoint %s", static_cast<long long>(done + 1),
+                  fault.message(), done > 0 ? "of the epoch before kept" : "none yet");
+    }
     if (!status.ok()) {
       return fail(1, "epoch %lld: %s", static_cast<long long>(run->protocol.epoch + 1),
                   status.message());
