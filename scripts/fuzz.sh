@@ -20,7 +20,7 @@ fi
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${BUILD_DIR:-$root/build/fuzz}"
 jobs="${FUZZ_JOBS:-2}"
-targets="${FUZZ_TARGETS:-weight_file npy_file demo_folder checkpoint nav_map run_flags}"
+targets="${FUZZ_TARGETS:-weight_file npy_file demo_folder checkpoint nav_map run_flags external_protocol}"
 scratch="$(mktemp -d "${TMPDIR:-/tmp}/rls_fuzz.XXXXXX")"
 
 for t in $targets; do

@@ -36,6 +36,7 @@ rls_fuzz_target(npy_file LIBS rls_runtime)
 rls_fuzz_target(demo_folder LIBS rls_host rls_runtime)
 rls_fuzz_target(checkpoint LIBS rls_models rls_runtime)
 rls_fuzz_target(nav_map LIBS rls_env rls_runtime)
+rls_fuzz_target(external_protocol LIBS rls_env rls_runtime)
 if(TARGET rls_tools_common)
   rls_fuzz_target(run_flags LIBS rls_tools_common)
 

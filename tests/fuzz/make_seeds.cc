@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "env/builtin_maps.h"
+#include "env/external_protocol.h"
 #include "models/checkpoint.h"
 #include "runtime/byte_stream.h"
 #include "runtime/demo_folder.h"
@@ -330,6 +332,51 @@ void flag_seeds() {
   }
 }
 
+// What a program writes to rlshape: a hello, then replies (env/external_protocol.h).
+void protocol_seeds() {
+  namespace ex = rls::external;
+  ex::Hello hello;
+  hello.actions = 4;
+  hello.flags = ex::kHasTeacher | ex::kCanSaveState;
+  hello.state_bytes = 8;
+  hello.states = 25;
+  hello.teacher_steps = 7;
+  Bytes frame(rls::kFrameBytes);
+  for (size_t i = 0; i < frame.size(); ++i)
+    frame[i] = static_cast<uint8_t>(i * 7);
+  auto append = [](Bytes& out, const uint8_t* bytes, size_t size) {
+    out.insert(out.end(), bytes, bytes + size);
+  };
+  Bytes reply(ex::kStepReplyBytes);
+  Bytes session;
+  append(session, reply.data(), ex::write_hello(hello, reply.data()));
+  append(session, reply.data(), ex::write_reset_reply(frame.data(), reply.data()));
+  append(session, reply.data(), ex::write_step_reply(-1.0f, false, frame.data(), reply.data()));
+  append(session, reply.data(), ex::write_teacher_reply(2, reply.data()));
+  size_t length = ex::write_head(ex::Kind::kSave, reply.data());
+  for (int i = 0; i < 8; ++i)
+    reply[length++] = static_cast<uint8_t>(i);
+  append(session, reply.data(), length);
+  append(session, reply.data(), ex::write_head(ex::Kind::kRestore, reply.data()));
+  append(session, reply.data(), ex::write_step_reply(1.0f, true, frame.data(), reply.data()));
+  append(session, reply.data(), ex::write_error_reply("action 9 outside 0..3", reply.data()));
+  put("external_protocol", "session", session);
+
+  ex::Hello plain;
+  plain.actions = 3;
+  Bytes bare;
+  append(bare, reply.data(), ex::write_hello(plain, reply.data()));
+  append(bare, reply.data(), ex::write_teacher_reply(-1, reply.data()));
+  append(bare, reply.data(),
+         ex::write_step_reply(std::nanf(""), false, frame.data(), reply.data()));
+  put("external_protocol", "no_capabilities", bare);
+
+  Bytes wrong(session.begin(), session.begin() + ex::kHelloReplyBytes);
+  wrong[16] = 64;  // width 64
+  put("external_protocol", "frame_64", wrong);
+  put_text("external_protocol", "text", "hello, I am not an rlshape simulator, sorry about that\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -341,5 +388,6 @@ int main(int argc, char** argv) {
   checkpoint_seeds();
   map_seeds();
   flag_seeds();
+  protocol_seeds();
   return 0;
 }
