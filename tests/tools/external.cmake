@@ -31,3 +31,13 @@ rls_cli_test(train.env_cmd_without_external EXIT 2 ONE_LINE_ERROR
 rls_cli_test(train.external_without_env_cmd EXIT 2 ONE_LINE_ERROR
              STDERR "--task external needs --env-cmd"
              ARGS "train --task external --out ${RLS_CLI_OUT}/x-env")
+
+# The Python example of the README (standard library only): recorded and learnt.
+find_program(RLS_PYTHON3 python3)
+if(RLS_PYTHON3)
+  add_test(NAME cli.external.corridor_example
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/external_corridor_test.sh $<TARGET_FILE:rlshape-sim>
+                   ${RLS_PYTHON3} ${PROJECT_SOURCE_DIR}/examples/corridor_env.py
+                   ${RLS_CLI_OUT}/external-corridor)
+  set_tests_properties(cli.external.corridor_example PROPERTIES LABELS tools TIMEOUT 600)
+endif()
