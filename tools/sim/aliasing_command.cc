@@ -77,6 +77,12 @@ int aliasing_main(int argc, char** argv) {
       !flags.integer("seed", 0, INT64_MAX, 1, &seed)) {
     return 2;
   }
+  if (choice.kind == TaskKind::kExternal) {
+    std::fprintf(stderr,
+                 "rlshape-sim aliasing: --task external: a program's states cannot be "
+                 "visited one by one; aliasing needs grid, maze or first-person\n");
+    return 2;
+  }
   auto task = std::make_unique<Task>();
   Status status = task->create(choice);
   Plan plan;

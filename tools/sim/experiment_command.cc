@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "runtime/crc32.h"
 #include "runtime/demo_folder.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
@@ -42,10 +43,10 @@ constexpr const char* kUsage =
 const char* const kCurveFlags[] = {"shaping", "target-update",   "eps-start", "grid",
                                    "epochs",  "steps-per-epoch", "seed"};
 // The experiment's own flags, not passed to train.
-const char* const kOwnFlags[] = {"grid",        "task",  "map",           "map-crc32",
-                                 "views-crc32", "seeds", "epochs",        "steps-per-epoch",
-                                 "jobs",        "out",   "emit-commands", "emit-slurm",
-                                 "no-reuse"};
+const char* const kOwnFlags[] = {"grid",        "task",    "map",           "map-crc32",
+                                 "views-crc32", "seeds",   "epochs",        "steps-per-epoch",
+                                 "jobs",        "out",     "emit-commands", "emit-slurm",
+                                 "no-reuse",    "env-cmd", "env-timeout",   "env-hello"};
 constexpr const char* kSummary = "Runs every curve of one of the paper's figures.";
 
 bool listed(const char* const* names, size_t count, const std::string& name) {
@@ -150,7 +151,12 @@ bool read_setup_flags(const Flags& flags, ExperimentSetup* setup) {
   // Each run is told its task as train records it: the map by its absolute path (or built-in name)
   // and CRC, so every seed trains on the same map from any directory.
   setup->task_flags = {"--grid", std::to_string(setup->grid)};
-  if (task.kind != TaskKind::kGrid) {
+  if (task.kind == TaskKind::kExternal) {
+    // Every run starts the program itself; its hello is recorded by each run's args.
+    setup->task_flags = {"--task",        "external",
+                         "--env-cmd",     task.external.command,
+                         "--env-timeout", std::to_string(task.external.timeout_ms / 1000.0)};
+  } else if (task.kind != TaskKind::kGrid) {
     setup->task_flags = {"--task", task_name(task.kind), "--map", task.map_source};
     setup->task_flags.insert(setup->task_flags.end(),
                              {"--map-crc32", crc32_text(task.map_crc32).text, "--views-crc32",
@@ -241,6 +247,11 @@ ExperimentManifest manifest_of(const ExperimentSetup& setup) {
     manifest.map = setup.task.map_source;
     manifest.map_crc32 = crc32_text(setup.task.map_crc32).text;
   }
+  if (setup.task.kind == TaskKind::kExternal) {
+    const std::string& command = setup.task.external.command;
+    manifest.map = command;
+    manifest.map_crc32 = crc32_text(rls::crc32(command.data(), command.size())).text;
+  }
   return manifest;
 }
 
@@ -284,9 +295,13 @@ int prepare_directory(const ExperimentSetup& setup, std::vector<ExperimentRun>* 
 
 int emit(const ExperimentSetup& setup, const std::vector<ExperimentRun>& runs) {
   const TaskChoice& task = setup.task;
-  const std::string job = task.kind == TaskKind::kGrid ? std::to_string(setup.grid)
-                                                       : std::string(task_name(task.kind)) + "-" +
-                                                             crc32_text(task.map_crc32).text;
+  const uint32_t task_crc =
+      task.kind == TaskKind::kExternal
+          ? rls::crc32(task.external.command.data(), task.external.command.size())
+          : task.map_crc32;
+  const std::string job = task.kind == TaskKind::kGrid
+                              ? std::to_string(setup.grid)
+                              : std::string(task_name(task.kind)) + "-" + crc32_text(task_crc).text;
   return emit_commands(setup.dir, "rlshape-" + setup.figure + "-" + job, runs, setup.epochs,
                        static_cast<int>(setup.threads), setup.slurm_path);
 }
