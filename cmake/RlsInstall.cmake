@@ -29,6 +29,11 @@ if(TARGET rls_host)
   set_target_properties(rls_heap_guard PROPERTIES EXPORT_NAME heap_guard)
   list(APPEND rls_installed rls_host rls_heap_guard)
   set(RLS_PACKAGE_HAS_HOST ON)
+  # The external simulator's environment (env/external_environment.h), over rls_host's process.
+  if(TARGET rls_env_host)
+    set_target_properties(rls_env_host PROPERTIES EXPORT_NAME env_host)
+    list(APPEND rls_installed rls_env_host)
+  endif()
 endif()
 
 # The same names inside this build, for a project that adds rlshape with add_subdirectory.

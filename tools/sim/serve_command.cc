@@ -180,15 +180,16 @@ int serve_main(int argc, char** argv) {
     std::printf("\n%s", builtin_map_help().c_str());
     return 0;
   }
-  TaskChoice choice;
-  if (!read_task_choice(flags, &choice)) return 2;
-  if (choice.kind == TaskKind::kExternal) {
+  // Refused before the flags are read: reading them would start the program.
+  if (flags.text("task", "grid") == "external") {
     std::fprintf(stderr,
                  "%s: --task external is a client; serve serves grid, maze or "
                  "first-person\n",
                  kCommand);
     return 2;
   }
+  TaskChoice choice;
+  if (!read_task_choice(flags, &choice)) return 2;
   auto task = std::make_unique<Task>();
   Status status = task->create(choice);
   Plan plan;
