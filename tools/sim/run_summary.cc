@@ -67,7 +67,7 @@ bool read_summary_potential(const std::string& path, models::PotentialReport* re
   return true;
 }
 
-std::string summary_task_fields(const RunOptions& o) {
+std::string summary_task_fields(const RunOptions& o, bool episode_restarted) {
   std::ostringstream json;
   // The tasks beyond the grid name their map; the grid's summary stays as it was.
   if (o.task.kind == TaskKind::kGrid) {
@@ -82,7 +82,7 @@ std::string summary_task_fields(const RunOptions& o) {
                  ? "true"
                  : "false")
          << ",\n"
-         << "  \"episode_restarted_on_resume\": " << (run.episode_restarted ? "true" : "false")
+         << "  \"episode_restarted_on_resume\": " << (episode_restarted ? "true" : "false")
          << ",\n";
   } else {
     json << "  \"task\": \"" << task_name(o.task.kind) << "\",\n"
@@ -122,7 +122,7 @@ bool write_summary(const std::string& path, const RunRecord& run) {
   std::ostringstream json;
   json.precision(9);
   json << "{\n";
-  json << summary_task_fields(o);
+  json << summary_task_fields(o, run.episode_restarted);
   json << "  \"history\": " << a.history << ",\n"
        << "  \"shaping\": " << (a.shaping ? "true" : "false") << ",\n"
        << "  \"target_update\": \"" << target_update_text(a) << "\",\n"

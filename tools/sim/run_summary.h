@@ -30,10 +30,10 @@ struct RunRecord {
 
 bool write_summary(const std::string& path, const RunRecord& run);
 
-// The parts every algorithm's summary shares, as JSON lines: the task (the grid's size, or the
-// map and its CRCs), and the resources (heap after startup, arena, kernel path and table,
-// threads).
-std::string summary_task_fields(const RunOptions& options);
+// The parts every algorithm's summary shares, as JSON lines: the task (the grid's size, the map
+// and its CRCs, or the external program and whether a resume restarted its episode), and the
+// resources (heap after startup, arena, kernel path and table, threads).
+std::string summary_task_fields(const RunOptions& options, bool episode_restarted);
 std::string summary_resource_fields(const RunOptions& options, size_t planned, size_t high_water,
                                     uint64_t heap_after_startup);
 // A float as the shortest text that reads back to the same float ("0.02", not "0.0199999996").

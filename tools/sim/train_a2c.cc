@@ -170,7 +170,7 @@ bool write_a2c_summary(const CommandLine& line, const A2cMachine& m,
   std::ostringstream json;
   json.precision(9);
   json << "{\n  \"algo\": \"a2c\",\n"
-       << summary_task_fields(o) << "  \"history\": " << c.history << ",\n"
+       << summary_task_fields(o, false) << "  \"history\": " << c.history << ",\n"
        << "  \"shaping\": " << (c.shaping ? "true" : "false") << ",\n"
        << "  \"actors\": " << c.actors << ",\n"
        << "  \"rollout\": " << c.rollout << ",\n"
