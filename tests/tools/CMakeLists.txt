@@ -351,6 +351,11 @@ add_test(NAME cli.train.a2c_learns_5x5
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a2c_learning_test.sh $<TARGET_FILE:rlshape-sim>
                  $<TARGET_FILE:rlshape-export> ${RLS_CLI_OUT}/a2c-learning)
 set_tests_properties(cli.train.a2c_learns_5x5 PROPERTIES LABELS "tools;slow" TIMEOUT 1200)
+# A2C through the pipe protocol: the in-process run's bits.
+add_test(NAME cli.train.a2c_through_serve
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a2c_serve_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/a2c-serve)
+set_tests_properties(cli.train.a2c_through_serve PROPERTIES LABELS tools TIMEOUT 300)
 add_test(NAME cli.experiment.reuse
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_reuse_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/reuse)
