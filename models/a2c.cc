@@ -251,10 +251,10 @@ Status A2c::step(Environment& env) {
   ++progress_.rollout_step;
   if (progress_.rollout_step < config_.rollout) return Status::Ok();
   progress_.rollout_step = 0;
-  return update(env);
+  return update();
 }
 
-Status A2c::update(Environment& /*env*/) {
+Status A2c::update() {
   const int actors = config_.actors;
   const int actions = config_.actions;
   const int width = actions + 1;

@@ -122,7 +122,7 @@ class A2c {
   // The N actors' current stacks as frame pointers (K each).
   void actor_frames(const uint8_t** frames) const;
   Status potentials_of_actors(float* out);
-  Status update(Environment& env);
+  Status update();
 
   A2cConfig config_;
   Network net_;  // trunk, logits and value: actions + 1 outputs
