@@ -38,46 +38,6 @@ bool overlaps(const Extent& x, const Extent& y) {
   return x.begin < y.end && y.begin < x.end;
 }
 
-// The fused update's three arrays against each other and against every operand.
-Status validate_fused_rmsprop(const GemmShape& s, const float* a, const float* b, const float* c,
-                              const GemmEpilogue& e) {
-  const GemmFusedRmsProp& u = *e.rmsprop;
-  if (u.parameters == nullptr || u.mean_gradient == nullptr || u.mean_squared_gradient == nullptr) {
-    return Status::Error(StatusCode::kInvalidArgument,
-                         "gemm: fused rmsprop needs parameters and both state arrays");
-  }
-  if (u.ld < s.n) {
-    return Status::Error(StatusCode::kInvalidArgument, "gemm: fused rmsprop ld=%d < n=%d", u.ld,
-                         s.n);
-  }
-  const Extent arrays[3] = {extent_of(u.parameters, s.m, s.n, u.ld),
-                            extent_of(u.mean_gradient, s.m, s.n, u.ld),
-                            extent_of(u.mean_squared_gradient, s.m, s.n, u.ld)};
-  const char* names[3] = {"parameters", "mean gradient", "mean squared gradient"};
-  const Extent operands[5] = {
-      extent_of(a, s.trans_a ? s.k : s.m, s.trans_a ? s.m : s.k, s.lda),
-      extent_of(b, s.trans_b ? s.n : s.k, s.trans_b ? s.k : s.n, s.ldb),
-      extent_of(c, s.m, s.n, s.ldc),
-      e.bias != nullptr ? extent_of(e.bias, 1, s.n, s.n) : Extent{0, 0},
-      e.relu_mask != nullptr ? extent_of(e.relu_mask, s.m, s.n, e.ldm) : Extent{0, 0}};
-  const char* operand_names[5] = {"A", "B", "C", "the bias", "the relu mask"};
-  for (int i = 0; i < 3; ++i) {
-    for (int j = i + 1; j < 3; ++j) {
-      if (overlaps(arrays[i], arrays[j])) {
-        return Status::Error(StatusCode::kInvalidArgument, "gemm: fused rmsprop %s overlaps %s",
-                             names[i], names[j]);
-      }
-    }
-    for (int j = 0; j < 5; ++j) {
-      if (overlaps(arrays[i], operands[j])) {
-        return Status::Error(StatusCode::kInvalidArgument, "gemm: fused rmsprop %s overlaps %s",
-                             names[i], operand_names[j]);
-      }
-    }
-  }
-  return Status::Ok();
-}
-
 // Split along the larger dimension (in micro-tiles): with A read in place, a column split costs
 // nothing extra, while a row split makes every worker pack all of B, so rows win only when M is
 // the long side.
@@ -114,17 +74,6 @@ ShapeText shape_text(const GemmShape& s) {
   return t;
 }
 
-// C's rows, finished, as the gradients of the parameters a fused update names.
-void apply_rmsprop_rows(const GemmShape& s, const float* c, const GemmFusedRmsProp& u,
-                        const KernelTable& table) {
-  for (int i = 0; i < s.m; ++i) {
-    const ptrdiff_t at = static_cast<ptrdiff_t>(i) * u.ld;
-    table.centred_rmsprop.fn(static_cast<size_t>(s.n), u.learning_rate, u.rho, u.epsilon,
-                             u.parameters + at, c + static_cast<ptrdiff_t>(i) * s.ldc,
-                             u.mean_gradient + at, u.mean_squared_gradient + at);
-  }
-}
-
 int runner_workers() {
   ParallelRunner* runner = parallel_runner();
   return runner == nullptr ? 1 : runner->worker_count();
@@ -153,16 +102,6 @@ void run_gemm_units(const GemmJob& job, int worker, int first, int last) {
   const float* b = job.b;
   float* c = job.c;
   GemmEpilogue epi = job.epilogue;
-  GemmFusedRmsProp update;
-  if (epi.rmsprop != nullptr) {
-    update = *epi.rmsprop;
-    const ptrdiff_t offset = job.split.by_rows ? static_cast<ptrdiff_t>(begin) * update.ld
-                                               : static_cast<ptrdiff_t>(begin);
-    update.parameters += offset;
-    update.mean_gradient += offset;
-    update.mean_squared_gradient += offset;
-    epi.rmsprop = &update;
-  }
   if (job.split.by_rows) {
     if (end > s.m) end = s.m;
     if (begin >= end) return;
@@ -200,8 +139,7 @@ void run_gemm_worker(void* context, int worker, int) {
 
 namespace internal {
 
-Status f32_gemm_validate_epilogue(const GemmShape& s, const float* a, const float* b,
-                                  const float* c, const GemmEpilogue& e) {
+Status f32_gemm_validate_epilogue(const GemmShape& s, const float* c, const GemmEpilogue& e) {
   const Extent c_extent = extent_of(c, s.m, s.n, s.ldc);
   if (e.bias != nullptr && overlaps(extent_of(e.bias, 1, s.n, s.n), c_extent)) {
     return Status::Error(StatusCode::kInvalidArgument, "gemm: bias (n=%d) overlaps C", s.n);
@@ -215,7 +153,6 @@ Status f32_gemm_validate_epilogue(const GemmShape& s, const float* a, const floa
       return Status::Error(StatusCode::kInvalidArgument, "gemm: relu mask overlaps C");
     }
   }
-  if (e.rmsprop != nullptr) RLS_RETURN_IF_ERROR(validate_fused_rmsprop(s, a, b, c, e));
   return Status::Ok();
 }
 
@@ -228,7 +165,7 @@ size_t f32_gemm_serial_scratch_bytes(const GemmShape& shape) {
 Status f32_gemm_serial(const GemmShape& shape, const float* a, const float* b, float* c,
                        const GemmEpilogue& epilogue, void* scratch, size_t scratch_bytes) {
   RLS_RETURN_IF_ERROR(f32_gemm_validate(shape, a, b, c));
-  RLS_RETURN_IF_ERROR(f32_gemm_validate_epilogue(shape, a, b, c, epilogue));
+  RLS_RETURN_IF_ERROR(f32_gemm_validate_epilogue(shape, c, epilogue));
   const KernelTable& table = kernel_table();
   const size_t need = table.gemm_worker_scratch(shape);
   float* aligned_scratch = nullptr;
@@ -296,7 +233,7 @@ size_t f32_gemm_scratch_bytes(const GemmShape& shape) {
 Status f32_gemm(const GemmShape& shape, const float* a, const float* b, float* c,
                 const GemmEpilogue& epilogue, void* scratch, size_t scratch_bytes) {
   RLS_RETURN_IF_ERROR(f32_gemm_validate(shape, a, b, c));
-  RLS_RETURN_IF_ERROR(internal::f32_gemm_validate_epilogue(shape, a, b, c, epilogue));
+  RLS_RETURN_IF_ERROR(internal::f32_gemm_validate_epilogue(shape, c, epilogue));
   GemmJob job;
   job.shape = shape;
   job.a = a;
@@ -331,16 +268,7 @@ Status f32_gemm(const GemmShape& shape, const float* a, const float* b, float* c
   // Deciding on the caller's shape rather than a worker's sub-block keeps every element on one
   // kernel whatever the worker count.
   const auto small = job.table->gemm_small.fn;
-  if (small != nullptr) {
-    GemmEpilogue plain = epilogue;
-    plain.rmsprop = nullptr;
-    if (small(shape, a, b, c, plain)) {
-      // The small path has no fused update: a product this small gains nothing from one, so C
-      // is finished first and updated from after, as the unfused caller would.
-      if (epilogue.rmsprop != nullptr) apply_rmsprop_rows(shape, c, *epilogue.rmsprop, *job.table);
-      return Status::Ok();
-    }
-  }
+  if (small != nullptr && small(shape, a, b, c, epilogue)) return Status::Ok();
   if (job.split.workers <= 1) {
     run_gemm_units(job, 0, 0, job.split.units);
   } else {

@@ -42,22 +42,6 @@ struct GemmShape {
   static GemmShape tn(int m, int n, int k) { return packed(m, n, k, true, false); }
 };
 
-// Centred RMSProp (f32_centred_rmsprop_step's rule, bit for bit) fused into a GEMM whose C is the
-// gradient of `parameters`: each element of C, once finished, updates the parameter and the two
-// state arrays at its own position, while the tile is still in registers and L1, so the gradient
-// never makes a round trip through memory. All three arrays are m x n with leading dimension ld
-// (>= n) and must not overlap each other, A, B, C, the bias or the mask. C is then only the
-// GEMM's working store: its contents afterwards are unspecified.
-struct GemmFusedRmsProp {
-  float* parameters = nullptr;
-  float* mean_gradient = nullptr;          // g
-  float* mean_squared_gradient = nullptr;  // g2
-  int ld = 0;
-  float learning_rate = 0.0f;
-  float rho = 0.0f;
-  float epsilon = 0.0f;
-};
-
 struct GemmEpilogue {
   const float* bias = nullptr;  // length n, added to every row of C; null for none
   bool relu = false;            // max(0, x) after the bias
@@ -66,8 +50,6 @@ struct GemmEpilogue {
   // Applied last. Saves a pass over the input gradient of a fully connected layer.
   const float* relu_mask = nullptr;
   int ldm = 0;
-  // Applied after everything above (the mask included): C becomes the update of these parameters.
-  const GemmFusedRmsProp* rmsprop = nullptr;
 };
 
 // Scratch the dispatched GEMM needs for packed panels (all workers included).

@@ -8,7 +8,6 @@
 
 #include <cstdint>
 
-#include "kernels/elementwise_internal.h"
 #include "kernels/gemm_blocked.h"
 #include "kernels/gemm_internal.h"
 
@@ -320,10 +319,6 @@ struct Avx2 {
   }
   static bool block_transposed(const GemmShape& s) {
     return ::rls::kernels::internal::block_transposed(s);
-  }
-  static void rmsprop_row(size_t count, float lr, float rho, float epsilon, float* p,
-                          const float* grad, float* g, float* g2) {
-    f32_centred_rmsprop_avx2(count, lr, rho, epsilon, p, grad, g, g2);
   }
 };
 

@@ -12,7 +12,6 @@
 
 #include <cstdint>
 
-#include "kernels/elementwise_internal.h"
 #include "kernels/gemm_avx512_finish.h"
 #include "kernels/gemm_blocked.h"
 #include "kernels/gemm_internal.h"
@@ -288,10 +287,6 @@ struct Avx512 {
   }
   static bool block_transposed(const GemmShape& s) {
     return ::rls::kernels::internal::block_transposed(s);
-  }
-  static void rmsprop_row(size_t count, float lr, float rho, float epsilon, float* p,
-                          const float* grad, float* g, float* g2) {
-    f32_centred_rmsprop_avx512(count, lr, rho, epsilon, p, grad, g, g2);
   }
 };
 

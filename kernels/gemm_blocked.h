@@ -12,8 +12,6 @@
 //                                  registers, which a strided read cannot give); then
 //   packed_a(scratch, s, kc), pack_a  where the packed block of A lies and how it is packed
 //   tile_kernels(trans_a, transposed_out), block_transposed(s)
-//   rmsprop_row                    the path's centred RMSProp over a run of parameters, for a
-//                                  fused update (GemmFusedRmsProp)
 // Only the files of kernels/ include it.
 #pragma once
 
@@ -86,27 +84,6 @@ int gemm_tile_rows(int left) {
   return kMr;
 }
 
-// A finished tile of C (rows x cols at (row, col) of C, stored at `tile` with leading dimension
-// tile_ld) applied as the gradient of the parameters at the same place, a run of a row at a time.
-template <typename Isa>
-void gemm_update_tile(const GemmFusedRmsProp& u, ptrdiff_t row, ptrdiff_t col, int rows, int cols,
-                      const float* tile, ptrdiff_t tile_ld) {
-  for (int r = 0; r < rows; ++r) {
-    const ptrdiff_t at = (row + r) * u.ld + col;
-    // The same rows a few tiles on, which the tiles along this row reach next: the prefetchers
-    // do not follow three arrays times twelve rows of streams by themselves.
-    constexpr ptrdiff_t kAhead = 4 * Isa::kNr;
-    for (int line = 0; line < cols; line += 16) {
-      __builtin_prefetch(u.parameters + at + kAhead + line, 1, 3);
-      __builtin_prefetch(u.mean_gradient + at + kAhead + line, 1, 3);
-      __builtin_prefetch(u.mean_squared_gradient + at + kAhead + line, 1, 3);
-    }
-    Isa::rmsprop_row(static_cast<size_t>(cols), u.learning_rate, u.rho, u.epsilon,
-                     u.parameters + at, tile + r * tile_ld, u.mean_gradient + at,
-                     u.mean_squared_gradient + at);
-  }
-}
-
 }  // namespace
 
 // The blocked loops on C (transposed_out false) or on C^T = op(B)^T op(A)^T with s, a, b already
@@ -125,13 +102,6 @@ void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
   // Rows of A per block: re-read once per micro-panel of B, so it should live in L2 beside B.
   int mc_step = Isa::mc_max(kc_step);
   mc_step = mc_step < kMr ? kMr : mc_step / kMr * kMr;
-
-  // A fused update takes each finished tile from here rather than from C, unless the tile had to
-  // read C (partial sums of an earlier k block, or beta): then C itself, just written, is in L1.
-  // Either way the update reads the tile straight after the kernel stored it.
-  constexpr int kTileLd = kMr > kNr ? kMr : kNr;
-  alignas(64) float fused_tile[kTileLd * kTileLd];
-  const GemmFusedRmsProp* update = epilogue.rmsprop;
 
   const int nc_max = Isa::nc_max();
   for (int jc = 0; jc < s.n; jc += nc_max) {
@@ -157,53 +127,25 @@ void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
           packed_a = Isa::packed_a(scratch, s, kc_step);
           Isa::pack_a(a + ic * a_rs + pc * a_cs, s.lda, s.trans_a, mc, kc, packed_a);
         }
-        // The tile at (ir, jr) of this block: rows x cols of the problem being blocked.
-        auto run_tile = [&](int jr, int ir, int rows) {
+        for (int jr = 0; jr < nc; jr += kNr) {
           const int cols = nc - jr < kNr ? nc - jr : kNr;
           const int col = jc + jr;
-          const int row = ic + ir;
           const float* bp = scratch + static_cast<ptrdiff_t>(jr) * kc;
-          // (row, col) is a position in the problem being blocked; in C it is (col, row) when the
-          // problem is C^T.
-          const ptrdiff_t c_row = transposed_out ? col : row;
-          const ptrdiff_t c_col = transposed_out ? row : col;
-          const int bias_at = transposed_out ? row : col;
-          e.bias = epilogue.bias != nullptr ? epilogue.bias + bias_at : nullptr;
-          e.mask =
-              epilogue.relu_mask != nullptr ? epilogue.relu_mask + c_row * ldm + c_col : nullptr;
-          const float* ap = Isa::kPacksA ? packed_a + static_cast<ptrdiff_t>(ir) * kc
-                                         : a + row * a_rs + pc * a_cs;
-          float* out = c + c_row * ldc + c_col;
-          ptrdiff_t out_ld = ldc;
-          const bool fuse = update != nullptr && e.last;
-          if (fuse && !e.load_c) {
-            out = fused_tile;
-            out_ld = kTileLd;
-          }
-          kernels[rows](kc, ap, a_rs, a_cs, bp, out, out_ld, cols, e);
-          if (fuse) {
-            gemm_update_tile<Isa>(*update, c_row, c_col, transposed_out ? cols : rows,
-                                  transposed_out ? rows : cols, out, out_ld);
-          }
-        };
-        if (update == nullptr) {
+          if (!transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + col : nullptr;
           // Down the rows of A with one micro-panel of B, which stays in L1.
-          for (int jr = 0; jr < nc; jr += kNr) {
-            for (int ir = 0; ir < mc;) {
-              const int rows = Isa::tile_rows(mc - ir);
-              run_tile(jr, ir, rows);
-              ir += rows;
-            }
-          }
-        } else {
-          // Along the rows of C: the update then walks each row of the parameters and their
-          // state forward, runs the prefetchers follow, rather than down a column of them one
-          // 128-byte piece per row (the micro-panels of B come from L2 instead, where the packed
-          // block lies).
           for (int ir = 0; ir < mc;) {
             const int rows = Isa::tile_rows(mc - ir);
-            for (int jr = 0; jr < nc; jr += kNr)
-              run_tile(jr, ir, rows);
+            const int row = ic + ir;
+            // (row, col) is a position in the problem being blocked; in C it is (col, row) when
+            // the problem is C^T.
+            const ptrdiff_t c_row = transposed_out ? col : row;
+            const ptrdiff_t c_col = transposed_out ? row : col;
+            if (transposed_out) e.bias = epilogue.bias != nullptr ? epilogue.bias + row : nullptr;
+            e.mask =
+                epilogue.relu_mask != nullptr ? epilogue.relu_mask + c_row * ldm + c_col : nullptr;
+            const float* ap = Isa::kPacksA ? packed_a + static_cast<ptrdiff_t>(ir) * kc
+                                           : a + row * a_rs + pc * a_cs;
+            kernels[rows](kc, ap, a_rs, a_cs, bp, c + c_row * ldc + c_col, ldc, cols, e);
             ir += rows;
           }
         }

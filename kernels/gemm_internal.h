@@ -16,10 +16,9 @@ size_t f32_gemm_serial_scratch_bytes(const GemmShape& shape);
 Status f32_gemm_serial(const GemmShape& shape, const float* a, const float* b, float* c,
                        const GemmEpilogue& epilogue, void* scratch, size_t scratch_bytes);
 
-// The epilogue's own checks (bias and mask pointers, ldm, no overlap with C; the fused update's
-// arrays, which must not overlap anything the GEMM reads or writes either).
-Status f32_gemm_validate_epilogue(const GemmShape& shape, const float* a, const float* b,
-                                  const float* c, const GemmEpilogue& epilogue);
+// The epilogue's own checks (bias and mask pointers, ldm, no overlap with C).
+Status f32_gemm_validate_epilogue(const GemmShape& shape, const float* c,
+                                  const GemmEpilogue& epilogue);
 
 // Scratch one worker of a path needs for any sub-block of `shape` (bytes, a multiple of 64 so
 // that every worker's slice stays aligned). A sub-block never needs more than the whole shape.

@@ -11,7 +11,6 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "kernels/elementwise_internal.h"
 #include "kernels/gemm_blocked.h"
 #include "kernels/gemm_internal.h"
 
@@ -259,10 +258,6 @@ struct Neon {
   }
   static const TileKernel* tile_kernels(bool, bool) { return kTiles; }
   static bool block_transposed(const GemmShape&) { return false; }
-  static void rmsprop_row(size_t count, float lr, float rho, float epsilon, float* p,
-                          const float* grad, float* g, float* g2) {
-    f32_centred_rmsprop_neon(count, lr, rho, epsilon, p, grad, g, g2);
-  }
 };
 
 }  // namespace

@@ -1,6 +1,5 @@
 // The reference GEMM: one dot product per element, accumulated in k order in float. It is also the
 // production path where no SIMD path exists (Cortex-M), so it stays in float rather than double.
-#include "kernels/elementwise_internal.h"
 #include "kernels/gemm.h"
 #include "kernels/gemm_internal.h"
 
@@ -32,14 +31,6 @@ void f32_gemm_scalar_block(const GemmShape& s, const float* a, const float* b, f
       }
       *cp = v;
     }
-    if (epilogue.rmsprop != nullptr) {
-      // The row is finished: update its parameters from it, as f32_centred_rmsprop_step would.
-      const GemmFusedRmsProp& u = *epilogue.rmsprop;
-      const ptrdiff_t row = static_cast<ptrdiff_t>(i) * u.ld;
-      f32_centred_rmsprop_scalar(static_cast<size_t>(s.n), u.learning_rate, u.rho, u.epsilon,
-                                 u.parameters + row, c + static_cast<ptrdiff_t>(i) * s.ldc,
-                                 u.mean_gradient + row, u.mean_squared_gradient + row);
-    }
   }
 }
 
@@ -48,7 +39,7 @@ void f32_gemm_scalar_block(const GemmShape& s, const float* a, const float* b, f
 Status f32_gemm_scalar(const GemmShape& shape, const float* a, const float* b, float* c,
                        const GemmEpilogue& epilogue) {
   RLS_RETURN_IF_ERROR(f32_gemm_validate(shape, a, b, c));
-  RLS_RETURN_IF_ERROR(internal::f32_gemm_validate_epilogue(shape, a, b, c, epilogue));
+  RLS_RETURN_IF_ERROR(internal::f32_gemm_validate_epilogue(shape, c, epilogue));
   internal::f32_gemm_scalar_block(shape, a, b, c, epilogue);
   return Status::Ok();
 }

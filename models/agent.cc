@@ -378,8 +378,7 @@ Status Agent::gradient_step(GradientStepStats* stats) {
     output_gradient = distinct_values_;
   }
   // The optimiser updates each layer as soon as backward is done with it, while the layer's
-  // gradients are still in cache (fc1's inside the GEMM of its gradient where configured): the
-  // same update as one step() after backward, bit for bit.
+  // gradients are still in cache: the same update as one step() after backward, bit for bit.
   struct Update {
     Optimizer* optimizer;
     float* parameters;
@@ -388,15 +387,9 @@ Status Agent::gradient_step(GradientStepStats* stats) {
       const Update& u = *static_cast<const Update*>(context);
       return u.optimizer->update(u.parameters, u.gradients, offset, count);
     }
-    static bool fuse(void* context, size_t offset, int rows, int cols,
-                     kernels::GemmFusedRmsProp* update) {
-      const Update& u = *static_cast<const Update*>(context);
-      return u.optimizer->fused_update(u.parameters, offset, rows, cols, update);
-    }
   };
   Update layer_update{&optimizer_, q_.parameters(), q_.gradients()};
-  const Network::GradientsReady ready{Update::apply, &layer_update,
-                                      config_.fuse_fc1_update ? Update::fuse : nullptr};
+  const Network::GradientsReady ready{Update::apply, &layer_update};
   RLS_RETURN_IF_ERROR(optimizer_.begin_step());
   RLS_RETURN_IF_ERROR(q_.backward(output_gradient, scratch_, scratch_bytes_, &ready));
   ++counters_.grad_steps;

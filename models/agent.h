@@ -73,10 +73,6 @@ struct AgentConfig {
   // per-item computation only by float reassociation. A batch without repeats gives the same
   // bits either way.
   bool merge_repeated_frames = true;
-  // Update fc1's weights inside the GEMM of their gradient (GemmFusedRmsProp; centred RMSProp
-  // only) rather than in a pass after it: bit-identical weights. Off by default: in the real loop
-  // it measured no faster at one thread and slower at two (BENCHMARKS.md has the figures).
-  bool fuse_fc1_update = false;
   uint64_t seed = 1;
 };
 

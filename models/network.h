@@ -12,7 +12,6 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "kernels/gemm.h"
 #include "models/layer_table.h"
 #include "runtime/arena.h"
 #include "runtime/block_list.h"
@@ -77,19 +76,13 @@ class Network {
   // Told during backward() that parameters [offset, offset + count) have their final gradient and
   // will not be read again by this pass: a layer's weights and bias, output layer first. An
   // optimiser can update them there while their gradients are still in cache.
-  // `fuse` (optional) offers more: the rows x cols weight block at `offset` (fc1's, 96% of the
-  // parameters) updated inside the GEMM that computes its gradient, tile by tile, so the gradient
-  // never reaches memory. It fills *update and returns true to take the offer; those weights are
-  // then not passed to `ready`, and their gradients are left unspecified.
   struct GradientsReady {
     Status (*ready)(void* context, size_t offset, size_t count);
     void* context;
-    bool (*fuse)(void* context, size_t offset, int rows, int cols,
-                 kernels::GemmFusedRmsProp* update) = nullptr;
   };
   // Gradients (overwritten) of the loss whose d/dq is grad_q [batch x actions], for the batch of
   // the last forward() of this network. Trainable networks only. `ready` (optional) is called once
-  // per layer; the ranges cover every parameter once, less a block `fuse` took.
+  // per layer; the ranges cover every parameter once.
   Status backward(const float* grad_q, void* scratch, size_t scratch_bytes,
                   const GradientsReady* ready = nullptr);
 

@@ -143,27 +143,15 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
                                         scratch, scratch_bytes));
   RLS_RETURN_IF_ERROR(layer_done(4));
 
-  // fc1: the same three products; d conv3 is flattened H,W,C exactly as the forward read it. d
-  // conv3 goes first, as it reads the weights as they were before this step's update, which a
-  // fused update makes inside the dW product.
+  // fc1: the same three products; d conv3 is flattened H,W,C exactly as the forward read it.
+  RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_weight_grad_shape(batch, kFc1In, kFc1Out), d_fc1,
+                                        conv3_out_, g + w[6].offset, none, scratch, scratch_bytes));
+  RLS_RETURN_IF_ERROR(kernels::f32_column_sum(batch, kFc1Out, d_fc1, g + w[7].offset));
   float* d_conv3 = grad_b_;
   RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_input_grad_shape(batch, kFc1In, kFc1Out), d_fc1,
                                         p + w[6].offset, d_conv3, masked_by(conv3_out_, kFc1In),
                                         scratch, scratch_bytes));
-  RLS_RETURN_IF_ERROR(kernels::f32_column_sum(batch, kFc1Out, d_fc1, g + w[7].offset));
-  kernels::GemmFusedRmsProp fc1_update;
-  const bool fused = ready != nullptr && ready->fuse != nullptr &&
-                     ready->fuse(ready->context, w[6].offset, kFc1Out, kFc1In, &fc1_update);
-  kernels::GemmEpilogue fc1_dw;
-  if (fused) fc1_dw.rmsprop = &fc1_update;
-  RLS_RETURN_IF_ERROR(kernels::f32_gemm(fc_weight_grad_shape(batch, kFc1In, kFc1Out), d_fc1,
-                                        conv3_out_, g + w[6].offset, fc1_dw, scratch,
-                                        scratch_bytes));
-  if (fused) {
-    RLS_RETURN_IF_ERROR(ready->ready(ready->context, w[7].offset, w[7].count));
-  } else {
-    RLS_RETURN_IF_ERROR(layer_done(3));
-  }
+  RLS_RETURN_IF_ERROR(layer_done(3));
 
   // conv3 and conv2: filter gradient from the layer's input, then the input gradient, masked by
   // the ReLU that produced that input.

@@ -245,22 +245,4 @@ Status Optimizer::update(float* parameters, const float* gradients, size_t begin
   return Status::Ok();
 }
 
-bool Optimizer::fused_update(float* parameters, size_t begin, int rows, int cols,
-                             kernels::GemmFusedRmsProp* out) const {
-  if (config_.kind != OptimizerKind::kCentredRmsProp || state_ == nullptr ||
-      parameters == nullptr || out == nullptr || rows < 1 || cols < 1 || begin > count_) {
-    return false;
-  }
-  const size_t count = static_cast<size_t>(rows) * static_cast<size_t>(cols);
-  if (count > count_ - begin) return false;
-  out->parameters = parameters + begin;
-  out->mean_gradient = state_ + begin;
-  out->mean_squared_gradient = state_ + count_ + begin;
-  out->ld = cols;
-  out->learning_rate = config_.learning_rate;
-  out->rho = config_.rho;
-  out->epsilon = config_.epsilon;
-  return true;
-}
-
 }  // namespace rls::models

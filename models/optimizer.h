@@ -6,7 +6,6 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "kernels/gemm.h"
 #include "runtime/arena.h"
 #include "runtime/block_list.h"
 #include "runtime/plan.h"
@@ -46,12 +45,6 @@ class Optimizer {
   // every parameter. Every rule is elementwise, so the result is step()'s bit for bit.
   Status begin_step();
   Status update(float* parameters, const float* gradients, size_t begin, size_t count);
-  // The same update made inside the GEMM that computes a rows x cols block of gradients (row
-  // after row, from `begin`): fills *out and returns true where the rule has a fused form
-  // (centred RMSProp), false where the caller must compute the gradients and call update().
-  // Between begin_step() and the next one, like update().
-  bool fused_update(float* parameters, size_t begin, int rows, int cols,
-                    kernels::GemmFusedRmsProp* out) const;
 
   // The state words a checkpoint saves: state_count() floats at state(), plus step_count().
   float* state() { return state_; }

@@ -1,7 +1,6 @@
 # One executable for the kernels label: path dispatch, GEMM, conv2d and the elementwise kernels.
 rls_add_test(kernels_tests LABEL kernels
-  SOURCES kernel_path_test.cc kernel_table_test.cc gemm_test.cc gemm_small_test.cc
-          gemm_fused_rmsprop_test.cc conv2d_test.cc
+  SOURCES kernel_path_test.cc kernel_table_test.cc gemm_test.cc gemm_small_test.cc conv2d_test.cc
           elementwise_test.cc scratch_query_test.cc scratch_errors_test.cc gemv_test.cc
           im2col_test.cc work_share_test.cc
   LIBS rls_kernels rls_host)

@@ -255,31 +255,6 @@ TEST(Agent, RunsAreDeterministicAcrossRepeatsAndThreadCounts) {
   EXPECT_EQ(updates[0], updates[2]);
 }
 
-// fc1's update fused into the GEMM of its gradient (AgentConfig::fuse_fc1_update) is the same
-// update: a short real run ends with the same weights, bit for bit, on one and on two threads.
-TEST(Agent, FusedFc1UpdateGivesTheSameWeights) {
-  uint32_t crcs[4];
-  for (int run = 0; run < 4; ++run) {
-    ThreadPool pool;
-    ASSERT_TRUE(pool.start(run < 2 ? 1 : 2).ok());
-    kernels::set_parallel_runner(&pool);
-    AgentConfig config = small_agent_config(5);
-    config.fuse_fc1_update = run % 2 == 1;
-    AgentHarness h(5, config);
-    ASSERT_TRUE(h.status.ok());
-    ASSERT_TRUE(h.train_potential().ok());
-    ProtocolState state;
-    EpochResult result;
-    ASSERT_TRUE(run_epoch(*h.agent, h.grid, short_protocol(400), state, nullptr, &result).ok());
-    EXPECT_GT(result.grad_steps, 0);
-    crcs[run] = h.weights_crc();
-    kernels::set_parallel_runner(nullptr);
-  }
-  EXPECT_EQ(crcs[0], crcs[1]) << "1 thread";
-  EXPECT_EQ(crcs[2], crcs[3]) << "2 threads";
-  EXPECT_EQ(crcs[0], crcs[2]);
-}
-
 // The target cache (max Q'(s') kept per frame slot between copies of Q', Q' run only on the
 // distinct uncached frames of a minibatch) is pure memoisation: a run with it ends with the same
 // weights bit for bit as one that runs Q' on every s', for static updates (Q' frozen for 5 steps
