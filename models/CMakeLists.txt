@@ -7,6 +7,7 @@ add_library(rls_models STATIC
   agent.cc
   protocol.cc
   checkpoint.cc
+  replay_references.cc
   inference_network.cc
 )
 target_link_libraries(rls_models PUBLIC rls_kernels rls_runtime)

@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include "models/replay_references.h"
 #include "runtime/checksum_stream.h"
 
 namespace rls::models {
@@ -72,123 +73,182 @@ Status build_fields(const Agent& agent, const CheckpointField* task, int task_co
   return Status::Ok();
 }
 
-Status put_floats(ByteSink& sink, const float* data, size_t count) {
-  return sink.write(data, count * sizeof(float));
-}
+// The two ends of the one walk over the payload (walk_payload below): the writer puts each part
+// into the checksummed sink, the reader fills the same part from the checksummed source, with the
+// same sizes in the same order, so the file's layout is written down once. The reader also runs
+// the check each part needs before the next is read, whose size may depend on it (kLoads).
+class PayloadWriter {
+ public:
+  static constexpr bool kLoads = false;
+  explicit PayloadWriter(ByteSink& sink) : sink_(sink) {}
+  Status bytes(const void* data, size_t count) { return sink_.write(data, count); }
+  template <typename T>
+  Status value(const T& v) {
+    return sink_.write(&v, sizeof(T));
+  }
 
-// Each state slot's count must be its references: one per transition end and one for the
-// agent's current state. A count too low would free a state still in use once a transition is
-// overwritten, one too high would hold its slot forever. Checked in place (no memory to spare):
-// every reference taken off, every count then zero, every reference put back. At K = 1 the
-// states are the frame slots; above, the stack slots (whose frames check_stack_references
-// checks).
-Status check_reference_counts(const Replay::View& view, size_t size, uint32_t current_slot) {
-  const bool stacks = view.history > 1;
-  uint32_t* ref_counts = stacks ? view.stack_ref_counts : view.ref_counts;
-  const size_t frames = static_cast<size_t>(stacks ? view.stack_capacity : view.frame_capacity);
-  bool underflow = false;
-  size_t taken = 0;  // transitions whose references are off
-  for (; taken < size && !underflow; ++taken) {
-    uint32_t& a = ref_counts[view.frame_index[taken]];
-    if (a == 0) {
-      underflow = true;
-      break;
-    }
-    --a;
-    uint32_t& b = ref_counts[view.next_frame_index[taken]];
-    if (b == 0) {
-      ++a;
-      underflow = true;
-      break;
-    }
-    --b;
-  }
-  bool current_taken = false;
-  if (!underflow && current_slot != Replay::kNoSlot) {
-    if (ref_counts[current_slot] == 0) {
-      underflow = true;
-    } else {
-      --ref_counts[current_slot];
-      current_taken = true;
-    }
-  }
-  size_t extra_slot = frames;
-  for (size_t slot = 0; !underflow && slot < frames && extra_slot == frames; ++slot) {
-    if (ref_counts[slot] != 0) extra_slot = slot;
-  }
-  const uint32_t extra = extra_slot < frames ? ref_counts[extra_slot] : 0;
-  if (current_taken) ++ref_counts[current_slot];
-  for (size_t i = 0; i < taken; ++i) {
-    ++ref_counts[view.frame_index[i]];
-    ++ref_counts[view.next_frame_index[i]];
-  }
-  if (underflow) {
-    return Status::Error(StatusCode::kDataLoss,
-                         "checkpoint: %s slot counts fewer references than the transitions "
-                         "make (transition %zu)",
-                         stacks ? "stack" : "frame", taken);
-  }
-  if (extra_slot < frames) {
-    return Status::Error(StatusCode::kDataLoss,
-                         "checkpoint: %s slot %zu counts %u references more than it has",
-                         stacks ? "stack" : "frame", extra_slot, extra);
-  }
-  return Status::Ok();
-}
+ private:
+  ByteSink& sink_;
+};
 
-// K > 1: each frame slot's count must be the number of live stacks' entries that name it.
-Status check_stack_references(const Replay::View& view) {
-  const size_t history = static_cast<size_t>(view.history);
-  const size_t stacks = static_cast<size_t>(view.stack_capacity);
-  const uint32_t frames = static_cast<uint32_t>(view.frame_capacity);
-  bool underflow = false;
-  size_t taken = 0;  // entries whose references are off, in stack order
-  for (size_t s = 0; s < stacks && !underflow; ++s) {
-    if (view.stack_ref_counts[s] == 0) continue;
-    for (size_t c = 0; c < history; ++c) {
-      const uint32_t f = view.stack_frames[s * history + c];
-      if (f >= frames || view.ref_counts[f] == 0) {
-        underflow = true;
-        break;
+class PayloadReader {
+ public:
+  static constexpr bool kLoads = true;
+  explicit PayloadReader(ByteSource& source) : source_(source) {}
+  Status bytes(void* data, size_t count) { return source_.read(data, count); }
+  template <typename T>
+  Status value(T& v) {
+    return source_.read(&v, sizeof(T));
+  }
+
+ private:
+  ByteSource& source_;
+};
+
+// What a load applies or checks only once the whole payload is read and its CRC matched.
+struct DeferredState {
+  uint32_t potential_trained = 0;
+  uint32_t current_slot = Replay::kNoSlot;
+  int64_t replay_size = 0;
+  int64_t replay_head = 0;
+};
+
+// The counters (the agent's, then the protocol's, as one array), the P flag, the agent's current
+// state and the random streams. AgentT and ProtocolT are const for the writer.
+template <typename Io, typename AgentT, typename ProtocolT>
+Status walk_counters(Io& io, AgentT& agent, ProtocolT& protocol, DeferredState* tail) {
+  auto& c = agent.counters();
+  int64_t counters[10] = {c.env_steps,
+                          c.grad_steps,
+                          c.target_updates,
+                          c.episodes,
+                          c.loss_count,
+                          protocol.epoch,
+                          protocol.score,
+                          protocol.first_success_epoch,
+                          protocol.step_in_epoch,
+                          protocol.env_state};
+  RLS_RETURN_IF_ERROR(io.bytes(counters, sizeof(counters)));
+  if constexpr (Io::kLoads) {
+    for (int i = 0; i < 9; ++i) {  // env_state (the last) is the task's to check
+      if (counters[i] < -1)
+        return Status::Error(StatusCode::kDataLoss, "checkpoint: negative counter");
+    }
+    c = AgentCounters();
+    c.env_steps = counters[0];
+    c.grad_steps = counters[1];
+    c.target_updates = counters[2];
+    c.episodes = counters[3];
+    c.loss_count = counters[4];
+  }
+  RLS_RETURN_IF_ERROR(io.value(c.loss_accumulator));
+  if constexpr (Io::kLoads) {
+    protocol.epoch = counters[5];
+    protocol.score = counters[6];
+    protocol.first_success_epoch = counters[7];
+    protocol.step_in_epoch = counters[8];
+    protocol.env_state = counters[9];
+    if (protocol.score > protocol.epoch || protocol.first_success_epoch > protocol.epoch) {
+      return Status::Error(StatusCode::kDataLoss, "checkpoint: score %lld after %lld epochs",
+                           static_cast<long long>(protocol.score),
+                           static_cast<long long>(protocol.epoch));
+    }
+  }
+  tail->potential_trained = agent.potential_trained() ? 1 : 0;
+  tail->current_slot = agent.current_slot();
+  RLS_RETURN_IF_ERROR(io.value(tail->potential_trained));
+  RLS_RETURN_IF_ERROR(io.value(tail->current_slot));
+  if (Io::kLoads && tail->potential_trained > 1) {
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: bad P flag %u",
+                         tail->potential_trained);
+  }
+  for (int i = 0; i < Agent::kStreamCount; ++i) {
+    Rng::State state = agent.stream(i).save();
+    RLS_RETURN_IF_ERROR(io.value(state.state));
+    RLS_RETURN_IF_ERROR(io.value(state.increment));
+    if constexpr (Io::kLoads) {
+      // PCG32 streams have odd increments; Rng::restore would quietly make an even one odd.
+      if ((state.increment & 1u) == 0) {
+        return Status::Error(StatusCode::kDataLoss,
+                             "checkpoint: random stream %d has an even increment", i);
       }
-      --view.ref_counts[f];
-      ++taken;
+      agent.stream(i).restore(state);
     }
-  }
-  size_t extra_slot = frames;
-  for (size_t f = 0; !underflow && f < frames && extra_slot == frames; ++f) {
-    if (view.ref_counts[f] != 0) extra_slot = f;
-  }
-  const uint32_t extra = extra_slot < frames ? view.ref_counts[extra_slot] : 0;
-  for (size_t s = 0; s < stacks && taken > 0; ++s) {
-    if (view.stack_ref_counts[s] == 0) continue;
-    for (size_t c = 0; c < history && taken > 0; ++c, --taken)
-      ++view.ref_counts[view.stack_frames[s * history + c]];
-  }
-  if (underflow) {
-    return Status::Error(StatusCode::kDataLoss,
-                         "checkpoint: a frame slot counts fewer references than its stacks make");
-  }
-  if (extra_slot < frames) {
-    return Status::Error(StatusCode::kDataLoss,
-                         "checkpoint: frame slot %zu counts %u references more than its stacks "
-                         "make",
-                         extra_slot, extra);
   }
   return Status::Ok();
 }
 
-}  // namespace
+// The optimiser's step count and state, then the parameters of Q, Q' and (where it exists) P.
+template <typename Io, typename AgentT>
+Status walk_networks(Io& io, AgentT& agent) {
+  auto& optimizer = agent.q_optimizer();
+  uint64_t optimizer_steps = optimizer.step_count();
+  RLS_RETURN_IF_ERROR(io.value(optimizer_steps));
+  if constexpr (Io::kLoads) optimizer.set_step_count(optimizer_steps);
+  RLS_RETURN_IF_ERROR(io.bytes(optimizer.state(), optimizer.state_count() * sizeof(float)));
+  const size_t parameter_bytes = agent.q().parameter_count() * sizeof(float);
+  RLS_RETURN_IF_ERROR(io.bytes(agent.q().parameters(), parameter_bytes));
+  RLS_RETURN_IF_ERROR(io.bytes(agent.q_target().parameters(), parameter_bytes));
+  if (uses_potential(agent.config())) {
+    RLS_RETURN_IF_ERROR(io.bytes(agent.p().parameters(), parameter_bytes));
+  }
+  return Status::Ok();
+}
 
-Status save_checkpoint(const Agent& agent, const ProtocolState& protocol,
-                       const CheckpointField* task_fields, int task_field_count, ByteSink& out) {
-  FieldList fields;
-  RLS_RETURN_IF_ERROR(build_fields(agent, task_fields, task_field_count, &fields));
-  RLS_RETURN_IF_ERROR(out.write(kMagic, sizeof(kMagic)));
-  RLS_RETURN_IF_ERROR(put(out, kCheckpointVersion));
-  RLS_RETURN_IF_ERROR(put(out, uint32_t{0}));
+// The replay: its size and head, the transitions, each frame slot's count (and cached potential),
+// the live frames only (a young replay of a big grid is mostly empty slots), and at K > 1 the
+// stack slots likewise.
+template <typename Io, typename AgentT>
+Status walk_replay(Io& io, AgentT& agent, DeferredState* tail) {
+  const Replay::View view = agent.replay().view();
+  tail->replay_size = view.size;
+  tail->replay_head = view.head;
+  RLS_RETURN_IF_ERROR(io.value(tail->replay_size));
+  RLS_RETURN_IF_ERROR(io.value(tail->replay_head));
+  const int64_t capacity = agent.replay().capacity();
+  if (Io::kLoads && (tail->replay_size < 0 || tail->replay_size > capacity)) {
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: replay holds %lld of %lld transitions",
+                         static_cast<long long>(tail->replay_size),
+                         static_cast<long long>(capacity));
+  }
+  const size_t n = static_cast<size_t>(tail->replay_size);
+  const size_t frames = static_cast<size_t>(view.frame_capacity);
+  RLS_RETURN_IF_ERROR(io.bytes(view.frame_index, n * sizeof(uint32_t)));
+  RLS_RETURN_IF_ERROR(io.bytes(view.next_frame_index, n * sizeof(uint32_t)));
+  RLS_RETURN_IF_ERROR(io.bytes(view.actions, n));
+  RLS_RETURN_IF_ERROR(io.bytes(view.rewards, n * sizeof(float)));
+  RLS_RETURN_IF_ERROR(io.bytes(view.terminals, n));
+  RLS_RETURN_IF_ERROR(io.bytes(view.ref_counts, frames * sizeof(uint32_t)));
+  if (view.potentials != nullptr) {
+    RLS_RETURN_IF_ERROR(io.bytes(view.potentials, frames * sizeof(float)));
+  }
+  for (size_t slot = 0; slot < frames; ++slot) {
+    if (view.ref_counts[slot] == 0) continue;
+    RLS_RETURN_IF_ERROR(io.bytes(view.frames + slot * kFrameBytes, kFrameBytes));
+  }
+  if (view.history > 1) {
+    const size_t stacks = static_cast<size_t>(view.stack_capacity);
+    const size_t history = static_cast<size_t>(view.history);
+    RLS_RETURN_IF_ERROR(io.bytes(view.stack_ref_counts, stacks * sizeof(uint32_t)));
+    RLS_RETURN_IF_ERROR(io.bytes(view.stack_potentials, stacks * sizeof(float)));
+    for (size_t slot = 0; slot < stacks; ++slot) {
+      if (view.stack_ref_counts[slot] == 0) continue;
+      RLS_RETURN_IF_ERROR(io.bytes(view.stack_frames + slot * history, history * sizeof(uint32_t)));
+    }
+  }
+  return Status::Ok();
+}
 
-  ChecksumSink sink(out);
+// The payload after the configuration fields, in file order: the one list of what a checkpoint
+// holds, walked by save (PayloadWriter, a const agent) and by load (PayloadReader).
+template <typename Io, typename AgentT, typename ProtocolT>
+Status walk_payload(Io& io, AgentT& agent, ProtocolT& protocol, DeferredState* tail) {
+  RLS_RETURN_IF_ERROR(walk_counters(io, agent, protocol, tail));
+  RLS_RETURN_IF_ERROR(walk_networks(io, agent));
+  return walk_replay(io, agent, tail);
+}
+
+Status write_fields(const FieldList& fields, ByteSink& sink) {
   RLS_RETURN_IF_ERROR(put(sink, static_cast<uint32_t>(fields.count)));
   for (int i = 0; i < fields.count; ++i) {
     char name[kFieldNameBytes] = {};
@@ -196,100 +256,11 @@ Status save_checkpoint(const Agent& agent, const ProtocolState& protocol,
     RLS_RETURN_IF_ERROR(sink.write(name, sizeof(name)));
     RLS_RETURN_IF_ERROR(put(sink, fields.fields[i].value));
   }
-  const AgentCounters& c = agent.counters();
-  const int64_t counters[] = {c.env_steps,
-                              c.grad_steps,
-                              c.target_updates,
-                              c.episodes,
-                              c.loss_count,
-                              protocol.epoch,
-                              protocol.score,
-                              protocol.first_success_epoch,
-                              protocol.step_in_epoch,
-                              protocol.env_state};
-  RLS_RETURN_IF_ERROR(sink.write(counters, sizeof(counters)));
-  RLS_RETURN_IF_ERROR(put(sink, c.loss_accumulator));
-  RLS_RETURN_IF_ERROR(put(sink, static_cast<uint32_t>(agent.potential_trained() ? 1 : 0)));
-  RLS_RETURN_IF_ERROR(put(sink, agent.current_slot()));
-  for (int i = 0; i < Agent::kStreamCount; ++i) {
-    const Rng::State state = agent.stream(i).save();
-    RLS_RETURN_IF_ERROR(put(sink, state.state));
-    RLS_RETURN_IF_ERROR(put(sink, state.increment));
-  }
-
-  const Optimizer& optimizer = agent.q_optimizer();
-  RLS_RETURN_IF_ERROR(put(sink, optimizer.step_count()));
-  RLS_RETURN_IF_ERROR(put_floats(sink, optimizer.state(), optimizer.state_count()));
-  const size_t parameters = agent.q().parameter_count();
-  RLS_RETURN_IF_ERROR(put_floats(sink, agent.q().parameters(), parameters));
-  RLS_RETURN_IF_ERROR(put_floats(sink, agent.q_target().parameters(), parameters));
-  if (uses_potential(agent.config())) {
-    RLS_RETURN_IF_ERROR(put_floats(sink, agent.p().parameters(), parameters));
-  }
-
-  const Replay::View replay = agent.replay().view();
-  const size_t size = static_cast<size_t>(replay.size);
-  const size_t frames = static_cast<size_t>(replay.frame_capacity);
-  RLS_RETURN_IF_ERROR(put(sink, replay.size));
-  RLS_RETURN_IF_ERROR(put(sink, replay.head));
-  RLS_RETURN_IF_ERROR(sink.write(replay.frame_index, size * sizeof(uint32_t)));
-  RLS_RETURN_IF_ERROR(sink.write(replay.next_frame_index, size * sizeof(uint32_t)));
-  RLS_RETURN_IF_ERROR(sink.write(replay.actions, size));
-  RLS_RETURN_IF_ERROR(sink.write(replay.rewards, size * sizeof(float)));
-  RLS_RETURN_IF_ERROR(sink.write(replay.terminals, size));
-  RLS_RETURN_IF_ERROR(sink.write(replay.ref_counts, frames * sizeof(uint32_t)));
-  if (replay.potentials != nullptr)
-    RLS_RETURN_IF_ERROR(put_floats(sink, replay.potentials, frames));
-  // Only live frames: a young replay of a big grid is mostly empty slots.
-  for (size_t slot = 0; slot < frames; ++slot) {
-    if (replay.ref_counts[slot] == 0) continue;
-    RLS_RETURN_IF_ERROR(sink.write(replay.frames + slot * kFrameBytes, kFrameBytes));
-  }
-  if (replay.history > 1) {
-    const size_t stacks = static_cast<size_t>(replay.stack_capacity);
-    const size_t history = static_cast<size_t>(replay.history);
-    RLS_RETURN_IF_ERROR(sink.write(replay.stack_ref_counts, stacks * sizeof(uint32_t)));
-    RLS_RETURN_IF_ERROR(put_floats(sink, replay.stack_potentials, stacks));
-    for (size_t slot = 0; slot < stacks; ++slot) {
-      if (replay.stack_ref_counts[slot] == 0) continue;
-      RLS_RETURN_IF_ERROR(
-          sink.write(replay.stack_frames + slot * history, history * sizeof(uint32_t)));
-    }
-  }
-
-  const uint32_t crc = sink.crc();
-  const uint64_t payload = sink.size();
-  RLS_RETURN_IF_ERROR(put(out, crc));
-  RLS_RETURN_IF_ERROR(put(out, payload));
-  return out.write(kEndMagic, sizeof(kEndMagic));
+  return Status::Ok();
 }
 
-Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointField* task_fields,
-                       int task_field_count, ByteSource& in) {
-  char magic[8];
-  RLS_RETURN_IF_ERROR(in.read(magic, sizeof(magic)));
-  if (std::memcmp(magic, kMagic, sizeof(magic)) != 0) {
-    return Status::Error(StatusCode::kDataLoss,
-                         "checkpoint: not an rlshape checkpoint (bad magic)");
-  }
-  uint32_t version = 0;
-  uint32_t reserved = 0;
-  RLS_RETURN_IF_ERROR(get(in, &version));
-  RLS_RETURN_IF_ERROR(get(in, &reserved));
-  if (version != kCheckpointVersion) {
-    return Status::Error(StatusCode::kDataLoss,
-                         "checkpoint: format version %u, this build reads %u", version,
-                         kCheckpointVersion);
-  }
-  // Outside the CRC: a damaged reserved word would pass unseen if it were not checked here.
-  if (reserved != 0) {
-    return Status::Error(StatusCode::kDataLoss, "checkpoint: reserved word %08x, expected 0",
-                         reserved);
-  }
-
-  FieldList expected;
-  RLS_RETURN_IF_ERROR(build_fields(agent, task_fields, task_field_count, &expected));
-  ChecksumSource source(in);
+// The file's configuration fields against the run's, name by name and bit for bit.
+Status check_fields(const FieldList& expected, ByteSource& source) {
   uint32_t field_count = 0;
   RLS_RETURN_IF_ERROR(get(source, &field_count));
   // Compared name by name first, so a file with a field more or less (a run with a history
@@ -327,97 +298,36 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
     return Status::Error(StatusCode::kDataLoss, "checkpoint: %u configuration fields, expected %d",
                          field_count, expected.count);
   }
-  int64_t counters[10];
-  RLS_RETURN_IF_ERROR(source.read(counters, sizeof(counters)));
-  for (int i = 0; i < 9; ++i) {  // env_state (the last) is the task's to check
-    if (counters[i] < -1)
-      return Status::Error(StatusCode::kDataLoss, "checkpoint: negative counter");
-  }
-  AgentCounters& c = agent.counters();
-  c = AgentCounters();
-  c.env_steps = counters[0];
-  c.grad_steps = counters[1];
-  c.target_updates = counters[2];
-  c.episodes = counters[3];
-  c.loss_count = counters[4];
-  RLS_RETURN_IF_ERROR(get(source, &c.loss_accumulator));
-  protocol->epoch = counters[5];
-  protocol->score = counters[6];
-  protocol->first_success_epoch = counters[7];
-  protocol->step_in_epoch = counters[8];
-  protocol->env_state = counters[9];
-  if (protocol->score > protocol->epoch || protocol->first_success_epoch > protocol->epoch) {
-    return Status::Error(StatusCode::kDataLoss, "checkpoint: score %lld after %lld epochs",
-                         static_cast<long long>(protocol->score),
-                         static_cast<long long>(protocol->epoch));
-  }
-  uint32_t trained = 0;
-  uint32_t current_slot = 0;
-  RLS_RETURN_IF_ERROR(get(source, &trained));
-  RLS_RETURN_IF_ERROR(get(source, &current_slot));
-  if (trained > 1)
-    return Status::Error(StatusCode::kDataLoss, "checkpoint: bad P flag %u", trained);
-  for (int i = 0; i < Agent::kStreamCount; ++i) {
-    Rng::State state;
-    RLS_RETURN_IF_ERROR(get(source, &state.state));
-    RLS_RETURN_IF_ERROR(get(source, &state.increment));
-    // PCG32 streams have odd increments; Rng::restore would quietly make an even one odd.
-    if ((state.increment & 1u) == 0) {
-      return Status::Error(StatusCode::kDataLoss,
-                           "checkpoint: random stream %d has an even increment", i);
-    }
-    agent.stream(i).restore(state);
-  }
+  return Status::Ok();
+}
 
-  Optimizer& optimizer = agent.q_optimizer();
-  uint64_t optimizer_steps = 0;
-  RLS_RETURN_IF_ERROR(get(source, &optimizer_steps));
-  optimizer.set_step_count(optimizer_steps);
-  RLS_RETURN_IF_ERROR(source.read(optimizer.state(), optimizer.state_count() * sizeof(float)));
-  const size_t parameter_bytes = agent.q().parameter_count() * sizeof(float);
-  RLS_RETURN_IF_ERROR(source.read(agent.q().parameters(), parameter_bytes));
-  RLS_RETURN_IF_ERROR(source.read(agent.q_target().parameters(), parameter_bytes));
-  if (uses_potential(agent.config())) {
-    RLS_RETURN_IF_ERROR(source.read(agent.p().parameters(), parameter_bytes));
+Status read_header(ByteSource& in) {
+  char magic[8];
+  RLS_RETURN_IF_ERROR(in.read(magic, sizeof(magic)));
+  if (std::memcmp(magic, kMagic, sizeof(magic)) != 0) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "checkpoint: not an rlshape checkpoint (bad magic)");
   }
+  uint32_t version = 0;
+  uint32_t reserved = 0;
+  RLS_RETURN_IF_ERROR(get(in, &version));
+  RLS_RETURN_IF_ERROR(get(in, &reserved));
+  if (version != kCheckpointVersion) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "checkpoint: format version %u, this build reads %u", version,
+                         kCheckpointVersion);
+  }
+  // Outside the CRC: a damaged reserved word would pass unseen if it were not checked here.
+  if (reserved != 0) {
+    return Status::Error(StatusCode::kDataLoss, "checkpoint: reserved word %08x, expected 0",
+                         reserved);
+  }
+  return Status::Ok();
+}
 
-  Replay& replay = agent.replay();
-  const Replay::View view = replay.view();
-  int64_t size = 0;
-  int64_t head = 0;
-  RLS_RETURN_IF_ERROR(get(source, &size));
-  RLS_RETURN_IF_ERROR(get(source, &head));
-  if (size < 0 || size > replay.capacity()) {
-    return Status::Error(StatusCode::kDataLoss, "checkpoint: replay holds %lld of %lld transitions",
-                         static_cast<long long>(size), static_cast<long long>(replay.capacity()));
-  }
-  const size_t n = static_cast<size_t>(size);
-  const size_t frames = static_cast<size_t>(view.frame_capacity);
-  RLS_RETURN_IF_ERROR(source.read(view.frame_index, n * sizeof(uint32_t)));
-  RLS_RETURN_IF_ERROR(source.read(view.next_frame_index, n * sizeof(uint32_t)));
-  RLS_RETURN_IF_ERROR(source.read(view.actions, n));
-  RLS_RETURN_IF_ERROR(source.read(view.rewards, n * sizeof(float)));
-  RLS_RETURN_IF_ERROR(source.read(view.terminals, n));
-  RLS_RETURN_IF_ERROR(source.read(view.ref_counts, frames * sizeof(uint32_t)));
-  if (view.potentials != nullptr) {
-    RLS_RETURN_IF_ERROR(source.read(view.potentials, frames * sizeof(float)));
-  }
-  for (size_t slot = 0; slot < frames; ++slot) {
-    if (view.ref_counts[slot] == 0) continue;
-    RLS_RETURN_IF_ERROR(source.read(view.frames + slot * kFrameBytes, kFrameBytes));
-  }
-  const size_t states = static_cast<size_t>(view.history > 1 ? view.stack_capacity : frames);
-  if (view.history > 1) {
-    const size_t history = static_cast<size_t>(view.history);
-    RLS_RETURN_IF_ERROR(source.read(view.stack_ref_counts, states * sizeof(uint32_t)));
-    RLS_RETURN_IF_ERROR(source.read(view.stack_potentials, states * sizeof(float)));
-    for (size_t slot = 0; slot < states; ++slot) {
-      if (view.stack_ref_counts[slot] == 0) continue;
-      RLS_RETURN_IF_ERROR(
-          source.read(view.stack_frames + slot * history, history * sizeof(uint32_t)));
-    }
-  }
-
+// The trailer after the payload, read from `in` past the checksum: the CRC32 and the size of the
+// payload `source` read, and the end magic.
+Status read_trailer(ByteSource& in, const ChecksumSource& source) {
   uint32_t stored_crc = 0;
   uint64_t stored_size = 0;
   char end_magic[8];
@@ -430,17 +340,30 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
                          static_cast<unsigned long long>(payload));
   }
   // A fuzz build skips the comparison (cmake/RlsFuzz.cmake): mutations must reach the checks
-  // below.
+  // after it.
 #ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
-  // The trailer was read from `in`, past the checksum: source.crc() is still the payload's.
   const uint32_t crc = source.crc();
   if (stored_crc != crc) {
     return Status::Error(StatusCode::kDataLoss, "checkpoint: CRC32 %08x in the file, %08x computed",
                          stored_crc, crc);
   }
+#else
+  (void)stored_crc;
 #endif
-  RLS_RETURN_IF_ERROR(replay.restore(size, head));
+  return Status::Ok();
+}
+
+// The replay's indices rebuilt and every reference the loaded payload makes checked, then the
+// agent's current state and P flag set.
+Status restore_replay(Agent& agent, const DeferredState& tail) {
+  Replay& replay = agent.replay();
+  RLS_RETURN_IF_ERROR(replay.restore(tail.replay_size, tail.replay_head));
+  const Replay::View view = replay.view();
+  const size_t n = static_cast<size_t>(tail.replay_size);
+  const size_t states =
+      static_cast<size_t>(view.history > 1 ? view.stack_capacity : view.frame_capacity);
   const uint32_t* state_refs = view.history > 1 ? view.stack_ref_counts : view.ref_counts;
+  const uint32_t current_slot = tail.current_slot;
   if (current_slot != Replay::kNoSlot &&
       (current_slot >= states || state_refs[current_slot] == 0)) {
     return Status::Error(StatusCode::kDataLoss, "checkpoint: current %s slot %u is not live",
@@ -453,11 +376,47 @@ Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointFi
                            view.actions[i], agent.config().actions);
     }
   }
-  RLS_RETURN_IF_ERROR(check_reference_counts(view, n, current_slot));
-  if (view.history > 1) RLS_RETURN_IF_ERROR(check_stack_references(view));
+  RLS_RETURN_IF_ERROR(check_replay_references(view, n, current_slot));
   agent.set_current_slot(current_slot);
-  agent.set_potential_trained(trained == 1);
+  agent.set_potential_trained(tail.potential_trained == 1);
   return Status::Ok();
+}
+
+}  // namespace
+
+Status save_checkpoint(const Agent& agent, const ProtocolState& protocol,
+                       const CheckpointField* task_fields, int task_field_count, ByteSink& out) {
+  FieldList fields;
+  RLS_RETURN_IF_ERROR(build_fields(agent, task_fields, task_field_count, &fields));
+  RLS_RETURN_IF_ERROR(out.write(kMagic, sizeof(kMagic)));
+  RLS_RETURN_IF_ERROR(put(out, kCheckpointVersion));
+  RLS_RETURN_IF_ERROR(put(out, uint32_t{0}));
+
+  ChecksumSink sink(out);
+  RLS_RETURN_IF_ERROR(write_fields(fields, sink));
+  PayloadWriter writer(sink);
+  DeferredState written;  // filled by the walk, needed only by a load
+  RLS_RETURN_IF_ERROR(walk_payload(writer, agent, protocol, &written));
+
+  const uint32_t crc = sink.crc();
+  const uint64_t payload = sink.size();
+  RLS_RETURN_IF_ERROR(put(out, crc));
+  RLS_RETURN_IF_ERROR(put(out, payload));
+  return out.write(kEndMagic, sizeof(kEndMagic));
+}
+
+Status load_checkpoint(Agent& agent, ProtocolState* protocol, const CheckpointField* task_fields,
+                       int task_field_count, ByteSource& in) {
+  RLS_RETURN_IF_ERROR(read_header(in));
+  FieldList expected;
+  RLS_RETURN_IF_ERROR(build_fields(agent, task_fields, task_field_count, &expected));
+  ChecksumSource source(in);
+  RLS_RETURN_IF_ERROR(check_fields(expected, source));
+  PayloadReader reader(source);
+  DeferredState tail;
+  RLS_RETURN_IF_ERROR(walk_payload(reader, agent, *protocol, &tail));
+  RLS_RETURN_IF_ERROR(read_trailer(in, source));
+  return restore_replay(agent, tail);
 }
 
 }  // namespace rls::models

@@ -1,10 +1,11 @@
 // Checkpoints: the whole training state (Q, Q', P, the optimiser, the replay with its frames, the
 // random streams, the counters and the protocol's score), so that a run stopped and resumed ends
-// with the same weights and scores as one that never stopped. The byte layout is the order in
-// which save_checkpoint (checkpoint.cc) writes, which load_checkpoint reads back. Loading checks
-// the magic, the version, every configuration field against the agent it is loaded into (by name,
-// with both values in the error), every count and index, and the CRC32 of the payload; a failed
-// load leaves the agent unusable (the caller must not continue).
+// with the same weights and scores as one that never stopped. The byte layout is written down
+// once, as the walk over the training state in checkpoint.cc that save_checkpoint writes and
+// load_checkpoint reads back part by part. Loading checks the magic, the version, every
+// configuration field against the agent it is loaded into (by name, with both values in the
+// error), every count and index, and the CRC32 of the payload; a failed load leaves the agent
+// unusable (the caller must not continue).
 #pragma once
 
 #include <cstdint>
