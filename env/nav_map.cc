@@ -89,8 +89,10 @@ int32_t nav_map_floor_distance(const NavMap& map) {
   return -1;
 }
 
-Status parse_nav_map(const char* text, size_t bytes, NavMap* out, MapTextPlace* place) {
-  if (place != nullptr) *place = MapTextPlace{};
+namespace {
+
+// Before any row is read: the arguments, the size, and whether this is text at all.
+Status check_map_bytes(const char* text, size_t bytes, const NavMap* out) {
   if (out == nullptr || (text == nullptr && bytes > 0)) {
     return Status::Error(StatusCode::kInvalidArgument, "map: null text or output");
   }
@@ -111,129 +113,172 @@ Status parse_nav_map(const char* text, size_t bytes, NavMap* out, MapTextPlace* 
     }
   }
   if (bytes == 0) return Status::Error(StatusCode::kInvalidArgument, "the map is empty");
+  return Status::Ok();
+}
+
+// Blank lines ("\n" or "\r\n") after the last row are allowed; one with anything after it is not.
+bool only_line_ends_from(const char* text, size_t begin, size_t bytes) {
+  for (size_t i = begin; i < bytes; ++i) {
+    const bool ends_line =
+        text[i] == '\n' || (text[i] == '\r' && i + 1 < bytes && text[i + 1] == '\n');
+    if (!ends_line) return false;
+  }
+  return true;
+}
+
+// The rows as read so far, top first: y is known only once the row count is, so cells are
+// stored by row (row * kMaxSide + column) and moved into place at the end.
+struct MapRows {
   NavMap map;
   int32_t rows = 0;
   int32_t width = -1;
-  int32_t line = 0;
   int32_t starts = 0;
   int32_t goals = 0;
   MapTextPlace first_start;
   MapTextPlace first_goal;
-  // Rows are read top first; y is known only once the row count is, so cells are stored by row
-  // (row * kMaxSide + column) and moved into place at the end.
   uint8_t by_row[NavMap::kMaxCells] = {};
+};
+
+// One character of row `rows.rows` (1-based `line`), at 0-based `column`.
+Status read_map_cell(char c, int32_t line, int32_t column, MapRows& rows, MapTextPlace* place) {
+  NavMap& map = rows.map;
+  int32_t heading = 0;
+  uint8_t wall = 0;
+  if (c == '#') {
+    wall = 1;
+  } else if (c == '.') {
+  } else if (c == 'G') {
+    if (rows.goals++ == 0) {
+      rows.first_goal = {line, column + 1};
+      map.goal_x = column;
+      map.goal_y = rows.rows;  // a row for now: turned into y at the end
+    } else {
+      return at(place, line, column + 1,
+                Status::Error(StatusCode::kInvalidArgument,
+                              "two goals (G): line %d, column %d and line %d, column %d",
+                              rows.first_goal.line, rows.first_goal.column, line, column + 1));
+    }
+  } else if (start_character(c, &heading)) {
+    if (rows.starts++ == 0) {
+      rows.first_start = {line, column + 1};
+      map.start_x = column;
+      map.start_y = rows.rows;
+      map.start_heading = heading;
+    } else {
+      return at(place, line, column + 1,
+                Status::Error(StatusCode::kInvalidArgument,
+                              "two starts (S ^ > v <): line %d, column %d and line %d, "
+                              "column %d",
+                              rows.first_start.line, rows.first_start.column, line, column + 1));
+    }
+  } else {
+    return at(place, line, column + 1,
+              Status::Error(StatusCode::kInvalidArgument,
+                            "character %s is not one of # . G S ^ > v <", shown(c).text));
+  }
+  rows.by_row[rows.rows * NavMap::kMaxSide + column] = wall;
+  return Status::Ok();
+}
+
+// One non-empty row of `length` characters at `row_text`: its width against the first row's,
+// the row count, then its characters.
+Status read_map_row(const char* row_text, int32_t length, int32_t line, MapRows& rows,
+                    MapTextPlace* place) {
+  if (rows.width < 0) {
+    rows.width = length;
+    if (rows.width > NavMap::kMaxSide) {
+      return at(place, line, NavMap::kMaxSide + 1,
+                Status::Error(StatusCode::kOutOfRange, "the map is %d columns wide, more than %d",
+                              rows.width, NavMap::kMaxSide));
+    }
+  } else if (length != rows.width) {
+    return at(place, line, (length < rows.width ? length : rows.width) + 1,
+              Status::Error(StatusCode::kInvalidArgument,
+                            "line %d has %d characters, line 1 has %d (ragged rows: every row "
+                            "of the map has the same length)",
+                            line, length, rows.width));
+  }
+  if (rows.rows >= NavMap::kMaxSide) {
+    return at(
+        place, line, 1,
+        Status::Error(StatusCode::kOutOfRange, "the map has more than %d rows", NavMap::kMaxSide));
+  }
+  for (int32_t column = 0; column < length; ++column)
+    RLS_RETURN_IF_ERROR(read_map_cell(row_text[column], line, column, rows, place));
+  ++rows.rows;
+  return Status::Ok();
+}
+
+// Every row, line by line; stops at the end of the text or at the blank lines that may end it.
+Status read_map_rows(const char* text, size_t bytes, MapRows& rows, MapTextPlace* place) {
+  int32_t line = 0;
   size_t line_start = 0;
   while (line_start < bytes) {
     size_t line_end = line_start;
     while (line_end < bytes && text[line_end] != '\n')
       ++line_end;
     size_t content_end = line_end;
-    // "\r\n" ends a line as "\n" does; a '\r' anywhere else is a bad character below.
+    // "\r\n" ends a line as "\n" does; a '\r' anywhere else is a bad character.
     if (line_end < bytes && content_end > line_start && text[content_end - 1] == '\r') {
       --content_end;
     }
     ++line;
     const int32_t length = static_cast<int32_t>(content_end - line_start);
     if (length == 0) {
-      // Blank lines ("\n" or "\r\n") after the last row are allowed; one with anything after it
-      // is not.
-      bool only_line_ends = true;
-      for (size_t i = line_start; i < bytes; ++i) {
-        const bool ends_line =
-            text[i] == '\n' || (text[i] == '\r' && i + 1 < bytes && text[i + 1] == '\n');
-        if (!ends_line) only_line_ends = false;
-      }
-      if (only_line_ends) break;
+      if (only_line_ends_from(text, line_start, bytes)) break;
       return at(place, line, 1,
                 Status::Error(StatusCode::kInvalidArgument,
                               "line %d is empty (the map's rows follow one another)", line));
     }
-    if (width < 0) {
-      width = length;
-      if (width > NavMap::kMaxSide) {
-        return at(place, line, NavMap::kMaxSide + 1,
-                  Status::Error(StatusCode::kOutOfRange, "the map is %d columns wide, more than %d",
-                                width, NavMap::kMaxSide));
-      }
-    } else if (length != width) {
-      return at(place, line, (length < width ? length : width) + 1,
-                Status::Error(StatusCode::kInvalidArgument,
-                              "line %d has %d characters, line 1 has %d (ragged rows: every row "
-                              "of the map has the same length)",
-                              line, length, width));
-    }
-    if (rows >= NavMap::kMaxSide) {
-      return at(place, line, 1,
-                Status::Error(StatusCode::kOutOfRange, "the map has more than %d rows",
-                              NavMap::kMaxSide));
-    }
-    for (int32_t column = 0; column < length; ++column) {
-      const char c = text[line_start + static_cast<size_t>(column)];
-      int32_t heading = 0;
-      uint8_t wall = 0;
-      if (c == '#') {
-        wall = 1;
-      } else if (c == '.') {
-      } else if (c == 'G') {
-        if (goals++ == 0) {
-          first_goal = {line, column + 1};
-          map.goal_x = column;
-          map.goal_y = rows;  // a row for now: turned into y below
-        } else {
-          return at(place, line, column + 1,
-                    Status::Error(StatusCode::kInvalidArgument,
-                                  "two goals (G): line %d, column %d and line %d, column %d",
-                                  first_goal.line, first_goal.column, line, column + 1));
-        }
-      } else if (start_character(c, &heading)) {
-        if (starts++ == 0) {
-          first_start = {line, column + 1};
-          map.start_x = column;
-          map.start_y = rows;
-          map.start_heading = heading;
-        } else {
-          return at(place, line, column + 1,
-                    Status::Error(StatusCode::kInvalidArgument,
-                                  "two starts (S ^ > v <): line %d, column %d and line %d, "
-                                  "column %d",
-                                  first_start.line, first_start.column, line, column + 1));
-        }
-      } else {
-        return at(place, line, column + 1,
-                  Status::Error(StatusCode::kInvalidArgument,
-                                "character %s is not one of # . G S ^ > v <", shown(c).text));
-      }
-      by_row[rows * NavMap::kMaxSide + column] = wall;
-    }
-    ++rows;
+    RLS_RETURN_IF_ERROR(read_map_row(text + line_start, length, line, rows, place));
     line_start = line_end + 1;
   }
-  if (rows == 0) return Status::Error(StatusCode::kInvalidArgument, "the map is empty");
-  if (rows < NavMap::kMinSide || width < NavMap::kMinSide) {
+  return Status::Ok();
+}
+
+// After the last row: the size, one start and one goal, the rows turned into y (bottom first),
+// and the goal reachable.
+Status finish_map(MapRows& rows, MapTextPlace* place) {
+  NavMap& map = rows.map;
+  const int32_t height = rows.rows;
+  const int32_t width = rows.width;
+  if (height == 0) return Status::Error(StatusCode::kInvalidArgument, "the map is empty");
+  if (height < NavMap::kMinSide || width < NavMap::kMinSide) {
     return Status::Error(StatusCode::kOutOfRange,
                          "the map is %d x %d (columns x rows); each side must be %d..%d", width,
-                         rows, NavMap::kMinSide, NavMap::kMaxSide);
+                         height, NavMap::kMinSide, NavMap::kMaxSide);
   }
-  if (starts == 0) {
+  if (rows.starts == 0) {
     return Status::Error(StatusCode::kInvalidArgument, "no start (S, or ^ > v < for its heading)");
   }
-  if (goals == 0) return Status::Error(StatusCode::kInvalidArgument, "no goal (G)");
+  if (rows.goals == 0) return Status::Error(StatusCode::kInvalidArgument, "no goal (G)");
   map.width = width;
-  map.height = rows;
-  for (int32_t row = 0; row < rows; ++row) {
+  map.height = height;
+  for (int32_t row = 0; row < height; ++row) {
     for (int32_t x = 0; x < width; ++x) {
-      map.walls[map.cell_index(x, rows - 1 - row)] = by_row[row * NavMap::kMaxSide + x];
+      map.walls[map.cell_index(x, height - 1 - row)] = rows.by_row[row * NavMap::kMaxSide + x];
     }
   }
-  map.goal_y = rows - 1 - map.goal_y;
-  map.start_y = rows - 1 - map.start_y;
+  map.goal_y = height - 1 - map.goal_y;
+  map.start_y = height - 1 - map.start_y;
   if (nav_map_floor_distance(map) < 0) {
-    return at(place, first_goal.line, first_goal.column,
+    return at(place, rows.first_goal.line, rows.first_goal.column,
               Status::Error(StatusCode::kInvalidArgument,
                             "the goal cannot be reached from the start (line %d, column %d)",
-                            first_start.line, first_start.column));
+                            rows.first_start.line, rows.first_start.column));
   }
-  *out = map;
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status parse_nav_map(const char* text, size_t bytes, NavMap* out, MapTextPlace* place) {
+  if (place != nullptr) *place = MapTextPlace{};
+  RLS_RETURN_IF_ERROR(check_map_bytes(text, bytes, out));
+  MapRows rows;
+  RLS_RETURN_IF_ERROR(read_map_rows(text, bytes, rows, place));
+  RLS_RETURN_IF_ERROR(finish_map(rows, place));
+  *out = rows.map;
   return Status::Ok();
 }
 

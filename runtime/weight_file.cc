@@ -41,7 +41,9 @@ size_t element_bytes(WeightDtype dtype) {
   return dtype == WeightDtype::kS8 ? 1 : 4;
 }
 
-Status check_header(const uint8_t* p, size_t size, WeightHeader* h) {
+// What makes the bytes an rlsw header of this version that the writer finished: the size, the
+// magic, the version, the header CRC, then the fields that say how the header itself is laid out.
+Status check_header_frame(const uint8_t* p, size_t size, WeightHeader* h) {
   if (size < kWeightHeaderBytes) {
     return Status::Error(StatusCode::kDataLoss,
                          "weights: file is %zu B, expected at least the %u B header", size,
@@ -87,6 +89,12 @@ Status check_header(const uint8_t* p, size_t size, WeightHeader* h) {
                            "weights: reserved header byte %u expected 0, found %u", i, p[i]);
     }
   }
+  return Status::Ok();
+}
+
+// What the header says of the network and the layout of the rest: the architecture, the dtype,
+// the actions, the tensor table and where the data starts, against the file's size.
+Status check_header_contents(const uint8_t* p, size_t size, WeightHeader* h) {
   const uint32_t arch = load_u32(p + kArch);
   if (arch != static_cast<uint32_t>(WeightArch::kNatureDqn84)) {
     return Status::Error(StatusCode::kDataLoss, "weights: architecture id expected 1, found %u",
@@ -143,6 +151,11 @@ Status check_header(const uint8_t* p, size_t size, WeightHeader* h) {
   return Status::Ok();
 }
 
+Status check_header(const uint8_t* p, size_t size, WeightHeader* h) {
+  RLS_RETURN_IF_ERROR(check_header_frame(p, size, h));
+  return check_header_contents(p, size, h);
+}
+
 // One [offset, offset + bytes) region of the data: in the file, aligned, after the previous one.
 Status check_region(const char* what, int index, uint32_t offset, uint64_t bytes, uint64_t* cursor,
                     uint64_t size) {
@@ -167,10 +180,8 @@ Status check_region(const char* what, int index, uint32_t offset, uint64_t bytes
   return Status::Ok();
 }
 
-Status check_entry(const uint8_t* base, const WeightHeader& h, int index, uint64_t* cursor,
-                   WeightTensor* t) {
-  const uint8_t* e = base + kWeightHeaderBytes + static_cast<size_t>(index) * kWeightEntryBytes;
-  // Name: printable ASCII, NUL-terminated, every byte after the terminator zero.
+// Name: printable ASCII, NUL-terminated, every byte after the terminator zero.
+Status check_entry_name(const uint8_t* e, int index, WeightTensor* t) {
   const uint8_t* name = e + kEntryName;
   uint32_t length = 0;
   while (length < kWeightNameBytes && name[length] != 0)
@@ -195,7 +206,12 @@ Status check_entry(const uint8_t* base, const WeightHeader& h, int index, uint64
     }
   }
   std::memcpy(t->name, name, kWeightNameBytes);
+  return Status::Ok();
+}
 
+// The dtype (int8 only in an int8 file), the rank and the shape; *count is the element count.
+Status check_entry_shape(const uint8_t* e, const WeightHeader& h, int index, WeightTensor* t,
+                         uint64_t* count) {
   const uint32_t dtype = load_u32(e + kEntryDtype);
   if (dtype != static_cast<uint32_t>(WeightDtype::kF32) &&
       !(dtype == static_cast<uint32_t>(WeightDtype::kS8) && h.dtype == WeightDtype::kS8)) {
@@ -211,7 +227,7 @@ Status check_entry(const uint8_t* base, const WeightHeader& h, int index, uint64
                          kWeightMaxRank, rank);
   }
   t->rank = static_cast<int>(rank);
-  uint64_t count = 1;
+  *count = 1;
   for (uint32_t d = 0; d < kWeightMaxRank; ++d) {
     const uint32_t dim = load_u32(e + kEntryShape + 4 * d);
     if (d < rank && (dim < 1 || dim > (1u << 24))) {
@@ -226,29 +242,19 @@ Status check_entry(const uint8_t* base, const WeightHeader& h, int index, uint64
     }
     t->shape[d] = static_cast<int32_t>(dim);
     if (d < rank) {
-      count *= dim;
-      if (count > kMaxBytes) {
+      *count *= dim;
+      if (*count > kMaxBytes) {
         return Status::Error(StatusCode::kDataLoss,
                              "weights: tensor %d (%s) has over 2^32 elements", index, t->name);
       }
     }
   }
-  t->offset = load_u32(e + kEntryOffset);
-  t->bytes = load_u32(e + kEntryBytesField);
-  const uint64_t expected_bytes = count * element_bytes(t->dtype);
-  if (t->bytes != expected_bytes) {
-    return Status::Error(StatusCode::kDataLoss,
-                         "weights: tensor %d (%s) size expected %llu B (shape x dtype), found %u B",
-                         index, t->name, static_cast<unsigned long long>(expected_bytes), t->bytes);
-  }
-  if (index == 0 && t->offset < h.data_offset) {
-    return Status::Error(StatusCode::kDataLoss,
-                         "weights: tensor 0 (%s) offset expected >= %u (the data start), found %u",
-                         t->name, h.data_offset, t->offset);
-  }
-  RLS_RETURN_IF_ERROR(check_region("data", index, t->offset, t->bytes, cursor, h.total_bytes));
-  t->data = base + t->offset;
+  return Status::Ok();
+}
 
+// An int8 tensor's per-output-channel scales, in the file after its data; none for f32.
+Status check_entry_scales(const uint8_t* base, const uint8_t* e, const WeightHeader& h, int index,
+                          uint64_t* cursor, WeightTensor* t) {
   t->scales_offset = load_u32(e + kEntryScalesOffset);
   t->scale_count = load_u32(e + kEntryScaleCount);
   t->scales = nullptr;
@@ -269,6 +275,30 @@ Status check_entry(const uint8_t* base, const WeightHeader& h, int index, uint64
                          index, t->name, t->scales_offset, t->scale_count);
   }
   return Status::Ok();
+}
+
+Status check_entry(const uint8_t* base, const WeightHeader& h, int index, uint64_t* cursor,
+                   WeightTensor* t) {
+  const uint8_t* e = base + kWeightHeaderBytes + static_cast<size_t>(index) * kWeightEntryBytes;
+  RLS_RETURN_IF_ERROR(check_entry_name(e, index, t));
+  uint64_t count = 0;
+  RLS_RETURN_IF_ERROR(check_entry_shape(e, h, index, t, &count));
+  t->offset = load_u32(e + kEntryOffset);
+  t->bytes = load_u32(e + kEntryBytesField);
+  const uint64_t expected_bytes = count * element_bytes(t->dtype);
+  if (t->bytes != expected_bytes) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "weights: tensor %d (%s) size expected %llu B (shape x dtype), found %u B",
+                         index, t->name, static_cast<unsigned long long>(expected_bytes), t->bytes);
+  }
+  if (index == 0 && t->offset < h.data_offset) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "weights: tensor 0 (%s) offset expected >= %u (the data start), found %u",
+                         t->name, h.data_offset, t->offset);
+  }
+  RLS_RETURN_IF_ERROR(check_region("data", index, t->offset, t->bytes, cursor, h.total_bytes));
+  t->data = base + t->offset;
+  return check_entry_scales(base, e, h, index, cursor, t);
 }
 
 // Values that would poison inference even though the bytes are intact: non-finite floats, and

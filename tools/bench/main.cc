@@ -211,6 +211,96 @@ int parse(int argc, char** argv, Options* o) {
   return 0;
 }
 
+// What the report says of the run before any case: the command, the path, the CPU, the load.
+void describe_run(int argc, char** argv, const Options& options, BenchReport* report) {
+  for (int i = 0; i < argc; ++i)
+    report->command += (i == 0 ? "" : " ") + std::string(argv[i]);
+  report->kernel_path = kernels::kernel_path_name(kernels::active_kernel_path());
+  char table_line[1024];
+  kernels::kernel_table_describe(kernels::kernel_table(), table_line, sizeof table_line);
+  report->kernel_table = table_line;
+  report->cpu = cpu_model();
+  report->hardware_threads = static_cast<int>(std::thread::hardware_concurrency());
+  report->load_start = load_average_1m();
+  report->openblas = openblas_available() ? openblas_config() : "";
+  report->openblas_coretype = openblas_available() ? openblas_coretype() : "";
+  report->openblas_env = openblas_env_note();
+  report->timing = options.timing;
+  report->cases = options.cases;
+  const std::vector<StepGemm> gemms = step_gemms(32, 4, options.history);
+  report->history = options.history;
+  report->step_gflop = step_gflop(gemms);
+  report->forward_gflop = forward_gflop(gemms);
+  std::fprintf(stderr, "rlshape-bench: kernel path %s, cases %s\nrlshape-bench: kernel table %s\n",
+               report->kernel_path.c_str(), options.cases.c_str(), report->kernel_table.c_str());
+  if (openblas_available()) {
+    std::fprintf(stderr, "rlshape-bench: OpenBLAS core type %s (OPENBLAS_CORETYPE/L2_SIZE %s)\n",
+                 report->openblas_coretype.c_str(), report->openblas_env.c_str());
+  }
+}
+
+// The selected cases on the active path, in the order the report prints them.
+bool run_cases(const Options& options, ThreadPool& pool, BenchReport* report) {
+  bool ok = true;
+  if (has_case(options.cases, "fma")) {
+    std::fprintf(stderr, "rlshape-bench: FMA peak\n");
+    report->fma_peak_gflops[0] =
+        fma_peak_gflops(FmaWidth::kVector, 1, options.fma_ms, 3, &report->fma_peak_gflops_cpu);
+    report->fma_peak_gflops[1] = fma_peak_gflops(FmaWidth::kVector, 2, options.fma_ms, 3, nullptr);
+    report->fma_peak_gflops_avx512[0] = fma_peak_gflops(FmaWidth::kAvx512, 1, options.fma_ms, 3,
+                                                        &report->fma_peak_gflops_avx512_cpu);
+    report->fma_peak_gflops_avx512[1] =
+        fma_peak_gflops(FmaWidth::kAvx512, 2, options.fma_ms, 3, nullptr);
+  }
+  if (ok && has_case(options.cases, "gemm")) {
+    std::fprintf(stderr, "rlshape-bench: GEMMs\n");
+    ok = run_gemm_cases(options.timing, options.history, &pool, &report->gemm);
+  }
+  if (ok && has_case(options.cases, "conv")) {
+    std::fprintf(stderr, "rlshape-bench: convolution kernels\n");
+    ok = run_conv_cases(options.timing, options.history, &pool, &report->conv);
+  }
+  if (ok && has_case(options.cases, "step")) {
+    std::fprintf(stderr, "rlshape-bench: training step\n");
+    ok = run_step_cases(options.timing, options.step, &pool, &report->step);
+  }
+  if (ok && has_case(options.cases, "inference")) {
+    std::fprintf(stderr, "rlshape-bench: inference\n");
+    ok = run_inference_cases(options.timing, options.history, &pool, &report->inference);
+  }
+  if (ok && has_case(options.cases, "epoch")) {
+    std::fprintf(stderr, "rlshape-bench: epochs of the training loop\n");
+    ok = run_epoch_cases(options.epoch, &report->epoch);
+  }
+  return ok;
+}
+
+// Inference and the epoch again on AVX2 beside AVX-512 (the step and GEMM cases take their AVX2
+// figures themselves), so one run shows both paths.
+bool run_avx2_beside(const Options& options, ThreadPool& pool, BenchReport* report) {
+  const kernels::KernelPath active = kernels::active_kernel_path();
+  if (active != kernels::KernelPath::kAvx512 ||
+      !kernels::kernel_path_supported(kernels::KernelPath::kAvx2Fma) ||
+      !(has_case(options.cases, "inference") || has_case(options.cases, "epoch"))) {
+    return true;
+  }
+  const kernels::PathScope avx2(kernels::KernelPath::kAvx2Fma);
+  if (!avx2.status().ok()) {
+    std::fprintf(stderr, "rlshape-bench: avx2+fma path: %s\n", avx2.status().message());
+  }
+  bool ok = avx2.status().ok();
+  report->avx2_beside = ok;
+  if (ok && has_case(options.cases, "inference")) {
+    std::fprintf(stderr, "rlshape-bench: inference on avx2+fma\n");
+    ok = run_inference_cases(options.timing, options.history, &pool, &report->inference_avx2);
+  }
+  if (ok && has_case(options.cases, "epoch")) {
+    std::fprintf(stderr, "rlshape-bench: epochs on avx2+fma\n");
+    ok = run_epoch_cases(options.epoch, &report->epoch_avx2);
+  }
+  return ok;
+}
+
 int run(int argc, char** argv) {
   Options options;
   const int parsed = parse(argc, argv, &options);
@@ -221,32 +311,8 @@ int run(int argc, char** argv) {
                                 options.has_kernels ? options.kernels.c_str() : nullptr)) {
     return 2;
   }
-
   BenchReport report;
-  for (int i = 0; i < argc; ++i)
-    report.command += (i == 0 ? "" : " ") + std::string(argv[i]);
-  report.kernel_path = kernels::kernel_path_name(kernels::active_kernel_path());
-  char table_line[1024];
-  kernels::kernel_table_describe(kernels::kernel_table(), table_line, sizeof table_line);
-  report.kernel_table = table_line;
-  report.cpu = cpu_model();
-  report.hardware_threads = static_cast<int>(std::thread::hardware_concurrency());
-  report.load_start = load_average_1m();
-  report.openblas = openblas_available() ? openblas_config() : "";
-  report.openblas_coretype = openblas_available() ? openblas_coretype() : "";
-  report.openblas_env = openblas_env_note();
-  report.timing = options.timing;
-  report.cases = options.cases;
-  const std::vector<StepGemm> gemms = step_gemms(32, 4, options.history);
-  report.history = options.history;
-  report.step_gflop = step_gflop(gemms);
-  report.forward_gflop = forward_gflop(gemms);
-  std::fprintf(stderr, "rlshape-bench: kernel path %s, cases %s\nrlshape-bench: kernel table %s\n",
-               report.kernel_path.c_str(), options.cases.c_str(), report.kernel_table.c_str());
-  if (openblas_available()) {
-    std::fprintf(stderr, "rlshape-bench: OpenBLAS core type %s (OPENBLAS_CORETYPE/L2_SIZE %s)\n",
-                 report.openblas_coretype.c_str(), report.openblas_env.c_str());
-  }
+  describe_run(argc, argv, options, &report);
 
   ThreadPool pool;
   const Status started = pool.start(2);
@@ -256,58 +322,8 @@ int run(int argc, char** argv) {
   }
   if (openblas_available()) openblas_set_threads(1);
 
-  bool ok = true;
-  if (has_case(options.cases, "fma")) {
-    std::fprintf(stderr, "rlshape-bench: FMA peak\n");
-    report.fma_peak_gflops[0] =
-        fma_peak_gflops(FmaWidth::kVector, 1, options.fma_ms, 3, &report.fma_peak_gflops_cpu);
-    report.fma_peak_gflops[1] = fma_peak_gflops(FmaWidth::kVector, 2, options.fma_ms, 3, nullptr);
-    report.fma_peak_gflops_avx512[0] = fma_peak_gflops(FmaWidth::kAvx512, 1, options.fma_ms, 3,
-                                                       &report.fma_peak_gflops_avx512_cpu);
-    report.fma_peak_gflops_avx512[1] =
-        fma_peak_gflops(FmaWidth::kAvx512, 2, options.fma_ms, 3, nullptr);
-  }
-  if (ok && has_case(options.cases, "gemm")) {
-    std::fprintf(stderr, "rlshape-bench: GEMMs\n");
-    ok = run_gemm_cases(options.timing, options.history, &pool, &report.gemm);
-  }
-  if (ok && has_case(options.cases, "conv")) {
-    std::fprintf(stderr, "rlshape-bench: convolution kernels\n");
-    ok = run_conv_cases(options.timing, options.history, &pool, &report.conv);
-  }
-  if (ok && has_case(options.cases, "step")) {
-    std::fprintf(stderr, "rlshape-bench: training step\n");
-    ok = run_step_cases(options.timing, options.step, &pool, &report.step);
-  }
-  if (ok && has_case(options.cases, "inference")) {
-    std::fprintf(stderr, "rlshape-bench: inference\n");
-    ok = run_inference_cases(options.timing, options.history, &pool, &report.inference);
-  }
-  if (ok && has_case(options.cases, "epoch")) {
-    std::fprintf(stderr, "rlshape-bench: epochs of the training loop\n");
-    ok = run_epoch_cases(options.epoch, &report.epoch);
-  }
-  // Inference and the epoch again on AVX2 beside AVX-512 (the step and GEMM cases take their
-  // AVX2 figures themselves), so one run shows both paths.
-  const kernels::KernelPath active = kernels::active_kernel_path();
-  if (ok && active == kernels::KernelPath::kAvx512 &&
-      kernels::kernel_path_supported(kernels::KernelPath::kAvx2Fma) &&
-      (has_case(options.cases, "inference") || has_case(options.cases, "epoch"))) {
-    const kernels::PathScope avx2(kernels::KernelPath::kAvx2Fma);
-    if (!avx2.status().ok()) {
-      std::fprintf(stderr, "rlshape-bench: avx2+fma path: %s\n", avx2.status().message());
-    }
-    ok = avx2.status().ok();
-    report.avx2_beside = ok;
-    if (ok && has_case(options.cases, "inference")) {
-      std::fprintf(stderr, "rlshape-bench: inference on avx2+fma\n");
-      ok = run_inference_cases(options.timing, options.history, &pool, &report.inference_avx2);
-    }
-    if (ok && has_case(options.cases, "epoch")) {
-      std::fprintf(stderr, "rlshape-bench: epochs on avx2+fma\n");
-      ok = run_epoch_cases(options.epoch, &report.epoch_avx2);
-    }
-  }
+  bool ok = run_cases(options, pool, &report);
+  if (ok) ok = run_avx2_beside(options, pool, &report);
   if (ok && has_case(options.cases, "torch")) {
     std::fprintf(stderr, "rlshape-bench: PyTorch peer\n");
     run_torch_peer(options.torch, &report.torch);

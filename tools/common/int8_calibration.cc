@@ -274,6 +274,140 @@ Status calibrate_int8(const float* parameters, int actions, const uint8_t* frame
   return calibrate_int8(parameters, actions, 1, frames, frame_count, out);
 }
 
+namespace {
+
+// Each input's input to the current layer in the three pipelines: f32, calibrated int8 and plain
+// int8 (carried along only to report what calibration gained).
+struct Pipelines {
+  const uint8_t* inputs = nullptr;
+  size_t count = 0;
+  size_t in_bytes = 0;
+  std::vector<std::vector<float>> f32_in, s8_in, plain_in;
+  std::vector<float> f32_out, s8_out, plain_out;
+  std::vector<float> f32_q;  // the f32 pipeline's Q, once past the last layer
+
+  const uint8_t* frame(size_t f) const { return inputs + f * in_bytes; }
+};
+
+void start_pipelines(const uint8_t* inputs, size_t count, size_t in_bytes, int actions,
+                     Pipelines* p) {
+  p->inputs = inputs;
+  p->count = count;
+  p->in_bytes = in_bytes;
+  p->f32_in.resize(count);
+  p->s8_in.resize(count);
+  p->plain_in.resize(count);
+  for (size_t f = 0; f < count; ++f) {
+    const uint8_t* frame = p->frame(f);
+    p->f32_in[f].resize(in_bytes);
+    for (size_t i = 0; i < in_bytes; ++i)
+      p->f32_in[f][i] = frame[i] / 255.0f;
+    p->s8_in[f] = p->f32_in[f];
+  }
+  p->f32_q.resize(count * static_cast<size_t>(actions));
+}
+
+// Plain round-to-nearest int8 of a layer's rows x cols weights and its bias.
+Status round_layer_plain(int rows, int cols, const float* w, const float* b,
+                         CalibratedLayer* plain) {
+  plain->values.resize(static_cast<size_t>(rows) * cols);
+  plain->scales.resize(static_cast<size_t>(rows));
+  plain->bias.assign(b, b + rows);
+  return kernels::s8_quantize_rows(rows, cols, w, plain->values.data(), plain->scales.data());
+}
+
+// GPTQ rounding of a layer, from the statistics of its int8 and f32 inputs over every input.
+Status round_layer_calibrated(const LayerSpec& spec, const float* w, const float* b,
+                              const Pipelines& p, CalibratedLayer* l) {
+  const int rows = spec.rows();
+  const int cols = spec.cols();
+  l->values.resize(static_cast<size_t>(rows) * cols);
+  l->scales.resize(static_cast<size_t>(rows));
+  l->bias.assign(b, b + rows);
+  const size_t nn = static_cast<size_t>(cols) * cols;
+  std::vector<double> h(nn, 0.0), c(nn, 0.0);
+  std::vector<double> xq(static_cast<size_t>(cols)), xf(static_cast<size_t>(cols));
+  for (size_t f = 0; f < p.count; ++f)
+    accumulate_statistics(spec, p.s8_in[f].data(), p.f32_in[f].data(), h.data(), c.data(), xq, xf);
+  std::vector<float> compensated;
+  RLS_RETURN_IF_ERROR(compensate_rows(rows, cols, w, h, c, &compensated));
+  c = std::vector<double>();
+  return gptq_round_rows(rows, cols, compensated.data(), &h, l->values.data(), l->scales.data());
+}
+
+// Bias correction: the mean error per output channel, over inputs and output positions.
+Status correct_bias(int layer, const LayerSpec& spec, const float* w, const float* b, Pipelines& p,
+                    CalibratedLayer* l) {
+  const int rows = spec.rows();
+  const size_t outs = spec.out_count();
+  std::vector<double> error_sum(static_cast<size_t>(rows), 0.0);
+  p.f32_out.resize(outs);
+  p.s8_out.resize(outs);
+  p.plain_out.resize(outs);
+  for (size_t f = 0; f < p.count; ++f) {
+    RLS_RETURN_IF_ERROR(forward_f32(spec, p.f32_in[f].data(), w, b, p.f32_out.data()));
+    RLS_RETURN_IF_ERROR(
+        forward_w8a32(layer, spec, p.frame(f), p.s8_in[f].data(), *l, p.s8_out.data()));
+    for (size_t i = 0; i < outs; ++i)
+      error_sum[i % static_cast<size_t>(rows)] += static_cast<double>(p.f32_out[i]) - p.s8_out[i];
+  }
+  const double per_channel = static_cast<double>(outs / static_cast<size_t>(rows)) * p.count;
+  for (int r = 0; r < rows; ++r)
+    l->bias[static_cast<size_t>(r)] +=
+        static_cast<float>(error_sum[static_cast<size_t>(r)] / per_channel);
+  return Status::Ok();
+}
+
+// The next layer's inputs in all three pipelines (after ReLU), or, after the last layer, the f32
+// pipeline's Q.
+Status advance_pipelines(int layer, const LayerSpec& spec, const float* w, const float* b,
+                         const CalibratedLayer& l, const CalibratedLayer& plain, Pipelines& p) {
+  const size_t outs = spec.out_count();
+  const bool last = layer == models::kLayerCount - 1;
+  for (size_t f = 0; f < p.count; ++f) {
+    const uint8_t* frame = p.frame(f);
+    RLS_RETURN_IF_ERROR(forward_f32(spec, p.f32_in[f].data(), w, b, p.f32_out.data()));
+    RLS_RETURN_IF_ERROR(forward_w8a32(layer, spec, frame, p.s8_in[f].data(), l, p.s8_out.data()));
+    RLS_RETURN_IF_ERROR(
+        forward_w8a32(layer, spec, frame, p.plain_in[f].data(), plain, p.plain_out.data()));
+    if (last) {
+      std::copy(p.f32_out.begin(), p.f32_out.end(), p.f32_q.begin() + f * outs);
+      continue;
+    }
+    for (size_t i = 0; i < outs; ++i) {
+      p.f32_out[i] = std::max(p.f32_out[i], 0.0f);
+      p.s8_out[i] = std::max(p.s8_out[i], 0.0f);
+      p.plain_out[i] = std::max(p.plain_out[i], 0.0f);
+    }
+    p.f32_in[f] = p.f32_out;
+    p.s8_in[f] = p.s8_out;
+    p.plain_in[f] = p.plain_out;
+  }
+  return Status::Ok();
+}
+
+// The report: the runtime's own Q with both roundings against the f32 pipeline's.
+Status report_q_errors(const CalibratedLayer* plains, int actions, int history, const Pipelines& p,
+                       CalibratedInt8* out) {
+  double max_plain = 0, max_calibrated = 0;
+  std::vector<float> q(static_cast<size_t>(actions));
+  for (size_t f = 0; f < p.count; ++f) {
+    const uint8_t* frame = p.frame(f);
+    const float* want = p.f32_q.data() + f * static_cast<size_t>(actions);
+    RLS_RETURN_IF_ERROR(runtime_q(out->layers, actions, history, frame, q.data()));
+    for (int a = 0; a < actions; ++a)
+      max_calibrated = std::max(max_calibrated, std::fabs(double{q[a]} - want[a]));
+    RLS_RETURN_IF_ERROR(runtime_q(plains, actions, history, frame, q.data()));
+    for (int a = 0; a < actions; ++a)
+      max_plain = std::max(max_plain, std::fabs(double{q[a]} - want[a]));
+  }
+  out->report.max_q_error_plain = max_plain;
+  out->report.max_q_error_calibrated = max_calibrated;
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status calibrate_int8(const float* parameters, int actions, int history, const uint8_t* inputs,
                       int input_count, CalibratedInt8* out) {
   if (parameters == nullptr || inputs == nullptr || out == nullptr || input_count < 1 ||
@@ -283,112 +417,25 @@ Status calibrate_int8(const float* parameters, int actions, int history, const u
                          "non-null pointers",
                          input_count, actions, history, models::layers::kMaxHistory);
   }
-  const size_t count = static_cast<size_t>(input_count);
-  const size_t in_bytes = static_cast<size_t>(models::layers::input_count(history));
-  // Each input's input to the current layer in the three pipelines: f32, calibrated int8 and
-  // plain int8 (carried along only to report what calibration gained).
-  std::vector<std::vector<float>> f32_in(count), s8_in(count), plain_in(count);
-  for (size_t f = 0; f < count; ++f) {
-    const uint8_t* frame = inputs + f * in_bytes;
-    f32_in[f].resize(in_bytes);
-    for (size_t i = 0; i < in_bytes; ++i)
-      f32_in[f][i] = frame[i] / 255.0f;
-    s8_in[f] = f32_in[f];
-  }
-  std::vector<float> f32_out, s8_out, plain_out;
-  std::vector<float> f32_q(count * static_cast<size_t>(actions));  // the f32 pipeline's Q
+  Pipelines pipelines;
+  start_pipelines(inputs, static_cast<size_t>(input_count),
+                  static_cast<size_t>(models::layers::input_count(history)), actions, &pipelines);
   CalibratedLayer plains[models::kLayerCount];
-  double max_plain = 0, max_calibrated = 0;
   for (int layer = 0; layer < models::kLayerCount; ++layer) {
     const LayerSpec spec = layer_spec(layer, actions, history);
-    const int rows = spec.rows();
-    const int cols = spec.cols();
     const models::ParameterTensor wt = models::Network::tensor(actions, history, 2 * layer);
     const models::ParameterTensor bt = models::Network::tensor(actions, history, 2 * layer + 1);
     const float* w = parameters + wt.offset;
     const float* b = parameters + bt.offset;
-    const size_t outs = spec.out_count();
-    const bool last = layer == models::kLayerCount - 1;
-
-    CalibratedLayer plain;
-    plain.values.resize(static_cast<size_t>(rows) * cols);
-    plain.scales.resize(static_cast<size_t>(rows));
-    plain.bias.assign(b, b + rows);
-    RLS_RETURN_IF_ERROR(
-        kernels::s8_quantize_rows(rows, cols, w, plain.values.data(), plain.scales.data()));
-    plains[layer] = plain;
-
+    RLS_RETURN_IF_ERROR(round_layer_plain(spec.rows(), spec.cols(), w, b, &plains[layer]));
     CalibratedLayer& l = out->layers[layer];
-    l.values.resize(static_cast<size_t>(rows) * cols);
-    l.scales.resize(static_cast<size_t>(rows));
-    l.bias.assign(b, b + rows);
-    {
-      const size_t nn = static_cast<size_t>(cols) * cols;
-      std::vector<double> h(nn, 0.0), c(nn, 0.0);
-      std::vector<double> xq(static_cast<size_t>(cols)), xf(static_cast<size_t>(cols));
-      for (size_t f = 0; f < count; ++f)
-        accumulate_statistics(spec, s8_in[f].data(), f32_in[f].data(), h.data(), c.data(), xq, xf);
-      std::vector<float> compensated;
-      RLS_RETURN_IF_ERROR(compensate_rows(rows, cols, w, h, c, &compensated));
-      c = std::vector<double>();
-      RLS_RETURN_IF_ERROR(
-          gptq_round_rows(rows, cols, compensated.data(), &h, l.values.data(), l.scales.data()));
-    }
-
-    // Bias correction: the mean error per output channel, over frames and output positions.
-    std::vector<double> error_sum(static_cast<size_t>(rows), 0.0);
-    f32_out.resize(outs);
-    s8_out.resize(outs);
-    plain_out.resize(outs);
-    for (size_t f = 0; f < count; ++f) {
-      const uint8_t* frame = inputs + f * in_bytes;
-      RLS_RETURN_IF_ERROR(forward_f32(spec, f32_in[f].data(), w, b, f32_out.data()));
-      RLS_RETURN_IF_ERROR(forward_w8a32(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
-      for (size_t i = 0; i < outs; ++i)
-        error_sum[i % static_cast<size_t>(rows)] += static_cast<double>(f32_out[i]) - s8_out[i];
-    }
-    const double per_channel = static_cast<double>(outs / static_cast<size_t>(rows)) * count;
-    for (int r = 0; r < rows; ++r)
-      l.bias[static_cast<size_t>(r)] +=
-          static_cast<float>(error_sum[static_cast<size_t>(r)] / per_channel);
-
-    // The next layer's inputs (after ReLU), or, after the last layer, the errors in Q.
-    for (size_t f = 0; f < count; ++f) {
-      const uint8_t* frame = inputs + f * in_bytes;
-      RLS_RETURN_IF_ERROR(forward_f32(spec, f32_in[f].data(), w, b, f32_out.data()));
-      RLS_RETURN_IF_ERROR(forward_w8a32(layer, spec, frame, s8_in[f].data(), l, s8_out.data()));
-      RLS_RETURN_IF_ERROR(
-          forward_w8a32(layer, spec, frame, plain_in[f].data(), plain, plain_out.data()));
-      if (last) {
-        std::copy(f32_out.begin(), f32_out.end(), f32_q.begin() + f * outs);
-        continue;
-      }
-      for (size_t i = 0; i < outs; ++i) {
-        f32_out[i] = std::max(f32_out[i], 0.0f);
-        s8_out[i] = std::max(s8_out[i], 0.0f);
-        plain_out[i] = std::max(plain_out[i], 0.0f);
-      }
-      f32_in[f] = f32_out;
-      s8_in[f] = s8_out;
-      plain_in[f] = plain_out;
-    }
+    RLS_RETURN_IF_ERROR(round_layer_calibrated(spec, w, b, pipelines, &l));
+    RLS_RETURN_IF_ERROR(correct_bias(layer, spec, w, b, pipelines, &l));
+    RLS_RETURN_IF_ERROR(advance_pipelines(layer, spec, w, b, l, plains[layer], pipelines));
   }
-  // The report: the runtime's own Q with both roundings against the f32 pipeline's.
-  std::vector<float> q(static_cast<size_t>(actions));
-  for (size_t f = 0; f < count; ++f) {
-    const uint8_t* frame = inputs + f * in_bytes;
-    const float* want = f32_q.data() + f * static_cast<size_t>(actions);
-    RLS_RETURN_IF_ERROR(runtime_q(out->layers, actions, history, frame, q.data()));
-    for (int a = 0; a < actions; ++a)
-      max_calibrated = std::max(max_calibrated, std::fabs(double{q[a]} - want[a]));
-    RLS_RETURN_IF_ERROR(runtime_q(plains, actions, history, frame, q.data()));
-    for (int a = 0; a < actions; ++a)
-      max_plain = std::max(max_plain, std::fabs(double{q[a]} - want[a]));
-  }
+  RLS_RETURN_IF_ERROR(report_q_errors(plains, actions, history, pipelines, out));
   out->history = history;
   out->report.frames = input_count;
-  out->report.max_q_error_plain = max_plain;
-  out->report.max_q_error_calibrated = max_calibrated;
   return Status::Ok();
 }
 

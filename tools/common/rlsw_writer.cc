@@ -18,33 +18,20 @@ size_t align_up(size_t value, size_t alignment) {
   return (value + alignment - 1) / alignment * alignment;
 }
 
-}  // namespace
+// Where a tensor lies in the file: its data, then (int8) its scales, each 64-aligned.
+struct Region {
+  size_t count, data_offset, data_bytes, scales_offset, scale_count;
+  bool quantised;
+};
 
-Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions, int history,
-                          const RlswTensorInput* tensors, int count, std::vector<uint8_t>* out) {
-  if (tensors == nullptr || out == nullptr || count < 1 ||
-      count > static_cast<int>(kWeightMaxTensors)) {
-    return Status::Error(StatusCode::kInvalidArgument, "export: %d tensors, allowed 1..%u", count,
-                         kWeightMaxTensors);
-  }
-  if (history < 1 || history > static_cast<int>(kWeightMaxHistory)) {
-    return Status::Error(StatusCode::kInvalidArgument, "export: history %d not in 1..%u", history,
-                         kWeightMaxHistory);
-  }
-  const bool s8 = dtype == WeightDtype::kS8;
-  const uint32_t n = static_cast<uint32_t>(count);
-  const size_t data_offset =
-      align_up(kWeightHeaderBytes + n * kWeightEntryBytes, kWeightDataAlignment);
-  // Lay the regions out first: data of each tensor, then (int8) its scales, each 64-aligned.
-  struct Region {
-    size_t count, data_offset, data_bytes, scales_offset, scale_count;
-    bool quantised;
-  };
-  std::vector<Region> regions(n);
+// Lays the regions out from `data_offset` on; *total is the file's size.
+Status lay_out_regions(const RlswTensorInput* tensors, uint32_t n, bool s8, size_t data_offset,
+                       std::vector<Region>* regions, size_t* total) {
+  regions->resize(n);
   size_t cursor = data_offset;
   for (uint32_t i = 0; i < n; ++i) {
     const RlswTensorInput& t = tensors[i];
-    Region& r = regions[i];
+    Region& r = (*regions)[i];
     if (t.rank < 1 || t.rank > static_cast<int>(kWeightMaxRank) || t.data == nullptr ||
         t.name == nullptr || std::strlen(t.name) >= kWeightNameBytes) {
       return Status::Error(StatusCode::kInvalidArgument, "export: tensor %u is malformed", i);
@@ -64,73 +51,81 @@ Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions, int h
       cursor = r.scales_offset + 4 * r.scale_count;
     }
   }
-  const size_t total = cursor;
-  if (total > 0xFFFFFFFFu) {
-    return Status::Error(StatusCode::kInvalidArgument, "export: %zu B over the 4 GiB limit", total);
+  *total = cursor;
+  if (*total > 0xFFFFFFFFu) {
+    return Status::Error(StatusCode::kInvalidArgument, "export: %zu B over the 4 GiB limit",
+                         *total);
   }
-  std::vector<uint8_t>& file = *out;
-  file.assign(total, 0);
-  uint8_t* p = file.data();
-  for (uint32_t i = 0; i < n; ++i) {
-    const RlswTensorInput& t = tensors[i];
-    const Region& r = regions[i];
-    uint8_t* e = p + kWeightHeaderBytes + i * kWeightEntryBytes;
-    std::memcpy(e + kEntryName, t.name, std::strlen(t.name));
-    store_u32(e + kEntryDtype,
-              static_cast<uint32_t>(r.quantised ? WeightDtype::kS8 : WeightDtype::kF32));
-    store_u32(e + kEntryRank, static_cast<uint32_t>(t.rank));
-    for (int d = 0; d < t.rank; ++d)
-      store_u32(e + kEntryShape + 4 * d, static_cast<uint32_t>(t.shape[d]));
-    store_u32(e + kEntryOffset, static_cast<uint32_t>(r.data_offset));
-    store_u32(e + kEntryBytesField, static_cast<uint32_t>(r.data_bytes));
-    store_u32(e + kEntryScalesOffset, static_cast<uint32_t>(r.scales_offset));
-    store_u32(e + kEntryScaleCount, static_cast<uint32_t>(r.scale_count));
-    if (r.quantised) {
-      const int rows = static_cast<int>(t.shape[0]);
-      const int cols = static_cast<int>(r.count / static_cast<size_t>(rows));
-      std::vector<float> scales(static_cast<size_t>(rows));
-      int8_t* values = reinterpret_cast<int8_t*>(p + r.data_offset);
-      if (t.values == nullptr) {
-        RLS_RETURN_IF_ERROR(kernels::s8_quantize_rows(rows, cols, t.data, values, scales.data()));
-      } else {
-        if (t.scales == nullptr) {
-          return Status::Error(StatusCode::kInvalidArgument, "export: %s has values, no scales",
-                               t.name);
-        }
-        for (size_t k = 0; k < r.count; ++k) {
-          if (t.values[k] < -127) {
-            return Status::Error(StatusCode::kInvalidArgument,
-                                 "export: %s element %zu is -128 (the range is -127..127)", t.name,
-                                 k);
-          }
-        }
-        for (int row = 0; row < rows; ++row) {
-          const float s = t.scales[row];
-          if (!(s > 0) || !std::isfinite(s)) {
-            return Status::Error(StatusCode::kInvalidArgument,
-                                 "export: %s scale %d is not finite and > 0", t.name, row);
-          }
-        }
-        std::memcpy(values, t.values, r.count);
-        std::memcpy(scales.data(), t.scales, sizeof(float) * static_cast<size_t>(rows));
-      }
-      for (int row = 0; row < rows; ++row) {
-        uint32_t bits;
-        std::memcpy(&bits, &scales[static_cast<size_t>(row)], 4);
-        store_u32(p + r.scales_offset + 4 * static_cast<size_t>(row), bits);
-      }
-    } else {
-      for (size_t k = 0; k < r.count; ++k) {
-        uint32_t bits;
-        std::memcpy(&bits, &t.data[k], 4);
-        if ((bits & 0x7F800000u) == 0x7F800000u) {
-          return Status::Error(StatusCode::kInvalidArgument, "export: %s element %zu is not finite",
-                               t.name, k);
-        }
-        store_u32(p + r.data_offset + 4 * k, bits);
+  return Status::Ok();
+}
+
+void write_entry(const RlswTensorInput& t, const Region& r, uint8_t* e) {
+  std::memcpy(e + kEntryName, t.name, std::strlen(t.name));
+  store_u32(e + kEntryDtype,
+            static_cast<uint32_t>(r.quantised ? WeightDtype::kS8 : WeightDtype::kF32));
+  store_u32(e + kEntryRank, static_cast<uint32_t>(t.rank));
+  for (int d = 0; d < t.rank; ++d)
+    store_u32(e + kEntryShape + 4 * d, static_cast<uint32_t>(t.shape[d]));
+  store_u32(e + kEntryOffset, static_cast<uint32_t>(r.data_offset));
+  store_u32(e + kEntryBytesField, static_cast<uint32_t>(r.data_bytes));
+  store_u32(e + kEntryScalesOffset, static_cast<uint32_t>(r.scales_offset));
+  store_u32(e + kEntryScaleCount, static_cast<uint32_t>(r.scale_count));
+}
+
+// An int8 tensor's values and scales: rounded here from t.data, or the caller's own (t.values,
+// t.scales, e.g. calibrated), checked for the range the runtime assumes.
+Status write_int8_data(const RlswTensorInput& t, const Region& r, uint8_t* p) {
+  const int rows = static_cast<int>(t.shape[0]);
+  const int cols = static_cast<int>(r.count / static_cast<size_t>(rows));
+  std::vector<float> scales(static_cast<size_t>(rows));
+  int8_t* values = reinterpret_cast<int8_t*>(p + r.data_offset);
+  if (t.values == nullptr) {
+    RLS_RETURN_IF_ERROR(kernels::s8_quantize_rows(rows, cols, t.data, values, scales.data()));
+  } else {
+    if (t.scales == nullptr) {
+      return Status::Error(StatusCode::kInvalidArgument, "export: %s has values, no scales",
+                           t.name);
+    }
+    for (size_t k = 0; k < r.count; ++k) {
+      if (t.values[k] < -127) {
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "export: %s element %zu is -128 (the range is -127..127)", t.name, k);
       }
     }
+    for (int row = 0; row < rows; ++row) {
+      const float s = t.scales[row];
+      if (!(s > 0) || !std::isfinite(s)) {
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "export: %s scale %d is not finite and > 0", t.name, row);
+      }
+    }
+    std::memcpy(values, t.values, r.count);
+    std::memcpy(scales.data(), t.scales, sizeof(float) * static_cast<size_t>(rows));
   }
+  for (int row = 0; row < rows; ++row) {
+    uint32_t bits;
+    std::memcpy(&bits, &scales[static_cast<size_t>(row)], 4);
+    store_u32(p + r.scales_offset + 4 * static_cast<size_t>(row), bits);
+  }
+  return Status::Ok();
+}
+
+Status write_f32_data(const RlswTensorInput& t, const Region& r, uint8_t* p) {
+  for (size_t k = 0; k < r.count; ++k) {
+    uint32_t bits;
+    std::memcpy(&bits, &t.data[k], 4);
+    if ((bits & 0x7F800000u) == 0x7F800000u) {
+      return Status::Error(StatusCode::kInvalidArgument, "export: %s element %zu is not finite",
+                           t.name, k);
+    }
+    store_u32(p + r.data_offset + 4 * k, bits);
+  }
+  return Status::Ok();
+}
+
+// The header, last: its CRCs cover what is written before it.
+void write_header(WeightArch arch, WeightDtype dtype, int actions, int history, uint32_t n,
+                  size_t data_offset, size_t total, uint8_t* p) {
   std::memcpy(p + kMagic, kWeightMagic, sizeof(kWeightMagic));
   store_u32(p + kVersion, kWeightFormatVersion);
   store_u32(p + kHeaderBytes, kWeightHeaderBytes);
@@ -145,6 +140,38 @@ Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions, int h
   store_u32(p + kHistory, history == 1 ? 0u : static_cast<uint32_t>(history));
   store_u32(p + kPayloadCrc, crc32(p + kWeightHeaderBytes, total - kWeightHeaderBytes));
   store_u32(p + kHeaderCrc, crc32(p, kHeaderCrc));
+}
+
+}  // namespace
+
+Status build_rlsw_tensors(WeightArch arch, WeightDtype dtype, int actions, int history,
+                          const RlswTensorInput* tensors, int count, std::vector<uint8_t>* out) {
+  if (tensors == nullptr || out == nullptr || count < 1 ||
+      count > static_cast<int>(kWeightMaxTensors)) {
+    return Status::Error(StatusCode::kInvalidArgument, "export: %d tensors, allowed 1..%u", count,
+                         kWeightMaxTensors);
+  }
+  if (history < 1 || history > static_cast<int>(kWeightMaxHistory)) {
+    return Status::Error(StatusCode::kInvalidArgument, "export: history %d not in 1..%u", history,
+                         kWeightMaxHistory);
+  }
+  const uint32_t n = static_cast<uint32_t>(count);
+  const size_t data_offset =
+      align_up(kWeightHeaderBytes + n * kWeightEntryBytes, kWeightDataAlignment);
+  std::vector<Region> regions;
+  size_t total = 0;
+  RLS_RETURN_IF_ERROR(
+      lay_out_regions(tensors, n, dtype == WeightDtype::kS8, data_offset, &regions, &total));
+  std::vector<uint8_t>& file = *out;
+  file.assign(total, 0);
+  uint8_t* p = file.data();
+  for (uint32_t i = 0; i < n; ++i) {
+    const RlswTensorInput& t = tensors[i];
+    const Region& r = regions[i];
+    write_entry(t, r, p + kWeightHeaderBytes + i * kWeightEntryBytes);
+    RLS_RETURN_IF_ERROR(r.quantised ? write_int8_data(t, r, p) : write_f32_data(t, r, p));
+  }
+  write_header(arch, dtype, actions, history, n, data_offset, total, p);
   return Status::Ok();
 }
 

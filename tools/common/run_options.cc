@@ -149,19 +149,11 @@ bool read_demo_options(const Flags& flags, RunOptions& o) {
   return true;
 }
 
-}  // namespace
-
-bool read_run_options(const Flags& flags, RunOptions* options) {
-  RunOptions& o = *options;
+// --target-update, --adaptive-rule and --adaptive-threshold.
+bool read_target_update(const Flags& flags, models::AgentConfig& a) {
   int64_t value = 0;
   double real = 0;
-  std::string text;
-
-  if (!read_task_choice(flags, &o.task)) return false;
-  models::AgentConfig& a = o.agent;
-  if (!flags.on_off("shaping", true, &a.shaping)) return false;
-
-  text = flags.text("target-update", "adaptive");
+  std::string text = flags.text("target-update", "adaptive");
   if (text == "adaptive") {
     a.target_update = models::TargetUpdate::kAdaptive;
   } else {
@@ -182,6 +174,14 @@ bool read_run_options(const Flags& flags, RunOptions* options) {
   }
   if (!flags.real("adaptive-threshold", 0.0, 1e6, 0.02, &real)) return false;
   a.adaptive_threshold = static_cast<float>(real);
+  return true;
+}
+
+// Exploration, the protocol's lengths, the seed, the threads and the kernel path.
+bool read_schedule(const Flags& flags, RunOptions& o) {
+  models::AgentConfig& a = o.agent;
+  int64_t value = 0;
+  double real = 0;
   if (!flags.real("eps-start", 0.0, 1.0, 1.0, &real)) return false;
   a.epsilon_start = static_cast<float>(real);
   if (!flags.real("eps-end", 0.0, 1.0, 0.1, &real)) return false;
@@ -204,6 +204,15 @@ bool read_run_options(const Flags& flags, RunOptions* options) {
     std::string why;
     if (!check_kernel_name(o.kernels, &why)) return flags.error("kernels", why);
   }
+  return true;
+}
+
+// The replay, the minibatch, the optimiser, P's training and the frames of history.
+bool read_learning(const Flags& flags, RunOptions& o) {
+  models::AgentConfig& a = o.agent;
+  int64_t value = 0;
+  double real = 0;
+  std::string text;
   if (!flags.integer("replay-capacity", 1, int64_t{1} << 31, 1000000, &a.replay.capacity)) {
     return false;
   }
@@ -226,7 +235,12 @@ bool read_run_options(const Flags& flags, RunOptions* options) {
 
   if (!flags.integer("history", 1, models::layers::kMaxHistory, 1, &value)) return false;
   a.history = static_cast<int>(value);
+  return true;
+}
 
+// The sizes the task decides: its states and actions, the stack slots, the demonstrations.
+bool size_for_task(const Flags& flags, RunOptions& o) {
+  models::AgentConfig& a = o.agent;
   // One frame slot per distinct state of the task holds every image it can show.
   Task task;
   if (!task.create(o.task).ok()) return flags.error("task", "cannot be made from these flags");
@@ -248,6 +262,19 @@ bool read_run_options(const Flags& flags, RunOptions* options) {
                                               " demonstration frames, more than 1000000");
     }
     a.max_demonstrations = static_cast<int32_t>(pairs);
+  }
+  return true;
+}
+
+}  // namespace
+
+bool read_run_options(const Flags& flags, RunOptions* options) {
+  RunOptions& o = *options;
+  if (!read_task_choice(flags, &o.task)) return false;
+  if (!flags.on_off("shaping", true, &o.agent.shaping)) return false;
+  if (!read_target_update(flags, o.agent) || !read_schedule(flags, o) || !read_learning(flags, o) ||
+      !size_for_task(flags, o)) {
+    return false;
   }
   o.out = flags.text("out", "");
   o.resume = flags.has("resume");

@@ -82,9 +82,16 @@ std::string quoted_lines(const std::string& text) {
   return out;
 }
 
-}  // namespace
+// The command line: WEIGHTS, the task's flags, --walk-steps and --out.
+struct TableArgs {
+  std::string weights_path;
+  rls::sim::TaskChoice choice;
+  int64_t walk_steps = 50;
+  std::string out_path;
+};
 
-int main(int argc, char** argv) {
+// -1 when the table is to be made, else the exit code (0 after --help, 2 on bad usage).
+int parse_table_args(int argc, char** argv, TableArgs* args) {
   // WEIGHTS is the one positional argument; the flags are tools/common/flags.h's (--name value or
   // --name=value), the task's as rlshape-sim train takes them.
   std::vector<rls::sim::FlagSpec> specs = rls::sim::task_flag_specs();
@@ -93,7 +100,6 @@ int main(int argc, char** argv) {
                    "1..10000, default 50)"});
   specs.push_back({"out", "HEADER", "the header to write (default: stdout)"});
   rls::sim::Flags flags("rlshape-firmware-table", specs);
-  std::string weights_path;
   std::vector<char*> flag_args = {argv[0]};
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -107,8 +113,8 @@ int main(int argc, char** argv) {
           break;
         }
       }
-    } else if (!arg.empty() && arg[0] != '-' && weights_path.empty()) {
-      weights_path = arg;
+    } else if (!arg.empty() && arg[0] != '-' && args->weights_path.empty()) {
+      args->weights_path = arg;
     } else {
       std::fprintf(stderr, "%s\n", kUsage);
       return 2;
@@ -121,96 +127,120 @@ int main(int argc, char** argv) {
                      "against (tools/firmware).");
     return 0;
   }
-  rls::sim::TaskChoice choice;
+  rls::sim::TaskChoice& choice = args->choice;
   if (!rls::sim::read_task_choice(flags, &choice)) return 2;
-  const bool first_person = choice.kind == rls::sim::TaskKind::kFirstPerson;
   if (choice.kind == rls::sim::TaskKind::kMaze) {
     flags.error("task", "maze: the firmware renders the grid and the first-person task");
     return 2;
   }
   const int grid_size = choice.grid.size;
-  int64_t walk_steps = 50;
-  if (!flags.integer("walk-steps", 1, 10000, 50, &walk_steps)) return 2;
-  const std::string out_path = flags.text("out", "");
-  if (weights_path.empty() || grid_size < rls::GridConfig::kMinSize || grid_size > 100) {
+  if (!flags.integer("walk-steps", 1, 10000, 50, &args->walk_steps)) return 2;
+  args->out_path = flags.text("out", "");
+  if (args->weights_path.empty() || grid_size < rls::GridConfig::kMinSize || grid_size > 100) {
     std::fprintf(stderr, "%s\n", kUsage);
     return 2;
   }
-  // The map's text, which the header carries: a built-in map's own, or the file's bytes.
-  std::string map_text;
-  if (first_person) {
-    if (const rls::BuiltinMap* builtin = rls::find_builtin_map(choice.map_source.c_str())) {
-      map_text = builtin->text;
-    } else {
-      std::ifstream map_in(choice.map_source, std::ios::binary);
-      map_text.assign((std::istreambuf_iterator<char>(map_in)), std::istreambuf_iterator<char>());
-    }
-    if (rls::crc32(map_text.data(), map_text.size()) != choice.map_crc32) {
-      return fail(choice.map_source + ": changed while read");
-    }
-  }
+  return -1;
+}
 
-  std::ifstream in(weights_path, std::ios::binary);
-  if (!in) return fail(weights_path + ": cannot open");
+// The map's text, which the header carries: a built-in map's own, or the file's bytes.
+bool read_map_text(const rls::sim::TaskChoice& choice, std::string* map_text) {
+  if (const rls::BuiltinMap* builtin = rls::find_builtin_map(choice.map_source.c_str())) {
+    *map_text = builtin->text;
+  } else {
+    std::ifstream map_in(choice.map_source, std::ios::binary);
+    map_text->assign((std::istreambuf_iterator<char>(map_in)), std::istreambuf_iterator<char>());
+  }
+  return rls::crc32(map_text->data(), map_text->size()) == choice.map_crc32;
+}
+
+// What the host's inference makes of the file: each grid cell's frame CRC and (K = 1) greedy
+// action, or the walk and its actions.
+struct HostTable {
+  AlignedBytes file_bytes;
+  rls::WeightFile file;
+  size_t arena_bytes = 0;
+  int actions = 0;
+  int history = 1;
+  int cells = 0;
+  std::vector<uint32_t> frame_crc;
+  std::vector<int> action;
+  bool walks = false;
+  rls::exporter::TaskWalk walk;
+  std::vector<int> walk_action;
+};
+
+// "" when the table is made, else the one line to fail with.
+std::string run_host_inference(const TableArgs& args, HostTable* t) {
+  const bool first_person = args.choice.kind == rls::sim::TaskKind::kFirstPerson;
+  const int grid_size = args.choice.grid.size;
+  std::ifstream in(args.weights_path, std::ios::binary);
+  if (!in) return args.weights_path + ": cannot open";
   const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                    std::istreambuf_iterator<char>());
-  AlignedBytes file_bytes;
-  file_bytes.assign(bytes);
+  t->file_bytes.assign(bytes);
 
-  rls::WeightFile file;
-  rls::Status status = rls::WeightFile::open(file_bytes.data, file_bytes.size, &file);
-  if (!status.ok()) return fail(weights_path + ": " + status.message());
+  rls::Status status = rls::WeightFile::open(t->file_bytes.data, t->file_bytes.size, &t->file);
+  if (!status.ok()) return args.weights_path + ": " + status.message();
   rls::Plan plan;
-  rls::models::InferenceNetwork::plan(file, "q", plan);
-  if (!plan.status().ok()) return fail(plan.status().message());
+  rls::models::InferenceNetwork::plan(t->file, "q", plan);
+  if (!plan.status().ok()) return plan.status().message();
+  t->arena_bytes = plan.total_bytes();
   AlignedBytes arena_bytes;
   arena_bytes.assign(std::vector<uint8_t>(plan.total_bytes()));
   rls::Arena arena(arena_bytes.data, arena_bytes.size);
   rls::models::InferenceNetwork q;
-  status = q.bind(file, "q", arena);
-  if (!status.ok()) return fail(status.message());
+  status = q.bind(t->file, "q", arena);
+  if (!status.ok()) return status.message();
+  t->actions = q.actions();
+  t->history = q.history();
 
   rls::GridNav grid;
   status = rls::GridNav::create(rls::GridConfig::paper(grid_size), &grid);
-  if (!status.ok()) return fail(status.message());
+  if (!status.ok()) return status.message();
   // The first-person task lists no cells: its frames are the walk's.
-  const int cells = first_person ? 0 : grid.cell_count();
-  std::vector<uint32_t> frame_crc(cells);
-  std::vector<int> action(cells);
+  t->cells = first_person ? 0 : grid.cell_count();
+  t->frame_crc.assign(static_cast<size_t>(t->cells), 0);
+  t->action.assign(static_cast<size_t>(t->cells), 0);
   std::vector<float> values(q.actions());
   uint8_t frame[rls::kFrameBytes];
   for (int y = 0; y < (first_person ? 0 : grid_size); ++y) {
     for (int x = 0; x < grid_size; ++x) {
       status = grid.place(x, y);
-      if (!status.ok()) return fail(status.message());
+      if (!status.ok()) return status.message();
       const int index = grid.state_id() - 1;
       grid.observe(frame);
-      frame_crc[index] = rls::crc32(frame, sizeof(frame));
+      t->frame_crc[index] = rls::crc32(frame, sizeof(frame));
       // One frame alone is an input only at K = 1; at K > 1 the walk below gives the actions.
       if (q.history() > 1) continue;
       status = q.forward(frame, values.data());
-      if (!status.ok()) return fail(status.message());
-      action[index] = rls::models::InferenceNetwork::greedy(values.data(), q.actions());
+      if (!status.ok()) return status.message();
+      t->action[index] = rls::models::InferenceNetwork::greedy(values.data(), q.actions());
     }
   }
-  rls::exporter::TaskWalk walk;
-  std::vector<int> walk_action;
-  const bool walks = q.history() > 1 || first_person;
-  if (walks) {
-    status = rls::exporter::walk_task_choice(choice, static_cast<int>(walk_steps),
-                                             rls::exporter::kRandomWalkSeed, &walk);
-    if (!status.ok()) return fail(status.message());
-    for (int s = 0; s < walk.steps(); ++s) {
-      status = q.forward(walk.frames.data() + static_cast<size_t>(s) * rls::kFrameBytes,
-                         walk.episode_start[static_cast<size_t>(s)] != 0, values.data());
-      if (!status.ok()) return fail(status.message());
-      walk_action.push_back(rls::models::InferenceNetwork::greedy(values.data(), q.actions()));
-    }
+  t->walks = q.history() > 1 || first_person;
+  if (!t->walks) return "";
+  status = rls::exporter::walk_task_choice(args.choice, static_cast<int>(args.walk_steps),
+                                           rls::exporter::kRandomWalkSeed, &t->walk);
+  if (!status.ok()) return status.message();
+  for (int s = 0; s < t->walk.steps(); ++s) {
+    status = q.forward(t->walk.frames.data() + static_cast<size_t>(s) * rls::kFrameBytes,
+                       t->walk.episode_start[static_cast<size_t>(s)] != 0, values.data());
+    if (!status.ok()) return status.message();
+    t->walk_action.push_back(rls::models::InferenceNetwork::greedy(values.data(), q.actions()));
   }
+  return "";
+}
 
+// The header's constants: the task (first-person: the map and its text), the actions, the
+// frames of history, the file's payload CRC and the arena's size.
+std::string header_constants(const TableArgs& args, const std::string& map_text,
+                             const HostTable& t) {
+  const rls::sim::TaskChoice& choice = args.choice;
+  const bool first_person = choice.kind == rls::sim::TaskKind::kFirstPerson;
   std::string text;
   char line[160];
-  const std::string base = weights_path.substr(weights_path.find_last_of('/') + 1);
+  const std::string base = args.weights_path.substr(args.weights_path.find_last_of('/') + 1);
   text += "// Generated by rlshape-firmware-table from " + base +
           "; do not edit.\n// Regenerate with tools/firmware/weights/regenerate.sh.\n";
   text += "#pragma once\n\n#include <cstdint>\n\nnamespace rls::firmware::expected {\n\n";
@@ -233,101 +263,138 @@ int main(int argc, char** argv) {
                   static_cast<unsigned>(choice.map_crc32), static_cast<int>(choice.map.width),
                   static_cast<int>(choice.map.height), choice.wall_tags ? "true" : "false");
     text += line;
-    std::snprintf(line, sizeof(line), "constexpr int kActions = %d;\n", q.actions());
+    std::snprintf(line, sizeof(line), "constexpr int kActions = %d;\n", t.actions);
   } else {
     std::snprintf(line, sizeof(line),
-                  "constexpr int kGridSize = %d;\nconstexpr int kActions = %d;\n", grid_size,
-                  q.actions());
+                  "constexpr int kGridSize = %d;\nconstexpr int kActions = %d;\n", choice.grid.size,
+                  t.actions);
   }
   text += line;
   if (first_person) {
     std::snprintf(line, sizeof(line),
                   "// Frames of history (the file's header): Q sees the last %d; the table is a "
                   "walk.\nconstexpr int kHistory = %d;\n",
-                  q.history(), q.history());
+                  t.history, t.history);
     text += line;
-  } else if (q.history() > 1) {
+  } else if (t.history > 1) {
     std::snprintf(line, sizeof(line),
                   "// Frames of history (the file's header): Q sees the last %d, so the table is a "
                   "walk.\nconstexpr int kHistory = %d;\n",
-                  q.history(), q.history());
+                  t.history, t.history);
     text += line;
   }
   std::snprintf(line, sizeof(line),
                 "// The file's payload CRC32 (header field): ties this table to the weights.\n"
                 "constexpr uint32_t kWeightsPayloadCrc = 0x%08x;\n\n",
-                static_cast<unsigned>(file.header().payload_crc));
+                static_cast<unsigned>(t.file.header().payload_crc));
   text += line;
   std::snprintf(line, sizeof(line),
                 "// The int8 network's arena at batch 1, as InferenceNetwork::plan gives it.\n"
                 "constexpr unsigned kArenaBytes = %zu;\n\n",
-                plan.total_bytes());
+                t.arena_bytes);
   text += line;
-  auto crc_list = [&text, &line](const char* name, int size, auto value) {
-    text += std::string("constexpr uint32_t ") + name + "[" + std::to_string(size) + "] = {";
-    for (int i = 0; i < size; ++i) {
-      std::snprintf(line, sizeof(line), "%s0x%08x,", i % 6 == 0 ? "\n    " : " ",
-                    static_cast<unsigned>(value(i)));
-      text += line;
-    }
-    text += "\n};\n";
-  };
+  return text;
+}
+
+// "constexpr uint32_t name[size] = {...};" of CRCs, six a line.
+template <typename Value>
+void append_crc_list(const char* name, int size, Value value, std::string* text) {
+  char line[32];
+  *text += std::string("constexpr uint32_t ") + name + "[" + std::to_string(size) + "] = {";
+  for (int i = 0; i < size; ++i) {
+    std::snprintf(line, sizeof(line), "%s0x%08x,", i % 6 == 0 ? "\n    " : " ",
+                  static_cast<unsigned>(value(i)));
+    *text += line;
+  }
+  *text += "\n};\n";
+}
+
+// "constexpr type name[count] = {...};" of small integers, twenty a line.
+template <typename Value>
+void append_list(const char* type, const char* name, int size, Value value, std::string* text) {
+  *text += std::string("constexpr ") + type + " " + name + "[" + std::to_string(size) + "] = {";
+  for (int i = 0; i < size; ++i)
+    *text += (i % 20 == 0 ? "\n    " : " ") + std::to_string(value(i)) + ",";
+  *text += "\n};\n";
+}
+
+// The header's tables: each cell's frame CRC and greedy action, or the walk.
+std::string header_tables(bool first_person, const HostTable& t) {
+  std::string text;
   if (!first_person) {
     text += "// Indexed by cell number - 1 (number = (y + 1) + x * N, env/grid_nav.h).\n";
-    crc_list("kFrameCrc", cells, [&frame_crc](int i) { return frame_crc[static_cast<size_t>(i)]; });
+    append_crc_list(
+        "kFrameCrc", t.cells, [&t](int i) { return t.frame_crc[static_cast<size_t>(i)]; }, &text);
   }
-  if (!walks) {
-    text += "constexpr uint8_t kGreedyAction[" + std::to_string(cells) + "] = {";
-    for (int i = 0; i < cells; ++i) {
-      text += (i % 25 == 0 ? "\n    " : " ") + std::to_string(action[i]) + ",";
+  if (!t.walks) {
+    text += "constexpr uint8_t kGreedyAction[" + std::to_string(t.cells) + "] = {";
+    for (int i = 0; i < t.cells; ++i) {
+      text += (i % 25 == 0 ? "\n    " : " ") + std::to_string(t.action[i]) + ",";
     }
     text += "\n};\n";
-  } else {
-    // Cell numbers up to 10,000 (--grid 100), first-person states up to 16,385: 16 bits.
-    const std::string n = std::to_string(walk.steps());
-    if (first_person) {
-      text +=
-          "// The walk: the teacher's route from the start, then the exporter's seeded random "
-          "walk\n// (tools/common/task_stacks.h). Each step's state (1 + (x * height + y) * 4 + "
-          "heading,\n// env/first_person_maze.h), whether it starts an episode (the frame fills "
-          "the history),\n// the host's greedy action there and the CRC32 of the frame.\n";
-    } else {
-      text +=
-          "\n// The walk: the teacher's route from the start, then the exporter's seeded random "
-          "walk\n// (tools/common/task_stacks.h). Each step's cell, whether it starts an "
-          "episode (the frame\n// fills the history) and the host's greedy action there.\n";
-    }
-    text += "constexpr int kRouteSteps = " + std::to_string(walk.route_steps) + ";\n";
-    text += "constexpr int kWalkSteps = " + n + ";\n";
-    auto list = [&text](const char* type, const char* name, const std::string& count, int size,
-                        auto value) {
-      text += std::string("constexpr ") + type + " " + name + "[" + count + "] = {";
-      for (int i = 0; i < size; ++i)
-        text += (i % 20 == 0 ? "\n    " : " ") + std::to_string(value(i)) + ",";
-      text += "\n};\n";
-    };
-    list("uint16_t", first_person ? "kWalkState" : "kWalkCell", n, walk.steps(),
-         [&walk](int i) { return walk.states[static_cast<size_t>(i)]; });
-    list("uint8_t", "kWalkStart", n, walk.steps(),
-         [&walk](int i) { return walk.episode_start[static_cast<size_t>(i)]; });
-    list("uint8_t", "kWalkAction", n, walk.steps(),
-         [&walk_action](int i) { return walk_action[static_cast<size_t>(i)]; });
-    if (first_person) {
-      crc_list("kWalkFrameCrc", walk.steps(), [&walk](int i) {
-        return rls::crc32(walk.frames.data() + static_cast<size_t>(i) * rls::kFrameBytes,
-                          rls::kFrameBytes);
-      });
-    }
+    return text;
   }
-  text += "\n}  // namespace rls::firmware::expected\n";
+  // Cell numbers up to 10,000 (--grid 100), first-person states up to 16,385: 16 bits.
+  const rls::exporter::TaskWalk& walk = t.walk;
+  if (first_person) {
+    text +=
+        "// The walk: the teacher's route from the start, then the exporter's seeded random "
+        "walk\n// (tools/common/task_stacks.h). Each step's state (1 + (x * height + y) * 4 + "
+        "heading,\n// env/first_person_maze.h), whether it starts an episode (the frame fills "
+        "the history),\n// the host's greedy action there and the CRC32 of the frame.\n";
+  } else {
+    text +=
+        "\n// The walk: the teacher's route from the start, then the exporter's seeded random "
+        "walk\n// (tools/common/task_stacks.h). Each step's cell, whether it starts an "
+        "episode (the frame\n// fills the history) and the host's greedy action there.\n";
+  }
+  text += "constexpr int kRouteSteps = " + std::to_string(walk.route_steps) + ";\n";
+  text += "constexpr int kWalkSteps = " + std::to_string(walk.steps()) + ";\n";
+  append_list(
+      "uint16_t", first_person ? "kWalkState" : "kWalkCell", walk.steps(),
+      [&walk](int i) { return walk.states[static_cast<size_t>(i)]; }, &text);
+  append_list(
+      "uint8_t", "kWalkStart", walk.steps(),
+      [&walk](int i) { return walk.episode_start[static_cast<size_t>(i)]; }, &text);
+  append_list(
+      "uint8_t", "kWalkAction", walk.steps(),
+      [&t](int i) { return t.walk_action[static_cast<size_t>(i)]; }, &text);
+  if (first_person) {
+    append_crc_list(
+        "kWalkFrameCrc", walk.steps(),
+        [&walk](int i) {
+          return rls::crc32(walk.frames.data() + static_cast<size_t>(i) * rls::kFrameBytes,
+                            rls::kFrameBytes);
+        },
+        &text);
+  }
+  return text;
+}
 
-  if (out_path.empty()) {
+}  // namespace
+
+int main(int argc, char** argv) {
+  TableArgs args;
+  const int parsed = parse_table_args(argc, argv, &args);
+  if (parsed >= 0) return parsed;
+  const bool first_person = args.choice.kind == rls::sim::TaskKind::kFirstPerson;
+  std::string map_text;
+  if (first_person && !read_map_text(args.choice, &map_text)) {
+    return fail(args.choice.map_source + ": changed while read");
+  }
+  HostTable table;
+  const std::string error = run_host_inference(args, &table);
+  if (!error.empty()) return fail(error);
+  const std::string text = header_constants(args, map_text, table) +
+                           header_tables(first_person, table) +
+                           "\n}  // namespace rls::firmware::expected\n";
+  if (args.out_path.empty()) {
     std::fputs(text.c_str(), stdout);
     return 0;
   }
-  std::ofstream out(out_path, std::ios::binary | std::ios::trunc);
+  std::ofstream out(args.out_path, std::ios::binary | std::ios::trunc);
   out << text;
   out.close();
-  if (!out) return fail(out_path + ": cannot write");
+  if (!out) return fail(args.out_path + ": cannot write");
   return 0;
 }

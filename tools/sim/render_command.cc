@@ -149,6 +149,92 @@ int fail(const Status& status) {
   return 1;
 }
 
+// The top-down maze's sheet: every cell's view, start and goal marked.
+int render_maze_sheet_file(const Options& options, const TaskChoice& choice, Task& task) {
+  std::vector<uint8_t> rgb;
+  int width = 0, height = 0;
+  Status status = render_maze_sheet(task.maze(), &rgb, &width, &height);
+  if (status.ok())
+    status = write_image({rgb.data(), width, height, PixelFormat::kRgb8}, options.out);
+  if (!status.ok()) return fail(status);
+  std::printf("wrote %s: the %s, every cell's 84x84 view, start green, goal red, %dx%d RGB\n",
+              options.out.c_str(), task_description(choice).c_str(), width, height);
+  return 0;
+}
+
+// The first-person sheet: the map with the teacher's route beside every view, and how many
+// states share their view.
+int render_first_person_sheet_file(const Options& options, const TaskChoice& choice, Task& task) {
+  // The teacher's route needs its search: a scratch arena of exactly its plan.
+  Plan plan;
+  FirstPersonTeacher::plan(choice.map, plan);
+  std::vector<uint8_t> region(plan.total_bytes() + 64);
+  Arena arena(region.data(), region.size());
+  FirstPersonTeacher teacher;
+  SheetImage sheet;
+  Status status = teacher.bind(task.first_person(), arena);
+  if (status.ok()) status = render_first_person_sheet(task.first_person(), teacher, &sheet);
+  if (status.ok()) {
+    status =
+        write_image({sheet.rgb.data(), sheet.width, sheet.height, PixelFormat::kRgb8}, options.out);
+  }
+  ViewAliasing aliasing;
+  if (status.ok()) status = measure_view_aliasing(task.first_person(), teacher, &aliasing);
+  if (!status.ok()) return fail(status);
+  std::printf(
+      "wrote %s: the %s, %d views (4 a floor cell), teacher's route of %d actions, "
+      "%dx%d RGB\n",
+      options.out.c_str(), task_description(choice).c_str(), task.first_person().state_count(),
+      teacher.route_length(), sheet.width, sheet.height);
+  std::printf(
+      "views: %d distinct of %d states; %d states share their view with another, %d of "
+      "them with one where the teacher acts otherwise\n",
+      aliasing.distinct, aliasing.states, aliasing.shared, aliasing.conflicting);
+  return 0;
+}
+
+// One cell's 84x84 view (first-person: facing --heading).
+int render_map_view(const Options& options, const TaskChoice& choice, Task& task) {
+  const bool first_person = choice.kind == TaskKind::kFirstPerson;
+  const NavMap& map = choice.map;
+  int32_t cell = 0;
+  if (!parse_int(options.cell_text, 1, map.cell_count(), &cell)) {
+    return usage_error("--cell must be an integer in 1..%d on a %dx%d map, got '%s'",
+                       map.cell_count(), map.width, map.height, options.cell_text);
+  }
+  const int32_t x = (cell - 1) / map.height;
+  const int32_t y = (cell - 1) % map.height;
+  if (map.blocked(x, y)) {
+    return usage_error("--cell %d is (x %d, y %d), a wall of the map: no one stands there", cell, x,
+                       y);
+  }
+  int32_t heading = kHeadingNorth;
+  if (options.heading_text != nullptr) {
+    const std::string h = options.heading_text;
+    heading = h == "N"   ? kHeadingNorth
+              : h == "E" ? kHeadingEast
+              : h == "S" ? kHeadingSouth
+              : h == "W" ? kHeadingWest
+                         : -1;
+    if (heading < 0) return usage_error("--heading must be N, E, S or W, got '%s'", h.c_str());
+  }
+  Status status =
+      first_person
+          ? task.environment().restore_state(FirstPersonMaze::state_of_cell(cell - 1, heading))
+          : task.environment().restore_state(cell);
+  uint8_t frame[kFrameBytes];
+  if (status.ok()) {
+    task.environment().observe(frame);
+    status = write_image({frame, kFrameSide, kFrameSide, PixelFormat::kGray8}, options.out);
+  }
+  if (!status.ok()) return fail(status);
+  std::printf("wrote %s: cell %d = (x %d, y %d)%s%s of the %s, 84x84 grey\n", options.out.c_str(),
+              cell, x, y, first_person ? " facing " : "",
+              first_person ? options.heading_text == nullptr ? "N" : options.heading_text : "",
+              task_description(choice).c_str());
+  return 0;
+}
+
 // The maze and the first-person maze: one view, or the sheet.
 int render_map_task(const Options& options) {
   std::vector<std::string> args = {"render", "--task", options.task_text};
@@ -172,88 +258,15 @@ int render_map_task(const Options& options) {
     return usage_error("--heading is for --task first-person");
   }
   auto task = std::make_unique<Task>();
-  Status status = task->create(choice);
+  const Status status = task->create(choice);
   if (!status.ok()) return fail(status);
-  if (options.sheet) {
-    if (!has_png_extension(options.out)) {
-      return usage_error("--sheet is an RGB picture: --out must end in .png, got '%s'",
-                         options.out.c_str());
-    }
-    if (!first_person) {
-      std::vector<uint8_t> rgb;
-      int width = 0, height = 0;
-      status = render_maze_sheet(task->maze(), &rgb, &width, &height);
-      if (status.ok())
-        status = write_image({rgb.data(), width, height, PixelFormat::kRgb8}, options.out);
-      if (!status.ok()) return fail(status);
-      std::printf("wrote %s: the %s, every cell's 84x84 view, start green, goal red, %dx%d RGB\n",
-                  options.out.c_str(), task_description(choice).c_str(), width, height);
-      return 0;
-    }
-    // The teacher's route needs its search: a scratch arena of exactly its plan.
-    Plan plan;
-    FirstPersonTeacher::plan(choice.map, plan);
-    std::vector<uint8_t> region(plan.total_bytes() + 64);
-    Arena arena(region.data(), region.size());
-    FirstPersonTeacher teacher;
-    SheetImage sheet;
-    status = teacher.bind(task->first_person(), arena);
-    if (status.ok()) status = render_first_person_sheet(task->first_person(), teacher, &sheet);
-    if (status.ok()) {
-      status = write_image({sheet.rgb.data(), sheet.width, sheet.height, PixelFormat::kRgb8},
-                           options.out);
-    }
-    ViewAliasing aliasing;
-    if (status.ok()) status = measure_view_aliasing(task->first_person(), teacher, &aliasing);
-    if (!status.ok()) return fail(status);
-    std::printf(
-        "wrote %s: the %s, %d views (4 a floor cell), teacher's route of %d actions, "
-        "%dx%d RGB\n",
-        options.out.c_str(), task_description(choice).c_str(), task->first_person().state_count(),
-        teacher.route_length(), sheet.width, sheet.height);
-    std::printf(
-        "views: %d distinct of %d states; %d states share their view with another, %d of "
-        "them with one where the teacher acts otherwise\n",
-        aliasing.distinct, aliasing.states, aliasing.shared, aliasing.conflicting);
-    return 0;
+  if (!options.sheet) return render_map_view(options, choice, *task);
+  if (!has_png_extension(options.out)) {
+    return usage_error("--sheet is an RGB picture: --out must end in .png, got '%s'",
+                       options.out.c_str());
   }
-  const NavMap& map = choice.map;
-  int32_t cell = 0;
-  if (!parse_int(options.cell_text, 1, map.cell_count(), &cell)) {
-    return usage_error("--cell must be an integer in 1..%d on a %dx%d map, got '%s'",
-                       map.cell_count(), map.width, map.height, options.cell_text);
-  }
-  const int32_t x = (cell - 1) / map.height;
-  const int32_t y = (cell - 1) % map.height;
-  if (map.blocked(x, y)) {
-    return usage_error("--cell %d is (x %d, y %d), a wall of the map: no one stands there", cell, x,
-                       y);
-  }
-  int32_t heading = kHeadingNorth;
-  if (options.heading_text != nullptr) {
-    const std::string h = options.heading_text;
-    heading = h == "N"   ? kHeadingNorth
-              : h == "E" ? kHeadingEast
-              : h == "S" ? kHeadingSouth
-              : h == "W" ? kHeadingWest
-                         : -1;
-    if (heading < 0) return usage_error("--heading must be N, E, S or W, got '%s'", h.c_str());
-  }
-  status =
-      first_person
-          ? task->environment().restore_state(FirstPersonMaze::state_of_cell(cell - 1, heading))
-          : task->environment().restore_state(cell);
-  uint8_t frame[kFrameBytes];
-  if (status.ok()) {
-    task->environment().observe(frame);
-    status = write_image({frame, kFrameSide, kFrameSide, PixelFormat::kGray8}, options.out);
-  }
-  if (!status.ok()) return fail(status);
-  std::printf("wrote %s: cell %d = (x %d, y %d)%s%s of the %s, 84x84 grey\n", options.out.c_str(),
-              cell, x, y, first_person ? " facing " : "",
-              first_person ? options.heading_text == nullptr ? "N" : options.heading_text : "",
-              task_description(choice).c_str());
-  return 0;
+  return first_person ? render_first_person_sheet_file(options, choice, *task)
+                      : render_maze_sheet_file(options, choice, *task);
 }
 
 }  // namespace
