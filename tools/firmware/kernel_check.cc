@@ -82,37 +82,43 @@ void check_quantize(uint8_t* memory, KernelCheck* result, Lcg* rng) {
   }
 }
 
-}  // namespace
+// The check's buffers, carved from the caller's memory.
+struct CheckBuffers {
+  int16_t* input;  // +1 element for an unaligned view
+  int8_t* weights;
+  float* got;
+  float* want;
+  uint8_t* scratch;
+  float* scales;
+  float* bias;
+};
 
-KernelCheck check_cortexm_kernels(kernels::KernelPath path, uint8_t* memory, size_t bytes) {
-  KernelCheck result;
-  const kernels::PathScope scope(path);
-  if (!scope.status().ok()) {
-    result.mismatches = 1;
-    return result;
-  }
-  const size_t need = 2 * kInput + 16 + kWeights + 2 * 4 * kOutput + kScratch + 2 * 4 * 256;
-  if (bytes < need) {
-    result.mismatches = 1;
-    return result;
-  }
-  int16_t* input = reinterpret_cast<int16_t*>(memory);  // +1 element for an unaligned view
-  int8_t* weights = reinterpret_cast<int8_t*>(memory + 2 * kInput + 16);
-  float* got = reinterpret_cast<float*>(memory + 2 * kInput + 16 + kWeights);
-  float* want = got + kOutput;
-  uint8_t* scratch = reinterpret_cast<uint8_t*>(want + kOutput);
-  float* scales = reinterpret_cast<float*>(scratch + kScratch);
-  float* bias = scales + 256;
-  Lcg rng{12345u};
+constexpr size_t kCheckBytes =
+    2 * kInput + 16 + kWeights + 2 * 4 * kOutput + kScratch + 2 * 4 * 256;
+
+CheckBuffers carve_buffers(uint8_t* memory) {
+  CheckBuffers b;
+  b.input = reinterpret_cast<int16_t*>(memory);
+  b.weights = reinterpret_cast<int8_t*>(memory + 2 * kInput + 16);
+  b.got = reinterpret_cast<float*>(memory + 2 * kInput + 16 + kWeights);
+  b.want = b.got + kOutput;
+  b.scratch = reinterpret_cast<uint8_t*>(b.want + kOutput);
+  b.scales = reinterpret_cast<float*>(b.scratch + kScratch);
+  b.bias = b.scales + 256;
+  return b;
+}
+
+// 60 random ragged shapes, convolutions and (every fifth) dense layers.
+void check_random_shapes(const CheckBuffers& b, Lcg* rng, KernelCheck* result) {
   for (int c = 0; c < 60; ++c) {
     kernels::Conv2dShape s;
     s.batch = 1;
-    s.kernel_h = s.kernel_w = rng.range(1, 4);
-    s.stride = rng.range(1, 3);
-    s.in_c = c % 3 == 0 ? rng.range(1, 5) : 4 * rng.range(1, 6) / (c % 4 == 1 ? 2 : 1);
-    s.in_h = s.kernel_h + rng.range(0, 6);
-    s.in_w = s.kernel_w + rng.range(0, 6);
-    s.out_c = rng.range(1, 11);
+    s.kernel_h = s.kernel_w = rng->range(1, 4);
+    s.stride = rng->range(1, 3);
+    s.in_c = c % 3 == 0 ? rng->range(1, 5) : 4 * rng->range(1, 6) / (c % 4 == 1 ? 2 : 1);
+    s.in_h = s.kernel_h + rng->range(0, 6);
+    s.in_w = s.kernel_w + rng->range(0, 6);
+    s.out_c = rng->range(1, 11);
     s.pad = 0;
     if (c % 10 == 3) {
       // A patch of at most 4: the MVE convolution's scratch cannot hold three gathered patches
@@ -122,7 +128,7 @@ KernelCheck check_cortexm_kernels(kernels::KernelPath path, uint8_t* memory, siz
     }
     const bool dense = c % 5 == 4;
     const size_t in_count = static_cast<size_t>(s.in_h) * s.in_w * s.in_c + 1;
-    const int in = rng.range(1, 300), out = rng.range(1, 13);
+    const int in = rng->range(1, 300), out = rng->range(1, 13);
     const size_t w_count =
         dense ? static_cast<size_t>(in) * out : static_cast<size_t>(s.out_c) * s.patch();
     const size_t out_count =
@@ -130,42 +136,46 @@ KernelCheck check_cortexm_kernels(kernels::KernelPath path, uint8_t* memory, siz
     if (in_count > kInput || w_count > kWeights || out_count > kOutput) continue;
     const int q_max = kernels::s16_activation_max(dense ? in : s.patch());
     for (size_t i = 0; i < kInput; ++i)
-      input[i] = static_cast<int16_t>(rng.range(-q_max, q_max));
+      b.input[i] = static_cast<int16_t>(rng->range(-q_max, q_max));
     for (size_t i = 0; i < w_count; ++i)
-      weights[i] = static_cast<int8_t>(rng.range(-127, 127));
+      b.weights[i] = static_cast<int8_t>(rng->range(-127, 127));
     for (int i = 0; i < 256; ++i) {
-      scales[i] = 1e-4f * static_cast<float>(rng.range(1, 100));
-      bias[i] = 1e-2f * static_cast<float>(rng.range(-100, 100));
+      b.scales[i] = 1e-4f * static_cast<float>(rng->range(1, 100));
+      b.bias[i] = 1e-2f * static_cast<float>(rng->range(-100, 100));
     }
     const bool relu = c % 2 == 0;
     // Every seventh case reads the input one element in, so not word aligned: the DSP path must
     // see that and fall back.
-    const int16_t* x = input + (c % 7 == 6 ? 1 : 0);
+    const int16_t* x = b.input + (c % 7 == 6 ? 1 : 0);
     Status status;
     if (dense) {
-      status = kernels::s16_dense_direct(1, in, out, x, 0.01f, weights, scales, bias, relu, got,
-                                         scratch, kScratch);
-      kernels::s16_dense_direct_reference(1, in, out, x, 0.01f, weights, scales, bias, relu, want);
+      status = kernels::s16_dense_direct(1, in, out, x, 0.01f, b.weights, b.scales, b.bias, relu,
+                                         b.got, b.scratch, kScratch);
+      kernels::s16_dense_direct_reference(1, in, out, x, 0.01f, b.weights, b.scales, b.bias, relu,
+                                          b.want);
     } else {
       // Half the cases get only the scratch the network plans (the least the dispatcher takes),
       // which sends the MVE code's smallest patches down its by-rows tile.
       const size_t scratch_bytes =
           c % 2 == 1 ? kernels::s16_conv2d_direct_scratch_bytes(s) : kScratch;
-      status = kernels::s16_conv2d_direct(s, x, 0.01f, weights, scales, bias, relu, got, scratch,
-                                          scratch_bytes);
-      kernels::s16_conv2d_direct_reference(s, x, 0.01f, weights, scales, bias, relu, want);
+      status = kernels::s16_conv2d_direct(s, x, 0.01f, b.weights, b.scales, b.bias, relu, b.got,
+                                          b.scratch, scratch_bytes);
+      kernels::s16_conv2d_direct_reference(s, x, 0.01f, b.weights, b.scales, b.bias, relu, b.want);
     }
-    ++result.cases;
-    if (!status.ok() || !same(got, want, out_count)) {
-      ++result.mismatches;
-      if (result.first_bad < 0) result.first_bad = c;
+    ++result->cases;
+    if (!status.ok() || !same(b.got, b.want, out_count)) {
+      ++result->mismatches;
+      if (result->first_bad < 0) result->first_bad = c;
     }
   }
-  // The DQN's kernel rows, which the shapes above never reach: runs of 128 (conv2: 4 x 32
-  // channels) and 192 (conv3: 3 x 64) values, the DSP code's two rows unrolled whole. Each shape
-  // runs twice, without ReLU in more scratch than planned and with ReLU in the planned scratch;
-  // the last three end on a ragged group of channels (pixel by pixel there). Their own generator,
-  // so the cases above and the quantisation's keep their values.
+}
+
+// The DQN's kernel rows, which the shapes above never reach: runs of 128 (conv2: 4 x 32
+// channels) and 192 (conv3: 3 x 64) values, the DSP code's two rows unrolled whole. Each shape
+// runs twice, without ReLU in more scratch than planned and with ReLU in the planned scratch;
+// the last three end on a ragged group of channels (pixel by pixel there). Their own generator,
+// so the cases above and the quantisation's keep their values.
+void check_dqn_rows(const CheckBuffers& b, KernelCheck* result) {
   struct RowCase {
     int kernel_h, kernel_w, in_c, in_h, in_w, stride, out_c;
   };
@@ -193,32 +203,49 @@ KernelCheck check_cortexm_kernels(kernels::KernelPath path, uint8_t* memory, siz
     const size_t in_count = static_cast<size_t>(s.in_h) * s.in_w * s.in_c;
     if (in_count > kInput || w_count > kWeights || out_count > kOutput ||
         8 * static_cast<size_t>(s.patch()) > kScratch) {
-      ++result.cases;  // a case the buffers cannot hold fails rather than being left out
-      ++result.mismatches;
-      if (result.first_bad < 0) result.first_bad = 60 + 2 * r;
+      ++result->cases;  // a case the buffers cannot hold fails rather than being left out
+      ++result->mismatches;
+      if (result->first_bad < 0) result->first_bad = 60 + 2 * r;
       continue;
     }
     const int q_max = kernels::s16_activation_max(s.patch());
     for (size_t i = 0; i < in_count; ++i)
-      input[i] = static_cast<int16_t>(rows_rng.range(-q_max, q_max));
+      b.input[i] = static_cast<int16_t>(rows_rng.range(-q_max, q_max));
     for (size_t i = 0; i < w_count; ++i)
-      weights[i] = static_cast<int8_t>(rows_rng.range(-127, 127));
+      b.weights[i] = static_cast<int8_t>(rows_rng.range(-127, 127));
     for (int i = 0; i < s.out_c; ++i) {
-      scales[i] = 1e-4f * static_cast<float>(rows_rng.range(1, 100));
-      bias[i] = 1e-2f * static_cast<float>(rows_rng.range(-100, 100));
+      b.scales[i] = 1e-4f * static_cast<float>(rows_rng.range(1, 100));
+      b.bias[i] = 1e-2f * static_cast<float>(rows_rng.range(-100, 100));
     }
     for (int relu = 0; relu < 2; ++relu) {
       const size_t scratch_bytes = relu ? kernels::s16_conv2d_direct_scratch_bytes(s) : kScratch;
-      const Status status = kernels::s16_conv2d_direct(s, input, 0.01f, weights, scales, bias,
-                                                       relu != 0, got, scratch, scratch_bytes);
-      kernels::s16_conv2d_direct_reference(s, input, 0.01f, weights, scales, bias, relu != 0, want);
-      ++result.cases;
-      if (!status.ok() || !same(got, want, out_count)) {
-        ++result.mismatches;
-        if (result.first_bad < 0) result.first_bad = 60 + 2 * r + relu;
+      const Status status =
+          kernels::s16_conv2d_direct(s, b.input, 0.01f, b.weights, b.scales, b.bias, relu != 0,
+                                     b.got, b.scratch, scratch_bytes);
+      kernels::s16_conv2d_direct_reference(s, b.input, 0.01f, b.weights, b.scales, b.bias,
+                                           relu != 0, b.want);
+      ++result->cases;
+      if (!status.ok() || !same(b.got, b.want, out_count)) {
+        ++result->mismatches;
+        if (result->first_bad < 0) result->first_bad = 60 + 2 * r + relu;
       }
     }
   }
+}
+
+}  // namespace
+
+KernelCheck check_cortexm_kernels(kernels::KernelPath path, uint8_t* memory, size_t bytes) {
+  KernelCheck result;
+  const kernels::PathScope scope(path);
+  if (!scope.status().ok() || bytes < kCheckBytes) {
+    result.mismatches = 1;
+    return result;
+  }
+  const CheckBuffers buffers = carve_buffers(memory);
+  Lcg rng{12345u};
+  check_random_shapes(buffers, &rng, &result);
+  check_dqn_rows(buffers, &result);
   // The quantisation has its own code only on the MVE path.
   if (path == kernels::KernelPath::kCortexMMve) check_quantize(memory, &result, &rng);
   return result;

@@ -130,10 +130,9 @@ void print_step_breakdown(rls::models::InferenceNetwork& q, const uint8_t* frame
   rls_semihost_write0(line.add("\n").c_str());
 }
 
-}  // namespace
-
-int main() {
-  rls::WeightFile file;
+// The weights in flash opened and bound into the static arena, checked against the table: its
+// payload CRC, the arena the host planned, the actions.
+void bind_network(rls::WeightFile& file, rls::Arena& arena, rls::models::InferenceNetwork& q) {
   check(rls::WeightFile::open(rls_q_weights, static_cast<size_t>(rls_q_weights_end - rls_q_weights),
                               &file),
         "WeightFile::open");
@@ -141,9 +140,6 @@ int main() {
   if (file.header().payload_crc != expected::kWeightsPayloadCrc) {
     fail("weights", "payload CRC differs from the one the expected table was made from");
   }
-
-  rls::Arena arena(g_arena, sizeof(g_arena));
-  rls::models::InferenceNetwork q;
   check(q.bind(file, "q", arena), "bind");
   if (arena.used() != kArenaBytes) {
     Text detail;
@@ -151,134 +147,137 @@ int main() {
     fail("arena", detail.add_grouped(kArenaBytes).add(" B").c_str());
   }
   if (q.actions() != expected::kActions) fail("weights", "action count differs from the table");
+}
 
 #if RLS_FIRMWARE_FIRST_PERSON
-  // A built-in map must be env/'s own, byte for byte (a map file's text has only the table).
+// A built-in map must be env/'s own, byte for byte (a map file's text has only the table); then
+// the task's line.
+void check_and_print_task() {
   if (expected::kMapBuiltin) {
     const rls::BuiltinMap* builtin = rls::find_builtin_map(expected::kMapName);
     if (builtin == nullptr || __builtin_strcmp(builtin->text, expected::kMapText) != 0) {
       fail("map", "the table's map text is not env/'s built-in map of that name");
     }
   }
-  {
-    Text line;
-    line.add("task first-person ").add(expected::kMapName).add(" (").add_int(kMap.width);
-    line.add("x").add_int(kMap.height).add("), ");
-    line.add(expected::kWallTags ? "wall tags" : "plain walls").add(", ");
-    line.add_int(expected::kHistory).add(expected::kHistory == 1 ? " frame" : " frames");
-    rls_semihost_write0(line.add(" of history\n").c_str());
-  }
-#else
-  rls::GridNav grid;
-  rls::GridConfig config = rls::GridConfig::paper(expected::kGridSize);
-  check(rls::GridNav::create(config, &grid), "grid");
+  Text line;
+  line.add("task first-person ").add(expected::kMapName).add(" (").add_int(kMap.width);
+  line.add("x").add_int(kMap.height).add("), ");
+  line.add(expected::kWallTags ? "wall tags" : "plain walls").add(", ");
+  line.add_int(expected::kHistory).add(expected::kHistory == 1 ? " frame" : " frames");
+  rls_semihost_write0(line.add(" of history\n").c_str());
+}
 #endif
 
-  {
-    // The counter's own check: a loop of exactly 2,000,000 instructions (subs; bne).
-    Text line;
-    line.add("instruction counter check: a 2,000,000-instruction loop counts ");
-    rls_semihost_write0(line.add_grouped(rls_count_check(1000000)).add("\n").c_str());
-  }
-  Counts render_counts, inference_counts, scalar_counts;
-  const rls::kernels::KernelPath path = rls::kernels::active_kernel_path();
+// What the run found: instruction counts and how many frames and actions matched the table.
+struct Tally {
+  Counts render, inference, scalar;
   int path_mismatches = 0;
   int action_matches = 0;
   int frame_matches = 0;
   int first_mismatch = 0;
+  int steps_checked = 0;
   Text actions;
+
+  void add(bool frame_ok, int action, bool action_ok, int place) {
+    frame_matches += frame_ok ? 1 : 0;
+    action_matches += action_ok ? 1 : 0;
+    if ((!frame_ok || !action_ok) && first_mismatch == 0) first_mismatch = place;
+    actions.add_int(action);
+  }
+};
+
 #if RLS_FIRMWARE_HISTORY > 1 || RLS_FIRMWARE_FIRST_PERSON
+// Step `step` of the table's walk rendered into g_frame; returns its instruction count and sets
+// *frame_ok when the frame is the host's.
+uint32_t render_walk_step(int step, rls::GridNav* grid, bool* frame_ok) {
+#if RLS_FIRMWARE_FIRST_PERSON
+  (void)grid;
+  // State 1 + (x * height + y) * 4 + heading (env/first_person_maze.h), rendered each step.
+  const int state = expected::kWalkState[step] - 1;
+  const int cell = state / rls::kHeadingCount;
+  rls_count_start();
+  rls::render_first_person_view(kMap, cell / kMap.height, cell % kMap.height,
+                                state % rls::kHeadingCount, expected::kWallTags, g_frame);
+  const uint32_t render = rls_count_lap();
+  *frame_ok = rls::crc32(g_frame, sizeof(g_frame)) == expected::kWalkFrameCrc[step];
+#else
+  const int number = expected::kWalkCell[step];
+  check(grid->place((number - 1) / grid->size(), (number - 1) % grid->size()), "place");
+  rls_count_start();
+  grid->observe(g_frame);
+  const uint32_t render = rls_count_lap();
+  *frame_ok = rls::crc32(g_frame, sizeof(g_frame)) == expected::kFrameCrc[number - 1];
+#endif
+  return render;
+}
+
+// The walk twice, each pass from an episode's start (which refills the history): on the core's
+// path, then on the scalar reference kernels, whose Q over the whole walk must be the same bits
+// (one CRC of every Q value; Q cannot be run twice on one step, which would push its frame
+// twice).
+void check_walk(rls::models::InferenceNetwork& q, rls::GridNav* grid, Tally& tally) {
   static_assert(expected::kHistory == RLS_FIRMWARE_HISTORY, "the table is for these weights");
   if (q.history() != expected::kHistory) fail("weights", "history differs from the table");
-  // The walk twice, each pass from an episode's start (which refills the history): on the core's
-  // path, then on the scalar reference kernels, whose Q over the whole walk must be the same bits
-  // (one CRC of every Q value; Q cannot be run twice on one step, which would push its frame
-  // twice).
+  const rls::kernels::KernelPath path = rls::kernels::active_kernel_path();
   uint32_t q_crc[2] = {0, 0};
   for (int pass = 0; pass < 2; ++pass) {
     if (pass == 1) {
       check(rls::kernels::set_kernel_path(rls::kernels::KernelPath::kScalar), "kernel path");
     }
     for (int step = 0; step < expected::kWalkSteps; ++step) {
-#if RLS_FIRMWARE_FIRST_PERSON
-      // State 1 + (x * height + y) * 4 + heading (env/first_person_maze.h), rendered each step.
-      const int state = expected::kWalkState[step] - 1;
-      const int cell = state / rls::kHeadingCount;
-      rls_count_start();
-      rls::render_first_person_view(kMap, cell / kMap.height, cell % kMap.height,
-                                    state % rls::kHeadingCount, expected::kWallTags, g_frame);
-      const uint32_t render = rls_count_lap();
-      const bool frame_ok = rls::crc32(g_frame, sizeof(g_frame)) == expected::kWalkFrameCrc[step];
-#else
-      const int number = expected::kWalkCell[step];
-      check(grid.place((number - 1) / grid.size(), (number - 1) % grid.size()), "place");
-      rls_count_start();
-      grid.observe(g_frame);
-      const uint32_t render = rls_count_lap();
-      const bool frame_ok = rls::crc32(g_frame, sizeof(g_frame)) == expected::kFrameCrc[number - 1];
-#endif
+      bool frame_ok = false;
+      const uint32_t render = render_walk_step(step, grid, &frame_ok);
       rls_count_start();
       const rls::Status forward = q.forward(g_frame, expected::kWalkStart[step] != 0, g_q);
-      (pass == 0 ? inference_counts : scalar_counts).add(rls_count_lap());
+      (pass == 0 ? tally.inference : tally.scalar).add(rls_count_lap());
       check(forward, pass == 0 ? "forward" : "forward (scalar)");
       q_crc[pass] = rls::crc32(g_q, sizeof(g_q), q_crc[pass]);
       if (pass == 1) continue;
-      render_counts.add(render);
+      tally.render.add(render);
       const int action = rls::models::InferenceNetwork::greedy(g_q, q.actions());
-      const bool action_ok = action == expected::kWalkAction[step];
-      frame_matches += frame_ok ? 1 : 0;
-      action_matches += action_ok ? 1 : 0;
-      if ((!frame_ok || !action_ok) && first_mismatch == 0) first_mismatch = step + 1;
-      actions.add_int(action);
+      tally.add(frame_ok, action, action == expected::kWalkAction[step], step + 1);
     }
   }
   check(rls::kernels::set_kernel_path(path), "kernel path");
-  path_mismatches = q_crc[0] == q_crc[1] ? 0 : 1;
-  const int steps_checked = expected::kWalkSteps;
+  tally.path_mismatches = q_crc[0] == q_crc[1] ? 0 : 1;
+  tally.steps_checked = expected::kWalkSteps;
+}
 #else
-  // x outer, y inner: cell numbers ((y + 1) + x * N) in increasing order, as the table lists them.
+// Every cell, x outer, y inner: cell numbers ((y + 1) + x * N) in increasing order, as the table
+// lists them; each frame also on the scalar reference kernels (integer sums, so the same bits).
+void check_cells(rls::models::InferenceNetwork& q, rls::GridNav& grid, Tally& tally) {
+  const rls::kernels::KernelPath path = rls::kernels::active_kernel_path();
   for (int x = 0; x < grid.size(); ++x) {
     for (int y = 0; y < grid.size(); ++y) {
       check(grid.place(x, y), "place");
       const int32_t number = grid.state_id();
       rls_count_start();
       grid.observe(g_frame);
-      render_counts.add(rls_count_lap());
+      tally.render.add(rls_count_lap());
       const bool frame_ok = rls::crc32(g_frame, sizeof(g_frame)) == expected::kFrameCrc[number - 1];
       rls_count_start();
       const rls::Status forward = q.forward(g_frame, g_q);
-      inference_counts.add(rls_count_lap());
+      tally.inference.add(rls_count_lap());
       check(forward, "forward");
-      // The same frame on the scalar reference kernels: integer sums, so the same bits.
       check(rls::kernels::set_kernel_path(rls::kernels::KernelPath::kScalar), "kernel path");
       rls_count_start();
       check(q.forward(g_frame, g_q_scalar), "forward (scalar)");
-      scalar_counts.add(rls_count_lap());
+      tally.scalar.add(rls_count_lap());
       check(rls::kernels::set_kernel_path(path), "kernel path");
       for (int a = 0; a < q.actions(); ++a) {
-        if (__builtin_memcmp(&g_q[a], &g_q_scalar[a], sizeof(float)) != 0) ++path_mismatches;
+        if (__builtin_memcmp(&g_q[a], &g_q_scalar[a], sizeof(float)) != 0) ++tally.path_mismatches;
       }
       const int action = rls::models::InferenceNetwork::greedy(g_q, q.actions());
-      const bool action_ok = action == expected::kGreedyAction[number - 1];
-      frame_matches += frame_ok ? 1 : 0;
-      action_matches += action_ok ? 1 : 0;
-      if ((!frame_ok || !action_ok) && first_mismatch == 0) first_mismatch = number;
-      actions.add_int(action);
+      tally.add(frame_ok, action, action == expected::kGreedyAction[number - 1], number);
     }
   }
-  const int steps_checked = grid.cell_count();
+  tally.steps_checked = grid.cell_count();
+}
 #endif
 
-  {
-    Text line;
-    line.add("kernel path ").add(rls::kernels::kernel_path_name(path));
-    rls_semihost_write0(line.add("\n").c_str());
-  }
-  inference_counts.print("inference");
-  scalar_counts.print("inference on the scalar path");
-  print_step_breakdown(q, g_frame);
-  // The network is done with the arena: lend it to the kernels' own check, on every Cortex-M
-  // path this build and core have (the M55 has both: Helium, and the DSP extension under it).
+// The network is done with the arena: lend it to the kernels' own check, on every Cortex-M path
+// this build and core have (the M55 has both: Helium, and the DSP extension under it).
+rls::firmware::KernelCheck check_kernels_on_every_path() {
   rls::firmware::KernelCheck kernel_check;
   struct CheckedPath {
     rls::kernels::KernelPath path;
@@ -298,37 +297,89 @@ int main() {
     if (one.first_bad >= 0) line.add(" (first: case ").add_int(one.first_bad).add(")");
     rls_semihost_write0(line.add("\n").c_str());
   }
-  render_counts.print("frame rendered");
-  const bool pass = action_matches == steps_checked && frame_matches == steps_checked &&
-                    path_mismatches == 0 && kernel_check.mismatches == 0 && kernel_check.cases > 0;
+  return kernel_check;
+}
+
+// The summary line: PASS or FAIL, what matched, the arena, the stack and the weights.
+void print_summary(bool pass, const Tally& tally, const rls::Arena& arena,
+                   const rls::WeightFile& file) {
+  const int steps_checked = tally.steps_checked;
 #if RLS_FIRMWARE_HISTORY > 1 || RLS_FIRMWARE_FIRST_PERSON
   {
     // On a line of its own: with the walk's, the summary would outgrow a Text.
     Text by_step;
     rls_semihost_write0(
-        by_step.add("greedy actions by step: ").add(actions.c_str()).add("\n").c_str());
+        by_step.add("greedy actions by step: ").add(tally.actions.c_str()).add("\n").c_str());
   }
 #endif
   Text line;
   line.add("rlshape-firmware: ").add(pass ? "PASS" : "FAIL").add(": greedy actions ");
 #if RLS_FIRMWARE_HISTORY > 1 || RLS_FIRMWARE_FIRST_PERSON
-  line.add_int(action_matches).add("/").add_int(steps_checked).add(" match the host on stacks of ");
+  line.add_int(tally.action_matches).add("/").add_int(steps_checked);
+  line.add(" match the host on stacks of ");
   line.add_int(expected::kHistory).add(" frames (the teacher's route ");
   line.add_int(expected::kRouteSteps).add(", a random walk ");
   line.add_int(steps_checked - expected::kRouteSteps).add("), frames ");
-  line.add_int(frame_matches).add("/").add_int(steps_checked);
-  if (!pass) line.add(", first mismatch at step ").add_int(first_mismatch);
+  line.add_int(tally.frame_matches).add("/").add_int(steps_checked);
+  if (!pass) line.add(", first mismatch at step ").add_int(tally.first_mismatch);
 #else
-  line.add_int(action_matches).add("/").add_int(steps_checked).add(" match the host, frames ");
-  line.add_int(frame_matches).add("/").add_int(steps_checked).add(", actions by cell ");
-  line.add(actions.c_str());
-  if (!pass) line.add(", first mismatch at cell ").add_int(first_mismatch);
+  line.add_int(tally.action_matches)
+      .add("/")
+      .add_int(steps_checked)
+      .add(" match the host, frames ");
+  line.add_int(tally.frame_matches).add("/").add_int(steps_checked).add(", actions by cell ");
+  line.add(tally.actions.c_str());
+  if (!pass) line.add(", first mismatch at cell ").add_int(tally.first_mismatch);
 #endif
-  line.add(", Q of the scalar path ").add(path_mismatches == 0 ? "identical" : "DIFFERS");
+  line.add(", Q of the scalar path ").add(tally.path_mismatches == 0 ? "identical" : "DIFFERS");
   line.add("; arena ").add_grouped(arena.high_water()).add("/").add_grouped(kArenaBytes);
   line.add(" B high-water, stack ").add_grouped(rls_stack_used_bytes()).add("/");
   line.add_grouped(rls_stack_size_bytes()).add(" B used, weights ");
   line.add_grouped(file.size()).add(" B ").add(rls::weight_dtype_name(file.header().dtype));
   rls_semihost_write0(line.add("\n").c_str());
+}
+
+}  // namespace
+
+int main() {
+  rls::WeightFile file;
+  rls::Arena arena(g_arena, sizeof(g_arena));
+  rls::models::InferenceNetwork q;
+  bind_network(file, arena, q);
+#if RLS_FIRMWARE_FIRST_PERSON
+  check_and_print_task();
+  rls::GridNav* grid = nullptr;
+#else
+  rls::GridNav grid_nav;
+  rls::GridNav* grid = &grid_nav;
+  check(rls::GridNav::create(rls::GridConfig::paper(expected::kGridSize), grid), "grid");
+#endif
+  {
+    // The counter's own check: a loop of exactly 2,000,000 instructions (subs; bne).
+    Text line;
+    line.add("instruction counter check: a 2,000,000-instruction loop counts ");
+    rls_semihost_write0(line.add_grouped(rls_count_check(1000000)).add("\n").c_str());
+  }
+  const rls::kernels::KernelPath path = rls::kernels::active_kernel_path();
+  Tally tally;
+#if RLS_FIRMWARE_HISTORY > 1 || RLS_FIRMWARE_FIRST_PERSON
+  check_walk(q, grid, tally);
+#else
+  check_cells(q, *grid, tally);
+#endif
+  {
+    Text line;
+    line.add("kernel path ").add(rls::kernels::kernel_path_name(path));
+    rls_semihost_write0(line.add("\n").c_str());
+  }
+  tally.inference.print("inference");
+  tally.scalar.print("inference on the scalar path");
+  print_step_breakdown(q, g_frame);
+  const rls::firmware::KernelCheck kernel_check = check_kernels_on_every_path();
+  tally.render.print("frame rendered");
+  const bool pass = tally.action_matches == tally.steps_checked &&
+                    tally.frame_matches == tally.steps_checked && tally.path_mismatches == 0 &&
+                    kernel_check.mismatches == 0 && kernel_check.cases > 0;
+  print_summary(pass, tally, arena, file);
   rls_semihost_exit(pass ? 0 : 1);
 }
