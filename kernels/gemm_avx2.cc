@@ -263,25 +263,6 @@ void f32_gemm_6x16_avx2_fma(int kc, const float* a, ptrdiff_t a_rs, ptrdiff_t a_
   }
 }
 
-// [transposed output][rows contiguous][rows]
-template <bool kRowsContiguous, bool kTransposedOut>
-constexpr TileKernel kKernelsByRows[kMr + 1] = {
-    nullptr,
-    f32_gemm_6x16_avx2_fma<1, kRowsContiguous, kTransposedOut>,
-    f32_gemm_6x16_avx2_fma<2, kRowsContiguous, kTransposedOut>,
-    f32_gemm_6x16_avx2_fma<3, kRowsContiguous, kTransposedOut>,
-    f32_gemm_6x16_avx2_fma<4, kRowsContiguous, kTransposedOut>,
-    f32_gemm_6x16_avx2_fma<5, kRowsContiguous, kTransposedOut>,
-    f32_gemm_6x16_avx2_fma<6, kRowsContiguous, kTransposedOut>,
-};
-
-const TileKernel* tile_kernels(bool rows_contiguous, bool transposed_out) {
-  if (transposed_out) {
-    return rows_contiguous ? kKernelsByRows<true, true> : kKernelsByRows<false, true>;
-  }
-  return rows_contiguous ? kKernelsByRows<true, false> : kKernelsByRows<false, false>;
-}
-
 // Whether to block C^T instead of C. The packed operand is then op(A) (k x m) rather than op(B)
 // (k x n), and the other is read in place. Both ways give the same bits (the same FMA chain and k
 // blocks per element), so this is purely a speed choice:
@@ -298,29 +279,21 @@ bool block_transposed(const GemmShape& s) {
   return s.n >= 2 * s.m || (s.n <= 5 && s.m >= 2 * s.n && s.k >= 16);
 }
 
-// What gemm_blocked.h's loops need of this path.
-struct Avx2 {
+// What this path's GEMM differs in from the other paths that read A in place (gemm_blocked.h).
+struct Avx2Path {
   static constexpr int kMr = ::rls::kernels::internal::kMr;
   static constexpr int kNr = ::rls::kernels::internal::kNr;
   static constexpr int kKcMax = ::rls::kernels::internal::kKcMax;
   static constexpr int kKcAlign = 8;
-  static int nc_max() { return gemm_nc_from_l2(kKcMax, kNr, kBBlockEighthsOfL2); }
-  static int mc_max(int kc) { return gemm_rows_in(gemm_l2_bytes() / 4, kc); }
-  static int tile_rows(int left) { return gemm_tile_rows<kMr>(left); }
-  static constexpr bool kPacksA = false;
-  static void pack_b(const float* b, int ldb, int kc, int nc, float* out) {
-    f32_pack_b_16_avx2(b, ldb, kc, nc, out);
-  }
-  static void pack_bt(const float* b, int ldb, int kc, int nc, float* out) {
-    f32_pack_bt_16_avx2(b, ldb, kc, nc, out);
-  }
-  static const TileKernel* tile_kernels(bool rows_contiguous, bool transposed_out) {
-    return ::rls::kernels::internal::tile_kernels(rows_contiguous, transposed_out);
-  }
-  static bool block_transposed(const GemmShape& s) {
-    return ::rls::kernels::internal::block_transposed(s);
-  }
+  static constexpr int kBBlockEighthsOfL2 = ::rls::kernels::internal::kBBlockEighthsOfL2;
+  template <int kRows, bool kRowsContiguous, bool kTransposedOut>
+  static constexpr TileKernel kTile =
+      f32_gemm_6x16_avx2_fma<kRows, kRowsContiguous, kTransposedOut>;
+  static constexpr auto pack_b = f32_pack_b_16_avx2;
+  static constexpr auto pack_bt = f32_pack_bt_16_avx2;
+  static constexpr auto block_transposed = ::rls::kernels::internal::block_transposed;
 };
+using Avx2 = GemmReadingAInPlace<Avx2Path>;
 
 }  // namespace
 

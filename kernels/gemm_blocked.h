@@ -3,7 +3,8 @@
 // tile walks down the rows of A with, and the choice of blocking C or C^T. Each path supplies its
 // tile, packers, block sizes and that choice as an `Isa` struct from its own anonymous namespace,
 // so every instantiation is private to the file compiled with that ISA's flags (no shared symbol
-// that the linker could resolve to another ISA's code):
+// that the linker could resolve to another ISA's code); a path that reads A in place gives only
+// what differs and takes the rest from GemmReadingAInPlace below:
 //   kMr, kNr, kKcMax, kKcAlign     the register tile and the k blocking
 //   nc_max(), mc_max(kc)           columns of a B block, rows of A per block at depth kc
 //   tile_rows(left)                rows of the next tile when `left` rows of the block remain
@@ -16,6 +17,7 @@
 #pragma once
 
 #include <cstddef>
+#include <utility>
 
 #include "kernels/gemm.h"
 #include "kernels/kernel_path.h"
@@ -153,6 +155,35 @@ void gemm_blocked(const GemmShape& s, const float* a, const float* b, float* c,
     }
   }
 }
+
+// The tile kernels of 1..kMr rows (entry 0 unused) for one layout of A and of the output.
+template <typename Path, bool kRowsContiguous, bool kTransposedOut, int... kRows>
+const TileKernel* gemm_tiles_by_rows(std::integer_sequence<int, kRows...>) {
+  static constexpr TileKernel kTiles[] = {
+      nullptr, Path::template kTile<kRows + 1, kRowsContiguous, kTransposedOut>...};
+  return kTiles;
+}
+
+// The `Isa` of a path whose register tile reads A in place (AVX2, AVX-512), from what differs
+// between such paths: Path gives kMr, kNr, kKcMax, kKcAlign, kBBlockEighthsOfL2 (the packed B
+// block's share of L2), the tile kTile<rows, rows_contiguous, transposed_out>, pack_b, pack_bt and
+// block_transposed. The rows of A per block take a quarter of L2 beside the packed B block.
+template <typename Path>
+struct GemmReadingAInPlace : Path {
+  static int nc_max() { return gemm_nc_from_l2(Path::kKcMax, Path::kNr, Path::kBBlockEighthsOfL2); }
+  static int mc_max(int kc) { return gemm_rows_in(gemm_l2_bytes() / 4, kc); }
+  static int tile_rows(int left) { return gemm_tile_rows<Path::kMr>(left); }
+  static constexpr bool kPacksA = false;
+  static const TileKernel* tile_kernels(bool rows_contiguous, bool transposed_out) {
+    constexpr std::make_integer_sequence<int, Path::kMr> rows{};
+    if (transposed_out) {
+      return rows_contiguous ? gemm_tiles_by_rows<Path, true, true>(rows)
+                             : gemm_tiles_by_rows<Path, false, true>(rows);
+    }
+    return rows_contiguous ? gemm_tiles_by_rows<Path, true, false>(rows)
+                           : gemm_tiles_by_rows<Path, false, false>(rows);
+  }
+};
 
 // One worker's block: C, or C^T when Isa::block_transposed(s) says so.
 template <typename Isa>
