@@ -131,10 +131,7 @@ Status GridNav::cell_position(int32_t number, int32_t* x, int32_t* y) const {
 }
 
 Status GridNav::place(int32_t x, int32_t y) {
-  if (!inside(x, y)) {
-    return Status::Error(StatusCode::kOutOfRange, "grid: (%d,%d) outside the %dx%d grid", x, y,
-                         config_.size, config_.size);
-  }
+  RLS_RETURN_IF_ERROR(check_inside("grid", x, y, config_.size, config_.size));
   x_ = x;
   y_ = y;
   return Status::Ok();
@@ -147,13 +144,9 @@ int32_t GridNav::shortest_route_length() const {
 }
 
 Status GridNav::restore_state(int64_t state) {
-  if (state < 1 || state > static_cast<int64_t>(cell_count())) {
-    return Status::Error(StatusCode::kOutOfRange, "grid: state %lld is not a cell of 1..%d",
-                         static_cast<long long>(state), cell_count());
-  }
   int32_t x = 0;
   int32_t y = 0;
-  RLS_RETURN_IF_ERROR(cell_position(static_cast<int32_t>(state), &x, &y));
+  RLS_RETURN_IF_ERROR(state_position("grid", state, config_.size, config_.size, &x, &y));
   return place(x, y);
 }
 

@@ -183,10 +183,7 @@ Status Maze::cell_position(int32_t number, int32_t* x, int32_t* y) const {
 }
 
 Status Maze::place(int32_t x, int32_t y) {
-  if (!inside(x, y)) {
-    return Status::Error(StatusCode::kOutOfRange, "maze: (%d,%d) outside the %dx%d maze", x, y,
-                         map_.width, map_.height);
-  }
+  RLS_RETURN_IF_ERROR(check_inside("maze", x, y, map_.width, map_.height));
   if (wall(x, y)) {
     return Status::Error(StatusCode::kOutOfRange, "maze: (%d,%d) is a wall", x, y);
   }
@@ -196,13 +193,9 @@ Status Maze::place(int32_t x, int32_t y) {
 }
 
 Status Maze::restore_state(int64_t state) {
-  if (state < 1 || state > static_cast<int64_t>(cell_count())) {
-    return Status::Error(StatusCode::kOutOfRange, "maze: state %lld is not a cell of 1..%d",
-                         static_cast<long long>(state), cell_count());
-  }
   int32_t x = 0;
   int32_t y = 0;
-  RLS_RETURN_IF_ERROR(cell_position(static_cast<int32_t>(state), &x, &y));
+  RLS_RETURN_IF_ERROR(state_position("maze", state, map_.width, map_.height, &x, &y));
   return place(x, y);
 }
 
