@@ -58,6 +58,7 @@ foreach(folder runtime kernels models env)
           PATTERN "*_loops.h" EXCLUDE
           PATTERN "simd_*.h" EXCLUDE
           PATTERN "gemm_blocked.h" EXCLUDE
+          PATTERN "direct_conv_walk.h" EXCLUDE
           PATTERN "gemm_avx512_finish.h" EXCLUDE
           PATTERN "network_layers.h" EXCLUDE)
 endforeach()

@@ -2,6 +2,7 @@
 // the scalar path and on Cortex-M (whose firmware builds no ISA file).
 #include <cstddef>
 
+#include "kernels/direct_conv_walk.h"
 #include "kernels/direct_f32_internal.h"
 
 namespace rls::kernels::internal {
@@ -11,33 +12,18 @@ namespace {
 template <typename In>
 void conv_f32(const Conv2dShape& s, const In* input, float input_scale, const float* weights,
               const float* bias, bool relu, float* output) {
-  const int out_h = s.out_h();
-  const int out_w = s.out_w();
-  const int run = s.kernel_w * s.in_c;  // contiguous in input and weights for one kernel row
-  const size_t row_stride = static_cast<size_t>(s.in_w) * s.in_c;
-  for (int b = 0; b < s.batch; ++b) {
-    const In* image = input + static_cast<size_t>(b) * s.in_h * row_stride;
-    for (int oy = 0; oy < out_h; ++oy) {
-      for (int ox = 0; ox < out_w; ++ox) {
-        const In* corner = image + static_cast<size_t>(oy) * s.stride * row_stride +
-                           static_cast<size_t>(ox) * s.stride * s.in_c;
-        float* out = output + ((static_cast<size_t>(b) * out_h + oy) * out_w + ox) * s.out_c;
-        for (int oc = 0; oc < s.out_c; ++oc) {
-          const float* w = weights + static_cast<size_t>(oc) * s.kernel_h * run;
-          float sum = 0;
-          for (int ky = 0; ky < s.kernel_h; ++ky) {
-            const In* x = corner + ky * row_stride;
-            const float* wr = w + ky * run;
-            for (int p = 0; p < run; ++p)
-              sum += wr[p] * static_cast<float>(x[p]);
-          }
-          float v = sum * input_scale + (bias != nullptr ? bias[oc] : 0.0f);
-          if (relu && !(v > 0)) v = 0;
-          out[oc] = v;
-        }
-      }
+  auto channel = [&](const In* corner, size_t row_stride, int run, int oc) {
+    const float* w = weights + static_cast<size_t>(oc) * s.kernel_h * run;
+    float sum = 0;
+    for (int ky = 0; ky < s.kernel_h; ++ky) {
+      const In* x = corner + ky * row_stride;
+      const float* wr = w + ky * run;
+      for (int p = 0; p < run; ++p)
+        sum += wr[p] * static_cast<float>(x[p]);
     }
-  }
+    return sum * input_scale;
+  };
+  direct_conv_walk(s, input, bias, relu, channel, output);
 }
 
 }  // namespace

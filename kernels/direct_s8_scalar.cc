@@ -2,6 +2,7 @@
 // table's s8_conv2d, s8w_conv2d and s8w_dense entries on every path), portable C++ that compilers
 // vectorise in the dot products.
 #include "kernels/direct.h"
+#include "kernels/direct_conv_walk.h"
 #include "kernels/direct_s8_internal.h"
 
 namespace rls::kernels {
@@ -15,30 +16,14 @@ template <typename In, typename Sum>
 void conv_s8_weights(const Conv2dShape& s, const In* input, float input_scale,
                      const int8_t* weights, const float* w_scales, const float* bias, bool relu,
                      Sum (*dot)(const In*, const int8_t*, int), float* output) {
-  const int out_h = s.out_h();
-  const int out_w = s.out_w();
-  const int run = s.kernel_w * s.in_c;
-  const size_t row_stride = static_cast<size_t>(s.in_w) * s.in_c;
-  for (int b = 0; b < s.batch; ++b) {
-    const In* image = input + static_cast<size_t>(b) * s.in_h * row_stride;
-    for (int oy = 0; oy < out_h; ++oy) {
-      for (int ox = 0; ox < out_w; ++ox) {
-        const In* corner = image + static_cast<size_t>(oy) * s.stride * row_stride +
-                           static_cast<size_t>(ox) * s.stride * s.in_c;
-        float* out = output + ((static_cast<size_t>(b) * out_h + oy) * out_w + ox) * s.out_c;
-        for (int oc = 0; oc < s.out_c; ++oc) {
-          const int8_t* w = weights + static_cast<size_t>(oc) * s.kernel_h * run;
-          Sum sum = 0;
-          for (int ky = 0; ky < s.kernel_h; ++ky)
-            sum += dot(corner + ky * row_stride, w + ky * run, run);
-          float v = static_cast<float>(sum) * (input_scale * w_scales[oc]) +
-                    (bias != nullptr ? bias[oc] : 0.0f);
-          if (relu && !(v > 0)) v = 0;
-          out[oc] = v;
-        }
-      }
-    }
-  }
+  auto channel = [&](const In* corner, size_t row_stride, int run, int oc) {
+    const int8_t* w = weights + static_cast<size_t>(oc) * s.kernel_h * run;
+    Sum sum = 0;
+    for (int ky = 0; ky < s.kernel_h; ++ky)
+      sum += dot(corner + ky * row_stride, w + ky * run, run);
+    return static_cast<float>(sum) * (input_scale * w_scales[oc]);
+  };
+  internal::direct_conv_walk(s, input, bias, relu, channel, output);
 }
 
 }  // namespace
