@@ -239,6 +239,23 @@ void describe_run(int argc, char** argv, const Options& options, BenchReport* re
   }
 }
 
+// The inference and epoch cases, where selected, on the path in force; the labels name them in
+// the progress lines.
+bool run_inference_and_epoch(const Options& options, ThreadPool& pool, const char* inference_label,
+                             const char* epoch_label, InferenceResults* inference,
+                             EpochResults* epoch) {
+  bool ok = true;
+  if (has_case(options.cases, "inference")) {
+    std::fprintf(stderr, "rlshape-bench: %s\n", inference_label);
+    ok = run_inference_cases(options.timing, options.history, &pool, inference);
+  }
+  if (ok && has_case(options.cases, "epoch")) {
+    std::fprintf(stderr, "rlshape-bench: %s\n", epoch_label);
+    ok = run_epoch_cases(options.epoch, epoch);
+  }
+  return ok;
+}
+
 // The selected cases on the active path, in the order the report prints them.
 bool run_cases(const Options& options, ThreadPool& pool, BenchReport* report) {
   bool ok = true;
@@ -264,15 +281,8 @@ bool run_cases(const Options& options, ThreadPool& pool, BenchReport* report) {
     std::fprintf(stderr, "rlshape-bench: training step\n");
     ok = run_step_cases(options.timing, options.step, &pool, &report->step);
   }
-  if (ok && has_case(options.cases, "inference")) {
-    std::fprintf(stderr, "rlshape-bench: inference\n");
-    ok = run_inference_cases(options.timing, options.history, &pool, &report->inference);
-  }
-  if (ok && has_case(options.cases, "epoch")) {
-    std::fprintf(stderr, "rlshape-bench: epochs of the training loop\n");
-    ok = run_epoch_cases(options.epoch, &report->epoch);
-  }
-  return ok;
+  return ok && run_inference_and_epoch(options, pool, "inference", "epochs of the training loop",
+                                       &report->inference, &report->epoch);
 }
 
 // Inference and the epoch again on AVX2 beside AVX-512 (the step and GEMM cases take their AVX2
@@ -288,17 +298,10 @@ bool run_avx2_beside(const Options& options, ThreadPool& pool, BenchReport* repo
   if (!avx2.status().ok()) {
     std::fprintf(stderr, "rlshape-bench: avx2+fma path: %s\n", avx2.status().message());
   }
-  bool ok = avx2.status().ok();
-  report->avx2_beside = ok;
-  if (ok && has_case(options.cases, "inference")) {
-    std::fprintf(stderr, "rlshape-bench: inference on avx2+fma\n");
-    ok = run_inference_cases(options.timing, options.history, &pool, &report->inference_avx2);
-  }
-  if (ok && has_case(options.cases, "epoch")) {
-    std::fprintf(stderr, "rlshape-bench: epochs on avx2+fma\n");
-    ok = run_epoch_cases(options.epoch, &report->epoch_avx2);
-  }
-  return ok;
+  report->avx2_beside = avx2.status().ok();
+  return report->avx2_beside &&
+         run_inference_and_epoch(options, pool, "inference on avx2+fma", "epochs on avx2+fma",
+                                 &report->inference_avx2, &report->epoch_avx2);
 }
 
 int run(int argc, char** argv) {

@@ -204,6 +204,28 @@ bool time_breakdown(const TimingOptions& options, BenchAgent& bench, StepBreakdo
   return ok;
 }
 
+// The agent planned and bound under the active path and runner, its replay filled.
+bool prepare_agent(bool shaping, const StepOptions& step_options, BenchAgent* bench) {
+  return report("agent",
+                bench->create(shaping, step_options.replay_frames, step_options.history)) &&
+         report("replay fill", bench->fill(kSeed));
+}
+
+// The median of whole gradient steps; *ok false (and `what` reported) if a step failed.
+Timing time_gradient_step(const TimingOptions& options, BenchAgent& bench, const char* what,
+                          bool* ok) {
+  Status status;
+  const Timing timing = time_median(
+      options,
+      [&] {
+        status = bench.agent().gradient_step(nullptr);
+        return status.ok();
+      },
+      ok);
+  if (!*ok) report(what, status);
+  return timing;
+}
+
 // Shaping off, one thread, on AVX2+FMA; the active path is restored after.
 bool time_avx2_step(const TimingOptions& options, const StepOptions& step_options,
                     StepResults* results) {
@@ -211,19 +233,9 @@ bool time_avx2_step(const TimingOptions& options, const StepOptions& step_option
   if (!report("avx2+fma path", avx2.status())) return false;
   // Planned under the path: its scratch sizes may differ.
   BenchAgent bench;
-  bool ok =
-      report("agent", bench.create(false, step_options.replay_frames, step_options.history)) &&
-      report("replay fill", bench.fill(kSeed));
+  bool ok = prepare_agent(false, step_options, &bench);
   if (ok) {
-    Status status;
-    const Timing timing = time_median(
-        options,
-        [&] {
-          status = bench.agent().gradient_step(nullptr);
-          return status.ok();
-        },
-        &ok);
-    if (!ok) report("gradient step on avx2+fma", status);
+    const Timing timing = time_gradient_step(options, bench, "gradient step on avx2+fma", &ok);
     results->step_avx2_ms = timing.median_ms;
     results->step_avx2_cpu_ms = timing.cpu_median_ms;
   }
@@ -240,19 +252,9 @@ bool run_step_cases(const TimingOptions& options, const StepOptions& step_option
       // The runner before planning: the agent's scratch is sized for its workers.
       kernels::set_parallel_runner(t == 0 ? nullptr : pool);
       BenchAgent bench;
-      bool ok = report("agent", bench.create(shaping == 1, step_options.replay_frames,
-                                             step_options.history)) &&
-                report("replay fill", bench.fill(kSeed));
+      bool ok = prepare_agent(shaping == 1, step_options, &bench);
       if (ok) {
-        Status status;
-        const Timing timing = time_median(
-            options,
-            [&] {
-              status = bench.agent().gradient_step(nullptr);
-              return status.ok();
-            },
-            &ok);
-        if (!ok) report("gradient step", status);
+        const Timing timing = time_gradient_step(options, bench, "gradient step", &ok);
         (shaping == 1 ? results->step_shaping_ms : results->step_ms)[t] = timing.median_ms;
         if (t == 0) {
           (shaping == 1 ? results->step_shaping_cpu_ms : results->step_cpu_ms) =
