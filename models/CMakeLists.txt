@@ -7,6 +7,7 @@ add_library(rls_models STATIC
   agent.cc
   protocol.cc
   checkpoint.cc
+  replay_references.cc
   inference_network.cc
   actor_critic_loss.cc
   a2c.cc
