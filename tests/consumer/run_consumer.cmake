@@ -46,8 +46,8 @@ foreach(internal kernels/simd_avx2.h kernels/gemm_internal.h models/network_laye
 endforeach()
 list(SORT libraries)
 string(REPLACE ";" " " libraries "${libraries}")
-if(NOT libraries STREQUAL "env host kernels models runtime")
-  message(FATAL_ERROR "installed libraries: ${libraries} (want env host kernels models runtime)")
+if(NOT libraries STREQUAL "env env_host host kernels models runtime")
+  message(FATAL_ERROR "installed libraries: ${libraries} (want env env_host host kernels models runtime)")
 endif()
 message("installed ${installed_count} files: ${headers} headers, librls_{${libraries}}.a")
 
