@@ -22,7 +22,7 @@ A2cConfig small_config(bool shaping) {
   config.actors = 4;
   config.rollout = 5;
   config.shaping = shaping;
-  config.potential.epochs = 20;
+  config.potential.epochs = 3;  // P need not fit here: these tests check what the learner does with it
   return config;
 }
 
