@@ -22,7 +22,8 @@ A2cConfig small_config(bool shaping) {
   config.actors = 4;
   config.rollout = 5;
   config.shaping = shaping;
-  config.potential.epochs = 3;  // P need not fit here: these tests check what the learner does with it
+  // P need not fit here: these tests check what the learner does with it.
+  config.potential.epochs = 3;
   return config;
 }
 
