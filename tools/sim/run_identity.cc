@@ -63,6 +63,16 @@ std::string run_identity(const RunOptions& o) {
   id << " p_epochs=" << a.potential.epochs;
   // Only a history above one frame is named, so one-frame runs made before it existed are found.
   if (a.history > 1) id << " history=" << a.history;
+  // Only A2C runs name their algorithm, so DQN runs made before it existed are found.
+  if (o.algo == Algo::kA2c) {
+    const models::A2cConfig& c = o.a2c;
+    id << " algo=a2c actors=" << c.actors << " rollout=" << c.rollout
+       << " value_coef=" << real_text(c.loss.value_coef)
+       << " entropy_coef=" << real_text(c.loss.entropy_coef)
+       << " advantage_norm=" << (c.loss.normalise_advantage ? "on" : "off")
+       << " clip=" << real_text(c.max_grad_norm)
+       << " a2c_lr=" << real_text(c.optimizer.learning_rate);
+  }
   return id.str();
 }
 
