@@ -76,9 +76,10 @@ int parse_command_line(int argc, char** argv, CommandLine* line) {
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
     flags.print_help(stdout, kUsage,
-                     "Trains a DQN agent on a task from pixels (the paper's N x N grid, a maze "
-                     "seen from above, or a maze seen first-person), with the paper's protocol "
-                     "(epochs of training steps, each followed by a greedy test session).");
+                     "Trains a DQN agent (or, with --algo a2c, an advantage actor-critic) on a "
+                     "task from pixels (the paper's N x N grid, a maze seen from above, or a maze "
+                     "seen first-person), with the paper's protocol (epochs of training steps, "
+                     "each followed by a greedy test session).");
     std::printf("\n%s", builtin_map_help().c_str());
     return 0;
   }
