@@ -182,6 +182,8 @@ foreach(flag actors rollout entropy-coef)
                STDERR "--${flag} is for --algo a2c; this run is --algo dqn"
                ARGS "train --${flag} 2 --out ${RLS_CLI_OUT}/never")
 endforeach()
+rls_cli_test(experiment.a2c_refused EXIT 2 ONE_LINE_ERROR STDERR "--algo 'a2c': the figures are"
+             ARGS "experiment fig4 --grid 5 --algo a2c --out ${RLS_CLI_OUT}/never")
 rls_cli_test(plan.a2c EXIT 0 ARGS "plan --algo a2c --grid 5 --actors 4"
              STDOUT "a2c, shaping on, 4 actors, rollouts of 5.*ac.optimizer.state.*p_train")
 add_test(NAME cli.train.a2c_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${RLS_CLI_OUT}/a2c-run)

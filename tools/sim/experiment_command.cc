@@ -173,6 +173,14 @@ bool read_setup_flags(const Flags& flags, ExperimentSetup* setup) {
     std::fprintf(stderr, "%s: --out DIR is required\n", kCommand);
     return false;
   }
+  // The paper's figures are DQN's curves (their target updates, epsilon): no figure compares
+  // algorithms yet.
+  if (flags.has("algo") && flags.text("algo", "") != "dqn") {
+    flags.error("algo", "'" + flags.text("algo", "") +
+                            "': the figures are the paper's DQN curves; train A2C runs with "
+                            "rlshape-sim train --algo a2c");
+    return false;
+  }
   if (flags.has("emit-commands") && flags.has("emit-slurm")) {
     flags.error("emit-slurm", "and --emit-commands: choose one");
     return false;
