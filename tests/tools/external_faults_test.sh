@@ -69,6 +69,15 @@ failing "$prefix .*sent no reply within 1.000 s \\(0 of 4 bytes came; --env-time
 failing "$prefix .*exited with status 0 after 3530 of the 7064 bytes" "--short-at 50"
 failing "$prefix .*its reply to step begins 09 00 00 00" "--garbage-at 50"
 failing "$prefix .*reward nan .*not a finite number" "--nan-at 50"
+# A2C on a program that fails: the same line, exit 1, its checkpoint and scores kept.
+"$sim" train --algo a2c --task external --env-cmd "$fake" --actors 2 --steps-per-epoch 100 \
+  --p-epochs 2 --epochs 1 --quiet --out "$dir/a2c"
+cp "$dir/a2c/checkpoint" "$dir/a2c-checkpoint.1"
+cp "$dir/a2c/scores.csv" "$dir/a2c-scores.1"
+expect 1 "$prefix .*reward nan .*not a finite number; checkpoint of the epoch before kept" \
+  "$sim" train --out "$dir/a2c" --resume --epochs 2 --env-cmd "$fake --nan-at 50" --quiet
+cmp "$dir/a2c/checkpoint" "$dir/a2c-checkpoint.1" || { echo "a2c: the checkpoint changed"; exit 1; }
+cmp "$dir/a2c/scores.csv" "$dir/a2c-scores.1" || { echo "a2c: scores.csv changed"; exit 1; }
 ps -o pid,args -u "$(id -u)" | grep -v grep | grep -q "fake_env --hang-at" &&
   { echo "the hung program was left running"; exit 1; }
 # --resume on a program that works continues the run as if nothing had happened.

@@ -51,6 +51,13 @@ std::string program_label(const ExternalChoice& choice) {
   return "external program '" + (choice.argv.empty() ? choice.command : choice.argv[0]) + "'";
 }
 
+std::string short_program_label(const ExternalChoice& choice) {
+  const std::string program = choice.argv.empty() ? choice.command : choice.argv[0];
+  const size_t slash = program.rfind('/');
+  return "external program '" + (slash == std::string::npos ? program : program.substr(slash + 1)) +
+         "'";
+}
+
 bool read_external_choice(const Flags& flags, ExternalChoice* choice) {
   ExternalChoice& c = *choice;
   if (!flags.has("env-cmd")) {

@@ -40,6 +40,9 @@ std::string hello_text(const external::Hello& hello);
 
 // "external program 'PROGRAM'": how every message names the program.
 std::string program_label(const ExternalChoice& choice);
+// The same with the program's file name only, for messages that travel in a Status (at most
+// Status::kMessageCapacity bytes: a long path would cut off what went wrong).
+std::string short_program_label(const ExternalChoice& choice);
 
 // --env-cmd, --env-timeout and, on a resumed run, --env-hello: the command split, the program
 // asked its hello. False after one line naming the flag, the program and the problem.

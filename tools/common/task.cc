@@ -290,7 +290,7 @@ Status Task::bind(Arena& arena) {
       external_argv_.push_back(nullptr);
       const Status status = external_.start(external_argv_.data(), choice_.external.timeout_ms);
       if (status.ok()) return status;
-      return Status::Error(status.code(), "%s: %s", program_label(choice_.external).c_str(),
+      return Status::Error(status.code(), "%s: %s", short_program_label(choice_.external).c_str(),
                            status.message());
     }
   }
@@ -423,7 +423,7 @@ Status Task::collect_demonstrations(int32_t episodes, uint8_t* frames, int32_t* 
       const Status recorded = record_external_demonstrations(external_, episodes, frames, actions,
                                                              episode_starts, capacity, count);
       if (recorded.ok()) return recorded;
-      return Status::Error(recorded.code(), "%s: %s", program_label(choice_.external).c_str(),
+      return Status::Error(recorded.code(), "%s: %s", short_program_label(choice_.external).c_str(),
                            recorded.message());
     }
   }
@@ -442,8 +442,8 @@ Status Task::collect_demonstrations(int32_t episodes, uint8_t* frames, int32_t* 
 
 Status Task::fault() const {
   if (choice_.kind != TaskKind::kExternal || external_.fault().ok()) return Status::Ok();
-  return Status::Error(external_.fault().code(), "%s: %s", program_label(choice_.external).c_str(),
-                       external_.fault().message());
+  return Status::Error(external_.fault().code(), "%s: %s",
+                       short_program_label(choice_.external).c_str(), external_.fault().message());
 }
 
 bool Task::restores_state() const {
@@ -456,7 +456,7 @@ Status teacher_route_length(const TaskChoice& choice, int32_t* length) {
       return Status::Error(StatusCode::kFailedPrecondition,
                            "%s has no teacher (its hello says so): P needs demonstrations, give "
                            "--demos FOLDER (frames.npy, actions.npy) or --shaping off",
-                           program_label(choice.external).c_str());
+                           short_program_label(choice.external).c_str());
     }
     *length = static_cast<int32_t>(choice.external.hello.teacher_steps);
     return Status::Ok();

@@ -85,6 +85,7 @@ int build(const RunOptions& options, A2cMachine* m) {
   status = m->learner->bind(options.a2c, m->arena);
   if (status.ok()) status = m->task->bind(m->arena);
   if (status.ok()) status = m->learner->initialise(m->task->environment());
+  if (status.ok()) status = m->task->fault();
   if (!status.ok()) return fail(1, "%s", status.message());
   m->task_fields = checkpoint_task_fields(options);
   return kGoOn;
@@ -107,6 +108,7 @@ int train_potential(const RunOptions& options, const DemoFolder& demos, A2cMachi
     count = static_cast<int32_t>(demos.pairs);
     if (!status.ok()) return fail(1, "--demos %s: %s", demos.dir, status.message());
   }
+  if (status.ok()) status = m.task->fault();
   if (status.ok()) status = learner.train_potential(count, report);
   if (!status.ok()) return fail(1, "%s", status.message());
   if (!options.quiet) {
@@ -256,10 +258,19 @@ int train_a2c(CommandLine& line, const DemoFolder& demos,
   }
   A2cOutcome outcome;
   auto epoch_started = std::chrono::steady_clock::now();
+  // A failing external program raises the stop flag; its epoch is then dropped, not checkpointed,
+  // so the last checkpoint stays the last good one.
+  m.task->set_stop_flag(&g_stop);
   while (state.epoch < options.epochs) {
     models::A2cEpochResult result;
+    const int64_t done = state.epoch;
     const Status status = models::run_a2c_epoch(*m.learner, m.task->environment(), options.protocol,
                                                 state, &g_stop, &result);
+    const Status fault = m.task->fault();
+    if (!fault.ok()) {
+      return fail(1, "epoch %lld: %s; checkpoint %s", static_cast<long long>(done + 1),
+                  fault.message(), done > 0 ? "of the epoch before kept" : "none yet");
+    }
     if (!status.ok()) {
       return fail(1, "epoch %lld: %s", static_cast<long long>(state.epoch + 1), status.message());
     }
