@@ -182,8 +182,6 @@ foreach(flag actors rollout entropy-coef)
                STDERR "--${flag} is for --algo a2c; this run is --algo dqn"
                ARGS "train --${flag} 2 --out ${RLS_CLI_OUT}/never")
 endforeach()
-rls_cli_test(experiment.a2c_refused EXIT 2 ONE_LINE_ERROR STDERR "--algo 'a2c': the figures are"
-             ARGS "experiment fig4 --grid 5 --algo a2c --out ${RLS_CLI_OUT}/never")
 rls_cli_test(plan.a2c EXIT 0 ARGS "plan --algo a2c --grid 5 --actors 4"
              STDOUT "a2c, shaping on, 4 actors, rollouts of 5.*ac.optimizer.state.*p_train")
 add_test(NAME cli.train.a2c_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${RLS_CLI_OUT}/a2c-run)
@@ -335,6 +333,9 @@ rls_cli_test(train.help_maps EXIT 0 ARGS "train --help" STDOUT "rooms3 +7x7: a 3
 add_test(NAME cli.experiment.tiny
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_tiny_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/experiment-tiny)
+add_test(NAME cli.experiment.algorithms
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_algorithms_test.sh
+                 $<TARGET_FILE:rlshape-sim> ${RLS_CLI_OUT}/experiment-algorithms)
 add_test(NAME cli.train.sigint_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume)
@@ -384,9 +385,10 @@ add_test(NAME cli.train.resume_heap_free
 add_test(NAME cli.train.resume_heap_free_history4
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_resume_heap_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/resume-heap-history4 --grid 5 --history 4)
-set_tests_properties(cli.experiment.tiny cli.train.sigint_resume cli.train.resume_heap_free
-                     cli.train.sigint_resume_history4 cli.train.resume_heap_free_history4
-                     cli.train.a2c_sigint_resume PROPERTIES LABELS tools TIMEOUT 600)
+set_tests_properties(cli.experiment.tiny cli.experiment.algorithms cli.train.sigint_resume
+                     cli.train.resume_heap_free cli.train.sigint_resume_history4
+                     cli.train.resume_heap_free_history4 cli.train.a2c_sigint_resume
+                     PROPERTIES LABELS tools TIMEOUT 600)
 set_tests_properties(cli.experiment.reuse PROPERTIES LABELS "tools;slow" TIMEOUT 900)
 # A short training run of rlshape-sim (label models: it is the training loop, and the emulated
 # aarch64 suite, which leaves the tools label out, runs it on NEON).

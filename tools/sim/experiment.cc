@@ -31,6 +31,20 @@ std::vector<CurveSpec> figure_curves(const std::string& figure) {
         {"plain", "plain DQN", {"--shaping", "off", "--target-update", update, "--eps-start", eps}},
     };
   }
+  // Fig. 4's comparison for the actor-critic, and both algorithms side by side. The algorithms
+  // figure's curves carry exactly the flags of fig4's and a2c's, so beside those experiments in a
+  // work folder its every run is reused, not retrained.
+  const CurveSpec a2c_shaping = {"shaping", "A2C + P", {"--algo", "a2c", "--shaping", "on"}};
+  const CurveSpec a2c_plain = {"plain", "plain A2C", {"--algo", "a2c", "--shaping", "off"}};
+  if (figure == "a2c") return {a2c_shaping, a2c_plain};
+  if (figure == "algorithms") {
+    std::vector<CurveSpec> curves = figure_curves("fig4");
+    curves[0].name = "dqn-shaping";
+    curves[1].name = "dqn-plain";
+    curves.push_back({"a2c-shaping", a2c_shaping.label, a2c_shaping.flags});
+    curves.push_back({"a2c-plain", a2c_plain.label, a2c_plain.flags});
+    return curves;
+  }
   return {};
 }
 
@@ -39,24 +53,36 @@ std::string figure_title(const std::string& figure) {
   if (figure == "fig4") return "Fig. 4: shaping vs plain DQN, adaptive target updates";
   if (figure == "fig5") return "Fig. 5: shaping vs plain DQN, static K=500";
   if (figure == "fig6") return "Fig. 6: shaping vs plain DQN, adaptive, initial epsilon 0.4";
+  if (figure == "a2c") return "A2C: shaping vs plain A2C";
+  if (figure == "algorithms") return "DQN and A2C, each with and without shaping";
   return figure;
 }
 
 namespace {
 
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> fields;
+  std::istringstream row(line);
+  std::string field;
+  while (std::getline(row, field, ','))
+    fields.push_back(field);
+  return fields;
+}
+
+// The "score" column by its name in the header: DQN's scores.csv has it third, A2C's fourth
+// (after the sampled test's success).
 std::vector<int> read_scores(const std::string& path) {
   std::vector<int> scores;
   std::ifstream in(path);
   std::string line;
-  if (!std::getline(in, line)) return scores;  // header
+  if (!std::getline(in, line)) return scores;
+  const std::vector<std::string> header = split_csv(line);
+  const size_t column = std::find(header.begin(), header.end(), "score") - header.begin();
+  if (column == header.size()) return scores;
   while (std::getline(in, line)) {
-    std::istringstream row(line);
-    std::string epoch, success, score;
-    if (!std::getline(row, epoch, ',') || !std::getline(row, success, ',') ||
-        !std::getline(row, score, ',')) {
-      break;
-    }
-    scores.push_back(std::atoi(score.c_str()));
+    const std::vector<std::string> fields = split_csv(line);
+    if (fields.size() <= column) break;
+    scores.push_back(std::atoi(fields[column].c_str()));
   }
   return scores;
 }

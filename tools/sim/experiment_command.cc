@@ -31,7 +31,8 @@ namespace {
 
 constexpr const char* kCommand = "rlshape-sim experiment";
 constexpr const char* kUsage =
-    "rlshape-sim experiment fig3|fig4|fig5|fig6 [--grid N | --task maze|first-person --map "
+    "rlshape-sim experiment fig3|fig4|fig5|fig6|a2c|algorithms [--grid N | --task "
+    "maze|first-person --map "
     "FILE|NAME] [--seeds K] [--epochs E] "
     "[--steps-per-epoch S] [--jobs J] [--no-reuse] [--emit-commands | --emit-slurm FILE] "
     "[train flags...] --out DIR\n"
@@ -47,7 +48,9 @@ const char* const kOwnFlags[] = {"grid",        "task",    "map",           "map
                                  "views-crc32", "seeds",   "epochs",        "steps-per-epoch",
                                  "jobs",        "out",     "emit-commands", "emit-slurm",
                                  "no-reuse",    "env-cmd", "env-timeout",   "env-hello"};
-constexpr const char* kSummary = "Runs every curve of one of the paper's figures.";
+constexpr const char* kSummary =
+    "Runs every curve of a figure: the paper's (fig3-fig6, DQN), shaping against plain A2C (a2c), "
+    "or both algorithms with and without shaping (algorithms).";
 
 bool listed(const char* const* names, size_t count, const std::string& name) {
   for (size_t i = 0; i < count; ++i) {
@@ -126,7 +129,8 @@ bool read_figure(int argc, char** argv, const std::vector<FlagSpec>& specs, Expe
       return false;
     }
     std::fprintf(stderr,
-                 "%s: name a figure (fig3, fig4, fig5, fig6), collect or overview\nusage: %s\n",
+                 "%s: name a figure (fig3, fig4, fig5, fig6, a2c, algorithms), collect or "
+                 "overview\nusage: %s\n",
                  kCommand, kUsage);
     *code = 2;
     return false;
@@ -134,7 +138,9 @@ bool read_figure(int argc, char** argv, const std::vector<FlagSpec>& specs, Expe
   setup->figure = argv[1];
   setup->curves = figure_curves(setup->figure);
   if (setup->curves.empty()) {
-    std::fprintf(stderr, "%s: unknown figure '%s' (fig3, fig4, fig5, fig6, collect or overview)\n",
+    std::fprintf(stderr,
+                 "%s: unknown figure '%s' (fig3, fig4, fig5, fig6, a2c, algorithms, collect or "
+                 "overview)\n",
                  kCommand, setup->figure.c_str());
     *code = 2;
     return false;
@@ -173,12 +179,11 @@ bool read_setup_flags(const Flags& flags, ExperimentSetup* setup) {
     std::fprintf(stderr, "%s: --out DIR is required\n", kCommand);
     return false;
   }
-  // The paper's figures are DQN's curves (their target updates, epsilon): no figure compares
-  // algorithms yet.
-  if (flags.has("algo") && flags.text("algo", "") != "dqn") {
+  // Each curve names its algorithm, as it names its shaping.
+  if (flags.has("algo")) {
     flags.error("algo", "'" + flags.text("algo", "") +
-                            "': the figures are the paper's DQN curves; train A2C runs with "
-                            "rlshape-sim train --algo a2c");
+                            "': the figure names each curve's algorithm (fig3-fig6 DQN, a2c A2C, "
+                            "algorithms both)");
     return false;
   }
   if (flags.has("emit-commands") && flags.has("emit-slurm")) {
