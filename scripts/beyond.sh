@@ -5,7 +5,10 @@
 # rooms3, rooms5 and rooms7 (routes of 16, 33 and 53 actions first-person; 12, 24 and 40 moves
 # top-down), the first-person rooms3 and rooms5 with plain walls (--wall-tags off: one view does
 # not name the place) at one frame and at a history of four (--history 4), and the tagged rooms3 at
-# four frames beside one. One queue in priority order, two runs at a time, every run's checkpoint
+# four frames beside one; and the actor-critic (experiment a2c: shaping against plain A2C, the same
+# epochs of 2,500 environment steps) on the 15x15 grid and the tagged first-person rooms3, whose
+# DQN curves are results/paper/fig4-15x15 and results/beyond/fp-rooms3. One queue in priority
+# order, two runs at a time, every run's checkpoint
 # in WORK_DIR (outside the repository); after each experiment (and when stopped) the small files of
 # every run (scores.csv, summary.json, args), the experiment's table and plot go to
 # results/beyond/, and the overview plots are redrawn.
@@ -14,7 +17,8 @@
 #
 # Resumable: run it again and it continues from the checkpoints; finished runs are skipped, and a
 # larger EPOCHS_* extends finished runs. Environment: SIM (rlshape-sim, default the release build),
-# JOBS=2, SEEDS=3, EPOCHS_3=60, EPOCHS_5=80, EPOCHS_7=80, RESULTS=results/beyond, ONLY="fp-rooms3
+# JOBS=2, SEEDS=3, EPOCHS_3=60, EPOCHS_5=80, EPOCHS_7=80, EPOCHS_15=200, RESULTS=results/beyond,
+# ONLY="fp-rooms3
 # maze-rooms5" (run only these items).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,7 +33,7 @@ fi
 results=${RESULTS:-results/beyond}
 jobs=${JOBS:-2}
 seeds=${SEEDS:-3}
-# item: name task map epochs [more train flags]
+# item: name task map epochs [more train flags]; the grid's "map" is its size
 queue=(
   "fp-rooms3 first-person rooms3 ${EPOCHS_3:-60}"
   "fp-rooms5 first-person rooms5 ${EPOCHS_5:-80}"
@@ -44,6 +48,8 @@ queue=(
   "fp-rooms5-plain-walls first-person rooms5 ${EPOCHS_5:-80} --wall-tags off"
   "fp-rooms5-plain-walls-h4 first-person rooms5 ${EPOCHS_5:-80} --wall-tags off --history 4"
   "fp-rooms3-h4 first-person rooms3 ${EPOCHS_3:-60} --history 4"
+  "a2c-grid15 grid 15 ${EPOCHS_15:-200} @a2c"
+  "a2c-fp-rooms3 first-person rooms3 ${EPOCHS_3:-60} @a2c"
 )
 mkdir -p "$work" "$results"
 
@@ -53,8 +59,8 @@ copy_small() {
   [ -d "$from" ] || return 0
   "$sim" experiment collect "$from" > "$from/collect.txt" || true
   mkdir -p "$to"
-  for file in experiment.txt fig4.csv fig4.svg fig5.csv fig5.svg collect.txt; do
-    [ -f "$from/$file" ] && cp "$from/$file" "$to/"
+  for file in "$from"/experiment.txt "$from"/collect.txt "$from"/*.csv "$from"/*.svg; do
+    [ -f "$file" ] && cp "$file" "$to/"
   done
   for run in "$from"/*/seed*; do
     [ -d "$run" ] || continue
@@ -69,20 +75,21 @@ copy_small() {
 
 # One overview per family: the tagged first-person maps, the top-down maze, plain walls at one
 # frame and at four (first-person-plain-walls.svg), and the tagged map at four frames beside one
-# (first-person-history.svg).
+# (first-person-history.svg), and the actor-critic's experiments (actor-critic.svg).
 overviews() {
-  local fp=() maze=() plain=() history=()
+  local fp=() maze=() plain=() history=() a2c=()
   for item in "${queue[@]}"; do
     read -r name task _ <<< "$item"
     [ -f "$work/$name/experiment.txt" ] || continue
     case "$name" in
+      a2c-*) a2c+=("$work/$name") ;;
       *plain-walls*) plain+=("$work/$name") ;;
       *-h4) history+=("$work/$name") ;;
       *) if [ "$task" = first-person ]; then fp+=("$work/$name"); else maze+=("$work/$name"); fi ;;
     esac
   done
   local -A files=([first-person]=fp [maze]=maze [first-person-plain-walls]=plain
-                  [first-person-history]=history)
+                  [first-person-history]=history [actor-critic]=a2c)
   for file in "${!files[@]}"; do
     local -n runs=${files[$file]}
     if ((${#runs[@]})); then
@@ -107,7 +114,9 @@ for item in "${queue[@]}"; do
   echo "beyond: $name ($figure, $task on $map, $epochs epochs, $seeds seeds) $(date -u +%FT%TZ)"
   set +e
   # shellcheck disable=SC2086 # $extra is a list of flags
-  "$sim" experiment "$figure" --task "$task" --map "$map" --seeds "$seeds" --epochs "$epochs" \
+  where=(--task "$task" --map "$map")
+  [ "$task" = grid ] && where=(--grid "$map")
+  "$sim" experiment "$figure" "${where[@]}" --seeds "$seeds" --epochs "$epochs" \
     --jobs "$jobs" $extra --out "$work/$name" > "$work/$name.out" 2>&1
   code=$?
   set -e
