@@ -1,5 +1,5 @@
 # Smoke test of rlshape-bench (ctest runs it via `cmake -P`): every case once, with the smallest
-# repeat counts, then the JSON must hold the keys issues 8 and 12 ask for. Nothing here looks at a
+# repeat counts, then the JSON must hold the keys BENCHMARKS.md reads. Nothing here looks at a
 # time: timings in CI mean nothing, only that each case ran and reported.
 #   PROGRAM    the rlshape-bench executable
 #   EMULATOR   optional: the cross build's emulator (qemu-aarch64), a list
@@ -12,7 +12,7 @@ file(REMOVE "${JSON}")
 execute_process(
   COMMAND ${EMULATOR} "${PROGRAM}" --cases all --repeats 1 --warmup 0 --min-sample-ms 0
           --fma-ms 5 --replay-frames 64 --determinism-steps 1 --epoch-steps 40 --epoch-warmup 1
-          --epoch-p-epochs 2
+          --epoch-p-epochs 2 --serve-steps 200
           --torch-anchor= --json "${JSON}"
   RESULT_VARIABLE exit_code OUTPUT_VARIABLE out ERROR_VARIABLE err)
 set(shown "exit: ${exit_code}\nstdout: ${out}\nstderr: ${err}")
@@ -51,6 +51,13 @@ endif()
 string(JSON epoch_same ERROR_VARIABLE error GET "${json}" epoch_threads_identical)
 if(error OR NOT epoch_same STREQUAL "ON")
   message(FATAL_ERROR "epoch_threads_identical = ${epoch_same} ${error}\n${json}")
+endif()
+# The grid through rlshape-sim serve (the one built beside the bench) steps as the in-process one.
+string(JSON serve_same ERROR_VARIABLE error GET "${json}" serve_identical)
+string(JSON serve_type ERROR_VARIABLE error2 TYPE "${json}" serve_steps_per_s)
+if(error OR error2 OR NOT serve_same STREQUAL "ON" OR NOT serve_type STREQUAL "NUMBER")
+  message(FATAL_ERROR "serve_identical = ${serve_same}, serve_steps_per_s is ${serve_type} "
+                      "${error} ${error2}\n${json}")
 endif()
 # The OpenBLAS pins are gone before OpenBLAS initialises (the bench restarts itself without them).
 string(JSON openblas_env ERROR_VARIABLE error GET "${json}" openblas_env)

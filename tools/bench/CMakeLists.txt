@@ -11,6 +11,7 @@ add_executable(rlshape-bench
   openblas_sgemm.cc
   openblas_env.cc
   epoch_cases.cc
+  serve_cases.cc
   torch_peer.cc
   report.cc
   report_fields.cc
@@ -18,7 +19,8 @@ add_executable(rlshape-bench
   report_text.cc
   report_json.cc
 )
-target_link_libraries(rlshape-bench PRIVATE rls_tools_common rls_models rls_env rls_host)
+target_link_libraries(rlshape-bench PRIVATE rls_tools_common rls_models rls_env rls_env_host
+                                            rls_host)
 target_include_directories(rlshape-bench PRIVATE ${PROJECT_SOURCE_DIR})
 rls_target_defaults(rlshape-bench)
 # The default --torch-anchor is the peer script in this folder, tools/bench/torch_dqn_step.py.

@@ -21,6 +21,7 @@
 #include "tools/bench/openblas_env.h"
 #include "tools/bench/openblas_sgemm.h"
 #include "tools/bench/report.h"
+#include "tools/bench/serve_cases.h"
 #include "tools/bench/step_cases.h"
 #include "tools/bench/torch_peer.h"
 #include "tools/common/kernel_choice.h"
@@ -28,7 +29,7 @@
 namespace rls::bench {
 namespace {
 
-constexpr const char* kAllCases = "fma,gemm,conv,step,inference,epoch,torch";
+constexpr const char* kAllCases = "fma,gemm,conv,step,inference,epoch,serve,torch";
 
 void usage(std::FILE* out) {
   std::fprintf(out,
@@ -50,6 +51,9 @@ void usage(std::FILE* out) {
                "  --epoch-warmup N       real epochs before the timed one (default 2: epoch 3)\n"
                "  --epoch-repeats N      timed runs of that epoch from the same state (default 1)\n"
                "  --epoch-p-epochs N     P's training epochs before the warm-up (default 50)\n"
+               "  --serve-sim PATH       the rlshape-sim that serves the grid in the serve case\n"
+               "                         (default: the one beside rlshape-bench; none: skipped)\n"
+               "  --serve-steps N        environment steps on each side of it (default 20000)\n"
                "  --history K            frames per state, conv1's channels, in the GEMM, conv,\n"
                "                         step, inference and epoch cases (1..8; default 1; the\n"
                "                         PyTorch peer and the weight-file inference stay at 1)\n"
@@ -115,6 +119,7 @@ struct Options {
   StepOptions step;
   TorchOptions torch;
   EpochOptions epoch;
+  ServeOptions serve;
   double fma_ms = 200;
   std::string kernels;  // --kernels, "" when not given
   bool has_kernels = false;
@@ -124,6 +129,7 @@ struct Options {
 // 0 on success, 2 on bad usage, 3 for --help.
 int parse(int argc, char** argv, Options* o) {
   o->torch.anchor = RLS_SOURCE_DIR "/tools/bench/torch_dqn_step.py";
+  o->serve.sim = sibling_sim_path();
   for (int i = 1; i < argc; ++i) {
     std::string flag = argv[i];
     std::string value;
@@ -144,7 +150,7 @@ int parse(int argc, char** argv, Options* o) {
         "--min-sample-ms", "--fma-ms",       "--replay-frames", "--determinism-steps",
         "--torch-anchor",  "--torch-python", "--torch-steps",   "--torch-warmup",
         "--epoch-steps",   "--epoch-warmup", "--epoch-repeats", "--epoch-p-epochs",
-        "--kernels",       "--history"};
+        "--kernels",       "--history",      "--serve-sim",     "--serve-steps"};
     bool known = false;
     for (const char* name : kValued)
       known = known || flag == name;
@@ -196,6 +202,12 @@ int parse(int argc, char** argv, Options* o) {
       ok = parse_int(f, v, 0, 1000, &o->epoch.warmup_epochs);
     } else if (flag == "--epoch-repeats") {
       ok = parse_int(f, v, 1, 1000, &o->epoch.repeats);
+    } else if (flag == "--serve-sim") {
+      o->serve.sim = value;
+    } else if (flag == "--serve-steps") {
+      int steps = 0;
+      ok = parse_int(f, v, 1, 100000000, &steps);
+      o->serve.steps = steps;
     } else if (flag == "--epoch-p-epochs") {
       ok = parse_int(f, v, 1, 100000, &o->epoch.p_epochs);
     } else if (flag == "--kernels") {
@@ -327,6 +339,12 @@ int run(int argc, char** argv) {
 
   bool ok = run_cases(options, pool, &report);
   if (ok) ok = run_avx2_beside(options, pool, &report);
+  if (ok && has_case(options.cases, "serve")) {
+    std::fprintf(stderr, "rlshape-bench: the grid through rlshape-sim serve\n");
+    ok = run_serve_case(options.serve, &report.serve);
+  } else if (!has_case(options.cases, "serve")) {
+    report.serve.skipped = "case not selected";
+  }
   if (ok && has_case(options.cases, "torch")) {
     std::fprintf(stderr, "rlshape-bench: PyTorch peer\n");
     run_torch_peer(options.torch, &report.torch);
@@ -340,7 +358,8 @@ int run(int argc, char** argv) {
   if (!options.json.empty() && !write_json(report, options.json)) return 1;
   const bool deterministic = (!report.step.checked || report.step.deterministic) &&
                              (!report.epoch.checked || report.epoch.threads_identical) &&
-                             (!report.epoch_avx2.checked || report.epoch_avx2.threads_identical);
+                             (!report.epoch_avx2.checked || report.epoch_avx2.threads_identical) &&
+                             (!report.serve.ran || report.serve.identical);
   return deterministic ? 0 : 1;
 }
 

@@ -92,6 +92,8 @@ std::vector<Target> targets(const BenchReport& r) {
   }
   list.push_back({"gemm_min_ratio_vs_openblas_1t", "every step GEMM >= OpenBLAS (worst, 1t)",
                   min_gemm_ratio(r, false), 1.0, false, min_gemm_ratio(r, true)});
+  list.push_back({"serve_steps_per_s", "environment steps through serve >= 20,000/s (1t)",
+                  r.serve.pipe_steps_per_s, 20000, false, kMissing});
   list.push_back({"epoch_speedup_15x15_2t", "15x15 epoch at 2 threads >= 1.85x one thread",
                   epoch_speedup, 1.85, false, kMissing});
   if (r.avx2_beside) {

@@ -9,6 +9,7 @@
 #include "tools/bench/conv_cases.h"
 #include "tools/bench/epoch_cases.h"
 #include "tools/bench/gemm_cases.h"
+#include "tools/bench/serve_cases.h"
 #include "tools/bench/step_cases.h"
 #include "tools/bench/torch_peer.h"
 
@@ -44,6 +45,7 @@ struct BenchReport {
   bool avx2_beside = false;
   InferenceResults inference_avx2;
   EpochResults epoch_avx2;
+  ServeResults serve;
   TorchResults torch;
   double step_gflop = 0;     // GEMM work of one training step
   double forward_gflop = 0;  // of one forward pass (what shaping adds twice to the PyTorch step)

@@ -356,6 +356,15 @@ std::vector<Field> epoch_and_avx2_fields() {
        [](R r, Json& j) { write_json_rows(r, r.gemm, gemm_columns(), j); }},
       {"conv", nullptr, kJsonOnly,
        [](R r, Json& j) { write_json_rows(r, r.conv, conv_columns(), j); }},
+      // The environment through the pipe; null when the case did not run.
+      {"serve_steps_per_s", [](R r) { return as_number(r.serve.pipe_steps_per_s); },
+       at(L::kServe, 0, 0, 0)},
+      {"serve_in_process_steps_per_s",
+       [](R r) { return as_number(r.serve.in_process_steps_per_s); }, at(L::kServe, 1, 0, 0)},
+      {"serve_identical", [](R r) { return flag_if(r.serve.ran, r.serve.identical); },
+       flag_at(L::kServe, 2, "same rewards, terminals and frames", "DIFFERENT from in-process")},
+      {"serve_steps", [](R r) { return as_integer(r.serve.options.steps); }, kJsonOnly},
+      {"serve_skipped", [](R r) { return as_text(r.serve.skipped); }, kJsonOnly},
       {"targets", nullptr, kJsonOnly, write_targets},
   };
 }

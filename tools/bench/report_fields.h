@@ -60,6 +60,7 @@ enum class TextLine {
   kAvx2Inference,
   kAvx2FileF32,
   kAvx2FileInt8,
+  kServe,
   kRow,  // a column of a table's row (the cases: GEMMs, convolutions, epochs)
 };
 

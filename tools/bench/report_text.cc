@@ -183,6 +183,9 @@ bool has_epochs(R r) {
 bool avx2_beside(R r) {
   return r.avx2_beside;
 }
+bool serve_ran(R r) {
+  return r.serve.ran;
+}
 
 // One line of the text, or a table printed whole (print set instead of layout).
 struct TextLayout {
@@ -237,6 +240,9 @@ const TextLayout kLayout[] = {
     {L::kAvx2FileF32, "  rlsw f32 file (1t)", "@\n", avx2_beside},
     {L::kAvx2FileInt8, "  rlsw int8 file (1t)", "@\n", avx2_beside},
     {L::kNone, nullptr, nullptr, avx2_beside, print_avx2_epochs},
+    {L::kServe, nullptr,
+     "\nThe 15x15 grid through rlshape-sim serve: @ environment steps/s (in-process @/s), @\n",
+     serve_ran},
     {L::kNone, nullptr, nullptr, always, print_determinism},
     {L::kNone, nullptr, nullptr, always, print_targets},
 };
