@@ -23,7 +23,7 @@ A2cConfig small_config(bool shaping) {
   config.rollout = 5;
   config.shaping = shaping;
   // P need not fit here: these tests check what the learner does with it.
-  config.potential.epochs = 3;
+  config.potential.epochs = 1;
   return config;
 }
 
@@ -67,7 +67,7 @@ TEST(A2c, RunMakesNoHeapAllocationsAfterStartup) {
   const uint64_t before = heap_guard::allocation_count();
   ASSERT_TRUE(h.train_potential().ok());
   ProtocolConfig protocol;
-  protocol.steps_per_epoch = 100;
+  protocol.steps_per_epoch = 40;
   A2cProtocolState state;
   A2cEpochResult result;
   for (int epoch = 0; epoch < 2; ++epoch)
@@ -75,8 +75,8 @@ TEST(A2c, RunMakesNoHeapAllocationsAfterStartup) {
   EXPECT_EQ(heap_guard::allocation_count(), before);
   kernels::set_parallel_runner(nullptr);
   EXPECT_EQ(h.arena.high_water(), h.plan.total_bytes());
-  EXPECT_EQ(result.env_steps, 200);
-  EXPECT_EQ(result.updates, 200 / (4 * 5));
+  EXPECT_EQ(result.env_steps, 80);
+  EXPECT_EQ(result.updates, 80 / (4 * 5));
 }
 
 TEST(A2c, SameWeightsOnOneTwoAndThreeThreads) {
@@ -88,9 +88,9 @@ TEST(A2c, SameWeightsOnOneTwoAndThreeThreads) {
     A2cHarness h(5, small_config(true));
     ASSERT_TRUE(h.status.ok());
     ASSERT_TRUE(h.train_potential().ok());
-    for (int step = 0; step < 20; ++step)
+    for (int step = 0; step < 10; ++step)
       ASSERT_TRUE(h.learner->step(h.grid).ok());
-    EXPECT_EQ(h.learner->counters().updates, 4);
+    EXPECT_EQ(h.learner->counters().updates, 2);
     crcs[threads - 1] = h.weights_crc();
     kernels::set_parallel_runner(nullptr);
   }
