@@ -1,0 +1,27 @@
+// A3C checkpoints, A2C's layout (models/actor_critic_checkpoint.h) with the magic "RLSA3CK1": the
+// shared parameters and optimiser state, P, and every learner's environment state, frames,
+// potential, stream and counters, taken with the learners paused between rollouts. A resumed run
+// continues from there but is not bit-identical to one never stopped: the learners' interleaving
+// is the scheduler's.
+#pragma once
+
+#include "models/a2c_protocol.h"
+#include "models/a3c.h"
+#include "models/checkpoint.h"
+#include "runtime/byte_stream.h"
+#include "runtime/status.h"
+
+namespace rls::models {
+
+constexpr uint32_t kA3cCheckpointVersion = 1;
+
+Status save_a3c_checkpoint(A3c& learner, const A2cProtocolState& protocol,
+                           const CheckpointField* task_fields, int task_field_count,
+                           ByteSink& sink);
+
+// A failed load leaves the learner unusable (the caller must not continue).
+Status load_a3c_checkpoint(A3c& learner, A2cProtocolState* protocol,
+                           const CheckpointField* task_fields, int task_field_count,
+                           ByteSource& source);
+
+}  // namespace rls::models

@@ -1,0 +1,182 @@
+// The A3C learner: its bind against its plan, its bounds, one learner run in turn equal to A2C
+// with one actor bit for bit, and threaded learners with no heap after startup and their lock
+// counts.
+#include "models/a3c.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+
+#include "env/demonstrations.h"
+#include "env/grid_nav.h"
+#include "models/a3c_protocol.h"
+#include "runtime/crc32.h"
+#include "runtime/heap_guard.h"
+#include "tests/bind_matches_plan.h"
+#include "tests/models/a2c_harness.h"
+
+namespace rls::models {
+namespace {
+
+A2cConfig small_config(int learners, bool shaping) {
+  A2cConfig config;
+  config.actors = learners;
+  config.rollout = 5;
+  config.shaping = shaping;
+  config.potential.epochs = 3;
+  return config;
+}
+
+// An A3C learner on the 5x5 grid, one grid per learner and one for the tests.
+class A3cHarness {
+ public:
+  explicit A3cHarness(A2cConfig config) : config_(config) {
+    for (GridNav& grid : grids_)
+      EXPECT_TRUE(GridNav::create(GridConfig::paper(5), &grid).ok());
+    config_.actions = grids_[0].action_count();
+    if (config_.shaping) {
+      config_.max_demonstrations = static_cast<int32_t>(demonstration_pair_count(grids_[0], 5));
+    }
+    A3c::plan(config_, plan);
+    EXPECT_TRUE(plan.status().ok()) << plan.status().message();
+    region_.reset(
+        static_cast<uint8_t*>(std::aligned_alloc(64, (plan.total_bytes() + 63) / 64 * 64)));
+    arena = Arena(region_.get(), plan.total_bytes());
+    learner = std::make_unique<A3c>();
+    status = learner->bind(config_, arena);
+    Environment* envs[kMaxA3cLearners];
+    for (int i = 0; i < config_.actors; ++i)
+      envs[i] = &grids_[i + 1];
+    if (status.ok()) status = learner->initialise(envs, grids_[0]);
+  }
+
+  Status train_potential() {
+    int32_t count = 0;
+    RLS_RETURN_IF_ERROR(collect_demonstrations(grids_[0], 5, learner->demonstration_frames(),
+                                               learner->demonstration_actions(),
+                                               config_.max_demonstrations, &count));
+    PotentialReport report;
+    return learner->train_potential(count, &report);
+  }
+
+  Plan plan;
+  Arena arena;
+  std::unique_ptr<A3c> learner;
+  Status status;
+
+ private:
+  struct Free {
+    void operator()(uint8_t* p) const { std::free(p); }
+  };
+  A2cConfig config_;
+  GridNav grids_[5];
+  std::unique_ptr<uint8_t, Free> region_;
+};
+
+TEST(A3c, BindCarvesItsPlan) {
+  for (bool shaping : {false, true}) {
+    A2cConfig config = small_config(3, shaping);
+    config.history = shaping ? 2 : 1;
+    config.max_demonstrations = 40;
+    Plan plan;
+    A3c::plan(config, plan);
+    auto learner = std::make_unique<A3c>();
+    test_util::expect_bind_carves_plan(plan,
+                                       [&](Arena& arena) { return learner->bind(config, arena); });
+    // Each learner's block holds its own sub-plan exactly.
+    Plan sub;
+    A3c::plan_learner(config, sub);
+    EXPECT_EQ(A3c::learner_bytes(config), (sub.total_bytes() + 63) / 64 * 64);
+  }
+}
+
+TEST(A3c, RefusesBadConfigurations) {
+  A2cConfig config = small_config(0, false);
+  EXPECT_FALSE(A3c::validate(config).ok());
+  config = small_config(kMaxA3cLearners + 1, false);
+  EXPECT_FALSE(A3c::validate(config).ok());
+  config = small_config(kMaxA3cLearners, false);
+  EXPECT_TRUE(A3c::validate(config).ok());
+  config.optimizer.kind = OptimizerKind::kAdam;
+  EXPECT_FALSE(A3c::validate(config).ok());
+}
+
+TEST(A3c, LearnersMustHaveTheirOwnEnvironments) {
+  A2cConfig config = small_config(2, false);
+  GridNav grid;
+  ASSERT_TRUE(GridNav::create(GridConfig::paper(5), &grid).ok());
+  config.actions = grid.action_count();
+  Plan plan;
+  A3c::plan(config, plan);
+  std::unique_ptr<void, decltype(&std::free)> region(
+      std::aligned_alloc(64, (plan.total_bytes() + 63) / 64 * 64), &std::free);
+  Arena arena(region.get(), plan.total_bytes());
+  auto learner = std::make_unique<A3c>();
+  ASSERT_TRUE(learner->bind(config, arena).ok());
+  Environment* envs[2] = {&grid, &grid};
+  EXPECT_FALSE(learner->initialise(envs, grid).ok());
+}
+
+// One learner in turn takes A2C's steps with one actor: the same streams, forwards, returns and
+// optimiser step (applied layer by layer, which is elementwise and so the same bits).
+TEST(A3c, OneLearnerInTurnIsA2cWithOneActor) {
+  for (bool shaping : {false, true}) {
+    A3cHarness a3c(small_config(1, shaping));
+    ASSERT_TRUE(a3c.status.ok()) << a3c.status.message();
+    A2cHarness a2c(5, small_config(1, shaping));
+    ASSERT_TRUE(a2c.status.ok()) << a2c.status.message();
+    if (shaping) {
+      ASSERT_TRUE(a3c.train_potential().ok());
+      ASSERT_TRUE(a2c.train_potential().ok());
+    }
+    bool interrupted = false;
+    ASSERT_TRUE(a3c.learner->train_until(300, nullptr, &interrupted).ok());
+    EXPECT_FALSE(interrupted);
+    for (int step = 0; step < 300; ++step)
+      ASSERT_TRUE(a2c.learner->step(a2c.grid).ok());
+    const A2cCounters& c3 = a3c.learner->counters();
+    const A2cCounters& c2 = a2c.learner->counters();
+    EXPECT_EQ(c3.env_steps, 300);
+    EXPECT_EQ(c3.updates, c2.updates);
+    EXPECT_EQ(c3.episodes, c2.episodes);
+    EXPECT_EQ(c3.policy_loss, c2.policy_loss);
+    const size_t count = a2c.learner->net().parameter_count();
+    EXPECT_EQ(0, std::memcmp(a3c.learner->shared_net().parameters(),
+                             a2c.learner->net().parameters(), count * sizeof(float)))
+        << "shaping " << shaping;
+    EXPECT_EQ(0, std::memcmp(a3c.learner->optimizer().state(), a2c.learner->optimizer().state(),
+                             a2c.learner->optimizer().state_count() * sizeof(float)));
+    EXPECT_EQ(a3c.learner->optimizer().step_count(), a2c.learner->optimizer().step_count());
+  }
+}
+
+TEST(A3c, ThreadedLearnersMakeNoHeapAllocationsAfterStartup) {
+  A3cHarness h(small_config(3, true));
+  ASSERT_TRUE(h.status.ok()) << h.status.message();
+  ASSERT_TRUE(h.learner->start_threads().ok());
+  const uint64_t before = heap_guard::allocation_count();
+  ASSERT_TRUE(h.train_potential().ok());
+  ProtocolConfig protocol;
+  protocol.steps_per_epoch = 100;
+  A2cProtocolState state;
+  A2cEpochResult result;
+  for (int epoch = 0; epoch < 2; ++epoch)
+    ASSERT_TRUE(run_a3c_epoch(*h.learner, protocol, state, nullptr, &result).ok());
+  EXPECT_EQ(heap_guard::allocation_count(), before);
+  EXPECT_EQ(h.arena.high_water(), h.plan.total_bytes());
+  EXPECT_GE(result.env_steps, 200);
+  // Each learner finishes the rollout it is in: at most one more each.
+  EXPECT_LE(result.env_steps, 200 + 3 * 5);
+  EXPECT_EQ(result.env_steps, result.updates * 5);
+  // A snapshot and an update take each of the five layers' locks once.
+  const A3cLockCost cost = h.learner->lock_cost();
+  EXPECT_EQ(cost.acquisitions, result.updates * 2 * kLayerCount);
+  EXPECT_LE(cost.contended, cost.acquisitions);
+  EXPECT_GE(cost.wait_seconds, 0.0);
+  EXPECT_GT(cost.busy_seconds, 0.0);
+}
+
+}  // namespace
+}  // namespace rls::models
