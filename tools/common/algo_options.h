@@ -1,4 +1,4 @@
-// --algo dqn|a2c and the actor-critic's flags, beside the run options (run_options.h) they
+// --algo dqn|a2c|a3c and the actor-critics' flags, beside the run options (run_options.h) they
 // extend: a flag that belongs to the other algorithm is refused by name, so no run silently
 // ignores what it was given.
 #pragma once
@@ -11,14 +11,16 @@ namespace rls::sim {
 
 struct RunOptions;
 
-enum class Algo { kDqn = 0, kA2c = 1 };
+enum class Algo { kDqn = 0, kA2c = 1, kA3c = 2 };
 const char* algo_name(Algo algo);
 
 std::vector<FlagSpec> algo_flag_specs();
 
-// Reads --algo and the A2C flags into options->algo and options->a2c (which takes the task's
+// Reads --algo and the actor-critic's flags into options->algo and options->a2c (A3C's too: its
+// actors are the learner threads; it takes the task's
 // actions, the history, shaping, gamma, the seed, P's settings and the demonstrations' room from
 // options->agent, read before); false after a one-line error.
+bool is_actor_critic(Algo algo);
 bool read_algo_options(const Flags& flags, RunOptions* options);
 
 }  // namespace rls::sim

@@ -108,6 +108,11 @@ Status load_run(const std::string& run_dir, LoadedRun* out) {
                                          &options, &out->args));
   const std::vector<models::CheckpointField> task_fields = sim::checkpoint_task_fields(options);
   if (options.algo == sim::Algo::kA2c) return load_a2c_run(options, run, task_fields, out);
+  if (options.algo == sim::Algo::kA3c) {
+    return Status::Error(StatusCode::kUnimplemented,
+                         "%s: an --algo a3c run; export and eval read dqn and a2c runs",
+                         run_dir.c_str());
+  }
   Plan plan;
   models::Agent::plan(options.agent, plan);
   RLS_RETURN_IF_ERROR(plan.status());

@@ -13,6 +13,8 @@ add_executable(rlshape-sim
   train_command.cc
   train_loop.cc
   train_a2c.cc
+  train_a3c.cc
+  a3c_plan.cc
   train_run_folder.cc
   train_progress.cc
   plan_command.cc
@@ -28,6 +30,6 @@ add_executable(rlshape-sim
   demo_run.cc
   $<TARGET_OBJECTS:rls_heap_guard>
 )
-target_link_libraries(rlshape-sim PRIVATE rls_tools_common rls_models rls_env rls_host)
+target_link_libraries(rlshape-sim PRIVATE rls_tools_common rls_a3c rls_models rls_env rls_host)
 target_include_directories(rlshape-sim PRIVATE ${PROJECT_SOURCE_DIR})
 rls_target_defaults(rlshape-sim)

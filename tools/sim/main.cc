@@ -14,7 +14,8 @@ struct Command {
 const Command kCommands[] = {
     {"demo", rls::sim::demo_main, "the 5x5 demo: shaping vs plain DQN, plot, sheet and weights"},
     {"train", rls::sim::train_main,
-     "train a DQN agent or, with --algo a2c, an actor-critic (with or without shaping) on a task"},
+     "train a DQN agent or, with --algo a2c|a3c, an actor-critic (with or without shaping) on a "
+     "task"},
     {"record", rls::sim::record_main,
      "write the teacher's demonstrations as NumPy files (frames, actions, episode starts)"},
     {"plan", rls::sim::plan_main, "print the memory plan of a training run without running it"},

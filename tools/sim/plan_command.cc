@@ -5,6 +5,7 @@
 #include "kernels/kernel_path.h"
 #include "kernels/kernel_table.h"
 #include "models/a2c.h"
+#include "models/a3c.h"
 #include "models/agent.h"
 #include "runtime/plan.h"
 #include "runtime/thread_pool.h"
@@ -12,6 +13,7 @@
 #include "tools/common/kernel_choice.h"
 #include "tools/common/run_options.h"
 #include "tools/common/task.h"
+#include "tools/sim/a3c_plan.h"
 #include "tools/sim/commands.h"
 
 namespace rls::sim {
@@ -32,7 +34,10 @@ int plan_main(int argc, char** argv) {
     return 2;
   }
   const bool a2c = options.algo == Algo::kA2c;
-  Status status = a2c ? models::A2c::validate(options.a2c) : models::Agent::validate(options.agent);
+  const bool a3c = options.algo == Algo::kA3c;
+  Status status = a2c   ? models::A2c::validate(options.a2c)
+                  : a3c ? models::A3c::validate(options.a2c)
+                        : models::Agent::validate(options.agent);
   if (!status.ok()) {
     std::fprintf(stderr, "rlshape-sim plan: %s\n", status.message());
     return 2;
@@ -48,7 +53,7 @@ int plan_main(int argc, char** argv) {
   Plan plan;
   if (a2c) {
     models::A2c::plan(options.a2c, plan);
-  } else {
+  } else if (!a3c) {
     models::Agent::plan(options.agent, plan);
   }
   Task task;
@@ -57,13 +62,29 @@ int plan_main(int argc, char** argv) {
     std::fprintf(stderr, "rlshape-sim plan: %s\n", status.message());
     return 2;
   }
-  task.plan(plan);
+  if (a3c) {
+    // A3C's learners run their kernels without the pool (--threads is refused for it).
+    kernels::set_parallel_runner(nullptr);
+    plan_a3c_run(options.a2c, task, plan);
+  } else {
+    task.plan(plan);
+  }
   kernels::set_parallel_runner(nullptr);
   if (!plan.status().ok()) {
     std::fprintf(stderr, "rlshape-sim plan: %s\n", plan.status().message());
     return 1;
   }
-  if (a2c) {
+  if (a3c) {
+    std::printf("memory plan: %s, a3c, shaping %s, %d learner threads, rollouts of %d\n",
+                task_description(options.task).c_str(), options.a2c.shaping ? "on" : "off",
+                options.a2c.actors, options.a2c.rollout);
+    Plan learner;
+    models::A3c::plan_learner(options.a2c, learner);
+    std::printf("each learner's block (a3c.learners holds %d), %s B a task's:\n",
+                options.a2c.actors, grouped(a3c_task_bytes(task)).text);
+    learner.print(stdout);
+    std::printf("the run:\n");
+  } else if (a2c) {
     std::printf("memory plan: %s, a2c, shaping %s, %d actors, rollouts of %d, %d thread%s\n",
                 task_description(options.task).c_str(), options.a2c.shaping ? "on" : "off",
                 options.a2c.actors, options.a2c.rollout, options.threads,

@@ -64,9 +64,9 @@ std::string run_identity(const RunOptions& o) {
   // Only a history above one frame is named, so one-frame runs made before it existed are found.
   if (a.history > 1) id << " history=" << a.history;
   // Only A2C runs name their algorithm, so DQN runs made before it existed are found.
-  if (o.algo == Algo::kA2c) {
+  if (is_actor_critic(o.algo)) {
     const models::A2cConfig& c = o.a2c;
-    id << " algo=a2c actors=" << c.actors << " rollout=" << c.rollout
+    id << " algo=" << algo_name(o.algo) << " actors=" << c.actors << " rollout=" << c.rollout
        << " value_coef=" << real_text(c.loss.value_coef)
        << " entropy_coef=" << real_text(c.loss.entropy_coef)
        << " advantage_norm=" << (c.loss.normalise_advantage ? "on" : "off")

@@ -13,6 +13,7 @@
 #include "models/a2c_protocol.h"
 #include "runtime/heap_guard.h"
 #include "tools/common/files.h"
+#include "tools/sim/actor_critic_rows.h"
 #include "tools/sim/run_summary.h"
 #include "tools/sim/train_run_folder.h"
 #include "tools/sim/train_steps.h"
@@ -121,6 +122,8 @@ int train_potential(const RunOptions& options, const DemoFolder& demos, A2cMachi
   return kGoOn;
 }
 
+}  // namespace
+
 int write_row(const CommandLine& line, AppendFileWriter& scores, const models::A2cEpochResult& r,
               double seconds) {
   char row[512];
@@ -154,6 +157,8 @@ int open_a2c_scores(const CommandLine& line, AppendFileWriter* scores) {
   }
   return kGoOn;
 }
+
+namespace {
 
 // What the summary reports of a run: counted when the epochs end, before the summary's own
 // allocations.

@@ -76,8 +76,9 @@ int parse_command_line(int argc, char** argv, CommandLine* line) {
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
     flags.print_help(stdout, kUsage,
-                     "Trains a DQN agent (or, with --algo a2c, an advantage actor-critic) on a "
-                     "task from pixels (the paper's N x N grid, a maze seen from above, or a maze "
+                     "Trains a DQN agent (or, with --algo a2c or a3c, an advantage actor-critic: "
+                     "a3c's learner threads are not bit-reproducible) on a task from pixels (the "
+                     "paper's N x N grid, a maze seen from above, or a maze "
                      "seen first-person), with the paper's protocol (epochs of training steps, "
                      "each followed by a greedy test session).");
     std::printf("\n%s", builtin_map_help().c_str());
@@ -221,6 +222,7 @@ int train_main(int argc, char** argv) {
   code = train::prepare_run_folder(line, &folder);
   if (code != train::kGoOn) return code;
   if (line.options.algo == Algo::kA2c) return train::train_a2c(line, folder.demos, started);
+  if (line.options.algo == Algo::kA3c) return train::train_a3c(line, folder.demos, started);
   train::Machine machine;
   code = train::build_agent_and_task(line.options, &machine);
   if (code != train::kGoOn) return code;

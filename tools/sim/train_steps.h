@@ -88,5 +88,8 @@ int write_report(const CommandLine& line, Machine& m, AppendFileWriter& scores, 
 // The whole run of --algo a2c once the folder is prepared (train_a2c.cc).
 int train_a2c(CommandLine& line, const DemoFolder& demos,
               std::chrono::steady_clock::time_point started);
+// The whole run of --algo a3c (train_a3c.cc).
+int train_a3c(CommandLine& line, const DemoFolder& demos,
+              std::chrono::steady_clock::time_point started);
 
 }  // namespace rls::sim::train
