@@ -179,11 +179,34 @@ foreach(flag target-update eps-start replay-capacity batch train-every init-q-fr
 endforeach()
 foreach(flag actors rollout entropy-coef)
   rls_cli_test(train.dqn_refuses_a2c_flag.${flag} EXIT 2 ONE_LINE_ERROR
-               STDERR "--${flag} is for --algo a2c; this run is --algo dqn"
+               STDERR "--${flag} is for --algo a2c or a3c; this run is --algo dqn"
                ARGS "train --${flag} 2 --out ${RLS_CLI_OUT}/never")
 endforeach()
 rls_cli_test(experiment.a2c_refused EXIT 2 ONE_LINE_ERROR STDERR "--algo 'a2c': the figures are"
              ARGS "experiment fig4 --grid 5 --algo a2c --out ${RLS_CLI_OUT}/never")
+# --algo a3c: the learners bounded (1..64), its own pool refused (its threads are the learners),
+# DQN's flags refused, one task per learner in the plan; a short run of two learner threads
+# writes its folder naming a3c with no heap after startup (also under ThreadSanitizer).
+foreach(entry "actors|0" "actors|65" "rollout|0" "threads|2")
+  string(REPLACE "|" ";" parts "${entry}")
+  list(GET parts 0 flag)
+  list(GET parts 1 value)
+  string(MAKE_C_IDENTIFIER "${flag}_${value}" id)
+  rls_cli_test(train.a3c_bad.${id} EXIT 2 ONE_LINE_ERROR STDERR "--${flag}"
+               ARGS "train --algo a3c --${flag} ${value} --out ${RLS_CLI_OUT}/never")
+endforeach()
+foreach(flag target-update replay-capacity)
+  rls_cli_test(train.a3c_refuses_dqn_flag.${flag} EXIT 2 ONE_LINE_ERROR
+               STDERR "--${flag} is for --algo dqn; this run is --algo a3c"
+               ARGS "train --algo a3c --${flag} 1 --out ${RLS_CLI_OUT}/never")
+endforeach()
+rls_cli_test(plan.a3c EXIT 0 ARGS "plan --algo a3c --grid 5 --actors 2"
+             STDOUT "a3c, shaping on, 2 learner threads, rollouts of 5.*learner.ac.gradients.*shared.optimizer.state.*a3c.learners.*a3c.learner_tasks")
+add_test(NAME cli.train.a3c_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${RLS_CLI_OUT}/a3c-run)
+set_tests_properties(cli.train.a3c_clean PROPERTIES LABELS tools FIXTURES_SETUP a3c_clean)
+rls_cli_test(train.a3c_run EXIT 0 FIXTURES a3c_clean TIMEOUT 600
+             ARGS "train --algo a3c --grid 5 --actors 2 --epochs 2 --steps-per-epoch 60 --p-epochs 2 --out ${RLS_CLI_OUT}/a3c-run"
+             STDOUT "a3c with 2 learner threads.*not bit-reproducible.*locks: [0-9]+ taken.*done: score [0-9]+ \\(sampled [0-9]+\\) after 2 epochs; 0 heap allocations after startup")
 rls_cli_test(plan.a2c EXIT 0 ARGS "plan --algo a2c --grid 5 --actors 4"
              STDOUT "a2c, shaping on, 4 actors, rollouts of 5.*ac.optimizer.state.*p_train")
 add_test(NAME cli.train.a2c_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${RLS_CLI_OUT}/a2c-run)
@@ -348,6 +371,17 @@ add_test(NAME cli.train.sigint_resume_history4
 add_test(NAME cli.train.a2c_sigint_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a2c_resume_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/a2c-resume)
+# A3C resumed from its checkpoint (not bit-identical, so counts and files, not bits); a changed
+# --actors or --algo refused with the checkpoint untouched.
+add_test(NAME cli.train.a3c_resume
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a3c_resume_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/a3c-resume)
+set_tests_properties(cli.train.a3c_resume PROPERTIES LABELS tools TIMEOUT 300)
+# A3C learns the 5x5 grid.
+add_test(NAME cli.train.a3c_learns_5x5
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a3c_learning_test.sh $<TARGET_FILE:rlshape-sim>
+                 ${RLS_CLI_OUT}/a3c-learning)
+set_tests_properties(cli.train.a3c_learns_5x5 PROPERTIES LABELS "tools;slow" TIMEOUT 1200)
 # A2C learns the 5x5 grid, and its exported policy (f32 and int8) acts as the run did.
 add_test(NAME cli.train.a2c_learns_5x5
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a2c_learning_test.sh $<TARGET_FILE:rlshape-sim>
