@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # A3C with shaping learns the paper's 5x5 grid from the command line: some greedy test session
-# reaches the goal within 15 epochs of 2,500 steps, with 4 learner threads and no heap after
+# reaches the goal within 15 epochs of 2,500 steps, with 4 learner threads at the default rate
+# (0.0001; the run measured while choosing it first succeeded at epoch 7) and no heap after
 # startup. Asynchronous, so not the same run twice: the bound is loose.
 # Usage: a3c_learning_test.sh SIM DIR
 set -euo pipefail

@@ -102,7 +102,7 @@ bool read_algo_options(const Flags& flags, RunOptions* options) {
   if (!flags.real("max-grad-norm", 0.0, 1e9, 0.5, &real)) return false;
   c.max_grad_norm = static_cast<float>(real);
   if (!flags.on_off("advantage-norm", false, &c.loss.normalise_advantage)) return false;
-  c.optimizer = models::a2c_optimizer_defaults();
+  c.optimizer = a3c ? models::a3c_optimizer_defaults() : models::a2c_optimizer_defaults();
   if (flags.has("lr")) c.optimizer.learning_rate = a.q_optimizer.learning_rate;
   return true;
 }
