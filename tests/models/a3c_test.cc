@@ -1,6 +1,6 @@
 // The A3C learner: its bind against its plan, its bounds, one learner run in turn equal to A2C
-// with one actor bit for bit, and threaded learners with no heap after startup and their lock
-// counts.
+// with one actor bit for bit, its checkpoint, and threaded learners with no heap after startup
+// and their lock counts.
 #include "models/a3c.h"
 
 #include <gtest/gtest.h>
@@ -8,9 +8,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "env/demonstrations.h"
 #include "env/grid_nav.h"
+#include "models/a2c_checkpoint.h"
+#include "models/a3c_checkpoint.h"
 #include "models/a3c_protocol.h"
 #include "runtime/crc32.h"
 #include "runtime/heap_guard.h"
@@ -28,6 +32,18 @@ A2cConfig small_config(int learners, bool shaping) {
   config.potential.epochs = 3;
   return config;
 }
+
+class VectorSink final : public ByteSink {
+ public:
+  Status write(const void* data, size_t count) override {
+    const uint8_t* p = static_cast<const uint8_t*>(data);
+    bytes.insert(bytes.end(), p, p + count);
+    return Status::Ok();
+  }
+  std::vector<uint8_t> bytes;
+};
+
+const CheckpointField kTask[] = {{"grid_size", 5}};
 
 // An A3C learner on the 5x5 grid, one grid per learner and one for the tests.
 class A3cHarness {
@@ -150,6 +166,45 @@ TEST(A3c, OneLearnerInTurnIsA2cWithOneActor) {
                              a2c.learner->optimizer().state_count() * sizeof(float)));
     EXPECT_EQ(a3c.learner->optimizer().step_count(), a2c.learner->optimizer().step_count());
   }
+}
+
+// Learners in turn are deterministic, so there a checkpoint's load continues bit for bit: what
+// the sections hold is the whole state between rollouts.
+TEST(A3c, CheckpointHoldsTheStateBetweenRollouts) {
+  A3cHarness straight(small_config(2, true));
+  A3cHarness resumed(small_config(2, true));
+  ASSERT_TRUE(straight.status.ok() && resumed.status.ok());
+  ASSERT_TRUE(straight.train_potential().ok());
+  bool interrupted = false;
+  ASSERT_TRUE(straight.learner->train_until(100, nullptr, &interrupted).ok());
+  A2cProtocolState state;
+  state.epoch = 1;
+  VectorSink sink;
+  ASSERT_TRUE(save_a3c_checkpoint(*straight.learner, state, kTask, 1, sink).ok());
+  BufferSource source(sink.bytes.data(), sink.bytes.size());
+  A2cProtocolState loaded;
+  const Status status = load_a3c_checkpoint(*resumed.learner, &loaded, kTask, 1, source);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(loaded.epoch, 1);
+  EXPECT_EQ(resumed.learner->counters().env_steps, straight.learner->counters().env_steps);
+  ASSERT_TRUE(straight.learner->train_until(200, nullptr, &interrupted).ok());
+  ASSERT_TRUE(resumed.learner->train_until(200, nullptr, &interrupted).ok());
+  const size_t count = straight.learner->shared_net().parameter_count();
+  EXPECT_EQ(0, std::memcmp(straight.learner->shared_net().parameters(),
+                           resumed.learner->shared_net().parameters(), count * sizeof(float)));
+  // A changed learner count is refused by name, and so is another algorithm's file.
+  A3cHarness three(small_config(3, true));
+  BufferSource again(sink.bytes.data(), sink.bytes.size());
+  const Status refused = load_a3c_checkpoint(*three.learner, &loaded, kTask, 1, again);
+  EXPECT_NE(std::string(refused.message()).find("actors is 2 in the file but 3"), std::string::npos)
+      << refused.message();
+  A2cHarness a2c(5, small_config(2, true));
+  VectorSink a2c_sink;
+  ASSERT_TRUE(save_a2c_checkpoint(*a2c.learner, state, kTask, 1, a2c_sink).ok());
+  BufferSource other(a2c_sink.bytes.data(), a2c_sink.bytes.size());
+  const Status magic = load_a3c_checkpoint(*resumed.learner, &loaded, kTask, 1, other);
+  EXPECT_NE(std::string(magic.message()).find("not an a3c checkpoint"), std::string::npos)
+      << magic.message();
 }
 
 TEST(A3c, ThreadedLearnersMakeNoHeapAllocationsAfterStartup) {
