@@ -6,9 +6,23 @@
 #include <cstdint>
 
 #include "env/grid_nav.h"
+#include "env/teacher_policy.h"
 #include "runtime/status.h"
 
 namespace rls {
+
+// The paper's staircase teacher (env/teacher.h) as a TeacherPolicy: states are the grid's cell
+// numbers. It holds only the grid's sides and goal, so it can be made wherever a grid is.
+class GridTeacher final : public TeacherPolicy {
+ public:
+  explicit GridTeacher(const GridNav& grid) : config_(grid.config()) {}
+  // kTeacherAtGoal at the goal, -2 for a number that is no cell of the grid.
+  int action_at(int64_t state) const override;
+  int32_t route_length() const override;
+
+ private:
+  GridConfig config_;
+};
 
 // Pairs that `episodes` teacher episodes produce on env's grid: episodes * route length
 // (5 * (2N - 3) for the paper's layout). 0 for episodes <= 0.
@@ -18,6 +32,7 @@ int64_t demonstration_pair_count(const GridNav& env, int32_t episodes);
 // frames + i * kFrameBytes) and actions[i]. capacity is the number of pairs both arrays hold; if it
 // is smaller than demonstration_pair_count() nothing is written and kOutOfMemory gives both
 // numbers. *count receives the number of pairs written. env is left reset at its start.
+// record_teacher_episodes with the GridTeacher.
 Status collect_demonstrations(GridNav& env, int32_t episodes, uint8_t* frames, int32_t* actions,
                               int32_t capacity, int32_t* count);
 

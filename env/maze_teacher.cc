@@ -1,5 +1,6 @@
 #include "env/maze_teacher.h"
 
+#include "env/cell_numbering.h"
 #include "env/teacher.h"
 
 namespace rls {
@@ -72,6 +73,13 @@ int MazeTeacher::action(int32_t x, int32_t y) const {
   return kMazeTeacherNoRoute;  // unreachable: a labelled cell always has a closer neighbour
 }
 
+int MazeTeacher::action_at(int64_t state) const {
+  int32_t x = 0;
+  int32_t y = 0;
+  if (!state_position("maze", state, width_, height_, &x, &y).ok()) return kMazeTeacherNoRoute;
+  return action(x, y);
+}
+
 int64_t maze_demonstration_pair_count(const MazeTeacher& teacher, int32_t episodes) {
   if (episodes <= 0 || teacher.route_length() < 0) return 0;
   return int64_t{episodes} * teacher.route_length();
@@ -80,53 +88,7 @@ int64_t maze_demonstration_pair_count(const MazeTeacher& teacher, int32_t episod
 Status collect_maze_demonstrations(Maze& maze, const MazeTeacher& teacher, int32_t episodes,
                                    uint8_t* frames, int32_t* actions, int32_t capacity,
                                    int32_t* count) {
-  if (count == nullptr) {
-    return Status::Error(StatusCode::kInvalidArgument, "maze demonstrations: count is null");
-  }
-  *count = 0;
-  if (episodes < 0) {
-    return Status::Error(StatusCode::kInvalidArgument, "maze demonstrations: %d episodes",
-                         episodes);
-  }
-  if (teacher.route_length() < 0) {
-    return Status::Error(StatusCode::kFailedPrecondition, "maze demonstrations: teacher not bound");
-  }
-  const int64_t needed = maze_demonstration_pair_count(teacher, episodes);
-  if (needed > capacity) {
-    return Status::Error(StatusCode::kOutOfMemory,
-                         "maze demonstrations: need %s pairs (%d episodes x %d steps), capacity %s",
-                         grouped(static_cast<uint64_t>(needed)).text, episodes,
-                         teacher.route_length(),
-                         grouped(static_cast<uint64_t>(capacity < 0 ? 0 : capacity)).text);
-  }
-  if (needed > 0 && (frames == nullptr || actions == nullptr)) {
-    return Status::Error(StatusCode::kInvalidArgument,
-                         "maze demonstrations: null frames or actions");
-  }
-  int32_t written = 0;
-  for (int32_t episode = 0; episode < episodes; ++episode) {
-    maze.reset();
-    bool terminal = false;
-    // The bound only guards against a teacher bound to another maze.
-    for (int32_t step = 0; step < teacher.route_length() && !terminal; ++step) {
-      const int action = teacher.action(maze.x(), maze.y());
-      if (action < 0) break;
-      maze.observe(frames + static_cast<int64_t>(written) * kFrameBytes);
-      actions[written++] = action;
-      terminal = maze.step(action).terminal;
-    }
-    if (!terminal) {
-      maze.reset();
-      *count = written;
-      return Status::Error(StatusCode::kFailedPrecondition,
-                           "maze demonstrations: teacher missed the goal in episode %d (bound to "
-                           "another maze?)",
-                           episode);
-    }
-  }
-  maze.reset();
-  *count = written;
-  return Status::Ok();
+  return record_teacher_episodes(maze, teacher, episodes, frames, actions, capacity, count);
 }
 
 }  // namespace rls

@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "env/maze.h"
+#include "env/teacher_policy.h"
 #include "runtime/arena.h"
 #include "runtime/plan.h"
 #include "runtime/status.h"
@@ -18,7 +19,7 @@ namespace rls {
 // The teacher's action on a wall or on a free cell the goal cannot be reached from.
 constexpr int kMazeTeacherNoRoute = -2;
 
-class MazeTeacher {
+class MazeTeacher final : public TeacherPolicy {
  public:
   // Block "maze_teacher.distance": one int32 per cell of the maze.
   static void plan(const Maze& maze, Plan& plan);
@@ -31,8 +32,10 @@ class MazeTeacher {
   int action(int32_t x, int32_t y) const;
   // Moves from (x, y) to the goal on a shortest route; -1 where action() is kMazeTeacherNoRoute.
   int32_t distance(int32_t x, int32_t y) const;
-  // distance() from the start: the length of the teacher's every episode.
-  int32_t route_length() const { return distance(start_x_, start_y_); }
+  // TeacherPolicy: states are the maze's cell numbers. distance() from the start is the length of
+  // the teacher's every episode.
+  int action_at(int64_t state) const override;
+  int32_t route_length() const override { return distance(start_x_, start_y_); }
 
  private:
   int32_t width_ = 0;
@@ -50,7 +53,7 @@ int64_t maze_demonstration_pair_count(const MazeTeacher& teacher, int32_t episod
 // recorded. capacity is the number of pairs both arrays hold; if it is smaller than
 // maze_demonstration_pair_count() nothing is written and kOutOfMemory gives both numbers.
 // *count receives the number of pairs written. The maze is left reset at its start. `teacher`
-// must be bound to this maze.
+// must be bound to this maze. record_teacher_episodes with the maze's teacher.
 Status collect_maze_demonstrations(Maze& maze, const MazeTeacher& teacher, int32_t episodes,
                                    uint8_t* frames, int32_t* actions, int32_t capacity,
                                    int32_t* count);

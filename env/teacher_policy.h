@@ -1,7 +1,8 @@
-// TeacherPolicy: a task's teacher as the demonstration recorder sees it, the action it takes in a
-// state given by the environment's own state id (Environment::save_state), and the length of its
-// route from the start. record_teacher_episodes runs it on any Environment, so a new task's
-// demonstrations need only its teacher.
+// TeacherPolicy: the one interface of every task's teacher (the grid's staircase, the maze's and
+// the first-person maze's searches, a new task's own): the action it takes in a state given by the
+// environment's own state id (Environment::save_state), and the length of its route from the
+// start. record_teacher_episodes is the one episode recorder; it runs any teacher on any
+// Environment, so a new task's demonstrations need only its teacher.
 #pragma once
 
 #include <cstdint>

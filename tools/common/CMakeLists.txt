@@ -14,6 +14,10 @@ add_library(rls_tools_common STATIC
   task_calibration.cc
   task_stacks.cc
   task.cc
+  task_registry.cc
+  tasks/grid_task.cc
+  tasks/map_task.cc
+  tasks/external.cc
   external_task.cc
 )
 target_link_libraries(rls_tools_common PUBLIC rls_models rls_env rls_env_host rls_kernels rls_runtime rls_host)

@@ -112,4 +112,13 @@ Status write_text_atomically(const std::string& path, const std::string& text) {
   return write_file_atomically(path, text.data(), text.size());
 }
 
+std::string json_escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
 }  // namespace rls::sim

@@ -33,4 +33,7 @@ Status write_file_atomically(const std::string& path, const void* data, size_t s
 Status write_file_atomically(const std::string& path, const std::vector<uint8_t>& bytes);
 Status write_text_atomically(const std::string& path, const std::string& text);
 
+// `text` inside a JSON string: quotes and backslashes escaped (paths and commands need no more).
+std::string json_escape(const std::string& text);
+
 }  // namespace rls::sim

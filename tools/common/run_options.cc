@@ -71,8 +71,8 @@ std::vector<models::CheckpointField> checkpoint_task_fields(const RunOptions& op
   // Only the maps' tasks carry these, so the grid's checkpoints keep their fields. An external
   // task carries none of its own either: its run's args name the program and its hello (checked
   // on --resume), and a program serving the grid gives that grid's checkpoint byte for byte.
-  if (options.task.kind != TaskKind::kGrid && options.task.kind != TaskKind::kExternal) {
-    fields.push_back({"task", static_cast<double>(static_cast<int>(options.task.kind))});
+  if (options.task.task->checkpoint_id != 0) {
+    fields.push_back({"task", static_cast<double>(options.task.task->checkpoint_id)});
     fields.push_back({"map_crc32", static_cast<double>(options.task.map_crc32)});
   }
   // Only runs from --demos carry these, so the teacher's runs keep their checkpoints' fields.

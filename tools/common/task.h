@@ -1,16 +1,18 @@
-// The tasks the command line reaches, in one table: `--task grid|maze|first-person` (with
-// `--grid N` for the grid, `--map FILE|NAME` for the others) picks a task; Task makes it, plans and
-// binds its memory (frame caches, the teacher's search), and answers what the commands ask of any
-// task: its environment, its distinct states (the replay's frame slots, int8 calibration, eval's
-// every-state pass) and its teacher's demonstrations. A new task is an entry here, not an edit of
-// every command. Host code: maps are read from files before startup.
+// The task a command runs: `--task NAME` picks one of the registry's descriptors
+// (tools/common/task_registry.h; grid, maze, first-person, external, with `--grid N`, `--map
+// FILE|NAME` or `--env-cmd`), TaskChoice holds what its flags chose, and Task makes it through the
+// descriptor's TaskModel: it plans and binds its memory (frame caches, the teacher's search) and
+// answers what the commands ask of any task: its environment, its distinct states (the replay's
+// frame slots, int8 calibration, eval's every-state pass) and its teacher's demonstrations. Host
+// code: maps are read from files before startup.
 #pragma once
 
+#include <csignal>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
-#include "env/external_environment.h"
 #include "env/first_person_maze.h"
 #include "env/first_person_teacher.h"
 #include "env/grid_nav.h"
@@ -23,19 +25,28 @@
 #include "runtime/status.h"
 #include "tools/common/external_task.h"
 #include "tools/common/flags.h"
+#include "tools/common/task_registry.h"
 
 namespace rls::sim {
 
-enum class TaskKind { kGrid, kMaze, kFirstPerson, kExternal };
-constexpr const char* kTaskChoices = "grid|maze|first-person|external";
+// The built-in tasks, for the commands that draw their own pictures of them (render, the
+// firmware's table); kOther is a task registered beyond them (a test's).
+enum class TaskKind { kGrid, kMaze, kFirstPerson, kExternal, kOther };
 const char* task_name(TaskKind kind);
+
+// The descriptors of the built-in tasks (tools/common/tasks/).
+extern const TaskDescriptor kGridTask;
+extern const TaskDescriptor kMazeTask;
+extern const TaskDescriptor kFirstPersonTask;
+extern const TaskDescriptor kExternalTask;
 
 // What --task, --grid and --map chose, the map read and checked.
 struct TaskChoice {
-  TaskKind kind = TaskKind::kGrid;
-  GridConfig grid;        // the grid task's (--grid N)
-  NavMap map;             // the maze's and the first-person task's
-  bool wall_tags = true;  // the first-person task's --wall-tags
+  const TaskDescriptor* task = &kGridTask;  // --task
+  TaskKind kind = TaskKind::kGrid;          // the same, for the built-in tasks' own pictures
+  GridConfig grid;                          // the grid task's (--grid N)
+  NavMap map;                               // the maze's and the first-person task's
+  bool wall_tags = true;                    // the first-person task's --wall-tags
   // --map as a run records it: a built-in map's name, or the file's absolute path; empty for the
   // grid. map_crc32 is the CRC32 of the map's text.
   std::string map_source;
@@ -46,12 +57,12 @@ struct TaskChoice {
   // flags gave it (a run's args do).
   uint32_t views_crc32 = 0;
   bool views_crc32_recorded = false;
-  ExternalChoice external;  // --task external's program (tools/common/external_task.h)
+  ExternalChoice external;       // --task external's program (tools/common/external_task.h)
+  std::vector<int64_t> numbers;  // what a registered task beyond the built-in ones read
 };
 
-// --task, --grid, --map, --wall-tags, --env-cmd, --env-timeout, and --map-crc32, --env-hello and
-// --views-crc32 (the CRCs a run's args record, which
-// --resume checks).
+// --task and every task's flags (--grid, --map, --wall-tags, --env-cmd, --env-timeout, and
+// --map-crc32, --env-hello and --views-crc32, the CRCs a run's args record, which --resume checks).
 std::vector<FlagSpec> task_flag_specs();
 // The built-in maps, one "  NAME  description" line each, for --help.
 std::string builtin_map_help();
@@ -72,6 +83,10 @@ std::vector<std::pair<std::string, std::string>> task_arguments(const TaskChoice
 // "grid 15x15", "maze rooms5 (11x11)", "first-person my.map (9x7)".
 std::string task_description(const TaskChoice& choice);
 
+// The maze's and the first-person task's --map, --wall-tags, --map-crc32 and --views-crc32
+// (tools/common/tasks/map_task.cc), read into *choice for the task named `kind`.
+bool read_map_choice(const Flags& flags, TaskChoice* choice);
+
 class Task {
  public:
   // Makes the chosen task at its start; no memory is taken yet.
@@ -79,50 +94,50 @@ class Task {
 
   // The blocks bind() carves: the grid's frame cache, the first-person view cache, the teachers'
   // distance tables.
-  void plan(Plan& plan) const;
+  void plan(Plan& plan) const { model_->plan(plan); }
   // Carves them, renders every view and runs the teacher's search (startup work).
-  Status bind(Arena& arena);
+  Status bind(Arena& arena) { return model_->bind(arena); }
 
-  Environment& environment();
-  const Environment& environment() const;
-  int action_count() const;
+  Environment& environment() { return model_->environment(); }
+  const Environment& environment() const { return model_->environment(); }
+  int action_count() const { return model_->action_count(); }
   // The task's distinct states and the i-th of them as an Environment state id (restore_state).
-  int32_t state_count() const;
+  int32_t state_count() const { return model_->state_count(); }
   int64_t state(int32_t i) const;
   // Puts the environment in state(i).
-  Status place_state(int32_t i);
+  Status place_state(int32_t i) { return model_->place_state(i); }
   // The teacher's route from the start (bound teachers: after bind()).
-  int32_t route_length() const;
+  int32_t route_length() const { return model_->route_length(); }
   // The teacher's action in the current state (kTeacherAtGoal at the goal).
-  int teacher_action() const;
+  int teacher_action() const { return model_->teacher_action(); }
   // `episodes` teacher episodes from the start as (frame, action) pairs; see
   // env/teacher_policy.h. episode_starts (optional, `capacity` bytes) gets 1 at each episode's
   // first pair and 0 elsewhere. Needs bind().
   Status collect_demonstrations(int32_t episodes, uint8_t* frames, int32_t* actions,
-                                uint8_t* episode_starts, int32_t capacity, int32_t* count);
+                                uint8_t* episode_starts, int32_t capacity, int32_t* count) {
+    return model_->record(episodes, frames, actions, episode_starts, capacity, count);
+  }
 
   // The external program's first failure (Ok for the built-in tasks, which cannot fail), and the
   // flag it raises so that the epoch under way stops at its next step.
-  Status fault() const;
-  void set_stop_flag(volatile std::sig_atomic_t* flag) { external_.set_stop_flag(flag); }
+  Status fault() const { return model_->fault(); }
+  void set_stop_flag(volatile std::sig_atomic_t* flag) { model_->set_stop_flag(flag); }
   // Whether a checkpoint taken mid-episode can put the task back where it was (an external
   // program without save/restore restarts the episode in flight instead).
-  bool restores_state() const;
+  bool restores_state() const { return model_->restores_state(); }
 
   const TaskChoice& choice() const { return choice_; }
-  const GridNav& grid() const { return grid_; }
-  const Maze& maze() const { return maze_; }
-  const FirstPersonMaze& first_person() const { return first_person_; }
+  // The built-in tasks' environments, for the commands that draw their pictures (the choice's
+  // kind says which one this is).
+  const GridNav& grid() const;
+  const Maze& maze() const;
+  const FirstPersonMaze& first_person() const;
 
  private:
   TaskChoice choice_;
-  GridNav grid_;
-  Maze maze_;
-  MazeTeacher maze_teacher_;
-  FirstPersonMaze first_person_;
-  FirstPersonTeacher first_person_teacher_;
-  ExternalEnvironment external_;
-  std::vector<char*> external_argv_;  // into choice_.external.argv, null-terminated
+  // Owned and const-callable: a Task's const questions (the teacher's action, the states) may ask
+  // an external program, whose pipe is state the caller does not see.
+  std::unique_ptr<TaskModel> model_;
 };
 
 // The teacher's route length on the chosen task, searched in a scratch arena of its own (for

@@ -21,10 +21,7 @@ Status render_task_states(const sim::TaskChoice& choice, int64_t wanted,
   RLS_RETURN_IF_ERROR(task->create(choice));
   const int64_t states = task->state_count();
   if (wanted > states) {
-    const std::string what =
-        choice.kind == sim::TaskKind::kGrid
-            ? std::to_string(choice.grid.size) + "x" + std::to_string(choice.grid.size) + " grid"
-            : sim::task_description(choice);
+    const std::string what = choice.task->states(choice);
     return Status::Error(
         StatusCode::kInvalidArgument, "--calibration-states %lld: the %s has %lld states",
         static_cast<long long>(wanted), what.c_str(), static_cast<long long>(states));

@@ -329,13 +329,8 @@ Status build_safetensors_bytes(const ExportRequest& r, const LoadedRun& run,
                                const std::vector<float>& parameters, std::vector<uint8_t>* bytes) {
   std::vector<std::pair<std::string, std::string>> metadata = {{"format", "pt"},
                                                                {"network", r.net}};
-  if (run.task.kind == sim::TaskKind::kGrid) {
-    metadata.emplace_back("grid", std::to_string(run.task.grid.size));
-  } else {
-    metadata.emplace_back("task", sim::task_name(run.task.kind));
-    metadata.emplace_back("map", run.task.map_source);
-    metadata.emplace_back("map_crc32", crc32_text(run.task.map_crc32).text);
-  }
+  for (const auto& field : run.task.task->metadata(run.task))
+    metadata.push_back(field);
   // Only beyond one frame, so a one-frame run's file keeps its bytes; absent means 1.
   if (run.history > 1) metadata.emplace_back("history", std::to_string(run.history));
   metadata.emplace_back("producer", "rlshape-export");

@@ -173,9 +173,7 @@ int prepare_eval(const EvalOptions& options, EvalSetup* setup) {
     return 2;
   }
   // "5x5" for the grid, as eval has always said; "the first-person rooms3 (7x7)" beyond it.
-  setup->where = choice.kind == TaskKind::kGrid
-                     ? std::to_string(choice.grid.size) + "x" + std::to_string(choice.grid.size)
-                     : "the " + task_description(choice);
+  setup->where = choice.task->where(choice);
   setup->net = std::make_unique<LoadedNet>();
   if (!load(options.weights, setup->net.get())) return 1;
   const int actions = setup->net->net.actions();
@@ -262,8 +260,7 @@ int compare_states(const EvalOptions& options, const EvalSetup& setup, std::FILE
   const int actions = setup.net->net.actions();
   const bool dump = options.dump;
   LoadedNet* reference = setup.reference.get();
-  if (dump)
-    print_q_header(options.choice.kind == TaskKind::kFirstPerson ? "state" : "cell", actions);
+  if (dump) print_q_header(options.choice.task->state_label, actions);
   std::vector<uint8_t> frame(kFrameBytes);
   std::vector<float> q(static_cast<size_t>(actions));
   std::vector<float> q_ref(static_cast<size_t>(actions));

@@ -36,15 +36,7 @@ std::string run_identity(const RunOptions& o) {
   id << "grid=" << o.task.grid.size;
   // The tasks beyond the grid by the map's content, not where it is; the grid's identity is as it
   // was, so runs made before tasks existed are still found.
-  if (o.task.kind == TaskKind::kExternal) {
-    // A program by its command and what it says of itself: rlshape cannot see its content.
-    id << " task=external env=" << o.task.external.command
-       << " hello=" << hello_text(o.task.external.hello);
-  } else if (o.task.kind != TaskKind::kGrid) {
-    id << " task=" << task_name(o.task.kind) << " map=" << crc32_text(o.task.map_crc32).text
-       << (o.task.wall_tags ? "" : " tags=off") << " views="
-       << (o.task.views_crc32_recorded ? crc32_text(o.task.views_crc32).text : "unrecorded");
-  }
+  id << o.task.task->identity(o.task);
   id << " shaping=" << (a.shaping ? "on" : "off") << " target=" << target_update_text(a)
      << " threshold=" << real_text(a.adaptive_threshold) << " eps=" << real_text(a.epsilon_start)
      << ',' << real_text(a.epsilon_end) << ',' << a.epsilon_decay_steps

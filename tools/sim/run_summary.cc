@@ -26,15 +26,6 @@ std::string real_text(float value) {
 
 namespace {
 
-std::string json_escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out;
-}
-
 // The text after `"key": ` in a summary, or nullptr when the key is missing.
 const char* summary_value(const std::string& json, const char* key) {
   const std::string quoted = std::string("\"") + key + "\": ";
@@ -68,33 +59,7 @@ bool read_summary_potential(const std::string& path, models::PotentialReport* re
 }
 
 std::string summary_task_fields(const RunOptions& o, bool episode_restarted) {
-  std::ostringstream json;
-  // The tasks beyond the grid name their map; the grid's summary stays as it was.
-  if (o.task.kind == TaskKind::kGrid) {
-    json << "  \"grid\": " << o.task.grid.size << ",\n";
-  } else if (o.task.kind == TaskKind::kExternal) {
-    json << "  \"task\": \"external\",\n"
-         << "  \"env_cmd\": \"" << json_escape(o.task.external.command) << "\",\n"
-         << "  \"env_hello\": \"" << hello_text(o.task.external.hello) << "\",\n"
-         << "  \"env_saves_state\": "
-         << (o.task.external.hello.can_save_state() &&
-                     o.task.external.hello.state_bytes <= sizeof(int64_t)
-                 ? "true"
-                 : "false")
-         << ",\n"
-         << "  \"episode_restarted_on_resume\": " << (episode_restarted ? "true" : "false")
-         << ",\n";
-  } else {
-    json << "  \"task\": \"" << task_name(o.task.kind) << "\",\n"
-         << "  \"map\": \"" << json_escape(o.task.map_source) << "\",\n"
-         << "  \"map_crc32\": \"" << crc32_text(o.task.map_crc32).text << "\",\n"
-         << "  \"views_crc32\": \"" << crc32_text(o.task.views_crc32).text << "\",\n";
-    if (o.task.kind == TaskKind::kFirstPerson) {
-      json << "  \"wall_tags\": " << (o.task.wall_tags ? "true" : "false") << ",\n";
-    }
-    json << "  \"map_size\": [" << o.task.map.width << ", " << o.task.map.height << "],\n";
-  }
-  return json.str();
+  return o.task.task->summary(o.task, episode_restarted);
 }
 
 std::string summary_resource_fields(const RunOptions& o, size_t planned, size_t high_water,
