@@ -10,6 +10,8 @@
 
 #include "env/teacher.h"
 #include "env/teacher_policy.h"
+#include "runtime/crc32.h"
+#include "runtime/demo_folder.h"
 #include "runtime/environment.h"
 #include "tools/common/task.h"
 #include "tools/common/task_registry.h"
@@ -130,6 +132,13 @@ const TaskDescriptor kCorridorTask = {
     [](const TaskChoice& c) { return "the " + corridor_description(c); },
     corridor_description,
     "cell",
+    [](const TaskChoice& c) {
+      const std::string name = corridor_description(c);
+      return TaskRunNames{{"--task", "corridor", "--corridor", std::to_string(c.numbers.at(0))},
+                          "corridor",
+                          name,
+                          crc32_text(rls::crc32(name.data(), name.size())).text};
+    },
     scratch_route_length,
 };
 

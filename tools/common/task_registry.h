@@ -25,6 +25,16 @@ namespace rls::sim {
 struct TaskChoice;
 using TaskArguments = std::vector<std::pair<std::string, std::string>>;
 
+// How an experiment names the task: the flags each of its runs is given, and its manifest's and
+// job's task, map and CRC32 (hex). The grid leaves the last two empty: its manifest and job keep
+// its size, as before other tasks existed.
+struct TaskRunNames {
+  std::vector<std::string> flags;
+  std::string task;
+  std::string map;
+  std::string crc32;
+};
+
 // A task made from its choice. create() takes no memory; plan() and bind() are the fixed-memory
 // startup (caches, the teacher's search); everything after allocates nothing.
 class TaskModel {
@@ -86,6 +96,7 @@ struct TaskDescriptor {
   std::string (*states)(const TaskChoice& choice);
   // What eval --dump-q calls a state ("cell", "state").
   const char* state_label;
+  TaskRunNames (*experiment)(const TaskChoice& choice);
   // The teacher's route length on the chosen task without the run's plan (to size P's
   // demonstrations), searched in a scratch arena of its own.
   Status (*route_length)(const TaskChoice& choice, int32_t* length);

@@ -148,20 +148,8 @@ bool read_setup_flags(const Flags& flags, ExperimentSetup* setup) {
   if (!read_task_choice(flags, &setup->task)) return false;
   const TaskChoice& task = setup->task;
   setup->grid = task.grid.size;
-  // Each run is told its task as train records it: the map by its absolute path (or built-in name)
-  // and CRC, so every seed trains on the same map from any directory.
-  setup->task_flags = {"--grid", std::to_string(setup->grid)};
-  if (task.kind == TaskKind::kExternal) {
-    // Every run starts the program itself; its hello is recorded by each run's args.
-    setup->task_flags = {"--task",        "external",
-                         "--env-cmd",     task.external.command,
-                         "--env-timeout", std::to_string(task.external.timeout_ms / 1000.0)};
-  } else if (task.kind != TaskKind::kGrid) {
-    setup->task_flags = {"--task", task_name(task.kind), "--map", task.map_source};
-    setup->task_flags.insert(setup->task_flags.end(),
-                             {"--map-crc32", crc32_text(task.map_crc32).text, "--views-crc32",
-                              crc32_text(task.views_crc32).text});
-  }
+  // Each run is told its task as train records it.
+  setup->task_flags = task.task->experiment(task).flags;
   if (!flags.integer("seeds", 1, 1000, 3, &setup->seeds) ||
       !flags.integer("epochs", 1, 10000000, 1000, &setup->epochs) ||
       !flags.integer("steps-per-epoch", 1, 100000000, 2500, &setup->steps) ||
@@ -249,16 +237,12 @@ ExperimentManifest manifest_of(const ExperimentSetup& setup) {
   manifest.seeds = setup.seeds;
   manifest.epochs = setup.epochs;
   manifest.steps_per_epoch = setup.steps;
-  if (setup.task.kind != TaskKind::kGrid) {
+  const TaskRunNames names = setup.task.task->experiment(setup.task);
+  if (!names.crc32.empty()) {
     manifest.grid = 0;
-    manifest.task = task_name(setup.task.kind);
-    manifest.map = setup.task.map_source;
-    manifest.map_crc32 = crc32_text(setup.task.map_crc32).text;
-  }
-  if (setup.task.kind == TaskKind::kExternal) {
-    const std::string& command = setup.task.external.command;
-    manifest.map = command;
-    manifest.map_crc32 = crc32_text(rls::crc32(command.data(), command.size())).text;
+    manifest.task = names.task;
+    manifest.map = names.map;
+    manifest.map_crc32 = names.crc32;
   }
   return manifest;
 }
@@ -302,14 +286,9 @@ int prepare_directory(const ExperimentSetup& setup, std::vector<ExperimentRun>* 
 }
 
 int emit(const ExperimentSetup& setup, const std::vector<ExperimentRun>& runs) {
-  const TaskChoice& task = setup.task;
-  const uint32_t task_crc =
-      task.kind == TaskKind::kExternal
-          ? rls::crc32(task.external.command.data(), task.external.command.size())
-          : task.map_crc32;
-  const std::string job = task.kind == TaskKind::kGrid
-                              ? std::to_string(setup.grid)
-                              : std::string(task_name(task.kind)) + "-" + crc32_text(task_crc).text;
+  const TaskRunNames names = setup.task.task->experiment(setup.task);
+  const std::string job =
+      names.crc32.empty() ? std::to_string(setup.grid) : names.task + "-" + names.crc32;
   return emit_commands(setup.dir, "rlshape-" + setup.figure + "-" + job, runs, setup.epochs,
                        static_cast<int>(setup.threads), setup.slurm_path);
 }

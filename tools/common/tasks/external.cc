@@ -3,6 +3,7 @@
 #include <memory>
 #include <string>
 
+#include "runtime/crc32.h"
 #include "runtime/demo_folder.h"
 #include "tools/common/files.h"
 #include "tools/common/task.h"
@@ -116,6 +117,17 @@ std::string external_where(const TaskChoice& choice) {
   return "the " + task_description(choice);
 }
 
+// Every run starts the program itself (its hello is recorded by each run's args); the program
+// stands for the map, its command's CRC32 for the map's.
+TaskRunNames external_experiment(const TaskChoice& choice) {
+  const std::string& command = choice.external.command;
+  return {{"--task", "external", "--env-cmd", command, "--env-timeout",
+           std::to_string(choice.external.timeout_ms / 1000.0)},
+          "external",
+          command,
+          crc32_text(rls::crc32(command.data(), command.size())).text};
+}
+
 Status external_route_length(const TaskChoice& choice, int32_t* length) {
   if (!choice.external.hello.has_teacher()) {
     return Status::Error(StatusCode::kFailedPrecondition,
@@ -143,6 +155,7 @@ const TaskDescriptor kExternalTask = {
     external_where,
     task_description,
     "cell",
+    external_experiment,
     external_route_length,
 };
 

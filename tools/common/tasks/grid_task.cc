@@ -57,6 +57,10 @@ std::string grid_states(const TaskChoice& choice) {
   return sides(choice) + " grid";
 }
 
+TaskRunNames grid_experiment(const TaskChoice& choice) {
+  return {{"--grid", std::to_string(choice.grid.size)}, "grid", "", ""};
+}
+
 // The route is the grid's geometry: no search, and no frame cache (1000x1000 would be gigabytes).
 Status grid_route_length(const TaskChoice& choice, int32_t* length) {
   GridNav grid;
@@ -81,6 +85,7 @@ const TaskDescriptor kGridTask = {
     sides,
     grid_states,
     "cell",
+    grid_experiment,
     grid_route_length,
 };
 

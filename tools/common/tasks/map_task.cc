@@ -102,6 +102,17 @@ TaskArguments map_metadata(const TaskChoice& choice) {
           {"map_crc32", crc32_text(choice.map_crc32).text}};
 }
 
+// Each run gets the map by its absolute path (or built-in name) and CRCs, so every seed trains on
+// the same map from any directory.
+TaskRunNames map_experiment(const TaskChoice& choice) {
+  const std::string crc = crc32_text(choice.map_crc32).text;
+  return {{"--task", choice.task->name, "--map", choice.map_source, "--map-crc32", crc,
+           "--views-crc32", crc32_text(choice.views_crc32).text},
+          choice.task->name,
+          choice.map_source,
+          crc};
+}
+
 std::string map_where(const TaskChoice& choice) {
   return "the " + task_description(choice);
 }
@@ -214,23 +225,39 @@ bool read_map_choice(const Flags& flags, TaskChoice* choice) {
 }
 
 const TaskDescriptor kMazeTask = {
-    "maze",        1,
-    map_flags,     read_map_choice,
-    make_maze,     map_description,
-    map_arguments, map_identity,
-    map_summary,   map_metadata,
-    map_where,     task_description,
-    "cell",        teacher_only_route_length<MazeTeacher>,
+    "maze",
+    1,
+    map_flags,
+    read_map_choice,
+    make_maze,
+    map_description,
+    map_arguments,
+    map_identity,
+    map_summary,
+    map_metadata,
+    map_where,
+    task_description,
+    "cell",
+    map_experiment,
+    teacher_only_route_length<MazeTeacher>,
 };
 
 const TaskDescriptor kFirstPersonTask = {
-    "first-person",    2,
-    map_flags,         read_map_choice,
-    make_first_person, map_description,
-    map_arguments,     map_identity,
-    map_summary,       map_metadata,
-    map_where,         task_description,
-    "state",           teacher_only_route_length<FirstPersonTeacher>,
+    "first-person",
+    2,
+    map_flags,
+    read_map_choice,
+    make_first_person,
+    map_description,
+    map_arguments,
+    map_identity,
+    map_summary,
+    map_metadata,
+    map_where,
+    task_description,
+    "state",
+    map_experiment,
+    teacher_only_route_length<FirstPersonTeacher>,
 };
 
 }  // namespace rls::sim
