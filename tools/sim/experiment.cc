@@ -45,6 +45,11 @@ std::vector<CurveSpec> figure_curves(const std::string& figure) {
     curves.push_back({"a2c-plain", a2c_plain.label, a2c_plain.flags});
     return curves;
   }
+  // Asynchrony against lock-step, both shaped: its A2C curve is a2c's shaping curve.
+  if (figure == "a3c") {
+    return {{"a3c-shaping", "A3C + P", {"--algo", "a3c", "--shaping", "on"}},
+            {"a2c-shaping", a2c_shaping.label, a2c_shaping.flags}};
+  }
   return {};
 }
 
@@ -55,6 +60,7 @@ std::string figure_title(const std::string& figure) {
   if (figure == "fig6") return "Fig. 6: shaping vs plain DQN, adaptive, initial epsilon 0.4";
   if (figure == "a2c") return "A2C: shaping vs plain A2C";
   if (figure == "algorithms") return "DQN and A2C, each with and without shaping";
+  if (figure == "a3c") return "A3C against A2C, both with shaping";
   return figure;
 }
 

@@ -14,8 +14,9 @@ struct CurveSpec {
   std::vector<std::string> flags;  // train flags that define it
 };
 
-// The curves of fig3..fig6 (the paper's, DQN), a2c (shaping against plain A2C) and algorithms
-// (fig4's two curves and a2c's), or an empty list for an unknown figure.
+// The curves of fig3..fig6 (the paper's, DQN), a2c (shaping against plain A2C), algorithms
+// (fig4's two curves and a2c's) and a3c (A3C + P against A2C + P), or an empty list for an
+// unknown figure.
 std::vector<CurveSpec> figure_curves(const std::string& figure);
 std::string figure_title(const std::string& figure);
 

@@ -31,7 +31,7 @@ namespace {
 
 constexpr const char* kCommand = "rlshape-sim experiment";
 constexpr const char* kUsage =
-    "rlshape-sim experiment fig3|fig4|fig5|fig6|a2c|algorithms [--grid N | --task "
+    "rlshape-sim experiment fig3|fig4|fig5|fig6|a2c|algorithms|a3c [--grid N | --task "
     "maze|first-person --map "
     "FILE|NAME] [--seeds K] [--epochs E] "
     "[--steps-per-epoch S] [--jobs J] [--no-reuse] [--emit-commands | --emit-slurm FILE] "
@@ -50,7 +50,8 @@ const char* const kOwnFlags[] = {"grid",        "task",    "map",           "map
                                  "no-reuse",    "env-cmd", "env-timeout",   "env-hello"};
 constexpr const char* kSummary =
     "Runs every curve of a figure: the paper's (fig3-fig6, DQN), shaping against plain A2C (a2c), "
-    "or both algorithms with and without shaping (algorithms).";
+    "both algorithms with and without shaping (algorithms), or shaped A3C against shaped A2C "
+    "(a3c).";
 
 bool listed(const char* const* names, size_t count, const std::string& name) {
   for (size_t i = 0; i < count; ++i) {
@@ -129,7 +130,7 @@ bool read_figure(int argc, char** argv, const std::vector<FlagSpec>& specs, Expe
       return false;
     }
     std::fprintf(stderr,
-                 "%s: name a figure (fig3, fig4, fig5, fig6, a2c, algorithms), collect or "
+                 "%s: name a figure (fig3, fig4, fig5, fig6, a2c, algorithms, a3c), collect or "
                  "overview\nusage: %s\n",
                  kCommand, kUsage);
     *code = 2;
@@ -138,10 +139,11 @@ bool read_figure(int argc, char** argv, const std::vector<FlagSpec>& specs, Expe
   setup->figure = argv[1];
   setup->curves = figure_curves(setup->figure);
   if (setup->curves.empty()) {
-    std::fprintf(stderr,
-                 "%s: unknown figure '%s' (fig3, fig4, fig5, fig6, a2c, algorithms, collect or "
-                 "overview)\n",
-                 kCommand, setup->figure.c_str());
+    std::fprintf(
+        stderr,
+        "%s: unknown figure '%s' (fig3, fig4, fig5, fig6, a2c, algorithms, a3c, collect or "
+        "overview)\n",
+        kCommand, setup->figure.c_str());
     *code = 2;
     return false;
   }
@@ -171,7 +173,7 @@ bool read_setup_flags(const Flags& flags, ExperimentSetup* setup) {
   if (flags.has("algo")) {
     flags.error("algo", "'" + flags.text("algo", "") +
                             "': the figure names each curve's algorithm (fig3-fig6 DQN, a2c A2C, "
-                            "algorithms both)");
+                            "algorithms both, a3c A3C and A2C)");
     return false;
   }
   if (flags.has("emit-commands") && flags.has("emit-slurm")) {
