@@ -36,6 +36,11 @@ struct A2cEpochResult {
   bool interrupted = false;  // stopped by the stop flag before the epoch ended; nothing counted
 };
 
+// An epoch's end, for A2C and A3C alike: the two test sessions' outcome counted into the score and
+// the counters' means (the loss's terms and the gradient's norm) since the last reset into *result.
+void record_a2c_epoch(bool success, bool sampled_success, int steps, const A2cCounters& counters,
+                      A2cProtocolState& state, A2cEpochResult* result);
+
 // Trains one epoch (or the rest of a stopped one) and runs its two test sessions. When *stop
 // becomes non-zero the epoch stops after the current lock-step; calling again continues it.
 Status run_a2c_epoch(A2c& learner, Environment& env, const ProtocolConfig& config,
