@@ -79,15 +79,21 @@ void A2c::list_blocks(const A2cConfig& config, BlockList& own) {
   const size_t width = static_cast<size_t>(config.actions) + 1;
   if (config.shaping) {
     const size_t pairs = static_cast<size_t>(config.max_demonstrations);
+    own.set_phases(run_phases::kPotentialTraining);
     own.add("demo_frames", pairs, &demo_frames_, kFrame);
     own.add("demo_actions", pairs, &demo_actions_);
     if (config.history > 1) own.add("demo_episode_starts", pairs, &demo_starts_);
+    own.set_phases(Plan::kAllPhases);
     own.add("actor_potential", actors, &actor_potential_);
     own.add("potentials", actors * static_cast<size_t>(config.actions), &potentials_);
   }
+  own.set_phases(Plan::kAllPhases);
   own.add("actor_state", actors, &actor_state_);
   own.add("actor_history", actors * history, &actor_history_, kFrame);
+  // Written by the steps after P is trained (the resume loads it).
+  own.set_phases(run_phases::kLearning);
   own.add("rollout_frames", rows * history, &rollout_frames_, kFrame);
+  own.set_phases(Plan::kAllPhases);
   own.add("rollout_actions", rows, &rollout_actions_);
   own.add("rollout_rewards", rows, &rollout_rewards_);
   own.add("rollout_terminals", rows, &rollout_terminals_);
@@ -100,24 +106,52 @@ void A2c::list_blocks(const A2cConfig& config, BlockList& own) {
   own.add_bytes("scratch", shared_scratch_bytes(config), &scratch_);
 }
 
-void A2c::plan(const A2cConfig& config, Plan& plan) {
+void A2c::lay_out(const A2cConfig& config, Plan& layout) {
+  namespace phases = run_phases;
   A2c sizing;  // only the sizes are read
   BlockList own("a2c");
   sizing.list_blocks(config, own);
-  Network::plan(net_config(config), "ac", plan);
+  phases::name_phases(layout);
+  // The learner's gradients and backward scratch live in its updates, its activations whenever
+  // it runs forward; the optimiser's state from the first update on (zeroed once P is trained).
+  Network::plan(net_config(config), "ac", layout, phases::learner_network_phases());
+  layout.set_phases(phases::kLearning);
   Optimizer::plan(config.optimizer, Network::parameter_count(config.actions + 1, config.history),
-                  "ac.optimizer", plan);
+                  "ac.optimizer", layout);
+  layout.set_phases(Plan::kAllPhases);
   if (config.shaping) {
-    Network::plan(potential_config(config), "p", plan);
+    // P learns at startup only; it runs forward then and on the actors' states while acting.
+    NetworkPhases p;
+    p.parameters = Plan::kAllPhases;
+    p.gradients = phases::kPotentialTraining;
+    p.activations = phases::kPotentialTraining | phases::kActing;
+    p.backward = phases::kPotentialTraining;
+    Network::plan(potential_config(config), "p", layout, p);
+    layout.set_phases(phases::kPotentialTraining);
     PotentialTrainer::plan(config.potential, config.max_demonstrations, config.actions,
-                           config.history, plan);
+                           config.history, layout);
+    layout.set_phases(Plan::kAllPhases);
   }
-  own.plan(plan);
+  own.plan(layout);
+}
+
+void A2c::plan(const A2cConfig& config, Plan& plan) {
+  Plan layout;
+  lay_out(config, layout);
+  plan.add_layout(layout);
 }
 
 Status A2c::bind(const A2cConfig& config, Arena& arena) {
   RLS_RETURN_IF_ERROR(validate(config));
   config_ = config;
+  Plan layout;
+  lay_out(config, layout);
+  RLS_RETURN_IF_ERROR(arena.begin_layout(layout));
+  RLS_RETURN_IF_ERROR(bind_blocks(config, arena));
+  return arena.end_layout();
+}
+
+Status A2c::bind_blocks(const A2cConfig& config, Arena& arena) {
   BlockList own("a2c");
   list_blocks(config, own);
   RLS_RETURN_IF_ERROR(net_.bind(net_config(config), "ac", arena));
@@ -174,10 +208,17 @@ Status A2c::train_potential(int32_t count, PotentialReport* report) {
     return Status::Error(StatusCode::kInvalidArgument,
                          "a2c: the first demonstration does not begin an episode");
   }
+  if (counters_.env_steps != 0 || counters_.updates != 0 || progress_.rollout_step != 0) {
+    return Status::Error(StatusCode::kFailedPrecondition,
+                         "a2c: P is trained before the first step (its training shares memory "
+                         "with the learner's)");
+  }
   RLS_RETURN_IF_ERROR(potential_trainer_.train(p_, demo_frames_, demo_starts_, demo_actions_, count,
                                                streams_[kPotentialTraining], scratch_,
                                                scratch_bytes_, report));
   progress_.potential_trained = 1;
+  // P's training overlaid the optimiser's state: zero it again, as initialise() left it.
+  optimizer_.reset();
   return potentials_of_actors(actor_potential_);
 }
 

@@ -21,6 +21,7 @@
 #include "models/network.h"
 #include "models/optimizer.h"
 #include "models/potential_trainer.h"
+#include "models/run_phases.h"
 #include "runtime/arena.h"
 #include "runtime/block_list.h"
 #include "runtime/environment.h"
@@ -70,7 +71,9 @@ class A2c {
   // Network and P from the seed, the optimiser's state zeroed, every actor at the task's start.
   Status initialise(Environment& env);
 
-  // Demonstrations, as the DQN agent takes them (models/agent.h).
+  // Demonstrations, as the DQN agent takes them (models/agent.h). P's training blocks (these
+  // among them) share bytes with the learner's (models/run_phases.h): write them after
+  // initialise(), and train P before the first step (refused after it).
   uint8_t* demonstration_frames() { return demo_frames_; }
   int32_t* demonstration_actions() { return demo_actions_; }
   uint8_t* demonstration_episode_starts() { return demo_starts_; }
@@ -117,6 +120,11 @@ class A2c {
 
  private:
   void list_blocks(const A2cConfig& config, BlockList& own);
+  // The learner's blocks in a plan of their own, each in its phases (models/run_phases.h): P's
+  // training blocks share bytes with the learning's. plan() adds it as one unit; bind() carves
+  // it with Arena::begin_layout.
+  static void lay_out(const A2cConfig& config, Plan& layout);
+  Status bind_blocks(const A2cConfig& config, Arena& arena);
   // Puts actor i at the task's start with its history filled by the first frame.
   void start_actor(Environment& env, int i);
   // The N actors' current stacks as frame pointers (K each).

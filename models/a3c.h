@@ -105,6 +105,8 @@ class A3c {
   // The checkpoint's state (models/a3c_checkpoint.h), as A2c's; no rollout is ever in flight.
   using StateSection = A2c::StateSection;
   static constexpr int kMaxStateSections = A2c::kMaxStateSections;
+  // The "progress" section: P trained (0 or 1), then a reserved word.
+  static constexpr size_t kProgressBytes = 8;
   int state_sections(StateSection* out);
   // After a load: refuses an impossible state and puts every learner's environment back.
   Status check_loaded_state();

@@ -24,4 +24,13 @@ Status load_a3c_checkpoint(A3c& learner, A2cProtocolState* protocol,
                            const CheckpointField* task_fields, int task_field_count,
                            ByteSource& source);
 
+// An A3C run's networks without its learners (export and eval): the shared actor-critic
+// parameters, A2C's network (actions + 1 outputs, Network::parameter_count(actions + 1, history)
+// floats into `shared`), and P's (parameter_count(actions, history) into `p`) when the run
+// shapes and trained P; `potential_trained` says whether it did. Every check a resume makes of
+// the file but those of the learners' environment states.
+Status read_a3c_networks(const A2cConfig& config, const CheckpointField* task_fields,
+                         int task_field_count, ByteSource& source, float* shared, float* p,
+                         bool* potential_trained);
+
 }  // namespace rls::models

@@ -184,6 +184,7 @@ Status A3c::test_session(int max_steps, bool sampled, bool* success, int* steps_
 }
 
 int A3c::state_sections(StateSection* out) {
+  static_assert(sizeof(progress_) == kProgressBytes, "read_a3c_networks reads this section");
   const size_t actors = static_cast<size_t>(config_.actors);
   const size_t stack = static_cast<size_t>(config_.history) * kFrame;
   int n = 0;

@@ -112,6 +112,46 @@ inline Status check_fields(const Format& f, ByteSource& source, const Fields& ex
   return Status::Ok();
 }
 
+// The magic and the version, before the checksummed part.
+inline Status check_header(const Format& f, ByteSource& in) {
+  char magic[sizeof(f.magic)];
+  RLS_RETURN_IF_ERROR(in.read(magic, sizeof(magic)));
+  if (std::memcmp(magic, f.magic, sizeof(magic)) != 0) {
+    return Status::Error(StatusCode::kDataLoss, "%s checkpoint: not an %s checkpoint (magic)",
+                         f.name, f.name);
+  }
+  uint32_t version = 0;
+  RLS_RETURN_IF_ERROR(get(in, &version));
+  if (version != f.version) {
+    return Status::Error(StatusCode::kDataLoss, "%s checkpoint: version %u, this build reads %u",
+                         f.name, version, f.version);
+  }
+  return Status::Ok();
+}
+
+// After the checksummed part: the CRC, nothing more, and a protocol state a run reaches.
+inline Status check_end(const Format& f, uint32_t computed, ByteSource& in,
+                        const A2cProtocolState& state) {
+  uint32_t stored = 0;
+  RLS_RETURN_IF_ERROR(get(in, &stored));
+  if (stored != computed) {
+    return Status::Error(StatusCode::kDataLoss,
+                         "%s checkpoint: CRC32 %08x in the file, %08x computed", f.name, stored,
+                         computed);
+  }
+  uint8_t extra = 0;
+  if (in.read(&extra, 1).ok()) {
+    return Status::Error(StatusCode::kDataLoss, "%s checkpoint: bytes after the end", f.name);
+  }
+  if (state.epoch < 0 || state.score < 0 || state.score > state.epoch || state.sampled_score < 0 ||
+      state.sampled_score > state.epoch || state.first_success_epoch < -1 ||
+      state.first_success_epoch > state.epoch) {
+    return Status::Error(StatusCode::kDataLoss, "%s checkpoint: protocol state out of range",
+                         f.name);
+  }
+  return Status::Ok();
+}
+
 template <typename Learner>
 Status save(const Format& f, Learner& learner, const A2cProtocolState& protocol,
             const CheckpointField* task_fields, int task_field_count, ByteSink& out) {
@@ -144,18 +184,7 @@ Status load(const Format& f, Learner& learner, A2cProtocolState* protocol,
             const CheckpointField* task_fields, int task_field_count, ByteSource& in) {
   Fields fields;
   RLS_RETURN_IF_ERROR(build_fields(f, learner.config(), task_fields, task_field_count, &fields));
-  char magic[sizeof(f.magic)];
-  RLS_RETURN_IF_ERROR(in.read(magic, sizeof(magic)));
-  if (std::memcmp(magic, f.magic, sizeof(magic)) != 0) {
-    return Status::Error(StatusCode::kDataLoss, "%s checkpoint: not an %s checkpoint (magic)",
-                         f.name, f.name);
-  }
-  uint32_t version = 0;
-  RLS_RETURN_IF_ERROR(get(in, &version));
-  if (version != f.version) {
-    return Status::Error(StatusCode::kDataLoss, "%s checkpoint: version %u, this build reads %u",
-                         f.name, version, f.version);
-  }
+  RLS_RETURN_IF_ERROR(check_header(f, in));
   ChecksumSource source(in);
   RLS_RETURN_IF_ERROR(check_fields(f, source, fields));
   typename Learner::StateSection sections[Learner::kMaxStateSections];
@@ -184,26 +213,75 @@ Status load(const Format& f, Learner& learner, A2cProtocolState* protocol,
   learner.optimizer().set_step_count(steps);
   A2cProtocolState state;
   RLS_RETURN_IF_ERROR(get(source, &state));
-  const uint32_t computed = source.crc();
-  uint32_t stored = 0;
-  RLS_RETURN_IF_ERROR(get(in, &stored));
-  if (stored != computed) {
-    return Status::Error(StatusCode::kDataLoss,
-                         "%s checkpoint: CRC32 %08x in the file, %08x computed", f.name, stored,
-                         computed);
-  }
-  uint8_t extra = 0;
-  if (in.read(&extra, 1).ok()) {
-    return Status::Error(StatusCode::kDataLoss, "%s checkpoint: bytes after the end", f.name);
-  }
-  if (state.epoch < 0 || state.score < 0 || state.score > state.epoch || state.sampled_score < 0 ||
-      state.sampled_score > state.epoch || state.first_success_epoch < -1 ||
-      state.first_success_epoch > state.epoch) {
-    return Status::Error(StatusCode::kDataLoss, "%s checkpoint: protocol state out of range",
-                         f.name);
-  }
+  RLS_RETURN_IF_ERROR(check_end(f, source.crc(), in, state));
   RLS_RETURN_IF_ERROR(learner.check_loaded_state());
   *protocol = state;
+  return Status::Ok();
+}
+
+// A section read without its learner: its name, where its bytes go and how many the file must
+// hold; `found` is set when the file had it.
+struct WantedSection {
+  const char* name;
+  void* data;
+  size_t bytes;
+  bool found;
+};
+
+// Reads a checkpoint without binding its learner (export and eval, which need its networks but
+// not its environments): the magic, version, configuration fields, CRC, end and protocol state
+// are checked as load() checks them; the sections named in `wanted` are copied (their sizes
+// checked) and every other is read through a small buffer for the CRC. The caller checks `found`
+// for those it needs.
+inline Status read_sections(const Format& f, const A2cConfig& config,
+                            const CheckpointField* task_fields, int task_field_count,
+                            ByteSource& in, WantedSection* wanted, int wanted_count,
+                            A2cProtocolState* protocol) {
+  Fields fields;
+  RLS_RETURN_IF_ERROR(build_fields(f, config, task_fields, task_field_count, &fields));
+  RLS_RETURN_IF_ERROR(check_header(f, in));
+  ChecksumSource source(in);
+  RLS_RETURN_IF_ERROR(check_fields(f, source, fields));
+  for (int w = 0; w < wanted_count; ++w)
+    wanted[w].found = false;
+  uint32_t count = 0;
+  RLS_RETURN_IF_ERROR(get(source, &count));
+  if (count > static_cast<uint32_t>(kMaxFields)) {
+    return Status::Error(StatusCode::kDataLoss, "%s checkpoint: %u sections, at most %d", f.name,
+                         count, kMaxFields);
+  }
+  for (uint32_t i = 0; i < count; ++i) {
+    char name[kNameBytes];
+    uint64_t bytes = 0;
+    RLS_RETURN_IF_ERROR(get_name(source, name));
+    RLS_RETURN_IF_ERROR(get(source, &bytes));
+    WantedSection* section = nullptr;
+    for (int w = 0; w < wanted_count; ++w) {
+      if (std::strcmp(name, wanted[w].name) == 0) section = &wanted[w];
+    }
+    if (section != nullptr) {
+      if (section->found || bytes != section->bytes) {
+        return Status::Error(StatusCode::kDataLoss,
+                             "%s checkpoint: section '%s' of %llu B, expected one of %zu B", f.name,
+                             name, static_cast<unsigned long long>(bytes), section->bytes);
+      }
+      RLS_RETURN_IF_ERROR(source.read(section->data, section->bytes));
+      section->found = true;
+      continue;
+    }
+    uint8_t skip[4096];
+    while (bytes > 0) {
+      const size_t n = bytes < sizeof(skip) ? static_cast<size_t>(bytes) : sizeof(skip);
+      RLS_RETURN_IF_ERROR(source.read(skip, n));
+      bytes -= n;
+    }
+  }
+  uint64_t steps = 0;
+  RLS_RETURN_IF_ERROR(get(source, &steps));
+  A2cProtocolState state;
+  RLS_RETURN_IF_ERROR(get(source, &state));
+  RLS_RETURN_IF_ERROR(check_end(f, source.crc(), in, state));
+  if (protocol != nullptr) *protocol = state;
   return Status::Ok();
 }
 

@@ -144,29 +144,63 @@ void Agent::list_blocks(const AgentConfig& config, BlockList& demonstrations, Bl
   own.add_bytes("scratch", shared_scratch_bytes(config), &scratch_);
 }
 
-void Agent::plan(const AgentConfig& config, Plan& plan) {
+void Agent::lay_out(const AgentConfig& config, Plan& layout) {
+  namespace phases = run_phases;
   // Only the sizes are read: the targets of a sizing object are never written.
   Agent sizing;
   BlockList demonstrations("demonstrations");
   BlockList own("agent");
   sizing.list_blocks(config, demonstrations, own);
-  Network::plan(online_config(config), "q", plan);
-  Network::plan(target_config(config), "q_target", plan);
+  phases::name_phases(layout);
+  // Q's gradients and backward scratch live in its gradient steps, its activations whenever it
+  // runs forward; Q' runs in the gradient steps only; the optimiser's state from the first
+  // gradient step on (zeroed once P is trained).
+  Network::plan(online_config(config), "q", layout, phases::learner_network_phases());
+  NetworkPhases q_target;
+  q_target.parameters = Plan::kAllPhases;
+  q_target.activations = phases::kUpdate;
+  Network::plan(target_config(config), "q_target", layout, q_target);
+  layout.set_phases(phases::kLearning);
   Optimizer::plan(config.q_optimizer, Network::parameter_count(config.actions, config.history),
-                  "q.optimizer", plan);
+                  "q.optimizer", layout);
+  layout.set_phases(Plan::kAllPhases);
   if (uses_potential(config)) {
-    Network::plan(potential_config(config), "p", plan);
+    // P learns at startup only; it runs forward then and on each new frame while acting.
+    NetworkPhases p;
+    p.parameters = Plan::kAllPhases;
+    p.gradients = phases::kPotentialTraining;
+    p.activations = phases::kPotentialTraining | phases::kActing;
+    p.backward = phases::kPotentialTraining;
+    Network::plan(potential_config(config), "p", layout, p);
+    layout.set_phases(phases::kPotentialTraining);
     PotentialTrainer::plan(config.potential, config.max_demonstrations, config.actions,
-                           config.history, plan);
+                           config.history, layout);
+    demonstrations.plan(layout);
+    layout.set_phases(Plan::kAllPhases);
   }
-  demonstrations.plan(plan);
-  Replay::plan(replay_config(config), plan);
-  own.plan(plan);
+  // The transitions are stored from the first step on, after P is trained.
+  Replay::plan(replay_config(config), layout, phases::kLearning);
+  own.plan(layout);
+}
+
+void Agent::plan(const AgentConfig& config, Plan& plan) {
+  Plan layout;
+  lay_out(config, layout);
+  plan.add_layout(layout);
 }
 
 Status Agent::bind(const AgentConfig& config, Arena& arena) {
   RLS_RETURN_IF_ERROR(validate(config));
   config_ = config;
+  Plan layout;
+  lay_out(config, layout);
+  RLS_RETURN_IF_ERROR(arena.begin_layout(layout));
+  RLS_RETURN_IF_ERROR(bind_blocks(config, arena));
+  RLS_RETURN_IF_ERROR(arena.end_layout());
+  return initialise();
+}
+
+Status Agent::bind_blocks(const AgentConfig& config, Arena& arena) {
   BlockList demonstrations("demonstrations");
   BlockList own("agent");
   list_blocks(config, demonstrations, own);
@@ -189,7 +223,7 @@ Status Agent::bind(const AgentConfig& config, Arena& arena) {
       slot_to_distinct_[i] = -1;  // no state of a batch yet
   }
   scratch_bytes_ = shared_scratch_bytes(config);
-  return initialise();
+  return Status::Ok();
 }
 
 Status Agent::initialise() {
@@ -222,10 +256,17 @@ Status Agent::train_potential(int32_t count, PotentialReport* report) {
     return Status::Error(StatusCode::kInvalidArgument,
                          "agent: the first demonstration does not begin an episode");
   }
+  if (counters_.env_steps != 0 || counters_.grad_steps != 0 || replay_.size() != 0) {
+    return Status::Error(StatusCode::kFailedPrecondition,
+                         "agent: P is trained before the first step (its training shares memory "
+                         "with the learning's)");
+  }
   RLS_RETURN_IF_ERROR(potential_trainer_.train(p_, demo_frames_, demo_starts_, demo_actions_, count,
                                                streams_[kPotentialStream], scratch_, scratch_bytes_,
                                                report));
   potential_trained_ = true;
+  // P's training overlaid the optimiser's state: zero it again, as initialise() left it.
+  optimizer_.reset();
   if (config_.init_q_from_p) {
     RLS_RETURN_IF_ERROR(q_.copy_parameters_from(p_));
     RLS_RETURN_IF_ERROR(q_target_.copy_parameters_from(p_));

@@ -13,6 +13,7 @@
 #include "models/optimizer.h"
 #include "models/potential_trainer.h"
 #include "models/replay.h"
+#include "models/run_phases.h"
 #include "runtime/arena.h"
 #include "runtime/block_list.h"
 #include "runtime/environment.h"
@@ -108,7 +109,9 @@ class Agent {
   // Demonstrations: the caller (who knows the task's teacher) writes up to max_demonstrations
   // frames and actions here, then trains P on the first `count`. At K > 1 P learns from each
   // pair's history, so the caller also marks where episodes begin (1 at the first pair of each,
-  // 0 elsewhere); at K = 1 there is no such block (null).
+  // 0 elsewhere); at K = 1 there is no such block (null). P's training blocks (these among them)
+  // share bytes with the learning's (models/run_phases.h): write them after initialise() (which
+  // bind() calls), and train P before the first step (refused after it).
   uint8_t* demonstration_frames() { return demo_frames_; }
   int32_t* demonstration_actions() { return demo_actions_; }
   uint8_t* demonstration_episode_starts() { return demo_starts_; }
@@ -161,6 +164,11 @@ class Agent {
   // plan theirs themselves), each carved into the member it names: the demonstrations (planned
   // after P's trainer) and the agent's working buffers (after the replay).
   void list_blocks(const AgentConfig& config, BlockList& demonstrations, BlockList& own);
+  // The agent's blocks in a plan of their own, each in its phases (models/run_phases.h): P's
+  // training blocks share bytes with the learning's. plan() adds it as one unit; bind() carves
+  // it with Arena::begin_layout.
+  static void lay_out(const AgentConfig& config, Plan& layout);
+  Status bind_blocks(const AgentConfig& config, Arena& arena);
   Status max_potential(const uint8_t* const* frames, float* value);
   // row_max_[b] = max_a Q'(s'_b, a) for every non-terminal transition of batch_ (0 at terminals,
   // where the target does not use it).

@@ -53,22 +53,28 @@ struct BlockTargets {
 };
 
 // The network's blocks, in plan order; plan() and bind() walk this one list.
-void block_list(const NetworkConfig& config, BlockTargets* targets, BlockList& blocks) {
+void block_list(const NetworkConfig& config, const NetworkPhases& phases, BlockTargets* targets,
+                BlockList& blocks) {
   const size_t batch = static_cast<size_t>(config.max_batch);
   const size_t parameters = Network::parameter_count(config.actions, config.history);
+  blocks.set_phases(phases.parameters);
   blocks.add("parameters", parameters, &targets->parameters);
   if (config.trainable) {
     // Backward needs every activation of the last forward pass.
+    blocks.set_phases(phases.gradients);
     blocks.add("gradients", parameters, &targets->gradients);
+    blocks.set_phases(phases.activations);
     blocks.add("input", batch * input_count(config.history), &targets->input);
     blocks.add("conv1_out", batch * kConv1Out, &targets->conv1);
     blocks.add("conv2_out", batch * kConv2Out, &targets->conv2);
     blocks.add("conv3_out", batch * kConv3Out, &targets->conv3);
     blocks.add("fc1_out", batch * kFc1Out, &targets->fc1);
+    blocks.set_phases(phases.backward);
     blocks.add("grad_a", batch * kGradAFloats, &targets->grad_a);
     blocks.add("grad_b", batch * kGradBFloats, &targets->grad_b);
   } else {
     // Inference keeps only what the next layer reads: two buffers, about 1 MB less at batch 32.
+    blocks.set_phases(phases.activations);
     blocks.add("act_a", batch * ping_floats(config.history), &targets->input);
     blocks.add("act_b", batch * kPongFloats, &targets->conv1);
   }
@@ -153,7 +159,8 @@ ParameterTensor Network::tensor(int actions, int history, int index) {
   return t;
 }
 
-void Network::plan(const NetworkConfig& config, const char* prefix, Plan& plan) {
+void Network::plan(const NetworkConfig& config, const char* prefix, Plan& plan,
+                   const NetworkPhases& phases) {
   Status status = validate(config);
   if (!status.ok()) {
     // Make the plan fail (a size overflow naming this network) rather than size a network that
@@ -165,7 +172,7 @@ void Network::plan(const NetworkConfig& config, const char* prefix, Plan& plan) 
   }
   BlockTargets targets;
   BlockList blocks(prefix);
-  block_list(config, &targets, blocks);
+  block_list(config, phases, &targets, blocks);
   blocks.plan(plan);
 }
 
@@ -206,7 +213,7 @@ Status Network::bind(const NetworkConfig& config, const char* prefix, Arena& are
   }
   BlockTargets targets;
   BlockList blocks(prefix);
-  block_list(config, &targets, blocks);
+  block_list(config, NetworkPhases(), &targets, blocks);
   RLS_RETURN_IF_ERROR(blocks.bind(arena));
   config_ = config;
   parameters_ = targets.parameters;

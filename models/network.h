@@ -40,6 +40,15 @@ struct ParameterTensor {
   size_t count;
 };
 
+// The phases (Plan::set_phases masks) a network's blocks live in, for a plan whose blocks overlap
+// by phase; 0: the phases the plan has set.
+struct NetworkPhases {
+  uint32_t parameters = 0;
+  uint32_t gradients = 0;
+  uint32_t activations = 0;  // input, conv*_out, fc1_out (act_a, act_b of an inference network)
+  uint32_t backward = 0;     // grad_a, grad_b: scratch of backward() only
+};
+
 class Network {
  public:
   // Parameter count for `actions` outputs and `history` input frames (1,680,036 for 4 and 1;
@@ -48,8 +57,9 @@ class Network {
   static Status validate(const NetworkConfig& config);
 
   // Adds this network's blocks (parameters, gradients, activations) to a plan, names prefixed
-  // with `prefix` ("q", "q_target", "p").
-  static void plan(const NetworkConfig& config, const char* prefix, Plan& plan);
+  // with `prefix` ("q", "q_target", "p"), each group in its phases.
+  static void plan(const NetworkConfig& config, const char* prefix, Plan& plan,
+                   const NetworkPhases& phases = NetworkPhases());
   // Scratch that forward/backward need (im2col and GEMM packing), shared between networks.
   static size_t scratch_bytes(const NetworkConfig& config);
   // Carves the planned blocks from the arena, in plan order.

@@ -42,14 +42,17 @@ void erase_from(uint32_t* index, size_t mask, const uint64_t* hashes, uint32_t s
 
 }  // namespace
 
-void Replay::list_blocks(const ReplayConfig& config, BlockList& blocks) {
+void Replay::list_blocks(const ReplayConfig& config, uint32_t transition_phases,
+                         BlockList& blocks) {
   const size_t transitions = static_cast<size_t>(config.capacity);
   const size_t frames = static_cast<size_t>(config.frame_capacity);
+  blocks.set_phases(transition_phases);
   blocks.add("frame_index", transitions, &frame_index_);
   blocks.add("next_frame_index", transitions, &next_frame_index_);
   blocks.add("actions", transitions, &actions_);
   blocks.add("rewards", transitions, &rewards_);
   blocks.add("terminals", transitions, &terminals_);
+  blocks.set_phases(0);
   blocks.add("frames", frames, &frames_, kFrameBytes);
   blocks.add("frame_ref_counts", frames, &ref_counts_);
   blocks.add("frame_hashes", frames, &hashes_);
@@ -87,11 +90,11 @@ Status Replay::validate(const ReplayConfig& config) {
   return Status::Ok();
 }
 
-void Replay::plan(const ReplayConfig& config, Plan& plan) {
+void Replay::plan(const ReplayConfig& config, Plan& plan, uint32_t transition_phases) {
   // Only the sizes are read: the targets of a scratch object are never written.
   Replay sizing;
   BlockList blocks("replay");
-  sizing.list_blocks(config, blocks);
+  sizing.list_blocks(config, transition_phases, blocks);
   blocks.plan(plan);
 }
 
@@ -99,7 +102,7 @@ Status Replay::bind(const ReplayConfig& config, Arena& arena) {
   RLS_RETURN_IF_ERROR(validate(config));
   config_ = config;
   BlockList blocks("replay");
-  list_blocks(config, blocks);
+  list_blocks(config, 0, blocks);
   RLS_RETURN_IF_ERROR(blocks.bind(arena));
   index_mask_ = index_buckets(config.frame_capacity) - 1;
   stack_index_mask_ = config.history > 1 ? index_buckets(config.stack_capacity) - 1 : 0;

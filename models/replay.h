@@ -52,7 +52,10 @@ class Replay {
   static constexpr uint32_t kNoSlot = 0xFFFFFFFFu;
 
   static Status validate(const ReplayConfig& config);
-  static void plan(const ReplayConfig& config, Plan& plan);
+  // transition_phases: the phases (Plan::set_phases) of the transitions' blocks (frame_index,
+  // next_frame_index, actions, rewards, terminals), which hold nothing until the first add();
+  // 0: the plan's. The frames' blocks live in the plan's phases.
+  static void plan(const ReplayConfig& config, Plan& plan, uint32_t transition_phases = 0);
   Status bind(const ReplayConfig& config, Arena& arena);
   void clear();
 
@@ -124,7 +127,7 @@ class Replay {
 
  private:
   // The blocks plan() and bind() both walk, each carved into the member it names.
-  void list_blocks(const ReplayConfig& config, BlockList& blocks);
+  void list_blocks(const ReplayConfig& config, uint32_t transition_phases, BlockList& blocks);
   uint64_t hash_frame(const uint8_t* frame) const;
   uint32_t find(const uint8_t* frame, uint64_t hash, size_t* bucket) const;
   uint64_t hash_stack(const uint32_t* frame_slots) const;

@@ -58,12 +58,31 @@ class Arena {
   // outlive the recording.
   void record(AllocationRecord* record) { record_ = record; }
 
+  // Carves a plan's blocks where it placed them (blocks of different phases share bytes): from the
+  // next Plan::kBaseAlignment-aligned address, the allocations that follow must be `layout`'s
+  // blocks in its order, the same names, sizes and alignments, each put at its offset; then
+  // end_layout() checks every block was carved and moves past the layout's total. The layout must
+  // outlive the carving; the region must be aligned as a plan's.
+  Status begin_layout(const Plan& layout);
+  Status end_layout();
+  // false: a layout's blocks are carved end to end instead, in its order and each at the next
+  // address of its alignment, as a plan without phases lays them (the layout's unphased_bytes()):
+  // the same objects with no byte shared, to check that the overlay changes no result.
+  void set_overlay(bool overlay) { overlay_ = overlay; }
+
  private:
+  void write_record(const char* name, size_t bytes, size_t alignment, size_t offset,
+                    uint32_t phases);
+
   uint8_t* base_ = nullptr;
   size_t capacity_ = 0;
   size_t used_ = 0;
   size_t high_water_ = 0;
   AllocationRecord* record_ = nullptr;
+  const Plan* layout_ = nullptr;
+  size_t layout_base_ = 0;
+  int layout_next_ = 0;
+  bool overlay_ = true;
 };
 
 // Releases an arena back to a mark when the scope ends.

@@ -11,7 +11,7 @@ void BlockList::add_block(const char* name, size_t count, size_t element_bytes, 
     overflowed_ = true;
     return;
   }
-  blocks_[count_++] = Block{name, count, element_bytes, alignment, target, writer};
+  blocks_[count_++] = Block{name, count, element_bytes, alignment, target, writer, phases_};
 }
 
 void BlockList::full_name(const char* name, char (&out)[sizeof(PlanBlock::name)]) const {
@@ -33,7 +33,9 @@ void BlockList::plan(Plan& plan) const {
   for (int i = 0; i < count_; ++i) {
     const Block& block = blocks_[i];
     full_name(block.name, name);
+    const uint32_t previous = block.phases != 0 ? plan.set_phases(block.phases) : plan.phases();
     plan.add_array(name, block.count, block.element_bytes, block.alignment);
+    plan.set_phases(previous);
   }
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 
 #include "runtime/arena.h"
 #include "runtime/plan.h"
@@ -34,6 +35,11 @@ class BlockList {
     add_block(name, bytes, 1, alignment, target, &store<void>);
   }
 
+  // Blocks added from now on live in `phases` (a Plan::set_phases mask); 0, the default: in the
+  // phases the plan has set when the list is planned. Only plan() reads it: a bind carves in
+  // order, and an arena following a layout puts each block where the plan did.
+  void set_phases(uint32_t phases) { phases_ = phases; }
+
   // Adds every block to `plan`. A list that outgrew kMaxBlocks fails the plan, naming the list.
   void plan(Plan& plan) const;
   // Carves every block from `arena`, in order, and stores each address. The first failure is
@@ -49,8 +55,9 @@ class BlockList {
     size_t count;
     size_t element_bytes;
     size_t alignment;
-    void* target;  // the T** given to add()
-    Store store;   // writes an address into *target as the T* it is
+    void* target;     // the T** given to add()
+    Store store;      // writes an address into *target as the T* it is
+    uint32_t phases;  // 0: the plan's
   };
 
   template <typename T>
@@ -64,6 +71,7 @@ class BlockList {
   const char* prefix_;
   Block blocks_[kMaxBlocks] = {};
   int count_ = 0;
+  uint32_t phases_ = 0;
   bool overflowed_ = false;
 };
 

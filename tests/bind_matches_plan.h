@@ -1,7 +1,8 @@
 // Test helper: an object's bind() must carve exactly what its plan() listed. The bind runs on an
 // arena of exactly the plan's total over a 64-byte-aligned region while the arena records every
 // allocation; then block by block the names, sizes, alignments and offsets must be the plan's, and
-// the high-water mark its total.
+// the high-water mark its total. Of a plan with phases, no two carved blocks whose phases meet may
+// share a byte.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -45,6 +46,17 @@ void expect_bind_carves_plan(const Plan& plan, Bind bind) {
     EXPECT_EQ(got.offset, planned.offset) << planned.name;
   }
   EXPECT_EQ(arena.high_water(), total);
+  for (int i = 0; i < plan.block_count(); ++i) {
+    for (int j = i + 1; j < plan.block_count(); ++j) {
+      const PlanBlock& a = carved[i];
+      const PlanBlock& b = carved[j];
+      if ((plan.block(i).phases & plan.block(j).phases) == 0 || a.bytes == 0 || b.bytes == 0) {
+        continue;
+      }
+      EXPECT_TRUE(a.offset + a.bytes <= b.offset || b.offset + b.bytes <= a.offset)
+          << a.name << " and " << b.name << " live in one phase and share bytes";
+    }
+  }
 }
 
 }  // namespace rls::test_util

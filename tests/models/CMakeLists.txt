@@ -12,6 +12,11 @@ rls_add_test(models_agent_tests LABEL models TIMEOUT 900
 rls_add_test(models_actor_critic_tests LABEL models
   SOURCES actor_critic_loss_test.cc a2c_test.cc a3c_test.cc
   LIBS rls_a3c rls_models rls_env rls_host)
+# The phased plans of DQN and A2C: P's training blocks overlaid on the learning's, and runs on
+# that layout bit-identical to the layout without overlay, fresh and resumed.
+rls_add_test(models_phased_plan_tests LABEL models
+  SOURCES phased_plan_test.cc
+  LIBS rls_models rls_env rls_host)
 # The long runs: the bounded learning run (about a minute in the release build) and P trained on
 # 30x30; label slow so emulated and sanitizer runs may leave them out.
 rls_add_test(models_learning_tests WHOLE LABEL models slow TIMEOUT 900

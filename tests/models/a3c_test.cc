@@ -148,13 +148,15 @@ TEST(A3c, OneLearnerInTurnIsA2cWithOneActor) {
       ASSERT_TRUE(a2c.train_potential().ok());
     }
     bool interrupted = false;
-    ASSERT_TRUE(a3c.learner->train_until(300, nullptr, &interrupted).ok());
+    // 120 steps: 24 updates, and episodes end on the way (checked), so the terminal path runs.
+    ASSERT_TRUE(a3c.learner->train_until(120, nullptr, &interrupted).ok());
     EXPECT_FALSE(interrupted);
-    for (int step = 0; step < 300; ++step)
+    for (int step = 0; step < 120; ++step)
       ASSERT_TRUE(a2c.learner->step(a2c.grid).ok());
     const A2cCounters& c3 = a3c.learner->counters();
     const A2cCounters& c2 = a2c.learner->counters();
-    EXPECT_EQ(c3.env_steps, 300);
+    EXPECT_EQ(c3.env_steps, 120);
+    EXPECT_GT(c2.episodes, 0) << "shaping " << shaping;
     EXPECT_EQ(c3.updates, c2.updates);
     EXPECT_EQ(c3.episodes, c2.episodes);
     EXPECT_EQ(c3.policy_loss, c2.policy_loss);
@@ -176,7 +178,7 @@ TEST(A3c, CheckpointHoldsTheStateBetweenRollouts) {
   ASSERT_TRUE(straight.status.ok() && resumed.status.ok());
   ASSERT_TRUE(straight.train_potential().ok());
   bool interrupted = false;
-  ASSERT_TRUE(straight.learner->train_until(100, nullptr, &interrupted).ok());
+  ASSERT_TRUE(straight.learner->train_until(50, nullptr, &interrupted).ok());
   A2cProtocolState state;
   state.epoch = 1;
   VectorSink sink;
@@ -187,8 +189,8 @@ TEST(A3c, CheckpointHoldsTheStateBetweenRollouts) {
   ASSERT_TRUE(status.ok()) << status.message();
   EXPECT_EQ(loaded.epoch, 1);
   EXPECT_EQ(resumed.learner->counters().env_steps, straight.learner->counters().env_steps);
-  ASSERT_TRUE(straight.learner->train_until(200, nullptr, &interrupted).ok());
-  ASSERT_TRUE(resumed.learner->train_until(200, nullptr, &interrupted).ok());
+  ASSERT_TRUE(straight.learner->train_until(100, nullptr, &interrupted).ok());
+  ASSERT_TRUE(resumed.learner->train_until(100, nullptr, &interrupted).ok());
   const size_t count = straight.learner->shared_net().parameter_count();
   EXPECT_EQ(0, std::memcmp(straight.learner->shared_net().parameters(),
                            resumed.learner->shared_net().parameters(), count * sizeof(float)));
@@ -207,6 +209,75 @@ TEST(A3c, CheckpointHoldsTheStateBetweenRollouts) {
       << magic.message();
 }
 
+// Export and eval read an A3C checkpoint without binding its learners: the shared parameters and
+// P come out as the learner held them, P's training is reported, and the file's checks stay.
+TEST(A3c, CheckpointNetworksReadWithoutTheLearners) {
+  A3cHarness harness(small_config(2, true));
+  ASSERT_TRUE(harness.status.ok());
+  ASSERT_TRUE(harness.train_potential().ok());
+  bool interrupted = false;
+  ASSERT_TRUE(harness.learner->train_until(100, nullptr, &interrupted).ok());
+  A2cProtocolState state;
+  state.epoch = 1;
+  VectorSink sink;
+  ASSERT_TRUE(save_a3c_checkpoint(*harness.learner, state, kTask, 1, sink).ok());
+  const A2cConfig& config = harness.learner->config();
+  const Network& shared_net = harness.learner->shared_net();
+  const Network& p_net = harness.learner->p();
+  ASSERT_EQ(shared_net.parameter_count(),
+            Network::parameter_count(config.actions + 1, config.history));
+  std::vector<float> shared(shared_net.parameter_count());
+  std::vector<float> p(p_net.parameter_count());
+  bool trained = false;
+  BufferSource source(sink.bytes.data(), sink.bytes.size());
+  Status status = read_a3c_networks(config, kTask, 1, source, shared.data(), p.data(), &trained);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_TRUE(trained);
+  EXPECT_EQ(0, std::memcmp(shared.data(), shared_net.parameters(), shared.size() * sizeof(float)));
+  EXPECT_EQ(0, std::memcmp(p.data(), p_net.parameters(), p.size() * sizeof(float)));
+
+  // One byte of the parameters changed: the CRC refuses it.
+  std::vector<uint8_t> bad = sink.bytes;
+  bad[bad.size() / 2] ^= 0x40;
+  BufferSource corrupt(bad.data(), bad.size());
+  status = read_a3c_networks(config, kTask, 1, corrupt, shared.data(), p.data(), &trained);
+  EXPECT_NE(std::string(status.message()).find("CRC32"), std::string::npos) << status.message();
+  // Another learner count, another task and another algorithm's file are refused by name.
+  A2cConfig three = config;
+  three.actors = 3;
+  BufferSource again(sink.bytes.data(), sink.bytes.size());
+  status = read_a3c_networks(three, kTask, 1, again, shared.data(), p.data(), &trained);
+  EXPECT_NE(std::string(status.message()).find("actors is 2 in the file but 3"), std::string::npos)
+      << status.message();
+  const CheckpointField other_task[] = {{"grid_size", 7}};
+  BufferSource task(sink.bytes.data(), sink.bytes.size());
+  status = read_a3c_networks(config, other_task, 1, task, shared.data(), p.data(), &trained);
+  EXPECT_NE(std::string(status.message()).find("grid_size is 5 in the file but 7"),
+            std::string::npos)
+      << status.message();
+  A2cHarness a2c(5, small_config(2, true));
+  VectorSink a2c_sink;
+  ASSERT_TRUE(save_a2c_checkpoint(*a2c.learner, state, kTask, 1, a2c_sink).ok());
+  BufferSource a2c_file(a2c_sink.bytes.data(), a2c_sink.bytes.size());
+  status = read_a3c_networks(config, kTask, 1, a2c_file, shared.data(), p.data(), &trained);
+  EXPECT_NE(std::string(status.message()).find("not an a3c checkpoint"), std::string::npos)
+      << status.message();
+
+  // Without shaping there is no P to read, and none was trained.
+  A3cHarness plain(small_config(2, false));
+  ASSERT_TRUE(plain.status.ok());
+  ASSERT_TRUE(plain.learner->train_until(100, nullptr, &interrupted).ok());
+  VectorSink plain_sink;
+  ASSERT_TRUE(save_a3c_checkpoint(*plain.learner, state, kTask, 1, plain_sink).ok());
+  BufferSource plain_file(plain_sink.bytes.data(), plain_sink.bytes.size());
+  status = read_a3c_networks(plain.learner->config(), kTask, 1, plain_file, shared.data(), nullptr,
+                             &trained);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_FALSE(trained);
+  EXPECT_EQ(0, std::memcmp(shared.data(), plain.learner->shared_net().parameters(),
+                           shared.size() * sizeof(float)));
+}
+
 TEST(A3c, ThreadedLearnersMakeNoHeapAllocationsAfterStartup) {
   A3cHarness h(small_config(3, true));
   ASSERT_TRUE(h.status.ok()) << h.status.message();
@@ -215,6 +286,7 @@ TEST(A3c, ThreadedLearnersMakeNoHeapAllocationsAfterStartup) {
   ASSERT_TRUE(h.train_potential().ok());
   ProtocolConfig protocol;
   protocol.steps_per_epoch = 100;
+  protocol.test_steps = 20;  // the tests' forwards are not what this checks
   A2cProtocolState state;
   A2cEpochResult result;
   for (int epoch = 0; epoch < 2; ++epoch)

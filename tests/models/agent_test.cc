@@ -59,8 +59,17 @@ TEST(Agent, PlanEqualsHighWaterAndShapingOffPlansNoP) {
   AgentHarness without_p(5, config);
   ASSERT_TRUE(without_p.status.ok());
   EXPECT_EQ(without_p.arena.high_water(), without_p.plan.total_bytes());
-  EXPECT_LT(without_p.plan.total_bytes(),
-            with_p.plan.total_bytes() - 2 * Network::parameter_count(4, 1) * sizeof(float));
+  // P's parameters and gradients are planned with shaping only; laid end to end they cost both,
+  // and in the phased plan (P's gradients under the learning's blocks) its parameters still do.
+  const size_t p_parameter_bytes = Network::parameter_count(4, 1) * sizeof(float);
+  EXPECT_LT(without_p.plan.unphased_bytes(), with_p.plan.unphased_bytes() - 2 * p_parameter_bytes);
+  EXPECT_LT(without_p.plan.total_bytes(), with_p.plan.total_bytes() - p_parameter_bytes);
+  for (int i = 0; i < without_p.plan.block_count(); ++i) {
+    EXPECT_NE(std::strncmp(without_p.plan.block(i).name, "p.", 2), 0)
+        << without_p.plan.block(i).name;
+    EXPECT_NE(std::strncmp(without_p.plan.block(i).name, "p_train.", 8), 0)
+        << without_p.plan.block(i).name;
+  }
 }
 
 TEST(Agent, ShapingWithoutATrainedPIsRefused) {

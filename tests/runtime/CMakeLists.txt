@@ -1,5 +1,5 @@
 rls_add_test(runtime_tests LABEL runtime
-  SOURCES arena_test.cc block_list_test.cc plan_test.cc status_test.cc rng_test.cc crc32_test.cc tensor_test.cc
+  SOURCES arena_test.cc block_list_test.cc plan_test.cc plan_phases_test.cc status_test.cc rng_test.cc crc32_test.cc tensor_test.cc
           heap_guard_test.cc thread_pool_test.cc
   LIBS rls_host)
 

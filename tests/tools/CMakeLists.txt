@@ -381,6 +381,12 @@ add_test(NAME cli.train.a3c_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a3c_resume_test.sh $<TARGET_FILE:rlshape-sim>
                  ${RLS_CLI_OUT}/a3c-resume)
 set_tests_properties(cli.train.a3c_resume PROPERTIES LABELS tools TIMEOUT 300)
+# A3C runs exported and evaluated: one learner's pi and P byte for byte A2C's one actor's,
+# eval --from the exported pi, a threaded run in every form, --net q and a cut checkpoint refused.
+add_test(NAME cli.export.a3c_run
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a3c_export_test.sh $<TARGET_FILE:rlshape-sim>
+                 $<TARGET_FILE:rlshape-export> ${RLS_CLI_OUT}/a3c-export)
+set_tests_properties(cli.export.a3c_run PROPERTIES LABELS tools TIMEOUT 300)
 # A3C learns the 5x5 grid.
 add_test(NAME cli.train.a3c_learns_5x5
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a3c_learning_test.sh $<TARGET_FILE:rlshape-sim>

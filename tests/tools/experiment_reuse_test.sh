@@ -47,6 +47,13 @@ grep -q '2 runs (0 already finished, 0 reused from other experiments)' <<< "$out
   fail "fig4 at --history 4 reused one-frame runs: $out"
 grep -qx 'history=4' "$root/a/fig4-h4/plain/seed1/args" || fail "the run did not record --history 4"
 grep -q '"history": 4' "$root/a/fig4-h4/shaping/seed1/summary.json" || fail "summary lacks history"
+# The manifest and the plot's title name the flags, which alone tell this folder from fig4's.
+grep -qx 'flags=--replay-start 100 --history 4' "$root/a/fig4-h4/experiment.txt" ||
+  fail "the manifest lacks the flags: $(cat "$root/a/fig4-h4/experiment.txt")"
+grep -q '(--replay-start 100 --history 4)' "$root/a/fig4-h4/fig4.svg" ||
+  fail "the plot's title lacks the flags"
+grep -qx 'flags=--replay-start 100' "$root/a/fig4/experiment.txt" ||
+  fail "fig4's manifest: $(cat "$root/a/fig4/experiment.txt")"
 
 out=$("$sim" experiment fig5 "${tiny[@]}" --epochs 3 --jobs 2 --out "$root/a/fig5")
 grep -q 'reusing plain seed 1: the identical run .*/a/fig3/static-500/seed1' <<< "$out" || fail "$out"

@@ -41,7 +41,8 @@ assert len(panels) == 2, f"expected 2 panels, got {len(panels)}"
 offsets = [float(g.get('transform').split('(')[1].split(',')[0]) for g in panels]
 assert offsets[0] < offsets[1], offsets
 titles = [[t.text for t in g.iter(ns + 'text')][0] for g in panels]
-assert titles == ['3x3 grid', '5x5 grid'], titles
+# Each panel names its task and the train flags its runs were given.
+assert titles == ['3x3 grid (--replay-start 100)', '5x5 grid (--replay-start 100)'], titles
 assert 'Fig. 4' in root.find(ns + 'text').text
 for panel, own in zip(panels, sys.argv[2:]):
     mine = [p.get('points') for p in panel.iter(ns + 'polyline')]

@@ -19,10 +19,21 @@ add_test(NAME cli.external.sigint_resume
 add_test(NAME cli.external.faults
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/external_faults_test.sh $<TARGET_FILE:rlshape-sim>
                  $<TARGET_FILE:rls_fake_env> ${RLS_CLI_OUT}/external-faults)
+# Export of an external run: int8 calibrated through the program, safetensors metadata naming it
+# by its hello, eval --from through the program, render --task external refused.
+add_test(NAME cli.external.export
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/external_export_test.sh $<TARGET_FILE:rlshape-sim>
+                 $<TARGET_FILE:rlshape-export> ${RLS_CLI_OUT}/external-export)
 set_tests_properties(cli.external.serve_equivalence cli.external.sigint_resume
-                     cli.external.faults PROPERTIES LABELS tools TIMEOUT 600)
+                     cli.external.faults cli.external.export PROPERTIES LABELS tools TIMEOUT 600)
 
 rls_cli_test(serve.help EXIT 0 ARGS "serve --help" STDOUT "usage: rlshape-sim serve")
+# The task lists of --help are the registry's.
+rls_cli_test(eval.help_lists_tasks EXIT 0 ARGS "eval --help"
+             STDOUT "--task grid\\|maze\\|first-person\\|external\\]")
+rls_cli_test(render.external_refused EXIT 2 ONE_LINE_ERROR
+             STDERR "--task external: its states cannot be chosen, so render has none to draw"
+             ARGS "render --task external --env-cmd true --cell 1 --out ${RLS_CLI_OUT}/never.pgm")
 rls_cli_test(serve.external_refused EXIT 2 ONE_LINE_ERROR STDERR "serve serves grid, maze or"
              ARGS "serve --task external --env-cmd true")
 rls_cli_test(train.env_cmd_without_external EXIT 2 ONE_LINE_ERROR

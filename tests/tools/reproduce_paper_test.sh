@@ -124,7 +124,8 @@ import sys, xml.etree.ElementTree as ET
 ns = '{http://www.w3.org/2000/svg}'
 panels = ET.parse(sys.argv[1]).getroot().findall(ns + 'g')
 titles = [[t.text for t in g.iter(ns + 'text')][0] for g in panels]
-assert titles == ['5x5 grid', '15x15 grid', '30x30 grid'], titles
+# Each panel names its grid and the train flags its runs were given (EXTRA_FLAGS).
+assert titles == [f'{n}x{n} grid (--replay-start 50)' for n in (5, 15, 30)], titles
 PY
 done
 ! grep -rlF "$work" "$RESULTS" || fail "results/ names the work folder $work"

@@ -46,6 +46,24 @@ if python3 "$script" --every 0 "$dir/fig4-5x5" > /dev/null 2>&1; then
   echo "--every 0 was accepted"
   exit 1
 fi
+# An actor-critic folder: no target updates ("-"), and the sampled test's score beside them.
+# seed1 greedy 0 1 1, sampled 1 1 1: score 2, steady from 2, first 2, sampled 3; seed2 greedy
+# 0 0 1, sampled 0 1 1: 1, 3, 3, 2.
+a2c_run() {
+  mkdir -p "$dir/a2c-5x5/shaping/$1"
+  {
+    echo epoch,test_success,sampled_success,score,sampled_score,env_steps,updates,seconds
+    echo "1,0,$2,0,$2,100,20,1.0"
+    echo "2,$3,1,$3,$(($2 + 1)),200,40,1.0"
+    echo "3,1,1,$(($3 + 1)),$(($2 + 2)),300,60,1.0"
+  } > "$dir/a2c-5x5/shaping/$1/scores.csv"
+}
+a2c_run seed1 1 1
+a2c_run seed2 0 0
+got=$(python3 "$script" "$dir/a2c-5x5" | grep -E '^\| (curve|shaping) ')
+want="| curve | runs | epochs | final score mean (min-max) | steady from epoch (per seed) | 9 of 10 tests by epoch (per seed) | first success (per seed) | last 20 tests (mean) | target updates (mean) | sampled test's score (mean) |
+| shaping | 2 | 3 | 1.5 (1-2) | 2, 3 | -, - | 2, 3 | 1.5 | - | 2.5 |"
+[ "$got" = "$want" ] || { printf 'a2c: got\n%s\nwant\n%s\n' "$got" "$want"; exit 1; }
 err=$(python3 "$script" "$dir/no-such-figure" 2>&1 > /dev/null) && { echo "a missing folder was accepted"; exit 1; }
 [ "$err" = "results_table.py: $dir/no-such-figure: not a directory" ] || { echo "missing folder: $err"; exit 1; }
 echo "results_table: ok"

@@ -58,9 +58,39 @@ TEST(TaskRegistry, ListsTheBuiltInTasksAndTheirFlagsInOrder) {
   EXPECT_EQ(task_description(choice), "first-person example (5x5)");
 }
 
+// The external task's descriptor says what the commands refuse or do otherwise for it, and its
+// exported metadata names the program and its hello, not a map it does not have.
+TEST(TaskRegistry, TheExternalTaskDescribesItsLimitsAndNamesItsProgram) {
+  const TaskDescriptor* external = find_task("external");
+  ASSERT_NE(external, nullptr);
+  EXPECT_FALSE(external->states_can_be_chosen);
+  EXPECT_TRUE(external->single_environment);
+  for (const char* name : {"grid", "maze", "first-person"}) {
+    EXPECT_TRUE(find_task(name)->states_can_be_chosen) << name;
+    EXPECT_FALSE(find_task(name)->single_environment) << name;
+  }
+  TaskChoice choice;
+  choice.task = external;
+  choice.external.command = "/opt/sims/corridor.py 8";
+  choice.external.argv = {"/opt/sims/corridor.py", "8"};
+  choice.external.hello.actions = 2;
+  choice.external.hello.states = 8;
+  const TaskArguments metadata = external->metadata(choice);
+  ASSERT_EQ(metadata.size(), 3u);
+  EXPECT_EQ(metadata[0], (std::pair<std::string, std::string>("task", "external")));
+  EXPECT_EQ(metadata[1], (std::pair<std::string, std::string>("env_program", "corridor.py")));
+  EXPECT_EQ(metadata[2].first, "env_hello");
+  EXPECT_EQ(metadata[2].second, hello_text(choice.external.hello));
+  EXPECT_EQ(metadata[2].second.rfind("actions=2,states=8,", 0), 0u) << metadata[2].second;
+}
+
 TEST(TaskRegistry, AnAddedTaskTrainsRecordsAndEvaluatesThroughTheCommandsPaths) {
   register_task(&kCorridorTask);  // the one line
   EXPECT_EQ(task_choices(), "grid|maze|first-person|external|corridor");
+  // Its states can be chosen (the descriptor's default): eval, aliasing and serve list it.
+  EXPECT_EQ(chosen_state_task_choices(), "grid|maze|first-person|corridor");
+  EXPECT_TRUE(kCorridorTask.states_can_be_chosen);
+  EXPECT_FALSE(kCorridorTask.single_environment);
   TaskChoice choice;
   ASSERT_TRUE(parse({"--task", "corridor", "--corridor", "6"}, &choice));
   EXPECT_EQ(choice.kind, TaskKind::kOther);

@@ -75,8 +75,9 @@ bool read_algo_options(const Flags& flags, RunOptions* options) {
     return flags.error("threads", "is the kernels' pool; --algo a3c's threads are its --actors");
   }
   // One learner, one environment: an external program is one process.
-  if (a3c && o.task.kind == TaskKind::kExternal) {
-    return flags.error("algo", "a3c needs an environment per learner; --task external has one");
+  if (a3c && o.task.task->single_environment) {
+    return flags.error("algo", std::string("a3c needs an environment per learner; --task ") +
+                                   o.task.task->name + " has one");
   }
   models::A2cConfig& c = o.a2c;
   const models::AgentConfig& a = o.agent;

@@ -2,8 +2,11 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <utility>
 
 #include "models/a2c_checkpoint.h"
+#include "models/a3c.h"
+#include "models/a3c_checkpoint.h"
 #include "models/checkpoint.h"
 #include "runtime/arena.h"
 #include "runtime/plan.h"
@@ -48,8 +51,7 @@ namespace {
 
 // The policy of an actor-critic network's parameters: every tensor but the output layer's value
 // row (the last row of out.weight, the last element of out.bias).
-std::vector<float> policy_parameters(const models::Network& net, int actions, int history) {
-  const float* all = net.parameters();
+std::vector<float> policy_parameters(const float* all, int actions, int history) {
   const models::ParameterTensor weight =
       models::Network::tensor(actions + 1, history, models::kTensorCount - 2);
   const models::ParameterTensor bias =
@@ -90,7 +92,7 @@ Status load_a2c_run(const sim::RunOptions& options, const sim::RunDir& run,
   out->algo = sim::Algo::kA2c;
   out->actions = options.a2c.actions;
   out->history = options.a2c.history;
-  out->pi = policy_parameters(learner->net(), out->actions, out->history);
+  out->pi = policy_parameters(learner->net().parameters(), out->actions, out->history);
   out->has_potential = options.a2c.shaping && learner->potential_trained();
   if (out->has_potential) {
     const models::Network& p = learner->p();
@@ -99,20 +101,46 @@ Status load_a2c_run(const sim::RunOptions& options, const sim::RunDir& run,
   return Status::Ok();
 }
 
+// An A3C run: its checkpoint holds the shared actor-critic parameters on A2C's network, read
+// without binding the learners (whose environments a resume restores but export and eval never
+// step), so its pi and P are an A2C run's.
+Status load_a3c_run(const sim::RunOptions& options, const sim::RunDir& run,
+                    const std::vector<models::CheckpointField>& task_fields, LoadedRun* out) {
+  const models::A2cConfig& config = options.a2c;
+  RLS_RETURN_IF_ERROR(models::A3c::validate(config));
+  std::vector<float> shared(models::Network::parameter_count(config.actions + 1, config.history));
+  std::vector<float> p(
+      config.shaping ? models::Network::parameter_count(config.actions, config.history) : 0);
+  const std::string checkpoint_path = run.checkpoint_file();
+  FileReader reader;
+  RLS_RETURN_IF_ERROR(reader.open(checkpoint_path.c_str()));
+  bool potential_trained = false;
+  const Status status = models::read_a3c_networks(
+      config, task_fields.data(), static_cast<int>(task_fields.size()), reader, shared.data(),
+      config.shaping ? p.data() : nullptr, &potential_trained);
+  if (!status.ok()) {
+    return Status::Error(status.code(), "%s: %s", checkpoint_path.c_str(), status.message());
+  }
+  out->task = options.task;
+  out->algo = sim::Algo::kA3c;
+  out->actions = config.actions;
+  out->history = config.history;
+  out->pi = policy_parameters(shared.data(), out->actions, out->history);
+  out->has_potential = config.shaping && potential_trained;
+  if (out->has_potential) out->p = std::move(p);
+  return Status::Ok();
+}
+
 }  // namespace
 
-Status load_run(const std::string& run_dir, LoadedRun* out) {
+Status load_run(const std::string& run_dir, LoadedRun* out, const std::string& command) {
   const sim::RunDir run(run_dir);
   sim::RunOptions options;
-  RLS_RETURN_IF_ERROR(read_saved_options(run_dir, "rlshape-export: " + run.args_file(), stderr,
-                                         &options, &out->args));
+  RLS_RETURN_IF_ERROR(
+      read_saved_options(run_dir, command + ": " + run.args_file(), stderr, &options, &out->args));
   const std::vector<models::CheckpointField> task_fields = sim::checkpoint_task_fields(options);
   if (options.algo == sim::Algo::kA2c) return load_a2c_run(options, run, task_fields, out);
-  if (options.algo == sim::Algo::kA3c) {
-    return Status::Error(StatusCode::kUnimplemented,
-                         "%s: an --algo a3c run; export and eval read dqn and a2c runs",
-                         run_dir.c_str());
-  }
+  if (options.algo == sim::Algo::kA3c) return load_a3c_run(options, run, task_fields, out);
   Plan plan;
   models::Agent::plan(options.agent, plan);
   RLS_RETURN_IF_ERROR(plan.status());

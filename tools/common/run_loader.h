@@ -29,13 +29,16 @@ struct LoadedRun {
   sim::Algo algo = sim::Algo::kDqn;
   bool has_potential = false;  // P exists (shaping or init-q-from-p) and was trained
   std::vector<float> q;        // Q's parameters (rlshape's layout for `history`); DQN runs
-  // An A2C run's policy: the trunk and the logits, Table I's layout with `actions` outputs (the
-  // value's row of the output layer left out), so it exports and acts as a Q network does.
+  // An A2C or A3C run's policy (A3C's shared parameters): the trunk and the logits, Table I's
+  // layout with `actions` outputs (the value's row of the output layer left out), so it exports and
+  // acts as a Q network does.
   std::vector<float> pi;
   std::vector<float> p;                                   // P's, empty unless has_potential
   std::vector<std::pair<std::string, std::string>> args;  // the run's flags
 };
 
-Status load_run(const std::string& run_dir, LoadedRun* out);
+// A bad saved flag is reported on stderr as "<command>: <args file>: --flag ...".
+Status load_run(const std::string& run_dir, LoadedRun* out,
+                const std::string& command = "rlshape-export");
 
 }  // namespace rls::exporter

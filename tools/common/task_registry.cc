@@ -29,6 +29,14 @@ std::string task_choices() {
   return text;
 }
 
+std::string chosen_state_task_choices() {
+  std::string text;
+  for (const TaskDescriptor* task : tasks()) {
+    if (task->states_can_be_chosen) text += (text.empty() ? "" : "|") + std::string(task->name);
+  }
+  return text;
+}
+
 const TaskDescriptor* find_task(const std::string& name) {
   for (const TaskDescriptor* task : tasks()) {
     if (name == task->name) return task;

@@ -100,12 +100,22 @@ struct TaskDescriptor {
   // The teacher's route length on the chosen task without the run's plan (to size P's
   // demonstrations), searched in a scratch arena of its own.
   Status (*route_length)(const TaskChoice& choice, int32_t* length);
+  // Whether its states can be chosen one by one (TaskModel::place_state): eval's --dump-q and
+  // --reference, aliasing and int8 calibration at one frame visit every state. An external
+  // program's cannot be: calibration then walks it (the teacher's route and a random walk), and
+  // what visits every state refuses it in one line naming the task.
+  bool states_can_be_chosen = true;
+  // Whether it is one environment only (an external program is one process): --algo a3c, which
+  // makes one per learner, refuses it.
+  bool single_environment = false;
 };
 
 // The built-in tasks in --task order, then any register_task() added.
 const std::vector<const TaskDescriptor*>& task_list();
 // "grid|maze|first-person|external".
 std::string task_choices();
+// The same of the tasks whose states can be chosen ("grid|maze|first-person").
+std::string chosen_state_task_choices();
 // Null for an unknown name.
 const TaskDescriptor* find_task(const std::string& name);
 // Adds a task after the built-in ones (tests' own tasks; before the flags are read).

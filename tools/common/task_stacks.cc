@@ -88,7 +88,10 @@ Status walk_task_choice(const sim::TaskChoice& choice, int random_steps, uint64_
   void* base = region.data() + (64 - reinterpret_cast<uintptr_t>(region.data()) % 64) % 64;
   Arena arena(base, plan.total_bytes());
   RLS_RETURN_IF_ERROR(task->bind(arena));
-  return walk_task(*task, random_steps, seed, out);
+  const Status status = walk_task(*task, random_steps, seed, out);
+  // An external program's failure first: it is why a walk through it went wrong.
+  RLS_RETURN_IF_ERROR(task->fault());
+  return status;
 }
 
 Status build_rlsw_calibrated_for_history(const float* parameters, int actions, int history,
@@ -98,7 +101,8 @@ Status build_rlsw_calibrated_for_history(const float* parameters, int actions, i
   if (report == nullptr || inputs == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument, "calibrated export: null report");
   }
-  if (history == 1) {
+  const bool walked = history > 1 || !task.task->states_can_be_chosen;
+  if (!walked) {
     int states = 0;
     int total = 0;
     RLS_RETURN_IF_ERROR(build_rlsw_calibrated_on_task(parameters, actions, task, wanted, out,
@@ -110,7 +114,9 @@ Status build_rlsw_calibrated_for_history(const float* parameters, int actions, i
   if (steps == 0) {
     auto sizing = std::make_unique<sim::Task>();
     RLS_RETURN_IF_ERROR(sizing->create(task));
-    steps = std::min<int64_t>(sizing->state_count(), kMaxCalibrationStates);
+    // An external program may not say how many states it has: then the most calibration takes.
+    const int64_t states = sizing->state_count();
+    steps = states > 0 ? std::min<int64_t>(states, kMaxCalibrationStates) : kMaxCalibrationStates;
   }
   TaskWalk walk;
   RLS_RETURN_IF_ERROR(walk_task_choice(task, static_cast<int>(steps), kRandomWalkSeed, &walk));
@@ -121,9 +127,11 @@ Status build_rlsw_calibrated_for_history(const float* parameters, int actions, i
       calibrate_int8(parameters, actions, history, stacks.data(), walk.steps(), &calibrated));
   RLS_RETURN_IF_ERROR(build_rlsw_calibrated(parameters, actions, calibrated, out));
   *report = calibrated.report;
-  *inputs = std::to_string(walk.steps()) + " stacks of " + std::to_string(history) +
-            " frames: the teacher's route (" + std::to_string(walk.route_steps) +
-            ") and a random walk (" + std::to_string(walk.steps() - walk.route_steps) + ")";
+  const std::string what =
+      history > 1 ? " stacks of " + std::to_string(history) + " frames" : " frames of the walks";
+  *inputs = std::to_string(walk.steps()) + what + ": the teacher's route (" +
+            std::to_string(walk.route_steps) + ") and a random walk (" +
+            std::to_string(walk.steps() - walk.route_steps) + ")";
   return Status::Ok();
 }
 

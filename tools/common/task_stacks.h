@@ -51,8 +51,11 @@ Status walk_task_choice(const sim::TaskChoice& choice, int random_steps, uint64_
 // The int8 export calibrated on the inputs the network sees: at K = 1 every state's frame as
 // build_rlsw_calibrated_on_task gives them (the same bytes as before the history existed); at
 // K > 1 the stacks of the teacher's route and of a random walk of `wanted` steps (0: as many as
-// the task has states, at most kMaxCalibrationStates). *inputs says what was used ("25 of 25
-// states", "32 stacks of 4 frames: the teacher's route (7) and a random walk (25)").
+// the task has states, at most kMaxCalibrationStates). A task whose states cannot be chosen (an
+// external program's) is walked at K = 1 too, through the program: the frames of its teacher's
+// route (none without a teacher) and of the random walk. *inputs says what was used ("25 of 25
+// states", "32 stacks of 4 frames: the teacher's route (7) and a random walk (25)", "32 frames of
+// the walks: ...").
 Status build_rlsw_calibrated_for_history(const float* parameters, int actions, int history,
                                          const sim::TaskChoice& task, int64_t wanted,
                                          std::vector<uint8_t>* out, CalibrationReport* report,

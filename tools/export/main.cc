@@ -13,6 +13,7 @@
 #include "models/network.h"
 #include "runtime/demo_folder.h"
 #include "runtime/weight_file.h"
+#include "tools/common/algo_options.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/kernel_choice.h"
@@ -201,7 +202,7 @@ sim::Flags export_flags(const char* command) {
                         {"from", "RUN_DIR", "training run (rlshape-sim train --out)"},
                         {"net", "q|p|pi",
                          "which network: Q (online; DQN runs), P (potential) or pi (an --algo a2c "
-                         "run's policy: the trunk and the logits)"},
+                         "or a3c run's policy: the trunk and the logits)"},
                         {"dtype", "f32|int8", "weights dtype of an rlsw file (default f32)"},
                         {"format", "rlsw|safetensors",
                          "file format (default: the --out extension's, .safetensors or .rlsw; "
@@ -213,7 +214,9 @@ sim::Flags export_flags(const char* command) {
                          "int8 calibrated: N evenly spaced states of the task (default all, at "
                          "most 1,024); for a run with --history K > 1, whose inputs are stacks "
                          "of K frames, the stacks of the teacher's route and of a random walk "
-                         "of N steps (default the state count, at most 1,024)"},
+                         "of N steps (default the state count, at most 1,024); for a task whose "
+                         "states cannot be chosen (--task external), the frames of those walks "
+                         "through the program"},
                         {"out", "FILE", "file to write (atomically)"},
                         {"emit-c", "SRC", "also write a C/C++ (or .S) source of the file"},
                         {"symbol", "NAME", "array name for --emit-c (default rls_weights)"},
@@ -356,11 +359,14 @@ int export_main(int argc, char** argv) {
   if (request.net == "p" && !run.has_potential) {
     return fail(command, "--net p: the run has no trained potential network (shaping off?)", 1);
   }
-  const bool a2c = run.algo == sim::Algo::kA2c;
-  if (request.net == "q" && a2c) {
-    return fail(command, "--net q: the run is --algo a2c; its networks are pi and p", 1);
+  const bool actor_critic = sim::is_actor_critic(run.algo);
+  if (request.net == "q" && actor_critic) {
+    return fail(command,
+                std::string("--net q: the run is --algo ") + sim::algo_name(run.algo) +
+                    "; its networks are pi and p",
+                1);
   }
-  if (request.net == "pi" && !a2c) {
+  if (request.net == "pi" && !actor_critic) {
     return fail(command, "--net pi: the run is --algo dqn; its networks are q and p", 1);
   }
   const std::vector<float>& parameters =

@@ -20,6 +20,16 @@ set(RLS_FIRMWARE_FP_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/weights/fp_rooms3_plain_h4
     CACHE FILEPATH "its table")
 set(RLS_FIRMWARE_FP_TABLE_ARGS "--task;first-person;--map;rooms3;--wall-tags;off;--walk-steps;40"
     CACHE STRING "the task flags the first-person table was made with (a ;-list)")
+# An actor-critic's policy (rlshape-firmware-pi): the trunk and the logits of a shaped A2C run on
+# the 5x5 grid (rlshape-export --net pi), greedy on the logits. The rlsw header does not say which
+# network a file holds, so its table is made with --net pi (RLS_FIRMWARE_PI_TABLE_ARGS) and says so
+# (kPolicy), and the firmware's lines say "policy".
+set(RLS_FIRMWARE_PI_WEIGHTS ${CMAKE_CURRENT_SOURCE_DIR}/weights/pi5x5_int8.rlsw CACHE FILEPATH
+    "rlsw file of rlshape-firmware-pi")
+set(RLS_FIRMWARE_PI_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/weights/pi5x5_int8_expected.h CACHE
+    FILEPATH "its table")
+set(RLS_FIRMWARE_PI_TABLE_ARGS "--net;pi" CACHE STRING
+    "the flags the policy's table was made with (a ;-list)")
 # Each image takes any agent's file and the table rlshape-firmware-table makes of it with the
 # agent's task flags (-DRLS_FIRMWARE_FP_WEIGHTS=my.rlsw -DRLS_FIRMWARE_FP_TABLE=my_expected.h):
 # the task (a table with the map's text is first-person) and the frames of history (kHistory,
@@ -58,6 +68,15 @@ if(NOT RLS_FIRMWARE)
                      -P ${PROJECT_SOURCE_DIR}/cmake/RlsCompareTable.cmake)
     set_tests_properties(firmware.expected_table_fp_h4_is_current PROPERTIES LABELS firmware
                          TIMEOUT 300)
+    add_test(NAME firmware.expected_table_pi_is_current
+             COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
+                     -DPROGRAM=$<TARGET_FILE:rlshape-firmware-table>
+                     -DWEIGHTS=${RLS_FIRMWARE_PI_WEIGHTS} -DTABLE=${RLS_FIRMWARE_PI_TABLE}
+                     "-DARGS=${RLS_FIRMWARE_PI_TABLE_ARGS}"
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/expected_pi_check.h
+                     -P ${PROJECT_SOURCE_DIR}/cmake/RlsCompareTable.cmake)
+    set_tests_properties(firmware.expected_table_pi_is_current PROPERTIES LABELS firmware
+                         TIMEOUT 300)
     # The firmware's formatter is checked against libc by tests/firmware.
   endif()
   return()
@@ -85,7 +104,8 @@ endif()
 # weights in flash and the table it checks itself against (a walk when the agent has K > 1 frames
 # of history or the task is first-person); its footprint report, the no-heap check and the run
 # under QEMU, each named with <suffix> ("" for the one-frame agent). The task and K come from the
-# table: kMapText makes it first-person, kHistory gives K (1 without it).
+# table: kMapText makes it first-person, kHistory gives K (1 without it); kPolicy says the file
+# is an actor-critic's policy rather than Q.
 function(rls_firmware target suffix weights table)
   if(NOT EXISTS ${table})
     message(FATAL_ERROR "${target}: no table ${table} (rlshape-firmware-table WEIGHTS [task flags] "
@@ -104,11 +124,20 @@ function(rls_firmware target suffix weights table)
   else()
     set(first_person 1)
   endif()
+  file(STRINGS ${table} policy_line REGEX "^constexpr bool kPolicy = true")
+  if(policy_line STREQUAL "")
+    set(policy 0)
+    set(net_text Q)
+  else()
+    set(policy 1)
+    set(net_text policy)
+  endif()
   set(task_text grid)
   if(first_person)
     set(task_text first-person)
   endif()
-  message(STATUS "${target}: ${task_text}, ${history} frame(s) of history, ${weights}")
+  message(STATUS
+          "${target}: ${net_text}, ${task_text}, ${history} frame(s) of history, ${weights}")
   add_executable(${target} main.cc startup_cortexm.c semihosting.c tiny_printf.c
                  instruction_count.c kernel_check.cc weights.S)
   set_target_properties(${target} PROPERTIES SUFFIX .elf LINK_DEPENDS ${RLS_LINKER_SCRIPT})
@@ -119,13 +148,16 @@ function(rls_firmware target suffix weights table)
                              "RLS_FIRMWARE_TABLE_HEADER=\"${table}\""
                              RLS_FIRMWARE_HISTORY=${history}
                              RLS_FIRMWARE_FIRST_PERSON=${first_person}
+                             RLS_FIRMWARE_POLICY=${policy}
                              RLS_BOARD_${RLS_FIRMWARE_BOARD})
   # Each target compiles these with its own definitions; the dependencies are per source, so
   # both files are listed for both images.
-  set_source_files_properties(weights.S PROPERTIES OBJECT_DEPENDS
-                              "${RLS_FIRMWARE_WEIGHTS};${RLS_FIRMWARE_H4_WEIGHTS};${RLS_FIRMWARE_FP_WEIGHTS}")
-  set_source_files_properties(main.cc PROPERTIES OBJECT_DEPENDS
-                              "${RLS_FIRMWARE_TABLE};${RLS_FIRMWARE_H4_TABLE};${RLS_FIRMWARE_FP_TABLE}")
+  set(all_weights ${RLS_FIRMWARE_WEIGHTS} ${RLS_FIRMWARE_H4_WEIGHTS} ${RLS_FIRMWARE_FP_WEIGHTS}
+                  ${RLS_FIRMWARE_PI_WEIGHTS})
+  set(all_tables ${RLS_FIRMWARE_TABLE} ${RLS_FIRMWARE_H4_TABLE} ${RLS_FIRMWARE_FP_TABLE}
+                 ${RLS_FIRMWARE_PI_TABLE})
+  set_source_files_properties(weights.S PROPERTIES OBJECT_DEPENDS "${all_weights}")
+  set_source_files_properties(main.cc PROPERTIES OBJECT_DEPENDS "${all_tables}")
   target_link_options(${target} PRIVATE -T${RLS_LINKER_SCRIPT}
                       -Wl,-Map=$<TARGET_FILE_DIR:${target}>/${target}.map
                       -Wl,--print-memory-usage)
@@ -160,3 +192,4 @@ endfunction()
 rls_firmware(rlshape-firmware "" ${RLS_FIRMWARE_WEIGHTS} ${RLS_FIRMWARE_TABLE})
 rls_firmware(rlshape-firmware-h4 _h4 ${RLS_FIRMWARE_H4_WEIGHTS} ${RLS_FIRMWARE_H4_TABLE})
 rls_firmware(rlshape-firmware-fp-h4 _fp_h4 ${RLS_FIRMWARE_FP_WEIGHTS} ${RLS_FIRMWARE_FP_TABLE})
+rls_firmware(rlshape-firmware-pi _pi ${RLS_FIRMWARE_PI_WEIGHTS} ${RLS_FIRMWARE_PI_TABLE})

@@ -11,6 +11,10 @@
 // rlshape-sim train takes them): the first-person task instead, always as a walk (at any K), each
 // step's state (1 + cell index * 4 + heading) and frame CRC; the header also carries the map's
 // text, so the firmware, which reads no files, builds the map into its flash when compiled.
+// --net pi: the file is an actor-critic's policy (rlshape-export --net pi: the trunk and the
+// logits), whose greedy action is the largest logit; the rlsw header does not record which network
+// a file holds, so the table does (kPolicy), and the firmware's lines say "policy" instead of "Q".
+// The file's action count must be the task's (4 on the grid, 3 first-person).
 // Exit codes: 0 written, 1 bad file or failed run (one line on stderr), 2 bad usage.
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +25,7 @@
 #include <vector>
 
 #include "env/builtin_maps.h"
+#include "env/first_person_maze.h"
 #include "env/grid_nav.h"
 #include "models/inference_network.h"
 #include "runtime/arena.h"
@@ -36,7 +41,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: rlshape-firmware-table WEIGHTS.rlsw [--task grid|first-person] [--grid N | --map "
-    "FILE|NAME] [--wall-tags on|off] [--walk-steps N] [--out HEADER]";
+    "FILE|NAME] [--wall-tags on|off] [--walk-steps N] [--net q|pi] [--out HEADER]";
 
 int fail(const std::string& message) {
   std::fprintf(stderr, "rlshape-firmware-table: %s\n", message.c_str());
@@ -87,6 +92,7 @@ struct TableArgs {
   std::string weights_path;
   rls::sim::TaskChoice choice;
   int64_t walk_steps = 50;
+  bool policy = false;  // --net pi
   std::string out_path;
 };
 
@@ -98,6 +104,9 @@ int parse_table_args(int argc, char** argv, TableArgs* args) {
   specs.push_back({"walk-steps", "N",
                    "random steps of the walk after the teacher's route (K > 1 or first-person; "
                    "1..10000, default 50)"});
+  specs.push_back({"net", "q|pi",
+                   "the network the file holds: q (Q values, the default) or pi (an actor-critic's "
+                   "policy logits); the file does not say"});
   specs.push_back({"out", "HEADER", "the header to write (default: stdout)"});
   rls::sim::Flags flags("rlshape-firmware-table", specs);
   std::vector<char*> flag_args = {argv[0]};
@@ -129,10 +138,16 @@ int parse_table_args(int argc, char** argv, TableArgs* args) {
   }
   rls::sim::TaskChoice& choice = args->choice;
   if (!rls::sim::read_task_choice(flags, &choice)) return 2;
-  if (choice.kind == rls::sim::TaskKind::kMaze) {
-    flags.error("task", "maze: the firmware renders the grid and the first-person task");
+  // The tasks the firmware can draw, by their registry descriptors (tools/common/task_registry.h):
+  // any other (the maze, an external program's, a registered one) is refused by its own name.
+  if (choice.task != &rls::sim::kGridTask && choice.task != &rls::sim::kFirstPersonTask) {
+    flags.error("task", std::string(choice.task->name) +
+                            ": the firmware renders the grid and the first-person task");
     return 2;
   }
+  std::string net;
+  if (!flags.choice("net", {"q", "pi"}, "q", &net)) return 2;
+  args->policy = net == "pi";
   const int grid_size = choice.grid.size;
   if (!flags.integer("walk-steps", 1, 10000, 50, &args->walk_steps)) return 2;
   args->out_path = flags.text("out", "");
@@ -194,6 +209,11 @@ std::string run_host_inference(const TableArgs& args, HostTable* t) {
   if (!status.ok()) return status.message();
   t->actions = q.actions();
   t->history = q.history();
+  const int task_actions = first_person ? rls::kFirstPersonActionCount : rls::kGridActionCount;
+  if (t->actions != task_actions) {
+    return args.weights_path + ": " + std::to_string(t->actions) + " actions, the " +
+           args.choice.task->name + " task has " + std::to_string(task_actions);
+  }
 
   rls::GridNav grid;
   status = rls::GridNav::create(rls::GridConfig::paper(grid_size), &grid);
@@ -270,6 +290,12 @@ std::string header_constants(const TableArgs& args, const std::string& map_text,
                   t.actions);
   }
   text += line;
+  if (args.policy) {
+    text +=
+        "// The network: an actor-critic's policy (rlshape-export --net pi), greedy on its "
+        "logits;\n// the rlsw header does not say which network a file holds, so the table "
+        "does.\nconstexpr bool kPolicy = true;\n";
+  }
   if (first_person) {
     std::snprintf(line, sizeof(line),
                   "// Frames of history (the file's header): Q sees the last %d; the table is a "

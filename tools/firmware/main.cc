@@ -18,6 +18,11 @@
 // (env/first_person_view.h) from the step's cell and heading; frames and actions are compared
 // step by step.
 //
+// Built with RLS_FIRMWARE_POLICY (rlshape-firmware-pi: an actor-critic's policy, the trunk and
+// the logits of a shaped A2C run on the 5x5 grid, weights/pi5x5_int8.rlsw), the file is run as Q
+// is, greedy on the logits; the rlsw header does not say which network a file holds, so the table
+// does (kPolicy, rlshape-firmware-table --net pi) and the lines say "policy" and "logits".
+//
 // Nothing here allocates: no heap exists (the build checks that the image references no malloc,
 // new or free), and the only RAM is the arena, one frame buffer and the stack.
 #include <cstddef>
@@ -37,11 +42,16 @@
 #include "tools/firmware/text.h"
 #if RLS_FIRMWARE_FIRST_PERSON
 #include "env/builtin_maps.h"
+#include "env/first_person_maze.h"
 #include "env/first_person_view.h"
 #include "tools/firmware/map_text.h"
 #endif
 // RLS_FIRMWARE_TABLE_HEADER: the table made from the embedded weights (tools/firmware/CMakeLists).
 #include RLS_FIRMWARE_TABLE_HEADER
+
+#ifndef RLS_FIRMWARE_POLICY
+#define RLS_FIRMWARE_POLICY 0
+#endif
 
 extern "C" {
 // weights.S: the bytes of the weight file, in the .weights flash section.
@@ -73,6 +83,13 @@ static_assert(kMap.width == expected::kMapWidth && kMap.height == expected::kMap
 #endif
 float g_q[expected::kActions];
 float g_q_scalar[expected::kActions];
+
+#if RLS_FIRMWARE_POLICY
+static_assert(expected::kPolicy,
+              "the table was made for a policy (rlshape-firmware-table --net pi)");
+#endif
+// What the network's outputs are, for the lines: Q values, or the policy's logits.
+constexpr const char* kOutputs = RLS_FIRMWARE_POLICY ? "logits" : "Q";
 
 [[noreturn]] void fail(const char* what, const char* detail) {
   Text line;
@@ -147,6 +164,11 @@ void bind_network(rls::WeightFile& file, rls::Arena& arena, rls::models::Inferen
     fail("arena", detail.add_grouped(kArenaBytes).add(" B").c_str());
   }
   if (q.actions() != expected::kActions) fail("weights", "action count differs from the table");
+#if RLS_FIRMWARE_FIRST_PERSON
+  if (q.actions() != rls::kFirstPersonActionCount) fail("weights", "not the task's action count");
+#else
+  if (q.actions() != rls::kGridActionCount) fail("weights", "not the task's action count");
+#endif
 }
 
 #if RLS_FIRMWARE_FIRST_PERSON
@@ -314,6 +336,7 @@ void print_summary(bool pass, const Tally& tally, const rls::Arena& arena,
 #endif
   Text line;
   line.add("rlshape-firmware: ").add(pass ? "PASS" : "FAIL").add(": greedy actions ");
+  if (RLS_FIRMWARE_POLICY) line.add("of the policy ");
 #if RLS_FIRMWARE_HISTORY > 1 || RLS_FIRMWARE_FIRST_PERSON
   line.add_int(tally.action_matches).add("/").add_int(steps_checked);
   line.add(" match the host on stacks of ");
@@ -331,11 +354,13 @@ void print_summary(bool pass, const Tally& tally, const rls::Arena& arena,
   line.add(tally.actions.c_str());
   if (!pass) line.add(", first mismatch at cell ").add_int(tally.first_mismatch);
 #endif
-  line.add(", Q of the scalar path ").add(tally.path_mismatches == 0 ? "identical" : "DIFFERS");
+  line.add(", ").add(kOutputs).add(" of the scalar path ");
+  line.add(tally.path_mismatches == 0 ? "identical" : "DIFFERS");
   line.add("; arena ").add_grouped(arena.high_water()).add("/").add_grouped(kArenaBytes);
   line.add(" B high-water, stack ").add_grouped(rls_stack_used_bytes()).add("/");
   line.add_grouped(rls_stack_size_bytes()).add(" B used, weights ");
   line.add_grouped(file.size()).add(" B ").add(rls::weight_dtype_name(file.header().dtype));
+  if (RLS_FIRMWARE_POLICY) line.add(" policy");
   rls_semihost_write0(line.add("\n").c_str());
 }
 

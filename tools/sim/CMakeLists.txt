@@ -12,6 +12,7 @@ add_executable(rlshape-sim
   render_command.cc
   train_command.cc
   train_loop.cc
+  train_start.cc
   train_a2c.cc
   train_a3c.cc
   a3c_plan.cc

@@ -58,8 +58,10 @@ int aliasing_main(int argc, char** argv) {
   if (flags.help_requested()) {
     flags.print_help(
         stdout,
-        "rlshape-sim aliasing [--task grid|maze|first-person] [--grid N | --map FILE|NAME] "
-        "[--wall-tags on|off] [--history 1,2,4,8] [--walk-steps N] [--seed S]",
+        ("rlshape-sim aliasing [--task " + chosen_state_task_choices() +
+         "] [--grid N | --map FILE|NAME] [--wall-tags on|off] [--history 1,2,4,8] "
+         "[--walk-steps N] [--seed S]")
+            .c_str(),
         "How far the last K frames tell the task's states apart: the stacks an agent of history K "
         "sees along the teacher's route from every state and along a random walk from the start, "
         "as training builds them (an episode's first frame fills the history). A visit is "
@@ -77,10 +79,11 @@ int aliasing_main(int argc, char** argv) {
       !flags.integer("seed", 0, INT64_MAX, 1, &seed)) {
     return 2;
   }
-  if (choice.kind == TaskKind::kExternal) {
+  if (!choice.task->states_can_be_chosen) {
     std::fprintf(stderr,
-                 "rlshape-sim aliasing: --task external: a program's states cannot be "
-                 "visited one by one; aliasing needs grid, maze or first-person\n");
+                 "rlshape-sim aliasing: --task %s: its states cannot be visited one by one; "
+                 "aliasing needs %s\n",
+                 choice.task->name, chosen_state_task_choices().c_str());
     return 2;
   }
   auto task = std::make_unique<Task>();

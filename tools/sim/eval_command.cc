@@ -4,7 +4,9 @@
 // reports how often the greedy actions agree and the largest |Q difference| (int8 against f32).
 // A file of K > 1 frames of history has no Q for a state alone: the test session runs through the
 // network's own history, and --dump-q and --reference go over the stacks of two walks instead
-// (the teacher's route and a seeded random walk, tools/common/task_stacks.h).
+// (the teacher's route and a seeded random walk, tools/common/task_stacks.h). --from RUN_DIR
+// evaluates a training run directly: its acting network (a DQN run's Q, an A2C or A3C run's pi)
+// as the f32 file rlshape-export would write, on the task the run trained on.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +21,8 @@
 #include "runtime/weight_file.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
+#include "tools/common/rlsw_writer.h"
+#include "tools/common/run_loader.h"
 #include "tools/common/task.h"
 #include "tools/common/task_stacks.h"
 #include "tools/sim/commands.h"
@@ -27,9 +31,14 @@ namespace rls::sim {
 namespace {
 
 constexpr const char* kCommand = "rlshape-sim eval";
-constexpr const char* kUsage =
-    "rlshape-sim eval --weights FILE [--task grid|maze|first-person] [--grid N | --map FILE|NAME] "
-    "[--test-steps S] [--dump-q] [--reference FILE] [--walk-steps N]";
+// The task list is the registry's (task_choices()).
+std::string usage() {
+  return "rlshape-sim eval --weights FILE [--task " + task_choices() +
+         "] [--grid N | --map FILE|NAME | --env-cmd \"PROGRAM ARGS\"] [--test-steps S] [--dump-q] "
+         "[--reference FILE] [--walk-steps N]\n"
+         "       rlshape-sim eval --from RUN_DIR [--test-steps S] [--dump-q] [--reference FILE] "
+         "[--walk-steps N]";
+}
 
 // One weight file, validated, with its network bound to its own arena of exactly the planned size.
 struct LoadedNet {
@@ -41,12 +50,8 @@ struct LoadedNet {
   models::InferenceNetwork net;
 };
 
-bool load(const std::string& path, LoadedNet* out) {
-  std::string error;
-  if (!read_whole_file(path, &out->bytes, &error)) {
-    std::fprintf(stderr, "%s: %s\n", kCommand, error.c_str());
-    return false;
-  }
+// `out->bytes` as a weight file, named `path` in the errors.
+bool open_bytes(const std::string& path, LoadedNet* out) {
   Status status = WeightFile::open(out->bytes.data(), out->bytes.size(), &out->file);
   if (status.ok()) status = models::InferenceNetwork::check(out->file);
   if (status.ok()) {
@@ -69,11 +74,23 @@ bool load(const std::string& path, LoadedNet* out) {
   return true;
 }
 
+bool load(const std::string& path, LoadedNet* out) {
+  std::string error;
+  if (!read_whole_file(path, &out->bytes, &error)) {
+    std::fprintf(stderr, "%s: %s\n", kCommand, error.c_str());
+    return false;
+  }
+  return open_bytes(path, out);
+}
+
 // What the command line asks for, checked.
 struct EvalOptions {
   TaskChoice choice;
   int64_t test_steps = 0;
-  std::string weights;
+  std::string weights;  // the file, or with --from "RUN_DIR (pi)"
+  // --from: the run's acting network as an f32 rlsw file, built in memory.
+  bool from_run = false;
+  std::vector<uint8_t> run_bytes;
   bool has_reference = false;
   std::string reference;
   bool dump = false;       // --dump-q: stdout is the CSV alone, the report goes to stderr
@@ -98,6 +115,9 @@ std::vector<FlagSpec> eval_flag_specs() {
   std::vector<FlagSpec> specs = task_flag_specs();
   const std::vector<FlagSpec> own = {
       {"weights", "FILE", "rlsw weight file of Q (rlshape-export; f32 or int8)"},
+      {"from", "RUN_DIR",
+       "instead of --weights: a training run's acting network (a DQN run's Q, an A2C or A3C "
+       "run's pi) in f32, on the task the run trained on (no task flags)"},
       {"test-steps", "S", "greedy steps of the test session (default 100)"},
       {"dump-q", nullptr,
        "print state,q0,q1,... for every state (CSV on stdout; the state is the cell number, or "
@@ -111,15 +131,36 @@ std::vector<FlagSpec> eval_flag_specs() {
   return specs;
 }
 
+// --from: the run's acting network as the f32 rlsw file export writes, and its task. False after
+// the error (exit 1: the run is unreadable or its network is not one eval runs).
+bool read_run(const std::string& run_dir, EvalOptions* options, int* code) {
+  *code = 1;
+  exporter::LoadedRun run;
+  Status status = exporter::load_run(run_dir, &run, kCommand);
+  const bool actor_critic = is_actor_critic(run.algo);
+  if (status.ok()) {
+    status = exporter::build_rlsw(actor_critic ? run.pi.data() : run.q.data(), run.actions,
+                                  run.history, WeightDtype::kF32, &options->run_bytes);
+  }
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
+    return false;
+  }
+  options->choice = run.task;
+  options->weights = run_dir + (actor_critic ? " (pi)" : " (Q)");
+  return true;
+}
+
 // Parse: false with *code the exit code when the command ends here (help or bad usage).
 bool parse_eval(int argc, char** argv, EvalOptions* options, int* code) {
   Flags flags(kCommand, eval_flag_specs());
   *code = 2;
   if (!flags.parse(argc, argv)) return false;
   if (flags.help_requested()) {
-    flags.print_help(stdout, kUsage,
-                     "Runs a greedy test session from the start with an exported Q, as a robot "
-                     "controller would (weights in place, batch 1). A file of K > 1 frames of "
+    flags.print_help(stdout, usage().c_str(),
+                     "Runs a greedy test session from the start with an exported Q (or a "
+                     "training run's, --from), as a robot controller would (weights in place, "
+                     "batch 1). A file of K > 1 frames of "
                      "history (rlshape-sim train --history K) sees the last K frames: the test "
                      "session feeds it one frame a step and the network keeps the rest (an "
                      "episode's first frame fills all K); a state alone is then no input, so "
@@ -128,13 +169,26 @@ bool parse_eval(int argc, char** argv, EvalOptions* options, int* code) {
     *code = 0;
     return false;
   }
-  if (!flags.has("weights")) {
-    std::fprintf(stderr, "%s: --weights FILE is required\n", kCommand);
+  if (flags.has("weights") == flags.has("from")) {
+    std::fprintf(stderr, "%s: %s\n", kCommand,
+                 flags.has("from") ? "--weights FILE and --from RUN_DIR exclude each other"
+                                   : "--weights FILE is required (or --from RUN_DIR)");
     return false;
   }
-  if (!read_task_choice(flags, &options->choice)) return false;
+  if (flags.has("from")) {
+    for (const FlagSpec& spec : task_flag_specs()) {
+      if (flags.has(spec.name)) {
+        std::fprintf(stderr, "%s: --%s: --from reads the task from the run\n", kCommand, spec.name);
+        return false;
+      }
+    }
+  } else if (!read_task_choice(flags, &options->choice)) {
+    return false;
+  }
   if (!flags.integer("test-steps", 1, 100000000, 100, &options->test_steps)) return false;
   options->weights = flags.text("weights", "");
+  options->from_run = flags.has("from");
+  if (options->from_run && !read_run(flags.text("from", ""), options, code)) return false;
   options->has_reference = flags.has("reference");
   options->reference = flags.text("reference", "");
   options->dump = flags.has("dump-q");
@@ -148,14 +202,15 @@ int prepare_eval(const EvalOptions& options, EvalSetup* setup) {
   const TaskChoice& choice = options.choice;
   setup->task = std::make_unique<Task>();
   Status status = setup->task->create(choice);
-  if (choice.kind == TaskKind::kExternal) {
-    // No state of its can be chosen, and its teacher's route (if any) bounds the shortest.
+  if (!choice.task->states_can_be_chosen) {
+    // No state of its can be chosen (an external program's), and its teacher's route (if any)
+    // bounds the shortest; the program starts in bind().
     if (options.dump || options.has_reference) {
-      std::fprintf(stderr, "%s: --%s goes over every state; --task external has none to choose\n",
-                   kCommand, options.dump ? "dump-q" : "reference");
+      std::fprintf(stderr, "%s: --%s goes over every state; --task %s has none to choose\n",
+                   kCommand, options.dump ? "dump-q" : "reference", choice.task->name);
       return 2;
     }
-    setup->shortest = static_cast<int32_t>(choice.external.hello.teacher_steps);
+    if (!choice.task->route_length(choice, &setup->shortest).ok()) setup->shortest = 0;
     Plan plan;
     setup->task->plan(plan);
     setup->task_region.resize(plan.total_bytes() + 64);
@@ -175,7 +230,12 @@ int prepare_eval(const EvalOptions& options, EvalSetup* setup) {
   // "5x5" for the grid, as eval has always said; "the first-person rooms3 (7x7)" beyond it.
   setup->where = choice.task->where(choice);
   setup->net = std::make_unique<LoadedNet>();
-  if (!load(options.weights, setup->net.get())) return 1;
+  if (options.from_run) {
+    setup->net->bytes = options.run_bytes;
+    if (!open_bytes(options.weights, setup->net.get())) return 1;
+  } else if (!load(options.weights, setup->net.get())) {
+    return 1;
+  }
   const int actions = setup->net->net.actions();
   const int task_actions = setup->task->environment().action_count();
   if (actions != task_actions) {

@@ -149,6 +149,7 @@ std::string manifest_text(const ExperimentManifest& m) {
   }
   text << "seeds=" << m.seeds << "\nepochs=" << m.epochs
        << "\nsteps_per_epoch=" << m.steps_per_epoch << "\n";
+  if (!m.flags.empty()) text << "flags=" << m.flags << "\n";
   return text.str();
 }
 
@@ -180,6 +181,7 @@ bool read_manifest(const std::string& dir, ExperimentManifest* manifest, std::st
   manifest->task = values.count("task") != 0 ? values["task"] : "grid";
   manifest->map = values["map"];
   manifest->map_crc32 = values["map_crc32"];
+  manifest->flags = values["flags"];
   manifest->grid = 0;
   if (manifest->task != "grid" && (manifest->map.empty() || manifest->map_crc32.empty())) {
     *error = path + ": task " + manifest->task + " without its map and map_crc32";

@@ -50,6 +50,9 @@ struct ExperimentManifest {
   int64_t seeds = 0;
   int64_t epochs = 0;
   int64_t steps_per_epoch = 0;
+  // The train flags the experiment passed to every run ("--history 4 --wall-tags off"), as
+  // given; empty when none. Titles carry them: two experiments on one map differ only there.
+  std::string flags;
 };
 std::string manifest_text(const ExperimentManifest& manifest);
 // "a 15x15 grid", or "first-person rooms5": the task, for titles and messages.

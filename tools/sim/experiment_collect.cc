@@ -46,7 +46,8 @@ std::vector<PlotSeries> experiment_series(const std::string& dir, const Experime
 
 PlotText experiment_text(const ExperimentManifest& m, bool with_figure) {
   PlotText text;
-  const std::string grid = manifest_task_text(m);
+  const std::string grid =
+      manifest_task_text(m) + (m.flags.empty() ? std::string() : " (" + m.flags + ")");
   text.title = with_figure ? figure_title(m.figure) + " - " + grid + ", " +
                                  std::to_string(m.steps_per_epoch) + " steps per epoch"
                            : grid;

@@ -244,6 +244,9 @@ ExperimentManifest manifest_of(const ExperimentSetup& setup) {
   manifest.seeds = setup.seeds;
   manifest.epochs = setup.epochs;
   manifest.steps_per_epoch = setup.steps;
+  for (const std::string& word : setup.pass_through) {
+    if (!word.empty()) manifest.flags += (manifest.flags.empty() ? "" : " ") + word;
+  }
   const TaskRunNames names = setup.task.task->experiment(setup.task);
   if (!names.crc32.empty()) {
     manifest.grid = 0;

@@ -32,8 +32,9 @@ int record_main(int argc, char** argv) {
   if (flags.help_requested()) {
     flags.print_help(
         stdout,
-        "rlshape-sim record [--task grid|maze|first-person|external] [--grid N | --map "
-        "FILE|NAME | --env-cmd \"PROGRAM ARGS\"] [--episodes E] --out DIR",
+        ("rlshape-sim record [--task " + task_choices() +
+         "] [--grid N | --map FILE|NAME | --env-cmd \"PROGRAM ARGS\"] [--episodes E] --out DIR")
+            .c_str(),
         "Writes the teacher's demonstrations as NumPy files: frames.npy (uint8, "
         "n x 84 x 84), actions.npy (int32, n) and episode_starts.npy (int32, E: "
         "each episode's first pair, k * the route), n = E * the teacher's route "

@@ -269,9 +269,47 @@ int render_map_task(const Options& options) {
                       : render_maze_sheet_file(options, choice, *task);
 }
 
+// The tasks render draws (its views and sheets are theirs); -1 to go on, or 2 after one line
+// naming a --task it does not: one whose states cannot be chosen (an external program's: there
+// is no state to draw) or a registered task beyond the built-in ones (no picture of it here).
+int refuse_undrawn_task(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) return -1;
+  }
+  for (int i = 1; i < argc; ++i) {
+    std::string name;
+    if (std::strcmp(argv[i], "--task") == 0 && i + 1 < argc) {
+      name = argv[i + 1];
+    } else if (std::strncmp(argv[i], "--task=", 7) == 0) {
+      name = argv[i] + 7;
+    } else {
+      continue;
+    }
+    const TaskDescriptor* task = find_task(name);
+    if (task == nullptr) {
+      return usage_error("--task '%s' is not one of %s", name.c_str(), task_choices().c_str());
+    }
+    if (!task->states_can_be_chosen) {
+      return usage_error(
+          "--task %s: its states cannot be chosen, so render has none to draw; `rlshape-sim "
+          "record --task %s` writes the frames it shows (frames.npy)",
+          task->name, task->name);
+    }
+    if (task != &kGridTask && task != &kMazeTask && task != &kFirstPersonTask) {
+      return usage_error("--task %s: render draws the grid, maze and first-person tasks only",
+                         task->name);
+    }
+    return -1;
+  }
+  return -1;
+}
+
 }  // namespace
 
 int render_main(int argc, char** argv) {
+  // The task first, whatever its flags: a task render does not draw is refused before them.
+  const int refused = refuse_undrawn_task(argc, argv);
+  if (refused >= 0) return refused;
   Options options;
   const int parsed = parse_options(argc, argv, &options);
   if (parsed >= 0) return parsed;

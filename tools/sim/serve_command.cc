@@ -171,9 +171,9 @@ int serve_main(int argc, char** argv) {
   Flags flags(kCommand, task_flag_specs());
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
-    flags.print_help(stdout,
-                     "rlshape-sim serve [--task grid|maze|first-person] [--grid N | --map "
-                     "FILE|NAME]",
+    const std::string usage = "rlshape-sim serve [--task " + chosen_state_task_choices() +
+                              "] [--grid N | --map FILE|NAME]";
+    flags.print_help(stdout, usage.c_str(),
                      "Serves a built-in task over the external-simulator protocol "
                      "(docs/PROTOCOL.md) on stdin and stdout, with its teacher and save/restore: "
                      "the program --task external --env-cmd starts.");
@@ -181,11 +181,18 @@ int serve_main(int argc, char** argv) {
     return 0;
   }
   // Refused before the flags are read: reading them would start the program.
-  if (flags.text("task", "grid") == "external") {
-    std::fprintf(stderr,
-                 "%s: --task external is a client; serve serves grid, maze or "
-                 "first-person\n",
-                 kCommand);
+  // A task whose states cannot be chosen is another program's: serve cannot save and restore it.
+  const TaskDescriptor* client = find_task(flags.text("task", "grid"));
+  if (client != nullptr && !client->states_can_be_chosen) {
+    std::string served;
+    std::vector<const char*> names;
+    for (const TaskDescriptor* t : task_list()) {
+      if (t->states_can_be_chosen) names.push_back(t->name);
+    }
+    for (size_t i = 0; i < names.size(); ++i)
+      served += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + std::string(names[i]);
+    std::fprintf(stderr, "%s: --task %s is a client; serve serves %s\n", kCommand, client->name,
+                 served.c_str());
     return 2;
   }
   TaskChoice choice;

@@ -68,22 +68,15 @@ int restore(const CommandLine& line, A2cMachine& m, models::A2cProtocolState* st
 }
 
 int build(const RunOptions& options, A2cMachine* m) {
-  m->task = std::make_unique<Task>();
-  Status status = m->task->create(options.task);
-  if (!status.ok()) return fail(2, "%s", status.message());
-  status = m->pool.start(options.threads);
-  if (!status.ok()) return fail(2, "%s", status.message());
-  kernels::set_parallel_runner(&m->pool);
-  m->runner.registered = true;
+  int code = create_task(options, &m->task);
+  if (code == kGoOn) code = start_workers(options, &m->pool, &m->runner);
+  if (code != kGoOn) return code;
   models::A2c::plan(options.a2c, m->plan);
   m->task->plan(m->plan);
-  if (!m->plan.status().ok()) return fail(1, "%s", m->plan.status().message());
-  const size_t region_bytes = (m->plan.total_bytes() + 63) / 64 * 64;
-  m->region.reset(std::aligned_alloc(64, region_bytes));
-  if (!m->region) return fail(1, "cannot allocate the %s B arena", grouped(region_bytes).text);
-  m->arena = Arena(m->region.get(), m->plan.total_bytes());
+  code = take_region(m->plan, &m->region, &m->arena);
+  if (code != kGoOn) return code;
   m->learner = std::make_unique<models::A2c>();
-  status = m->learner->bind(options.a2c, m->arena);
+  Status status = m->learner->bind(options.a2c, m->arena);
   if (status.ok()) status = m->task->bind(m->arena);
   if (status.ok()) status = m->learner->initialise(m->task->environment());
   if (status.ok()) status = m->task->fault();

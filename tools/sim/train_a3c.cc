@@ -68,18 +68,14 @@ int restore(const CommandLine& line, A3cMachine& m, models::A2cProtocolState* st
 
 int build(const RunOptions& options, A3cMachine* m) {
   kernels::set_parallel_runner(nullptr);
-  m->task = std::make_unique<Task>();
-  Status status = m->task->create(options.task);
-  if (!status.ok()) return fail(2, "%s", status.message());
+  int code = create_task(options, &m->task);
+  if (code != kGoOn) return code;
   plan_a3c_run(options.a2c, *m->task, m->plan);
-  if (!m->plan.status().ok()) return fail(1, "%s", m->plan.status().message());
-  const size_t region_bytes = (m->plan.total_bytes() + 63) / 64 * 64;
-  m->region.reset(std::aligned_alloc(64, region_bytes));
-  if (!m->region) return fail(1, "cannot allocate the %s B arena", grouped(region_bytes).text);
-  m->arena = Arena(m->region.get(), m->plan.total_bytes());
+  code = take_region(m->plan, &m->region, &m->arena);
+  if (code != kGoOn) return code;
   m->learner = std::make_unique<models::A3c>();
   m->learner_tasks = std::make_unique<A3cTasks>();
-  status = m->learner->bind(options.a2c, m->arena);
+  Status status = m->learner->bind(options.a2c, m->arena);
   if (status.ok()) status = m->task->bind(m->arena);
   if (status.ok()) {
     status = bind_a3c_tasks(options.task, options.a2c.actors, a3c_task_bytes(*m->task), m->arena,

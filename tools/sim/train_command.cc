@@ -32,6 +32,7 @@
 #include "tools/common/run_dir.h"
 #include "tools/common/run_options.h"
 #include "tools/common/task.h"
+#include "tools/common/task_registry.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/demo_run.h"
 #include "tools/sim/run_summary.h"
@@ -62,12 +63,15 @@ namespace train {
 
 namespace {
 
-constexpr const char* kUsage =
-    "rlshape-sim train [--task grid|maze|first-person] [--grid N | --map FILE|NAME] "
-    "[--shaping on|off] [--target-update adaptive|K] "
-    "[--adaptive-rule sum|code|mean] [--eps-start E] [--epochs N] [--steps-per-epoch S] "
-    "[--seed S] [--threads T] [--kernels avx512|avx2|scalar|neon] [--demos DIR] --out DIR "
-    "[--resume|--resume-or-start]";
+// The task list is the registry's (task_choices()).
+std::string usage() {
+  return "rlshape-sim train [--algo dqn|a2c|a3c] [--task " + task_choices() +
+         "] [--grid N | --map FILE|NAME | --env-cmd \"PROGRAM ARGS\"] [--shaping on|off] "
+         "[--target-update adaptive|K] [--adaptive-rule sum|code|mean] [--eps-start E] "
+         "[--epochs N] [--steps-per-epoch S] [--seed S] [--threads T] "
+         "[--kernels avx512|avx2|scalar|neon] [--demos DIR] --out DIR "
+         "[--resume|--resume-or-start]";
+}
 
 // The flags (a resumed run's saved ones under those given now), the run's options and the kernel
 // path; 0 after --help.
@@ -75,7 +79,7 @@ int parse_command_line(int argc, char** argv, CommandLine* line) {
   Flags& flags = line->flags;
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
-    flags.print_help(stdout, kUsage,
+    flags.print_help(stdout, usage().c_str(),
                      "Trains a DQN agent (or, with --algo a2c or a3c, an advantage actor-critic: "
                      "a3c's learner threads are not bit-reproducible) on a task from pixels (the "
                      "paper's N x N grid, a maze seen from above, or a maze "
@@ -184,26 +188,15 @@ int prepare_run_folder(CommandLine& line, RunFolder* folder) {
 }
 
 int build_agent_and_task(const RunOptions& options, Machine* m) {
-  m->task = std::make_unique<Task>();
-  Status status = m->task->create(options.task);
-  if (!status.ok()) return fail(2, "%s", status.message());
-
-  // The pool comes before the plan: the kernels' scratch (a planned block) counts its workers.
-  status = m->pool.start(options.threads);
-  if (!status.ok()) return fail(2, "%s", status.message());
-  kernels::set_parallel_runner(&m->pool);
-  m->runner.registered = true;
-
+  int code = create_task(options, &m->task);
+  if (code == kGoOn) code = start_workers(options, &m->pool, &m->runner);
+  if (code != kGoOn) return code;
   models::Agent::plan(options.agent, m->plan);
   m->task->plan(m->plan);
-  if (!m->plan.status().ok()) return fail(1, "%s", m->plan.status().message());
-  // The one region of the run, exactly the planned size.
-  const size_t region_bytes = (m->plan.total_bytes() + 63) / 64 * 64;
-  m->region.reset(std::aligned_alloc(64, region_bytes));
-  if (!m->region) return fail(1, "cannot allocate the %s B arena", grouped(region_bytes).text);
-  m->arena = Arena(m->region.get(), m->plan.total_bytes());
+  code = take_region(m->plan, &m->region, &m->arena);
+  if (code != kGoOn) return code;
   m->agent = std::make_unique<models::Agent>();
-  status = m->agent->bind(options.agent, m->arena);
+  Status status = m->agent->bind(options.agent, m->arena);
   if (status.ok()) status = m->task->bind(m->arena);
   if (!status.ok()) return fail(1, "%s", status.message());
   m->task_fields = checkpoint_task_fields(options);

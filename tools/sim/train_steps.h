@@ -73,6 +73,15 @@ struct Machine {
   std::vector<models::CheckpointField> task_fields;  // the task's part of each checkpoint
 };
 
+// The start every algorithm's build step shares (train_start.cc), in the order it calls them:
+// the task of the run's options; the run's worker pool, given to the kernels before the plan (the
+// kernels' scratch, a planned block, counts its workers); after the plan, the one region of the
+// run, exactly the plan's size, with `arena` over it (the plan's failure reported first).
+int create_task(const RunOptions& options, std::unique_ptr<Task>* task);
+int start_workers(const RunOptions& options, ThreadPool* pool, RunnerRegistration* runner);
+int take_region(const Plan& plan, std::unique_ptr<void, decltype(&std::free)>* region,
+                Arena* arena);
+
 // Steps after the agent is bound (train_loop.cc), in the order train_main runs them.
 int restore_checkpoint(const CommandLine& line, Machine& m, RunRecord* run);
 int open_scores(const CommandLine& line, AppendFileWriter* scores);

@@ -168,6 +168,18 @@ rls_export_cli_test(eval_bad_file PROGRAM rlshape-sim EXIT 1 ONE_LINE_ERROR
   ARGS "eval --weights ${CORPUS}/one_tensor_bad_crc.rlsw" STDERR "CRC")
 rls_export_cli_test(eval_no_weights PROGRAM rlshape-sim EXIT 2 ONE_LINE_ERROR ARGS "eval --grid 5"
   STDERR "--weights FILE is required")
+# eval --from a DQN run: its Q on the 2x2 grid the run trained on, every state (no task flag).
+rls_export_cli_test(eval_from_dqn_run PROGRAM rlshape-sim EXIT 0 FIXTURES export_run
+  ARGS "eval --from ${EXPORT_RUN} --dump-q"
+  STDOUT "^cell,q0,q1,q2,q3\n1,[-0-9.e]+,[-0-9.e]+,[-0-9.e]+,[-0-9.e]+\n2,.*\n4,[^\n]*\n$")
+# eval --from reads the run's task and network: task flags and a file beside it are usage errors.
+rls_export_cli_test(eval_from_with_task_flag PROGRAM rlshape-sim EXIT 2 ONE_LINE_ERROR
+  ARGS "eval --from ${EXPORT_OUT}/never --grid 5" STDERR "--grid: --from reads the task from the run")
+rls_export_cli_test(eval_from_and_weights PROGRAM rlshape-sim EXIT 2 ONE_LINE_ERROR
+  ARGS "eval --from ${EXPORT_OUT}/never --weights ${EXPORT_OUT}/q.rlsw"
+  STDERR "--weights FILE and --from RUN_DIR exclude each other")
+rls_export_cli_test(eval_from_not_a_run PROGRAM rlshape-sim EXIT 1 ONE_LINE_ERROR
+  ARGS "eval --from ${EXPORT_OUT}/never" STDERR "cannot read the run's flags")
 
 # A run of --history 2 (conv1 sees the last two frames): its files say so in the header, conv1's
 # weights hold two channels (f32 704 + 1,682,084 floats; int8 2,048 B more than one frame's), the

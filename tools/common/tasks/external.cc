@@ -106,11 +106,15 @@ std::string external_summary(const TaskChoice& choice, bool episode_restarted) {
          ",\n";
 }
 
-// As exported files have named it since the external task came: the map fields are empty.
+// What rlshape knows of the program: its name (no directory, so no machine's path goes into a
+// shipped file) and the hello the run recorded. No map and no map CRC: it has none.
 TaskArguments external_metadata(const TaskChoice& choice) {
+  const std::string& program =
+      choice.external.argv.empty() ? choice.external.command : choice.external.argv[0];
+  const size_t slash = program.rfind('/');
   return {{"task", "external"},
-          {"map", choice.map_source},
-          {"map_crc32", crc32_text(choice.map_crc32).text}};
+          {"env_program", slash == std::string::npos ? program : program.substr(slash + 1)},
+          {"env_hello", hello_text(choice.external.hello)}};
 }
 
 std::string external_where(const TaskChoice& choice) {
@@ -157,6 +161,8 @@ const TaskDescriptor kExternalTask = {
     "cell",
     external_experiment,
     external_route_length,
+    false,  // states_can_be_chosen
+    true,   // single_environment
 };
 
 }  // namespace rls::sim
