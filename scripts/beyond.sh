@@ -7,7 +7,11 @@
 # not name the place) at one frame and at a history of four (--history 4), and the tagged rooms3 at
 # four frames beside one; and the actor-critic (experiment a2c: shaping against plain A2C, the same
 # epochs of 2,500 environment steps) on the 15x15 grid and the tagged first-person rooms3, whose
-# DQN curves are results/paper/fig4-15x15 and results/beyond/fp-rooms3. One queue in priority
+# DQN curves are results/paper/fig4-15x15 and results/beyond/fp-rooms3; and A3C against A2C, both
+# shaped, on the 15x15 grid (experiment a3c; its A2C runs are a2c-grid15's, reused; A3C's learner
+# threads share the cores, so run it with JOBS=1); and A2C on rooms3 at the entropy bonus that
+# began to learn it (--entropy-coef 0.3, results/beyond/a2c-fp-rooms3/settings.md). One queue in
+# priority
 # order, two runs at a time, every run's checkpoint
 # in WORK_DIR (outside the repository); after each experiment (and when stopped) the small files of
 # every run (scores.csv, summary.json, args), the experiment's table and plot go to
@@ -50,6 +54,8 @@ queue=(
   "fp-rooms3-h4 first-person rooms3 ${EPOCHS_3:-60} --history 4"
   "a2c-grid15 grid 15 ${EPOCHS_15:-200} @a2c"
   "a2c-fp-rooms3 first-person rooms3 ${EPOCHS_3:-60} @a2c"
+  "a3c-grid15 grid 15 ${EPOCHS_15:-200} @a3c"
+  "a2c-fp-rooms3-ent03 first-person rooms3 ${EPOCHS_3:-60} @a2c --entropy-coef 0.3"
 )
 mkdir -p "$work" "$results"
 
@@ -75,21 +81,26 @@ copy_small() {
 
 # One overview per family: the tagged first-person maps, the top-down maze, plain walls at one
 # frame and at four (first-person-plain-walls.svg), and the tagged map at four frames beside one
-# (first-person-history.svg), and the actor-critic's experiments (actor-critic.svg).
+# (first-person-history.svg), plain walls under static target updates (fig5,
+# first-person-plain-walls-k500.svg; an overview draws one figure), the actor-critic's
+# experiments (actor-critic.svg) and A3C against A2C (a3c-against-a2c.svg).
 overviews() {
-  local fp=() maze=() plain=() history=() a2c=()
+  local fp=() maze=() plain=() history=() a2c=() a3c=() static=()
   for item in "${queue[@]}"; do
     read -r name task _ <<< "$item"
     [ -f "$work/$name/experiment.txt" ] || continue
     case "$name" in
       a2c-*) a2c+=("$work/$name") ;;
+      a3c-*) a3c+=("$work/$name") ;;
+      *-k500) static+=("$work/$name") ;;
       *plain-walls*) plain+=("$work/$name") ;;
       *-h4) history+=("$work/$name") ;;
       *) if [ "$task" = first-person ]; then fp+=("$work/$name"); else maze+=("$work/$name"); fi ;;
     esac
   done
   local -A files=([first-person]=fp [maze]=maze [first-person-plain-walls]=plain
-                  [first-person-history]=history [actor-critic]=a2c)
+                  [first-person-history]=history [actor-critic]=a2c [a3c-against-a2c]=a3c
+                  [first-person-plain-walls-k500]=static)
   for file in "${!files[@]}"; do
     local -n runs=${files[$file]}
     if ((${#runs[@]})); then

@@ -72,11 +72,16 @@ def read_curves(directory):
 
 
 def table(directory):
+    curves = read_curves(directory)
+    # Actor-critic runs have no target network; their scores.csv has the sampled test instead.
+    sampled = any("sampled_score" in runs[0][0] for _, runs in curves if runs[0])
     lines = ["| curve | runs | epochs | final score mean (min-max) | steady from epoch (per seed) "
              "| 9 of 10 tests by epoch (per seed) | first success (per seed) | last 20 tests (mean) "
-             "| target updates (mean) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for curve, runs in read_curves(directory):
+             "| target updates (mean) |" + (" sampled test's score (mean) |" if sampled else ""),
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |" + (" --- |" if sampled else "")]
+    fmt = lambda v: "-" if v is None else str(v)
+    mean = lambda values, form: "-" if None in values else form.format(sum(values) / len(values))
+    for curve, runs in curves:
         epochs = min(len(r) for r in runs)
         finals = [int(r[epochs - 1]["score"]) for r in runs]
         steady = [steady_from(r[:epochs]) for r in runs]
@@ -84,12 +89,15 @@ def table(directory):
         last = [sum(x["test_success"] == "1" for x in r[max(0, epochs - 20):epochs]) for r in runs]
         first = [next((int(x["epoch"]) for x in r[:epochs] if x["test_success"] == "1"), None)
                  for r in runs]
-        updates = [int(r[epochs - 1]["target_updates"]) for r in runs]
-        fmt = lambda v: "-" if v is None else str(v)
-        lines.append(f"| {curve} | {len(runs)} | {epochs} | {sum(finals) / len(finals):.1f} "
-                     f"({min(finals)}-{max(finals)}) | {', '.join(map(fmt, steady))} | "
-                     f"{', '.join(map(fmt, reliable))} | {', '.join(map(fmt, first))} | "
-                     f"{sum(last) / len(last):.1f} | {sum(updates) / len(updates):.0f} |")
+        column = lambda name: [int(r[epochs - 1][name]) if name in r[epochs - 1] else None
+                               for r in runs]
+        line = (f"| {curve} | {len(runs)} | {epochs} | {sum(finals) / len(finals):.1f} "
+                f"({min(finals)}-{max(finals)}) | {', '.join(map(fmt, steady))} | "
+                f"{', '.join(map(fmt, reliable))} | {', '.join(map(fmt, first))} | "
+                f"{sum(last) / len(last):.1f} | {mean(column('target_updates'), '{:.0f}')} |")
+        if sampled:
+            line += f" {mean(column('sampled_score'), '{:.1f}')} |"
+        lines.append(line)
     return "\n".join(lines)
 
 
