@@ -11,11 +11,9 @@
 # shaped, on the 15x15 grid (experiment a3c; its A2C runs are a2c-grid15's, reused; A3C's learner
 # threads share the cores, so run it with JOBS=1); and A2C on rooms3 at the entropy bonus that
 # began to learn it (--entropy-coef 0.3, results/beyond/a2c-fp-rooms3/settings.md). One queue in
-# priority
-# order, two runs at a time, every run's checkpoint
-# in WORK_DIR (outside the repository); after each experiment (and when stopped) the small files of
-# every run (scores.csv, summary.json, args), the experiment's table and plot go to
-# results/beyond/, and the overview plots are redrawn.
+# priority order, two runs at a time, every run's checkpoint in WORK_DIR (outside the repository);
+# after each experiment (and when stopped) the small files of every run (scores.csv, summary.json,
+# args), the experiment's table and plot go to results/beyond/, and the overview plots are redrawn.
 #
 # Usage: scripts/beyond.sh WORK_DIR
 #

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -14,6 +15,7 @@
 #include "models/inference_network.h"
 #include "models/network.h"
 #include "runtime/rng.h"
+#include "tools/common/calibration_dots.h"
 #include "tools/common/int8_calibration.h"
 #include "tools/common/rlsw_writer.h"
 #include "tools/common/task_stacks.h"
@@ -169,6 +171,166 @@ TEST(Compensation, UndoesAnInputErrorOnTheCalibrationInputs) {
   };
   EXPECT_LT(error(out), 0.01 * error(w)) << error(out) << " vs " << error(w);
   EXPECT_FALSE(compensate_rows(rows, cols + 1, w.data(), h, c, &out).ok());
+}
+
+// The plain computation the calibration's interleaved sums must reproduce bit for bit: one dot
+// product at a time (four partial sums over k mod 4, the tail into the first), Cholesky row by
+// row, M^-1 column by column, each row's substitutions alone.
+double plain_dot(const double* a, const double* b, size_t n) {
+  double s[4] = {0, 0, 0, 0};
+  size_t k = 0;
+  for (; k + 4 <= n; k += 4)
+    for (size_t lane = 0; lane < 4; ++lane)
+      s[lane] += a[k + lane] * b[k + lane];
+  for (; k < n; ++k)
+    s[0] += a[k] * b[k];
+  return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
+void plain_cholesky(size_t n, std::vector<double>& m) {
+  for (size_t j = 0; j < n; ++j) {
+    m[j * n + j] = std::sqrt(m[j * n + j] - plain_dot(&m[j * n], &m[j * n], j));
+    for (size_t i = j + 1; i < n; ++i)
+      m[i * n + j] = (m[i * n + j] - plain_dot(&m[i * n], &m[j * n], j)) / m[j * n + j];
+  }
+}
+
+double plain_damping(const std::vector<double>& h, size_t n) {
+  double mean = 0;
+  for (size_t i = 0; i < n; ++i)
+    mean += h[i * n + i] > 0 ? h[i * n + i] : 1.0;
+  return 0.001 * mean / static_cast<double>(n);
+}
+
+std::vector<float> plain_compensation(int rows, size_t n, const std::vector<float>& w,
+                                      const std::vector<double>& h, const std::vector<double>& c) {
+  const double damp = plain_damping(h, n);
+  std::vector<double> l(n * n, 0.0);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j <= i; ++j)
+      l[i * n + j] = h[j * n + i] + (i == j ? damp : 0.0);
+  plain_cholesky(n, l);
+  std::vector<float> out(static_cast<size_t>(rows) * n);
+  for (int r = 0; r < rows; ++r) {
+    std::vector<double> wr(w.begin() + static_cast<long>(r * n),
+                           w.begin() + static_cast<long>((r + 1) * n));
+    std::vector<double> y(n, 0.0);
+    for (size_t i = 0; i < n; ++i) {
+      const double v = plain_dot(&c[i * n], wr.data(), n) + damp * wr[i];
+      y[i] = (v - plain_dot(&l[i * n], y.data(), i)) / l[i * n + i];
+    }
+    for (size_t i = n; i-- > 0;) {
+      double sum = 0;  // row i of L^T past the diagonal is column i of L below it
+      std::vector<double> lt_row(n - i - 1);
+      for (size_t k = i + 1; k < n; ++k)
+        lt_row[k - i - 1] = l[k * n + i];
+      sum = plain_dot(lt_row.data(), &y[i + 1], n - i - 1);
+      y[i] = (y[i] - sum) / l[i * n + i];
+    }
+    for (size_t k = 0; k < n; ++k)
+      out[static_cast<size_t>(r) * n + k] = static_cast<float>(y[k]);
+  }
+  return out;
+}
+
+std::vector<int8_t> plain_gptq(int rows, size_t n, const std::vector<float>& w,
+                               std::vector<double> h, const std::vector<float>& scales) {
+  for (size_t i = 0; i < n; ++i)
+    if (!(h[i * n + i] > 0)) h[i * n + i] = 1;
+  const double damp = plain_damping(h, n);
+  std::vector<double> m(n * n, 0.0);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j <= i; ++j)
+      m[i * n + j] = h[(n - 1 - i) * n + (n - 1 - j)] + (i == j ? damp : 0.0);
+  plain_cholesky(n, m);
+  std::vector<double> inverse(n * n, 0.0);  // M^-1, lower, column by column
+  for (size_t j = 0; j < n; ++j) {
+    std::vector<double> x(n, 0.0);
+    x[j] = 1.0 / m[j * n + j];
+    for (size_t i = j + 1; i < n; ++i)
+      x[i] = -plain_dot(&m[i * n + j], &x[j], i - j) / m[i * n + i];
+    for (size_t i = j; i < n; ++i)
+      inverse[i * n + j] = x[i];
+  }
+  std::vector<int8_t> q(static_cast<size_t>(rows) * n);
+  for (int r = 0; r < rows; ++r) {
+    std::vector<double> row(w.begin() + static_cast<long>(r * n),
+                            w.begin() + static_cast<long>((r + 1) * n));
+    for (size_t j = 0; j < n; ++j) {
+      const float s = scales[static_cast<size_t>(r)];
+      float v = std::nearbyint(static_cast<float>(row[j]) / s);
+      v = v > 127.0f ? 127.0f : (v < -127.0f ? -127.0f : v);
+      q[static_cast<size_t>(r) * n + j] = static_cast<int8_t>(v);
+      // U[j][k] = M^-1[n-1-j][n-1-k]
+      const double ujj = inverse[(n - 1 - j) * n + (n - 1 - j)];
+      const double err = (row[j] - static_cast<double>(v) * s) / ujj;
+      for (size_t k = j + 1; k < n; ++k)
+        row[k] -= err * inverse[(n - 1 - j) * n + (n - 1 - k)];
+    }
+  }
+  return q;
+}
+
+// Four sums in lock-step, of different lengths and offsets (every remainder mod 4, lengths 0 and
+// 1, vectors at odd addresses), are each the one-at-a-time sum, bit for bit.
+TEST(Calibration, LockStepDotsAreTheOneAtATimeSums) {
+  Rng rng(23, 1);
+  std::vector<double> a(400), b(400);
+  for (size_t i = 0; i < a.size(); ++i) {
+    a[i] = 2.0 * rng.uniform_float() - 1.0 + 1e-9 * rng.uniform_float();
+    b[i] = 2.0 * rng.uniform_float() - 1.0;
+  }
+  int checked = 0;
+  for (int count = 1; count <= 4; ++count) {
+    for (int trial = 0; trial < 200; ++trial) {
+      sums::DotJob jobs[4];
+      for (int d = 0; d < count; ++d) {
+        const int n = static_cast<int>(rng.uniform_float() * 70.0f) + (trial < 4 ? trial - 3 : 0);
+        const size_t at = static_cast<size_t>(rng.uniform_float() * 300.0f);
+        jobs[d] = {&a[at], &b[at / 2 + static_cast<size_t>(d)], n < 0 ? 0 : n};
+      }
+      double out[4];
+      sums::dots(jobs, count, out);
+      for (int d = 0; d < count; ++d) {
+        ASSERT_EQ(out[d], sums::dot(jobs[d].a, jobs[d].b, jobs[d].n)) << count << " " << d;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_EQ(checked, 2000);
+}
+
+// The calibration sums several dot products in lock-step and blocks its rows; each sum is still
+// the plain one's, so rounding and compensation give the plain computation's bits, on sizes that
+// leave every remainder (rows and columns not multiples of 4 or of the row block).
+TEST(Calibration, InterleavedSumsGiveThePlainComputationsBits) {
+  Rng rng(17, 1);
+  for (const auto& [rows, cols] : {std::pair<int, int>{19, 37}, {4, 130}, {33, 8}, {1, 3}}) {
+    const size_t n = static_cast<size_t>(cols);
+    const int samples = cols / 2 + 3;
+    std::vector<double> xq(static_cast<size_t>(samples) * n), xf(xq.size());
+    for (size_t i = 0; i < xq.size(); ++i) {
+      xf[i] = rng.uniform_float();
+      xq[i] = xf[i] + 0.01 * (rng.uniform_float() - 0.5);
+    }
+    std::vector<double> h(n * n, 0.0), c(n * n, 0.0);
+    for (int s = 0; s < samples; ++s)
+      for (size_t i = 0; i < n; ++i)
+        for (size_t j = 0; j < n; ++j) {
+          h[i * n + j] += xq[s * n + i] * xq[s * n + j];
+          c[i * n + j] += xq[s * n + i] * xf[s * n + j];
+        }
+    const std::vector<float> w = random_matrix(rng, static_cast<size_t>(rows) * n, -1, 1);
+    std::vector<float> compensated;
+    ASSERT_TRUE(compensate_rows(rows, cols, w.data(), h, c, &compensated).ok());
+    EXPECT_EQ(compensated, plain_compensation(rows, n, w, h, c)) << rows << " x " << cols;
+    std::vector<int8_t> q(static_cast<size_t>(rows) * n);
+    std::vector<float> scales(static_cast<size_t>(rows));
+    std::vector<double> h_io = h;
+    ASSERT_TRUE(
+        gptq_round_rows(rows, cols, compensated.data(), &h_io, q.data(), scales.data()).ok());
+    EXPECT_EQ(q, plain_gptq(rows, n, compensated, h, scales)) << rows << " x " << cols;
+  }
 }
 
 TEST(Gptq, BadArgumentsAreStatuses) {

@@ -10,6 +10,7 @@
 #include "models/layer_table.h"
 #include "models/network.h"
 #include "runtime/environment.h"
+#include "tools/common/calibration_dots.h"
 
 namespace rls::exporter {
 namespace {
@@ -21,6 +22,9 @@ constexpr double kDampFraction = 0.001;
 
 using models::layers::layer_spec;
 using models::layers::LayerSpec;
+using sums::dot;
+using sums::DotJob;
+using sums::dots;
 
 // Pre-activation outputs (no ReLU) of one layer, f32 weights on an f32 input.
 Status forward_f32(const LayerSpec& spec, const float* input, const float* w, const float* b,
@@ -125,21 +129,6 @@ void accumulate_statistics(const LayerSpec& spec, const float* int8_input, const
   }
 }
 
-double dot(const double* a, const double* b, int n) {
-  // Four partial sums: the compiler may not reassociate a double reduction by itself.
-  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-  int k = 0;
-  for (; k + 4 <= n; k += 4) {
-    s0 += a[k] * b[k];
-    s1 += a[k + 1] * b[k + 1];
-    s2 += a[k + 2] * b[k + 2];
-    s3 += a[k + 3] * b[k + 3];
-  }
-  for (; k < n; ++k)
-    s0 += a[k] * b[k];
-  return (s0 + s1) + (s2 + s3);
-}
-
 // kDampFraction of H's mean diagonal, a zero diagonal entry (an input never seen) counted as 1.
 double damping(const std::vector<double>& h, size_t n) {
   double mean_diag = 0;
@@ -160,9 +149,17 @@ Status cholesky_in_place(size_t n, std::vector<double>* a, const char* who) {
                            "%s: matrix not positive definite at %zu", who, j);
     }
     mj[j] = std::sqrt(pivot);
-    for (size_t i = j + 1; i < n; ++i) {
-      double* mi = &m[i * n];
-      mi[j] = (mi[j] - dot(mi, mj, static_cast<int>(j))) / mj[j];
+    for (size_t i = j + 1; i < n; i += 4) {
+      const int count = static_cast<int>(std::min<size_t>(4, n - i));
+      DotJob jobs[4];
+      double sums[4];
+      for (int d = 0; d < count; ++d)
+        jobs[d] = {&m[(i + d) * n], mj, static_cast<int>(j)};
+      dots(jobs, count, sums);
+      for (int d = 0; d < count; ++d) {
+        double* mi = &m[(i + d) * n];
+        mi[j] = (mi[j] - sums[d]) / mj[j];
+      }
     }
   }
   return Status::Ok();
@@ -194,20 +191,27 @@ Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* 
     for (size_t j = 0; j <= i; ++j)
       m[i * n + j] = h[(n - 1 - i) * n + (n - 1 - j)] + (i == j ? damp : 0.0);
   RLS_RETURN_IF_ERROR(cholesky_in_place(n, &m, "gptq"));
-  // M^-1 into h (H itself is in m now, damped and reversed), column by column: forward
-  // substitution on e_j, x being column j, contiguous.
+  // M^-1 into h (H itself is in m now, damped and reversed): forward substitution on each e_j,
+  // column j of M^-1 kept contiguous as row j of its transpose. Row i of every column needs only
+  // rows before i, so the columns advance together, four of their sums at a time.
   std::fill(h.begin(), h.end(), 0.0);
-  std::vector<double> x(n, 0.0);
-  for (size_t j = 0; j < n; ++j) {
-    std::fill(x.begin(), x.end(), 0.0);
-    x[j] = 1.0 / m[j * n + j];
-    for (size_t i = j + 1; i < n; ++i) {
-      const double* mi = &m[i * n];
-      x[i] = -dot(mi + j, &x[j], static_cast<int>(i - j)) / mi[i];
+  for (size_t i = 0; i < n; ++i) {
+    const double* mi = &m[i * n];
+    h[i * n + i] = 1.0 / mi[i];
+    for (size_t j = 0; j < i; j += 4) {
+      const int count = static_cast<int>(std::min<size_t>(4, i - j));
+      DotJob jobs[4];
+      double sums[4];
+      for (int d = 0; d < count; ++d)
+        jobs[d] = {mi + j + d, &h[(j + d) * n + j + d], static_cast<int>(i - j - d)};
+      dots(jobs, count, sums);
+      for (int d = 0; d < count; ++d)
+        h[(j + d) * n + i] = -sums[d] / mi[i];
     }
-    for (size_t i = j; i < n; ++i)
-      h[i * n + j] = x[i];
   }
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j < i; ++j)
+      std::swap(h[i * n + j], h[j * n + i]);
   m = std::vector<double>();
   // U[j][k] = M^-1[n-1-j][n-1-k]: turning a row-major matrix by 180 degrees reverses it.
   std::reverse(h.begin(), h.end());
@@ -251,20 +255,52 @@ Status compensate_rows(int rows, int cols, const float* w, const std::vector<dou
     for (size_t j = 0; j <= i; ++j)
       lt[j * n + i] = l[i * n + j];
   out->resize(static_cast<size_t>(rows) * n);
-  std::vector<double> wr(n), v(n), y(n);
-  for (int r = 0; r < rows; ++r) {
-    for (size_t k = 0; k < n; ++k)
-      wr[k] = w[static_cast<size_t>(r) * n + k];
-    for (size_t i = 0; i < n; ++i)
-      v[i] = dot(&c[i * n], wr.data(), cols) + damp * wr[i];
-    for (size_t i = 0; i < n; ++i)
-      y[i] = (v[i] - dot(&l[i * n], y.data(), static_cast<int>(i))) / l[i * n + i];
+  // A block of rows at a time, four of their sums in lock-step: the rows' substitutions are
+  // independent, and each row of C, L and L^T (n doubles) is read once for the whole block rather
+  // than once for every row (C and L are n x n doubles, far larger than the caches).
+  constexpr int kBlock = 16;
+  std::vector<double> wr(kBlock * n), v(kBlock * n), y(kBlock * n);
+  DotJob jobs[4];
+  double sums[4];
+  for (int r0 = 0; r0 < rows; r0 += kBlock) {
+    const int block = std::min(kBlock, rows - r0);
+    for (int d = 0; d < block; ++d)
+      for (size_t k = 0; k < n; ++k)
+        wr[d * n + k] = w[static_cast<size_t>(r0 + d) * n + k];
+    for (size_t i = 0; i < n; ++i) {
+      for (int d0 = 0; d0 < block; d0 += 4) {
+        const int count = std::min(4, block - d0);
+        for (int d = 0; d < count; ++d)
+          jobs[d] = {&c[i * n], &wr[(d0 + d) * n], cols};
+        dots(jobs, count, sums);
+        for (int d = 0; d < count; ++d)
+          v[(d0 + d) * n + i] = sums[d] + damp * wr[(d0 + d) * n + i];
+      }
+    }
+    for (size_t i = 0; i < n; ++i) {
+      for (int d0 = 0; d0 < block; d0 += 4) {
+        const int count = std::min(4, block - d0);
+        for (int d = 0; d < count; ++d)
+          jobs[d] = {&l[i * n], &y[(d0 + d) * n], static_cast<int>(i)};
+        dots(jobs, count, sums);
+        for (int d = 0; d < count; ++d)
+          y[(d0 + d) * n + i] = (v[(d0 + d) * n + i] - sums[d]) / l[i * n + i];
+      }
+    }
     for (size_t i = n; i-- > 0;) {
       const double* row = &lt[i * n];
-      y[i] = (y[i] - dot(row + i + 1, &y[i + 1], static_cast<int>(n - i - 1))) / row[i];
+      for (int d0 = 0; d0 < block; d0 += 4) {
+        const int count = std::min(4, block - d0);
+        for (int d = 0; d < count; ++d)
+          jobs[d] = {row + i + 1, &y[(d0 + d) * n + i + 1], static_cast<int>(n - i - 1)};
+        dots(jobs, count, sums);
+        for (int d = 0; d < count; ++d)
+          y[(d0 + d) * n + i] = (y[(d0 + d) * n + i] - sums[d]) / row[i];
+      }
     }
-    for (size_t k = 0; k < n; ++k)
-      (*out)[static_cast<size_t>(r) * n + k] = static_cast<float>(y[k]);
+    for (int d = 0; d < block; ++d)
+      for (size_t k = 0; k < n; ++k)
+        (*out)[static_cast<size_t>(r0 + d) * n + k] = static_cast<float>(y[d * n + k]);
   }
   return Status::Ok();
 }
