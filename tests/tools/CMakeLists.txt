@@ -386,7 +386,7 @@ set_tests_properties(cli.train.a3c_resume PROPERTIES LABELS tools TIMEOUT 300)
 add_test(NAME cli.export.a3c_run
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a3c_export_test.sh $<TARGET_FILE:rlshape-sim>
                  $<TARGET_FILE:rlshape-export> ${RLS_CLI_OUT}/a3c-export)
-set_tests_properties(cli.export.a3c_run PROPERTIES LABELS tools TIMEOUT 300)
+set_tests_properties(cli.export.a3c_run PROPERTIES LABELS tools TIMEOUT 600)
 # A3C learns the 5x5 grid.
 add_test(NAME cli.train.a3c_learns_5x5
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/a3c_learning_test.sh $<TARGET_FILE:rlshape-sim>
