@@ -90,7 +90,7 @@ void localise(std::string* arg) {
 std::string describe(const rls::sim::RunOptions& o) {
   std::ostringstream s;
   const rls::models::AgentConfig& a = o.agent;
-  s << static_cast<int>(o.task.kind) << ' ' << o.task.grid.size << ' ' << o.task.map_source << ' '
+  s << o.task.task->name << ' ' << o.task.grid.size << ' ' << o.task.map_source << ' '
     << o.task.map_crc32 << ' ' << o.task.views_crc32 << ' ' << o.task.wall_tags << ' ' << a.actions
     << ' ' << a.batch << ' ' << a.gamma << ' ' << a.replay.capacity << ' '
     << a.replay.frame_capacity << ' ' << a.replay_start << ' ' << a.epsilon_start << ' '
@@ -136,7 +136,7 @@ void check_ranges(const rls::sim::RunOptions& o) {
   require(o.protocol.steps_per_epoch >= 1 && o.protocol.test_steps >= 1);
   require(!rls::models::uses_potential(a) || a.max_demonstrations >= 1);
   require(o.demos.empty() || (a.shaping && o.demo_pairs >= 1 && o.demo_episodes == 0));
-  if (o.task.kind != rls::sim::TaskKind::kGrid) {
+  if (o.task.task != &rls::sim::kGridTask) {
     const rls::NavMap& m = o.task.map;
     require(m.inside(m.start_x, m.start_y) && m.inside(m.goal_x, m.goal_y));
   }

@@ -28,7 +28,8 @@ if(NOT TARGET rlshape-sim)
   return()
 endif()
 
-# The image writer and sheet are compiled straight from tools/sim; the program has no library.
+# The image writer and the sheets are compiled straight from tools/sim and tools/common, so the
+# test needs neither the program nor the library.
 # One ctest entry for the whole binary so it can carry both labels: the issue that asked for the
 # PNG check counts it with the env tests.
 add_executable(sim_image_tests
@@ -36,8 +37,8 @@ add_executable(sim_image_tests
   grid_sheet_test.cc
   map_sheets_test.cc
   ${PROJECT_SOURCE_DIR}/tools/sim/image_io.cc
-  ${PROJECT_SOURCE_DIR}/tools/sim/grid_sheet.cc
-  ${PROJECT_SOURCE_DIR}/tools/sim/first_person_sheet.cc
+  ${PROJECT_SOURCE_DIR}/tools/common/grid_sheet.cc
+  ${PROJECT_SOURCE_DIR}/tools/common/first_person_sheet.cc
   $<TARGET_OBJECTS:rls_heap_guard>)
 target_link_libraries(sim_image_tests PRIVATE rls_env rls_host rls_runtime GTest::gtest
                       rls_test_main)

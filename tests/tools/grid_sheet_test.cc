@@ -1,4 +1,4 @@
-#include "tools/sim/grid_sheet.h"
+#include "tools/common/grid_sheet.h"
 
 #include <gtest/gtest.h>
 

@@ -14,8 +14,8 @@
 #include "runtime/arena.h"
 #include "runtime/environment.h"
 #include "runtime/plan.h"
-#include "tools/sim/first_person_sheet.h"
-#include "tools/sim/grid_sheet.h"
+#include "tools/common/first_person_sheet.h"
+#include "tools/common/grid_sheet.h"
 
 namespace rls::sim {
 namespace {

@@ -14,6 +14,8 @@
 #include "models/agent.h"
 #include "models/protocol.h"
 #include "runtime/heap_guard.h"
+#include "tools/common/first_person_sheet.h"
+#include "tools/common/grid_sheet.h"
 #include "tools/common/task.h"
 #include "tools/common/task_calibration.h"
 #include "tools/common/task_registry.h"
@@ -54,7 +56,7 @@ TEST(TaskRegistry, ListsTheBuiltInTasksAndTheirFlagsInOrder) {
       << names;
   TaskChoice choice;
   ASSERT_TRUE(parse({"--task", "first-person", "--map", "example"}, &choice));
-  EXPECT_EQ(choice.kind, TaskKind::kFirstPerson);
+  EXPECT_EQ(choice.task, &kFirstPersonTask);
   EXPECT_EQ(task_description(choice), "first-person example (5x5)");
 }
 
@@ -84,6 +86,111 @@ TEST(TaskRegistry, TheExternalTaskDescribesItsLimitsAndNamesItsProgram) {
   EXPECT_EQ(metadata[2].second.rfind("actions=2,states=8,", 0), 0u) << metadata[2].second;
 }
 
+// The descriptors' pictures: which tasks render and the firmware draw (the others refused by
+// name), the state render's --cell K [--heading H] puts each map task in, checked against where
+// the environment then stands, and each sheet with its lines against the sheet renderers and the
+// teacher's search called directly.
+TEST(TaskRegistry, TheBuiltInTasksGiveTheirPictures) {
+  EXPECT_EQ(kExternalTask.picture, nullptr);
+  for (const TaskDescriptor* task : {&kGridTask, &kMazeTask, &kFirstPersonTask})
+    ASSERT_NE(task->picture, nullptr) << task->name;
+  EXPECT_EQ(kGridTask.picture->firmware, FirmwareFrames::kGridDigits);
+  EXPECT_EQ(kMazeTask.picture->firmware, FirmwareFrames::kNone);
+  EXPECT_EQ(kFirstPersonTask.picture->firmware, FirmwareFrames::kMapRaycast);
+  EXPECT_FALSE(kMazeTask.picture->headings);
+  EXPECT_TRUE(kFirstPersonTask.picture->headings);
+  EXPECT_EQ(task_names([](const TaskDescriptor& t) { return t.picture != nullptr; }),
+            "grid, maze and first-person");
+  EXPECT_EQ(task_names(
+                [](const TaskDescriptor& t) {
+                  return t.picture != nullptr && t.picture->firmware != FirmwareFrames::kNone;
+                },
+                "the "),
+            "the grid and the first-person");
+
+  for (const char* name : {"maze", "first-person"}) {
+    SCOPED_TRACE(name);
+    TaskChoice choice;
+    ASSERT_TRUE(parse({"--task", name, "--map", "example"}, &choice));
+    const TaskPicture& picture = *choice.task->picture;
+    auto task = std::make_unique<Task>();
+    ASSERT_TRUE(task->create(choice).ok());
+    const NavMap& map = choice.map;
+    int views = 0;
+    for (int32_t cell = 1; cell <= map.cell_count(); ++cell) {
+      const int32_t x = (cell - 1) / map.height, y = (cell - 1) % map.height;
+      if (map.blocked(x, y)) continue;
+      for (int32_t heading = 0; heading < (picture.headings ? kHeadingCount : 1); ++heading) {
+        ASSERT_TRUE(task->environment().restore_state(picture.cell_state(cell, heading)).ok())
+            << cell << " " << heading;
+        ++views;
+        if (picture.headings) {
+          EXPECT_EQ(task->first_person().x(), x) << cell;
+          EXPECT_EQ(task->first_person().y(), y) << cell;
+          EXPECT_EQ(task->first_person().heading(), heading) << cell;
+        } else {
+          EXPECT_EQ(task->maze().x(), x) << cell;
+          EXPECT_EQ(task->maze().y(), y) << cell;
+        }
+      }
+    }
+    EXPECT_EQ(views, task->state_count());
+
+    SheetImage sheet, expected;
+    std::string lines;
+    ASSERT_TRUE(picture.sheet(choice, *task, &sheet, &lines).ok());
+    std::string expected_lines;
+    if (picture.headings) {
+      Plan plan;
+      FirstPersonTeacher::plan(map, plan);
+      std::vector<uint8_t> region(plan.total_bytes() + 64);
+      Arena arena(region.data(), region.size());
+      FirstPersonTeacher teacher;
+      ASSERT_TRUE(teacher.bind(task->first_person(), arena).ok());
+      ASSERT_TRUE(render_first_person_sheet(task->first_person(), teacher, &expected).ok());
+      ViewAliasing aliasing;
+      ASSERT_TRUE(measure_view_aliasing(task->first_person(), teacher, &aliasing).ok());
+      char text[400];
+      std::snprintf(text, sizeof text,
+                    "the first-person example (5x5), %d views (4 a floor cell), teacher's route "
+                    "of %d actions, %dx%d RGB\nviews: %d distinct of %d states; %d states share "
+                    "their view with another, %d of them with one where the teacher acts "
+                    "otherwise\n",
+                    views, teacher.route_length(), expected.width, expected.height,
+                    aliasing.distinct, aliasing.states, aliasing.shared, aliasing.conflicting);
+      expected_lines = text;
+    } else {
+      ASSERT_TRUE(
+          render_maze_sheet(task->maze(), &expected.rgb, &expected.width, &expected.height).ok());
+      expected_lines = "the maze example (5x5), every cell's 84x84 view, start green, goal red, " +
+                       std::to_string(expected.width) + "x" + std::to_string(expected.height) +
+                       " RGB\n";
+    }
+    EXPECT_EQ(lines, expected_lines);
+    EXPECT_EQ(sheet.width, expected.width);
+    EXPECT_EQ(sheet.height, expected.height);
+    EXPECT_TRUE(sheet.rgb == expected.rgb);
+  }
+}
+
+// Whether a choice has a teacher to record is the descriptor's question: an external program's
+// hello may deny one, and record's refusal names the program; the others always have one.
+TEST(TaskRegistry, TheExternalTaskSaysWhenItsChoiceHasNoTeacher) {
+  TaskChoice choice;
+  choice.task = &kExternalTask;
+  choice.external.command = "/opt/sims/corridor.py 8";
+  choice.external.argv = {"/opt/sims/corridor.py", "8"};
+  choice.external.hello.actions = 2;
+  ASSERT_NE(kExternalTask.no_teacher, nullptr);
+  EXPECT_EQ(kExternalTask.no_teacher(choice),
+            program_label(choice.external) + " has no teacher (its hello says so)");
+  choice.external.hello.flags = external::kHasTeacher;
+  choice.external.hello.teacher_steps = 7;
+  EXPECT_EQ(kExternalTask.no_teacher(choice), "");
+  for (const TaskDescriptor* task : {&kGridTask, &kMazeTask, &kFirstPersonTask, &kCorridorTask})
+    EXPECT_EQ(task->no_teacher, nullptr) << task->name;
+}
+
 TEST(TaskRegistry, AnAddedTaskTrainsRecordsAndEvaluatesThroughTheCommandsPaths) {
   register_task(&kCorridorTask);  // the one line
   EXPECT_EQ(task_choices(), "grid|maze|first-person|external|corridor");
@@ -91,9 +198,13 @@ TEST(TaskRegistry, AnAddedTaskTrainsRecordsAndEvaluatesThroughTheCommandsPaths) 
   EXPECT_EQ(chosen_state_task_choices(), "grid|maze|first-person|corridor");
   EXPECT_TRUE(kCorridorTask.states_can_be_chosen);
   EXPECT_FALSE(kCorridorTask.single_environment);
+  // It gives no picture (the descriptor's default): render and the firmware's table refuse it.
+  EXPECT_EQ(kCorridorTask.picture, nullptr);
+  EXPECT_EQ(task_names([](const TaskDescriptor& t) { return t.picture != nullptr; }),
+            "grid, maze and first-person");
   TaskChoice choice;
   ASSERT_TRUE(parse({"--task", "corridor", "--corridor", "6"}, &choice));
-  EXPECT_EQ(choice.kind, TaskKind::kOther);
+  EXPECT_EQ(choice.task, &kCorridorTask);
   EXPECT_EQ(task_description(choice), "corridor 6");
   EXPECT_EQ(choice.task->identity(choice), " task=corridor 6");
   EXPECT_FALSE(parse({"--task", "corridor", "--corridor", "13"}, &choice));

@@ -1,6 +1,7 @@
 # What rlshape-sim, rlshape-export and rlshape-bench share: the flag parser, a training run's
-# options and kernel choice, the run directory and its files, loading a trained run, and the
-# weight-file writers (rlsw, int8 calibration). The tools link it; none compiles another's sources.
+# options and kernel choice, the run directory and its files, loading a trained run, the
+# weight-file writers (rlsw, int8 calibration), and the tasks with their pictures (the registry,
+# the sheets). The tools link it; none compiles another's sources.
 add_library(rls_tools_common STATIC
   files.cc
   flags.cc
@@ -13,6 +14,8 @@ add_library(rls_tools_common STATIC
   int8_calibration.cc
   task_calibration.cc
   task_stacks.cc
+  grid_sheet.cc
+  first_person_sheet.cc
   task.cc
   task_registry.cc
   tasks/grid_task.cc

@@ -11,22 +11,6 @@
 
 namespace rls::sim {
 
-const char* task_name(TaskKind kind) {
-  switch (kind) {
-    case TaskKind::kGrid:
-      return "grid";
-    case TaskKind::kMaze:
-      return "maze";
-    case TaskKind::kFirstPerson:
-      return "first-person";
-    case TaskKind::kExternal:
-      return "external";
-    case TaskKind::kOther:
-      break;
-  }
-  return "?";
-}
-
 std::vector<FlagSpec> task_flag_specs() {
   // Kept for the specs' lifetime; rebuilt only when a task was registered since.
   static std::string choices;
@@ -113,18 +97,6 @@ bool load_map(const std::string& given, NavMap* map, std::string* source, uint32
   return true;
 }
 
-namespace {
-
-TaskKind kind_of(const TaskDescriptor* task) {
-  if (task == &kGridTask) return TaskKind::kGrid;
-  if (task == &kMazeTask) return TaskKind::kMaze;
-  if (task == &kFirstPersonTask) return TaskKind::kFirstPerson;
-  if (task == &kExternalTask) return TaskKind::kExternal;
-  return TaskKind::kOther;
-}
-
-}  // namespace
-
 bool read_task_choice(const Flags& flags, TaskChoice* choice) {
   std::vector<std::string> names;
   for (const TaskDescriptor* task : task_list())
@@ -132,7 +104,6 @@ bool read_task_choice(const Flags& flags, TaskChoice* choice) {
   std::string name;
   if (!flags.choice("task", names, "grid", &name)) return false;
   choice->task = find_task(name);
-  choice->kind = kind_of(choice->task);
   return choice->task->read(flags, choice);
 }
 
@@ -155,7 +126,7 @@ int64_t Task::state(int32_t i) const {
   return model_->state(i);
 }
 
-// Only the built-in tasks' commands ask (their kind says which model this is).
+// Only the built-in tasks' own descriptors ask (the descriptor says which model this is).
 const GridNav& Task::grid() const {
   return static_cast<const GridTaskModel&>(*model_).grid();
 }

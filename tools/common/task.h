@@ -29,11 +29,6 @@
 
 namespace rls::sim {
 
-// The built-in tasks, for the commands that draw their own pictures of them (render, the
-// firmware's table); kOther is a task registered beyond them (a test's).
-enum class TaskKind { kGrid, kMaze, kFirstPerson, kExternal, kOther };
-const char* task_name(TaskKind kind);
-
 // The descriptors of the built-in tasks (tools/common/tasks/).
 extern const TaskDescriptor kGridTask;
 extern const TaskDescriptor kMazeTask;
@@ -43,7 +38,6 @@ extern const TaskDescriptor kExternalTask;
 // What --task, --grid and --map chose, the map read and checked.
 struct TaskChoice {
   const TaskDescriptor* task = &kGridTask;  // --task
-  TaskKind kind = TaskKind::kGrid;          // the same, for the built-in tasks' own pictures
   GridConfig grid;                          // the grid task's (--grid N)
   NavMap map;                               // the maze's and the first-person task's
   bool wall_tags = true;                    // the first-person task's --wall-tags
@@ -84,7 +78,7 @@ std::vector<std::pair<std::string, std::string>> task_arguments(const TaskChoice
 std::string task_description(const TaskChoice& choice);
 
 // The maze's and the first-person task's --map, --wall-tags, --map-crc32 and --views-crc32
-// (tools/common/tasks/map_task.cc), read into *choice for the task named `kind`.
+// (tools/common/tasks/map_task.cc), read into *choice for the task choice->task names.
 bool read_map_choice(const Flags& flags, TaskChoice* choice);
 
 class Task {
@@ -127,8 +121,8 @@ class Task {
   bool restores_state() const { return model_->restores_state(); }
 
   const TaskChoice& choice() const { return choice_; }
-  // The built-in tasks' environments, for the commands that draw their pictures (the choice's
-  // kind says which one this is).
+  // The built-in tasks' environments, for their descriptors' pictures and searches
+  // (tools/common/tasks/; the descriptor says which one this is).
   const GridNav& grid() const;
   const Maze& maze() const;
   const FirstPersonMaze& first_person() const;

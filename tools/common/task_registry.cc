@@ -29,6 +29,17 @@ std::string task_choices() {
   return text;
 }
 
+std::string task_names(bool (*pick)(const TaskDescriptor& task), const char* article) {
+  std::vector<std::string> names;
+  for (const TaskDescriptor* task : tasks()) {
+    if (pick(*task)) names.push_back(article + std::string(task->name));
+  }
+  std::string text;
+  for (size_t i = 0; i < names.size(); ++i)
+    text += (i == 0 ? "" : i + 1 == names.size() ? " and " : ", ") + names[i];
+  return text;
+}
+
 std::string chosen_state_task_choices() {
   std::string text;
   for (const TaskDescriptor* task : tasks()) {

@@ -1,9 +1,10 @@
 // The task registry: every task the command line reaches is one TaskDescriptor, a table of what a
 // command asks of a task before it exists (its name and flags, reading them, how runs, summaries
-// and exported files name it) and a TaskModel factory, the task made: its environment, states and
-// teacher. tools/common and the commands loop over task_list() instead of switching on a kind, so a
-// new task is one file that defines its descriptor and one line in the list (task_registry.cc), or
-// for a test's task one register_task() call. Host code: descriptors are read at startup.
+// and exported files name it, its picture) and a TaskModel factory, the task made: its
+// environment, states and teacher. tools/common and the commands loop over task_list() instead of
+// switching on a kind, so a new task is one file that defines its descriptor and one line in the
+// list (task_registry.cc), or for a test's task one register_task() call. Host code: descriptors
+// are read at startup.
 #pragma once
 
 #include <csignal>
@@ -23,6 +24,8 @@
 namespace rls::sim {
 
 struct TaskChoice;
+class Task;         // tools/common/task.h
+struct SheetImage;  // tools/common/first_person_sheet.h
 using TaskArguments = std::vector<std::pair<std::string, std::string>>;
 
 // How an experiment names the task: the flags each of its runs is given, and its manifest's and
@@ -70,6 +73,27 @@ class TaskModel {
   virtual bool restores_state() const { return true; }
 };
 
+// How the firmware (tools/firmware) draws a task's frames on the device, which decides the layout
+// of the table it checks itself against: each grid cell's digit (the table lists every cell), or
+// the raycaster on the map the table carries (the table is a walk). The device draws nothing else.
+enum class FirmwareFrames { kNone, kGridDigits, kMapRaycast };
+
+// A task as rlshape draws it itself: render's views and sheet of a task on a map (choice.map's
+// cells), and the firmware's frames. The grid leaves the first three unset: render draws it from
+// --grid on a path of its own (its digit canvas, its sheet's size limit).
+struct TaskPicture {
+  // render --cell K: the Environment state of the map's cell K (1.., (y + 1) + x * H) with the
+  // agent facing `heading` (kHeadingNorth..kHeadingWest), which only a task with headings reads.
+  int64_t (*cell_state)(int32_t cell, int32_t heading);
+  // Whether the agent faces a way: render takes --heading for it and its view's line names it.
+  bool headings;
+  // render --sheet: the whole task (created, not bound) as one RGB picture, and what render says
+  // of it after "wrote FILE: ", whole lines.
+  Status (*sheet)(const TaskChoice& choice, const Task& task, SheetImage* sheet,
+                  std::string* lines);
+  FirmwareFrames firmware;
+};
+
 // The task's own part of the tools' texts and checks. Every pointer is set, except where said.
 struct TaskDescriptor {
   const char* name;  // --task NAME
@@ -108,12 +132,21 @@ struct TaskDescriptor {
   // Whether it is one environment only (an external program is one process): --algo a3c, which
   // makes one per learner, refuses it.
   bool single_environment = false;
+  // Its picture (render, the firmware's table); null for a task rlshape does not draw (an external
+  // program's frames are the program's), which render and the firmware's table refuse by name.
+  const TaskPicture* picture = nullptr;
+  // Why the choice has no teacher to record demonstrations of ("" when it has one), naming the
+  // task: record refuses it. Null: every choice has one.
+  std::string (*no_teacher)(const TaskChoice& choice) = nullptr;
 };
 
 // The built-in tasks in --task order, then any register_task() added.
 const std::vector<const TaskDescriptor*>& task_list();
 // "grid|maze|first-person|external".
 std::string task_choices();
+// The names of the tasks `pick` says yes to, each after `article`: "grid, maze and first-person",
+// "the grid and the first-person" (render's and the firmware's refusals).
+std::string task_names(bool (*pick)(const TaskDescriptor& task), const char* article = "");
 // The same of the tasks whose states can be chosen ("grid|maze|first-person").
 std::string chosen_state_task_choices();
 // Null for an unknown name.

@@ -4,8 +4,6 @@ add_executable(rlshape-sim
   run_summary.cc
   experiment_collect.cc
   image_io.cc
-  grid_sheet.cc
-  first_person_sheet.cc
   history_aliasing.cc
   aliasing_command.cc
   maze_command.cc

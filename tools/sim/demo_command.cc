@@ -17,13 +17,13 @@
 #include "runtime/weight_file.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
+#include "tools/common/grid_sheet.h"
 #include "tools/common/rlsw_writer.h"
 #include "tools/common/run_dir.h"
 #include "tools/common/run_loader.h"
 #include "tools/common/task_calibration.h"
 #include "tools/sim/commands.h"
 #include "tools/sim/experiment.h"
-#include "tools/sim/grid_sheet.h"
 #include "tools/sim/image_io.h"
 
 namespace rls::sim {

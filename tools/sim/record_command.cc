@@ -51,11 +51,13 @@ int record_main(int argc, char** argv) {
     std::fprintf(stderr, "%s: --out DIR is required\n", kCommand);
     return 2;
   }
-  if (choice.kind == TaskKind::kExternal && !choice.external.hello.has_teacher()) {
+  const std::string no_teacher =
+      choice.task->no_teacher == nullptr ? "" : choice.task->no_teacher(choice);
+  if (!no_teacher.empty()) {
     std::fprintf(stderr,
-                 "%s: %s has no teacher (its hello says so): nothing to record; give train a "
-                 "folder of your own demonstrations, --demos FOLDER (frames.npy, actions.npy)\n",
-                 kCommand, program_label(choice.external).c_str());
+                 "%s: %s: nothing to record; give train a folder of your own demonstrations, "
+                 "--demos FOLDER (frames.npy, actions.npy)\n",
+                 kCommand, no_teacher.c_str());
     return 2;
   }
   const std::string out = flags.text("out", "");

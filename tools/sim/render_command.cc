@@ -13,11 +13,11 @@
 #include "env/grid_nav.h"
 #include "runtime/environment.h"
 #include "tools/common/files.h"
+#include "tools/common/first_person_sheet.h"
 #include "tools/common/flags.h"
+#include "tools/common/grid_sheet.h"
 #include "tools/common/task.h"
 #include "tools/sim/commands.h"
-#include "tools/sim/first_person_sheet.h"
-#include "tools/sim/grid_sheet.h"
 #include "tools/sim/image_io.h"
 
 namespace rls::sim {
@@ -149,53 +149,23 @@ int fail(const Status& status) {
   return 1;
 }
 
-// The top-down maze's sheet: every cell's view, start and goal marked.
-int render_maze_sheet_file(const Options& options, const TaskChoice& choice, Task& task) {
-  std::vector<uint8_t> rgb;
-  int width = 0, height = 0;
-  Status status = render_maze_sheet(task.maze(), &rgb, &width, &height);
-  if (status.ok())
-    status = write_image({rgb.data(), width, height, PixelFormat::kRgb8}, options.out);
-  if (!status.ok()) return fail(status);
-  std::printf("wrote %s: the %s, every cell's 84x84 view, start green, goal red, %dx%d RGB\n",
-              options.out.c_str(), task_description(choice).c_str(), width, height);
-  return 0;
-}
-
-// The first-person sheet: the map with the teacher's route beside every view, and how many
-// states share their view.
-int render_first_person_sheet_file(const Options& options, const TaskChoice& choice, Task& task) {
-  // The teacher's route needs its search: a scratch arena of exactly its plan.
-  Plan plan;
-  FirstPersonTeacher::plan(choice.map, plan);
-  std::vector<uint8_t> region(plan.total_bytes() + 64);
-  Arena arena(region.data(), region.size());
-  FirstPersonTeacher teacher;
+// The task's sheet, as its picture draws it (tools/common/task_registry.h).
+int render_sheet_file(const Options& options, const TaskChoice& choice, const Task& task) {
   SheetImage sheet;
-  Status status = teacher.bind(task.first_person(), arena);
-  if (status.ok()) status = render_first_person_sheet(task.first_person(), teacher, &sheet);
+  std::string lines;
+  Status status = choice.task->picture->sheet(choice, task, &sheet, &lines);
   if (status.ok()) {
     status =
         write_image({sheet.rgb.data(), sheet.width, sheet.height, PixelFormat::kRgb8}, options.out);
   }
-  ViewAliasing aliasing;
-  if (status.ok()) status = measure_view_aliasing(task.first_person(), teacher, &aliasing);
   if (!status.ok()) return fail(status);
-  std::printf(
-      "wrote %s: the %s, %d views (4 a floor cell), teacher's route of %d actions, "
-      "%dx%d RGB\n",
-      options.out.c_str(), task_description(choice).c_str(), task.first_person().state_count(),
-      teacher.route_length(), sheet.width, sheet.height);
-  std::printf(
-      "views: %d distinct of %d states; %d states share their view with another, %d of "
-      "them with one where the teacher acts otherwise\n",
-      aliasing.distinct, aliasing.states, aliasing.shared, aliasing.conflicting);
+  std::printf("wrote %s: %s", options.out.c_str(), lines.c_str());
   return 0;
 }
 
-// One cell's 84x84 view (first-person: facing --heading).
+// One cell's 84x84 view (facing --heading where the agent faces a way).
 int render_map_view(const Options& options, const TaskChoice& choice, Task& task) {
-  const bool first_person = choice.kind == TaskKind::kFirstPerson;
+  const TaskPicture& picture = *choice.task->picture;
   const NavMap& map = choice.map;
   int32_t cell = 0;
   if (!parse_int(options.cell_text, 1, map.cell_count(), &cell)) {
@@ -218,10 +188,7 @@ int render_map_view(const Options& options, const TaskChoice& choice, Task& task
                          : -1;
     if (heading < 0) return usage_error("--heading must be N, E, S or W, got '%s'", h.c_str());
   }
-  Status status =
-      first_person
-          ? task.environment().restore_state(FirstPersonMaze::state_of_cell(cell - 1, heading))
-          : task.environment().restore_state(cell);
+  Status status = task.environment().restore_state(picture.cell_state(cell, heading));
   uint8_t frame[kFrameBytes];
   if (status.ok()) {
     task.environment().observe(frame);
@@ -229,13 +196,13 @@ int render_map_view(const Options& options, const TaskChoice& choice, Task& task
   }
   if (!status.ok()) return fail(status);
   std::printf("wrote %s: cell %d = (x %d, y %d)%s%s of the %s, 84x84 grey\n", options.out.c_str(),
-              cell, x, y, first_person ? " facing " : "",
-              first_person ? options.heading_text == nullptr ? "N" : options.heading_text : "",
+              cell, x, y, picture.headings ? " facing " : "",
+              picture.headings ? options.heading_text == nullptr ? "N" : options.heading_text : "",
               task_description(choice).c_str());
   return 0;
 }
 
-// The maze and the first-person maze: one view, or the sheet.
+// A task on a map (the maze, the first-person maze): one view, or the sheet.
 int render_map_task(const Options& options) {
   std::vector<std::string> args = {"render", "--task", options.task_text};
   if (options.grid_text != nullptr) args.insert(args.end(), {"--grid", options.grid_text});
@@ -252,10 +219,12 @@ int render_map_task(const Options& options) {
       !read_task_choice(flags, &choice)) {
     return 2;
   }
-  const bool first_person = choice.kind == TaskKind::kFirstPerson;
   if (options.canvas) return usage_error("--canvas is the grid's digit canvas, not a maze's");
-  if (options.heading_text != nullptr && !first_person) {
-    return usage_error("--heading is for --task first-person");
+  if (options.heading_text != nullptr && !choice.task->picture->headings) {
+    return usage_error("--heading is for --task %s", task_names([](const TaskDescriptor& t) {
+                                                       return t.picture != nullptr &&
+                                                              t.picture->headings;
+                                                     }).c_str());
   }
   auto task = std::make_unique<Task>();
   const Status status = task->create(choice);
@@ -265,13 +234,12 @@ int render_map_task(const Options& options) {
     return usage_error("--sheet is an RGB picture: --out must end in .png, got '%s'",
                        options.out.c_str());
   }
-  return first_person ? render_first_person_sheet_file(options, choice, *task)
-                      : render_maze_sheet_file(options, choice, *task);
+  return render_sheet_file(options, choice, *task);
 }
 
-// The tasks render draws (its views and sheets are theirs); -1 to go on, or 2 after one line
-// naming a --task it does not: one whose states cannot be chosen (an external program's: there
-// is no state to draw) or a registered task beyond the built-in ones (no picture of it here).
+// The tasks render draws (their descriptors' pictures); -1 to go on, or 2 after one line naming a
+// --task it does not: one whose states cannot be chosen (an external program's: there is no state
+// to draw) or one without a picture (a registered task that gives none).
 int refuse_undrawn_task(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) return -1;
@@ -295,9 +263,10 @@ int refuse_undrawn_task(int argc, char** argv) {
           "record --task %s` writes the frames it shows (frames.npy)",
           task->name, task->name);
     }
-    if (task != &kGridTask && task != &kMazeTask && task != &kFirstPersonTask) {
-      return usage_error("--task %s: render draws the grid, maze and first-person tasks only",
-                         task->name);
+    if (task->picture == nullptr) {
+      return usage_error(
+          "--task %s: render draws the %s tasks only", task->name,
+          task_names([](const TaskDescriptor& t) { return t.picture != nullptr; }).c_str());
     }
     return -1;
   }

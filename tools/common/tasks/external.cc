@@ -143,6 +143,12 @@ Status external_route_length(const TaskChoice& choice, int32_t* length) {
   return Status::Ok();
 }
 
+// Its hello may say it has none: there is nothing to record then.
+std::string external_no_teacher(const TaskChoice& choice) {
+  if (choice.external.hello.has_teacher()) return "";
+  return program_label(choice.external) + " has no teacher (its hello says so)";
+}
+
 }  // namespace
 
 const TaskDescriptor kExternalTask = {
@@ -161,8 +167,10 @@ const TaskDescriptor kExternalTask = {
     "cell",
     external_experiment,
     external_route_length,
-    false,  // states_can_be_chosen
-    true,   // single_environment
+    false,    // states_can_be_chosen
+    true,     // single_environment
+    nullptr,  // picture: its frames are the program's
+    external_no_teacher,
 };
 
 }  // namespace rls::sim

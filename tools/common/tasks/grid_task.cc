@@ -69,6 +69,9 @@ Status grid_route_length(const TaskChoice& choice, int32_t* length) {
   return Status::Ok();
 }
 
+// Render draws the grid from --grid on its own path; the firmware draws its cells' digits.
+const TaskPicture kGridPicture = {nullptr, false, nullptr, FirmwareFrames::kGridDigits};
+
 }  // namespace
 
 const TaskDescriptor kGridTask = {
@@ -87,6 +90,9 @@ const TaskDescriptor kGridTask = {
     "cell",
     grid_experiment,
     grid_route_length,
+    true,   // states_can_be_chosen
+    false,  // single_environment
+    &kGridPicture,
 };
 
 }  // namespace rls::sim

@@ -8,6 +8,8 @@
 #include "runtime/crc32.h"
 #include "runtime/demo_folder.h"
 #include "tools/common/files.h"
+#include "tools/common/first_person_sheet.h"
+#include "tools/common/grid_sheet.h"
 #include "tools/common/task.h"
 #include "tools/common/tasks/builtin_tasks.h"
 
@@ -199,6 +201,55 @@ Status teacher_only_route_length(const TaskChoice& choice, int32_t* length) {
   return Status::Ok();
 }
 
+// render --cell K: the maze's state is its cell number; the first-person maze's is the cell
+// facing a way.
+int64_t maze_cell_state(int32_t cell, int32_t) {
+  return cell;
+}
+int64_t first_person_cell_state(int32_t cell, int32_t heading) {
+  return FirstPersonMaze::state_of_cell(cell - 1, heading);
+}
+
+// The top-down maze's sheet: every cell's view, start and goal marked.
+Status maze_sheet(const TaskChoice& choice, const Task& task, SheetImage* sheet,
+                  std::string* lines) {
+  RLS_RETURN_IF_ERROR(render_maze_sheet(task.maze(), &sheet->rgb, &sheet->width, &sheet->height));
+  *lines = "the " + task_description(choice) +
+           ", every cell's 84x84 view, start green, goal red, " + std::to_string(sheet->width) +
+           "x" + std::to_string(sheet->height) + " RGB\n";
+  return Status::Ok();
+}
+
+// The first-person sheet: the map with the teacher's route beside every view, and how many
+// states share their view.
+Status first_person_sheet(const TaskChoice& choice, const Task& task, SheetImage* sheet,
+                          std::string* lines) {
+  // The teacher's route needs its search: a scratch arena of exactly its plan.
+  Plan plan;
+  FirstPersonTeacher::plan(choice.map, plan);
+  std::vector<uint8_t> region(plan.total_bytes() + 64);
+  Arena arena(region.data(), region.size());
+  FirstPersonTeacher teacher;
+  RLS_RETURN_IF_ERROR(teacher.bind(task.first_person(), arena));
+  RLS_RETURN_IF_ERROR(render_first_person_sheet(task.first_person(), teacher, sheet));
+  ViewAliasing aliasing;
+  RLS_RETURN_IF_ERROR(measure_view_aliasing(task.first_person(), teacher, &aliasing));
+  *lines = "the " + task_description(choice) + ", " +
+           std::to_string(task.first_person().state_count()) +
+           " views (4 a floor cell), teacher's route of " + std::to_string(teacher.route_length()) +
+           " actions, " + std::to_string(sheet->width) + "x" + std::to_string(sheet->height) +
+           " RGB\nviews: " + std::to_string(aliasing.distinct) + " distinct of " +
+           std::to_string(aliasing.states) + " states; " + std::to_string(aliasing.shared) +
+           " states share their view with another, " + std::to_string(aliasing.conflicting) +
+           " of them with one where the teacher acts otherwise\n";
+  return Status::Ok();
+}
+
+// The firmware draws no top-down maze; it raycasts the first-person maze from the table's map.
+const TaskPicture kMazePicture = {maze_cell_state, false, maze_sheet, FirmwareFrames::kNone};
+const TaskPicture kFirstPersonPicture = {first_person_cell_state, true, first_person_sheet,
+                                         FirmwareFrames::kMapRaycast};
+
 }  // namespace
 
 bool read_map_choice(const Flags& flags, TaskChoice* choice) {
@@ -240,6 +291,9 @@ const TaskDescriptor kMazeTask = {
     "cell",
     map_experiment,
     teacher_only_route_length<MazeTeacher>,
+    true,   // states_can_be_chosen
+    false,  // single_environment
+    &kMazePicture,
 };
 
 const TaskDescriptor kFirstPersonTask = {
@@ -258,6 +312,9 @@ const TaskDescriptor kFirstPersonTask = {
     "state",
     map_experiment,
     teacher_only_route_length<FirstPersonTeacher>,
+    true,   // states_can_be_chosen
+    false,  // single_environment
+    &kFirstPersonPicture,
 };
 
 }  // namespace rls::sim

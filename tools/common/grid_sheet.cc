@@ -1,10 +1,10 @@
-#include "tools/sim/grid_sheet.h"
+#include "tools/common/grid_sheet.h"
 
 #include <memory>
 
 #include "env/digit_renderer.h"
 #include "runtime/environment.h"
-#include "tools/sim/sheet_canvas.h"
+#include "tools/common/sheet_canvas.h"
 
 namespace rls::sim {
 namespace {

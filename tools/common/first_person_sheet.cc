@@ -1,4 +1,4 @@
-#include "tools/sim/first_person_sheet.h"
+#include "tools/common/first_person_sheet.h"
 
 #include <map>
 #include <string>
@@ -6,8 +6,8 @@
 #include "env/first_person_view.h"
 #include "env/teacher.h"
 #include "runtime/environment.h"
-#include "tools/sim/grid_sheet.h"
-#include "tools/sim/sheet_canvas.h"
+#include "tools/common/grid_sheet.h"
+#include "tools/common/sheet_canvas.h"
 
 namespace rls::sim {
 namespace {
