@@ -134,13 +134,19 @@ Status ExternalEnvironment::exchange(Kind kind, uint32_t argument, const uint8_t
   }
   const size_t sent = external::write_request(kind, argument, state, hello_, request_);
   Status status = child_.write_all(request_, sent, timeout_ms_);
-  if (status.ok()) status = child_.read_exact(reply_, external::kHeadBytes, timeout_ms_);
+  // The reply asked for in one read where it has come whole (a step's 7 KB with its head); an
+  // error reply, whose size only its head tells, is read on from there.
+  size_t came = 0;
+  if (status.ok()) {
+    status = child_.read_at_least(reply_, external::kHeadBytes, external::reply_bytes(kind, hello_),
+                                  timeout_ms_, &came);
+  }
   Kind got = kind;
   if (status.ok()) status = external::read_reply_head(reply_, kind, &got);
   if (status.ok()) {
     const size_t size = external::reply_bytes(got, hello_);
-    status =
-        child_.read_exact(reply_ + external::kHeadBytes, size - external::kHeadBytes, timeout_ms_);
+    status = child_.read_exact(reply_ + external::kHeadBytes, size - external::kHeadBytes,
+                               timeout_ms_, came - external::kHeadBytes);
   }
   if (status.ok() && got == Kind::kError) {
     char text[external::kErrorTextBytes];

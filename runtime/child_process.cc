@@ -121,33 +121,51 @@ Status ChildProcess::write_all(const uint8_t* bytes, size_t size, int timeout_ms
   return Status::Ok();
 }
 
-Status ChildProcess::read_exact(uint8_t* bytes, size_t size, int timeout_ms) {
+Status ChildProcess::read_exact(uint8_t* bytes, size_t size, int timeout_ms, size_t already) {
+  size_t got = 0;
+  return read_into(bytes, already, size, size, timeout_ms, false, &got);
+}
+
+Status ChildProcess::read_at_least(uint8_t* bytes, size_t least, size_t most, int timeout_ms,
+                                   size_t* got) {
+  return read_into(bytes, 0, least, most, timeout_ms, true, got);
+}
+
+Status ChildProcess::read_into(uint8_t* bytes, size_t done, size_t least, size_t most,
+                               int timeout_ms, bool wait_first, size_t* got) {
+  *got = done;
   if (from_child_ < 0) return Status::Error(StatusCode::kFailedPrecondition, "it is not running");
   const int64_t deadline = now_ms() + timeout_ms;
-  size_t done = 0;
-  while (done < size) {
-    const ssize_t n = ::read(from_child_, bytes + done, size - done);
+  bool wait = wait_first;
+  while (done < least) {
+    if (wait) {
+      pollfd p = {from_child_, POLLIN, 0};
+      const int ready = ::poll(&p, 1, remaining(deadline));
+      if (ready < 0 && errno == EINTR) continue;
+      if (ready == 0) {
+        return Status::Error(
+            StatusCode::kIoError,
+            "sent no reply within %d.%03d s (%zu of %zu bytes came; --env-timeout)",
+            timeout_ms / 1000, timeout_ms % 1000, done, least);
+      }
+      wait = false;
+    }
+    const ssize_t n = ::read(from_child_, bytes + done, most - done);
     if (n > 0) {
       done += static_cast<size_t>(n);
+      *got = done;
       continue;
     }
     if (n == 0) {
       reap(1000);
       return Status::Error(StatusCode::kIoError, "%s after %zu of the %zu bytes of its reply",
-                           ended_[0] != '\0' ? ended_ : "closed its stdout", done, size);
+                           ended_[0] != '\0' ? ended_ : "closed its stdout", done, least);
     }
     if (errno == EINTR) continue;
     if (errno != EAGAIN && errno != EWOULDBLOCK) {
       return Status::Error(StatusCode::kIoError, "cannot read from it: %s", std::strerror(errno));
     }
-    pollfd p = {from_child_, POLLIN, 0};
-    const int ready = ::poll(&p, 1, remaining(deadline));
-    if (ready < 0 && errno == EINTR) continue;
-    if (ready == 0) {
-      return Status::Error(StatusCode::kIoError,
-                           "sent no reply within %d.%03d s (%zu of %zu bytes came; --env-timeout)",
-                           timeout_ms / 1000, timeout_ms % 1000, done, size);
-    }
+    wait = true;
   }
   return Status::Ok();
 }

@@ -32,8 +32,14 @@ class ChildProcess {
   // All `size` bytes to its stdin, or, by `timeout_ms`, a Status saying how many went.
   Status write_all(const uint8_t* bytes, size_t size, int timeout_ms);
   // Exactly `size` bytes from its stdout, or a Status saying why not: no reply in time (with the
-  // bytes that came), or its stdout closed (with how the program ended when it has).
-  Status read_exact(uint8_t* bytes, size_t size, int timeout_ms);
+  // bytes that came), or its stdout closed (with how the program ended when it has). The first
+  // `already` bytes are in `bytes` already (read_at_least brought them) and count as come.
+  Status read_exact(uint8_t* bytes, size_t size, int timeout_ms, size_t already = 0);
+  // At least `least` and at most `most` bytes from its stdout, *got how many: a reply whose size
+  // its head tells comes in one read where it has come whole, not a read for the head and another
+  // for the rest. It waits for the pipe before reading, as a reply asked for a moment ago is not
+  // there yet. Fails as read_exact does, counting against `least`.
+  Status read_at_least(uint8_t* bytes, size_t least, size_t most, int timeout_ms, size_t* got);
 
   // Closes its stdin, waits up to grace_ms for it to exit, then kills it; always reaps it.
   void stop(int grace_ms);
@@ -43,6 +49,10 @@ class ChildProcess {
   const char* how_it_ended() const { return ended_; }
 
  private:
+  // Bytes from its stdout into bytes[done..most) until at least `least` have come; wait_first
+  // polls before the first read.
+  Status read_into(uint8_t* bytes, size_t done, size_t least, size_t most, int timeout_ms,
+                   bool wait_first, size_t* got);
   // Reaps the program if it has ended within wait_ms, recording how.
   bool reap(int wait_ms);
 

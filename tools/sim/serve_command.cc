@@ -7,6 +7,7 @@
 // when one still fits).
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -28,23 +29,42 @@ constexpr const char* kCommand = "rlshape-sim serve";
 // The built-in tasks' state (Environment::save_state) as 8 little-endian bytes.
 constexpr uint32_t kStateBytes = 8;
 
-// false at the end of the input (before any byte of the message, *clean).
-bool read_all(uint8_t* bytes, size_t size, bool* clean) {
-  size_t done = 0;
-  *clean = false;
-  while (done < size) {
-    const ssize_t n = ::read(STDIN_FILENO, bytes + done, size - done);
-    if (n > 0) {
-      done += static_cast<size_t>(n);
-    } else if (n == 0) {
-      *clean = done == 0;
-      return false;
-    } else if (errno != EINTR) {
-      return false;
+// The requests as they come: one read() takes what the pipe holds (a whole request, as the client
+// asks one at a time) and the messages are taken from it, not a read for the head and another for
+// the rest.
+class Input {
+ public:
+  // false at the end of the input (before any byte of the message, *clean).
+  bool read_all(uint8_t* bytes, size_t size, bool* clean) {
+    size_t done = 0;
+    *clean = false;
+    while (done < size) {
+      if (start_ == end_) {
+        start_ = end_ = 0;
+        const ssize_t n = ::read(STDIN_FILENO, data_, sizeof data_);
+        if (n > 0) {
+          end_ = static_cast<size_t>(n);
+        } else if (n == 0) {
+          *clean = done == 0;
+          return false;
+        } else if (errno != EINTR) {
+          return false;
+        }
+        continue;
+      }
+      const size_t take = std::min(size - done, end_ - start_);
+      std::memcpy(bytes + done, data_ + start_, take);
+      start_ += take;
+      done += take;
     }
+    return true;
   }
-  return true;
-}
+
+ private:
+  uint8_t data_[256];
+  size_t start_ = 0;
+  size_t end_ = 0;
+};
 
 bool write_all(const uint8_t* bytes, size_t size) {
   size_t done = 0;
@@ -77,9 +97,10 @@ int serve(Task& task) {
   std::vector<uint8_t> reply(external::max_reply_bytes(hello));
   std::vector<uint8_t> frame(kFrameBytes);
   bool said_hello = false;
+  Input input;
   for (;;) {
     bool clean = false;
-    if (!read_all(request, external::kHeadBytes, &clean)) {
+    if (!input.read_all(request, external::kHeadBytes, &clean)) {
       if (clean) return 0;
       std::fprintf(stderr, "%s: its input ended inside a request\n", kCommand);
       return 2;
@@ -88,7 +109,7 @@ int serve(Task& task) {
     Status status = external::read_request_head(request, &kind);
     const size_t size = status.ok() ? external::request_bytes(kind, hello) : 0;
     if (status.ok() && size > external::kHeadBytes &&
-        !read_all(request + external::kHeadBytes, size - external::kHeadBytes, &clean)) {
+        !input.read_all(request + external::kHeadBytes, size - external::kHeadBytes, &clean)) {
       std::fprintf(stderr, "%s: its input ended inside a %s request\n", kCommand,
                    external::kind_name(kind));
       return 2;
