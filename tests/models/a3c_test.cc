@@ -1,10 +1,12 @@
 // The A3C learner: its bind against its plan, its bounds, one learner run in turn equal to A2C
-// with one actor bit for bit, its checkpoint, and threaded learners with no heap after startup
-// and their lock counts.
+// with one actor bit for bit, two learners in turn equal to a naive reference (shaped returns
+// across terminals and rollout ends, the shared parameters and RMSProp statistics), its
+// checkpoint, and threaded learners with no heap after startup and their lock counts.
 #include "models/a3c.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "env/demonstrations.h"
+#include "env/digit_renderer.h"
 #include "env/grid_nav.h"
 #include "models/a2c_checkpoint.h"
 #include "models/a3c_checkpoint.h"
@@ -276,6 +279,232 @@ TEST(A3c, CheckpointNetworksReadWithoutTheLearners) {
   EXPECT_FALSE(trained);
   EXPECT_EQ(0, std::memcmp(shared.data(), plain.learner->shared_net().parameters(),
                            shared.size() * sizeof(float)));
+}
+
+// A task whose episodes end on a schedule, for the returns across terminals: `length` cells in a
+// row, numbered from `first` and drawn as the grid draws its cells; every action moves one cell
+// on, the last cell ends the episode with +1, and each other step pays (action - 1.5) / 4, so the
+// rewards depend on the sampled actions.
+class Chain final : public Environment {
+ public:
+  Chain(int32_t length, int32_t first) : length_(length), first_(first) {}
+  int action_count() const override { return 4; }
+  void reset() override { cell_ = 0; }
+  StepResult step(int action) override {
+    ++cell_;
+    if (cell_ == length_ - 1) return {1.0f, true};
+    return {0.25f * static_cast<float>(action) - 0.375f, false};
+  }
+  void observe(uint8_t* frame) const override {
+    render_cell_number(static_cast<uint32_t>(first_ + cell_), frame);
+  }
+  int32_t state_id() const override { return first_ + cell_; }
+  int64_t save_state() const override { return cell_; }
+  Status restore_state(int64_t state) override {
+    cell_ = static_cast<int32_t>(state);
+    return Status::Ok();
+  }
+
+ private:
+  int32_t length_;
+  int32_t first_;
+  int32_t cell_ = 0;
+};
+
+// A3C's learners in turn, written out naively: one network, one optimiser and one copy of each
+// learner's task and stream, every rollout stepped, shaped, returned and applied in the order the
+// learners take their turns. P's values come from frames this reference observes itself.
+class NaiveA3c {
+ public:
+  NaiveA3c(const A2cConfig& config, const Network& shared, const Network& p) : config_(config) {
+    const NetworkConfig net{config.rollout, config.actions + 1, true, config.history};
+    const NetworkConfig potential{1, config.actions, false, config.history};
+    const size_t parameters = Network::parameter_count(config.actions + 1, config.history);
+    Plan plan;
+    Network::plan(net, "ref.ac", plan);
+    Network::plan(potential, "ref.p", plan);
+    Optimizer::plan(config.optimizer, parameters, "ref.optimizer", plan);
+    region_.reset(
+        static_cast<uint8_t*>(std::aligned_alloc(64, (plan.total_bytes() + 63) / 64 * 64)));
+    Arena arena(region_.get(), plan.total_bytes());
+    status = net_.bind(net, "ref.ac", arena);
+    if (status.ok()) status = p_.bind(potential, "ref.p", arena);
+    if (status.ok()) status = optimizer_.bind(config.optimizer, parameters, "ref.optimizer", arena);
+    if (status.ok()) status = net_.copy_parameters_from(shared);
+    if (status.ok()) status = p_.copy_parameters_from(p);
+    size_t scratch = Network::scratch_bytes(net);
+    if (Network::scratch_bytes(potential) > scratch) scratch = Network::scratch_bytes(potential);
+    scratch_.resize(scratch);
+  }
+
+  float max_p(const uint8_t* frame) {
+    const uint8_t* frames[1] = {frame};
+    float values[4];
+    EXPECT_TRUE(p_.forward(frames, 1, values, scratch_.data(), scratch_.size()).ok());
+    float best = values[0];
+    for (int a = 1; a < 4; ++a)
+      best = values[a] > best ? values[a] : best;
+    return best;
+  }
+
+  // One learner's rollout and update from its task's current state; `terminals` gets the steps
+  // that ended an episode.
+  void rollout(Chain& env, Rng& stream, std::vector<int>* terminals) {
+    const int steps = config_.rollout;
+    const int width = config_.actions + 1;
+    const float gamma = config_.gamma;
+    std::vector<uint8_t> frames(static_cast<size_t>(steps + 1) * kFrameBytes);
+    std::vector<int32_t> actions(static_cast<size_t>(steps));
+    std::vector<float> shaped(static_cast<size_t>(steps));
+    std::vector<uint8_t> ended(static_cast<size_t>(steps));
+    std::vector<float> outputs(static_cast<size_t>(steps) * width);
+    std::vector<float> grad(static_cast<size_t>(steps) * width);
+    env.observe(frames.data());
+    for (int t = 0; t < steps; ++t) {
+      uint8_t* s = frames.data() + static_cast<size_t>(t) * kFrameBytes;
+      uint8_t* next = s + kFrameBytes;
+      const uint8_t* input[1] = {s};
+      float out[5];
+      EXPECT_TRUE(net_.forward(input, 1, out, scratch_.data(), scratch_.size()).ok());
+      actions[t] = actor_critic::sample_action(out, config_.actions, stream);
+      const StepResult result = env.step(actions[t]);
+      // After a terminal the next state is the next episode's start.
+      if (result.terminal) env.reset();
+      env.observe(next);
+      ended[t] = result.terminal ? 1 : 0;
+      shaped[t] = result.terminal ? result.reward : result.reward + gamma * max_p(next) - max_p(s);
+      if (result.terminal) terminals->push_back(t);
+    }
+    const uint8_t* last[1] = {frames.data() + static_cast<size_t>(steps) * kFrameBytes};
+    float out[5];
+    EXPECT_TRUE(net_.forward(last, 1, out, scratch_.data(), scratch_.size()).ok());
+    const float bootstrap = out[config_.actions];
+    // The returns backwards, as the learner sums them ...
+    std::vector<float> returns(static_cast<size_t>(steps));
+    float next_return = bootstrap;
+    for (int t = steps - 1; t >= 0; --t) {
+      next_return = shaped[t] + (ended[t] != 0 ? 0.0f : gamma * next_return);
+      returns[t] = next_return;
+    }
+    // ... and forwards from their definition: the shaped rewards up to the episode's end, then
+    // gamma^(T - t) V(s_T) only where no terminal came between t and the rollout's end.
+    for (int t = 0; t < steps; ++t) {
+      double sum = 0.0, discount = 1.0;
+      bool cut = false;
+      for (int k = t; k < steps && !cut; ++k) {
+        sum += discount * shaped[k];
+        discount *= gamma;
+        cut = ended[k] != 0;
+      }
+      if (!cut) sum += discount * bootstrap;
+      EXPECT_NEAR(returns[t], sum, 1e-5) << "step " << t;
+    }
+    std::vector<const uint8_t*> batch(static_cast<size_t>(steps));
+    for (int t = 0; t < steps; ++t)
+      batch[t] = frames.data() + static_cast<size_t>(t) * kFrameBytes;
+    EXPECT_TRUE(
+        net_.forward(batch.data(), steps, outputs.data(), scratch_.data(), scratch_.size()).ok());
+    actor_critic::LossStats stats;
+    actor_critic::loss_gradient(outputs.data(), actions.data(), returns.data(), steps,
+                                config_.actions, config_.loss, grad.data(), &stats);
+    EXPECT_TRUE(net_.backward(grad.data(), scratch_.data(), scratch_.size()).ok());
+    actor_critic::clip_gradient_norm(net_.gradients(), net_.parameter_count(),
+                                     config_.max_grad_norm);
+    EXPECT_TRUE(optimizer_.step(net_.parameters(), net_.gradients()).ok());
+    value_loss += stats.value_loss;
+    policy_loss += stats.policy_loss;
+  }
+
+  Network net_;
+  Optimizer optimizer_;
+  double value_loss = 0, policy_loss = 0;
+  Status status;
+
+ private:
+  struct Free {
+    void operator()(uint8_t* p) const { std::free(p); }
+  };
+  A2cConfig config_;
+  Network p_;
+  std::unique_ptr<uint8_t, Free> region_;
+  std::vector<uint8_t> scratch_;
+};
+
+// Two learners in turn against the naive reference: learner 0's episodes last 2 steps (terminals
+// inside a rollout and at its last step), learner 1's 3 (an episode carried across the rollouts'
+// end, bootstrapped). Each learner's F must come from its own task's frames s and s', the returns
+// must be cut at its terminals, and every update must start from the shared parameters the other
+// learner's update left, with the one set of RMSProp statistics: bit for bit.
+TEST(A3c, TwoLearnersInTurnMatchANaiveReference) {
+  A2cConfig config = small_config(2, true);
+  config.actions = 4;
+  config.potential.batch = 8;
+  config.max_demonstrations = 8;
+  Chain tasks[3] = {Chain(3, 1), Chain(4, 10), Chain(3, 1)};  // learners 0 and 1, the tests
+  Plan plan;
+  A3c::plan(config, plan);
+  std::unique_ptr<void, decltype(&std::free)> region(
+      std::aligned_alloc(64, (plan.total_bytes() + 63) / 64 * 64), &std::free);
+  Arena arena(region.get(), plan.total_bytes());
+  auto learner = std::make_unique<A3c>();
+  ASSERT_TRUE(learner->bind(config, arena).ok());
+  Environment* envs[2] = {&tasks[0], &tasks[1]};
+  ASSERT_TRUE(learner->initialise(envs, tasks[2]).ok());
+  // P learns "the cell number modulo 4" on cells 1..8: its values differ from cell to cell.
+  for (int32_t d = 0; d < 8; ++d) {
+    render_cell_number(static_cast<uint32_t>(d + 1),
+                       learner->demonstration_frames() + static_cast<size_t>(d) * kFrameBytes);
+    learner->demonstration_actions()[d] = (d + 1) % 4;
+  }
+  PotentialReport report;
+  ASSERT_TRUE(learner->train_potential(8, &report).ok());
+
+  NaiveA3c reference(config, learner->shared_net(), learner->p());
+  ASSERT_TRUE(reference.status.ok()) << reference.status.message();
+  // Shaping has something to check: P tells the chains' cells apart.
+  std::vector<uint8_t> frame(kFrameBytes), other(kFrameBytes);
+  render_cell_number(1, frame.data());
+  render_cell_number(2, other.data());
+  EXPECT_GT(std::fabs(reference.max_p(frame.data()) - reference.max_p(other.data())), 1e-4f);
+  render_cell_number(10, frame.data());
+  render_cell_number(11, other.data());
+  EXPECT_GT(std::fabs(reference.max_p(frame.data()) - reference.max_p(other.data())), 1e-4f);
+
+  bool interrupted = false;
+  // In turn: learner 0, 1, 0, 1, each a rollout of 5.
+  ASSERT_TRUE(learner->train_until(20, nullptr, &interrupted).ok());
+  Chain copies[2] = {Chain(3, 1), Chain(4, 10)};
+  Rng streams[2];
+  for (int i = 0; i < 2; ++i)
+    streams[i].reseed(config.seed, 2 + (static_cast<uint64_t>(i) << 32));
+  std::vector<int> terminals[2][2];
+  double value_loss[2] = {0, 0}, policy_loss[2] = {0, 0};
+  for (int round = 0; round < 2; ++round) {
+    for (int i = 0; i < 2; ++i) {
+      const double value_before = reference.value_loss, policy_before = reference.policy_loss;
+      reference.rollout(copies[i], streams[i], &terminals[i][round]);
+      value_loss[i] += reference.value_loss - value_before;
+      policy_loss[i] += reference.policy_loss - policy_before;
+    }
+  }
+  // The schedule the chains impose (steps 0..4 of each rollout).
+  EXPECT_EQ(terminals[0][0], (std::vector<int>{1, 3}));
+  EXPECT_EQ(terminals[0][1], (std::vector<int>{0, 2, 4}));
+  EXPECT_EQ(terminals[1][0], (std::vector<int>{2}));
+  EXPECT_EQ(terminals[1][1], (std::vector<int>{0, 3}));
+
+  const A2cCounters& counters = learner->counters();
+  EXPECT_EQ(counters.env_steps, 20);
+  EXPECT_EQ(counters.updates, 4);
+  EXPECT_EQ(counters.episodes, 5 + 3);
+  EXPECT_EQ(counters.value_loss, value_loss[0] + value_loss[1]);
+  EXPECT_EQ(counters.policy_loss, policy_loss[0] + policy_loss[1]);
+  const size_t count = learner->shared_net().parameter_count();
+  EXPECT_EQ(0, std::memcmp(learner->shared_net().parameters(), reference.net_.parameters(),
+                           count * sizeof(float)));
+  EXPECT_EQ(0, std::memcmp(learner->optimizer().state(), reference.optimizer_.state(),
+                           reference.optimizer_.state_count() * sizeof(float)));
+  EXPECT_EQ(learner->optimizer().step_count(), 4u);
 }
 
 TEST(A3c, ThreadedLearnersMakeNoHeapAllocationsAfterStartup) {
