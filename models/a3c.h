@@ -48,9 +48,11 @@ namespace rls::models {
 // Above the paper's 16 and a machine's cores: each learner costs its own block (22 MB on 5x5).
 constexpr int kMaxA3cLearners = 64;
 
-// A2C's centred RMSProp at a third of its rate: every learner's update of `rollout` states moves
-// the shared parameters as far as A2C's update of actors x rollout does, so at A2C's 0.0003 the
-// policy collapsed on the 5x5 grid (docs/DESIGN.md, "A3C").
+// A2C's centred RMSProp at a third of its rate. Epsilon inside the root outweighs the clipped
+// gradient's variance on nearly every parameter, so a step is lr / sqrt(epsilon) times the clipped
+// gradient: every learner's update of `rollout` states, whose norm is above the clip, moves the
+// shared parameters as far as A2C's clipped update of actors x rollout does, and at A2C's 0.0003
+// the policy collapsed on the 5x5 grid (docs/DESIGN.md, "A3C").
 inline OptimizerConfig a3c_optimizer_defaults() {
   OptimizerConfig config = a2c_optimizer_defaults();
   config.learning_rate = 0.0001f;
