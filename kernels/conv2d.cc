@@ -18,6 +18,8 @@
 // Every element is computed by the same operations whatever the worker count: rows are
 // independent in the first two passes, and the chunks and groups of the third depend on the
 // shape only.
+// The forward and backward filter passes also read uint8 planes (the _u8 entry points): only the
+// chunk's im2col differs, converting each element as it is gathered (f32_im2col_u8).
 // Scratch: per worker [chunk buffer, 64-byte aligned][that chunk's GEMM scratch]; then, for the
 // backward filter pass, the groups' partial sums.
 #include "kernels/conv2d.h"
@@ -42,6 +44,15 @@ void ConvJob::run_gemm(int worker, const GemmShape& g, const float* a, const flo
   if (!status.ok() && !failed.exchange(true, std::memory_order_acq_rel)) failure = status;
 }
 
+void ConvJob::im2col(int r0, int r1, float* cols) const {
+  const Conv2dShape& s = *shape;
+  if (u8_input.planes != nullptr) {
+    f32_im2col_u8(s, u8_input, r0, r1, 0, s.patch(), cols, s.patch());
+  } else {
+    f32_im2col(s, input, r0, r1, 0, s.patch(), cols, s.patch());
+  }
+}
+
 void conv2d_forward_task(void* context, int worker, int) {
   ConvJob& job = *static_cast<ConvJob*>(context);
   const Conv2dShape& s = *job.shape;
@@ -55,7 +66,7 @@ void conv2d_forward_task(void* context, int worker, int) {
     const int r0 = u0 * kConvRowUnit;
     const int r1 = u1 * kConvRowUnit < rows ? u1 * kConvRowUnit : rows;
     float* cols = job.chunk_buffer(worker);
-    f32_im2col(s, job.input, r0, r1, 0, s.patch(), cols, s.patch());
+    job.im2col(r0, r1, cols);
     job.run_gemm(worker, conv2d_forward_gemm(s, r1 - r0), cols, job.weights,
                  job.out + static_cast<ptrdiff_t>(r0) * s.out_c, e);
   }
@@ -98,7 +109,7 @@ void backward_filter_group(ConvJob& job, int worker, int group) {
     const int r0 = c * job.plan.chunk;
     const int r1 = r0 + job.plan.chunk < rows ? r0 + job.plan.chunk : rows;
     float* cols = job.chunk_buffer(worker);
-    f32_im2col(s, job.input, r0, r1, 0, s.patch(), cols, s.patch());
+    job.im2col(r0, r1, cols);
     GemmShape g = conv2d_backward_filter_gemm(s, r1 - r0);
     g.beta = c == c0 ? 0.0f : 1.0f;
     job.run_gemm(worker, g, cols, job.grad_output + static_cast<ptrdiff_t>(r0) * s.out_c, partial,
@@ -186,6 +197,42 @@ Status f32_conv2d_forward(const Conv2dShape& s, const float* input, const float*
   return internal::conv2d_run(job, internal::conv2d_forward_task);
 }
 
+namespace {
+
+// Every plane of a U8Planes input is there.
+Status check_planes(const char* what, const Conv2dShape& s, const U8Planes& input) {
+  const int planes = s.batch * s.in_c;  // within int: conv2d_validate bounds the input's size
+  for (int i = 0; i < planes; ++i) {
+    if (input.planes[i] == nullptr) {
+      return Status::Error(StatusCode::kInvalidArgument, "%s: input plane %d of %d is null", what,
+                           i, planes);
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status f32_conv2d_forward_u8(const Conv2dShape& s, const U8Planes& input, const float* weights,
+                             const float* bias, bool relu, float* output, void* scratch,
+                             size_t scratch_bytes) {
+  RLS_RETURN_IF_ERROR(conv2d_validate(s));
+  RLS_RETURN_IF_ERROR(internal::conv2d_check_pointers("conv2d forward u8", input.planes, "input",
+                                                      weights, "weights", output, "output"));
+  RLS_RETURN_IF_ERROR(check_planes("conv2d forward u8", s, input));
+  internal::ConvJob job;
+  RLS_RETURN_IF_ERROR(internal::conv2d_fit_plan("conv2d forward u8", s,
+                                                internal::conv2d_forward_plan, scratch,
+                                                scratch_bytes, &job.plan, &job.scratch));
+  job.shape = &s;
+  job.u8_input = input;
+  job.weights = weights;
+  job.bias = bias;
+  job.relu = relu;
+  job.out = output;
+  return internal::conv2d_run(job, internal::conv2d_forward_task);
+}
+
 Status f32_conv2d_backward_data(const Conv2dShape& s, const float* grad_output,
                                 const float* weights, float* grad_input, void* scratch,
                                 size_t scratch_bytes) {
@@ -229,6 +276,29 @@ Status f32_conv2d_backward_filter(const Conv2dShape& s, const float* input,
     job.out = grad_weights;
     RLS_RETURN_IF_ERROR(internal::conv2d_run_backward_filter(job));
   }
+  if (grad_bias != nullptr) {
+    RLS_RETURN_IF_ERROR(f32_column_sum(internal::conv2d_rows(s), s.out_c, grad_output, grad_bias));
+  }
+  return Status::Ok();
+}
+
+Status f32_conv2d_backward_filter_u8(const Conv2dShape& s, const U8Planes& input,
+                                     const float* grad_output, float* grad_weights,
+                                     float* grad_bias, void* scratch, size_t scratch_bytes) {
+  RLS_RETURN_IF_ERROR(conv2d_validate(s));
+  RLS_RETURN_IF_ERROR(internal::conv2d_check_pointers("conv2d backward filter u8", input.planes,
+                                                      "input", grad_output, "grad_output",
+                                                      grad_weights, "grad_weights"));
+  RLS_RETURN_IF_ERROR(check_planes("conv2d backward filter u8", s, input));
+  internal::ConvJob job;
+  RLS_RETURN_IF_ERROR(internal::conv2d_fit_plan("conv2d backward filter u8", s,
+                                                internal::conv2d_backward_filter_plan, scratch,
+                                                scratch_bytes, &job.plan, &job.scratch));
+  job.shape = &s;
+  job.u8_input = input;
+  job.grad_output = grad_output;
+  job.out = grad_weights;
+  RLS_RETURN_IF_ERROR(internal::conv2d_run_backward_filter(job));
   if (grad_bias != nullptr) {
     RLS_RETURN_IF_ERROR(f32_column_sum(internal::conv2d_rows(s), s.out_c, grad_output, grad_bias));
   }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 
 #include "runtime/status.h"
 
@@ -27,6 +28,16 @@ struct Conv2dShape {
 
 Status conv2d_validate(const Conv2dShape& shape);
 
+// A batch of uint8 images read as a float NHWC input without a float copy of it: channel c of
+// image b is the plane planes[b * in_c + c] (in_h * in_w bytes, row-major), and the input element
+// (b, iy, ix, c) is static_cast<float>(planes[b * in_c + c][iy * in_w + ix]) * scale, the value
+// f32_from_u8_stacks writes for it. A network's first layer reads its frames this way, so the
+// converted batch needs no memory of its own.
+struct U8Planes {
+  const uint8_t* const* planes = nullptr;
+  float scale = 1.0f;
+};
+
 // output[b][oy][ox][oc] = relu?(bias[oc] + sum w[oc][ky][kx][ic] * input[b][iy][ix][ic])
 size_t f32_conv2d_forward_scratch_bytes(const Conv2dShape& shape);
 Status f32_conv2d_forward(const Conv2dShape& shape, const float* input, const float* weights,
@@ -44,6 +55,18 @@ size_t f32_conv2d_backward_filter_scratch_bytes(const Conv2dShape& shape);
 Status f32_conv2d_backward_filter(const Conv2dShape& shape, const float* input,
                                   const float* grad_output, float* grad_weights, float* grad_bias,
                                   void* scratch, size_t scratch_bytes);
+
+// The forward and backward filter passes on a U8Planes input: the same im2col rows, the same
+// floats in them and the same GEMMs in the same order as the f32 passes on the converted input,
+// so the same bits. A 1x1 convolution, which the f32 passes read in place, takes im2col here.
+size_t f32_conv2d_forward_u8_scratch_bytes(const Conv2dShape& shape);
+Status f32_conv2d_forward_u8(const Conv2dShape& shape, const U8Planes& input, const float* weights,
+                             const float* bias, bool relu, float* output, void* scratch,
+                             size_t scratch_bytes);
+size_t f32_conv2d_backward_filter_u8_scratch_bytes(const Conv2dShape& shape);
+Status f32_conv2d_backward_filter_u8(const Conv2dShape& shape, const U8Planes& input,
+                                     const float* grad_output, float* grad_weights,
+                                     float* grad_bias, void* scratch, size_t scratch_bytes);
 
 // Naive direct loops: the references for the three above.
 Status f32_conv2d_forward_scalar(const Conv2dShape& shape, const float* input, const float* weights,

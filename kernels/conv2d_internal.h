@@ -84,6 +84,7 @@ struct ConvJob {
   ConvPlan plan;
   unsigned char* scratch = nullptr;
   const float* input = nullptr;        // forward, backward filter
+  U8Planes u8_input;                   // instead of input when u8_input.planes is set
   const float* weights = nullptr;      // forward, backward data
   const float* bias = nullptr;         // forward
   bool relu = false;                   // forward
@@ -104,6 +105,8 @@ struct ConvJob {
     return reinterpret_cast<float*>(scratch + plan.worker_bytes() * plan.workers +
                                     plan.partial_bytes * group);
   }
+  // im2col rows [r0, r1), all columns, from whichever input the job has.
+  void im2col(int r0, int r1, float* cols) const;
   void run_gemm(int worker, const GemmShape& g, const float* a, const float* b, float* c,
                 const GemmEpilogue& e);
 };

@@ -187,4 +187,15 @@ size_t f32_conv2d_backward_filter_scratch_bytes(const Conv2dShape& s) {
   return internal::conv2d_backward_filter_plan(s, internal::conv2d_runner_workers()).total_bytes();
 }
 
+// The u8 passes always build im2col rows, 1x1 convolutions too.
+size_t f32_conv2d_forward_u8_scratch_bytes(const Conv2dShape& s) {
+  if (!conv2d_validate(s).ok()) return 0;
+  return internal::conv2d_forward_plan(s, internal::conv2d_runner_workers()).total_bytes();
+}
+
+size_t f32_conv2d_backward_filter_u8_scratch_bytes(const Conv2dShape& s) {
+  if (!conv2d_validate(s).ok()) return 0;
+  return internal::conv2d_backward_filter_plan(s, internal::conv2d_runner_workers()).total_bytes();
+}
+
 }  // namespace rls::kernels

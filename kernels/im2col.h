@@ -15,6 +15,11 @@ namespace rls::kernels::internal {
 // filter pass build only the columns of the weight gradient it owns.
 void f32_im2col(const Conv2dShape& shape, const float* input, int row_begin, int row_end,
                 int col_begin, int col_end, float* out, ptrdiff_t ldo);
+// The same rows and columns read from uint8 planes (U8Planes, conv2d.h): each element is the
+// float f32_from_u8_stacks gives it, so the output is f32_im2col's of the converted input, bit
+// for bit.
+void f32_im2col_u8(const Conv2dShape& shape, const U8Planes& input, int row_begin, int row_end,
+                   int col_begin, int col_end, float* out, ptrdiff_t ldo);
 
 // Adds im2col rows [row_begin, row_end) (cols holds them, patch() floats per row) into
 // grad_input. Rows are added in increasing order, so the sum each input element receives does not

@@ -12,6 +12,11 @@ void f32_im2col_avx2(const Conv2dShape& s, const float* input, int row_begin, in
   im2col_loops<VecRuns<VecAvx2>>(s, input, row_begin, row_end, col_begin, col_end, out, ldo);
 }
 
+void f32_im2col_u8_avx2(const Conv2dShape& s, const U8Planes& input, int row_begin, int row_end,
+                        int col_begin, int col_end, float* out, ptrdiff_t ldo) {
+  im2col_u8_loops<VecRuns<VecAvx2>>(s, input, row_begin, row_end, col_begin, col_end, out, ldo);
+}
+
 void f32_col2im_add_avx2(const Conv2dShape& s, const float* cols, int row_begin, int row_end,
                          float* grad_input) {
   col2im_add_loops<VecRuns<VecAvx2>>(s, cols, row_begin, row_end, grad_input);

@@ -1,4 +1,5 @@
 // The baseline im2col/col2im (any CPU): im2col_loops.h with plain moves.
+#include <cstdint>
 #include <cstring>
 
 #include "kernels/im2col_internal.h"
@@ -31,6 +32,11 @@ struct BaselineRuns {
     for (int i = 0; i < count; ++i)
       dst[i] += src[i];
   }
+  // f32_from_u8_scalar's operation (elementwise_scalar.cc), element by element.
+  static void convert(float* dst, const uint8_t* src, float scale, int count) {
+    for (int i = 0; i < count; ++i)
+      dst[i] = static_cast<float>(src[i]) * scale;
+  }
 };
 
 }  // namespace
@@ -38,6 +44,11 @@ struct BaselineRuns {
 void f32_im2col_scalar(const Conv2dShape& s, const float* input, int row_begin, int row_end,
                        int col_begin, int col_end, float* out, ptrdiff_t ldo) {
   im2col_loops<BaselineRuns>(s, input, row_begin, row_end, col_begin, col_end, out, ldo);
+}
+
+void f32_im2col_u8_scalar(const Conv2dShape& s, const U8Planes& input, int row_begin, int row_end,
+                          int col_begin, int col_end, float* out, ptrdiff_t ldo) {
+  im2col_u8_loops<BaselineRuns>(s, input, row_begin, row_end, col_begin, col_end, out, ldo);
 }
 
 void f32_col2im_add_scalar(const Conv2dShape& s, const float* cols, int row_begin, int row_end,

@@ -41,6 +41,7 @@ constexpr KernelTable scalar_table() {
   t.gemm_small = {nullptr, kScalarIsa};
   t.gemv_rows = {internal::f32_gemv_rows_scalar, kScalarIsa};
   t.im2col = {internal::f32_im2col_scalar, kScalarIsa};
+  t.im2col_u8 = {internal::f32_im2col_u8_scalar, kScalarIsa};
   t.col2im_add = {internal::f32_col2im_add_scalar, kScalarIsa};
   t.from_u8 = {internal::f32_from_u8_scalar, kScalarIsa};
   t.bias_relu = {internal::f32_bias_relu_scalar, kScalarIsa};
@@ -83,6 +84,7 @@ constexpr KernelTable avx2_table() {
   t.gemm_small = {internal::f32_gemm_avx2_small, kAvx2Isa};
   t.gemv_rows = {internal::f32_gemv_rows_avx2, kAvx2Isa};
   t.im2col = {internal::f32_im2col_avx2, kAvx2Isa};
+  t.im2col_u8 = {internal::f32_im2col_u8_avx2, kAvx2Isa};
   t.col2im_add = {internal::f32_col2im_add_avx2, kAvx2Isa};
   t.from_u8 = {internal::f32_from_u8_avx2, kAvx2Isa};
   t.bias_relu = {internal::f32_bias_relu_avx2, kAvx2Isa};
@@ -110,6 +112,7 @@ constexpr KernelTable avx512_table(bool vnni) {
   t.gemm_small = {internal::f32_gemm_avx512_small, kAvx512Isa};
   t.gemv_rows = {internal::f32_gemv_rows_avx512, kAvx512Isa};
   t.im2col = {internal::f32_im2col_avx512, kAvx512Isa};
+  t.im2col_u8 = {internal::f32_im2col_u8_avx512, kAvx512Isa};
   t.col2im_add = {internal::f32_col2im_add_avx512, kAvx512Isa};
   t.from_u8 = {internal::f32_from_u8_avx512, kAvx512Isa};
   t.bias_relu = {internal::f32_bias_relu_avx512, kAvx512Isa};
@@ -138,6 +141,7 @@ constexpr KernelTable neon_table() {
   t.gemm_small = {internal::f32_gemm_neon_small, kNeonIsa};
   t.gemv_rows = {internal::f32_gemv_rows_neon, kNeonIsa};
   t.im2col = {internal::f32_im2col_neon, kNeonIsa};
+  t.im2col_u8 = {internal::f32_im2col_u8_neon, kNeonIsa};
   t.col2im_add = {internal::f32_col2im_add_neon, kNeonIsa};
   t.from_u8 = {internal::f32_from_u8_neon, kNeonIsa};
   t.bias_relu = {internal::f32_bias_relu_neon, kNeonIsa};

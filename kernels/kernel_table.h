@@ -50,6 +50,9 @@ using GemvRowsFn = void (*)(int begin, int end, int k, int ldw, const float* w, 
 // im2col rows [row_begin, row_end) x patch columns [col_begin, col_end), and col2im's add.
 using Im2colFn = void (*)(const Conv2dShape&, const float* input, int row_begin, int row_end,
                           int col_begin, int col_end, float* cols, ptrdiff_t ldcols);
+// The same from uint8 planes (conv2d.h's U8Planes).
+using Im2colU8Fn = void (*)(const Conv2dShape&, const U8Planes& input, int row_begin, int row_end,
+                            int col_begin, int col_end, float* cols, ptrdiff_t ldcols);
 using Col2imAddFn = void (*)(const Conv2dShape&, const float* cols, int row_begin, int row_end,
                              float* grad_input);
 // The elementwise loops around the GEMMs (kernels/elementwise.h), bit-identical on every path.
@@ -98,6 +101,7 @@ using S8wDenseFn = void (*)(int batch, int in, int out, const float* x, const in
   X(gemm_small, "gemm_small", GemmSmallFn)                             \
   X(gemv_rows, "gemv", GemvRowsFn)                                     \
   X(im2col, "im2col", Im2colFn)                                        \
+  X(im2col_u8, "im2col_u8", Im2colU8Fn)                                \
   X(col2im_add, "col2im", Col2imAddFn)                                 \
   X(from_u8, "from_u8", FromU8Fn)                                      \
   X(bias_relu, "bias_relu", BiasReluFn)                                \

@@ -29,11 +29,10 @@ size_t max_size(size_t a, size_t b) {
   return a > b ? a : b;
 }
 
-// Per-image float counts of the two ping-pong buffers of an inference network: A holds the input,
-// conv2's and fc1's outputs, B conv1's and conv3's (each layer reads one and writes the other).
-size_t ping_floats(int history) {  // fc1 (512) is smaller than both
-  return max_size(static_cast<size_t>(input_count(history)), kConv2Out);
-}
+// Per-image float counts of the two ping-pong buffers of an inference network: A holds conv2's
+// and fc1's outputs, B conv1's and conv3's (each layer reads one and writes the other; conv1
+// reads the frames themselves).
+constexpr size_t kPingFloats = kConv2Out > kFc1Out ? kConv2Out : kFc1Out;
 constexpr size_t kPongFloats = kConv1Out > kConv3Out ? kConv1Out : kConv3Out;
 // Backward buffers of a training network: A holds d fc1 and d conv2, B d conv3 and d conv1.
 constexpr size_t kGradAFloats = kFc1Out > kConv2Out ? kFc1Out : kConv2Out;
@@ -43,7 +42,8 @@ constexpr size_t kGradBFloats = kConv3Out > kConv1Out ? kConv3Out : kConv1Out;
 struct BlockTargets {
   float* parameters = nullptr;
   float* gradients = nullptr;
-  float* input = nullptr;
+  const uint8_t** frames = nullptr;
+  float* ping = nullptr;
   float* conv1 = nullptr;
   float* conv2 = nullptr;
   float* conv3 = nullptr;
@@ -64,7 +64,8 @@ void block_list(const NetworkConfig& config, const NetworkPhases& phases, BlockT
     blocks.set_phases(phases.gradients);
     blocks.add("gradients", parameters, &targets->gradients);
     blocks.set_phases(phases.activations);
-    blocks.add("input", batch * input_count(config.history), &targets->input);
+    // conv1 reads the frames in place, forward and backward: their pointers, not a float copy.
+    blocks.add("frames", batch * static_cast<size_t>(config.history), &targets->frames);
     blocks.add("conv1_out", batch * kConv1Out, &targets->conv1);
     blocks.add("conv2_out", batch * kConv2Out, &targets->conv2);
     blocks.add("conv3_out", batch * kConv3Out, &targets->conv3);
@@ -75,7 +76,7 @@ void block_list(const NetworkConfig& config, const NetworkPhases& phases, BlockT
   } else {
     // Inference keeps only what the next layer reads: two buffers, about 1 MB less at batch 32.
     blocks.set_phases(phases.activations);
-    blocks.add("act_a", batch * ping_floats(config.history), &targets->input);
+    blocks.add("act_a", batch * kPingFloats, &targets->ping);
     blocks.add("act_b", batch * kPongFloats, &targets->conv1);
   }
 }
@@ -182,9 +183,13 @@ size_t Network::scratch_bytes(const NetworkConfig& config) {
   size_t bytes = 0;
   for (int layer = 0; layer < kConvCount; ++layer) {
     const kernels::Conv2dShape shape = conv_shape(layer, batch, config.history);
-    bytes = max_size(bytes, kernels::f32_conv2d_forward_scratch_bytes(shape));
+    // conv1 reads the u8 frames.
+    bytes = max_size(bytes, layer == 0 ? kernels::f32_conv2d_forward_u8_scratch_bytes(shape)
+                                       : kernels::f32_conv2d_forward_scratch_bytes(shape));
     if (config.trainable) {
-      bytes = max_size(bytes, kernels::f32_conv2d_backward_filter_scratch_bytes(shape));
+      bytes =
+          max_size(bytes, layer == 0 ? kernels::f32_conv2d_backward_filter_u8_scratch_bytes(shape)
+                                     : kernels::f32_conv2d_backward_filter_scratch_bytes(shape));
       // conv1's input gradient is never computed.
       if (layer > 0) {
         bytes = max_size(bytes, kernels::f32_conv2d_backward_data_scratch_bytes(shape));
@@ -219,7 +224,7 @@ Status Network::bind(const NetworkConfig& config, const char* prefix, Arena& are
   parameters_ = targets.parameters;
   gradients_ = targets.gradients;
   if (config.trainable) {
-    input_ = targets.input;
+    frames_ = targets.frames;
     conv1_out_ = targets.conv1;
     conv2_out_ = targets.conv2;
     conv3_out_ = targets.conv3;
@@ -227,11 +232,11 @@ Status Network::bind(const NetworkConfig& config, const char* prefix, Arena& are
     grad_a_ = targets.grad_a;
     grad_b_ = targets.grad_b;
   } else {
-    input_ = targets.input;
+    frames_ = nullptr;
     conv1_out_ = targets.conv1;
-    conv2_out_ = targets.input;
+    conv2_out_ = targets.ping;
     conv3_out_ = targets.conv1;
-    fc1_out_ = targets.input;
+    fc1_out_ = targets.ping;
   }
   last_batch_ = 0;
   ++generation_;

@@ -45,7 +45,7 @@ struct ParameterTensor {
 struct NetworkPhases {
   uint32_t parameters = 0;
   uint32_t gradients = 0;
-  uint32_t activations = 0;  // input, conv*_out, fc1_out (act_a, act_b of an inference network)
+  uint32_t activations = 0;  // frames, conv*_out, fc1_out (act_a, act_b of an inference network)
   uint32_t backward = 0;     // grad_a, grad_b: scratch of backward() only
 };
 
@@ -72,7 +72,10 @@ class Network {
   Status copy_parameters_from(const Network& source);
 
   // q_out[b][a] for b < batch. Input b is the history frames[b * K .. b * K + K - 1] (oldest
-  // first), each a kFrameBytes u8 frame (pixel/255 is the input).
+  // first), each a kFrameBytes u8 frame (pixel/255 is the input). conv1 reads the frames
+  // themselves (kernels::f32_conv2d_forward_u8): no float copy of the batch is kept. A trainable
+  // network keeps the frame pointers, and backward() reads the frames again for conv1's weight
+  // gradient, so their bytes must not change until then (the pointer array itself may).
   Status forward(const uint8_t* const* frames, int batch, float* q_out, void* scratch,
                  size_t scratch_bytes);
   // One frame, for an action choice: the convolutions as forward() runs them, the fully
@@ -116,8 +119,9 @@ class Network {
   NetworkConfig config_;
   float* parameters_ = nullptr;
   float* gradients_ = nullptr;
-  // Activations (NHWC) of the last forward: input, conv1..3, fc1 outputs.
-  float* input_ = nullptr;
+  // The last forward's frame pointers (trainable only: conv1's weight gradient reads them).
+  const uint8_t** frames_ = nullptr;
+  // Activations (NHWC) of the last forward: conv1..3, fc1 outputs.
   float* conv1_out_ = nullptr;
   float* conv2_out_ = nullptr;
   float* conv3_out_ = nullptr;

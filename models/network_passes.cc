@@ -11,6 +11,22 @@ namespace rls::models {
 
 using namespace layers;  // NOLINT(google-build-using-namespace): the layer table, internal
 
+namespace {
+
+// The network's input is pixel / 255, formed as conv1's im2col gathers each pixel.
+constexpr float kPixelScale = 1.0f / 255.0f;
+
+// conv1's input: the history frames of each input as its channels, oldest first (NHWC: channel
+// c of pixel p is frame c's pixel p), which is the planes' order.
+kernels::U8Planes frame_planes(const uint8_t* const* frames) {
+  kernels::U8Planes planes;
+  planes.planes = frames;
+  planes.scale = kPixelScale;
+  return planes;
+}
+
+}  // namespace
+
 Status Network::forward(const uint8_t* const* frames, int batch, float* q_out, void* scratch,
                         size_t scratch_bytes) {
   if (parameters_ == nullptr) {
@@ -31,20 +47,27 @@ Status Network::forward(const uint8_t* const* frames, int batch, float* q_out, v
       return Status::Error(StatusCode::kInvalidArgument, "network: frame %d is null", f);
     }
   }
-  RLS_RETURN_IF_ERROR(
-      kernels::f32_from_u8_stacks(batch, history, kFrameBytes, frames, 1.0f / 255.0f, input_));
+  // backward() reads the frames again: keep their pointers, the caller's array may change.
+  const int frame_count = batch * history;
+  if (frames_ != nullptr) {
+    for (int f = 0; f < frame_count; ++f)
+      frames_[f] = frames[f];
+  }
   const float* p = parameters_;
   ParameterTensor w[kTensorCount];
   for (int i = 0; i < kTensorCount; ++i)
     w[i] = tensor(actions, history, i);
   // Bias and ReLU are fused into every layer's kernel: no separate pass over the activations.
-  const float* conv_in[kConvCount] = {input_, conv1_out_, conv2_out_};
+  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward_u8(
+      conv_shape(0, batch, history), frame_planes(frames), p + w[0].offset, p + w[1].offset, true,
+      conv1_out_, scratch, scratch_bytes));
   float* conv_out[kConvCount] = {conv1_out_, conv2_out_, conv3_out_};
-  for (int layer = 0; layer < kConvCount; ++layer) {
+  // conv2 and conv3 read the output of the layer before.
+  for (int layer = 1; layer < kConvCount; ++layer) {
     const kernels::Conv2dShape shape = conv_shape(layer, batch, history);
     const float* weights = p + w[2 * layer].offset;
     const float* bias = p + w[2 * layer + 1].offset;
-    RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward(shape, conv_in[layer], weights, bias, true,
+    RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward(shape, conv_out[layer - 1], weights, bias, true,
                                                     conv_out[layer], scratch, scratch_bytes));
   }
   RLS_RETURN_IF_ERROR(kernels::f32_gemm(
@@ -68,17 +91,22 @@ Status Network::forward_one(const uint8_t* const* frames, float* q_out, void* sc
   last_batch_ = 0;
   const int actions = config_.actions;
   const int history = config_.history;
-  RLS_RETURN_IF_ERROR(
-      kernels::f32_from_u8_stacks(1, history, kFrameBytes, frames, 1.0f / 255.0f, input_));
+  for (int f = 0; f < history; ++f) {
+    if (frames[f] == nullptr) {
+      return Status::Error(StatusCode::kInvalidArgument, "network: frame %d is null", f);
+    }
+  }
   const float* p = parameters_;
   ParameterTensor w[kTensorCount];
   for (int i = 0; i < kTensorCount; ++i)
     w[i] = tensor(actions, history, i);
-  const float* conv_in[kConvCount] = {input_, conv1_out_, conv2_out_};
+  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward_u8(
+      conv_shape(0, 1, history), frame_planes(frames), p + w[0].offset, p + w[1].offset, true,
+      conv1_out_, scratch, scratch_bytes));
   float* conv_out[kConvCount] = {conv1_out_, conv2_out_, conv3_out_};
-  for (int layer = 0; layer < kConvCount; ++layer) {
+  for (int layer = 1; layer < kConvCount; ++layer) {
     RLS_RETURN_IF_ERROR(kernels::f32_conv2d_forward(
-        conv_shape(layer, 1, history), conv_in[layer], p + w[2 * layer].offset,
+        conv_shape(layer, 1, history), conv_out[layer - 1], p + w[2 * layer].offset,
         p + w[2 * layer + 1].offset, true, conv_out[layer], scratch, scratch_bytes));
   }
   RLS_RETURN_IF_ERROR(kernels::f32_gemv(kernels::GemvShape{kFc1Out, kFc1In, kFc1In},
@@ -175,8 +203,11 @@ Status Network::backward(const float* grad_q, void* scratch, size_t scratch_byte
     RLS_RETURN_IF_ERROR(
         kernels::f32_relu_backward(static_cast<size_t>(batch) * kConv1Out, conv1_out_, d_conv1));
   }
-  // conv1: the input is the frame, which has no gradient to propagate.
-  RLS_RETURN_IF_ERROR(conv_filter_gradient(0, input_, d_conv1));
+  // conv1: the input is the frames of the forward pass, read again as conv1's im2col gathers
+  // them; they have no gradient to propagate.
+  RLS_RETURN_IF_ERROR(kernels::f32_conv2d_backward_filter_u8(
+      conv_shape(0, batch, history), frame_planes(frames_), d_conv1, g + w[0].offset,
+      g + w[1].offset, scratch, scratch_bytes));
   return layer_done(0);
 }
 

@@ -10,7 +10,9 @@
 // reference on |inputs|, which is exact to within a relative 1e-5 (negligible in a bound).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <vector>
 
@@ -278,6 +280,91 @@ TEST(Conv2d, OneWorkerScratchUnderAPoolAndNoAllocation) {
   EXPECT_TRUE(testing::same_bits(one.grad_input, two.grad_input));
   EXPECT_TRUE(testing::same_bits(one.grad_weights, two.grad_weights));
   EXPECT_TRUE(testing::same_bits(one.grad_bias, two.grad_bias));
+}
+
+// --- uint8 planes ---------------------------------------------------------------------------
+
+// The forward and backward filter passes on uint8 planes against the f32 passes on the planes
+// converted here (float(byte) / 255 as float(byte) * (1 / 255), the network's input), on every
+// path and on 1 and 2 workers: the same floats reach the same GEMMs in the same order, so the
+// same bits. conv1 at the training batch, on a 4-frame stack, a padded ragged shape and a 1x1
+// convolution (read in place by the f32 passes, through im2col by the u8 ones).
+TEST(Conv2dU8, ForwardAndFilterGradientGiveTheBitsOfTheConvertedInput) {
+  const Conv2dShape shapes[] = {dqn_conv1(32), make(3, 84, 84, 4, 32, 8, 8, 4, 0),
+                                make(2, 11, 9, 3, 5, 3, 2, 2, 1), make(2, 5, 7, 3, 4, 1, 1, 1, 0)};
+  const float scale = 1.0f / 255.0f;
+  uint64_t seed = 70;
+  for (const Conv2dShape& s : shapes) {
+    SCOPED_TRACE(describe(s));
+    TestRng rng(seed++);
+    const size_t pixels = static_cast<size_t>(s.in_h) * s.in_w;
+    std::vector<std::vector<uint8_t>> bytes(static_cast<size_t>(s.batch) * s.in_c,
+                                            std::vector<uint8_t>(pixels));
+    std::vector<const uint8_t*> planes;
+    for (auto& plane : bytes) {
+      for (uint8_t& byte : plane)
+        byte = static_cast<uint8_t>(rng.uniform_int(0, 255));
+      planes.push_back(plane.data());
+    }
+    ConvData d(s, rng);
+    for (int b = 0; b < s.batch; ++b) {
+      for (size_t p = 0; p < pixels; ++p) {
+        for (int c = 0; c < s.in_c; ++c) {
+          d.input[(static_cast<size_t>(b) * pixels + p) * s.in_c + c] =
+              static_cast<float>(bytes[static_cast<size_t>(b) * s.in_c + c][p]) * scale;
+        }
+      }
+    }
+    const U8Planes input{planes.data(), scale};
+    for (KernelPath path : testing::paths_under_test()) {
+      for (int workers : {1, 2}) {
+        SCOPED_TRACE(::testing::Message()
+                     << kernel_path_name(path) << ", " << workers << " workers");
+        PathScope scope(path, workers);
+        const ConvResults want = run_passes(s, d, true);
+        size_t bytes_needed = f32_conv2d_forward_u8_scratch_bytes(s);
+        bytes_needed = std::max(bytes_needed, f32_conv2d_backward_filter_u8_scratch_bytes(s));
+        std::vector<float> scratch(bytes_needed / sizeof(float) + 2, testing::quiet_nan());
+        unsigned char* base = reinterpret_cast<unsigned char*>(scratch.data()) + 4;
+        std::vector<float> output(output_size(s), testing::quiet_nan());
+        std::vector<float> grad_weights(weight_size(s), testing::quiet_nan());
+        std::vector<float> grad_bias(s.out_c, testing::quiet_nan());
+        Status st = f32_conv2d_forward_u8(s, input, d.weights.data(), d.bias.data(), true,
+                                          output.data(), base, bytes_needed);
+        ASSERT_TRUE(st.ok()) << st.message();
+        st = f32_conv2d_backward_filter_u8(s, input, d.grad_output.data(), grad_weights.data(),
+                                           grad_bias.data(), base, bytes_needed);
+        ASSERT_TRUE(st.ok()) << st.message();
+        EXPECT_TRUE(testing::same_bits(output, want.output));
+        EXPECT_TRUE(testing::same_bits(grad_weights, want.grad_weights));
+        EXPECT_TRUE(testing::same_bits(grad_bias, want.grad_bias));
+      }
+    }
+  }
+}
+
+TEST(Conv2dU8, NullPlanesAndShortScratch) {
+  const Conv2dShape s = make(2, 6, 6, 2, 3, 3, 3, 1, 0);
+  std::vector<uint8_t> plane(36, 7);
+  std::vector<const uint8_t*> planes(4, plane.data());
+  std::vector<float> w(weight_size(s)), y(output_size(s)), g(output_size(s)), gw(weight_size(s));
+  const size_t bytes = f32_conv2d_forward_u8_scratch_bytes(s);
+  std::vector<unsigned char> scratch(bytes);
+  Status st = f32_conv2d_forward_u8(s, U8Planes{nullptr, 1.0f}, w.data(), nullptr, false, y.data(),
+                                    scratch.data(), bytes);
+  EXPECT_NE(std::strstr(st.message(), "input=null"), nullptr) << st.message();
+  planes[3] = nullptr;
+  st = f32_conv2d_forward_u8(s, U8Planes{planes.data(), 1.0f}, w.data(), nullptr, false, y.data(),
+                             scratch.data(), bytes);
+  EXPECT_NE(std::strstr(st.message(), "input plane 3 of 4 is null"), nullptr) << st.message();
+  st = f32_conv2d_backward_filter_u8(s, U8Planes{planes.data(), 1.0f}, g.data(), gw.data(), nullptr,
+                                     scratch.data(), bytes);
+  EXPECT_NE(std::strstr(st.message(), "input plane 3 of 4 is null"), nullptr) << st.message();
+  planes[3] = plane.data();
+  st = f32_conv2d_backward_filter_u8(s, U8Planes{planes.data(), 1.0f}, g.data(), gw.data(), nullptr,
+                                     scratch.data(), 10);
+  EXPECT_EQ(st.code(), StatusCode::kOutOfMemory);
+  EXPECT_NE(std::strstr(st.message(), "scratch has 10 B, need "), nullptr) << st.message();
 }
 
 // --- Finite differences ---------------------------------------------------------------------

@@ -3,11 +3,15 @@
 // floats, so the check is exact equality, for whole rows and for the column ranges the backward
 // filter pass asks for, on padded, strided and the DQN's own shapes. Then every path against the
 // scalar functions (im2col_internal.h), bit for bit, on runs of every length 1..70 and more.
+// im2col from uint8 planes against converting first and then im2col: the conversion written
+// here as its definition, and the path's own f32_from_u8_stacks, both bit for bit.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <vector>
 
 #include "kernel_test_util.h"
+#include "kernels/elementwise.h"
 #include "kernels/im2col.h"
 #include "kernels/im2col_internal.h"
 
@@ -194,6 +198,100 @@ TEST(Col2im, EveryPathGivesTheScalarFunctionsBitsOnRaggedRuns) {
       std::vector<float> grad = start;
       add_all(internal::f32_col2im_add, &grad);
       EXPECT_TRUE(testing::same_bits(grad, want));
+    }
+  }
+}
+
+// uint8 planes of a shape's input (channel c of image b is plane b * in_c + c) and the float
+// NHWC input they stand for, converted here by the definition: float(byte) * scale.
+struct U8Input {
+  std::vector<std::vector<uint8_t>> bytes;
+  std::vector<const uint8_t*> planes;
+  std::vector<float> converted;
+};
+
+U8Input make_u8_input(const Conv2dShape& s, TestRng& rng, float scale) {
+  U8Input in;
+  const size_t pixels = static_cast<size_t>(s.in_h) * s.in_w;
+  in.bytes.resize(static_cast<size_t>(s.batch) * s.in_c);
+  for (auto& plane : in.bytes) {
+    plane.resize(pixels);
+    for (uint8_t& byte : plane)
+      byte = static_cast<uint8_t>(rng.uniform_int(0, 255));
+  }
+  // The extremes, so 0 and 255 are converted too.
+  in.bytes.front().front() = 0;
+  in.bytes.back().back() = 255;
+  for (const auto& plane : in.bytes)
+    in.planes.push_back(plane.data());
+  in.converted.resize(static_cast<size_t>(s.batch) * pixels * s.in_c);
+  for (int b = 0; b < s.batch; ++b) {
+    for (size_t p = 0; p < pixels; ++p) {
+      for (int c = 0; c < s.in_c; ++c) {
+        const uint8_t byte = in.bytes[static_cast<size_t>(b) * s.in_c + c][p];
+        in.converted[(static_cast<size_t>(b) * pixels + p) * s.in_c + c] =
+            static_cast<float>(byte) * scale;
+      }
+    }
+  }
+  return in;
+}
+
+// The shapes above, conv1 on history stacks of 2, 3, 4 and 8 frames, and the ragged runs.
+std::vector<Conv2dShape> u8_shapes() {
+  std::vector<Conv2dShape> shapes(std::begin(kShapes), std::end(kShapes));
+  for (int frames : {2, 3, 4, 8})
+    shapes.push_back(Conv2dShape{2, 84, 84, frames, 32, 8, 8, 4, 0});
+  for (const Conv2dShape& s : ragged_run_shapes())
+    shapes.push_back(s);
+  return shapes;
+}
+
+TEST(Im2colU8, EveryPathGivesTheBitsOfConvertingThenIm2col) {
+  const float scales[] = {1.0f / 255.0f, 0.37f};
+  for (const Conv2dShape& s : u8_shapes()) {
+    SCOPED_TRACE(::testing::Message()
+                 << s.in_h << "x" << s.in_w << "x" << s.in_c << " k" << s.kernel_h << "x"
+                 << s.kernel_w << " s" << s.stride << " p" << s.pad);
+    for (float scale : scales) {
+      SCOPED_TRACE(::testing::Message() << "scale " << scale);
+      TestRng rng(static_cast<uint64_t>(s.in_c * 31 + s.kernel_w * 7 + s.in_h));
+      const U8Input in = make_u8_input(s, rng, scale);
+      const U8Planes planes{in.planes.data(), scale};
+      const int rows = s.batch * s.out_h() * s.out_w();
+      const int patch = s.patch();
+      const int run = s.kernel_w * s.in_c;
+      // All columns; whole kernel rows; ragged ranges starting and ending inside runs and pixels.
+      const int ranges[][2] = {{0, patch},
+                               {run, patch},
+                               {1, patch},
+                               {s.in_c / 2, patch - (s.in_c + 1) / 3},
+                               {patch / 2, patch / 2 + 1}};
+      for (const auto& range : ranges) {
+        const int c0 = range[0], c1 = range[1];
+        if (c0 >= c1) continue;
+        SCOPED_TRACE(::testing::Message() << "columns [" << c0 << ", " << c1 << ")");
+        const int width = c1 - c0, ldo = width + 3;
+        const int r0 = rows > 7 ? 7 : 0;
+        std::vector<float> want(static_cast<size_t>(rows - r0) * ldo, 99.0f);
+        internal::f32_im2col_scalar(s, in.converted.data(), r0, rows, c0, c1, want.data(), ldo);
+        for (KernelPath path : testing::paths_under_test()) {
+          SCOPED_TRACE(kernel_path_name(path));
+          PathScope scope(path, 1);
+          std::vector<float> out(want.size(), 99.0f);  // the gaps between rows must survive
+          internal::f32_im2col_u8(s, planes, r0, rows, c0, c1, out.data(), ldo);
+          EXPECT_TRUE(testing::same_bits(out, want));
+          if (s.in_c > kMaxStackChannels) continue;
+          // The path's own two steps: its frame conversion, then its im2col.
+          std::vector<float> staged(in.converted.size(), testing::quiet_nan());
+          ASSERT_TRUE(f32_from_u8_stacks(s.batch, s.in_c, static_cast<size_t>(s.in_h) * s.in_w,
+                                         in.planes.data(), scale, staged.data())
+                          .ok());
+          std::vector<float> two_steps(want.size(), 99.0f);
+          internal::f32_im2col(s, staged.data(), r0, rows, c0, c1, two_steps.data(), ldo);
+          EXPECT_TRUE(testing::same_bits(out, two_steps));
+        }
+      }
     }
   }
 }

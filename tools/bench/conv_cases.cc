@@ -1,5 +1,6 @@
 #include "tools/bench/conv_cases.h"
 
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 
@@ -10,13 +11,16 @@
 namespace rls::bench {
 namespace {
 
-enum class Pass { kForward, kBackwardData, kBackwardFilter };
+// The _u8 passes are conv1's as the network calls them, on the frames' bytes; conv1's f32 passes
+// stay beside them, timed as before, to show what converting in im2col costs.
+enum class Pass { kForward, kBackwardData, kBackwardFilter, kForwardU8, kBackwardFilterU8 };
 
 const char* case_name(int layer, Pass pass) {
-  static const char* const kNames[3][3] = {
-      {"conv1.forward", "conv1.backward_data", "conv1.backward_filter"},
-      {"conv2.forward", "conv2.backward_data", "conv2.backward_filter"},
-      {"conv3.forward", "conv3.backward_data", "conv3.backward_filter"}};
+  static const char* const kNames[3][5] = {
+      {"conv1.forward", "conv1.backward_data", "conv1.backward_filter", "conv1.forward_u8",
+       "conv1.bwd_filter_u8"},
+      {"conv2.forward", "conv2.backward_data", "conv2.backward_filter", "", ""},
+      {"conv3.forward", "conv3.backward_data", "conv3.backward_filter", "", ""}};
   return kNames[layer][static_cast<int>(pass)];
 }
 
@@ -28,6 +32,10 @@ size_t scratch_for(const kernels::Conv2dShape& s, Pass pass) {
       return kernels::f32_conv2d_backward_data_scratch_bytes(s);
     case Pass::kBackwardFilter:
       return kernels::f32_conv2d_backward_filter_scratch_bytes(s);
+    case Pass::kForwardU8:
+      return kernels::f32_conv2d_forward_u8_scratch_bytes(s);
+    case Pass::kBackwardFilterU8:
+      return kernels::f32_conv2d_backward_filter_u8_scratch_bytes(s);
   }
   return 0;
 }
@@ -48,15 +56,27 @@ bool run_conv_cases(const TimingOptions& options, int history, ParallelRunner* p
     fill_uniform(grad_output.floats(), out, rng);
     fill_uniform(w.floats(), weights, rng);
     fill_uniform(bias.floats(), s.out_c, rng);
-    const Pass passes[3] = {Pass::kForward, Pass::kBackwardData, Pass::kBackwardFilter};
+    // conv1's frames: one plane of bytes per image and channel.
+    const size_t pixels = static_cast<size_t>(s.in_h) * s.in_w;
+    std::vector<uint8_t> frame_bytes(static_cast<size_t>(s.batch) * s.in_c * pixels);
+    for (uint8_t& byte : frame_bytes)
+      byte = static_cast<uint8_t>(rng.uniform_below(256));
+    std::vector<const uint8_t*> planes(static_cast<size_t>(s.batch) * s.in_c);
+    for (size_t i = 0; i < planes.size(); ++i)
+      planes[i] = frame_bytes.data() + i * pixels;
+    const kernels::U8Planes frames{planes.data(), 1.0f / 255.0f};
+    const Pass passes[5] = {Pass::kForward, Pass::kBackwardData, Pass::kBackwardFilter,
+                            Pass::kForwardU8, Pass::kBackwardFilterU8};
     for (Pass pass : passes) {
       // The network never asks for conv1's input gradient (the input is the frame).
       if (layer == 0 && pass == Pass::kBackwardData) continue;
+      const bool from_u8 = pass == Pass::kForwardU8 || pass == Pass::kBackwardFilterU8;
+      if (from_u8 && layer != 0) continue;
       ConvResult r;
       r.name = case_name(layer, pass);
       r.gflop =
           2.0 * s.batch * s.out_h() * s.out_w() * static_cast<double>(s.patch()) * s.out_c * 1e-9;
-      const bool forward = pass == Pass::kForward;
+      const bool forward = pass == Pass::kForward || pass == Pass::kForwardU8;
       const size_t result_floats =
           forward ? out : (pass == Pass::kBackwardData ? in : weights + s.out_c);
       AlignedBuffer result[2] = {AlignedBuffer(result_floats * sizeof(float)),
@@ -84,6 +104,15 @@ bool run_conv_cases(const TimingOptions& options, int history, ParallelRunner* p
                   status = kernels::f32_conv2d_backward_filter(
                       s, input.floats(), grad_output.floats(), dst, dst + weights, scratch.data(),
                       scratch_bytes);
+                  break;
+                case Pass::kForwardU8:
+                  status = kernels::f32_conv2d_forward_u8(s, frames, w.floats(), bias.floats(),
+                                                          true, dst, scratch.data(), scratch_bytes);
+                  break;
+                case Pass::kBackwardFilterU8:
+                  status = kernels::f32_conv2d_backward_filter_u8(s, frames, grad_output.floats(),
+                                                                  dst, dst + weights,
+                                                                  scratch.data(), scratch_bytes);
                   break;
               }
               return status.ok();
