@@ -6,7 +6,7 @@
 # and includes "models/agent.h". rlshape::models brings rlshape::kernels and rlshape::runtime.
 # Host builds add rlshape::host (the thread pool and POSIX files; needs Threads) and
 # rlshape::heap_guard (an object library: linking it installs the allocation counter of
-# runtime/heap_guard.h in the program). Tests, tools and benches install nothing.
+# runtime/host/heap_guard.h in the program). Tests, tools and benches install nothing.
 #
 # What the libraries' users see: the include directory and C++17 (rls_runtime's PUBLIC
 # properties). Everything else the targets set stays theirs: -fno-exceptions -fno-rtti

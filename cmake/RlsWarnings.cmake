@@ -14,7 +14,7 @@ endif()
 if(RLS_TSAN)
   # TSan and ASan cannot share a process. Frame pointers give both stacks of a report in full;
   # the preset's RelWithDebInfo (-O2 -g) keeps the line numbers and the instrumented runs short.
-  # The heap guard counts through the sanitizer's malloc hook here too (runtime/heap_guard.cc).
+  # The heap guard counts through the sanitizer's malloc hook here too (runtime/host/heap_guard.cc).
   if(RLS_SANITIZE)
     message(FATAL_ERROR "RLS_TSAN and RLS_SANITIZE cannot be on in the same build")
   endif()

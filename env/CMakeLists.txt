@@ -2,8 +2,8 @@ add_library(rls_env STATIC
   grid_nav.cc
   digit_font.cc
   digit_renderer.cc
-  teacher.cc
-  demonstrations.cc
+  grid_teacher.cc
+  grid_demonstrations.cc
   maze.cc
   maze_teacher.cc
   nav_map.cc

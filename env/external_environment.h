@@ -15,8 +15,8 @@
 
 #include "env/external_protocol.h"
 #include "runtime/arena.h"
-#include "runtime/child_process.h"
 #include "runtime/environment.h"
+#include "runtime/host/child_process.h"
 #include "runtime/plan.h"
 #include "runtime/status.h"
 

@@ -1,6 +1,6 @@
 #include "env/first_person_teacher.h"
 
-#include "env/teacher.h"
+#include "env/grid_teacher.h"
 
 namespace rls {
 namespace {

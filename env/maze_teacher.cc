@@ -1,7 +1,7 @@
 #include "env/maze_teacher.h"
 
 #include "env/cell_numbering.h"
-#include "env/teacher.h"
+#include "env/grid_teacher.h"
 
 namespace rls {
 

@@ -32,11 +32,11 @@
 //    run models/inference_network.h (forward(frame, episode_start, q) keeps the last K frames).
 // 6. After bind() nothing allocates: on a host, link rlshape::heap_guard and call
 //    rls::heap_guard::mark_startup_done() after step 3 to have every later allocation counted
-//    (runtime/heap_guard.h). Errors are Status values whose messages carry the numbers; nothing
-//    throws.
+//    (runtime/host/heap_guard.h). Errors are Status values whose messages carry the numbers;
+//    nothing throws.
 // 7. Speed: the kernels pick the CPU's best path (AVX-512, AVX2+FMA, NEON, scalar) at first use;
 //    RLS_KERNELS=avx2|scalar or kernels::select_kernel_path() force one. For several threads,
-//    start an rls::ThreadPool (runtime/thread_pool.h, rlshape::host) and pass it to
+//    start an rls::ThreadPool (runtime/host/thread_pool.h, rlshape::host) and pass it to
 //    kernels::set_parallel_runner() before planning; results do not depend on the thread count.
 #pragma once
 

@@ -1,5 +1,5 @@
 // The interface kernels split work through. A null runner, or one worker, means "run inline":
-// firmware has no threads, and a host pool (runtime/thread_pool.h) is optional.
+// firmware has no threads, and a host pool (runtime/host/thread_pool.h) is optional.
 #pragma once
 
 namespace rls {

@@ -1,7 +1,7 @@
 // An application outside rlshape, built only against its installed package (headers under
 // <prefix>/include/rlshape, the static libraries, the CMake config): its own task, a 4x4 room
 // crossed from the top-left corner to the bottom-right one and seen as a lit square on black,
-// with its own teacher, whose demonstrations it records to .npy files (runtime/demo_folder.h)
+// with its own teacher, whose demonstrations it records to .npy files (runtime/host/demo_folder.h)
 // in a fresh folder under $TMPDIR (else the current directory); the shaped agent is trained
 // through models/rlshape.h on the pairs loaded back from those files. It exits 0 only if the
 // loaded pairs and episode starts are the recorded ones, the untrained greedy policy fails, the
@@ -20,8 +20,8 @@
 #include "env/maze.h"
 #include "env/maze_teacher.h"
 #include "models/rlshape.h"
-#include "runtime/demo_folder.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/demo_folder.h"
+#include "runtime/host/heap_guard.h"
 
 namespace {
 

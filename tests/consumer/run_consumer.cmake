@@ -33,7 +33,7 @@ foreach(file IN LISTS installed)
   endif()
 endforeach()
 foreach(header models/rlshape.h models/agent.h models/protocol.h runtime/environment.h
-               runtime/heap_guard.h runtime/demo_folder.h env/maze.h env/maze_teacher.h
+               runtime/host/heap_guard.h runtime/host/demo_folder.h env/maze.h env/maze_teacher.h
                kernels/kernel_path.h)
   if(NOT EXISTS ${prefix}/include/rlshape/${header})
     message(FATAL_ERROR "${header} was not installed")

@@ -9,7 +9,7 @@
 
 #include "runtime/crc32.h"
 #include "runtime/environment.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 
 namespace rls {
 namespace {

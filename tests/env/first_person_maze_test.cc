@@ -14,7 +14,7 @@
 #include "env/builtin_maps.h"
 #include "env/first_person_view.h"
 #include "runtime/crc32.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 #include "runtime/rng.h"
 #include "tests/bind_matches_plan.h"
 #include "tests/env/nav_test_maps.h"

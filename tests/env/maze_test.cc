@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "env/digit_renderer.h"
+#include "env/grid_teacher.h"
 #include "env/maze_teacher.h"
-#include "env/teacher.h"
 #include "runtime/arena.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 #include "runtime/plan.h"
 
 namespace rls {

@@ -1,4 +1,4 @@
-#include "env/teacher.h"
+#include "env/grid_teacher.h"
 
 #include <gtest/gtest.h>
 
@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "env/demonstrations.h"
 #include "env/digit_renderer.h"
+#include "env/grid_demonstrations.h"
 #include "env/grid_nav.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 
 namespace rls {
 namespace {

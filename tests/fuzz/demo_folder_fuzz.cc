@@ -22,8 +22,8 @@
 
 #include "runtime/byte_stream.h"
 #include "runtime/crc32.h"
-#include "runtime/demo_folder.h"
 #include "runtime/environment.h"
+#include "runtime/host/demo_folder.h"
 #include "runtime/npy_file.h"
 
 namespace {

@@ -15,12 +15,12 @@
 #include "env/builtin_maps.h"
 #include "env/external_protocol.h"
 #include "models/checkpoint.h"
+#include "models/export/rlsw_writer.h"
 #include "runtime/byte_stream.h"
-#include "runtime/demo_folder.h"
 #include "runtime/environment.h"
+#include "runtime/host/demo_folder.h"
 #include "runtime/npy_file.h"
 #include "tests/fuzz/checkpoint_fuzz_agent.h"
-#include "tools/common/rlsw_writer.h"
 
 namespace {
 
@@ -217,7 +217,7 @@ void weight_seeds() {
     b1[i] = 0.1f;
   for (size_t i = 0; i < w2.size(); ++i)
     w2[i] = 0.5f - 0.03f * static_cast<float>(i);
-  const rls::exporter::RlswTensorInput tensors[] = {
+  const rls::models::RlswTensorInput tensors[] = {
       {"conv1.weight", 4, {4, 2, 2, 3}, w1.data(), true},
       {"conv1.bias", 1, {4, 0, 0, 0}, b1.data(), false},
       {"out.weight", 2, {5, 7, 0, 0}, w2.data(), true},
@@ -225,12 +225,12 @@ void weight_seeds() {
   for (rls::WeightDtype dtype : {rls::WeightDtype::kF32, rls::WeightDtype::kS8}) {
     const std::string tag = dtype == rls::WeightDtype::kF32 ? "f32" : "int8";
     Bytes bytes;
-    check(rls::exporter::build_rlsw_tensors(rls::WeightArch::kNatureDqn84, dtype, 5, tensors, 3,
-                                            &bytes),
+    check(rls::models::build_rlsw_tensors(rls::WeightArch::kNatureDqn84, dtype, 5, tensors, 3,
+                                          &bytes),
           "rlsw " + tag);
     put("weight_file", "three_tensors_" + tag, bytes);
-    check(rls::exporter::build_rlsw_tensors(rls::WeightArch::kNatureDqn84, dtype, 1, tensors + 2, 1,
-                                            &bytes),
+    check(rls::models::build_rlsw_tensors(rls::WeightArch::kNatureDqn84, dtype, 1, tensors + 2, 1,
+                                          &bytes),
           "rlsw " + tag);
     put("weight_file", "one_weight_" + tag, bytes);
   }

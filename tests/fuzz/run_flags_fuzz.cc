@@ -19,8 +19,8 @@
 #include <vector>
 
 #include "models/agent.h"
-#include "runtime/demo_folder.h"
 #include "runtime/environment.h"
+#include "runtime/host/demo_folder.h"
 #include "runtime/plan.h"
 #include "tools/common/flags.h"
 #include "tools/common/run_options.h"
@@ -87,7 +87,7 @@ void localise(std::string* arg) {
 }
 
 // Everything read_run_options decides, as text, to compare two parses.
-std::string describe(const rls::sim::RunOptions& o) {
+std::string describe(const rls::tools::RunOptions& o) {
   std::ostringstream s;
   const rls::models::AgentConfig& a = o.agent;
   s << o.task.task->name << ' ' << o.task.grid.size << ' ' << o.task.map_source << ' '
@@ -104,13 +104,13 @@ std::string describe(const rls::sim::RunOptions& o) {
     << o.demo_crc32_known << ' ' << o.demo_frames_crc32 << ' ' << o.demo_actions_crc32 << ' '
     << o.protocol.steps_per_epoch << ' ' << o.protocol.test_steps << ' ' << o.out << ' ' << o.resume
     << ' ' << o.quiet;
-  for (const rls::models::CheckpointField& f : rls::sim::checkpoint_task_fields(o))
+  for (const rls::models::CheckpointField& f : rls::tools::checkpoint_task_fields(o))
     s << ' ' << f.name << '=' << f.value;
   return s.str();
 }
 
-bool parse(const std::vector<std::string>& args, rls::sim::Flags* flags,
-           rls::sim::RunOptions* options) {
+bool parse(const std::vector<std::string>& args, rls::tools::Flags* flags,
+           rls::tools::RunOptions* options) {
   std::vector<char*> argv;
   std::string name = "train";
   argv.push_back(&name[0]);
@@ -121,10 +121,10 @@ bool parse(const std::vector<std::string>& args, rls::sim::Flags* flags,
   flags->set_error_stream(nullptr);
   if (!flags->parse(static_cast<int>(argv.size()) - 1, argv.data())) return false;
   if (flags->help_requested()) return false;
-  return rls::sim::read_run_options(*flags, options);
+  return rls::tools::read_run_options(*flags, options);
 }
 
-void check_ranges(const rls::sim::RunOptions& o) {
+void check_ranges(const rls::tools::RunOptions& o) {
   const rls::models::AgentConfig& a = o.agent;
   require(a.actions >= 1 && a.batch >= 1 && a.batch <= rls::models::TransitionBatch::kMaxBatch);
   require(a.gamma >= 0.0f && a.gamma <= 1.0f);
@@ -136,7 +136,7 @@ void check_ranges(const rls::sim::RunOptions& o) {
   require(o.protocol.steps_per_epoch >= 1 && o.protocol.test_steps >= 1);
   require(!rls::models::uses_potential(a) || a.max_demonstrations >= 1);
   require(o.demos.empty() || (a.shaping && o.demo_pairs >= 1 && o.demo_episodes == 0));
-  if (o.task.task != &rls::sim::kGridTask) {
+  if (o.task.task != &rls::tools::kGridTask) {
     const rls::NavMap& m = o.task.map;
     require(m.inside(m.start_x, m.start_y) && m.inside(m.goal_x, m.goal_y));
   }
@@ -166,9 +166,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (std::string& arg : args)
     localise(&arg);
 
-  const std::vector<rls::sim::FlagSpec> specs = rls::sim::run_flag_specs(true);
-  rls::sim::Flags flags("train", specs);
-  rls::sim::RunOptions options;
+  const std::vector<rls::tools::FlagSpec> specs = rls::tools::run_flag_specs(true);
+  rls::tools::Flags flags("train", specs);
+  rls::tools::RunOptions options;
   if (!parse(args, &flags, &options)) return 0;
   check_ranges(options);
 
@@ -176,13 +176,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<std::string> recorded;
   for (const auto& given : flags.given()) {
     bool is_switch = false;
-    for (const rls::sim::FlagSpec& spec : specs) {
+    for (const rls::tools::FlagSpec& spec : specs) {
       if (given.first == spec.name) is_switch = spec.value == nullptr;
     }
     recorded.push_back(is_switch ? "--" + given.first : "--" + given.first + "=" + given.second);
   }
-  rls::sim::Flags again_flags("train", specs);
-  rls::sim::RunOptions again;
+  rls::tools::Flags again_flags("train", specs);
+  rls::tools::RunOptions again;
   require(parse(recorded, &again_flags, &again));
   require(describe(options) == describe(again));
   return 0;

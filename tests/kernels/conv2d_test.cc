@@ -20,7 +20,7 @@
 #include "kernel_test_util.h"
 #include "kernels/conv2d.h"
 #include "kernels/kernel_path.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 #include "runtime/parallel.h"
 
 namespace rls::kernels {

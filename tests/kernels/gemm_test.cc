@@ -22,7 +22,7 @@
 #include "kernel_test_util.h"
 #include "kernels/gemm.h"
 #include "kernels/kernel_path.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 
 namespace rls::kernels {
 namespace {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "kernels/kernel_path.h"
-#include "runtime/thread_pool.h"
+#include "runtime/host/thread_pool.h"
 
 namespace rls::kernels::testing {
 

@@ -9,8 +9,8 @@
 
 #include "kernels/kernel_path.h"
 #include "models/a2c_protocol.h"
-#include "runtime/heap_guard.h"
-#include "runtime/thread_pool.h"
+#include "runtime/host/heap_guard.h"
+#include "runtime/host/thread_pool.h"
 #include "tests/bind_matches_plan.h"
 #include "tests/models/a2c_harness.h"
 

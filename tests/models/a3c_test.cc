@@ -13,14 +13,14 @@
 #include <string>
 #include <vector>
 
-#include "env/demonstrations.h"
 #include "env/digit_renderer.h"
+#include "env/grid_demonstrations.h"
 #include "env/grid_nav.h"
 #include "models/a2c_checkpoint.h"
 #include "models/a3c_checkpoint.h"
 #include "models/a3c_protocol.h"
 #include "runtime/crc32.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 #include "tests/bind_matches_plan.h"
 #include "tests/models/a2c_harness.h"
 

@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <memory>
 
-#include "env/demonstrations.h"
+#include "env/grid_demonstrations.h"
 #include "env/grid_nav.h"
 #include "models/agent.h"
 #include "runtime/arena.h"

@@ -10,8 +10,8 @@
 
 #include "kernels/kernel_path.h"
 #include "models/protocol.h"
-#include "runtime/heap_guard.h"
-#include "runtime/thread_pool.h"
+#include "runtime/host/heap_guard.h"
+#include "runtime/host/thread_pool.h"
 #include "tests/models/agent_harness.h"
 
 namespace rls::models {

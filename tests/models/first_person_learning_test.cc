@@ -20,9 +20,9 @@
 #include "models/agent.h"
 #include "models/protocol.h"
 #include "runtime/arena.h"
-#include "runtime/demo_folder.h"
 #include "runtime/environment.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/demo_folder.h"
+#include "runtime/host/heap_guard.h"
 #include "runtime/plan.h"
 #include "tests/models/temp_demo_folder.h"
 

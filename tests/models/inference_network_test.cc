@@ -17,13 +17,13 @@
 
 #include "env/grid_nav.h"
 #include "kernels/kernel_path.h"
+#include "models/export/rlsw_writer.h"
 #include "models/inference_network.h"
 #include "models/network.h"
 #include "runtime/crc32.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 #include "runtime/rng.h"
 #include "tests/models/inference_test_support.h"
-#include "tools/common/rlsw_writer.h"
 #include "tools/common/task_stacks.h"
 
 namespace rls::models {
@@ -140,11 +140,11 @@ TEST(InferenceNetwork, ArenaIsThePlanAndSmall) {
 TEST(InferenceNetwork, RefusesFilesOfAnotherNetworkAndMisuse) {
   // A well-formed file whose tensors are not the DQN's.
   std::vector<float> w(4 * 2 * 2 * 3, 0.5f);
-  const exporter::RlswTensorInput tensors[] = {{"conv1.weight", 4, {4, 2, 2, 3}, w.data(), true}};
+  const models::RlswTensorInput tensors[] = {{"conv1.weight", 4, {4, 2, 2, 3}, w.data(), true}};
   std::vector<uint8_t> bytes;
-  ASSERT_TRUE(exporter::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, tensors,
-                                           1, &bytes)
-                  .ok());
+  ASSERT_TRUE(
+      models::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, tensors, 1, &bytes)
+          .ok());
   WeightFile file;
   ASSERT_TRUE(WeightFile::open(bytes.data(), bytes.size(), &file).ok());
   Status status = InferenceNetwork::check(file);
@@ -163,7 +163,7 @@ TEST(InferenceNetwork, RefusesFilesOfAnotherNetworkAndMisuse) {
   // The right file, an arena too small: a Status naming the block.
   Reference ref(1);
   std::vector<uint8_t> good;
-  ASSERT_TRUE(exporter::build_rlsw(ref.net.parameters(), 4, WeightDtype::kS8, &good).ok());
+  ASSERT_TRUE(models::build_rlsw(ref.net.parameters(), 4, WeightDtype::kS8, &good).ok());
   WeightFile good_file;
   ASSERT_TRUE(WeightFile::open(good.data(), good.size(), &good_file).ok());
   status = net.bind(good_file, "q", arena);
@@ -178,7 +178,7 @@ TEST(InferenceNetwork, OtherActionCountsWork) {
   const int actions = 3;
   std::vector<float> parameters(Network::parameter_count(actions, 1), 0.01f);
   std::vector<uint8_t> bytes;
-  ASSERT_TRUE(exporter::build_rlsw(parameters.data(), actions, WeightDtype::kF32, &bytes).ok());
+  ASSERT_TRUE(models::build_rlsw(parameters.data(), actions, WeightDtype::kF32, &bytes).ok());
   WeightFile file;
   ASSERT_TRUE(WeightFile::open(bytes.data(), bytes.size(), &file).ok());
   ASSERT_TRUE(InferenceNetwork::check(file).ok());
@@ -283,10 +283,10 @@ TEST(InferenceNetwork, History4TrainedAgentsInt8FileTakesItsF32ActionsOnRouteAnd
                                       : view.f32()[e];
   }
   auto f32 = bind_file(dequantised.data(), WeightDtype::kF32, 4);
-  sim::TaskChoice grid;
+  tools::TaskChoice grid;
   grid.grid = GridConfig::paper(5);
-  exporter::TaskWalk walk;
-  ASSERT_TRUE(exporter::walk_task_choice(grid, 100, exporter::kRandomWalkSeed, &walk).ok());
+  tools::TaskWalk walk;
+  ASSERT_TRUE(tools::walk_task_choice(grid, 100, tools::kRandomWalkSeed, &walk).ok());
   ASSERT_EQ(walk.route_steps, 7);
   int agree = 0;
   for (int s = 0; s < walk.steps(); ++s) {
@@ -328,7 +328,7 @@ TEST(InferenceNetwork, History4ArenaHoldsTheRingAndBadCallsAreRefused) {
   }
   // A header whose history is not conv1.weight's depth.
   std::vector<uint8_t> bytes;
-  ASSERT_TRUE(exporter::build_rlsw(ref.net.parameters(), 4, 4, WeightDtype::kF32, &bytes).ok());
+  ASSERT_TRUE(models::build_rlsw(ref.net.parameters(), 4, 4, WeightDtype::kF32, &bytes).ok());
   weight_layout::store_u32(bytes.data() + weight_layout::kHistory, 2);
   weight_layout::store_u32(bytes.data() + weight_layout::kHeaderCrc,
                            crc32(bytes.data(), weight_layout::kHeaderCrc));

@@ -14,10 +14,10 @@
 #include <gtest/gtest.h>
 
 #include "env/grid_nav.h"
+#include "models/export/rlsw_writer.h"
 #include "models/inference_network.h"
 #include "models/network.h"
 #include "runtime/rng.h"
-#include "tools/common/rlsw_writer.h"
 
 namespace rls::models::inference_test {
 
@@ -80,7 +80,7 @@ inline std::unique_ptr<Bound> bind_bytes(std::vector<uint8_t> bytes) {
 inline std::unique_ptr<Bound> bind_file(const float* parameters, WeightDtype dtype,
                                         int history = 1) {
   std::vector<uint8_t> bytes;
-  EXPECT_TRUE(exporter::build_rlsw(parameters, 4, history, dtype, &bytes).ok());
+  EXPECT_TRUE(models::build_rlsw(parameters, 4, history, dtype, &bytes).ok());
   return bind_bytes(std::move(bytes));
 }
 

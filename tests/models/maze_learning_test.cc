@@ -1,6 +1,6 @@
 // The second task through the agent's interface: the example maze (env/maze.h), whose walls turn
 // the open grid's 7-move route into 9 moves. The BFS teacher's demonstrations are recorded to
-// .npy files (runtime/demo_folder.h) and P is trained on the pairs loaded back from them, as a
+// .npy files (runtime/host/demo_folder.h) and P is trained on the pairs loaded back from them, as a
 // user trains on recorded demonstrations; then shaped DQN trains in epochs of 1,000 steps until a
 // greedy test session from the start reaches the goal, at most 10 epochs. The agent, its
 // demonstrations and the teacher's search all live in one exactly-planned region, and nothing
@@ -19,9 +19,9 @@
 #include "models/agent.h"
 #include "models/protocol.h"
 #include "runtime/arena.h"
-#include "runtime/demo_folder.h"
 #include "runtime/environment.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/demo_folder.h"
+#include "runtime/host/heap_guard.h"
 #include "runtime/plan.h"
 #include "tests/models/temp_demo_folder.h"
 

@@ -16,7 +16,7 @@
 #include "models/optimizer.h"
 #include "runtime/arena.h"
 #include "runtime/environment.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 #include "runtime/plan.h"
 #include "runtime/rng.h"
 

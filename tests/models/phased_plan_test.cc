@@ -10,7 +10,7 @@
 #include <memory>
 #include <vector>
 
-#include "env/demonstrations.h"
+#include "env/grid_demonstrations.h"
 #include "env/grid_nav.h"
 #include "models/a2c.h"
 #include "models/a2c_checkpoint.h"

@@ -11,13 +11,13 @@
 #include <cstdlib>
 #include <vector>
 
-#include "env/demonstrations.h"
+#include "env/grid_demonstrations.h"
 #include "env/grid_nav.h"
 #include "models/network.h"
 #include "models/potential_trainer.h"
 #include "runtime/arena.h"
 #include "runtime/environment.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 #include "runtime/plan.h"
 #include "runtime/rng.h"
 

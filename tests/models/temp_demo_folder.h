@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "runtime/demo_folder.h"
+#include "runtime/host/demo_folder.h"
 
 namespace rls::models {
 

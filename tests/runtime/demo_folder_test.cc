@@ -18,9 +18,9 @@
 #include <gtest/gtest.h>
 
 #include "runtime/crc32.h"
-#include "runtime/demo_folder.h"
 #include "runtime/environment.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/demo_folder.h"
+#include "runtime/host/heap_guard.h"
 
 namespace rls {
 namespace {

@@ -1,4 +1,4 @@
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 
 #include <gtest/gtest.h>
 

@@ -16,8 +16,8 @@
 #include <gtest/gtest.h>
 
 #include "runtime/byte_stream.h"
+#include "runtime/host/posix_file.h"
 #include "runtime/npy_file.h"
-#include "runtime/posix_file.h"
 
 namespace rls {
 namespace {

@@ -1,4 +1,4 @@
-#include "runtime/thread_pool.h"
+#include "runtime/host/thread_pool.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <chrono>
 #include <thread>
 
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 
 namespace rls {
 namespace {

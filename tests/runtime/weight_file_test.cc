@@ -10,11 +10,11 @@
 
 #include <gtest/gtest.h>
 
+#include "models/export/rlsw_writer.h"
 #include "models/network.h"
 #include "runtime/crc32.h"
 #include "runtime/rng.h"
 #include "runtime/weight_file.h"
-#include "tools/common/rlsw_writer.h"
 
 namespace rls {
 namespace {
@@ -40,13 +40,13 @@ SmallFile small_file(WeightDtype dtype) {
     v = u(rng);
   for (float& v : f.w2)
     v = u(rng);
-  const exporter::RlswTensorInput tensors[] = {
+  const models::RlswTensorInput tensors[] = {
       {"a.weight", 4, {4, 2, 2, 3}, f.w1.data(), true},
       {"a.bias", 1, {4, 0, 0, 0}, f.b1.data(), false},
       {"b.weight", 2, {5, 7, 0, 0}, f.w2.data(), true},
   };
   EXPECT_TRUE(
-      exporter::build_rlsw_tensors(WeightArch::kNatureDqn84, dtype, 4, tensors, 3, &f.bytes).ok());
+      models::build_rlsw_tensors(WeightArch::kNatureDqn84, dtype, 4, tensors, 3, &f.bytes).ok());
   return f;
 }
 
@@ -110,7 +110,7 @@ TEST(WeightFile, F32RoundTripIsBitIdentical) {
     parameters[6] = 1e-40f;  // subnormals too
     std::vector<uint8_t> bytes;
     ASSERT_TRUE(
-        exporter::build_rlsw(parameters.data(), actions, history, WeightDtype::kF32, &bytes).ok());
+        models::build_rlsw(parameters.data(), actions, history, WeightDtype::kF32, &bytes).ok());
     EXPECT_EQ(bytes.size(), 704u + parameters.size() * 4);  // header+table 704, then dense data
     // The history word: 0 for one frame (the bytes of a file from before it existed), else K.
     EXPECT_EQ(load_u32(bytes.data() + kHistory), history == 1 ? 0u : 4u);
@@ -153,16 +153,16 @@ TEST(WeightFile, HistoryIsTheFirstReservedWordZeroMeaningOne) {
   // The writer puts K there and refuses what the reader would.
   std::vector<uint8_t> bytes;
   std::vector<float> w(4 * 2 * 2 * 3, 0.25f);
-  const exporter::RlswTensorInput one[] = {{"a.weight", 4, {4, 2, 2, 3}, w.data(), true}};
+  const models::RlswTensorInput one[] = {{"a.weight", 4, {4, 2, 2, 3}, w.data(), true}};
   ASSERT_TRUE(
-      exporter::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, 3, one, 1, &bytes)
+      models::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, 3, one, 1, &bytes)
           .ok());
   EXPECT_EQ(load_u32(bytes.data() + kHistory), 3u);
   EXPECT_FALSE(
-      exporter::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, 9, one, 1, &bytes)
+      models::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, 9, one, 1, &bytes)
           .ok());
   EXPECT_FALSE(
-      exporter::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, 0, one, 1, &bytes)
+      models::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, 0, one, 1, &bytes)
           .ok());
 }
 
@@ -238,7 +238,7 @@ TEST(WeightFile, RandomDataCorruptionsAreRejected) {
   for (float& v : parameters)
     v = rng.uniform_float(-0.1f, 0.1f);
   std::vector<uint8_t> bytes;
-  ASSERT_TRUE(exporter::build_rlsw(parameters.data(), 4, WeightDtype::kS8, &bytes).ok());
+  ASSERT_TRUE(models::build_rlsw(parameters.data(), 4, WeightDtype::kS8, &bytes).ok());
   std::mt19937 pick(11);
   std::uniform_int_distribution<size_t> where(704, bytes.size() - 1);
   std::uniform_int_distribution<int> delta(1, 255);

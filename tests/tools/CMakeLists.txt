@@ -20,7 +20,7 @@ if(TARGET rls_tools_common)
   # The task registry, and the example task of docs/DESIGN.md "Adding a task" added in one file.
   rls_add_test(task_registry_tests LABEL tools SOURCES task_registry_test.cc corridor_task.cc
     LIBS rls_tools_common rls_models rls_env)
-  # The file layer's fault hook (runtime/io_faults.h) and the writers and readers it guards.
+  # The file layer's fault hook (runtime/host/io_faults.h) and the writers and readers it guards.
   rls_add_test(io_faults_tests LABEL tools SOURCES io_faults_unit_test.cc LIBS rls_tools_common)
 endif()
 

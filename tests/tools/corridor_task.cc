@@ -8,15 +8,15 @@
 #include <memory>
 #include <string>
 
-#include "env/teacher.h"
+#include "env/grid_teacher.h"
 #include "env/teacher_policy.h"
 #include "runtime/crc32.h"
-#include "runtime/demo_folder.h"
 #include "runtime/environment.h"
+#include "runtime/host/demo_folder.h"
 #include "tools/common/task.h"
 #include "tools/common/task_registry.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 extern const TaskDescriptor kCorridorTask;  // what register_task() is given
 
@@ -142,4 +142,4 @@ const TaskDescriptor kCorridorTask = {
     scratch_route_length,
 };
 
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -21,7 +21,7 @@
 
 #include "env/external_protocol.h"
 #include "env/grid_nav.h"
-#include "env/teacher.h"
+#include "env/grid_teacher.h"
 
 using rls::external::Kind;
 

@@ -7,7 +7,7 @@
 #include "env/digit_renderer.h"
 #include "runtime/environment.h"
 
-namespace rls::sim {
+namespace rls::tools {
 namespace {
 
 GridNav paper_grid(int32_t n) {
@@ -84,4 +84,4 @@ TEST(GridSheet, RefusesSheetsAboveThePixelLimit) {
 }
 
 }  // namespace
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -10,7 +10,7 @@
 #include "runtime/rng.h"
 #include "tests/tools/png_decoder.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 std::vector<uint8_t> random_pixels(size_t count, uint64_t seed) {
@@ -90,4 +90,4 @@ TEST(ImageFiles, PngExtensionIsCaseInsensitive) {
 }
 
 }  // namespace
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -1,4 +1,4 @@
-// Calibrated int8 export (tools/common/int8_calibration.h): GPTQ rounding against plain rounding
+// Calibrated int8 export (models/export/int8_calibration.h): GPTQ rounding against plain rounding
 // on hand-checkable cases, and the whole calibration on a network, checked with the runtime's
 // InferenceNetwork (the numbers the exporter reports are the ones a controller will compute), on
 // one frame and on the stacks of K = 2 frames (tools/common/task_stacks.h).
@@ -12,15 +12,15 @@
 
 #include "env/grid_nav.h"
 #include "kernels/quantize.h"
+#include "models/export/calibration_dots.h"
+#include "models/export/int8_calibration.h"
+#include "models/export/rlsw_writer.h"
 #include "models/inference_network.h"
 #include "models/network.h"
 #include "runtime/rng.h"
-#include "tools/common/calibration_dots.h"
-#include "tools/common/int8_calibration.h"
-#include "tools/common/rlsw_writer.h"
 #include "tools/common/task_stacks.h"
 
-namespace rls::exporter {
+namespace rls::tools {
 namespace {
 
 std::vector<float> random_matrix(Rng& rng, size_t count, float lo, float hi) {
@@ -41,7 +41,7 @@ TEST(Gptq, DiagonalHessianGivesPlainRounding) {
     h[static_cast<size_t>(i) * cols + i] = 0.1 + rng.uniform_float();
   std::vector<int8_t> q(w.size()), plain(w.size());
   std::vector<float> scales(rows), plain_scales(rows);
-  ASSERT_TRUE(gptq_round_rows(rows, cols, w.data(), &h, q.data(), scales.data()).ok());
+  ASSERT_TRUE(models::gptq_round_rows(rows, cols, w.data(), &h, q.data(), scales.data()).ok());
   ASSERT_TRUE(
       kernels::s8_quantize_rows(rows, cols, w.data(), plain.data(), plain_scales.data()).ok());
   EXPECT_EQ(q, plain);
@@ -73,7 +73,7 @@ TEST(Gptq, LowersTheOutputErrorOnCorrelatedInputs) {
             x[static_cast<size_t>(s) * cols + i] * x[static_cast<size_t>(s) * cols + j];
   std::vector<int8_t> q(w.size()), plain(w.size());
   std::vector<float> scales(rows), plain_scales(rows);
-  ASSERT_TRUE(gptq_round_rows(rows, cols, w.data(), &h, q.data(), scales.data()).ok());
+  ASSERT_TRUE(models::gptq_round_rows(rows, cols, w.data(), &h, q.data(), scales.data()).ok());
   ASSERT_TRUE(
       kernels::s8_quantize_rows(rows, cols, w.data(), plain.data(), plain_scales.data()).ok());
   EXPECT_EQ(scales, plain_scales);
@@ -122,7 +122,7 @@ TEST(Compensation, SameInputsKeepTheWeights) {
   std::vector<double> h, c;
   statistics(x, x, samples, cols, &h, &c);
   std::vector<float> out;
-  ASSERT_TRUE(compensate_rows(rows, cols, w.data(), h, c, &out).ok());
+  ASSERT_TRUE(models::compensate_rows(rows, cols, w.data(), h, c, &out).ok());
   ASSERT_EQ(out.size(), w.size());
   for (size_t k = 0; k < w.size(); ++k)
     EXPECT_NEAR(out[k], w[k], 1e-5) << k;
@@ -154,7 +154,7 @@ TEST(Compensation, UndoesAnInputErrorOnTheCalibrationInputs) {
   std::vector<double> h, c;
   statistics(xq, xf, samples, cols, &h, &c);
   std::vector<float> out;
-  ASSERT_TRUE(compensate_rows(rows, cols, w.data(), h, c, &out).ok());
+  ASSERT_TRUE(models::compensate_rows(rows, cols, w.data(), h, c, &out).ok());
   auto error = [&](const std::vector<float>& weights) {
     double sum = 0;
     for (int s = 0; s < samples; ++s)
@@ -170,7 +170,7 @@ TEST(Compensation, UndoesAnInputErrorOnTheCalibrationInputs) {
     return sum;
   };
   EXPECT_LT(error(out), 0.01 * error(w)) << error(out) << " vs " << error(w);
-  EXPECT_FALSE(compensate_rows(rows, cols + 1, w.data(), h, c, &out).ok());
+  EXPECT_FALSE(models::compensate_rows(rows, cols + 1, w.data(), h, c, &out).ok());
 }
 
 // The plain computation the calibration's interleaved sums must reproduce bit for bit: one dot
@@ -283,16 +283,16 @@ TEST(Calibration, LockStepDotsAreTheOneAtATimeSums) {
   int checked = 0;
   for (int count = 1; count <= 4; ++count) {
     for (int trial = 0; trial < 200; ++trial) {
-      sums::DotJob jobs[4];
+      models::sums::DotJob jobs[4];
       for (int d = 0; d < count; ++d) {
         const int n = static_cast<int>(rng.uniform_float() * 70.0f) + (trial < 4 ? trial - 3 : 0);
         const size_t at = static_cast<size_t>(rng.uniform_float() * 300.0f);
         jobs[d] = {&a[at], &b[at / 2 + static_cast<size_t>(d)], n < 0 ? 0 : n};
       }
       double out[4];
-      sums::dots(jobs, count, out);
+      models::sums::dots(jobs, count, out);
       for (int d = 0; d < count; ++d) {
-        ASSERT_EQ(out[d], sums::dot(jobs[d].a, jobs[d].b, jobs[d].n)) << count << " " << d;
+        ASSERT_EQ(out[d], models::sums::dot(jobs[d].a, jobs[d].b, jobs[d].n)) << count << " " << d;
         ++checked;
       }
     }
@@ -322,13 +322,14 @@ TEST(Calibration, InterleavedSumsGiveThePlainComputationsBits) {
         }
     const std::vector<float> w = random_matrix(rng, static_cast<size_t>(rows) * n, -1, 1);
     std::vector<float> compensated;
-    ASSERT_TRUE(compensate_rows(rows, cols, w.data(), h, c, &compensated).ok());
+    ASSERT_TRUE(models::compensate_rows(rows, cols, w.data(), h, c, &compensated).ok());
     EXPECT_EQ(compensated, plain_compensation(rows, n, w, h, c)) << rows << " x " << cols;
     std::vector<int8_t> q(static_cast<size_t>(rows) * n);
     std::vector<float> scales(static_cast<size_t>(rows));
     std::vector<double> h_io = h;
     ASSERT_TRUE(
-        gptq_round_rows(rows, cols, compensated.data(), &h_io, q.data(), scales.data()).ok());
+        models::gptq_round_rows(rows, cols, compensated.data(), &h_io, q.data(), scales.data())
+            .ok());
     EXPECT_EQ(q, plain_gptq(rows, n, compensated, h, scales)) << rows << " x " << cols;
   }
 }
@@ -337,11 +338,11 @@ TEST(Gptq, BadArgumentsAreStatuses) {
   std::vector<double> h(4, 0.0);
   float w[4] = {}, scales[2] = {};
   int8_t q[4] = {};
-  EXPECT_FALSE(gptq_round_rows(2, 2, w, nullptr, q, scales).ok());
-  EXPECT_FALSE(gptq_round_rows(2, 3, w, &h, q, scales).ok());  // H is not 3 x 3
-  EXPECT_FALSE(gptq_round_rows(0, 2, w, &h, q, scales).ok());
+  EXPECT_FALSE(models::gptq_round_rows(2, 2, w, nullptr, q, scales).ok());
+  EXPECT_FALSE(models::gptq_round_rows(2, 3, w, &h, q, scales).ok());  // H is not 3 x 3
+  EXPECT_FALSE(models::gptq_round_rows(0, 2, w, &h, q, scales).ok());
   // All-zero inputs (H = 0) are allowed: every weight is as good as any other, plain rounding.
-  EXPECT_TRUE(gptq_round_rows(2, 2, w, &h, q, scales).ok());
+  EXPECT_TRUE(models::gptq_round_rows(2, 2, w, &h, q, scales).ok());
 }
 
 struct Bound {
@@ -388,15 +389,15 @@ TEST(CalibrateInt8, RuntimeAgreesWithTheReportAndBeatsPlainRounding) {
     ASSERT_TRUE(grid.place(x, y).ok());
     grid.observe(&frames[static_cast<size_t>(cell - 1) * kFrameBytes]);
   }
-  CalibratedInt8 calibrated;
-  ASSERT_TRUE(calibrate_int8(parameters, 4, frames.data(), 16, &calibrated).ok());
+  models::CalibratedInt8 calibrated;
+  ASSERT_TRUE(models::calibrate_int8(parameters, 4, frames.data(), 16, &calibrated).ok());
   EXPECT_EQ(calibrated.report.frames, 16);
   EXPECT_LT(calibrated.report.max_q_error_calibrated, 0.5 * calibrated.report.max_q_error_plain);
 
   std::vector<uint8_t> bytes, plain_bytes, f32_bytes;
-  ASSERT_TRUE(build_rlsw_calibrated(parameters, 4, calibrated, &bytes).ok());
-  ASSERT_TRUE(build_rlsw(parameters, 4, WeightDtype::kS8, &plain_bytes).ok());
-  ASSERT_TRUE(build_rlsw(parameters, 4, WeightDtype::kF32, &f32_bytes).ok());
+  ASSERT_TRUE(models::build_rlsw_calibrated(parameters, 4, calibrated, &bytes).ok());
+  ASSERT_TRUE(models::build_rlsw(parameters, 4, WeightDtype::kS8, &plain_bytes).ok());
+  ASSERT_TRUE(models::build_rlsw(parameters, 4, WeightDtype::kF32, &f32_bytes).ok());
   EXPECT_EQ(bytes.size(), plain_bytes.size());
   Bound s8(bytes), plain(plain_bytes), f32(f32_bytes);
   ASSERT_EQ(s8.file.header().dtype, WeightDtype::kS8);
@@ -445,7 +446,7 @@ TEST(CalibrateInt8, HistoryStacksOfTheWalksAreWhatTheRuntimeSees) {
   net.initialise(rng);
   const float* parameters = net.parameters();
 
-  sim::TaskChoice grid;
+  tools::TaskChoice grid;
   grid.grid = GridConfig::paper(3);
   TaskWalk walk;
   ASSERT_TRUE(walk_task_choice(grid, 9, kRandomWalkSeed, &walk).ok());
@@ -467,14 +468,14 @@ TEST(CalibrateInt8, HistoryStacksOfTheWalksAreWhatTheRuntimeSees) {
   }
   // The exporter's path for a run of this history on this task: it walks the same way.
   std::vector<uint8_t> bytes, f32_bytes;
-  CalibrationReport report;
+  models::CalibrationReport report;
   std::string inputs;
   ASSERT_TRUE(
       build_rlsw_calibrated_for_history(parameters, 4, k, grid, 9, &bytes, &report, &inputs).ok());
   EXPECT_EQ(inputs, "12 stacks of 2 frames: the teacher's route (3) and a random walk (9)");
   EXPECT_EQ(report.frames, 12);
   EXPECT_LT(report.max_q_error_calibrated, 0.5 * report.max_q_error_plain);
-  ASSERT_TRUE(build_rlsw(parameters, 4, k, WeightDtype::kF32, &f32_bytes).ok());
+  ASSERT_TRUE(models::build_rlsw(parameters, 4, k, WeightDtype::kF32, &f32_bytes).ok());
   Bound s8(bytes), f32(f32_bytes);
   EXPECT_EQ(s8.file.header().history, 2u);
   EXPECT_EQ(s8.net.history(), 2);
@@ -492,17 +493,17 @@ TEST(CalibrateInt8, HistoryStacksOfTheWalksAreWhatTheRuntimeSees) {
 }
 
 TEST(CalibrateInt8, BadArgumentsAreStatuses) {
-  CalibratedInt8 out;
+  models::CalibratedInt8 out;
   const float p[1] = {};
   const uint8_t frame[kFrameBytes] = {};
-  EXPECT_FALSE(calibrate_int8(nullptr, 4, frame, 1, &out).ok());
-  EXPECT_FALSE(calibrate_int8(p, 4, frame, 0, &out).ok());
-  EXPECT_FALSE(calibrate_int8(p, 0, frame, 1, &out).ok());
-  EXPECT_FALSE(calibrate_int8(p, 4, 0, frame, 1, &out).ok());
-  EXPECT_FALSE(calibrate_int8(p, 4, 9, frame, 1, &out).ok());
+  EXPECT_FALSE(models::calibrate_int8(nullptr, 4, frame, 1, &out).ok());
+  EXPECT_FALSE(models::calibrate_int8(p, 4, frame, 0, &out).ok());
+  EXPECT_FALSE(models::calibrate_int8(p, 0, frame, 1, &out).ok());
+  EXPECT_FALSE(models::calibrate_int8(p, 4, 0, frame, 1, &out).ok());
+  EXPECT_FALSE(models::calibrate_int8(p, 4, 9, frame, 1, &out).ok());
   // Calibrated layers that do not fit the network are refused by the writer.
   std::vector<uint8_t> bytes;
-  EXPECT_FALSE(build_rlsw_calibrated(p, 4, out, &bytes).ok());
+  EXPECT_FALSE(models::build_rlsw_calibrated(p, 4, out, &bytes).ok());
 }
 
 // Given int8 values must keep the file's rules: no -128, every scale finite and > 0.
@@ -510,26 +511,30 @@ TEST(RlswWriter, GivenInt8ValuesFollowTheFormatRules) {
   const float w[4] = {0.5f, -0.5f, 0.25f, 1.0f};
   int8_t values[4] = {64, -64, 32, 127};
   float scales[2] = {0.0078125f, 0.0078125f};
-  RlswTensorInput t{"t.weight", 2, {2, 2}, w, true, values, scales};
+  models::RlswTensorInput t{"t.weight", 2, {2, 2}, w, true, values, scales};
   std::vector<uint8_t> bytes;
   ASSERT_TRUE(
-      build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, &t, 1, &bytes).ok());
+      models::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, &t, 1, &bytes)
+          .ok());
   WeightFile file;
   ASSERT_TRUE(WeightFile::open(bytes.data(), bytes.size(), &file).ok());
   EXPECT_EQ(file.tensor(0).s8()[1], -64);
   EXPECT_EQ(file.tensor(0).scales[1], 0.0078125f);
   values[2] = -128;
   EXPECT_FALSE(
-      build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, &t, 1, &bytes).ok());
+      models::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, &t, 1, &bytes)
+          .ok());
   values[2] = 0;
   scales[1] = 0;
   EXPECT_FALSE(
-      build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, &t, 1, &bytes).ok());
+      models::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, &t, 1, &bytes)
+          .ok());
   scales[1] = 1;
   t.scales = nullptr;
   EXPECT_FALSE(
-      build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, &t, 1, &bytes).ok());
+      models::build_rlsw_tensors(WeightArch::kNatureDqn84, WeightDtype::kS8, 4, &t, 1, &bytes)
+          .ok());
 }
 
 }  // namespace
-}  // namespace rls::exporter
+}  // namespace rls::tools

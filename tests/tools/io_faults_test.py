@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Every I/O failure of a command tried in turn, as SQLite's test suite does.
 
-The file layer (runtime/io_faults.h) numbers each open, read, write, fsync, close and rename of
+The file layer (runtime/host/io_faults.h) numbers each open, read, write, fsync, close and rename of
 a run. A reference run logs them (RLS_IO_LOG); then, for every N, the same command runs again with
 operation N failed (RLS_IO_FAULT=N:EIO, and N:ENOSPC where N is a write: a write that fails with
 ENOSPC first takes half its bytes, like a full disk) or the process killed at it (N:KILL). Each

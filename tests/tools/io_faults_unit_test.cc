@@ -1,7 +1,7 @@
-// runtime/io_faults.h through the file layer it guards: the operations are numbered as the
+// runtime/host/io_faults.h through the file layer it guards: the operations are numbered as the
 // programs' logs show them, each one fails when armed with the errno asked for, the file under its
 // final name stays as it was, and a failed writer never commits.
-#include "runtime/io_faults.h"
+#include "runtime/host/io_faults.h"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "runtime/posix_file.h"
+#include "runtime/host/posix_file.h"
 #include "tools/common/files.h"
 
 namespace rls {
@@ -27,7 +27,7 @@ class IoFaults : public ::testing::Test {
   }
   void TearDown() override {
     io_faults::disarm();
-    for (const std::string& name : sim::directory_entries(dir_))
+    for (const std::string& name : tools::directory_entries(dir_))
       ::unlink((dir_ + "/" + name).c_str());
     ::rmdir(dir_.c_str());
   }
@@ -35,7 +35,7 @@ class IoFaults : public ::testing::Test {
   std::string read(const std::string& p) const {
     std::vector<uint8_t> bytes;
     std::string error;
-    if (!sim::read_whole_file(p, &bytes, &error)) return "<" + error + ">";
+    if (!tools::read_whole_file(p, &bytes, &error)) return "<" + error + ">";
     return std::string(bytes.begin(), bytes.end());
   }
 
@@ -44,7 +44,7 @@ class IoFaults : public ::testing::Test {
 
 // open, write, fsync, close, rename: the five operations of a small atomic write.
 Status write_small(const std::string& p, const std::string& text) {
-  return sim::write_text_atomically(p, text);
+  return tools::write_text_atomically(p, text);
 }
 
 TEST_F(IoFaults, CountsTheOperationsOfAnAtomicWrite) {
@@ -54,7 +54,7 @@ TEST_F(IoFaults, CountsTheOperationsOfAnAtomicWrite) {
   // A big write goes past the writer's buffer in one call: still one operation.
   io_faults::count_only();
   const std::vector<uint8_t> big(3 * AtomicFileWriter::kBufferBytes + 5, 7);
-  ASSERT_TRUE(sim::write_file_atomically(path("b"), big).ok());
+  ASSERT_TRUE(tools::write_file_atomically(path("b"), big).ok());
   EXPECT_EQ(io_faults::count(), 5u);
   io_faults::disarm();
   ASSERT_TRUE(write_small(path("c"), "x").ok());
@@ -77,7 +77,7 @@ TEST_F(IoFaults, EachOperationOfAnAtomicWriteFailsAndTheOldFileStays) {
       const char* reason = std::strerror(fault == io_faults::Fault::kEio ? EIO : ENOSPC);
       EXPECT_NE(message.find(reason), std::string::npos) << message;
       EXPECT_EQ(read(path("f")), "old\n") << n;
-      EXPECT_FALSE(sim::path_exists(path("f.tmp"))) << n;
+      EXPECT_FALSE(tools::path_exists(path("f.tmp"))) << n;
     }
   }
 }
@@ -97,7 +97,7 @@ TEST_F(IoFaults, AWriterWhoseWriteFailedNeverCommits) {
   EXPECT_NE(std::string(committed.message()).find("not committing"), std::string::npos)
       << committed.message();
   EXPECT_EQ(read(path("g")), "old\n");
-  EXPECT_FALSE(sim::path_exists(path("g.tmp")));
+  EXPECT_FALSE(tools::path_exists(path("g.tmp")));
 }
 
 TEST_F(IoFaults, AFullDiskTearsAnAppendAndNothingFollowsIt) {
@@ -132,7 +132,7 @@ TEST_F(IoFaults, AFullDiskTearsAnAppendAndNothingFollowsIt) {
 
 TEST_F(IoFaults, ReadsAreCountedAndFail) {
   const std::vector<uint8_t> bytes(3 * AtomicFileWriter::kBufferBytes + 100, 9);
-  ASSERT_TRUE(sim::write_file_atomically(path("r"), bytes).ok());
+  ASSERT_TRUE(tools::write_file_atomically(path("r"), bytes).ok());
   // Small reads come from the reader's buffer: 100 reads of 1,000 bytes are 4 read calls.
   io_faults::count_only();
   FileReader reader;
@@ -160,7 +160,7 @@ TEST_F(IoFaults, ReadsAreCountedAndFail) {
     io_faults::arm(n, io_faults::Fault::kEio);
     std::vector<uint8_t> out;
     std::string error;
-    EXPECT_FALSE(sim::read_whole_file(path("r"), &out, &error)) << n;
+    EXPECT_FALSE(tools::read_whole_file(path("r"), &out, &error)) << n;
     io_faults::disarm();
     EXPECT_NE(error.find(path("r")), std::string::npos) << error;
   }

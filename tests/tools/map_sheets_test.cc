@@ -17,7 +17,7 @@
 #include "tools/common/first_person_sheet.h"
 #include "tools/common/grid_sheet.h"
 
-namespace rls::sim {
+namespace rls::tools {
 namespace {
 
 struct Pixel {
@@ -216,4 +216,4 @@ TEST(FirstPersonSheet, RefusesAMapWhosePictureIsTooLarge) {
 }
 
 }  // namespace
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -13,14 +13,14 @@
 
 #include "models/agent.h"
 #include "models/protocol.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 #include "tools/common/first_person_sheet.h"
 #include "tools/common/grid_sheet.h"
 #include "tools/common/task.h"
 #include "tools/common/task_calibration.h"
 #include "tools/common/task_registry.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 extern const TaskDescriptor kCorridorTask;  // tests/tools/corridor_task.cc
 
@@ -216,7 +216,7 @@ TEST(TaskRegistry, AnAddedTaskTrainsRecordsAndEvaluatesThroughTheCommandsPaths) 
   // int8 calibration's states: every cell, each its own frame.
   std::vector<uint8_t> states;
   int count = 0, total = 0;
-  ASSERT_TRUE(exporter::render_task_states(choice, 0, &states, &count, &total).ok());
+  ASSERT_TRUE(tools::render_task_states(choice, 0, &states, &count, &total).ok());
   EXPECT_EQ(count, 6);
   EXPECT_EQ(total, 6);
 
@@ -276,4 +276,4 @@ TEST(TaskRegistry, AnAddedTaskTrainsRecordsAndEvaluatesThroughTheCommandsPaths) 
 }
 
 }  // namespace
-}  // namespace rls::sim
+}  // namespace rls::tools

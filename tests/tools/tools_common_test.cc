@@ -13,7 +13,7 @@
 #include "tools/common/files.h"
 #include "tools/common/run_dir.h"
 
-namespace rls::sim {
+namespace rls::tools {
 namespace {
 
 std::string temporary_path(const char* what) {
@@ -127,20 +127,20 @@ TEST(RunDirectory, LockIsExclusiveWhileHeld) {
 }
 
 }  // namespace
-}  // namespace rls::sim
+}  // namespace rls::tools
 
 // --env-cmd's split (docs/PROTOCOL.md): spaces and tabs separate, single quotes keep.
 TEST(ExternalTask, SplitCommand) {
   std::vector<std::string> args;
   std::string error;
-  ASSERT_TRUE(rls::sim::split_command("  python3\t'my env.py' --name='a b'c  x ", &args, &error));
+  ASSERT_TRUE(rls::tools::split_command("  python3\t'my env.py' --name='a b'c  x ", &args, &error));
   EXPECT_EQ(args, (std::vector<std::string>{"python3", "my env.py", "--name=a bc", "x"}));
-  ASSERT_TRUE(rls::sim::split_command("a '' b", &args, &error));
+  ASSERT_TRUE(rls::tools::split_command("a '' b", &args, &error));
   EXPECT_EQ(args, (std::vector<std::string>{"a", "", "b"}));
-  ASSERT_TRUE(rls::sim::split_command("it''s \"q\"", &args, &error));
+  ASSERT_TRUE(rls::tools::split_command("it''s \"q\"", &args, &error));
   EXPECT_EQ(args, (std::vector<std::string>{"its", "\"q\""}));
-  EXPECT_FALSE(rls::sim::split_command("a 'b", &args, &error));
+  EXPECT_FALSE(rls::tools::split_command("a 'b", &args, &error));
   EXPECT_NE(error.find("character 3"), std::string::npos) << error;
-  EXPECT_FALSE(rls::sim::split_command("   ", &args, &error));
-  EXPECT_FALSE(rls::sim::split_command("a\nb", &args, &error));
+  EXPECT_FALSE(rls::tools::split_command("   ", &args, &error));
+  EXPECT_FALSE(rls::tools::split_command("a\nb", &args, &error));
 }

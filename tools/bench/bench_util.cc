@@ -5,7 +5,7 @@
 #include <cstring>
 #include <ctime>
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 double now_ms() {
   using Clock = std::chrono::steady_clock;
@@ -85,4 +85,4 @@ double load_average_1m() {
   return load;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

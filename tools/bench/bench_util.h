@@ -13,7 +13,7 @@
 
 #include "runtime/rng.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 // A figure that may be missing (OpenBLAS or PyTorch absent, case not selected): NaN prints as
 // "n.a." in the table and null in the JSON.
@@ -151,4 +151,4 @@ void fill_uniform(float* values, size_t count, Rng& rng);
 std::string cpu_model();
 double load_average_1m();  // NaN when /proc/loadavg is unreadable
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

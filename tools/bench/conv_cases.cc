@@ -8,7 +8,7 @@
 #include "kernels/kernel_path.h"
 #include "tools/bench/gemm_cases.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 namespace {
 
 // The _u8 passes are conv1's as the network calls them, on the frames' bytes; conv1's f32 passes
@@ -135,4 +135,4 @@ bool run_conv_cases(const TimingOptions& options, int history, ParallelRunner* p
   return true;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

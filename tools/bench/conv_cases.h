@@ -8,7 +8,7 @@
 #include "runtime/parallel.h"
 #include "tools/bench/bench_util.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 struct ConvResult {
   const char* name;  // "conv2.forward", "conv2.backward_data", "conv2.backward_filter", ...
@@ -21,4 +21,4 @@ struct ConvResult {
 bool run_conv_cases(const TimingOptions& options, int history, ParallelRunner* pool,
                     std::vector<ConvResult>* results);
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

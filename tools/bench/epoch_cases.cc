@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <memory>
 
-#include "env/demonstrations.h"
+#include "env/grid_demonstrations.h"
 #include "env/grid_nav.h"
 #include "kernels/kernel_path.h"
 #include "models/agent.h"
@@ -13,12 +13,12 @@
 #include "runtime/arena.h"
 #include "runtime/byte_stream.h"
 #include "runtime/crc32.h"
+#include "runtime/host/thread_pool.h"
 #include "runtime/plan.h"
-#include "runtime/thread_pool.h"
 #include "tools/common/flags.h"
 #include "tools/common/run_options.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 namespace {
 
 constexpr const char* kWhat = "rlshape-bench epoch";
@@ -52,9 +52,9 @@ class EpochRun {
     std::vector<char*> argv;
     for (std::string& flag : flags)
       argv.push_back(flag.data());
-    sim::Flags parsed(kWhat, sim::run_flag_specs(false));
+    tools::Flags parsed(kWhat, tools::run_flag_specs(false));
     if (!parsed.parse(static_cast<int>(argv.size()), argv.data()) ||
-        !sim::read_run_options(parsed, &options_)) {
+        !tools::read_run_options(parsed, &options_)) {
       return Status::Error(StatusCode::kInvalidArgument, "bad run options (printed above)");
     }
     RLS_RETURN_IF_ERROR(GridNav::create(options_.task.grid, &grid_));
@@ -74,7 +74,7 @@ class EpochRun {
     agent_ = std::make_unique<models::Agent>();
     RLS_RETURN_IF_ERROR(agent_->bind(options_.agent, arena_));
     RLS_RETURN_IF_ERROR(grid_.bind_frame_cache(arena_));
-    fields_ = sim::checkpoint_task_fields(options_);
+    fields_ = tools::checkpoint_task_fields(options_);
     return Status::Ok();
   }
 
@@ -116,7 +116,7 @@ class EpochRun {
   ~EpochRun() { kernels::set_parallel_runner(nullptr); }
 
  private:
-  sim::RunOptions options_;
+  tools::RunOptions options_;
   GridNav grid_;
   ThreadPool pool_;
   std::unique_ptr<Plan> plan_;
@@ -255,4 +255,4 @@ const EpochCase* find_epoch_case(const EpochResults& results, const std::string&
   return nullptr;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

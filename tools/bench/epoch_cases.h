@@ -12,7 +12,7 @@
 
 #include "tools/bench/bench_util.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 struct EpochOptions {
   int64_t steps = 2500;   // training steps per epoch (the paper's)
@@ -52,4 +52,4 @@ bool run_epoch_cases(const EpochOptions& options, EpochResults* results);
 // A case by key, or null.
 const EpochCase* find_epoch_case(const EpochResults& results, const std::string& key);
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

@@ -7,7 +7,7 @@
 
 #include "tools/bench/bench_util.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 namespace {
 
 using Loop = uint64_t (*)(int64_t, float*);
@@ -93,4 +93,4 @@ double fma_peak_gflops(FmaWidth width, int threads, double milliseconds, int tri
   return best;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

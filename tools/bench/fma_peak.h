@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 enum class FmaWidth {
   kVector,  // AVX2+FMA (8 lanes) on x86, NEON (4 lanes) on aarch64
@@ -26,4 +26,4 @@ uint64_t fma_loop_neon(int64_t iterations, float* sink);
 constexpr int kFmaChainsAvx512 = 24;
 uint64_t fma_loop_avx512(int64_t iterations, float* sink);
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

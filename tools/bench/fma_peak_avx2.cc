@@ -5,7 +5,7 @@
 
 #include "tools/bench/fma_peak.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 uint64_t fma_loop_avx2(int64_t iterations, float* sink) {
   const __m256 x = _mm256_set1_ps(0.999999f);
@@ -38,4 +38,4 @@ uint64_t fma_loop_avx2(int64_t iterations, float* sink) {
   return static_cast<uint64_t>(iterations) * kFmaChains * 8 * 2;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

@@ -6,7 +6,7 @@
 
 #include "tools/bench/fma_peak.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 uint64_t fma_loop_avx512(int64_t iterations, float* sink) {
   const __m512 x = _mm512_set1_ps(0.999999f);
@@ -65,4 +65,4 @@ uint64_t fma_loop_avx512(int64_t iterations, float* sink) {
   return static_cast<uint64_t>(iterations) * kFmaChainsAvx512 * 16 * 2;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

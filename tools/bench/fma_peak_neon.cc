@@ -4,7 +4,7 @@
 
 #include "tools/bench/fma_peak.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 uint64_t fma_loop_neon(int64_t iterations, float* sink) {
   const float32x4_t x = vdupq_n_f32(0.999999f);
@@ -23,4 +23,4 @@ uint64_t fma_loop_neon(int64_t iterations, float* sink) {
   return static_cast<uint64_t>(iterations) * kFmaChains * 4 * 2;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

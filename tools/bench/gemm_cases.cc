@@ -8,7 +8,7 @@
 #include "models/network_layers.h"
 #include "tools/bench/openblas_sgemm.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 namespace {
 
 size_t a_floats(const kernels::GemmShape& s) {
@@ -229,4 +229,4 @@ bool run_gemm_cases(const TimingOptions& options, int history, ParallelRunner* p
   return true;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

@@ -11,7 +11,7 @@
 #include "runtime/parallel.h"
 #include "tools/bench/bench_util.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 // Table I of the paper (models/layer_table.h).
 // Layer 0..2 for `batch` inputs of `history` frames (conv1 takes them as its channels).
@@ -65,4 +65,4 @@ Avx2Figures avx2_side_by_side();
 bool run_gemm_cases(const TimingOptions& options, int history, ParallelRunner* pool,
                     std::vector<GemmResult>* results);
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

@@ -8,7 +8,7 @@
 
 #include "tools/bench/bench_util.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 class Json {
  public:
@@ -85,4 +85,4 @@ class Json {
   bool pending_value_ = false;
 };
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

@@ -12,7 +12,7 @@
 
 #include "kernels/kernel_path.h"
 #include "kernels/kernel_table.h"
-#include "runtime/thread_pool.h"
+#include "runtime/host/thread_pool.h"
 #include "tools/bench/bench_util.h"
 #include "tools/bench/conv_cases.h"
 #include "tools/bench/epoch_cases.h"
@@ -26,7 +26,7 @@
 #include "tools/bench/torch_peer.h"
 #include "tools/common/kernel_choice.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 namespace {
 
 constexpr const char* kAllCases = "fma,gemm,conv,step,inference,epoch,serve,torch";
@@ -61,7 +61,7 @@ void usage(std::FILE* out) {
                "                         RLS_KERNELS); AVX2 figures are also taken beside AVX-512\n"
                "  %s    time OpenBLAS with OPENBLAS_CORETYPE/OPENBLAS_L2_SIZE as\n"
                "                         set (by default the bench restarts itself without them)\n",
-               kAllCases, RLS_SOURCE_DIR "/tools/bench/torch_dqn_step.py", sim::kKernelChoices,
+               kAllCases, RLS_SOURCE_DIR "/tools/bench/torch_dqn_step.py", tools::kKernelChoices,
                kKeepOpenblasEnvFlag);
 }
 
@@ -322,8 +322,8 @@ int run(int argc, char** argv) {
   if (parsed == 3) return 0;
   if (parsed != 0) return 2;
   // Before anything is planned: kernel scratch sizes depend on the path.
-  if (!sim::apply_kernel_choice("rlshape-bench",
-                                options.has_kernels ? options.kernels.c_str() : nullptr)) {
+  if (!tools::apply_kernel_choice("rlshape-bench",
+                                  options.has_kernels ? options.kernels.c_str() : nullptr)) {
     return 2;
   }
   BenchReport report;
@@ -364,9 +364,9 @@ int run(int argc, char** argv) {
 }
 
 }  // namespace
-}  // namespace rls::bench
+}  // namespace rls::tools::bench
 
 int main(int argc, char** argv) {
-  rls::bench::reexec_without_openblas_env(argv);
-  return rls::bench::run(argc, argv);
+  rls::tools::bench::reexec_without_openblas_env(argv);
+  return rls::tools::bench::run(argc, argv);
 }

@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 
-namespace rls::bench {
+namespace rls::tools::bench {
 namespace {
 
 constexpr const char* kVariables[] = {"OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"};
@@ -68,4 +68,4 @@ std::string openblas_env_note() {
   return g_note;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

@@ -8,7 +8,7 @@
 
 #include <string>
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 // The switch that keeps the variables (to measure OpenBLAS as the environment pins it).
 constexpr const char* kKeepOpenblasEnvFlag = "--keep-openblas-env";
@@ -23,4 +23,4 @@ void reexec_without_openblas_env(char** argv);
 // "kept (--keep-openblas-env): ..." or "still set (re-exec failed): ...".
 std::string openblas_env_note();
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

@@ -18,7 +18,7 @@ constexpr int kCblasTrans = 112;
 }  // namespace
 #endif
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 #if defined(RLS_BENCH_HAVE_OPENBLAS)
 bool openblas_available() {
@@ -54,4 +54,4 @@ void openblas_set_threads(int) {}
 void openblas_sgemm(const kernels::GemmShape&, const float*, const float*, float*) {}
 #endif
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

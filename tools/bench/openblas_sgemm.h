@@ -5,7 +5,7 @@
 
 #include "kernels/gemm.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 bool openblas_available();
 std::string openblas_config();  // OpenBLAS's own build description, "" when absent
@@ -16,4 +16,4 @@ void openblas_set_threads(int threads);
 // C = alpha op(A) op(B) + beta C, row-major, exactly the GemmShape's meaning (no epilogue).
 void openblas_sgemm(const kernels::GemmShape& shape, const float* a, const float* b, float* c);
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

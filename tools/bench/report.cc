@@ -2,7 +2,7 @@
 // reports.
 #include "tools/bench/report.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 const InferenceResults& avx2_inference(const BenchReport& r) {
   static const InferenceResults kNone;
@@ -111,4 +111,4 @@ std::vector<Target> targets(const BenchReport& r) {
   return list;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

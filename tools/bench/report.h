@@ -13,7 +13,7 @@
 #include "tools/bench/step_cases.h"
 #include "tools/bench/torch_peer.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 struct BenchReport {
   std::string command;
@@ -82,4 +82,4 @@ const EpochResults& avx2_epoch(const BenchReport& report);
 void print_report(const BenchReport& report);
 bool write_json(const BenchReport& report, const std::string& path);
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

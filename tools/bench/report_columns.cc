@@ -5,7 +5,7 @@
 
 #include "tools/bench/report_fields.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 namespace {
 
 using L = TextLine;
@@ -119,4 +119,4 @@ const std::vector<Column<EpochCase>>& epoch_columns() {
   return columns;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

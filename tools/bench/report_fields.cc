@@ -6,7 +6,7 @@
 
 #include "kernels/kernel_table.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 Value as_number(double value) {
   Value v;
@@ -386,4 +386,4 @@ const std::vector<Field>& report_fields() {
   return fields;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

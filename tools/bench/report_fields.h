@@ -10,7 +10,7 @@
 #include "tools/bench/json_writer.h"
 #include "tools/bench/report.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 // One value as both reports need it: a JSON number, integer, string, true/false or null.
 struct Value {
@@ -128,4 +128,4 @@ void write_json_rows(const BenchReport& r, const std::vector<Item>& items,
   j.close(']');
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

@@ -8,7 +8,7 @@
 #include "tools/bench/report.h"
 #include "tools/bench/report_fields.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 void write_json_value(Json& j, const Value& value) {
   switch (value.type) {
@@ -108,4 +108,4 @@ bool write_json(const BenchReport& r, const std::string& path) {
   return ok;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

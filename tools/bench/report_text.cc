@@ -8,7 +8,7 @@
 #include "tools/bench/report.h"
 #include "tools/bench/report_fields.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 std::string cell_text(const Value& value, const Cell& cell) {
   char buffer[256];
@@ -261,4 +261,4 @@ void print_report(const BenchReport& r) {
   }
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

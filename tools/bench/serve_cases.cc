@@ -13,7 +13,7 @@
 #include "runtime/plan.h"
 #include "runtime/rng.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 namespace {
 
 constexpr const char* kWhat = "rlshape-bench serve";
@@ -111,4 +111,4 @@ bool run_serve_case(const ServeOptions& options, ServeResults* results) {
   return true;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

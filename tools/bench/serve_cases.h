@@ -9,7 +9,7 @@
 
 #include "tools/bench/bench_util.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 struct ServeOptions {
   std::string sim;        // the rlshape-sim to serve the grid; empty: the case is skipped
@@ -32,4 +32,4 @@ std::string sibling_sim_path();
 // Runs the case; false (after printing why) when the program fails mid-run.
 bool run_serve_case(const ServeOptions& options, ServeResults* results);
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

@@ -8,6 +8,7 @@
 
 #include "kernels/kernel_path.h"
 #include "models/agent.h"
+#include "models/export/rlsw_writer.h"
 #include "models/inference_network.h"
 #include "models/network.h"
 #include "runtime/arena.h"
@@ -16,9 +17,8 @@
 #include "runtime/plan.h"
 #include "runtime/weight_file.h"
 #include "tools/bench/gemm_cases.h"
-#include "tools/common/rlsw_writer.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 namespace {
 
 bool report(const char* what, const Status& status) {
@@ -352,8 +352,8 @@ bool run_inference_cases(const TimingOptions& options, int history, ParallelRunn
   for (int d = 0; d < 2; ++d) {
     std::vector<uint8_t> bytes;
     if (!report("file inference export",
-                exporter::build_rlsw(parameters.data(), 4,
-                                     d == 0 ? WeightDtype::kF32 : WeightDtype::kS8, &bytes))) {
+                models::build_rlsw(parameters.data(), 4,
+                                   d == 0 ? WeightDtype::kF32 : WeightDtype::kS8, &bytes))) {
       return false;
     }
     AlignedBuffer file_bytes(bytes.size());
@@ -387,4 +387,4 @@ bool run_inference_cases(const TimingOptions& options, int history, ParallelRunn
   return true;
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

@@ -8,7 +8,7 @@
 #include "runtime/parallel.h"
 #include "tools/bench/bench_util.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 struct StepOptions {
   int replay_frames = 1024;   // distinct random frames (and transitions) in the replay
@@ -54,4 +54,4 @@ bool run_step_cases(const TimingOptions& options, const StepOptions& step_option
 bool run_inference_cases(const TimingOptions& options, int history, ParallelRunner* pool,
                          InferenceResults* results);
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

@@ -12,7 +12,7 @@
 
 extern char** environ;
 
-namespace rls::bench {
+namespace rls::tools::bench {
 namespace {
 
 // The value after "key": in a one-line JSON object, as a number (NaN if absent or not a number).
@@ -200,4 +200,4 @@ void run_torch_peer(const TorchOptions& options, TorchResults* results) {
   }
 }
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

@@ -6,7 +6,7 @@
 
 #include "tools/bench/bench_util.h"
 
-namespace rls::bench {
+namespace rls::tools::bench {
 
 struct TorchOptions {
   std::string python = "/usr/bin/python3";
@@ -36,4 +36,4 @@ struct TorchResults {
 // MALLOC_TRIM_THRESHOLD_), without which its steps alternate between a fast and a slow mode.
 void run_torch_peer(const TorchOptions& options, TorchResults* results);
 
-}  // namespace rls::bench
+}  // namespace rls::tools::bench

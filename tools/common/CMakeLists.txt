@@ -10,8 +10,6 @@ add_library(rls_tools_common STATIC
   kernel_choice.cc
   run_dir.cc
   run_loader.cc
-  rlsw_writer.cc
-  int8_calibration.cc
   task_calibration.cc
   task_stacks.cc
   grid_sheet.cc
@@ -23,6 +21,6 @@ add_library(rls_tools_common STATIC
   tasks/external.cc
   external_task.cc
 )
-target_link_libraries(rls_tools_common PUBLIC rls_a3c rls_models rls_env rls_env_host rls_kernels rls_runtime rls_host)
+target_link_libraries(rls_tools_common PUBLIC rls_export rls_a3c rls_models rls_env rls_env_host rls_kernels rls_runtime rls_host)
 target_include_directories(rls_tools_common PUBLIC ${PROJECT_SOURCE_DIR})
 rls_target_defaults(rls_tools_common)

@@ -6,7 +6,7 @@
 #include "models/a3c.h"
 #include "tools/common/run_options.h"
 
-namespace rls::sim {
+namespace rls::tools {
 namespace {
 
 // DQN's own flags: nothing in A2C reads them.
@@ -108,4 +108,4 @@ bool read_algo_options(const Flags& flags, RunOptions* options) {
   return true;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -7,7 +7,7 @@
 
 #include "tools/common/flags.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 struct RunOptions;
 
@@ -23,4 +23,4 @@ std::vector<FlagSpec> algo_flag_specs();
 bool is_actor_critic(Algo algo);
 bool read_algo_options(const Flags& flags, RunOptions* options);
 
-}  // namespace rls::sim
+}  // namespace rls::tools

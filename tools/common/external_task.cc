@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace rls::sim {
+namespace rls::tools {
 
 bool split_command(const std::string& text, std::vector<std::string>* args, std::string* error) {
   args->clear();
@@ -126,4 +126,4 @@ Status record_external_demonstrations(ExternalEnvironment& env, int32_t episodes
   return Status::Ok();
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools

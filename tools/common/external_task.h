@@ -16,7 +16,7 @@
 #include "runtime/status.h"
 #include "tools/common/flags.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 // --env-timeout's default, in seconds: how long one reply may take (hello included).
 constexpr double kDefaultEnvTimeoutSeconds = 10.0;
@@ -56,4 +56,4 @@ Status record_external_demonstrations(ExternalEnvironment& env, int32_t episodes
                                       int32_t* actions, uint8_t* episode_starts, int32_t capacity,
                                       int32_t* count);
 
-}  // namespace rls::sim
+}  // namespace rls::tools

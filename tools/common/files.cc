@@ -9,9 +9,9 @@
 #include <cstring>
 #include <sstream>
 
-#include "runtime/posix_file.h"
+#include "runtime/host/posix_file.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 bool path_exists(const std::string& path) {
   struct stat info;
@@ -121,4 +121,4 @@ std::string json_escape(const std::string& text) {
   return out;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools

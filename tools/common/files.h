@@ -9,7 +9,7 @@
 
 #include "runtime/status.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 // Anything at `path` (a file, a directory, ...), following symlinks.
 bool path_exists(const std::string& path);
@@ -36,4 +36,4 @@ Status write_text_atomically(const std::string& path, const std::string& text);
 // `text` inside a JSON string: quotes and backslashes escaped (paths and commands need no more).
 std::string json_escape(const std::string& text);
 
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -4,12 +4,12 @@
 #include <string>
 
 #include "env/first_person_view.h"
-#include "env/teacher.h"
+#include "env/grid_teacher.h"
 #include "runtime/environment.h"
 #include "tools/common/grid_sheet.h"
 #include "tools/common/sheet_canvas.h"
 
-namespace rls::sim {
+namespace rls::tools {
 namespace {
 
 constexpr Rgb kFloor = {236, 236, 236};
@@ -146,4 +146,4 @@ Status measure_view_aliasing(const FirstPersonMaze& maze, const FirstPersonTeach
   return Status::Ok();
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -13,7 +13,7 @@
 #include "env/first_person_teacher.h"
 #include "runtime/status.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 struct SheetImage {
   std::vector<uint8_t> rgb;
@@ -40,4 +40,4 @@ struct ViewAliasing {
 Status measure_view_aliasing(const FirstPersonMaze& maze, const FirstPersonTeacher& teacher,
                              ViewAliasing* out);
 
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
-namespace rls::sim {
+namespace rls::tools {
 
 const FlagSpec* Flags::find(const std::string& name) const {
   for (const FlagSpec& spec : specs_) {
@@ -169,4 +169,4 @@ bool Flags::on_off(const std::string& name, bool fallback, bool* out) const {
   return error(name, "'" + v + "' is not on|off");
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace rls::sim {
+namespace rls::tools {
 
 struct FlagSpec {
   const char* name;   // without the dashes
@@ -58,4 +58,4 @@ class Flags {
   std::FILE* errors_ = stderr;
 };
 
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -6,7 +6,7 @@
 #include "runtime/environment.h"
 #include "tools/common/sheet_canvas.h"
 
-namespace rls::sim {
+namespace rls::tools {
 namespace {
 
 constexpr int kPitch = kFrameSide + kSheetSeparator;
@@ -98,4 +98,4 @@ Status render_maze_sheet(const Maze& maze, std::vector<uint8_t>* rgb, int* width
   return Status::Ok();
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools

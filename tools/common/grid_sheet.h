@@ -10,7 +10,7 @@
 #include "env/maze.h"
 #include "runtime/status.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 constexpr int kSheetSeparator = 3;
 // 50 megapixels (150 MB of RGB) keeps a sheet viewable and its PNG far from the 2 GB chunk limit;
@@ -28,4 +28,4 @@ Status render_grid_sheet(const GridNav& grid, std::vector<uint8_t>* rgb, int* si
 // The maze the same way (W x H cells, walls dark grey): *rgb holds width * height * 3 bytes.
 Status render_maze_sheet(const Maze& maze, std::vector<uint8_t>* rgb, int* width, int* height);
 
-}  // namespace rls::sim
+}  // namespace rls::tools

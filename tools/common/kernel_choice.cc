@@ -5,7 +5,7 @@
 
 #include "kernels/kernel_path.h"
 
-namespace rls::sim {
+namespace rls::tools {
 namespace {
 
 // kKernelChoices for a sentence: "avx512, avx2, scalar, neon".
@@ -53,4 +53,4 @@ bool apply_kernel_choice(const char* program, const char* flag_value) {
   return true;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools

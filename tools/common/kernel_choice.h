@@ -5,7 +5,7 @@
 
 #include <string>
 
-namespace rls::sim {
+namespace rls::tools {
 
 // The values --kernels takes, for help texts and errors: the host paths of kernels/kernel_path.h
 // (parse_kernel_path also takes "avx2+fma", the name logs print, for avx2; cortexm-dsp is a
@@ -22,4 +22,4 @@ bool check_kernel_name(const std::string& name, std::string* why);
 // and returns false: the caller exits 2.
 bool apply_kernel_choice(const char* program, const char* flag_value);
 
-}  // namespace rls::sim
+}  // namespace rls::tools

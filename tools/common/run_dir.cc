@@ -11,9 +11,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "runtime/io_faults.h"
+#include "runtime/host/io_faults.h"
 
-namespace rls::sim {
+namespace rls::tools {
 namespace {
 
 constexpr const char* kArgs = "args";
@@ -99,4 +99,4 @@ bool run_is_locked(const std::string& run_dir) {
   return locked;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools

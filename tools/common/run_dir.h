@@ -7,7 +7,7 @@
 #include <string>
 #include <utility>
 
-namespace rls::sim {
+namespace rls::tools {
 
 class RunDir {
  public:
@@ -54,4 +54,4 @@ class RunLock {
 // Whether some process holds DIR's lock now.
 bool run_is_locked(const std::string& run_dir);
 
-}  // namespace rls::sim
+}  // namespace rls::tools

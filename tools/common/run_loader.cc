@@ -9,18 +9,18 @@
 #include "models/a3c_checkpoint.h"
 #include "models/checkpoint.h"
 #include "runtime/arena.h"
+#include "runtime/host/posix_file.h"
 #include "runtime/plan.h"
-#include "runtime/posix_file.h"
 #include "tools/common/flags.h"
 #include "tools/common/run_dir.h"
 #include "tools/common/run_options.h"
 
-namespace rls::exporter {
+namespace rls::tools {
 
 Status read_saved_options(const std::string& run_dir, const std::string& command, std::FILE* errors,
-                          sim::RunOptions* options,
+                          RunOptions* options,
                           std::vector<std::pair<std::string, std::string>>* args) {
-  const std::string args_path = sim::RunDir(run_dir).args_file();
+  const std::string args_path = RunDir(run_dir).args_file();
   std::ifstream in(args_path);
   if (!in) {
     return Status::Error(StatusCode::kIoError, "%s: cannot read the run's flags (not a run dir?)",
@@ -37,10 +37,10 @@ Status read_saved_options(const std::string& run_dir, const std::string& command
   std::vector<char*> argv;
   for (std::string& a : arguments)
     argv.push_back(a.data());
-  sim::Flags flags(command, sim::run_flag_specs(true));
+  Flags flags(command, run_flag_specs(true));
   flags.set_error_stream(errors);
   if (!flags.parse(static_cast<int>(argv.size()), argv.data()) ||
-      !sim::read_run_options(flags, options)) {
+      !read_run_options(flags, options)) {
     return Status::Error(StatusCode::kDataLoss, "%s: the run's flags do not parse",
                          args_path.c_str());
   }
@@ -64,7 +64,7 @@ std::vector<float> policy_parameters(const float* all, int actions, int history)
 }
 
 // An A2C run: the learner bound with its options and its checkpoint loaded, as --resume does.
-Status load_a2c_run(const sim::RunOptions& options, const sim::RunDir& run,
+Status load_a2c_run(const RunOptions& options, const RunDir& run,
                     const std::vector<models::CheckpointField>& task_fields, LoadedRun* out) {
   Plan plan;
   models::A2c::plan(options.a2c, plan);
@@ -89,7 +89,7 @@ Status load_a2c_run(const sim::RunOptions& options, const sim::RunDir& run,
     return Status::Error(status.code(), "%s: %s", checkpoint_path.c_str(), status.message());
   }
   out->task = options.task;
-  out->algo = sim::Algo::kA2c;
+  out->algo = Algo::kA2c;
   out->actions = options.a2c.actions;
   out->history = options.a2c.history;
   out->pi = policy_parameters(learner->net().parameters(), out->actions, out->history);
@@ -104,7 +104,7 @@ Status load_a2c_run(const sim::RunOptions& options, const sim::RunDir& run,
 // An A3C run: its checkpoint holds the shared actor-critic parameters on A2C's network, read
 // without binding the learners (whose environments a resume restores but export and eval never
 // step), so its pi and P are an A2C run's.
-Status load_a3c_run(const sim::RunOptions& options, const sim::RunDir& run,
+Status load_a3c_run(const RunOptions& options, const RunDir& run,
                     const std::vector<models::CheckpointField>& task_fields, LoadedRun* out) {
   const models::A2cConfig& config = options.a2c;
   RLS_RETURN_IF_ERROR(models::A3c::validate(config));
@@ -122,7 +122,7 @@ Status load_a3c_run(const sim::RunOptions& options, const sim::RunDir& run,
     return Status::Error(status.code(), "%s: %s", checkpoint_path.c_str(), status.message());
   }
   out->task = options.task;
-  out->algo = sim::Algo::kA3c;
+  out->algo = Algo::kA3c;
   out->actions = config.actions;
   out->history = config.history;
   out->pi = policy_parameters(shared.data(), out->actions, out->history);
@@ -134,13 +134,13 @@ Status load_a3c_run(const sim::RunOptions& options, const sim::RunDir& run,
 }  // namespace
 
 Status load_run(const std::string& run_dir, LoadedRun* out, const std::string& command) {
-  const sim::RunDir run(run_dir);
-  sim::RunOptions options;
+  const RunDir run(run_dir);
+  RunOptions options;
   RLS_RETURN_IF_ERROR(
       read_saved_options(run_dir, command + ": " + run.args_file(), stderr, &options, &out->args));
-  const std::vector<models::CheckpointField> task_fields = sim::checkpoint_task_fields(options);
-  if (options.algo == sim::Algo::kA2c) return load_a2c_run(options, run, task_fields, out);
-  if (options.algo == sim::Algo::kA3c) return load_a3c_run(options, run, task_fields, out);
+  const std::vector<models::CheckpointField> task_fields = checkpoint_task_fields(options);
+  if (options.algo == Algo::kA2c) return load_a2c_run(options, run, task_fields, out);
+  if (options.algo == Algo::kA3c) return load_a3c_run(options, run, task_fields, out);
   Plan plan;
   models::Agent::plan(options.agent, plan);
   RLS_RETURN_IF_ERROR(plan.status());
@@ -178,4 +178,4 @@ Status load_run(const std::string& run_dir, LoadedRun* out, const std::string& c
   return Status::Ok();
 }
 
-}  // namespace rls::exporter
+}  // namespace rls::tools

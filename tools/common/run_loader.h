@@ -13,20 +13,20 @@
 #include "runtime/status.h"
 #include "tools/common/run_options.h"
 
-namespace rls::exporter {
+namespace rls::tools {
 
 // The options of the run in `run_dir`, its args file parsed exactly as `train --resume` parses it
 // (so an agent built from them matches the checkpoint); `args`, unless null, gets the flags as
 // saved. A bad flag is also reported on `errors` (null: nowhere) as "<command>: --flag ...".
 Status read_saved_options(const std::string& run_dir, const std::string& command, std::FILE* errors,
-                          sim::RunOptions* options,
+                          RunOptions* options,
                           std::vector<std::pair<std::string, std::string>>* args);
 
 struct LoadedRun {
-  sim::TaskChoice task;  // the task the run trained on
+  TaskChoice task;  // the task the run trained on
   int actions = 0;
   int history = 1;  // frames per input (the run's --history; absent in its args: 1)
-  sim::Algo algo = sim::Algo::kDqn;
+  Algo algo = Algo::kDqn;
   bool has_potential = false;  // P exists (shaping or init-q-from-p) and was trained
   std::vector<float> q;        // Q's parameters (rlshape's layout for `history`); DQN runs
   // An A2C or A3C run's policy (A3C's shared parameters): the trunk and the logits, Table I's
@@ -41,4 +41,4 @@ struct LoadedRun {
 Status load_run(const std::string& run_dir, LoadedRun* out,
                 const std::string& command = "rlshape-export");
 
-}  // namespace rls::exporter
+}  // namespace rls::tools

@@ -3,10 +3,10 @@
 #include <cctype>
 #include <string>
 
-#include "runtime/demo_folder.h"
+#include "runtime/host/demo_folder.h"
 #include "tools/common/kernel_choice.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 std::vector<FlagSpec> run_flag_specs(bool with_output_flags) {
   std::vector<FlagSpec> specs = task_flag_specs();
@@ -293,4 +293,4 @@ bool read_run_options(const Flags& flags, RunOptions* options) {
   return true;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools

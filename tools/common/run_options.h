@@ -15,7 +15,7 @@
 #include "tools/common/flags.h"
 #include "tools/common/task.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 struct RunOptions {
   TaskChoice task;
@@ -57,4 +57,4 @@ int32_t stack_capacity(const models::AgentConfig& agent, int32_t states);
 // "adaptive(sum)" or "static(500)".
 std::string target_update_text(const models::AgentConfig& agent);
 
-}  // namespace rls::sim
+}  // namespace rls::tools

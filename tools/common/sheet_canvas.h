@@ -9,7 +9,7 @@
 
 #include "runtime/environment.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 struct Rgb {
   uint8_t r, g, b;
@@ -57,4 +57,4 @@ class SheetCanvas {
   std::vector<uint8_t>* rgb_;
 };
 
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -9,7 +9,7 @@
 #include "tools/common/files.h"
 #include "tools/common/tasks/builtin_tasks.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 std::vector<FlagSpec> task_flag_specs() {
   // Kept for the specs' lifetime; rebuilt only when a task was registered since.
@@ -143,4 +143,4 @@ Status teacher_route_length(const TaskChoice& choice, int32_t* length) {
   return choice.task->route_length(choice, length);
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -27,7 +27,7 @@
 #include "tools/common/flags.h"
 #include "tools/common/task_registry.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 // The descriptors of the built-in tasks (tools/common/tasks/).
 extern const TaskDescriptor kGridTask;
@@ -138,4 +138,4 @@ class Task {
 // sizing P's demonstrations before the run's plan exists).
 Status teacher_route_length(const TaskChoice& choice, int32_t* length);
 
-}  // namespace rls::sim
+}  // namespace rls::tools

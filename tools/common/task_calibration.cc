@@ -4,20 +4,20 @@
 #include <memory>
 #include <string>
 
+#include "models/export/rlsw_writer.h"
 #include "runtime/environment.h"
-#include "tools/common/rlsw_writer.h"
 
-namespace rls::exporter {
+namespace rls::tools {
 
-Status render_task_states(const sim::TaskChoice& choice, int64_t wanted,
-                          std::vector<uint8_t>* frames, int* count, int* total) {
+Status render_task_states(const TaskChoice& choice, int64_t wanted, std::vector<uint8_t>* frames,
+                          int* count, int* total) {
   if (frames == nullptr || count == nullptr || total == nullptr || wanted < 0) {
     return Status::Error(StatusCode::kInvalidArgument,
                          "calibration states: %lld wanted (>= 0), non-null outputs",
                          static_cast<long long>(wanted));
   }
   // No cache bound: each state is rendered as it is observed (once each here).
-  auto task = std::make_unique<sim::Task>();
+  auto task = std::make_unique<Task>();
   RLS_RETURN_IF_ERROR(task->create(choice));
   const int64_t states = task->state_count();
   if (wanted > states) {
@@ -38,20 +38,20 @@ Status render_task_states(const sim::TaskChoice& choice, int64_t wanted,
   return Status::Ok();
 }
 
-Status build_rlsw_calibrated_on_task(const float* parameters, int actions,
-                                     const sim::TaskChoice& task, int64_t wanted,
-                                     std::vector<uint8_t>* out, CalibrationReport* report,
-                                     int* states, int* total) {
+Status build_rlsw_calibrated_on_task(const float* parameters, int actions, const TaskChoice& task,
+                                     int64_t wanted, std::vector<uint8_t>* out,
+                                     models::CalibrationReport* report, int* states, int* total) {
   if (report == nullptr || states == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument, "calibrated export: null report or states");
   }
   std::vector<uint8_t> frames;
   RLS_RETURN_IF_ERROR(render_task_states(task, wanted, &frames, states, total));
-  CalibratedInt8 calibrated;
-  RLS_RETURN_IF_ERROR(calibrate_int8(parameters, actions, frames.data(), *states, &calibrated));
-  RLS_RETURN_IF_ERROR(build_rlsw_calibrated(parameters, actions, calibrated, out));
+  models::CalibratedInt8 calibrated;
+  RLS_RETURN_IF_ERROR(
+      models::calibrate_int8(parameters, actions, frames.data(), *states, &calibrated));
+  RLS_RETURN_IF_ERROR(models::build_rlsw_calibrated(parameters, actions, calibrated, out));
   *report = calibrated.report;
   return Status::Ok();
 }
 
-}  // namespace rls::exporter
+}  // namespace rls::tools

@@ -2,7 +2,7 @@
 
 #include "tools/common/task.h"
 
-namespace rls::sim {
+namespace rls::tools {
 namespace {
 
 // The list: a new built-in task is one line here.
@@ -105,4 +105,4 @@ std::string no_task_identity(const TaskChoice&) {
   return "";
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools

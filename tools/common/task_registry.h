@@ -21,7 +21,7 @@
 #include "runtime/status.h"
 #include "tools/common/flags.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 struct TaskChoice;
 class Task;         // tools/common/task.h
@@ -160,4 +160,4 @@ Status scratch_route_length(const TaskChoice& choice, int32_t* length);
 TaskArguments no_task_arguments(const TaskChoice& choice);
 std::string no_task_identity(const TaskChoice& choice);
 
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -3,18 +3,18 @@
 #include <algorithm>
 #include <memory>
 
+#include "models/export/rlsw_writer.h"
 #include "models/layer_table.h"
 #include "runtime/arena.h"
 #include "runtime/environment.h"
 #include "runtime/plan.h"
 #include "runtime/rng.h"
-#include "tools/common/rlsw_writer.h"
 #include "tools/common/task_calibration.h"
 
-namespace rls::exporter {
+namespace rls::tools {
 namespace {
 
-void record(sim::Task& task, bool episode_start, TaskWalk* walk) {
+void record(Task& task, bool episode_start, TaskWalk* walk) {
   const size_t at = walk->frames.size();
   walk->frames.resize(at + kFrameBytes);
   task.environment().observe(walk->frames.data() + at);
@@ -24,7 +24,7 @@ void record(sim::Task& task, bool episode_start, TaskWalk* walk) {
 
 }  // namespace
 
-Status walk_task(sim::Task& task, int random_steps, uint64_t seed, TaskWalk* out) {
+Status walk_task(Task& task, int random_steps, uint64_t seed, TaskWalk* out) {
   if (out == nullptr || random_steps < 0) {
     return Status::Error(StatusCode::kInvalidArgument, "walk: %d random steps (>= 0), non-null",
                          random_steps);
@@ -77,9 +77,8 @@ void walk_stacks(const TaskWalk& walk, int history, std::vector<uint8_t>* inputs
     walk_stack(walk, history, s, inputs->data() + bytes * static_cast<size_t>(s));
 }
 
-Status walk_task_choice(const sim::TaskChoice& choice, int random_steps, uint64_t seed,
-                        TaskWalk* out) {
-  auto task = std::make_unique<sim::Task>();
+Status walk_task_choice(const TaskChoice& choice, int random_steps, uint64_t seed, TaskWalk* out) {
+  auto task = std::make_unique<Task>();
   RLS_RETURN_IF_ERROR(task->create(choice));
   Plan plan;
   task->plan(plan);
@@ -95,9 +94,9 @@ Status walk_task_choice(const sim::TaskChoice& choice, int random_steps, uint64_
 }
 
 Status build_rlsw_calibrated_for_history(const float* parameters, int actions, int history,
-                                         const sim::TaskChoice& task, int64_t wanted,
-                                         std::vector<uint8_t>* out, CalibrationReport* report,
-                                         std::string* inputs) {
+                                         const TaskChoice& task, int64_t wanted,
+                                         std::vector<uint8_t>* out,
+                                         models::CalibrationReport* report, std::string* inputs) {
   if (report == nullptr || inputs == nullptr) {
     return Status::Error(StatusCode::kInvalidArgument, "calibrated export: null report");
   }
@@ -112,7 +111,7 @@ Status build_rlsw_calibrated_for_history(const float* parameters, int actions, i
   }
   int64_t steps = wanted;
   if (steps == 0) {
-    auto sizing = std::make_unique<sim::Task>();
+    auto sizing = std::make_unique<Task>();
     RLS_RETURN_IF_ERROR(sizing->create(task));
     // An external program may not say how many states it has: then the most calibration takes.
     const int64_t states = sizing->state_count();
@@ -122,10 +121,10 @@ Status build_rlsw_calibrated_for_history(const float* parameters, int actions, i
   RLS_RETURN_IF_ERROR(walk_task_choice(task, static_cast<int>(steps), kRandomWalkSeed, &walk));
   std::vector<uint8_t> stacks;
   walk_stacks(walk, history, &stacks);
-  CalibratedInt8 calibrated;
-  RLS_RETURN_IF_ERROR(
-      calibrate_int8(parameters, actions, history, stacks.data(), walk.steps(), &calibrated));
-  RLS_RETURN_IF_ERROR(build_rlsw_calibrated(parameters, actions, calibrated, out));
+  models::CalibratedInt8 calibrated;
+  RLS_RETURN_IF_ERROR(models::calibrate_int8(parameters, actions, history, stacks.data(),
+                                             walk.steps(), &calibrated));
+  RLS_RETURN_IF_ERROR(models::build_rlsw_calibrated(parameters, actions, calibrated, out));
   *report = calibrated.report;
   const std::string what =
       history > 1 ? " stacks of " + std::to_string(history) + " frames" : " frames of the walks";
@@ -135,4 +134,4 @@ Status build_rlsw_calibrated_for_history(const float* parameters, int actions, i
   return Status::Ok();
 }
 
-}  // namespace rls::exporter
+}  // namespace rls::tools

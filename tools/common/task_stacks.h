@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "models/export/int8_calibration.h"
 #include "runtime/status.h"
-#include "tools/common/int8_calibration.h"
 #include "tools/common/task.h"
 
-namespace rls::exporter {
+namespace rls::tools {
 
 // The random walk's seed: one constant, so a file's calibration and its checks see the same walk.
 constexpr uint64_t kRandomWalkSeed = 20240417;
@@ -35,7 +35,7 @@ struct TaskWalk {
 // chosen there), then `random_steps` uniformly random actions from the start, each arrival at
 // the goal ending the episode and the next step starting one at the start again. `task` must be
 // bound (Task::bind: the teachers' tables); its state is left wherever the walk ended.
-Status walk_task(sim::Task& task, int random_steps, uint64_t seed, TaskWalk* out);
+Status walk_task(Task& task, int random_steps, uint64_t seed, TaskWalk* out);
 
 // Step `step`'s input as conv1 reads it: the last `history` frames up to it by the episode-start
 // rule, interleaved NHWC (pixel by pixel, oldest first); layers::input_count(history) bytes.
@@ -45,8 +45,7 @@ void walk_stacks(const TaskWalk& walk, int history, std::vector<uint8_t>* inputs
 
 // Makes and binds the chosen task, then walks it as walk_task does (tools that have no bound task
 // of their own).
-Status walk_task_choice(const sim::TaskChoice& choice, int random_steps, uint64_t seed,
-                        TaskWalk* out);
+Status walk_task_choice(const TaskChoice& choice, int random_steps, uint64_t seed, TaskWalk* out);
 
 // The int8 export calibrated on the inputs the network sees: at K = 1 every state's frame as
 // build_rlsw_calibrated_on_task gives them (the same bytes as before the history existed); at
@@ -57,8 +56,8 @@ Status walk_task_choice(const sim::TaskChoice& choice, int random_steps, uint64_
 // states", "32 stacks of 4 frames: the teacher's route (7) and a random walk (25)", "32 frames of
 // the walks: ...").
 Status build_rlsw_calibrated_for_history(const float* parameters, int actions, int history,
-                                         const sim::TaskChoice& task, int64_t wanted,
-                                         std::vector<uint8_t>* out, CalibrationReport* report,
-                                         std::string* inputs);
+                                         const TaskChoice& task, int64_t wanted,
+                                         std::vector<uint8_t>* out,
+                                         models::CalibrationReport* report, std::string* inputs);
 
-}  // namespace rls::exporter
+}  // namespace rls::tools

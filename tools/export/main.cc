@@ -9,19 +9,19 @@
 #include <string>
 #include <vector>
 
+#include "models/export/rlsw_writer.h"
 #include "models/inference_network.h"
 #include "models/network.h"
-#include "runtime/demo_folder.h"
+#include "runtime/host/demo_folder.h"
 #include "runtime/weight_file.h"
 #include "tools/common/algo_options.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/kernel_choice.h"
-#include "tools/common/rlsw_writer.h"
 #include "tools/common/run_loader.h"
 #include "tools/common/task_stacks.h"
 
-namespace rls::exporter {
+namespace rls::tools::exporter {
 namespace {
 
 constexpr const char* kUsage =
@@ -71,11 +71,11 @@ Status emit_source(const std::vector<uint8_t>& bytes, const std::string& weights
     // .incbin reads the weight file at assembly time: give it an absolute path.
     char resolved[4096];
     const std::string path = ::realpath(weights_path.c_str(), resolved) ? resolved : weights_path;
-    text = emit_asm_source(path, symbol);
+    text = models::emit_asm_source(path, symbol);
   } else {
-    text = emit_c_source(bytes, symbol);
+    text = models::emit_c_source(bytes, symbol);
   }
-  return sim::write_text_atomically(source_path, text);
+  return tools::write_text_atomically(source_path, text);
 }
 
 // Opens and fully validates a file held in `bytes` (format and network).
@@ -93,7 +93,7 @@ int inspect_main(int argc, char** argv, bool verify_only) {
   if (argc != 2) return fail(command, "expected one FILE argument", 2);
   std::vector<uint8_t> bytes;
   std::string error;
-  if (!sim::read_whole_file(argv[1], &bytes, &error)) return fail(command, error, 1);
+  if (!tools::read_whole_file(argv[1], &bytes, &error)) return fail(command, error, 1);
   WeightFile file;
   Status status = WeightFile::open(bytes.data(), bytes.size(), &file);
   if (status.ok()) status = models::InferenceNetwork::check(file);
@@ -157,8 +157,8 @@ int emit_c_main(int argc, char** argv) {
     return fail(command, "expected FILE then --out SRC", 2);
   }
   const std::string input = argv[1];
-  sim::Flags flags(command, {{"out", "SRC", "source to write (.c/.cc, or .S for .incbin)"},
-                             {"symbol", "NAME", "array name (default rls_weights)"}});
+  tools::Flags flags(command, {{"out", "SRC", "source to write (.c/.cc, or .S for .incbin)"},
+                               {"symbol", "NAME", "array name (default rls_weights)"}});
   if (!flags.parse(argc - 1, argv + 1)) return 2;
   if (!flags.has("out")) return fail(command, "--out SRC is required", 2);
   const std::string symbol = flags.text("symbol", "rls_weights");
@@ -166,7 +166,7 @@ int emit_c_main(int argc, char** argv) {
     return fail(command, "--symbol '" + symbol + "' is not a C identifier", 2);
   std::vector<uint8_t> bytes;
   std::string error;
-  if (!sim::read_whole_file(input, &bytes, &error)) return fail(command, error, 1);
+  if (!tools::read_whole_file(input, &bytes, &error)) return fail(command, error, 1);
   WeightFile file;
   Status status = open_and_check(bytes, &file);
   if (!status.ok()) return fail(command, input + ": " + status.message(), 1);
@@ -196,38 +196,38 @@ struct ExportRequest {
   std::string symbol;
 };
 
-sim::Flags export_flags(const char* command) {
-  return sim::Flags(command,
-                    {
-                        {"from", "RUN_DIR", "training run (rlshape-sim train --out)"},
-                        {"net", "q|p|pi",
-                         "which network: Q (online; DQN runs), P (potential) or pi (an --algo a2c "
-                         "or a3c run's policy: the trunk and the logits)"},
-                        {"dtype", "f32|int8", "weights dtype of an rlsw file (default f32)"},
-                        {"format", "rlsw|safetensors",
-                         "file format (default: the --out extension's, .safetensors or .rlsw; "
-                         "rlsw for any other name)"},
-                        {"rounding", "calibrated|nearest",
-                         "int8: rounding calibrated on the run's task states (default) or plain "
-                         "round-to-nearest"},
-                        {"calibration-states", "N",
-                         "int8 calibrated: N evenly spaced states of the task (default all, at "
-                         "most 1,024); for a run with --history K > 1, whose inputs are stacks "
-                         "of K frames, the stacks of the teacher's route and of a random walk "
-                         "of N steps (default the state count, at most 1,024); for a task whose "
-                         "states cannot be chosen (--task external), the frames of those walks "
-                         "through the program"},
-                        {"out", "FILE", "file to write (atomically)"},
-                        {"emit-c", "SRC", "also write a C/C++ (or .S) source of the file"},
-                        {"symbol", "NAME", "array name for --emit-c (default rls_weights)"},
-                        {"kernels", sim::kKernelChoices,
-                         "kernel path of the int8 calibration (default: the best this CPU has, "
-                         "or RLS_KERNELS)"},
-                    });
+tools::Flags export_flags(const char* command) {
+  return tools::Flags(
+      command, {
+                   {"from", "RUN_DIR", "training run (rlshape-sim train --out)"},
+                   {"net", "q|p|pi",
+                    "which network: Q (online; DQN runs), P (potential) or pi (an --algo a2c "
+                    "or a3c run's policy: the trunk and the logits)"},
+                   {"dtype", "f32|int8", "weights dtype of an rlsw file (default f32)"},
+                   {"format", "rlsw|safetensors",
+                    "file format (default: the --out extension's, .safetensors or .rlsw; "
+                    "rlsw for any other name)"},
+                   {"rounding", "calibrated|nearest",
+                    "int8: rounding calibrated on the run's task states (default) or plain "
+                    "round-to-nearest"},
+                   {"calibration-states", "N",
+                    "int8 calibrated: N evenly spaced states of the task (default all, at "
+                    "most 1,024); for a run with --history K > 1, whose inputs are stacks "
+                    "of K frames, the stacks of the teacher's route and of a random walk "
+                    "of N steps (default the state count, at most 1,024); for a task whose "
+                    "states cannot be chosen (--task external), the frames of those walks "
+                    "through the program"},
+                   {"out", "FILE", "file to write (atomically)"},
+                   {"emit-c", "SRC", "also write a C/C++ (or .S) source of the file"},
+                   {"symbol", "NAME", "array name for --emit-c (default rls_weights)"},
+                   {"kernels", tools::kKernelChoices,
+                    "kernel path of the int8 calibration (default: the best this CPU has, "
+                    "or RLS_KERNELS)"},
+               });
 }
 
 // The extension names the format when --format does not, and must agree with it when it does.
-int settle_format(const char* command, const sim::Flags& flags, ExportRequest* r) {
+int settle_format(const char* command, const tools::Flags& flags, ExportRequest* r) {
   const std::string extension_format = format_of_extension(r->out);
   if (!flags.has("format") && !extension_format.empty()) {
     r->format = extension_format;
@@ -248,7 +248,7 @@ int settle_format(const char* command, const sim::Flags& flags, ExportRequest* r
 }
 
 // The int8 rounding options, and the options that need another format or dtype.
-int check_options(const char* command, const sim::Flags& flags, ExportRequest* r) {
+int check_options(const char* command, const tools::Flags& flags, ExportRequest* r) {
   if (!flags.choice("rounding", {"calibrated", "nearest"}, "calibrated", &r->rounding)) return 2;
   if (!flags.integer("calibration-states", 1, 1000000, 0, &r->calibration_states)) return 2;
   if (r->dtype != "int8" && (flags.has("rounding") || flags.has("calibration-states"))) {
@@ -271,7 +271,7 @@ int check_options(const char* command, const sim::Flags& flags, ExportRequest* r
 
 // The flags read and checked, in the order their errors are reported; 0 after --help.
 int read_request(const char* command, int argc, char** argv, ExportRequest* r) {
-  sim::Flags flags = export_flags(command);
+  tools::Flags flags = export_flags(command);
   if (!flags.parse(argc, argv)) return 2;
   if (flags.help_requested()) {
     flags.print_help(stdout, kUsage,
@@ -280,7 +280,7 @@ int read_request(const char* command, int argc, char** argv, ExportRequest* r) {
     return 0;
   }
   const std::string kernels = flags.text("kernels", "");
-  if (!sim::apply_kernel_choice(command, flags.has("kernels") ? kernels.c_str() : nullptr)) {
+  if (!tools::apply_kernel_choice(command, flags.has("kernels") ? kernels.c_str() : nullptr)) {
     return 2;
   }
   if (!flags.has("from")) return fail(command, "--from RUN_DIR is required", 2);
@@ -304,7 +304,7 @@ Status build_rlsw_bytes(const ExportRequest& r, const LoadedRun& run,
                         std::string* calibration_note) {
   Status status;
   if (r.dtype == "int8" && r.rounding == "calibrated") {
-    CalibrationReport report;
+    models::CalibrationReport report;
     std::string inputs;
     status =
         build_rlsw_calibrated_for_history(parameters.data(), run.actions, run.history, run.task,
@@ -318,8 +318,8 @@ Status build_rlsw_bytes(const ExportRequest& r, const LoadedRun& run,
       *calibration_note = note;
     }
   } else {
-    status = build_rlsw(parameters.data(), run.actions, run.history,
-                        r.dtype == "int8" ? WeightDtype::kS8 : WeightDtype::kF32, bytes);
+    status = models::build_rlsw(parameters.data(), run.actions, run.history,
+                                r.dtype == "int8" ? WeightDtype::kS8 : WeightDtype::kF32, bytes);
   }
   // Never ship a file the loader would refuse.
   WeightFile check;
@@ -337,12 +337,12 @@ Status build_safetensors_bytes(const ExportRequest& r, const LoadedRun& run,
   // Only beyond one frame, so a one-frame run's file keeps its bytes; absent means 1.
   if (run.history > 1) metadata.emplace_back("history", std::to_string(run.history));
   metadata.emplace_back("producer", "rlshape-export");
-  return build_safetensors(parameters.data(), run.actions, run.history, metadata, bytes);
+  return models::build_safetensors(parameters.data(), run.actions, run.history, metadata, bytes);
 }
 
 // The file, then the source of --emit-c.
 Status write_export(const ExportRequest& r, const std::vector<uint8_t>& bytes) {
-  Status status = sim::write_file_atomically(r.out, bytes);
+  Status status = tools::write_file_atomically(r.out, bytes);
   if (status.ok() && r.emit_c) status = emit_source(bytes, r.out, r.emit_c_path, r.symbol);
   return status;
 }
@@ -359,10 +359,10 @@ int export_main(int argc, char** argv) {
   if (request.net == "p" && !run.has_potential) {
     return fail(command, "--net p: the run has no trained potential network (shaping off?)", 1);
   }
-  const bool actor_critic = sim::is_actor_critic(run.algo);
+  const bool actor_critic = tools::is_actor_critic(run.algo);
   if (request.net == "q" && actor_critic) {
     return fail(command,
-                std::string("--net q: the run is --algo ") + sim::algo_name(run.algo) +
+                std::string("--net q: the run is --algo ") + tools::algo_name(run.algo) +
                     "; its networks are pi and p",
                 1);
   }
@@ -388,21 +388,21 @@ int export_main(int argc, char** argv) {
 }
 
 }  // namespace
-}  // namespace rls::exporter
+}  // namespace rls::tools::exporter
 
 int main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "inspect") == 0) {
-    return rls::exporter::inspect_main(argc - 1, argv + 1, false);
+    return rls::tools::exporter::inspect_main(argc - 1, argv + 1, false);
   }
   if (argc >= 2 && std::strcmp(argv[1], "verify") == 0) {
-    return rls::exporter::inspect_main(argc - 1, argv + 1, true);
+    return rls::tools::exporter::inspect_main(argc - 1, argv + 1, true);
   }
   if (argc >= 2 && std::strcmp(argv[1], "emit-c") == 0) {
-    return rls::exporter::emit_c_main(argc - 1, argv + 1);
+    return rls::tools::exporter::emit_c_main(argc - 1, argv + 1);
   }
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s\n", rls::exporter::kUsage);
+    std::fprintf(stderr, "usage: %s\n", rls::tools::exporter::kUsage);
     return 2;
   }
-  return rls::exporter::export_main(argc, argv);
+  return rls::tools::exporter::export_main(argc, argv);
 }

@@ -88,20 +88,20 @@ std::string quoted_lines(const std::string& text) {
 }
 
 // How the firmware draws the task's frames, as its descriptor's picture says.
-rls::sim::FirmwareFrames firmware_frames(const rls::sim::TaskDescriptor& task) {
-  return task.picture == nullptr ? rls::sim::FirmwareFrames::kNone : task.picture->firmware;
+rls::tools::FirmwareFrames firmware_frames(const rls::tools::TaskDescriptor& task) {
+  return task.picture == nullptr ? rls::tools::FirmwareFrames::kNone : task.picture->firmware;
 }
 
 // Whether the firmware raycasts the task on the map the table carries (the table is then a walk
 // at any K), rather than drawing each grid cell's digit.
-bool raycasts(const rls::sim::TaskChoice& choice) {
-  return firmware_frames(*choice.task) == rls::sim::FirmwareFrames::kMapRaycast;
+bool raycasts(const rls::tools::TaskChoice& choice) {
+  return firmware_frames(*choice.task) == rls::tools::FirmwareFrames::kMapRaycast;
 }
 
 // The command line: WEIGHTS, the task's flags, --walk-steps and --out.
 struct TableArgs {
   std::string weights_path;
-  rls::sim::TaskChoice choice;
+  rls::tools::TaskChoice choice;
   int64_t walk_steps = 50;
   bool policy = false;  // --net pi
   std::string out_path;
@@ -111,7 +111,7 @@ struct TableArgs {
 int parse_table_args(int argc, char** argv, TableArgs* args) {
   // WEIGHTS is the one positional argument; the flags are tools/common/flags.h's (--name value or
   // --name=value), the task's as rlshape-sim train takes them.
-  std::vector<rls::sim::FlagSpec> specs = rls::sim::task_flag_specs();
+  std::vector<rls::tools::FlagSpec> specs = rls::tools::task_flag_specs();
   specs.push_back({"walk-steps", "N",
                    "random steps of the walk after the teacher's route (K > 1 or first-person; "
                    "1..10000, default 50)"});
@@ -119,7 +119,7 @@ int parse_table_args(int argc, char** argv, TableArgs* args) {
                    "the network the file holds: q (Q values, the default) or pi (an actor-critic's "
                    "policy logits); the file does not say"});
   specs.push_back({"out", "HEADER", "the header to write (default: stdout)"});
-  rls::sim::Flags flags("rlshape-firmware-table", specs);
+  rls::tools::Flags flags("rlshape-firmware-table", specs);
   std::vector<char*> flag_args = {argv[0]};
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -127,7 +127,7 @@ int parse_table_args(int argc, char** argv, TableArgs* args) {
       flag_args.push_back(argv[i]);
       // A flag of a value given apart ("--out FILE") takes the next argument with it.
       const std::string name = arg.substr(2);
-      for (const rls::sim::FlagSpec& spec : specs) {
+      for (const rls::tools::FlagSpec& spec : specs) {
         if (name == spec.name && spec.value != nullptr && i + 1 < argc) {
           flag_args.push_back(argv[++i]);
           break;
@@ -147,15 +147,15 @@ int parse_table_args(int argc, char** argv, TableArgs* args) {
                      "against (tools/firmware).");
     return 0;
   }
-  rls::sim::TaskChoice& choice = args->choice;
-  if (!rls::sim::read_task_choice(flags, &choice)) return 2;
+  rls::tools::TaskChoice& choice = args->choice;
+  if (!rls::tools::read_task_choice(flags, &choice)) return 2;
   // The tasks the firmware can draw, by their descriptors' pictures (tools/common/task_registry.h):
   // any other (the maze, an external program's, a registered one) is refused by its own name.
-  if (firmware_frames(*choice.task) == rls::sim::FirmwareFrames::kNone) {
+  if (firmware_frames(*choice.task) == rls::tools::FirmwareFrames::kNone) {
     flags.error("task", std::string(choice.task->name) + ": the firmware renders " +
-                            rls::sim::task_names(
-                                [](const rls::sim::TaskDescriptor& task) {
-                                  return firmware_frames(task) != rls::sim::FirmwareFrames::kNone;
+                            rls::tools::task_names(
+                                [](const rls::tools::TaskDescriptor& task) {
+                                  return firmware_frames(task) != rls::tools::FirmwareFrames::kNone;
                                 },
                                 "the ") +
                             " task");
@@ -175,7 +175,7 @@ int parse_table_args(int argc, char** argv, TableArgs* args) {
 }
 
 // The map's text, which the header carries: a built-in map's own, or the file's bytes.
-bool read_map_text(const rls::sim::TaskChoice& choice, std::string* map_text) {
+bool read_map_text(const rls::tools::TaskChoice& choice, std::string* map_text) {
   if (const rls::BuiltinMap* builtin = rls::find_builtin_map(choice.map_source.c_str())) {
     *map_text = builtin->text;
   } else {
@@ -197,7 +197,7 @@ struct HostTable {
   std::vector<uint32_t> frame_crc;
   std::vector<int> action;
   bool walks = false;
-  rls::exporter::TaskWalk walk;
+  rls::tools::TaskWalk walk;
   std::vector<int> walk_action;
 };
 
@@ -256,8 +256,8 @@ std::string run_host_inference(const TableArgs& args, HostTable* t) {
   }
   t->walks = q.history() > 1 || raycast;
   if (!t->walks) return "";
-  status = rls::exporter::walk_task_choice(args.choice, static_cast<int>(args.walk_steps),
-                                           rls::exporter::kRandomWalkSeed, &t->walk);
+  status = rls::tools::walk_task_choice(args.choice, static_cast<int>(args.walk_steps),
+                                        rls::tools::kRandomWalkSeed, &t->walk);
   if (!status.ok()) return status.message();
   for (int s = 0; s < t->walk.steps(); ++s) {
     status = q.forward(t->walk.frames.data() + static_cast<size_t>(s) * rls::kFrameBytes,
@@ -272,7 +272,7 @@ std::string run_host_inference(const TableArgs& args, HostTable* t) {
 // frames of history, the file's payload CRC and the arena's size.
 std::string header_constants(const TableArgs& args, const std::string& map_text,
                              const HostTable& t) {
-  const rls::sim::TaskChoice& choice = args.choice;
+  const rls::tools::TaskChoice& choice = args.choice;
   const bool raycast = raycasts(choice);
   std::string text;
   char line[160];
@@ -377,7 +377,7 @@ std::string header_tables(bool raycast, const HostTable& t) {
     return text;
   }
   // Cell numbers up to 10,000 (--grid 100), first-person states up to 16,385: 16 bits.
-  const rls::exporter::TaskWalk& walk = t.walk;
+  const rls::tools::TaskWalk& walk = t.walk;
   if (raycast) {
     text +=
         "// The walk: the teacher's route from the start, then the exporter's seeded random "

@@ -2,7 +2,7 @@
 
 #include "models/a3c.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 size_t a3c_task_bytes(const Task& task) {
   Plan plan;
@@ -40,4 +40,4 @@ Status bind_a3c_tasks(const TaskChoice& choice, int count, size_t task_bytes, Ar
   return Status::Ok();
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

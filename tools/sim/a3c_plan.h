@@ -13,7 +13,7 @@
 #include "runtime/status.h"
 #include "tools/common/task.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 // One learner's task: its plan's total rounded up to whole 64-byte lines.
 size_t a3c_task_bytes(const Task& task);
@@ -29,4 +29,4 @@ struct A3cTasks {
 Status bind_a3c_tasks(const TaskChoice& choice, int count, size_t task_bytes, Arena& arena,
                       A3cTasks* out);
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

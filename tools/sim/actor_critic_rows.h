@@ -3,13 +3,13 @@
 #pragma once
 
 #include "models/a2c_protocol.h"
-#include "runtime/posix_file.h"
+#include "runtime/host/posix_file.h"
 #include "tools/sim/train_steps.h"
 
-namespace rls::sim::train {
+namespace rls::tools::sim::train {
 
 int open_a2c_scores(const CommandLine& line, AppendFileWriter* scores);
 int write_row(const CommandLine& line, AppendFileWriter& scores, const models::A2cEpochResult& r,
               double seconds);
 
-}  // namespace rls::sim::train
+}  // namespace rls::tools::sim::train

@@ -15,7 +15,7 @@
 #include "tools/sim/commands.h"
 #include "tools/sim/history_aliasing.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 constexpr const char* kCommand = "rlshape-sim aliasing";
@@ -128,4 +128,4 @@ int aliasing_main(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

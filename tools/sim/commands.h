@@ -2,7 +2,7 @@
 // (0 success, 1 runtime failure, 2 bad usage) and gets argv without the program name.
 #pragma once
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 int render_main(int argc, char** argv);
 int train_main(int argc, char** argv);
@@ -15,4 +15,4 @@ int maze_main(int argc, char** argv);
 int aliasing_main(int argc, char** argv);
 int serve_main(int argc, char** argv);
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

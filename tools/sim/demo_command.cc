@@ -14,11 +14,11 @@
 #include <vector>
 
 #include "env/grid_nav.h"
+#include "models/export/rlsw_writer.h"
 #include "runtime/weight_file.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/grid_sheet.h"
-#include "tools/common/rlsw_writer.h"
 #include "tools/common/run_dir.h"
 #include "tools/common/run_loader.h"
 #include "tools/common/task_calibration.h"
@@ -26,7 +26,7 @@
 #include "tools/sim/experiment.h"
 #include "tools/sim/image_io.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 constexpr const char* kCommand = "rlshape-sim demo";
@@ -93,7 +93,7 @@ struct DemoOptions {
 
 // The int8 export's calibration, for the closing lines.
 struct ExportSummary {
-  exporter::CalibrationReport report;
+  models::CalibrationReport report;
   int states = 0;
 };
 
@@ -205,17 +205,17 @@ bool write_grid_sheet(const std::string& dir) {
 // The shaped run's Q as flat binaries a robot controller reads in place: f32, and int8 with
 // calibrated rounding on the grid's states, as rlshape-export makes it by default.
 bool export_trained_q(const DemoOptions& options, ExportSummary* summary) {
-  exporter::LoadedRun trained;
-  Status status = exporter::load_run(curve_run_dir(options.runs(), "shaping", 1), &trained);
+  tools::LoadedRun trained;
+  Status status = tools::load_run(curve_run_dir(options.runs(), "shaping", 1), &trained);
   std::vector<uint8_t> f32_bytes, int8_bytes;
   int total = 0;
   if (status.ok()) {
-    status = exporter::build_rlsw(trained.q.data(), trained.actions, WeightDtype::kF32, &f32_bytes);
+    status = models::build_rlsw(trained.q.data(), trained.actions, WeightDtype::kF32, &f32_bytes);
   }
   if (status.ok()) {
-    status = exporter::build_rlsw_calibrated_on_task(trained.q.data(), trained.actions,
-                                                     trained.task, 0, &int8_bytes, &summary->report,
-                                                     &summary->states, &total);
+    status = tools::build_rlsw_calibrated_on_task(trained.q.data(), trained.actions, trained.task,
+                                                  0, &int8_bytes, &summary->report,
+                                                  &summary->states, &total);
   }
   if (status.ok()) status = write_file_atomically(options.dir + "/q-shaping-f32.rlsw", f32_bytes);
   if (status.ok()) status = write_file_atomically(options.dir + "/q-shaping-int8.rlsw", int8_bytes);
@@ -263,4 +263,4 @@ int demo_main(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 bool check_run_demos(const char* command, const Flags& flags, RunOptions& options,
                      DemoFolder* demos) {
@@ -64,4 +64,4 @@ std::vector<std::pair<std::string, std::string>> demo_arguments(const DemoFolder
                               crc32_text(demos.actions_crc32).text}};
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -7,11 +7,11 @@
 #include <utility>
 #include <vector>
 
-#include "runtime/demo_folder.h"
+#include "runtime/host/demo_folder.h"
 #include "tools/common/flags.h"
 #include "tools/common/run_options.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 // Checks options.demos whole (check_demo_folder) and against the pairs and CRC32s the run
 // recorded (a resumed run's args, or --demos-pairs and --demos-crc32 given); then sets options'
@@ -22,4 +22,4 @@ bool check_run_demos(const char* command, const Flags& flags, RunOptions& option
 // The flags a run's args record for its set: demos, demos-pairs, demos-crc32.
 std::vector<std::pair<std::string, std::string>> demo_arguments(const DemoFolder& demos);
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -15,19 +15,19 @@
 #include <string>
 #include <vector>
 
+#include "models/export/rlsw_writer.h"
 #include "models/inference_network.h"
 #include "runtime/arena.h"
 #include "runtime/plan.h"
 #include "runtime/weight_file.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
-#include "tools/common/rlsw_writer.h"
 #include "tools/common/run_loader.h"
 #include "tools/common/task.h"
 #include "tools/common/task_stacks.h"
 #include "tools/sim/commands.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 constexpr const char* kCommand = "rlshape-sim eval";
@@ -135,12 +135,12 @@ std::vector<FlagSpec> eval_flag_specs() {
 // the error (exit 1: the run is unreadable or its network is not one eval runs).
 bool read_run(const std::string& run_dir, EvalOptions* options, int* code) {
   *code = 1;
-  exporter::LoadedRun run;
-  Status status = exporter::load_run(run_dir, &run, kCommand);
+  tools::LoadedRun run;
+  Status status = tools::load_run(run_dir, &run, kCommand);
   const bool actor_critic = is_actor_critic(run.algo);
   if (status.ok()) {
-    status = exporter::build_rlsw(actor_critic ? run.pi.data() : run.q.data(), run.actions,
-                                  run.history, WeightDtype::kF32, &options->run_bytes);
+    status = models::build_rlsw(actor_critic ? run.pi.data() : run.q.data(), run.actions,
+                                run.history, WeightDtype::kF32, &options->run_bytes);
   }
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
@@ -371,9 +371,9 @@ int compare_walks(const EvalOptions& options, const EvalSetup& setup, std::FILE*
   LoadedNet* reference = setup.reference.get();
   int64_t steps = options.walk_steps;
   if (steps == 0) steps = std::min<int64_t>(setup.task->state_count(), 1024);
-  exporter::TaskWalk walk;
-  Status status = exporter::walk_task_choice(options.choice, static_cast<int>(steps),
-                                             exporter::kRandomWalkSeed, &walk);
+  tools::TaskWalk walk;
+  Status status = tools::walk_task_choice(options.choice, static_cast<int>(steps),
+                                          tools::kRandomWalkSeed, &walk);
   if (!status.ok()) {
     std::fprintf(stderr, "%s: %s\n", kCommand, status.message());
     return 1;
@@ -442,4 +442,4 @@ int eval_main(int argc, char** argv) {
   return compare_states(options, setup, report);
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

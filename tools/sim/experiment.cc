@@ -8,7 +8,7 @@
 
 #include "tools/common/run_dir.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 std::vector<CurveSpec> figure_curves(const std::string& figure) {
   if (figure == "fig3") {
@@ -205,4 +205,4 @@ bool read_manifest(const std::string& dir, ExperimentManifest* manifest, std::st
   return true;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 struct CurveSpec {
   std::string name;                // directory name, e.g. "adaptive" or "static-500"
@@ -64,4 +64,4 @@ bool read_manifest(const std::string& dir, ExperimentManifest* manifest, std::st
 int collect_experiment(const std::string& dir);
 int overview_main(int argc, char** argv);
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -14,7 +14,7 @@
 #include "tools/sim/experiment.h"
 #include "tools/sim/svg_plot.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 constexpr const char* kCommand = "rlshape-sim experiment";
@@ -194,4 +194,4 @@ int overview_main(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

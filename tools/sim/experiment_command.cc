@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "runtime/crc32.h"
-#include "runtime/demo_folder.h"
+#include "runtime/host/demo_folder.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/run_dir.h"
@@ -26,7 +26,7 @@
 #include "tools/sim/experiment_runs.h"
 #include "tools/sim/run_identity.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 constexpr const char* kCommand = "rlshape-sim experiment";
@@ -354,4 +354,4 @@ int experiment_main(int argc, char** argv) {
   return setup.emit ? emit(setup, runs) : run_and_collect(setup, runs);
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -17,7 +17,7 @@
 
 extern char** environ;
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 constexpr const char* kCommand = "rlshape-sim experiment";
@@ -196,4 +196,4 @@ bool experiment_stop_requested() {
   return g_stop != 0;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -8,7 +8,7 @@
 
 #include "tools/sim/experiment_runs.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 // The run's directory already holds `epochs` summarised epochs.
 bool run_finished(const ExperimentRun& run, int64_t epochs);
@@ -21,4 +21,4 @@ int run_pending(std::vector<ExperimentRun*> pending, int64_t epochs, int64_t job
 // SIGINT or SIGTERM arrived while run_pending ran (its runs then stopped at a checkpoint).
 bool experiment_stop_requested();
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -12,7 +12,7 @@
 #include "tools/sim/experiment.h"
 #include "tools/sim/run_identity.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 constexpr const char* kCommand = "rlshape-sim experiment";
@@ -153,4 +153,4 @@ int emit_commands(const std::string& dir, const std::string& job_name,
   return 0;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 struct ExperimentRun {
   std::string curve;
@@ -37,4 +37,4 @@ int emit_commands(const std::string& dir, const std::string& job_name,
                   const std::vector<ExperimentRun>& runs, int64_t epochs, int threads,
                   const std::string& slurm_path);
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -5,11 +5,11 @@
 #include <string>
 #include <vector>
 
-#include "env/teacher.h"
+#include "env/grid_teacher.h"
 #include "runtime/environment.h"
 #include "runtime/rng.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 // Frames by content to small ids, so a stack is K integers.
@@ -131,4 +131,4 @@ Status measure_stack_aliasing(Task& task, int history, int64_t walk_steps, int64
   return Status::Ok();
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -12,7 +12,7 @@
 #include "runtime/status.h"
 #include "tools/common/task.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 struct StackAliasing {
   int64_t visits = 0;       // steps where an action is chosen (the goal is not counted)
@@ -34,4 +34,4 @@ struct AliasingReport {
 Status measure_stack_aliasing(Task& task, int history, int64_t walk_steps, int64_t episode_steps,
                               uint64_t seed, AliasingReport* out);
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

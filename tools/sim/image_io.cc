@@ -5,7 +5,7 @@
 
 #include "runtime/crc32.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 constexpr size_t kStoredBlockMax = 65535;  // deflate's limit for one stored block
@@ -134,4 +134,4 @@ bool has_png_extension(const std::string& path) {
          std::tolower(static_cast<unsigned char>(tail[3])) == 'g';
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

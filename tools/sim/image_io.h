@@ -8,7 +8,7 @@
 
 #include "runtime/status.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 enum class PixelFormat { kGray8, kRgb8 };
 
@@ -27,4 +27,4 @@ Status encode_pgm(const ImageView& image, std::vector<uint8_t>* out);
 // PNG when the path ends in ".png" (any case), else PGM.
 bool has_png_extension(const std::string& path);
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -12,22 +12,25 @@ struct Command {
 };
 
 const Command kCommands[] = {
-    {"demo", rls::sim::demo_main, "the 5x5 demo: shaping vs plain DQN, plot, sheet and weights"},
-    {"train", rls::sim::train_main,
+    {"demo", rls::tools::sim::demo_main,
+     "the 5x5 demo: shaping vs plain DQN, plot, sheet and weights"},
+    {"train", rls::tools::sim::train_main,
      "train a DQN agent or, with --algo a2c|a3c, an actor-critic (with or without shaping) on a "
      "task"},
-    {"record", rls::sim::record_main,
+    {"record", rls::tools::sim::record_main,
      "write the teacher's demonstrations as NumPy files (frames, actions, episode starts)"},
-    {"plan", rls::sim::plan_main, "print the memory plan of a training run without running it"},
-    {"experiment", rls::sim::experiment_main,
+    {"plan", rls::tools::sim::plan_main,
+     "print the memory plan of a training run without running it"},
+    {"experiment", rls::tools::sim::experiment_main,
      "run every curve of a paper figure over seeds, then the CSV and the SVG plot"},
-    {"eval", rls::sim::eval_main, "greedy test sessions with exported weights (f32 or int8)"},
-    {"render", rls::sim::render_main,
+    {"eval", rls::tools::sim::eval_main,
+     "greedy test sessions with exported weights (f32 or int8)"},
+    {"render", rls::tools::sim::render_main,
      "write a state's 84x84 image, or a sheet of every state (grid, first-person)"},
-    {"maze", rls::sim::maze_main, "write a generated perfect maze as a map file for --map"},
-    {"aliasing", rls::sim::aliasing_main,
+    {"maze", rls::tools::sim::maze_main, "write a generated perfect maze as a map file for --map"},
+    {"aliasing", rls::tools::sim::aliasing_main,
      "how far a history of K frames tells the task's states apart (plain walls)"},
-    {"serve", rls::sim::serve_main,
+    {"serve", rls::tools::sim::serve_main,
      "serve a built-in task over the external-simulator protocol on stdin and stdout"},
 };
 

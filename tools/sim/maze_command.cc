@@ -10,7 +10,7 @@
 #include "tools/common/flags.h"
 #include "tools/sim/commands.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 int maze_main(int argc, char** argv) {
   constexpr const char* kCommand = "rlshape-sim maze";
@@ -78,4 +78,4 @@ int maze_main(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

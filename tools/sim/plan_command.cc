@@ -7,8 +7,8 @@
 #include "models/a2c.h"
 #include "models/a3c.h"
 #include "models/agent.h"
+#include "runtime/host/thread_pool.h"
 #include "runtime/plan.h"
-#include "runtime/thread_pool.h"
 #include "tools/common/flags.h"
 #include "tools/common/kernel_choice.h"
 #include "tools/common/run_options.h"
@@ -16,7 +16,7 @@
 #include "tools/sim/a3c_plan.h"
 #include "tools/sim/commands.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 int plan_main(int argc, char** argv) {
   Flags flags("rlshape-sim plan", run_flag_specs(false));
@@ -102,4 +102,4 @@ int plan_main(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

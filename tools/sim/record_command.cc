@@ -9,8 +9,8 @@
 #include <memory>
 
 #include "runtime/arena.h"
-#include "runtime/demo_folder.h"
 #include "runtime/environment.h"
+#include "runtime/host/demo_folder.h"
 #include "runtime/plan.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
@@ -18,7 +18,7 @@
 #include "tools/common/task.h"
 #include "tools/sim/commands.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 int record_main(int argc, char** argv) {
   constexpr const char* kCommand = "rlshape-sim record";
@@ -119,4 +119,4 @@ int record_main(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -20,7 +20,7 @@
 #include "tools/sim/commands.h"
 #include "tools/sim/image_io.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 constexpr const char* kUsage =
@@ -357,4 +357,4 @@ int render_main(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -8,13 +8,13 @@
 #include <sstream>
 #include <utility>
 
-#include "runtime/demo_folder.h"
+#include "runtime/host/demo_folder.h"
 #include "tools/common/files.h"
 #include "tools/common/run_dir.h"
 #include "tools/common/run_loader.h"
 #include "tools/sim/experiment.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 bool is_real_directory(const std::string& path) {
@@ -71,7 +71,7 @@ std::string run_identity(const RunOptions& o) {
 bool read_run_identity(const std::string& run_dir, std::string* identity) {
   // Another run's file: its errors are not this command's.
   RunOptions options;
-  if (!exporter::read_saved_options(run_dir, "", nullptr, &options, nullptr).ok()) return false;
+  if (!tools::read_saved_options(run_dir, "", nullptr, &options, nullptr).ok()) return false;
   *identity = run_identity(options);
   return true;
 }
@@ -109,4 +109,4 @@ std::vector<std::string> find_identical_runs(const std::string& root, const std:
   return runs;
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

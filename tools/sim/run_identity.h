@@ -7,7 +7,7 @@
 
 #include "tools/common/run_options.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 // A configuration's identity: every option that can change a run's scores, as canonical text,
 // with defaults filled in (so `--eps-start 1.0` and no flag are the same run). Leaves out what
@@ -23,4 +23,4 @@ bool read_run_identity(const std::string& run_dir, std::string* identity);
 std::vector<std::string> find_identical_runs(const std::string& root, const std::string& exclude,
                                              const std::string& identity);
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -8,10 +8,10 @@
 
 #include "kernels/kernel_path.h"
 #include "kernels/kernel_table.h"
-#include "runtime/demo_folder.h"
+#include "runtime/host/demo_folder.h"
 #include "tools/common/files.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 std::string real_text(float value) {
   char text[32];
@@ -147,4 +147,4 @@ bool write_summary(const std::string& path, const RunRecord& run) {
   return write_text_atomically(path, json.str()).ok();
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -10,7 +10,7 @@
 #include "models/protocol.h"
 #include "tools/common/run_options.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 struct RunRecord {
   const RunOptions* options;
@@ -45,4 +45,4 @@ std::string real_text(float value);
 // file is missing or lacks any of the three.
 bool read_summary_potential(const std::string& path, models::PotentialReport* report);
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -15,14 +15,14 @@
 #include <vector>
 
 #include "env/external_protocol.h"
-#include "env/teacher.h"
+#include "env/grid_teacher.h"
 #include "runtime/arena.h"
 #include "runtime/plan.h"
 #include "tools/common/flags.h"
 #include "tools/common/task.h"
 #include "tools/sim/commands.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 constexpr const char* kCommand = "rlshape-sim serve";
@@ -235,4 +235,4 @@ int serve_main(int argc, char** argv) {
   return serve(*task);
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 constexpr double kWidth = 860;
@@ -159,4 +159,4 @@ std::string render_svg_panels(const std::string& title, const std::vector<PlotPa
   return svg.str();
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

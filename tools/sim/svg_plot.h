@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 struct PlotSeries {
   std::string label;
@@ -30,4 +30,4 @@ struct PlotPanel {
 };
 std::string render_svg_panels(const std::string& title, const std::vector<PlotPanel>& panels);
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -11,14 +11,14 @@
 #include "kernels/kernel_table.h"
 #include "models/a2c_checkpoint.h"
 #include "models/a2c_protocol.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 #include "tools/common/files.h"
 #include "tools/sim/actor_critic_rows.h"
 #include "tools/sim/run_summary.h"
 #include "tools/sim/train_run_folder.h"
 #include "tools/sim/train_steps.h"
 
-namespace rls::sim::train {
+namespace rls::tools::sim::train {
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -314,4 +314,4 @@ int train_a2c(CommandLine& line, const DemoFolder& demos,
   return outcome.interrupted ? 130 : 0;
 }
 
-}  // namespace rls::sim::train
+}  // namespace rls::tools::sim::train

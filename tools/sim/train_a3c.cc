@@ -11,7 +11,7 @@
 #include "models/a3c.h"
 #include "models/a3c_checkpoint.h"
 #include "models/a3c_protocol.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 #include "tools/common/files.h"
 #include "tools/sim/a3c_plan.h"
 #include "tools/sim/actor_critic_rows.h"
@@ -19,7 +19,7 @@
 #include "tools/sim/train_run_folder.h"
 #include "tools/sim/train_steps.h"
 
-namespace rls::sim::train {
+namespace rls::tools::sim::train {
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -292,4 +292,4 @@ int train_a3c(CommandLine& line, const DemoFolder& demos,
   return outcome.interrupted ? 130 : 0;
 }
 
-}  // namespace rls::sim::train
+}  // namespace rls::tools::sim::train

@@ -22,10 +22,10 @@
 #include "models/agent.h"
 #include "models/checkpoint.h"
 #include "runtime/arena.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
+#include "runtime/host/posix_file.h"
+#include "runtime/host/thread_pool.h"
 #include "runtime/plan.h"
-#include "runtime/posix_file.h"
-#include "runtime/thread_pool.h"
 #include "tools/common/files.h"
 #include "tools/common/flags.h"
 #include "tools/common/kernel_choice.h"
@@ -39,7 +39,7 @@
 #include "tools/sim/train_run_folder.h"
 #include "tools/sim/train_steps.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace train {
 
 [[gnu::format(printf, 2, 3)]] int fail(int code, const char* format, ...) {
@@ -246,4 +246,4 @@ int train_main(int argc, char** argv) {
   return train::write_report(line, machine, scores, run, started);
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -7,13 +7,13 @@
 
 #include "kernels/kernel_table.h"
 #include "models/protocol.h"
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 #include "tools/common/files.h"
 #include "tools/sim/train_progress.h"
 #include "tools/sim/train_run_folder.h"
 #include "tools/sim/train_steps.h"
 
-namespace rls::sim::train {
+namespace rls::tools::sim::train {
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -238,4 +238,4 @@ int write_report(const CommandLine& line, Machine& m, AppendFileWriter& scores, 
   return run.interrupted ? 130 : 0;
 }
 
-}  // namespace rls::sim::train
+}  // namespace rls::tools::sim::train

@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 void format_duration(double seconds, char* out, size_t size) {
@@ -52,4 +52,4 @@ void print_epoch_line(const models::EpochResult& result, const RunOptions& optio
   std::fflush(stdout);
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -9,7 +9,7 @@
 #include "models/protocol.h"
 #include "tools/common/run_options.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 // The context of print_progress: what it reads, all owned by the run.
 struct Progress {
@@ -26,4 +26,4 @@ extern "C" void print_progress(void* context, int64_t step_in_epoch);
 // The finished epoch's line, over the progress line; `seconds` is the epoch's wall time.
 void print_epoch_line(const models::EpochResult& result, const RunOptions& options, double seconds);
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -9,7 +9,7 @@
 #include "tools/common/files.h"
 #include "tools/common/run_dir.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 namespace {
 
 // A run file's temporary ("checkpoint.tmp", "args.tmp", ...): what a process killed while writing
@@ -120,4 +120,4 @@ Status truncate_scores(const std::string& path, int64_t epochs) {
   return write_file_atomically(path, bytes.data(), kept);
 }
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -11,7 +11,7 @@
 #include "runtime/status.h"
 #include "tools/common/flags.h"
 
-namespace rls::sim {
+namespace rls::tools::sim {
 
 // Whether `path` may hold a new run: missing, empty, or (with `allow_stale`) holding only the files
 // of a run that stopped before its first checkpoint, which cannot be resumed. *exists says
@@ -31,4 +31,4 @@ std::vector<std::string> merged_arguments(const std::string& path, int argc, cha
 // kDataLoss when the file holds fewer whole rows than that.
 Status truncate_scores(const std::string& path, int64_t epochs);
 
-}  // namespace rls::sim
+}  // namespace rls::tools::sim

@@ -6,7 +6,7 @@
 #include "kernels/kernel_path.h"
 #include "tools/sim/train_steps.h"
 
-namespace rls::sim::train {
+namespace rls::tools::sim::train {
 
 int create_task(const RunOptions& options, std::unique_ptr<Task>* task) {
   *task = std::make_unique<Task>();
@@ -33,4 +33,4 @@ int take_region(const Plan& plan, std::unique_ptr<void, decltype(&std::free)>* r
   return kGoOn;
 }
 
-}  // namespace rls::sim::train
+}  // namespace rls::tools::sim::train

@@ -15,16 +15,16 @@
 #include "models/agent.h"
 #include "models/checkpoint.h"
 #include "runtime/arena.h"
-#include "runtime/demo_folder.h"
+#include "runtime/host/demo_folder.h"
+#include "runtime/host/posix_file.h"
+#include "runtime/host/thread_pool.h"
 #include "runtime/plan.h"
-#include "runtime/posix_file.h"
-#include "runtime/thread_pool.h"
 #include "tools/common/flags.h"
 #include "tools/common/run_options.h"
 #include "tools/common/task.h"
 #include "tools/sim/run_summary.h"
 
-namespace rls::sim::train {
+namespace rls::tools::sim::train {
 
 constexpr const char* kCommand = "rlshape-sim train";
 
@@ -101,4 +101,4 @@ int train_a2c(CommandLine& line, const DemoFolder& demos,
 int train_a3c(CommandLine& line, const DemoFolder& demos,
               std::chrono::steady_clock::time_point started);
 
-}  // namespace rls::sim::train
+}  // namespace rls::tools::sim::train

@@ -6,17 +6,17 @@
 #include <string>
 #include <vector>
 
-#include "env/demonstrations.h"
 #include "env/external_environment.h"
 #include "env/first_person_maze.h"
 #include "env/first_person_teacher.h"
+#include "env/grid_demonstrations.h"
 #include "env/grid_nav.h"
 #include "env/maze.h"
 #include "env/maze_teacher.h"
 #include "tools/common/external_task.h"
 #include "tools/common/task_registry.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 class GridTaskModel final : public TaskModel {
  public:
@@ -97,4 +97,4 @@ class ExternalTaskModel final : public TaskModel {
   std::vector<char*> argv_;  // into choice_.argv, null-terminated
 };
 
-}  // namespace rls::sim
+}  // namespace rls::tools

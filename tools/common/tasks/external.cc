@@ -4,12 +4,12 @@
 #include <string>
 
 #include "runtime/crc32.h"
-#include "runtime/demo_folder.h"
+#include "runtime/host/demo_folder.h"
 #include "tools/common/files.h"
 #include "tools/common/task.h"
 #include "tools/common/tasks/builtin_tasks.h"
 
-namespace rls::sim {
+namespace rls::tools {
 namespace {
 
 // A Status from the program, its message led by the program's name.
@@ -173,4 +173,4 @@ const TaskDescriptor kExternalTask = {
     external_no_teacher,
 };
 
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -5,7 +5,7 @@
 #include "tools/common/task.h"
 #include "tools/common/tasks/builtin_tasks.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 Status GridTaskModel::create(const TaskChoice& choice) {
   RLS_RETURN_IF_ERROR(GridNav::create(choice.grid, &grid_));
@@ -95,4 +95,4 @@ const TaskDescriptor kGridTask = {
     &kGridPicture,
 };
 
-}  // namespace rls::sim
+}  // namespace rls::tools

@@ -6,14 +6,14 @@
 #include <vector>
 
 #include "runtime/crc32.h"
-#include "runtime/demo_folder.h"
+#include "runtime/host/demo_folder.h"
 #include "tools/common/files.h"
 #include "tools/common/first_person_sheet.h"
 #include "tools/common/grid_sheet.h"
 #include "tools/common/task.h"
 #include "tools/common/tasks/builtin_tasks.h"
 
-namespace rls::sim {
+namespace rls::tools {
 
 Status MazeTaskModel::create(const TaskChoice& choice) {
   return Maze::create(choice.map, &maze_);
@@ -317,4 +317,4 @@ const TaskDescriptor kFirstPersonTask = {
     &kFirstPersonPicture,
 };
 
-}  // namespace rls::sim
+}  // namespace rls::tools

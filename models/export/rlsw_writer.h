@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "models/export/int8_calibration.h"
 #include "runtime/status.h"
 #include "runtime/weight_file.h"
-#include "tools/common/int8_calibration.h"
 
-namespace rls::exporter {
+namespace rls::models {
 
 // One tensor for the generic writer: real values in rlshape's layout, quantised to int8 per row
 // of shape[0] when `quantise` and the file is int8 -- by plain rounding (kernels/quantize.h), or
@@ -41,7 +41,7 @@ Status build_rlsw(const float* parameters, int actions, int history, WeightDtype
 Status build_rlsw(const float* parameters, int actions, WeightDtype dtype,
                   std::vector<uint8_t>* out);
 
-// int8 rlsw from calibrated integers, scales and biases (tools/common/int8_calibration.h), of the
+// int8 rlsw from calibrated integers, scales and biases (models/export/int8_calibration.h), of the
 // history they were calibrated for.
 Status build_rlsw_calibrated(const float* parameters, int actions, const CalibratedInt8& calibrated,
                              std::vector<uint8_t>* out);
@@ -62,4 +62,4 @@ Status build_safetensors(const float* parameters, int actions,
 std::string emit_c_source(const std::vector<uint8_t>& bytes, const std::string& symbol);
 std::string emit_asm_source(const std::string& incbin_path, const std::string& symbol);
 
-}  // namespace rls::exporter
+}  // namespace rls::models

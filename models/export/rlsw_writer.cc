@@ -1,4 +1,4 @@
-#include "tools/common/rlsw_writer.h"
+#include "models/export/rlsw_writer.h"
 
 #include <cmath>
 #include <cstdio>
@@ -9,7 +9,7 @@
 #include "models/network.h"
 #include "runtime/crc32.h"
 
-namespace rls::exporter {
+namespace rls::models {
 namespace {
 
 using namespace weight_layout;
@@ -369,4 +369,4 @@ std::string emit_asm_source(const std::string& incbin_path, const std::string& s
          symbol + "_end - " + symbol + "\n" + "  .section .note.GNU-stack,\"\",%progbits\n";
 }
 
-}  // namespace rls::exporter
+}  // namespace rls::models

@@ -1,4 +1,4 @@
-#include "runtime/demo_folder.h"
+#include "runtime/host/demo_folder.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -9,8 +9,8 @@
 
 #include "runtime/checksum_stream.h"
 #include "runtime/environment.h"
+#include "runtime/host/posix_file.h"
 #include "runtime/npy_file.h"
-#include "runtime/posix_file.h"
 
 namespace rls {
 namespace {

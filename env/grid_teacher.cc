@@ -1,4 +1,4 @@
-#include "env/teacher.h"
+#include "env/grid_teacher.h"
 
 #include "env/grid_nav.h"
 

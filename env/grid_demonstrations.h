@@ -11,7 +11,7 @@
 
 namespace rls {
 
-// The paper's staircase teacher (env/teacher.h) as a TeacherPolicy: states are the grid's cell
+// The paper's staircase teacher (env/grid_teacher.h) as a TeacherPolicy: states are the grid's cell
 // numbers. It holds only the grid's sides and goal, so it can be made wherever a grid is.
 class GridTeacher final : public TeacherPolicy {
  public:

@@ -1,4 +1,4 @@
-#include "runtime/io_faults.h"
+#include "runtime/host/io_faults.h"
 
 #include <fcntl.h>
 #include <signal.h>

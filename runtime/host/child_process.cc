@@ -1,4 +1,4 @@
-#include "runtime/child_process.h"
+#include "runtime/host/child_process.h"
 
 #include <fcntl.h>
 #include <poll.h>

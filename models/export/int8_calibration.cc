@@ -1,4 +1,4 @@
-#include "tools/common/int8_calibration.h"
+#include "models/export/int8_calibration.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,12 +7,12 @@
 #include "kernels/direct.h"
 #include "kernels/direct_s16.h"
 #include "kernels/quantize.h"
+#include "models/export/calibration_dots.h"
 #include "models/layer_table.h"
 #include "models/network.h"
 #include "runtime/environment.h"
-#include "tools/common/calibration_dots.h"
 
-namespace rls::exporter {
+namespace rls::models {
 namespace {
 
 // GPTQ's damping: a fraction of the mean diagonal keeps H invertible when the calibration inputs
@@ -475,4 +475,4 @@ Status calibrate_int8(const float* parameters, int actions, int history, const u
   return Status::Ok();
 }
 
-}  // namespace rls::exporter
+}  // namespace rls::models

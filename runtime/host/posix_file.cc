@@ -1,4 +1,4 @@
-#include "runtime/posix_file.h"
+#include "runtime/host/posix_file.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "runtime/io_faults.h"
+#include "runtime/host/io_faults.h"
 
 namespace rls {
 namespace {

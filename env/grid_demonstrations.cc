@@ -1,7 +1,7 @@
-#include "env/demonstrations.h"
+#include "env/grid_demonstrations.h"
 
 #include "env/cell_numbering.h"
-#include "env/teacher.h"
+#include "env/grid_teacher.h"
 #include "runtime/environment.h"
 
 namespace rls {

@@ -1,6 +1,7 @@
 // Files on a POSIX host, through open/read/write/rename directly: no stdio buffers, so writing a
 // checkpoint after startup allocates nothing. Host only (firmware has no file system). Every
-// system call on a file goes through runtime/io_faults.h's hook, so a test can fail each in turn.
+// system call on a file goes through runtime/host/io_faults.h's hook, so a test can fail each in
+// turn.
 #pragma once
 
 #include <cstddef>

@@ -25,7 +25,7 @@
 
 #include "runtime/status.h"
 
-namespace rls::exporter {
+namespace rls::models {
 
 struct CalibratedLayer {
   std::vector<int8_t> values;  // [rows x cols], rlshape's layout
@@ -71,4 +71,4 @@ Status compensate_rows(int rows, int cols, const float* w, const std::vector<dou
 Status gptq_round_rows(int rows, int cols, const float* w, std::vector<double>* h, int8_t* q,
                        float* scales);
 
-}  // namespace rls::exporter
+}  // namespace rls::models

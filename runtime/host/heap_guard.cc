@@ -2,7 +2,7 @@
 // the sanitizer's malloc hook (every operator new ends in it); otherwise we replace operator
 // new/delete and the malloc family and forward to glibc's __libc_* entry points. A replaced malloc
 // under TSan would shadow its interceptor and crash the runtime while it starts.
-#include "runtime/heap_guard.h"
+#include "runtime/host/heap_guard.h"
 
 #include <atomic>
 #include <cstddef>

@@ -1,4 +1,4 @@
-// The dot products of the int8 calibration's matrix work (tools/common/int8_calibration.cc): one
+// The dot products of the int8 calibration's matrix work (models/export/int8_calibration.cc): one
 // summation order for every sum, and a lock-step form that keeps it. Separate so that the tests
 // can hold the two to the same bits.
 #pragma once
@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cstring>
 
-namespace rls::exporter::sums {
+namespace rls::models::sums {
 
 // Four partial sums over k mod 4, the tail into the first, then (s0 + s1) + (s2 + s3): the
 // compiler may not reassociate a double reduction by itself. Every sum below is this one.
@@ -73,4 +73,4 @@ inline void dots(const DotJob* jobs, int count, double* out) {
   }
 }
 
-}  // namespace rls::exporter::sums
+}  // namespace rls::models::sums
