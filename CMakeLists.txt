@@ -35,18 +35,15 @@ if(NOT RLS_FIRMWARE AND RLS_BUILD_TESTS)
   enable_testing()
 endif()
 
-if(NOT RLS_FIRMWARE AND RLS_BUILD_TOOLS)
+if(RLS_FIRMWARE)
+  # The Cortex-M image: libraries above plus tools/firmware (tools/CMakeLists.txt adds only that
+  # in a firmware build); its tests run it under QEMU.
+  enable_testing()
   add_subdirectory(tools)
-  # Host side of the firmware: the expected-actions table tool and its check.
-  add_subdirectory(tools/firmware)
+elseif(RLS_BUILD_TOOLS)
+  add_subdirectory(tools)
 endif()
 
 if(NOT RLS_FIRMWARE AND RLS_BUILD_TESTS)
   add_subdirectory(tests)
-endif()
-
-if(RLS_FIRMWARE)
-  # The Cortex-M image: libraries above plus tools/firmware; its tests run it under QEMU.
-  enable_testing()
-  add_subdirectory(tools/firmware)
 endif()

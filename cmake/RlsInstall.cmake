@@ -4,7 +4,7 @@
 #   find_package(rlshape CONFIG REQUIRED)
 #   target_link_libraries(app PRIVATE rlshape::models rlshape::env)
 # and includes "models/agent.h". rlshape::models brings rlshape::kernels and rlshape::runtime.
-# Host builds add rlshape::host (the thread pool and POSIX files; needs Threads) and
+# Host builds add rlshape::host (runtime/host/: the thread pool and POSIX files; needs Threads) and
 # rlshape::heap_guard (an object library: linking it installs the allocation counter of
 # runtime/host/heap_guard.h in the program). Tests, tools and benches install nothing.
 #
@@ -54,8 +54,10 @@ install(TARGETS ${rls_installed} EXPORT rlshapeTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         OBJECTS DESTINATION ${CMAKE_INSTALL_LIBDIR}/rlshape-objects)
 
-# Every header of the four folders but the kernels' internals: the per-ISA vector types and loop
-# templates need that ISA's compiler flags, and the *_internal.h are the files' own business.
+# Every header of the four folders (runtime/host/ included: rls_host's) but the kernels' internals:
+# the per-ISA vector types and loop templates need that ISA's compiler flags, and the *_internal.h
+# are the files' own business. models/export/ (rls_export, the export step's writers) is the
+# tools' and is not installed.
 foreach(folder runtime kernels models env)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${folder}/ DESTINATION ${RLS_INSTALL_HEADERDIR}/${folder}
           FILES_MATCHING PATTERN "*.h"
@@ -65,7 +67,8 @@ foreach(folder runtime kernels models env)
           PATTERN "gemm_blocked.h" EXCLUDE
           PATTERN "direct_conv_walk.h" EXCLUDE
           PATTERN "gemm_avx512_finish.h" EXCLUDE
-          PATTERN "network_layers.h" EXCLUDE)
+          PATTERN "network_layers.h" EXCLUDE
+          PATTERN "export" EXCLUDE)
 endforeach()
 
 install(EXPORT rlshapeTargets NAMESPACE rlshape:: DESTINATION ${RLS_INSTALL_CMAKEDIR})

@@ -1,7 +1,5 @@
 #include "env/first_person_teacher.h"
 
-#include "env/grid_teacher.h"
-
 namespace rls {
 namespace {
 

@@ -1,28 +1,15 @@
-// Demonstrations: episodes of the teacher from the start, recorded as (frame, action) pairs into
-// caller-given storage; they are the training set of the potential network P. The goal state is
-// never recorded (the teacher takes no action there).
+// The grid's demonstrations: episodes of its teacher (env/grid_teacher.h) from the start,
+// recorded as (frame, action) pairs into caller-given storage; they are the training set of the
+// potential network P. The goal state is never recorded (the teacher takes no action there).
 #pragma once
 
 #include <cstdint>
 
 #include "env/grid_nav.h"
-#include "env/teacher_policy.h"
+#include "env/grid_teacher.h"
 #include "runtime/status.h"
 
 namespace rls {
-
-// The paper's staircase teacher (env/grid_teacher.h) as a TeacherPolicy: states are the grid's cell
-// numbers. It holds only the grid's sides and goal, so it can be made wherever a grid is.
-class GridTeacher final : public TeacherPolicy {
- public:
-  explicit GridTeacher(const GridNav& grid) : config_(grid.config()) {}
-  // kTeacherAtGoal at the goal, -2 for a number that is no cell of the grid.
-  int action_at(int64_t state) const override;
-  int32_t route_length() const override;
-
- private:
-  GridConfig config_;
-};
 
 // Pairs that `episodes` teacher episodes produce on env's grid: episodes * route length
 // (5 * (2N - 3) for the paper's layout). 0 for episodes <= 0.

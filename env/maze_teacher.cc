@@ -1,7 +1,6 @@
 #include "env/maze_teacher.h"
 
 #include "env/cell_numbering.h"
-#include "env/grid_teacher.h"
 
 namespace rls {
 

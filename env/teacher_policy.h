@@ -12,6 +12,9 @@
 
 namespace rls {
 
+// Every teacher's action at the goal: it takes none there.
+constexpr int kTeacherAtGoal = -1;
+
 class TeacherPolicy {
  public:
   // The teacher's action in `state`; negative where it has none (the goal, a state off its map).

@@ -26,3 +26,8 @@ if(NOT RLS_FIRMWARE)
   rls_embedded_library(rls_a3c)
   target_compile_options(rls_a3c PRIVATE -fno-math-errno)
 endif()
+
+if(NOT RLS_FIRMWARE)
+  # Writing weight files at export time (rls_export): models/export/.
+  add_subdirectory(export)
+endif()

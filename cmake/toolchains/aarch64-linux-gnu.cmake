@@ -9,9 +9,9 @@ set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
 
 # NEON (Advanced SIMD) is baseline on ARMv8-A: no -mfpu flag needed; kernels/ selects gemm_neon.cc
 # from CMAKE_SYSTEM_PROCESSOR.
-# --allow-multiple-definition: runtime/host/heap_guard.cc replaces malloc/free and forwards to glibc's
-# __libc_malloc/__libc_free; in static glibc those live in the same object (malloc.o) as malloc
-# itself, so the linker sees two malloc definitions. The first one (the heap guard's, objects come
+# --allow-multiple-definition: runtime/host/heap_guard.cc replaces malloc/free and forwards to
+# glibc's __libc_malloc/__libc_free; in static glibc those live in the same object (malloc.o) as
+# malloc itself, so the linker sees two malloc definitions. The first one (the heap guard's, objects come
 # before libc.a) wins, which is exactly what dynamic linking does. Real duplicate definitions in
 # rlshape's own code are still caught by the host builds, which link dynamically.
 set(CMAKE_EXE_LINKER_FLAGS_INIT "-static -Wl,--allow-multiple-definition")

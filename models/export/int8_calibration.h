@@ -17,7 +17,8 @@
 //   3. Bias correction: each output channel's mean error over the calibration inputs (int8 layer
 //      on int8-pipeline inputs against the f32 layer on f32-pipeline inputs) is subtracted from the
 //      f32 bias, which removes the systematic shift the earlier layers' errors leave.
-// Host code (vectors, doubles); the firmware only ever sees the resulting file.
+// Host code, the export step after training (rls_export: vectors, doubles); the firmware only ever
+// sees the resulting file.
 #pragma once
 
 #include <cstdint>

@@ -132,7 +132,7 @@ void write_header(WeightArch arch, WeightDtype dtype, int actions, int history, 
   store_u32(p + kArch, static_cast<uint32_t>(arch));
   store_u32(p + kDtype, static_cast<uint32_t>(dtype));
   store_u32(p + kActions, static_cast<uint32_t>(actions));
-  store_u32(p + kTensorCount, n);
+  store_u32(p + weight_layout::kTensorCount, n);
   store_u32(p + kEntryBytes, kWeightEntryBytes);
   store_u64(p + kTotalBytes, total);
   store_u32(p + kDataOffset, static_cast<uint32_t>(data_offset));

@@ -1,6 +1,8 @@
 // Writers of a network's parameters (rlshape's contiguous block, models/network.h) as an rlsw file
-// (docs/FORMAT.md, read by runtime/weight_file.h) or as safetensors for PyTorch. Host code: they
-// build the whole file in a vector, which the caller writes atomically.
+// (docs/FORMAT.md, read by runtime/weight_file.h) or as safetensors for PyTorch. Host code, the
+// export step after training (rls_export, never in firmware): they build the whole file in a
+// vector, which the caller writes atomically. They need the network's layout and the int8 kernels,
+// so they live in models/ rather than beside the reader in runtime/.
 #pragma once
 
 #include <cstdint>

@@ -12,7 +12,6 @@
 #include "env/builtin_maps.h"
 #include "env/first_person_maze.h"
 #include "env/first_person_view.h"
-#include "env/grid_teacher.h"
 #include "env/teacher_policy.h"
 #include "runtime/host/heap_guard.h"
 #include "runtime/rng.h"

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "env/digit_renderer.h"
-#include "env/grid_teacher.h"
 #include "env/maze_teacher.h"
+#include "env/teacher_policy.h"
 #include "runtime/arena.h"
 #include "runtime/host/heap_guard.h"
 #include "runtime/plan.h"

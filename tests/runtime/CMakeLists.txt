@@ -3,9 +3,9 @@ rls_add_test(runtime_tests LABEL runtime
           heap_guard_test.cc thread_pool_test.cc
   LIBS rls_host)
 
-# The weight file reader, fed by the exporter's writer (a host tool library).
-if(TARGET rls_tools_common)
-  rls_add_test(weight_file_tests LABEL runtime SOURCES weight_file_test.cc LIBS rls_tools_common)
+# The weight file reader, fed by the export step's writer (models/export/, a host library).
+if(TARGET rls_export)
+  rls_add_test(weight_file_tests LABEL runtime SOURCES weight_file_test.cc LIBS rls_export rls_host)
 endif()
 
 # The .npy reader and writer, on files the test writes into a temporary folder.

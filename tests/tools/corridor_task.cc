@@ -8,7 +8,6 @@
 #include <memory>
 #include <string>
 
-#include "env/grid_teacher.h"
 #include "env/teacher_policy.h"
 #include "runtime/crc32.h"
 #include "runtime/environment.h"

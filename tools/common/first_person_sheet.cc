@@ -4,7 +4,6 @@
 #include <string>
 
 #include "env/first_person_view.h"
-#include "env/grid_teacher.h"
 #include "runtime/environment.h"
 #include "tools/common/grid_sheet.h"
 #include "tools/common/sheet_canvas.h"

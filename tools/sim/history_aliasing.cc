@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "env/grid_teacher.h"
+#include "env/teacher_policy.h"
 #include "runtime/environment.h"
 #include "runtime/rng.h"
 

@@ -15,7 +15,6 @@
 #include <vector>
 
 #include "env/external_protocol.h"
-#include "env/grid_teacher.h"
 #include "runtime/arena.h"
 #include "runtime/plan.h"
 #include "tools/common/flags.h"
