@@ -28,6 +28,17 @@ void close_fd(int* fd) {
   *fd = -1;
 }
 
+// A reply that comes within this many microseconds is read without sleeping in poll(). A sleeping
+// reader is woken across cores, which on a VM costs about as much as the whole exchange; the
+// built-in tasks served through the pipe reply in a few microseconds (BENCHMARKS.md, serve).
+constexpr int64_t kSpinBeforePollUs = 50;
+
+int64_t now_us() {
+  timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return int64_t{t.tv_sec} * 1000000 + t.tv_nsec / 1000;
+}
+
 // Milliseconds to the deadline as poll() takes them (never negative).
 int remaining(int64_t deadline) {
   const int64_t left = deadline - now_ms();
@@ -138,6 +149,19 @@ Status ChildProcess::read_into(uint8_t* bytes, size_t done, size_t least, size_t
   const int64_t deadline = now_ms() + timeout_ms;
   bool wait = wait_first;
   while (done < least) {
+    if (wait) {
+      const int64_t until = now_us() + kSpinBeforePollUs;
+      ssize_t n = -1;
+      while (now_us() < until) {
+        n = ::read(from_child_, bytes + done, most - done);
+        if (n >= 0 || (errno != EAGAIN && errno != EWOULDBLOCK)) break;
+      }
+      if (n > 0) {
+        done += static_cast<size_t>(n);
+        *got = done;
+        continue;
+      }
+    }
     if (wait) {
       pollfd p = {from_child_, POLLIN, 0};
       const int ready = ::poll(&p, 1, remaining(deadline));
