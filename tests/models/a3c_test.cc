@@ -373,7 +373,10 @@ class NaiveA3c {
       if (result.terminal) env.reset();
       env.observe(next);
       ended[t] = result.terminal ? 1 : 0;
-      shaped[t] = result.terminal ? result.reward : result.reward + gamma * max_p(next) - max_p(s);
+      // r + F with F = gamma P(s') - P(s) summed first, as its definition reads: r + gamma P(s')
+      // - P(s) from the left rounds differently, in the last bit on some kernel paths.
+      const float f = gamma * max_p(next) - max_p(s);
+      shaped[t] = result.terminal ? result.reward : result.reward + f;
       if (result.terminal) terminals->push_back(t);
     }
     const uint8_t* last[1] = {frames.data() + static_cast<size_t>(steps) * kFrameBytes};
@@ -412,13 +415,12 @@ class NaiveA3c {
     actor_critic::clip_gradient_norm(net_.gradients(), net_.parameter_count(),
                                      config_.max_grad_norm);
     EXPECT_TRUE(optimizer_.step(net_.parameters(), net_.gradients()).ok());
-    value_loss += stats.value_loss;
-    policy_loss += stats.policy_loss;
+    last_stats = stats;
   }
 
   Network net_;
   Optimizer optimizer_;
-  double value_loss = 0, policy_loss = 0;
+  actor_critic::LossStats last_stats;  // the last rollout's
   Status status;
 
  private:
@@ -437,14 +439,6 @@ class NaiveA3c {
 // must be cut at its terminals, and every update must start from the shared parameters the other
 // learner's update left, with the one set of RMSProp statistics: bit for bit.
 TEST(A3c, TwoLearnersInTurnMatchANaiveReference) {
-  // Known open defect: on the avx2+fma and scalar paths the learners and this reference part in
-  // the last bits of the loss (avx2: from learner 1's first rollout, the parameters equal before
-  // it), so some result there depends on more than the values (a buffer's address or a network's
-  // earlier passes). Until that is found the bit-for-bit promise is made on AVX-512 alone.
-  if (kernels::active_kernel_path() != kernels::KernelPath::kAvx512) {
-    GTEST_SKIP() << "known open defect: learner and reference differ in the last bits on "
-                 << kernels::kernel_path_name(kernels::active_kernel_path());
-  }
   A2cConfig config = small_config(2, true);
   config.actions = 4;
   config.potential.batch = 8;
@@ -490,10 +484,10 @@ TEST(A3c, TwoLearnersInTurnMatchANaiveReference) {
   double value_loss[2] = {0, 0}, policy_loss[2] = {0, 0};
   for (int round = 0; round < 2; ++round) {
     for (int i = 0; i < 2; ++i) {
-      const double value_before = reference.value_loss, policy_before = reference.policy_loss;
       reference.rollout(copies[i], streams[i], &terminals[i][round]);
-      value_loss[i] += reference.value_loss - value_before;
-      policy_loss[i] += reference.policy_loss - policy_before;
+      // Summed per learner in the learners' order, then over the learners, as their counters are.
+      value_loss[i] += reference.last_stats.value_loss;
+      policy_loss[i] += reference.last_stats.policy_loss;
     }
   }
   // The schedule the chains impose (steps 0..4 of each rollout).
