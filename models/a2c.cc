@@ -120,13 +120,7 @@ void A2c::lay_out(const A2cConfig& config, Plan& layout) {
                   "ac.optimizer", layout);
   layout.set_phases(Plan::kAllPhases);
   if (config.shaping) {
-    // P learns at startup only; it runs forward then and on the actors' states while acting.
-    NetworkPhases p;
-    p.parameters = Plan::kAllPhases;
-    p.gradients = phases::kPotentialTraining;
-    p.activations = phases::kPotentialTraining | phases::kActing;
-    p.backward = phases::kPotentialTraining;
-    Network::plan(potential_config(config), "p", layout, p);
+    Network::plan(potential_config(config), "p", layout, phases::potential_network_phases());
     layout.set_phases(phases::kPotentialTraining);
     PotentialTrainer::plan(config.potential, config.max_demonstrations, config.actions,
                            config.history, layout);

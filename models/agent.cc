@@ -165,13 +165,7 @@ void Agent::lay_out(const AgentConfig& config, Plan& layout) {
                   "q.optimizer", layout);
   layout.set_phases(Plan::kAllPhases);
   if (uses_potential(config)) {
-    // P learns at startup only; it runs forward then and on each new frame while acting.
-    NetworkPhases p;
-    p.parameters = Plan::kAllPhases;
-    p.gradients = phases::kPotentialTraining;
-    p.activations = phases::kPotentialTraining | phases::kActing;
-    p.backward = phases::kPotentialTraining;
-    Network::plan(potential_config(config), "p", layout, p);
+    Network::plan(potential_config(config), "p", layout, phases::potential_network_phases());
     layout.set_phases(phases::kPotentialTraining);
     PotentialTrainer::plan(config.potential, config.max_demonstrations, config.actions,
                            config.history, layout);

@@ -38,4 +38,16 @@ inline NetworkPhases learner_network_phases() {
   return phases;
 }
 
+// The potential network P: it learns at startup only, so its gradients and backward scratch live
+// in P's training; it runs forward then and on the acting states (each new frame, the actors'
+// states).
+inline NetworkPhases potential_network_phases() {
+  NetworkPhases phases;
+  phases.parameters = Plan::kAllPhases;
+  phases.gradients = kPotentialTraining;
+  phases.activations = kPotentialTraining | kActing;
+  phases.backward = kPotentialTraining;
+  return phases;
+}
+
 }  // namespace rls::models::run_phases
