@@ -83,7 +83,7 @@ copy_small() {
 # first-person-plain-walls-k500.svg; an overview draws one figure), the actor-critic's
 # experiments (actor-critic.svg) and A3C against A2C (a3c-against-a2c.svg).
 overviews() {
-  local fp=() maze=() plain=() history=() a2c=() a3c=() static=()
+  local fp=() maze=() plain=() history=() a2c=() a3c=() static=() item name task
   for item in "${queue[@]}"; do
     read -r name task _ <<< "$item"
     [ -f "$work/$name/experiment.txt" ] || continue
