@@ -86,7 +86,7 @@ ps -o pid,args -u "$(id -u)" | grep -v grep | grep -q "fake_env --hang-at" &&
 cmp "$dir/run/checkpoint" "$dir/straight/checkpoint" || { echo "the resumed run differs"; exit 1; }
 
 # Without save/restore, a run stopped mid-episode restarts that episode and says so.
-"$sim" train --task external --env-cmd "$fake --no-save" --steps-per-epoch 3000 --replay-start 100 \
+"$sim" train --task external --env-cmd "$fake --no-save" --steps-per-epoch 1000 --replay-start 100 \
   --shaping off --epochs 2 --quiet --out "$dir/nosave" &
 pid=$!
 for _ in $(seq 1 300); do
