@@ -12,6 +12,9 @@ rls_add_test(models_agent_tests LABEL models TIMEOUT 900
 rls_add_test(models_actor_critic_tests LABEL models
   SOURCES actor_critic_loss_test.cc a2c_test.cc a3c_test.cc
   LIBS rls_a3c rls_models rls_env rls_host)
+# Its naive A3C reference must round as the libraries do (no FMA contraction, RlsWarnings.cmake):
+# on aarch64 the compiler would otherwise fuse gamma P(s') - P(s) into one rounding.
+target_compile_options(models_actor_critic_tests PRIVATE -ffp-contract=off)
 # The phased plans of DQN and A2C: P's training blocks overlaid on the learning's, and runs on
 # that layout bit-identical to the layout without overlay, fresh and resumed.
 rls_add_test(models_phased_plan_tests LABEL models

@@ -518,7 +518,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/external.cmake)
 # The longest command-line runs start first when ctest runs tests in parallel: without the cost
 # file of an earlier run (a clean clone has none) ctest starts tests in the order they are listed,
 # and the last long one would run alone at the end of the stage.
-foreach(long cli.train.a3c_learns_5x5 cli.export.a3c_run cli.scaleout.slurm cli.train.a2c_learns_5x5
+foreach(long cli.train.a3c_learns_5x5 cli.export.a3c_run cli.train.a2c_learns_5x5
         scripts.reproduce_paper_tiny cli.external.faults cli.external.export cli.experiment.reuse)
   if(TEST ${long})
     set_tests_properties(${long} PROPERTIES COST 100)
