@@ -17,12 +17,6 @@ extern char** environ;
 namespace rls {
 namespace {
 
-int64_t now_ms() {
-  timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return int64_t{t.tv_sec} * 1000 + t.tv_nsec / 1000000;
-}
-
 void close_fd(int* fd) {
   if (*fd >= 0) ::close(*fd);
   *fd = -1;
@@ -37,6 +31,10 @@ int64_t now_us() {
   timespec t;
   clock_gettime(CLOCK_MONOTONIC, &t);
   return int64_t{t.tv_sec} * 1000000 + t.tv_nsec / 1000;
+}
+
+int64_t now_ms() {
+  return now_us() / 1000;
 }
 
 // Milliseconds to the deadline as poll() takes them (never negative).
